@@ -1,0 +1,191 @@
+"""Loading of YAML descriptions and validation with key-path error messages.
+
+Descriptions (robots, terrains) are YAML files validated once, at load, by pydantic models
+(:class:`Strict`). A failure becomes a :class:`~legforce.errors.DescriptionError` naming the
+file, the key path (``legs[2].segments[1].EI_y``), what is wrong and what is expected.
+"""
+
+from __future__ import annotations
+
+import re
+import typing
+from pathlib import Path
+from typing import Any, TypeVar
+
+import pydantic
+import yaml
+
+from legforce.errors import DescriptionError
+
+__all__ = ["Strict", "format_key_path", "load_yaml", "validate"]
+
+M = TypeVar("M", bound=pydantic.BaseModel)
+
+
+class Strict(pydantic.BaseModel):
+    """Base of every description model: frozen, unknown keys rejected."""
+
+    model_config = pydantic.ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+
+class _Loader(yaml.SafeLoader):
+    """Safe YAML loader with YAML 1.2 floats (``1e-3``) and duplicate-key detection."""
+
+
+_FLOAT_RE = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_RE, list("-+0123456789."))
+
+
+def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict:
+    loader.flatten_mapping(node)
+    mapping: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        if key in mapping:
+            line = key_node.start_mark.line + 1
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (line {line})", key_node.start_mark
+            )
+        mapping[key] = loader.construct_object(value_node, deep=deep)
+    return mapping
+
+
+_Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
+    """Read a YAML file safely.
+
+    Parameters
+    ----------
+    path
+        File to read.
+    label
+        Name used in error messages (defaults to ``path``).
+
+    Raises
+    ------
+    DescriptionError
+        The file is missing, unreadable or not valid YAML.
+    """
+    source = label or str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DescriptionError(source, "", "file not found") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise DescriptionError(source, "", f"cannot read file ({exc})") from None
+    try:
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise DescriptionError(source, "", f"{where}invalid YAML ({problem})") from None
+    return data
+
+
+def format_key_path(loc: tuple[Any, ...]) -> str:
+    """Render a pydantic location tuple as a key path, e.g. ``legs[2].segments[1].EI_y``."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _fields_at(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
+    """Keys accepted by the mapping that holds ``loc[-1]`` (for 'unknown key' messages)."""
+    current: Any = model
+    for part in loc[:-1]:
+        current = _descend(current, part)
+        if current is None:
+            return None
+    current = _unwrap(current)
+    if isinstance(current, type) and issubclass(current, pydantic.BaseModel):
+        return [f.alias or name for name, f in current.model_fields.items()]
+    return None
+
+
+def _unwrap(tp: Any) -> Any:
+    """Strip Optional/Annotated wrappers and return the first model class inside, if any."""
+    origin = typing.get_origin(tp)
+    if origin is typing.Annotated:
+        return _unwrap(typing.get_args(tp)[0])
+    if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
+        for arg in typing.get_args(tp):
+            inner = _unwrap(arg)
+            if isinstance(inner, type) and issubclass(inner, pydantic.BaseModel):
+                return inner
+        return tp
+    return tp
+
+
+def _descend(tp: Any, part: Any) -> Any:
+    tp = _unwrap(tp)
+    if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
+        for name, field in tp.model_fields.items():
+            if part in (name, field.alias):
+                return field.annotation
+        return None
+    args = typing.get_args(tp)
+    origin = typing.get_origin(tp)
+    if origin in (list, tuple) and args:
+        return args[0]
+    if origin is dict and len(args) == 2:
+        return args[1]
+    return None
+
+
+def _describe(error: dict[str, Any], model: type[pydantic.BaseModel]) -> tuple[str, str]:
+    loc = tuple(error["loc"])
+    kind = error["type"]
+    path = format_key_path(loc)
+    if kind == "missing":
+        return path, "missing required key"
+    if kind == "extra_forbidden":
+        allowed = _fields_at(model, loc)
+        hint = f" (expected one of: {', '.join(allowed)})" if allowed else ""
+        return path, f"unknown key{hint}"
+    message = error["msg"]
+    if message.startswith("Value error, "):
+        message = message[len("Value error, ") :]
+    got = error.get("input")
+    if kind not in ("value_error", "assertion_error") and not isinstance(got, dict | list):
+        message += f", got {got!r}"
+    return path, message
+
+
+def validate(model: type[M], data: Any, source: str) -> M:
+    """Validate ``data`` against ``model`` and raise one clear :class:`DescriptionError`.
+
+    Parameters
+    ----------
+    model
+        The description model class.
+    data
+        Parsed YAML.
+    source
+        File name for the message.
+    """
+    if not isinstance(data, dict):
+        raise DescriptionError(
+            source, "", f"expected a mapping of keys at the top level, got {type(data).__name__}"
+        )
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as exc:
+        errors = exc.errors()
+        path, problem = _describe(errors[0], model)
+        if len(errors) > 1:
+            problem += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
+        raise DescriptionError(source, path, problem) from None

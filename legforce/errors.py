@@ -1,0 +1,79 @@
+"""Exception and warning hierarchy of legforce.
+
+Every error the library raises on purpose derives from :class:`LegforceError`. The CLI turns
+:class:`InputError` (bad input: exit code 2) and :class:`AnalysisError` (the analysis says no:
+exit code 1) into one line on stderr without a traceback.
+"""
+
+from __future__ import annotations
+
+
+class LegforceError(Exception):
+    """Root of every error legforce raises on purpose."""
+
+
+class InputError(LegforceError):
+    """The user's input is wrong (CLI exit code 2)."""
+
+
+class DescriptionError(InputError):
+    """A robot or terrain description is invalid.
+
+    Parameters
+    ----------
+    source
+        The file (or a label such as ``<stdin>``) the description came from.
+    key_path
+        Where in the file, e.g. ``legs[2].segments[1].EI_y``; empty for the whole file.
+    problem
+        What is wrong and what is expected.
+    """
+
+    def __init__(self, source: str, key_path: str, problem: str) -> None:
+        self.source = source
+        self.key_path = key_path
+        self.problem = problem
+        where = f"{source}: {key_path}" if key_path else source
+        super().__init__(f"{where}: {problem}")
+
+
+class UnknownNameError(InputError):
+    """A shipped robot, terrain, foot, solver or similar name does not exist."""
+
+
+class TerrainError(LegforceError):
+    """A terrain query cannot be answered (outside a height map, degenerate normal, ...)."""
+
+
+class TerrainInputError(TerrainError, InputError):
+    """A terrain query failed because of what the user asked (CLI exit code 2)."""
+
+
+class PlacementError(InputError):
+    """A stance cannot be placed as asked (fewer than 3 support feet, unknown foot, ...)."""
+
+
+class ReachError(PlacementError):
+    """A support foot cannot reach the terrain or its foothold.
+
+    Attributes
+    ----------
+    foot
+        Name of the foot that cannot reach.
+    gap_m
+        Remaining distance between the foot and its target [m].
+    """
+
+    def __init__(self, foot: str, gap_m: float, detail: str = "") -> None:
+        self.foot = foot
+        self.gap_m = float(gap_m)
+        text = f"foot {foot} cannot reach its foothold: gap {gap_m:.4g} m"
+        super().__init__(f"{text} ({detail})" if detail else text)
+
+
+class AnalysisError(LegforceError):
+    """The analysis itself says no (infeasible, unstable; CLI exit code 1)."""
+
+
+class LegforceWarning(UserWarning):
+    """Root of the warnings legforce emits."""
