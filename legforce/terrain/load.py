@@ -2,7 +2,8 @@
 
 Each kind lives in its own module ``legforce.terrain.<module>`` that exposes ``Spec`` (a
 :class:`~legforce.terrain.spec.TerrainSpecBase` subclass) and ``build(spec, source_dir,
-default_name, source) -> Surface`` (``source`` is the file name for error messages). Modules are imported on demand, so a plane does not pay for trimesh.
+default_name, source) -> Surface`` (``source`` is the file name for error messages). Modules
+are imported on demand, so a plane does not pay for trimesh.
 """
 
 from __future__ import annotations

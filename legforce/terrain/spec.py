@@ -50,9 +50,7 @@ class TerrainSpecBase(Strict):
         return value
 
     def friction_map(self) -> FrictionMap:
-        regions = tuple(
-            FrictionRegion(mu=r.mu, x=r.x, y=r.y, z=r.z) for r in self.friction_regions
-        )
+        regions = tuple(FrictionRegion(mu=r.mu, x=r.x, y=r.y, z=r.z) for r in self.friction_regions)
         return FrictionMap(default=self.mu, regions=regions)
 
     def common(self, default_name: str) -> dict[str, object]:

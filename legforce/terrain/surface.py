@@ -250,7 +250,9 @@ class Surface(ABC):
             if g_b == 0.0:
                 return np.array([p[0], p[1], z_b])
             if np.sign(g_b) != np.sign(g_a):
-                z = brentq(g, min(z_a, z_b), max(z_a, z_b), xtol=1e-15, rtol=4 * np.finfo(float).eps)
+                z = brentq(
+                    g, min(z_a, z_b), max(z_a, z_b), xtol=1e-15, rtol=4 * np.finfo(float).eps
+                )
                 return np.array([p[0], p[1], z])
             travelled += step
             z_a, g_a = z_b, g_b

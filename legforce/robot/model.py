@@ -1,0 +1,347 @@
+"""The robot as legforce uses it: a Pinocchio model plus its feet, legs and leg sections.
+
+:func:`build_modular_model` builds the Pinocchio model of a seed-001 modular robot
+programmatically (free-flyer base on module 1); :func:`build_urdf_model` reads any URDF robot.
+Both give a :class:`RobotModel`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from legforce.errors import DescriptionError, UnknownNameError
+from legforce.robot.dh import pose_matrix
+from legforce.robot.spec import (
+    DHJointSpec,
+    InertiaSpec,
+    ModularRobotSpec,
+    RobotSpec,
+    SectionSpec,
+    UrdfRobotSpec,
+)
+
+__all__ = ["Foot", "RobotModel", "build_modular_model", "build_urdf_model"]
+
+#: torque limit given to Pinocchio for joints whose description has none [N m]
+_UNLIMITED_EFFORT = 1e9
+
+
+@dataclass(frozen=True)
+class Foot:
+    """A foot: its Pinocchio frame, friction coefficient and the leg that carries it.
+
+    Attributes
+    ----------
+    name
+        Foot (leg) name, e.g. ``LF``.
+    frame_id
+        Pinocchio frame index of the foot point.
+    mu
+        Foot friction coefficient [-]; the contact uses ``min(foot mu, terrain mu)``.
+    leg_joints
+        Names of the leg's own joints, hip first (inter-module joints excluded).
+    sections
+        Beam sections of the leg segments, hip first (empty where the description gives none).
+    """
+
+    name: str
+    frame_id: int
+    mu: float
+    leg_joints: tuple[str, ...]
+    sections: tuple[SectionSpec, ...] = ()
+
+
+@dataclass(frozen=True)
+class RobotModel:
+    """A robot ready for placement and analysis.
+
+    Attributes
+    ----------
+    name
+        Robot name.
+    spec
+        The validated description.
+    model
+        Pinocchio model with a free-flyer root joint (the base / module 1 platform).
+    feet
+        The feet, in description order.
+    q_stance
+        (nq,) configuration of the nominal standing pose with the base at the origin.
+    effort_limits
+        Joint name -> torque limit [N m] where the description gives one.
+    source
+        File the robot came from.
+    """
+
+    name: str
+    spec: RobotSpec
+    model: pin.Model
+    feet: tuple[Foot, ...]
+    q_stance: np.ndarray
+    effort_limits: dict[str, float] = field(default_factory=dict)
+    source: str = ""
+
+    # -- names and indices --------------------------------------------------------------------
+    @property
+    def foot_names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.feet)
+
+    def foot(self, name: str) -> Foot:
+        for f in self.feet:
+            if f.name == name:
+                return f
+        raise UnknownNameError(
+            f"robot {self.name} has no foot {name!r} (feet: {', '.join(self.foot_names)})"
+        )
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Actuated (non-root) joint names in configuration order."""
+        return tuple(self.model.names[j] for j in range(2, self.model.njoints))
+
+    def joint_q_index(self, name: str) -> int:
+        if not self.model.existJointName(name):
+            raise UnknownNameError(f"robot {self.name} has no joint {name!r}")
+        return int(self.model.joints[self.model.getJointId(name)].idx_q)
+
+    # -- configurations -----------------------------------------------------------------------
+    def configuration(
+        self,
+        base_position: np.ndarray,
+        base_rotation: np.ndarray,
+        joint_angles: dict[str, float] | None = None,
+    ) -> np.ndarray:
+        """(nq,) configuration from a base pose and joint angles (others from the stance) [rad]."""
+        q = self.q_stance.copy()
+        q[:3] = base_position
+        q[3:7] = pin.Quaternion(np.asarray(base_rotation, dtype=float)).coeffs()
+        for name, value in (joint_angles or {}).items():
+            q[self.joint_q_index(name)] = value
+        return q
+
+    def joint_angles(self, q: np.ndarray) -> dict[str, float]:
+        """Joint name -> angle [rad] of configuration ``q``."""
+        return {n: float(q[self.joint_q_index(n)]) for n in self.joint_names}
+
+    @staticmethod
+    def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Base position [m] (3,) and rotation (3, 3) of configuration ``q``."""
+        return q[:3].copy(), pin.Quaternion(q[3:7]).normalized().toRotationMatrix()
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def foot_positions(self, q: np.ndarray, data: pin.Data | None = None) -> np.ndarray:
+        """(n_feet, 3) foot points in world coordinates [m]."""
+        data = data or self.model.createData()
+        pin.framesForwardKinematics(self.model, data, q)
+        return np.array([data.oMf[f.frame_id].translation for f in self.feet])
+
+    def foot_velocities(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """(n_feet, 3) foot-point velocities in world coordinates [m/s] (``v`` in Pinocchio's
+        tangent convention: base twist in the base frame, then joint rates)."""
+        data = self.model.createData()
+        pin.forwardKinematics(self.model, data, q, v)
+        pin.updateFramePlacements(self.model, data)
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return np.array(
+            [pin.getFrameVelocity(self.model, data, f.frame_id, frame).linear for f in self.feet]
+        )
+
+    def foot_jacobian(self, q: np.ndarray, foot: str, data: pin.Data | None = None) -> np.ndarray:
+        """(3, nv) Jacobian of the foot point in world-aligned axes (d foot / d v)."""
+        data = data or self.model.createData()
+        fid = self.foot(foot).frame_id
+        pin.computeJointJacobians(self.model, data, q)
+        pin.framesForwardKinematics(self.model, data, q)
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        return pin.getFrameJacobian(self.model, data, fid, frame)[:3]
+
+    def center_of_mass(self, q: np.ndarray) -> np.ndarray:
+        """(3,) centre of mass in world coordinates [m]."""
+        return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+
+    @property
+    def mass(self) -> float:
+        """Total mass [kg]."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+
+# -- modular robots (seed 001) -------------------------------------------------------------------
+def _se3(matrix: np.ndarray) -> pin.SE3:
+    return pin.SE3(matrix[:3, :3].copy(), matrix[:3, 3].copy())
+
+
+def _dh_fixed(joint: DHJointSpec, spec: ModularRobotSpec) -> np.ndarray:
+    """The part of A_j after the joint rotation: Tz(d) Tx(a) Rx(alpha)."""
+    alpha = spec.angle(joint.alpha)
+    out = np.eye(4)
+    out[:3, :3] = [[1, 0, 0], [0, np.cos(alpha), -np.sin(alpha)], [0, np.sin(alpha), np.cos(alpha)]]
+    out[:3, 3] = [joint.a, 0.0, joint.d]
+    return out
+
+
+def _rz(theta: float) -> np.ndarray:
+    out = np.eye(4)
+    out[:2, :2] = [[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]]
+    return out
+
+
+def _inertia(body: InertiaSpec) -> pin.Inertia:
+    return pin.Inertia(body.mass, np.asarray(body.com, dtype=float), body.tensor())
+
+
+def _pose(pose, spec: ModularRobotSpec) -> np.ndarray:  # noqa: ANN001 - PoseSpec
+    return pose_matrix(np.asarray(pose.xyz, dtype=float), tuple(spec.angle(a) for a in pose.rpy))
+
+
+def _add_dh_chain(
+    model: pin.Model,
+    parent: int,
+    first_placement: np.ndarray,
+    joints: list[DHJointSpec],
+    spec: ModularRobotSpec,
+) -> list[int]:
+    """Add revolute DH joints; joint j's frame is DH frame j-1 rotated by theta_j about z."""
+    ids, placement = [], first_placement
+    for joint in joints:
+        lo, hi = spec.angle(joint.limits[0]), spec.angle(joint.limits[1])
+        jid = model.addJoint(
+            parent,
+            pin.JointModelRZ(),
+            _se3(placement @ _rz(spec.angle(joint.theta_offset))),
+            joint.name,
+            np.array([joint.effort or _UNLIMITED_EFFORT]),
+            np.array([1e3]),
+            np.array([lo]),
+            np.array([hi]),
+        )
+        ids.append(jid)
+        parent, placement = jid, _dh_fixed(joint, spec)
+    return ids
+
+
+def build_modular_model(spec: ModularRobotSpec, source: str = "") -> RobotModel:
+    """Build the Pinocchio model of a modular walking robot (seed 001, seed-math 2.2).
+
+    The chain of a leg on module k is ``A * A0 * (A7 A8 A9) ... * A1 A2 A3 * r_foot``: the
+    free-flyer placement of module 1, the inter-module DH joints, the leg mount ``A0`` and the
+    three leg DH matrices; leg and inter-module joint angles are ``q + theta_offset``.
+    """
+    model = pin.Model()
+    model.name = spec.name
+    root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+    first = spec.modules[0]
+    model.appendBodyToJoint(root, _inertia(first.platform), pin.SE3.Identity())
+    model.addBodyFrame(first.name, root, pin.SE3.Identity(), 0)
+    module_joint = {first.name: root}
+    module_offset = {first.name: np.eye(4)}  # platform frame in its joint's frame
+    modules = {m.name: m for m in spec.modules}
+    for link in spec.inter_module:
+        placement = module_offset[link.parent] @ _pose(link.mount, spec)
+        ids = _add_dh_chain(model, module_joint[link.parent], placement, link.joints, spec)
+        offset = _dh_fixed(link.joints[-1], spec) @ _pose(link.child_mount, spec)
+        model.appendBodyToJoint(ids[-1], _inertia(modules[link.child].platform), _se3(offset))
+        model.addBodyFrame(link.child, ids[-1], _se3(offset), 0)
+        module_joint[link.child], module_offset[link.child] = ids[-1], offset
+    feet = []
+    for leg in spec.legs:
+        placement = module_offset[leg.module] @ _pose(leg.mount, spec)
+        ids = _add_dh_chain(model, module_joint[leg.module], placement, leg.joints, spec)
+        for jid, joint, segment in zip(ids, leg.joints, leg.segments, strict=True):
+            frame_j = _se3(_dh_fixed(joint, spec))
+            model.appendBodyToJoint(jid, _inertia(segment.body()), frame_j)
+            model.addBodyFrame(f"{leg.name}_{segment.name}", jid, frame_j, 0)
+        foot_placement = _dh_fixed(leg.joints[-1], spec)
+        foot_placement[:3, 3] += foot_placement[:3, :3] @ np.asarray(leg.foot, dtype=float)
+        fid = model.addFrame(
+            pin.Frame(f"{leg.name}_foot", ids[-1], _se3(foot_placement), pin.FrameType.OP_FRAME)
+        )
+        sections = tuple(
+            SectionSpec(**s.model_dump(include=set(SectionSpec.model_fields))) for s in leg.segments
+        )
+        feet.append(
+            Foot(
+                name=leg.name,
+                frame_id=fid,
+                mu=leg.mu or spec.foot_mu,
+                leg_joints=tuple(j.name for j in leg.joints),
+                sections=sections,
+            )
+        )
+    q_stance = pin.neutral(model)
+    for link in spec.inter_module:
+        for joint, value in zip(link.joints, link.stance, strict=True):
+            q_stance[model.joints[model.getJointId(joint.name)].idx_q] = spec.angle(value)
+    for leg in spec.legs:
+        for joint, value in zip(leg.joints, leg.stance, strict=True):
+            q_stance[model.joints[model.getJointId(joint.name)].idx_q] = spec.angle(value)
+    efforts = {
+        j.name: j.effort
+        for group in [*(leg.joints for leg in spec.legs), *(m.joints for m in spec.inter_module)]
+        for j in group
+        if j.effort is not None
+    }
+    return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source)
+
+
+# -- URDF robots ---------------------------------------------------------------------------------
+def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
+    """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
+    urdf_path = source_dir / spec.urdf
+    if not urdf_path.is_file():
+        raise DescriptionError(source, "urdf", f"file {urdf_path} not found")
+    try:
+        model = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
+    except (RuntimeError, ValueError) as exc:
+        first_line = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise DescriptionError(
+            source, "urdf", f"{urdf_path} is not a valid URDF ({first_line})"
+        ) from None
+    model.name = spec.name
+    sections = {leg.foot: tuple(leg.segments) for leg in spec.legs}
+    feet = []
+    for k, foot in enumerate(spec.feet):
+        if not model.existFrame(foot.frame):
+            names = ", ".join(f.name for f in model.frames if f.name != "universe")
+            raise DescriptionError(
+                source,
+                f"feet[{k}].frame",
+                f"no frame {foot.frame!r} in {spec.urdf} (frames: {names})",
+            )
+        fid = model.getFrameId(foot.frame)
+        chain = _chain_to_root(model, model.frames[fid].parentJoint)
+        if foot.name in sections and len(sections[foot.name]) != len(chain):
+            k_leg = next(i for i, leg in enumerate(spec.legs) if leg.foot == foot.name)
+            raise DescriptionError(
+                source,
+                f"legs[{k_leg}].segments",
+                f"leg {foot.name} has {len(chain)} joints ({', '.join(chain)}), "
+                f"got {len(sections[foot.name])} segments",
+            )
+        feet.append(
+            Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, sections.get(foot.name, ()))
+        )
+    q_stance = pin.neutral(model)
+    for name, value in spec.stance.items():
+        if not model.existJointName(name):
+            raise DescriptionError(source, f"stance.{name}", f"no joint {name!r} in {spec.urdf}")
+        q_stance[model.joints[model.getJointId(name)].idx_q] = spec.angle(value)
+    efforts = {
+        model.names[j]: float(model.effortLimit[model.joints[j].idx_v])
+        for j in range(2, model.njoints)
+        if model.joints[j].nv == 1
+        and 0 < model.effortLimit[model.joints[j].idx_v] < _UNLIMITED_EFFORT
+    }
+    return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source)
+
+
+def _chain_to_root(model: pin.Model, joint_id: int) -> tuple[str, ...]:
+    """Joint names from the first joint below the free-flyer root down to ``joint_id``."""
+    chain = []
+    while joint_id > 1:
+        chain.append(model.names[joint_id])
+        joint_id = model.parents[joint_id]
+    return tuple(reversed(chain))

@@ -1,0 +1,354 @@
+"""Robot descriptions: the modular walking robot of seed 001 and URDF robots with a sidecar.
+
+The models here are the validated form of ``robots/*.yaml``; they are frozen, reject unknown keys
+and check every number once, at load, so the rest of legforce can trust them.
+
+Modular robots (seed 001, sections 2-3): N modules, each a rigid platform carrying two legs; each
+leg a chain of three revolute joints given by standard Denavit-Hartenberg parameters
+``A_j = Rz(theta_j) Tz(d_j) Tx(a_j) Rx(alpha_j)`` with ``theta_j = q_j + theta_offset_j``
+(seed-math 2.2); consecutive modules joined by three revolute inter-module joints (theta7..theta9
+between modules 1 and 2, theta10..theta12 between 2 and 3), also given by DH parameters.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+import pydantic
+
+from legforce.description import Strict
+
+__all__ = [
+    "DHJointSpec",
+    "InertiaSpec",
+    "InterModuleSpec",
+    "LegSpec",
+    "ModularRobotSpec",
+    "ModuleSpec",
+    "PoseSpec",
+    "RobotSpec",
+    "SectionSpec",
+    "SegmentSpec",
+    "UrdfFootSpec",
+    "UrdfLegSpec",
+    "UrdfRobotSpec",
+]
+
+Positive = Annotated[float, pydantic.Field(gt=0, allow_inf_nan=False)]
+Finite = Annotated[float, pydantic.Field(allow_inf_nan=False)]
+Vec3 = tuple[Finite, Finite, Finite]
+SEGMENT_NAMES = ("upper", "middle", "lower")
+
+
+def inertia_tensor(values: tuple[float, ...]) -> np.ndarray:
+    """(3, 3) symmetric inertia from ``[Ixx, Iyy, Izz(, Ixy, Ixz, Iyz)]``."""
+    ixx, iyy, izz = values[:3]
+    ixy, ixz, iyz = values[3:] if len(values) == 6 else (0.0, 0.0, 0.0)
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
+
+
+def _check_inertia(value: tuple[float, ...]) -> tuple[float, ...]:
+    """A physical inertia: positive definite and obeying the triangle inequality."""
+    eig = np.linalg.eigvalsh(inertia_tensor(value))
+    if eig.min() <= 0.0:
+        raise ValueError(f"inertia must be positive definite, eigenvalues {eig.round(12).tolist()}")
+    if eig[0] + eig[1] < eig[2] * (1 - 1e-9):
+        raise ValueError(
+            "inertia violates the triangle inequality (I1 + I2 >= I3): not a physical body"
+        )
+    return value
+
+
+InertiaValues = Annotated[
+    tuple[Finite, Finite, Finite] | tuple[Finite, Finite, Finite, Finite, Finite, Finite],
+    pydantic.AfterValidator(_check_inertia),
+]
+
+
+class PoseSpec(Strict):
+    """A rigid placement: translation ``xyz`` [m], then fixed-axis roll-pitch-yaw ``rpy``."""
+
+    xyz: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="translation [m]")
+    rpy: Vec3 = pydantic.Field(
+        (0.0, 0.0, 0.0), description="roll, pitch, yaw about fixed x, y, z [angle_unit]"
+    )
+
+
+class InertiaSpec(Strict):
+    """Mass properties of a rigid body, in the body's own frame."""
+
+    mass: Positive = pydantic.Field(description="mass [kg]")
+    com: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="centre of mass in the body frame [m]")
+    inertia: InertiaValues = pydantic.Field(
+        description="inertia about the centre of mass, body axes: [Ixx, Iyy, Izz] or "
+        "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] [kg m^2]"
+    )
+
+    def tensor(self) -> np.ndarray:
+        """(3, 3) inertia about the centre of mass [kg m^2]."""
+        return inertia_tensor(self.inertia)
+
+
+class SectionSpec(Strict):
+    """Beam section of a leg segment (Euler-Bernoulli), for the flexibility method.
+
+    Give either the material and geometry ``E, G, I_y, I_z, J`` (optionally ``A``) or the
+    stiffnesses ``EI_y, EI_z, GI_x`` directly (optionally ``EA``). Local axes (architecture.md):
+    x from proximal to distal joint, y the joint axis made perpendicular to x, z = x cross y.
+    """
+
+    E: Positive | None = pydantic.Field(None, description="Young's modulus [Pa]")
+    G: Positive | None = pydantic.Field(None, description="shear modulus [Pa]")
+    I_y: Positive | None = pydantic.Field(None, description="second moment about local y [m^4]")
+    I_z: Positive | None = pydantic.Field(None, description="second moment about local z [m^4]")
+    J: Positive | None = pydantic.Field(None, description="torsion constant [m^4]")
+    A: Positive | None = pydantic.Field(None, description="cross-section area [m^2]")
+    EI_y: Positive | None = pydantic.Field(None, description="bending stiffness about y [N m^2]")
+    EI_z: Positive | None = pydantic.Field(None, description="bending stiffness about z [N m^2]")
+    GI_x: Positive | None = pydantic.Field(None, description="torsional stiffness [N m^2]")
+    EA: Positive | None = pydantic.Field(None, description="axial stiffness [N] (optional)")
+
+    @pydantic.model_validator(mode="after")
+    def _one_complete_set(self) -> SectionSpec:
+        material = {k: getattr(self, k) for k in ("E", "G", "I_y", "I_z", "J")}
+        direct = {k: getattr(self, k) for k in ("EI_y", "EI_z", "GI_x")}
+        has_material = any(v is not None for v in material.values())
+        has_direct = any(v is not None for v in direct.values())
+        if has_material and has_direct:
+            raise ValueError("give either E, G, I_y, I_z, J or EI_y, EI_z, GI_x, not both")
+        chosen = material if has_material else direct
+        missing = [k for k, v in chosen.items() if v is None]
+        if not (has_material or has_direct) or missing:
+            need = ", ".join(missing) if missing else "EI_y, EI_z, GI_x (or E, G, I_y, I_z, J)"
+            raise ValueError(f"incomplete beam section: missing {need}")
+        if self.A is not None and not has_material:
+            raise ValueError("A needs E; with direct stiffnesses give EA instead")
+        if self.EA is not None and self.A is not None:
+            raise ValueError("give either A (with E) or EA, not both")
+        return self
+
+    def stiffness(self) -> dict[str, float | None]:
+        """Effective ``EI_y, EI_z, GI_x`` [N m^2] and ``EA`` [N] (``None`` if not given)."""
+        if self.E is not None:
+            assert self.G and self.I_y and self.I_z and self.J
+            return {
+                "EI_y": self.E * self.I_y,
+                "EI_z": self.E * self.I_z,
+                "GI_x": self.G * self.J,
+                "EA": self.E * self.A if self.A is not None else None,
+            }
+        return {"EI_y": self.EI_y, "EI_z": self.EI_z, "GI_x": self.GI_x, "EA": self.EA}
+
+
+class DHJointSpec(Strict):
+    """A revolute joint by standard Denavit-Hartenberg parameters (seed-math 2.2)."""
+
+    name: str = pydantic.Field(min_length=1, description="joint name (unique in the robot)")
+    a: Finite = pydantic.Field(description="link length along x_j [m]")
+    alpha: Finite = pydantic.Field(description="link twist about x_j [angle_unit]")
+    d: Finite = pydantic.Field(0.0, description="link offset along z_(j-1) [m]")
+    theta_offset: Finite = pydantic.Field(
+        0.0, description="theta_j = q_j + theta_offset [angle_unit]"
+    )
+    limits: tuple[Finite, Finite] = pydantic.Field(description="[min, max] of q_j [angle_unit]")
+    effort: Positive | None = pydantic.Field(None, description="torque limit [N m] (optional)")
+
+    @pydantic.field_validator("limits")
+    @classmethod
+    def _ordered(cls, value: tuple[float, float]) -> tuple[float, float]:
+        if not value[0] < value[1]:
+            raise ValueError(f"limits must be [min, max] with min < max, got {list(value)}")
+        return value
+
+
+class SegmentSpec(SectionSpec):
+    """A leg segment: rigid body of link j (mass properties in DH frame j) and its beam section."""
+
+    name: Literal["upper", "middle", "lower"] = pydantic.Field(description="upper, middle or lower")
+    mass: Positive = pydantic.Field(description="mass [kg]")
+    com: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="centre of mass in DH frame j [m]")
+    inertia: InertiaValues = pydantic.Field(
+        description="inertia about the centre of mass, DH frame j axes [kg m^2]"
+    )
+
+    def body(self) -> InertiaSpec:
+        return InertiaSpec(mass=self.mass, com=self.com, inertia=self.inertia)
+
+
+class LegSpec(Strict):
+    """A 3-revolute leg on a module platform (seed 001: upper, middle, lower elements)."""
+
+    name: str = pydantic.Field(min_length=1, description="leg (and foot) name, e.g. LF")
+    module: str = pydantic.Field(description="name of the module carrying the leg")
+    mount: PoseSpec = pydantic.Field(
+        default_factory=PoseSpec, description="platform frame -> DH frame 0 of the leg (A_0)"
+    )
+    joints: list[DHJointSpec] = pydantic.Field(description="hip, knee, ankle joints")
+    foot: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="foot point in DH frame 3 [m]")
+    segments: list[SegmentSpec] = pydantic.Field(description="upper, middle, lower segments")
+    stance: tuple[Finite, Finite, Finite] = pydantic.Field(
+        description="nominal joint angles q1, q2, q3 of the standing pose [angle_unit]"
+    )
+    mu: Positive | None = pydantic.Field(None, description="foot friction coefficient [-]")
+
+    @pydantic.field_validator("joints")
+    @classmethod
+    def _three_joints(cls, value: list[DHJointSpec]) -> list[DHJointSpec]:
+        if len(value) != 3:
+            raise ValueError(f"a modular leg has exactly 3 joints, got {len(value)}")
+        return value
+
+    @pydantic.field_validator("segments")
+    @classmethod
+    def _three_segments(cls, value: list[SegmentSpec]) -> list[SegmentSpec]:
+        names = tuple(s.name for s in value)
+        if names != SEGMENT_NAMES:
+            raise ValueError(
+                f"segments must be upper, middle, lower in that order, got {list(names)}"
+            )
+        return value
+
+
+class ModuleSpec(Strict):
+    """A module: one rigid platform (the seed's hypothesis: much stiffer than the legs)."""
+
+    name: str = pydantic.Field(min_length=1, description="module name, e.g. M1")
+    platform: InertiaSpec = pydantic.Field(description="platform mass properties (platform frame)")
+    size: Vec3 | None = pydantic.Field(
+        None, description="platform box [length, width, height] [m], for plots"
+    )
+
+
+class InterModuleSpec(Strict):
+    """Three revolute joints between two consecutive modules (theta7..9, theta10..12)."""
+
+    parent: str = pydantic.Field(description="front module")
+    child: str = pydantic.Field(description="rear module")
+    mount: PoseSpec = pydantic.Field(
+        description="parent platform frame -> DH frame of the first joint"
+    )
+    joints: list[DHJointSpec] = pydantic.Field(description="three DH joints")
+    child_mount: PoseSpec = pydantic.Field(
+        description="DH frame of the last joint -> child platform frame"
+    )
+    stance: tuple[Finite, Finite, Finite] = pydantic.Field(
+        (0.0, 0.0, 0.0), description="nominal angles of the three joints [angle_unit]"
+    )
+
+    @pydantic.field_validator("joints")
+    @classmethod
+    def _three_joints(cls, value: list[DHJointSpec]) -> list[DHJointSpec]:
+        if len(value) != 3:
+            raise ValueError(f"modules are joined by exactly 3 joints, got {len(value)}")
+        return value
+
+
+class ModularRobotSpec(Strict):
+    """The modular walking robot of seed 001 (``kind: modular``)."""
+
+    kind: Literal["modular"]
+    name: str = pydantic.Field(min_length=1, description="robot name")
+    description: str = ""
+    provenance: str = pydantic.Field("", description="where the numbers come from")
+    angle_unit: Literal["rad", "deg"] = pydantic.Field(
+        "rad", description="unit of every angle in the file"
+    )
+    foot_mu: Positive = pydantic.Field(0.8, description="foot friction coefficient [-]")
+    modules: list[ModuleSpec] = pydantic.Field(min_length=1, description="modules, front to rear")
+    inter_module: list[InterModuleSpec] = pydantic.Field(
+        default_factory=list, description="joints between consecutive modules"
+    )
+    legs: list[LegSpec] = pydantic.Field(description="two legs per module")
+
+    @pydantic.model_validator(mode="after")
+    def _consistent(self) -> ModularRobotSpec:
+        names = [m.name for m in self.modules]
+        _unique(names, "module")
+        if len(self.inter_module) != len(names) - 1:
+            raise ValueError(
+                f"{len(names)} modules need {len(names) - 1} inter_module entries, "
+                f"got {len(self.inter_module)}"
+            )
+        for k, link in enumerate(self.inter_module):
+            expected = (names[k], names[k + 1])
+            if (link.parent, link.child) != expected:
+                raise ValueError(
+                    f"inter_module[{k}] must join {expected[0]} -> {expected[1]}, "
+                    f"got {link.parent} -> {link.child}"
+                )
+        for k, leg in enumerate(self.legs):
+            if leg.module not in names:
+                raise ValueError(
+                    f"legs[{k}].module {leg.module!r} is not a module ({', '.join(names)})"
+                )
+        for name in names:
+            count = sum(leg.module == name for leg in self.legs)
+            if count != 2:
+                raise ValueError(f"module {name} must carry 2 legs, got {count}")
+        _unique([leg.name for leg in self.legs], "leg")
+        joints = [j.name for leg in self.legs for j in leg.joints]
+        joints += [j.name for link in self.inter_module for j in link.joints]
+        _unique(joints, "joint")
+        return self
+
+    def angle(self, value: float) -> float:
+        """Convert an angle of the file to radians."""
+        return float(np.radians(value)) if self.angle_unit == "deg" else float(value)
+
+
+class UrdfFootSpec(Strict):
+    """A foot of a URDF robot: a frame of the URDF (link or fixed-joint child)."""
+
+    name: str = pydantic.Field(min_length=1, description="foot name, e.g. LF")
+    frame: str = pydantic.Field(min_length=1, description="URDF frame (link) at the foot point")
+    mu: Positive | None = pydantic.Field(None, description="foot friction coefficient [-]")
+
+
+class UrdfLegSpec(Strict):
+    """Optional beam sections of a URDF leg: one per joint of the chain to the foot, root first."""
+
+    foot: str = pydantic.Field(description="the foot this leg ends in")
+    segments: list[SectionSpec] = pydantic.Field(min_length=1, description="sections, hip first")
+
+
+class UrdfRobotSpec(Strict):
+    """Any URDF legged robot with a sidecar naming its feet (``kind: urdf``)."""
+
+    kind: Literal["urdf"]
+    name: str = pydantic.Field(min_length=1, description="robot name")
+    description: str = ""
+    provenance: str = ""
+    urdf: str = pydantic.Field(description="URDF file, relative to this file")
+    angle_unit: Literal["rad", "deg"] = "rad"
+    foot_mu: Positive = pydantic.Field(0.8, description="foot friction coefficient [-]")
+    feet: list[UrdfFootSpec] = pydantic.Field(min_length=1, description="the feet")
+    stance: dict[str, Finite] = pydantic.Field(
+        default_factory=dict, description="joint name -> nominal angle [angle_unit]; others 0"
+    )
+    legs: list[UrdfLegSpec] = pydantic.Field(default_factory=list, description="beam sections")
+
+    @pydantic.model_validator(mode="after")
+    def _consistent(self) -> UrdfRobotSpec:
+        _unique([f.name for f in self.feet], "foot")
+        names = {f.name for f in self.feet}
+        for k, leg in enumerate(self.legs):
+            if leg.foot not in names:
+                raise ValueError(
+                    f"legs[{k}].foot {leg.foot!r} is not a foot ({', '.join(sorted(names))})"
+                )
+        return self
+
+    def angle(self, value: float) -> float:
+        return float(np.radians(value)) if self.angle_unit == "deg" else float(value)
+
+
+RobotSpec = ModularRobotSpec | UrdfRobotSpec
+
+
+def _unique(names: list[str], what: str) -> None:
+    seen: set[str] = set()
+    for name in names:
+        if name in seen:
+            raise ValueError(f"{what} name {name!r} is used twice")
+        seen.add(name)
