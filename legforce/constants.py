@@ -15,5 +15,7 @@ SURFACE_TOL_M = 1e-13
 PLACEMENT_TOL_M = 1e-9
 #: A surface normal whose unnormalised length falls below this is "vanishing".
 NORMAL_VANISH_TOL = 1e-10
+#: Default start height of the vertical search of Surface.height for non-graph surfaces [m].
+HEIGHT_SEARCH_START_Z_M = 2.0
 #: Newton iterations for closest points and inverse kinematics.
 MAX_NEWTON_ITER = 100

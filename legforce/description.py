@@ -17,7 +17,7 @@ import yaml
 
 from legforce.errors import DescriptionError
 
-__all__ = ["Strict", "format_key_path", "load_yaml", "validate"]
+__all__ = ["Strict", "format_key_path", "load_yaml", "load_yaml_text", "validate"]
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 
@@ -84,14 +84,18 @@ def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
         raise DescriptionError(source, "", "file not found") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise DescriptionError(source, "", f"cannot read file ({exc})") from None
+    return load_yaml_text(text, source)
+
+
+def load_yaml_text(text: str, source: str) -> Any:
+    """Parse YAML text safely; ``source`` names it in error messages."""
     try:
-        data = yaml.load(text, Loader=_Loader)
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise DescriptionError(source, "", f"{where}invalid YAML ({problem})") from None
-    return data
 
 
 def format_key_path(loc: tuple[Any, ...]) -> str:

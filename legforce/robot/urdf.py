@@ -65,8 +65,13 @@ def export_urdf(robot: RobotModel) -> str:
     for jid in range(2, model.njoints):
         shortname = model.joints[jid].shortname()
         if shortname not in _AXES:
-            raise InputError(f"export-urdf: joint {model.names[jid]} of type {shortname} is not supported")
-        lo, hi = model.lowerPositionLimit[model.joints[jid].idx_q], model.upperPositionLimit[model.joints[jid].idx_q]
+            raise InputError(
+                f"export-urdf: joint {model.names[jid]} of type {shortname} is not supported"
+            )
+        lo, hi = (
+            model.lowerPositionLimit[model.joints[jid].idx_q],
+            model.upperPositionLimit[model.joints[jid].idx_q],
+        )
         effort = model.effortLimit[model.joints[jid].idx_v]
         velocity = model.velocityLimit[model.joints[jid].idx_v]
         lines += [
@@ -80,7 +85,10 @@ def export_urdf(robot: RobotModel) -> str:
         ]
     link_names = {_link_name(model, j) for j in range(1, model.njoints)}
     for frame in model.frames:
-        if frame.type not in (pin.FrameType.OP_FRAME, pin.FrameType.BODY) or frame.name in link_names:
+        if (
+            frame.type not in (pin.FrameType.OP_FRAME, pin.FrameType.BODY)
+            or frame.name in link_names
+        ):
             continue
         if frame.parentJoint < 1:
             continue

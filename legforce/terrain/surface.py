@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from legforce.constants import GRAVITY_WORLD
+from legforce.constants import GRAVITY_WORLD, HEIGHT_SEARCH_START_Z_M
 from legforce.errors import TerrainError, TerrainInputError
 
 __all__ = [
@@ -172,14 +172,12 @@ class Surface(ABC):
     def height(self, x: float, y: float) -> float:
         """Surface height z(x, y) [m] where the surface is a graph over the xy plane.
 
-        The default is the vertical projection of a point far above; graphs override it.
+        The default projects the point ``(x, y, HEIGHT_SEARCH_START_Z_M)`` vertically (the first
+        crossing below it if it is in the air); graphs override it with their exact height.
         """
-        return float(self.project_vertical(np.array([x, y, self._far_above()]))[2])
+        return float(self.project_vertical(np.array([x, y, HEIGHT_SEARCH_START_Z_M]))[2])
 
     # -- shared -----------------------------------------------------------------------------------
-    def _far_above(self) -> float:
-        return 1e3
-
     def query(self, point_world: Sequence[float] | np.ndarray) -> SurfaceQuery:
         """Closest point, outward normal and signed distance of ``point_world`` (3,) [m]."""
         p = _as_point(point_world)

@@ -1,0 +1,261 @@
+"""Command-line interface: ``legforce <command> ...`` (also ``python cli.py`` and ``python -m legforce``).
+
+Exit codes: 0 success; 1 the analysis says no (infeasible, unstable) or failed; 2 bad input.
+Errors are one line on stderr, never a traceback. JSON goes to stdout, or atomically to ``-o``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import NoReturn
+
+import numpy as np
+
+from legforce import __version__
+from legforce.errors import InputError, LegforceError
+
+__all__ = ["main"]
+
+log = logging.getLogger("legforce")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+class _UsageError(InputError):
+    pass
+
+
+# -- argument helpers ----------------------------------------------------------------------------
+def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        values = ()
+    if len(values) != count or not all(np.isfinite(values)):
+        raise _UsageError(f"{what}: expected {count} comma-separated numbers, got {text!r}")
+    return values
+
+
+def _load_robot(arg: str):  # noqa: ANN202 - RobotModel, imported lazily
+    from legforce.description import load_yaml_text
+    from legforce.robot.load import load_robot, robot_from_dict
+
+    if arg == "-":
+        return robot_from_dict(load_yaml_text(sys.stdin.read(), "<stdin>"), "<stdin>", Path.cwd())
+    return load_robot(arg)
+
+
+def _load_terrain(arg: str):  # noqa: ANN202 - Surface, imported lazily
+    from legforce.description import load_yaml_text
+    from legforce.terrain.load import load_terrain, terrain_from_dict
+
+    if arg == "-":
+        return terrain_from_dict(load_yaml_text(sys.stdin.read(), "<stdin>"), "<stdin>", Path.cwd())
+    return load_terrain(arg)
+
+
+def _guard_output(path: str | None, *inputs: str) -> None:
+    """Refuse to write an output over one of the user's input files."""
+    if path is None or path == "-":
+        return
+    target = Path(path).resolve()
+    for item in inputs:
+        if item and item != "-" and Path(item).is_file() and Path(item).resolve() == target:
+            raise _UsageError(f"-o {path}: refusing to overwrite the input file {item}")
+    if target.is_dir():
+        raise _UsageError(f"-o {path}: is a folder, expected a file name")
+
+
+def _emit(text: str, output: str | None) -> None:
+    from legforce.io import write_atomic
+
+    if output is None or output == "-":
+        sys.stdout.write(text)
+    else:
+        write_atomic(output, text)
+        log.info("wrote %s", output)
+
+
+# -- commands ------------------------------------------------------------------------------------
+def _cmd_list(kind: str, args: argparse.Namespace) -> int:
+    from legforce.description import load_yaml
+    from legforce.library import data_dir, list_shipped
+
+    rows = []
+    for name in list_shipped(kind):
+        try:
+            data = load_yaml(data_dir(kind) / f"{name}.yaml")
+            text = data.get("description", "") if isinstance(data, dict) else ""
+            extra = data.get("kind", "") if isinstance(data, dict) else ""
+        except InputError as exc:
+            text, extra = f"(invalid: {exc})", ""
+        rows.append({"name": name, "kind": extra, "description": text})
+    if args.json:
+        from legforce.io import to_json
+
+        sys.stdout.write(to_json(rows))
+    else:
+        width = max(len(r["name"]) for r in rows)
+        for r in rows:
+            sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}\n")
+    return 0
+
+
+def _cmd_place(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.placement import place
+
+    _guard_output(args.output, args.robot, args.terrain)
+    robot = _load_robot(args.robot)
+    surface = _load_terrain(args.terrain)
+    support = [s.strip() for s in args.support.split(",") if s.strip()] if args.support else None
+    at_xy = _floats(args.at, 2, "--at") if args.at else (0.0, 0.0)
+    placement = place(
+        robot,
+        surface,
+        support=support,
+        at_xy=(at_xy[0], at_xy[1]),
+        yaw_rad=float(np.radians(args.yaw)),
+        base_height_m=args.base_height,
+        keep_joints=args.keep_joints,
+    )
+    if args.json or args.output:
+        _emit(to_json(placement.to_dict()), args.output)
+    else:
+        sys.stdout.write(_placement_table(placement))
+    return 0
+
+
+def _placement_table(placement) -> str:  # noqa: ANN001 - Placement
+    p, R = placement.base_position, placement.base_rotation
+    lines = [
+        f"robot {placement.robot.name} on terrain {placement.surface.name} ({placement.mode})",
+        f"base position [m]  {p[0]: .4f} {p[1]: .4f} {p[2]: .4f}",
+        f"base z axis        {R[0, 2]: .4f} {R[1, 2]: .4f} {R[2, 2]: .4f}",
+        f"residual [m]       {placement.residual_m:.3e}",
+        "",
+        f"{'foot':<6} {'support':<7} {'x [m]':>9} {'y [m]':>9} {'z [m]':>9} "
+        f"{'normal':>24} {'mu':>5} {'distance [m]':>13}",
+    ]
+    for f in placement.feet:
+        c = f.contact
+        normal = " ".join(f"{v: .3f}" for v in c.normal)
+        lines.append(
+            f"{f.name:<6} {'yes' if f.support else 'no':<7} {f.position[0]:>9.4f} "
+            f"{f.position[1]:>9.4f} {f.position[2]:>9.4f} {normal:>24} {f.mu:>5.2f} "
+            f"{c.signed_distance:>13.2e}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_export_urdf(args: argparse.Namespace) -> int:
+    from legforce.robot.urdf import export_urdf
+
+    _guard_output(args.output, args.robot)
+    robot = _load_robot(args.robot)
+    _emit(export_urdf(robot), args.output)
+    return 0
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.schema import robot_schema, terrain_schema
+
+    schema = robot_schema() if args.which == "robot" else terrain_schema()
+    _emit(to_json(schema), args.output)
+    return 0
+
+
+# -- parser --------------------------------------------------------------------------------------
+def _parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="legforce",
+        description="Foot forces, placement and stability of walking robots on real terrain.",
+    )
+    parser.add_argument("--version", action="version", version=f"legforce {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="log progress on stderr")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    for kind, help_text in (
+        ("robots", "list the shipped robots"),
+        ("terrains", "list the shipped terrains"),
+    ):
+        p = sub.add_parser(kind, help=help_text, description=help_text)
+        p.add_argument("--json", action="store_true", help="JSON on stdout")
+        p.set_defaults(
+            func=lambda a, k=("robots" if kind == "robots" else "terrain"): _cmd_list(k, a)
+        )
+
+    p = sub.add_parser(
+        "place",
+        help="put a robot in a stance on a terrain",
+        description="Place the robot's nominal stance on the terrain: footholds are the nominal "
+        "feet projected vertically; the legs reach them by inverse kinematics (or, with "
+        "--keep-joints, the joint angles are kept and the base pose is solved).",
+    )
+    p.add_argument("robot", help="shipped robot name or robot YAML path ('-' reads stdin)")
+    p.add_argument("--terrain", required=True, help="shipped terrain name or terrain YAML path")
+    p.add_argument("--support", help="comma-separated support feet (default: all), e.g. LF,RF,LH")
+    p.add_argument(
+        "--at", metavar="X,Y", help="where the support-feet centroid stands [m] (default 0,0)"
+    )
+    p.add_argument("--yaw", type=float, default=0.0, help="heading of the base [deg] (default 0)")
+    p.add_argument("--base-height", type=float, help="base height above the mean foothold [m]")
+    p.add_argument(
+        "--keep-joints", action="store_true", help="keep joint angles, solve the base pose"
+    )
+    p.add_argument("--json", action="store_true", help="JSON on stdout")
+    p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
+    p.set_defaults(func=_cmd_place)
+
+    p = sub.add_parser("export-urdf", help="write the robot's model as URDF")
+    p.add_argument("robot", help="shipped robot name or robot YAML path")
+    p.add_argument("-o", "--output", required=True, help="URDF file to write ('-' for stdout)")
+    p.set_defaults(func=_cmd_export_urdf)
+
+    p = sub.add_parser("schema", help="JSON Schema of a description format")
+    p.add_argument("which", choices=["robot", "terrain"])
+    p.add_argument("-o", "--output", help="write to this file instead of stdout")
+    p.set_defaults(func=_cmd_schema)
+    return parser
+
+
+def _configure_logging(verbose: bool) -> None:
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("legforce: %(levelname)s: %(message)s"))
+    root = logging.getLogger("legforce")
+    root.handlers[:] = [handler]
+    root.setLevel(logging.INFO if verbose else logging.WARNING)
+    root.propagate = False
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input)."""
+    parser = _parser()
+    args = parser.parse_args(list(argv) if argv is not None else None)
+    _configure_logging(args.verbose)
+    try:
+        return int(args.func(args))
+    except InputError as exc:
+        sys.stderr.write(f"legforce {args.command}: error: {exc}\n")
+        return 2
+    except LegforceError as exc:
+        sys.stderr.write(f"legforce {args.command}: {exc}\n")
+        return 1
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,422 @@
+"""Stance placement: put a robot on a terrain (seed 001, section 3, transformation equations).
+
+Two problems, both solved by Gauss-Newton / Levenberg-Marquardt from a base-pose guess:
+
+* :func:`place_on_terrain` (joint angles given): the 6-DOF base pose ``(p, R)`` such that every
+  support foot lies on the surface, ``sd(p + R b_i) = 0`` with ``b_i`` the foot in the base frame
+  (the seed's ``[xi eta zeta 1]^T = A A_0 A_1 A_2 A_3 r_4``, solved for ``A``).
+* :func:`place_on_footholds` (footholds given): leg inverse kinematics and the base pose together,
+  ``foot_i(q) = target_i``, with base motion weighted so the legs do the reaching.
+
+:func:`place` is the high-level entry point the CLI uses: it derives footholds from the nominal
+stance projected vertically onto the terrain, then solves one of the two problems.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from legforce.constants import MAX_NEWTON_ITER, PLACEMENT_TOL_M
+from legforce.errors import PlacementError, ReachError
+from legforce.robot.model import RobotModel
+from legforce.terrain.surface import ContactFrame, Surface
+
+__all__ = [
+    "FootPlacement",
+    "Placement",
+    "level_rotation",
+    "place",
+    "place_on_footholds",
+    "place_on_terrain",
+    "support_feet",
+]
+
+log = logging.getLogger(__name__)
+
+#: weight of base motion against joint motion in the footholds problem (larger: base moves less)
+_BASE_WEIGHT = 10.0
+#: convergence of the placement iterations [m]
+_SOLVE_TOL_M = 1e-13
+
+
+@dataclass(frozen=True)
+class FootPlacement:
+    """A foot after placement.
+
+    Attributes
+    ----------
+    name
+        Foot name.
+    support
+        Whether the foot is in the support set.
+    position
+        (3,) foot point, world [m].
+    contact
+        Contact frame at the surface point closest to the foot (its ``signed_distance`` is the
+        foot's distance from the surface).
+    mu
+        Friction coefficient of the contact: ``min(foot mu, terrain mu)`` [-].
+    """
+
+    name: str
+    support: bool
+    position: np.ndarray
+    contact: ContactFrame
+    mu: float
+
+    def to_dict(self) -> dict[str, object]:
+        c = self.contact
+        return {
+            "name": self.name,
+            "support": self.support,
+            "point": c.point.tolist(),
+            "foot_position": self.position.tolist(),
+            "normal": c.normal.tolist(),
+            "t1": c.t1.tolist(),
+            "t2": c.t2.tolist(),
+            "mu": self.mu,
+            "signed_distance": c.signed_distance,
+        }
+
+
+@dataclass(frozen=True)
+class Placement:
+    """A robot standing on a terrain.
+
+    Attributes
+    ----------
+    robot, surface
+        What was placed where.
+    q
+        (nq,) Pinocchio configuration (base pose and joint angles).
+    feet
+        Every foot, support or not, in the robot's order.
+    residual_m
+        Largest |signed distance| of a support foot from the surface [m].
+    mode
+        ``"joints"`` (joint angles kept, base pose solved) or ``"footholds"`` (leg IK too).
+    iterations
+        Iterations the solver took.
+    """
+
+    robot: RobotModel
+    surface: Surface
+    q: np.ndarray
+    feet: tuple[FootPlacement, ...]
+    residual_m: float
+    mode: str
+    iterations: int
+
+    @property
+    def support(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.feet if f.support)
+
+    @property
+    def base_position(self) -> np.ndarray:
+        return self.q[:3].copy()
+
+    @property
+    def base_rotation(self) -> np.ndarray:
+        return RobotModel.base_pose(self.q)[1]
+
+    @property
+    def support_contacts(self) -> tuple[FootPlacement, ...]:
+        return tuple(f for f in self.feet if f.support)
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "robot": self.robot.name,
+            "terrain": self.surface.name,
+            "mode": self.mode,
+            "support": list(self.support),
+            "base_position": self.base_position.tolist(),
+            "base_rotation": self.base_rotation.tolist(),
+            "q": self.robot.joint_angles(self.q),
+            "center_of_mass": self.robot.center_of_mass(self.q).tolist(),
+            "mass": self.robot.mass,
+            "feet": [f.to_dict() for f in self.feet],
+            "residual": self.residual_m,
+            "iterations": self.iterations,
+        }
+
+
+# -- inputs --------------------------------------------------------------------------------------
+def support_feet(robot: RobotModel, support: Sequence[str] | None) -> tuple[str, ...]:
+    """Validate a support set (default: every foot): known, distinct names, at least three.
+
+    Raises
+    ------
+    PlacementError
+        Fewer than three support feet, or a foot named twice.
+    UnknownNameError
+        A name that is not a foot of the robot.
+    """
+    names = tuple(robot.foot_names if support is None else support)
+    for name in names:
+        robot.foot(name)
+    if len(set(names)) != len(names):
+        raise PlacementError(f"support set names a foot twice: {', '.join(names)}")
+    if len(names) < 3:
+        raise PlacementError(
+            f"a stance needs at least 3 support feet, got {len(names)} ({', '.join(names) or 'none'})"
+        )
+    return names
+
+
+def level_rotation(gravity: np.ndarray, yaw_rad: float = 0.0) -> np.ndarray:
+    """(3, 3) base rotation with the base z axis opposite to gravity and heading ``yaw_rad``."""
+    up = -np.asarray(gravity, dtype=float) / np.linalg.norm(gravity)
+    tilt = pin.Quaternion.FromTwoVectors(np.array([0.0, 0.0, 1.0]), up).toRotationMatrix()
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    return tilt @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _feet_in_base(robot: RobotModel, q: np.ndarray) -> np.ndarray:
+    """(n_feet, 3) foot points in the base frame for the joint angles of ``q``."""
+    q0 = q.copy()
+    q0[:7] = pin.neutral(robot.model)[:7]
+    return robot.foot_positions(q0)
+
+
+def _so3_exp(omega: np.ndarray) -> np.ndarray:
+    return pin.exp3(omega)
+
+
+# -- joint angles given: base pose only -----------------------------------------------------------
+def place_on_terrain(
+    robot: RobotModel,
+    surface: Surface,
+    q_guess: np.ndarray,
+    support: Sequence[str] | None = None,
+) -> Placement:
+    """Solve the base pose that puts every support foot on the surface, joint angles fixed.
+
+    Gauss-Newton with the minimum-norm step: residuals ``sd_i = sd(p + R b_i)``, Jacobian rows
+    ``[n_i^T, ((R b_i) x n_i)^T]`` for a world-frame twist ``(dp, dtheta)``. With 3 to 5 feet the
+    solution nearest the guess is taken; with 6 or more the feet must be able to touch at once.
+
+    Raises
+    ------
+    ReachError
+        Some support foot cannot touch the surface with these joint angles (names the foot with
+        the largest gap).
+    """
+    names = support_feet(robot, support)
+    index = [robot.foot_names.index(n) for n in names]
+    feet_base = _feet_in_base(robot, q_guess)[index]
+    p, R = RobotModel.base_pose(q_guess)
+    residual = np.full(len(names), np.inf)
+    iterations = 0
+    for iterations in range(1, MAX_NEWTON_ITER + 1):
+        rows, residual = [], np.empty(len(names))
+        for k, b in enumerate(feet_base):
+            arm = R @ b
+            query = surface.query(p + arm)
+            residual[k] = query.signed_distance
+            rows.append(np.concatenate([query.normal, np.cross(arm, query.normal)]))
+        if np.max(np.abs(residual)) < _SOLVE_TOL_M:
+            break
+        step = -np.linalg.lstsq(np.array(rows), residual, rcond=None)[0]
+        p = p + step[:3]
+        R = _so3_exp(step[3:]) @ R
+        if np.linalg.norm(step) < 1e-15:
+            break
+    q = robot.configuration(p, R, None)
+    q[7:] = q_guess[7:]
+    worst = int(np.argmax(np.abs(residual)))
+    if abs(residual[worst]) > PLACEMENT_TOL_M:
+        raise ReachError(
+            names[worst],
+            abs(residual[worst]),
+            f"with the given joint angles the support feet cannot all touch terrain {surface.name}",
+        )
+    return _finish(robot, surface, q, names, "joints", iterations)
+
+
+# -- footholds given: leg IK and base pose together ---------------------------------------------
+def place_on_footholds(
+    robot: RobotModel,
+    surface: Surface,
+    footholds: dict[str, np.ndarray],
+    q_guess: np.ndarray,
+    move_base: bool = True,
+) -> Placement:
+    """Solve leg inverse kinematics and the base pose so each support foot is on its foothold.
+
+    Levenberg-Marquardt on ``foot_i(q) - target_i = 0`` with Pinocchio's foot Jacobians. Only
+    the support legs' own joints move (inter-module and swing-leg joints keep their angles).
+    The legs try alone first; if a foot cannot reach and ``move_base`` is set, the base joins in
+    with its columns scaled by ``1 / _BASE_WEIGHT``. The support set is the keys of ``footholds``.
+
+    Raises
+    ------
+    ReachError
+        A foot cannot reach its foothold (names the foot and the gap in metres).
+    PlacementError
+        The solution puts a joint outside its limits.
+    """
+    names = support_feet(robot, list(footholds))
+    targets = np.array([np.asarray(footholds[n], dtype=float) for n in names])
+    # Legs alone first (base as guessed); the base joins in only where a leg cannot reach.
+    q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
+    if move_base and np.max(gaps) > PLACEMENT_TOL_M:
+        q, gaps, more = _solve_ik(robot, names, targets, q, base_scale=1.0 / _BASE_WEIGHT)
+        iterations += more
+    worst = int(np.argmax(gaps))
+    if gaps[worst] > PLACEMENT_TOL_M:
+        raise ReachError(
+            names[worst], gaps[worst], f"foothold {targets[worst].round(4).tolist()} m"
+        )
+    _check_limits(robot, q)
+    return _finish(robot, surface, q, names, "footholds", iterations)
+
+
+def _solve_ik(
+    robot: RobotModel,
+    names: tuple[str, ...],
+    targets: np.ndarray,
+    q_guess: np.ndarray,
+    base_scale: float,
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Levenberg-Marquardt on foot positions; base columns scaled by ``base_scale`` (0: fixed).
+
+    Returns the configuration, the per-foot gaps [m] and the iteration count.
+    """
+    model, data = robot.model, robot.model.createData()
+    frame_ids = [robot.foot(n).frame_id for n in names]
+    scale = np.zeros(model.nv)
+    scale[:6] = base_scale
+    for name in names:
+        for joint in robot.foot(name).leg_joints:
+            scale[model.joints[model.getJointId(joint)].idx_v] = 1.0
+    q, damping = q_guess.copy(), 1e-6
+
+    def residuals(q: np.ndarray) -> np.ndarray:
+        pin.framesForwardKinematics(model, data, q)
+        return np.array([data.oMf[f].translation for f in frame_ids]) - targets
+
+    r = residuals(q)
+    iterations = 0
+    for iterations in range(1, 4 * MAX_NEWTON_ITER + 1):
+        if np.max(np.linalg.norm(r, axis=1)) < _SOLVE_TOL_M:
+            break
+        pin.computeJointJacobians(model, data, q)
+        frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        jac = np.vstack([pin.getFrameJacobian(model, data, f, frame)[:3] for f in frame_ids])
+        jac = jac * scale
+        lhs = jac @ jac.T + damping * np.eye(jac.shape[0])
+        dq = -scale * (jac.T @ np.linalg.solve(lhs, r.ravel()))
+        q_new = pin.integrate(model, q, dq)
+        r_new = residuals(q_new)
+        if np.sum(r_new**2) < np.sum(r**2):
+            q, r, damping = q_new, r_new, max(damping / 10.0, 1e-14)
+        else:
+            damping *= 10.0
+            if damping > 1e6:
+                break
+    return q, np.linalg.norm(r, axis=1), iterations
+
+
+def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
+    model = robot.model
+    deg = getattr(robot.spec, "angle_unit", "rad") == "deg"
+    for name in robot.joint_names:
+        idx = robot.joint_q_index(name)
+        lo, hi = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
+        if not (lo - 1e-9 <= q[idx] <= hi + 1e-9):
+            conv = np.degrees if deg else (lambda v: v)
+            unit = "deg" if deg else "rad"
+            raise PlacementError(
+                f"joint {name} would be at {conv(q[idx]):.4g} {unit}, outside its limits "
+                f"[{conv(lo):.4g}, {conv(hi):.4g}] {unit}"
+            )
+
+
+def _finish(
+    robot: RobotModel,
+    surface: Surface,
+    q: np.ndarray,
+    support: tuple[str, ...],
+    mode: str,
+    iterations: int,
+) -> Placement:
+    positions = robot.foot_positions(q)
+    feet = []
+    for foot, position in zip(robot.feet, positions, strict=True):
+        contact = surface.contact(position)
+        feet.append(
+            FootPlacement(
+                foot.name, foot.name in support, position, contact, min(foot.mu, contact.mu)
+            )
+        )
+        if foot.name not in support and contact.signed_distance < -PLACEMENT_TOL_M:
+            log.warning(
+                "swing foot %s is %.3g m inside the terrain", foot.name, -contact.signed_distance
+            )
+    residual = max(abs(f.contact.signed_distance) for f in feet if f.support)
+    return Placement(robot, surface, q, tuple(feet), float(residual), mode, iterations)
+
+
+# -- the high-level entry point -----------------------------------------------------------------
+def place(
+    robot: RobotModel,
+    surface: Surface,
+    support: Sequence[str] | None = None,
+    at_xy: tuple[float, float] = (0.0, 0.0),
+    yaw_rad: float = 0.0,
+    base_height_m: float | None = None,
+    keep_joints: bool = False,
+    joint_angles: dict[str, float] | None = None,
+) -> Placement:
+    """Place ``robot`` on ``surface`` from its nominal stance.
+
+    The base starts level (its z axis against gravity) with heading ``yaw_rad``, translated so
+    that the centroid of the support feet lies over ``at_xy``. Footholds are the nominal feet
+    projected vertically onto the terrain; the base is set ``base_height_m`` (default: the nominal
+    stance height) above their mean height. Then either the legs reach the footholds
+    (:func:`place_on_footholds`, default) or, with ``keep_joints``, the joint angles are kept and
+    the base pose is solved (:func:`place_on_terrain`).
+
+    Parameters
+    ----------
+    support
+        Support feet (default all).
+    at_xy
+        Where the support-feet centroid stands, world x, y [m].
+    yaw_rad
+        Heading of the base about the vertical [rad].
+    base_height_m
+        Height of the base origin above the mean foothold height [m]. When given, the base
+        stays there and a foot that cannot reach raises :class:`ReachError`; by default the base
+        may move where a leg cannot reach.
+    keep_joints
+        Keep the joint angles and solve the base pose only.
+    joint_angles
+        Joint name -> angle [rad] overriding the nominal stance.
+    """
+    names = support_feet(robot, support)
+    index = [robot.foot_names.index(n) for n in names]
+    q = robot.configuration(np.zeros(3), np.eye(3), joint_angles)
+    R = level_rotation(surface.gravity, yaw_rad)
+    feet_base = _feet_in_base(robot, q)
+    arms = feet_base @ R.T
+    up = R[:, 2]
+    offset = np.array([at_xy[0], at_xy[1], 0.0]) - np.append(arms[index, :2].mean(axis=0), 0.0)
+    height = float(-(arms[index] @ up).mean()) if base_height_m is None else base_height_m
+    if height <= 0.0:
+        raise PlacementError(f"base height must be positive, got {height:.4g} m")
+    footholds = {}
+    for k, name in zip(index, names, strict=True):
+        xy = arms[k] + offset
+        footholds[name] = np.array([xy[0], xy[1], surface.height(xy[0], xy[1])])
+    mean_z = float(np.mean([f[2] for f in footholds.values()]))
+    base = offset + np.array([0.0, 0.0, mean_z + height])
+    q = robot.configuration(base, R, joint_angles)
+    if keep_joints:
+        return place_on_terrain(robot, surface, q, names)
+    return place_on_footholds(robot, surface, footholds, q, move_base=base_height_m is None)
