@@ -1,4 +1,4 @@
-"""Command-line interface: ``legforce <command> ...`` (also ``python cli.py`` and ``python -m legforce``).
+"""Command-line interface: ``legforce COMMAND ...`` (or ``python cli.py``, ``python -m legforce``).
 
 Exit codes: 0 success; 1 the analysis says no (infeasible, unstable) or failed; 2 bad input.
 Errors are one line on stderr, never a traceback. JSON goes to stdout, or atomically to ``-o``.
@@ -46,7 +46,7 @@ def _floats(text: str, count: int, what: str) -> tuple[float, ...]:
     return values
 
 
-def _load_robot(arg: str):  # noqa: ANN202 - RobotModel, imported lazily
+def _load_robot(arg: str):
     from legforce.description import load_yaml_text
     from legforce.robot.load import load_robot, robot_from_dict
 
@@ -55,7 +55,7 @@ def _load_robot(arg: str):  # noqa: ANN202 - RobotModel, imported lazily
     return load_robot(arg)
 
 
-def _load_terrain(arg: str):  # noqa: ANN202 - Surface, imported lazily
+def _load_terrain(arg: str):
     from legforce.description import load_yaml_text
     from legforce.terrain.load import load_terrain, terrain_from_dict
 
@@ -136,7 +136,7 @@ def _cmd_place(args: argparse.Namespace) -> int:
     return 0
 
 
-def _placement_table(placement) -> str:  # noqa: ANN001 - Placement
+def _placement_table(placement) -> str:
     p, R = placement.base_position, placement.base_rotation
     lines = [
         f"robot {placement.robot.name} on terrain {placement.surface.name} ({placement.mode})",

@@ -44,7 +44,7 @@ _Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_RE, list("-+0123
 
 
 def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = False) -> dict:
-    """Mapping constructor that rejects a key written twice (merge keys ``<<`` may be overridden)."""
+    """Mapping constructor rejecting a key written twice (merge keys ``<<`` may be overridden)."""
     seen: set[Any] = set()
     for key_node, _ in node.value:
         if key_node.tag == "tag:yaml.org,2002:merge":
@@ -90,7 +90,7 @@ def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
 def load_yaml_text(text: str, source: str) -> Any:
     """Parse YAML text safely; ``source`` names it in error messages."""
     try:
-        return yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader derives from SafeLoader
+        return yaml.load(text, Loader=_Loader)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""

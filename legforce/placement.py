@@ -163,7 +163,8 @@ def support_feet(robot: RobotModel, support: Sequence[str] | None) -> tuple[str,
         raise PlacementError(f"support set names a foot twice: {', '.join(names)}")
     if len(names) < 3:
         raise PlacementError(
-            f"a stance needs at least 3 support feet, got {len(names)} ({', '.join(names) or 'none'})"
+            f"a stance needs at least 3 support feet, got {len(names)} "
+            f"({', '.join(names) or 'none'})"
         )
     return names
 
@@ -212,7 +213,7 @@ def place_on_terrain(
     p, R = RobotModel.base_pose(q_guess)
     residual = np.full(len(names), np.inf)
     iterations = 0
-    for iterations in range(1, MAX_NEWTON_ITER + 1):
+    for iterations in range(1, MAX_NEWTON_ITER + 1):  # noqa: B007 - count kept after the loop
         rows, residual = [], np.empty(len(names))
         for k, b in enumerate(feet_base):
             arm = R @ b
@@ -302,7 +303,7 @@ def _solve_ik(
 
     r = residuals(q)
     iterations = 0
-    for iterations in range(1, 4 * MAX_NEWTON_ITER + 1):
+    for iterations in range(1, 4 * MAX_NEWTON_ITER + 1):  # noqa: B007 - count kept
         if np.max(np.linalg.norm(r, axis=1)) < _SOLVE_TOL_M:
             break
         pin.computeJointJacobians(model, data, q)

@@ -193,7 +193,7 @@ def _inertia(body: InertiaSpec) -> pin.Inertia:
     return pin.Inertia(body.mass, np.asarray(body.com, dtype=float), body.tensor())
 
 
-def _pose(pose, spec: ModularRobotSpec) -> np.ndarray:  # noqa: ANN001 - PoseSpec
+def _pose(pose, spec: ModularRobotSpec) -> np.ndarray:
     return pose_matrix(np.asarray(pose.xyz, dtype=float), tuple(spec.angle(a) for a in pose.rpy))
 
 

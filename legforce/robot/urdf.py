@@ -80,7 +80,8 @@ def export_urdf(robot: RobotModel) -> str:
             f"    <child link={quoteattr(_link_name(model, jid))}/>",
             f"    {_origin(model.jointPlacements[jid])}",
             f'    <axis xyz="{_AXES[shortname]}"/>',
-            f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{effort:.17g}" velocity="{velocity:.17g}"/>',
+            f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{effort:.17g}" '
+            f'velocity="{velocity:.17g}"/>',
             "  </joint>",
         ]
     link_names = {_link_name(model, j) for j in range(1, model.njoints)}

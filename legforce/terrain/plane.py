@@ -17,7 +17,7 @@ __all__ = ["Plane", "Spec", "build"]
 
 
 class Spec(TerrainSpecBase):
-    """A plane through ``point``, oriented by ``normal`` or ``slope_deg`` + ``uphill_azimuth_deg``."""
+    """A plane through ``point``, oriented by ``normal`` or by ``slope_deg`` and its azimuth."""
 
     kind: Literal["plane"]
     point: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="a point of the plane [m]")
