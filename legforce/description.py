@@ -152,20 +152,48 @@ def _descend(tp: Any, part: Any) -> Any:
     return None
 
 
+def _field_description(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> str | None:
+    """The ``description`` of the field at ``loc`` (for messages about union-typed values)."""
+    owner: Any = model
+    for part in loc[:-1]:
+        owner = _descend(owner, part)
+        if owner is None:
+            return None
+    owner = _unwrap(owner)
+    if isinstance(owner, type) and issubclass(owner, pydantic.BaseModel):
+        for name, field in owner.model_fields.items():
+            if loc[-1] in (name, field.alias):
+                return field.description
+    return None
+
+
+def _is_union_tag(part: Any) -> bool:
+    return isinstance(part, str) and any(c in part for c in "[], |")
+
+
 def _describe(error: dict[str, Any], model: type[pydantic.BaseModel]) -> tuple[str, str]:
-    loc = tuple(error["loc"])
+    raw_loc = tuple(error["loc"])
     kind = error["type"]
+    got = error.get("input")
+    if any(_is_union_tag(p) for p in raw_loc):
+        loc = raw_loc[: next(i for i, p in enumerate(raw_loc) if _is_union_tag(p))]
+        expected = _field_description(model, loc) or "a value of another form"
+        return format_key_path(loc), f"invalid value {got!r}, expected {expected}"
+    loc = raw_loc
     path = format_key_path(loc)
     if kind == "missing":
+        if loc and isinstance(loc[-1], int):
+            return format_key_path(loc[:-1]), f"too few items (item [{loc[-1]}] is missing)"
         return path, "missing required key"
     if kind == "extra_forbidden":
         allowed = _fields_at(model, loc)
         hint = f" (expected one of: {', '.join(allowed)})" if allowed else ""
         return path, f"unknown key{hint}"
     message = error["msg"]
-    if message.startswith("Value error, "):
-        message = message[len("Value error, ") :]
-    got = error.get("input")
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if message.startswith(prefix):
+            message = message[len(prefix) :]
+    message = message.replace("Input should be", "must be").replace("Tuple should", "must")
     if kind not in ("value_error", "assertion_error") and not isinstance(got, dict | list):
         message += f", got {got!r}"
     return path, message
@@ -190,8 +218,9 @@ def validate(model: type[M], data: Any, source: str) -> M:
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as exc:
-        errors = exc.errors()
-        path, problem = _describe(errors[0], model)
-        if len(errors) > 1:
-            problem += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
+        described = [_describe(error, model) for error in exc.errors()]
+        path, problem = described[0]
+        others = len({p for p, _ in described} - {path})
+        if others:
+            problem += f" (and problems at {others} more key{'s' if others > 1 else ''})"
         raise DescriptionError(source, path, problem) from None

@@ -1,0 +1,36 @@
+"""Shared fixtures: shipped robots and terrains, loaded once per session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from legforce import load_robot, load_terrain
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+@pytest.fixture(scope="session")
+def hexapod():
+    return load_robot("hexapod")
+
+
+@pytest.fixture(scope="session")
+def quadruped():
+    return load_robot("quadruped")
+
+
+@pytest.fixture(scope="session")
+def minipod():
+    return load_robot("minipod")
+
+
+@pytest.fixture(scope="session")
+def flat():
+    return load_terrain("flat")
+
+
+@pytest.fixture(scope="session")
+def slope():
+    return load_terrain("slope-10deg")

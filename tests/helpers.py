@@ -1,0 +1,45 @@
+"""Test helpers: mutated copies of shipped descriptions, and running the CLI in-process."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+from legforce.cli import main
+from legforce.library import data_dir
+
+
+def shipped(kind: str, name: str) -> dict:
+    """A shipped description as plain data (YAML aliases expanded into independent copies)."""
+    data = yaml.safe_load((data_dir(kind) / f"{name}.yaml").read_text())
+    return json.loads(json.dumps(data))  # breaks YAML aliases: every copy independent
+
+
+def write_yaml(path: Path, data: dict) -> Path:
+    path.write_text(json.dumps(data, indent=1))  # JSON is YAML
+    return path
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    """Run ``legforce argv`` in this process; returns (exit code, stdout, stderr)."""
+    try:
+        code = main(list(argv))
+    except SystemExit as exc:  # argparse usage errors
+        code = int(exc.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_installed(*argv: str, stdin: str | None = None) -> subprocess.CompletedProcess:
+    """Run the CLI in a fresh interpreter (``python -m legforce``), as a user would."""
+    return subprocess.run(
+        [sys.executable, "-m", "legforce", *argv],
+        capture_output=True,
+        text=True,
+        input=stdin,
+        timeout=120,
+    )
