@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from helpers import run_cli, shipped, write_yaml
+
 from legforce import DescriptionError, UnknownNameError, load_robot, robot_from_dict
 from legforce.description import load_yaml
 
@@ -129,7 +129,7 @@ def test_urdf_sidecar_errors(tmp_path):
         robot_from_dict(data, "side.yaml", tmp_path)
     data = shipped("robots", "minipod")
     data["urdf"] = "missing.urdf"
-    with pytest.raises(DescriptionError, match="urdf: file .*missing.urdf not found"):
+    with pytest.raises(DescriptionError, match=r"urdf: file .*missing\.urdf not found"):
         robot_from_dict(data, "side.yaml", tmp_path)
 
 

@@ -6,10 +6,10 @@ import json
 
 import numpy as np
 import pytest
+from helpers import run_cli
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from helpers import run_cli
 from legforce import PlacementError, ReachError, UnknownNameError, place, place_on_terrain
 from legforce.library import list_shipped
 from legforce.terrain.plane import Plane, normal_from_slope
@@ -105,7 +105,7 @@ def test_keep_joints_impossible_contact_raises(hexapod, slope):
 def test_support_set_errors(hexapod, flat):
     with pytest.raises(PlacementError, match="at least 3 support feet, got 2"):
         place(hexapod, flat, support=["LF", "RF"])
-    with pytest.raises(UnknownNameError, match="no foot 'XX'.*LF, RF, LM"):
+    with pytest.raises(UnknownNameError, match=r"no foot .XX.*LF, RF, LM"):
         place(hexapod, flat, support=["LF", "RF", "XX"])
     with pytest.raises(PlacementError, match="names a foot twice"):
         place(hexapod, flat, support=["LF", "RF", "LF"])
