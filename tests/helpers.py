@@ -12,6 +12,8 @@ import yaml
 from legforce.cli import main
 from legforce.library import data_dir
 
+ROOT = Path(__file__).resolve().parent.parent
+
 
 def shipped(kind: str, name: str) -> dict:
     """A shipped description as plain data (YAML aliases expanded into independent copies)."""
