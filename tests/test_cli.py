@@ -33,7 +33,9 @@ def test_lists_shipped_names(capsys):
 
 def test_place_json_to_file_atomically(tmp_path, capsys):
     target = tmp_path / "out" / "stance.json"
-    code, out, _ = run_cli(capsys, "place", "quadruped", "--terrain", "slope-10deg", "-o", str(target))
+    code, out, _ = run_cli(
+        capsys, "place", "quadruped", "--terrain", "slope-10deg", "-o", str(target)
+    )
     assert code == 0 and out == ""
     result = json.loads(target.read_text())
     assert result["robot"] == "quadruped" and result["terrain"] == "slope-10deg"
@@ -66,19 +68,40 @@ def test_place_paths_and_stdin(capsys, monkeypatch):
 
 
 def test_support_subset(capsys):
-    code, out, _ = run_cli(capsys, "place", "hexapod", "--terrain", "flat", "--support", "LF,RM,LH", "--json")
+    code, out, _ = run_cli(
+        capsys, "place", "hexapod", "--terrain", "flat", "--support", "LF,RM,LH", "--json"
+    )
     feet = {f["name"]: f["support"] for f in json.loads(out)["feet"]}
-    assert code == 0 and feet == {"LF": True, "RF": False, "LM": False, "RM": True, "LH": True, "RH": False}
+    assert code == 0 and feet == {
+        "LF": True,
+        "RF": False,
+        "LM": False,
+        "RM": True,
+        "LH": True,
+        "RH": False,
+    }
 
 
 @pytest.mark.parametrize(
     ("argv", "needle"),
     [
-        (["place", "octopod", "--terrain", "flat"], "no such robot file or shipped robot name (shipped: hexapod"),
+        (
+            ["place", "octopod", "--terrain", "flat"],
+            "no such robot file or shipped robot name (shipped: hexapod",
+        ),
         (["place", "hexapod", "--terrain", "moon"], "no such terrain file or shipped terrain name"),
-        (["place", "hexapod", "--terrain", "flat", "--support", "LF,RF"], "at least 3 support feet, got 2"),
-        (["place", "hexapod", "--terrain", "flat", "--base-height", "0.5"], "cannot reach its foothold: gap 0.178"),
-        (["place", "hexapod", "--terrain", "flat", "--at", "1;2"], "--at: expected 2 comma-separated numbers"),
+        (
+            ["place", "hexapod", "--terrain", "flat", "--support", "LF,RF"],
+            "at least 3 support feet, got 2",
+        ),
+        (
+            ["place", "hexapod", "--terrain", "flat", "--base-height", "0.5"],
+            "cannot reach its foothold: gap 0.178",
+        ),
+        (
+            ["place", "hexapod", "--terrain", "flat", "--at", "1;2"],
+            "--at: expected 2 comma-separated numbers",
+        ),
         (["place", "hexapod", "--terrain", "flat", "--support", "LF,RF,QQ"], "no foot 'QQ'"),
         (["place", "hexapod"], "the following arguments are required: --terrain"),
     ],
@@ -103,7 +126,9 @@ def test_root_shim_behaves_like_the_command():
     assert json.loads(result.stdout)["robot"] == "quadruped"
 
 
-@pytest.mark.skipif(shutil.which("legforce") is None, reason="legforce console script not installed")
+@pytest.mark.skipif(
+    shutil.which("legforce") is None, reason="legforce console script not installed"
+)
 def test_installed_console_script():
     result = subprocess.run(
         ["legforce", "place", "hexapod", "--terrain", "slope-10deg", "--json"],

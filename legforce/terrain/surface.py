@@ -13,7 +13,6 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq
 
 from legforce.constants import GRAVITY_WORLD, HEIGHT_SEARCH_START_Z_M
 from legforce.errors import TerrainError, TerrainInputError
@@ -231,6 +230,8 @@ class Surface(ABC):
         TerrainInputError
             The vertical line does not meet the surface within ``max_travel_m``.
         """
+        from scipy.optimize import brentq  # lazy: scipy.optimize costs ~0.35 s to import
+
         p = _as_point(point_world)
         f = self._vertical_function() or self.signed_distance
 
