@@ -56,7 +56,7 @@ def main() -> None:
             wall, rss = cli_end_to_end(terrain)
             rows[terrain].update({"cli_wall_s": wall, "cli_peak_rss_mb": rss})
     result = {
-        "machine": f"{platform.machine()} {platform.python_implementation()} {platform.python_version()}",
+        "machine": f"{platform.machine()} Python {platform.python_version()}",
         "date": time.strftime("%Y-%m-%d"),
         "hexapod": rows,
     }

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-
 from helpers import ROOT, run_cli, run_installed, shipped, write_yaml
+
 from legforce.description import load_yaml
 from legforce.library import data_dir, list_shipped
 
@@ -46,7 +46,7 @@ def test_place_json_to_file_atomically(tmp_path, capsys):
 def test_place_refuses_to_overwrite_its_input(tmp_path, capsys):
     robot = write_yaml(tmp_path / "robot.yaml", shipped("robots", "quadruped"))
     before = robot.read_text()
-    code, out, err = run_cli(
+    code, _, err = run_cli(
         capsys, "place", str(robot), "--terrain", "flat", "--json", "-o", str(robot)
     )
     assert code == 2 and "refusing to overwrite the input file" in err
