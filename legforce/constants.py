@@ -17,3 +17,14 @@ PLACEMENT_TOL_M = 1e-9
 NORMAL_VANISH_TOL = 1e-10
 #: Newton iterations for closest points and inverse kinematics.
 MAX_NEWTON_ITER = 100
+
+#: Below this distance [m] a query point counts as lying on a stair edge or corner, and the
+#: normal there falls back to the bisector of the two faces that meet.
+EDGE_NORMAL_TOL_M = 1e-12
+#: Candidate triangles of a mesh whose distance exceeds the smallest by less than this [m] are
+#: tied; the tie is broken by the rule documented in :mod:`legforce.terrain.mesh`.
+MESH_TIE_TOL_M = 1e-12
+#: Barycentric slack of the vertical ray-triangle test of a mesh [-].
+MESH_BARYCENTRIC_TOL = 1e-12
+#: Fewest grid points per axis of a height map (bicubic interpolation needs 4).
+HEIGHTMAP_MIN_POINTS = 4

@@ -1,0 +1,448 @@
+"""Straight stairs: treads, risers and (optionally rounded) nosings, exact closest points.
+
+Geometry (profile plane)
+------------------------
+The stair is described in the vertical plane of the climbing direction by two coordinates,
+``s`` (along the climbing direction from ``origin`` [m]) and ``z`` (up from ``origin`` [m]). With
+riser height ``h``, tread length ``t``, ``N`` steps, first riser at ``s_0 = start`` and nosing
+radius ``r``, riser ``k`` (``k = 0 .. N-1``) stands at ``s_k = s_0 + k t`` from ``z = k h`` to
+``z = (k + 1) h``. Tread ``0`` is the lower floor ``z = 0`` for ``s <= s_0``, tread ``k``
+(``1 <= k <= N - 1``) is ``z = k h`` for ``s_{k-1} <= s <= s_k`` and tread ``N`` is the top landing
+``z = N h`` for ``s >= s_{N-1}``, unbounded. The solid lies below and behind the profile. The
+convex edge at the top of each riser is rounded by a quarter circle of radius ``r`` (centre
+``(s_k + r, (k + 1) h - r)``) when ``r > 0``; the concave corner at the foot of each riser stays
+sharp.
+
+Outward normals (profile plane): treads ``(0, 1)``; risers ``(-1, 0)`` (horizontal, facing down the
+stairs); nosing arcs radial; at a sharp convex edge (``r = 0``) the closest point is the edge and
+the normal is the gradient of the distance field, the unit vector from the edge to the query
+point; at a concave corner approached from inside the solid, the unit vector from the query point
+to the corner. A query point on an edge or corner itself gets the bisector ``(-1, 1) / sqrt(2)``.
+
+The closest point is exact: every face (segment), arc and corner is tested with its Voronoi
+condition and the nearest admissible one wins (faces win exact ties, so normals are exact on
+faces). The stair is extruded across the climbing direction, infinitely by default, or over
+``|w| <= width / 2`` (``w`` across, to the left of the climbing direction), in which case the
+floor ``z = 0`` continues beside the block and the block has vertical side walls.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pydantic
+
+from legforce.constants import EDGE_NORMAL_TOL_M
+from legforce.errors import DescriptionError, TerrainInputError
+from legforce.terrain.spec import TerrainSpecBase, Vec3
+from legforce.terrain.surface import Surface, SurfaceQuery
+
+__all__ = ["ProfileQuery", "Spec", "StairProfile", "Stairs", "build"]
+
+FeatureKind = Literal["tread", "riser", "nosing", "edge", "corner", "end"]
+
+_UP_2D = np.array([0.0, 1.0])
+_RISER_NORMAL_2D = np.array([-1.0, 0.0])
+_BISECTOR_2D = np.array([-1.0, 1.0]) / np.sqrt(2.0)
+
+
+class Spec(TerrainSpecBase):
+    """Keys of a ``stairs`` terrain file."""
+
+    kind: Literal["stairs"]
+    riser_height: float = pydantic.Field(gt=0, allow_inf_nan=False, description="riser [m]")
+    tread_length: float = pydantic.Field(gt=0, allow_inf_nan=False, description="tread [m]")
+    steps: int = pydantic.Field(ge=1, description="number of risers")
+    start: float = pydantic.Field(
+        0.0, allow_inf_nan=False, description="distance of the first riser from origin [m]"
+    )
+    nosing_radius: float = pydantic.Field(
+        0.0, ge=0, allow_inf_nan=False, description="radius of the rounded edges, 0 = sharp [m]"
+    )
+    uphill_azimuth_deg: float = pydantic.Field(
+        0.0, allow_inf_nan=False, description="climbing direction, from +x towards +y [deg]"
+    )
+    origin: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="a point of the lower floor [m]")
+    width: float | None = pydantic.Field(
+        None, gt=0, description="extent across the climbing direction [m]; none = infinite"
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _nosing_fits(self) -> Spec:
+        limit = min(self.riser_height, self.tread_length)
+        if self.nosing_radius >= limit:
+            raise ValueError(
+                f"nosing_radius {self.nosing_radius:g} m must be smaller than "
+                f"min(riser_height, tread_length) = {limit:g} m"
+            )
+        return self
+
+
+@dataclass(frozen=True)
+class ProfileQuery:
+    """Closest point of the stair profile to a point of the (s, z) plane.
+
+    Attributes
+    ----------
+    point
+        (2,) closest profile point ``(s, z)`` [m].
+    normal
+        (2,) outward unit normal ``(n_s, n_z)`` there (see the module notes at edges).
+    signed_distance
+        Distance [m], positive in the air.
+    feature
+        ``"tread"``, ``"riser"``, ``"nosing"`` (arc), ``"edge"`` (sharp convex edge) or
+        ``"corner"`` (concave corner at the foot of a riser).
+    index
+        Index of the tread (0 = lower floor, ``steps`` = top landing) or of the riser, nosing,
+        edge or corner (that of the riser it belongs to).
+    """
+
+    point: np.ndarray
+    normal: np.ndarray
+    signed_distance: float
+    feature: FeatureKind
+    index: int
+
+
+@dataclass(frozen=True)
+class StairProfile:
+    """The stair profile as 2-D geometry in the (s, z) plane; see the module notes.
+
+    Attributes
+    ----------
+    riser_height_m, tread_length_m
+        ``h`` and ``t`` [m].
+    steps
+        Number of risers ``N``.
+    start_m
+        ``s`` of the first riser [m].
+    nosing_radius_m
+        ``r`` [m], 0 for sharp edges.
+    """
+
+    riser_height_m: float
+    tread_length_m: float
+    steps: int
+    start_m: float = 0.0
+    nosing_radius_m: float = 0.0
+
+    # -- faces by index -----------------------------------------------------------------------
+    def riser_s(self, k: int) -> float:
+        """``s`` of riser ``k`` [m]."""
+        self._check_index(k, self.steps - 1, "riser")
+        return self.start_m + k * self.tread_length_m
+
+    def riser(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(2,) bottom and (2,) top corner points ``(s, z)`` of the flat part of riser ``k``.
+
+        The top is the sharp edge (``r = 0``) or where the nosing arc begins.
+        """
+        s_k = self.riser_s(k)
+        h, r = self.riser_height_m, self.nosing_radius_m
+        return np.array([s_k, k * h]), np.array([s_k, (k + 1) * h - r])
+
+    def tread(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(2,) start and (2,) end points ``(s, z)`` of the flat part of tread ``k``.
+
+        Tread 0 (the floor) starts at ``s = -inf``; tread ``steps`` (the landing) ends at
+        ``s = +inf``. The start of treads ``k >= 1`` is where the nosing arc ends.
+        """
+        self._check_index(k, self.steps, "tread")
+        z = k * self.riser_height_m
+        s_from = -np.inf if k == 0 else self.riser_s(k - 1) + self.nosing_radius_m
+        s_to = np.inf if k == self.steps else self.riser_s(k)
+        return np.array([s_from, z]), np.array([s_to, z])
+
+    def nosing_center(self, k: int) -> np.ndarray:
+        """(2,) centre ``(s, z)`` of the nosing arc of riser ``k`` (the edge itself if r = 0)."""
+        r = self.nosing_radius_m
+        return np.array([self.riser_s(k) + r, (k + 1) * self.riser_height_m - r])
+
+    def profile_segments(self) -> list[tuple[str, int, np.ndarray, np.ndarray, np.ndarray]]:
+        """The flat faces in order along the profile.
+
+        Returns
+        -------
+        list of ``(feature, index, start (2,), end (2,), outward normal (2,))``; the floor starts
+        and the landing ends at infinity. Nosing arcs (if any) join each riser's top to the next
+        tread's start: see :meth:`profile_arcs`.
+        """
+        out: list[tuple[str, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        for k in range(self.steps + 1):
+            a, b = self.tread(k)
+            out.append(("tread", k, a, b, _UP_2D.copy()))
+            if k < self.steps:
+                a, b = self.riser(k)
+                out.append(("riser", k, a, b, _RISER_NORMAL_2D.copy()))
+        return out
+
+    def profile_arcs(self) -> list[tuple[int, np.ndarray, float]]:
+        """Nosing arcs as ``(riser index, centre (2,), radius [m])``; quarter circles from angle
+        pi (on the riser) to pi/2 (on the tread). Empty for sharp edges."""
+        if self.nosing_radius_m == 0.0:
+            return []
+        return [(k, self.nosing_center(k), self.nosing_radius_m) for k in range(self.steps)]
+
+    def tread_height(self, s: float) -> float:
+        """Step function: height of the tread above ``s`` [m]; at a riser ``s`` the upper tread."""
+        risers_s = [self.riser_s(k) for k in range(self.steps)]
+        return int(np.searchsorted(risers_s, s, side="right")) * self.riser_height_m
+
+    def surface_height(self, s: float) -> float:
+        """Top of the profile above ``s`` [m] (the tread, or the nosing arc near an edge).
+
+        At a riser ``s`` the vertical line contains the riser; this returns its top: the upper
+        tread height for a sharp edge, the start of the nosing arc (``(k+1) h - r``) otherwise.
+        """
+        z = self.tread_height(s)
+        r = self.nosing_radius_m
+        if r > 0.0 and s >= self.start_m:
+            k = round(z / self.riser_height_m) - 1
+            c = self.nosing_center(k)
+            if s < c[0]:
+                z = float(c[1] + np.sqrt(max(r * r - (s - c[0]) ** 2, 0.0)))
+        return z
+
+    # -- closest point ---------------------------------------------------------------------------
+    def query_2d(self, s: float, z: float) -> ProfileQuery:
+        """Closest profile point, outward normal and signed distance of ``(s, z)`` [m]."""
+        return self._closest(float(s), float(z), include_floor=True)
+
+    def signed_distance_2d(self, s: float, z: float) -> float:
+        """Signed distance [m] of ``(s, z)`` from the profile, positive in the air."""
+        return self.query_2d(s, z).signed_distance
+
+    def _closest(self, s: float, z: float, include_floor: bool) -> ProfileQuery:
+        """Nearest admissible feature (Voronoi test per feature; faces first on exact ties).
+
+        With ``include_floor=False`` the floor and the corner at the foot of riser 0 are left
+        out and the foot of riser 0 is a free end (feature ``"end"``); the distance is then
+        unsigned (used for the side walls of a finite-width stair).
+        """
+        best: ProfileQuery | None = None
+        for candidate in self._candidates(s, z, include_floor):
+            if best is None or abs(candidate.signed_distance) < abs(best.signed_distance):
+                best = candidate
+        assert best is not None  # the features cover the whole plane
+        return ProfileQuery(
+            best.point, best.normal, float(best.signed_distance), best.feature, best.index
+        )
+
+    def _candidates(self, s: float, z: float, include_floor: bool):
+        h, r = self.riser_height_m, self.nosing_radius_m
+        p = np.array([s, z])
+        # faces: treads (horizontal) and risers (vertical), exact closest points
+        for k in range(0 if include_floor else 1, self.steps + 1):
+            a, b = self.tread(k)
+            if a[0] <= s <= b[0]:
+                yield ProfileQuery(np.array([s, a[1]]), _UP_2D.copy(), z - a[1], "tread", k)
+        for k in range(self.steps):
+            a, b = self.riser(k)
+            if a[1] <= z <= b[1]:
+                yield ProfileQuery(
+                    np.array([a[0], z]), _RISER_NORMAL_2D.copy(), a[0] - s, "riser", k
+                )
+        # nosing arcs, or sharp convex edges
+        for k in range(self.steps):
+            c = self.nosing_center(k)
+            v = p - c
+            dist = float(np.hypot(v[0], v[1]))
+            if v[0] > 0.0 or v[1] < 0.0:
+                continue  # outside the quarter's angular range [pi/2, pi]
+            if r > 0.0:
+                n = v / dist if dist > 0.0 else _BISECTOR_2D.copy()
+                yield ProfileQuery(c + r * n, n, dist - r, "nosing", k)
+            else:
+                n = v / dist if dist > EDGE_NORMAL_TOL_M else _BISECTOR_2D.copy()
+                yield ProfileQuery(c.copy(), n, dist, "edge", k)
+        # concave corners at the feet of the risers (closest only from inside the solid)
+        for k in range(0 if include_floor else 1, self.steps):
+            c = np.array([self.riser_s(k), k * h])
+            v = p - c
+            if v[0] >= 0.0 and v[1] <= 0.0:
+                dist = float(np.hypot(v[0], v[1]))
+                n = -v / dist if dist > EDGE_NORMAL_TOL_M else _BISECTOR_2D.copy()
+                yield ProfileQuery(c, n, -dist, "corner", k)
+        if not include_floor:
+            c = np.array([self.start_m, 0.0])
+            v = p - c
+            if v[1] <= 0.0:
+                dist = float(np.hypot(v[0], v[1]))
+                n = v / dist if dist > EDGE_NORMAL_TOL_M else _BISECTOR_2D.copy()
+                yield ProfileQuery(c, n, dist, "end", 0)
+
+    def _check_index(self, k: int, k_max: int, what: str) -> None:
+        if not 0 <= k <= k_max:
+            raise IndexError(f"{what} index {k} out of range 0..{k_max}")
+
+
+@dataclass(frozen=True, kw_only=True)
+class Stairs(Surface):
+    """Straight stairs extruded across the climbing direction.
+
+    Attributes
+    ----------
+    profile
+        The 2-D profile (riser, tread, steps, start, nosing radius).
+    origin
+        (3,) world point of the lower floor from which ``s`` and ``z`` are measured [m].
+    along_unit
+        (3,) horizontal unit vector of the climbing direction (``s`` axis), world.
+    width_m
+        Extent across [m] (``inf``: infinite), centred on ``origin``.
+    """
+
+    profile: StairProfile
+    origin: np.ndarray
+    along_unit: np.ndarray
+    width_m: float = np.inf
+    across_unit: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        u = self.along_unit
+        object.__setattr__(self, "across_unit", np.array([-u[1], u[0], 0.0]))
+
+    # -- frames ----------------------------------------------------------------------------------
+    def to_profile(self, point_world: np.ndarray) -> tuple[float, float, float]:
+        """``(s, w, z)`` profile coordinates [m] of a (3,) world point (w across, to the left)."""
+        d = np.asarray(point_world, dtype=float) - self.origin
+        return float(d.dot(self.along_unit)), float(d.dot(self.across_unit)), float(d[2])
+
+    def to_world(self, s: float, w: float, z: float) -> np.ndarray:
+        """(3,) world point of profile coordinates ``(s, w, z)`` [m]."""
+        return self.origin + s * self.along_unit + w * self.across_unit + np.array([0, 0, z])
+
+    def normal_to_world(self, normal_sz: np.ndarray, n_w: float = 0.0) -> np.ndarray:
+        """(3,) world vector of a profile-plane vector ``(n_s, n_z)`` plus an across part."""
+        return (
+            normal_sz[0] * self.along_unit + n_w * self.across_unit + np.array([0, 0, normal_sz[1]])
+        )
+
+    # -- 2-D API for planar mechanisms -------------------------------------------------------
+    def profile_query_2d(self, s: float, z: float) -> ProfileQuery:
+        """Closest point in the (s, z) plane (``s`` along the climbing direction, ``z`` up from
+        ``origin``, both [m]); see :meth:`StairProfile.query_2d`."""
+        return self.profile.query_2d(s, z)
+
+    def profile_segments(self) -> list[tuple[str, int, np.ndarray, np.ndarray, np.ndarray]]:
+        """Flat faces of the profile in (s, z); see :meth:`StairProfile.profile_segments`."""
+        return self.profile.profile_segments()
+
+    # -- Surface protocol ---------------------------------------------------------------------
+    def _query(self, point_world: np.ndarray) -> SurfaceQuery:
+        s, w, z = self.to_profile(point_world)
+        if np.isinf(self.width_m):
+            q = self.profile.query_2d(s, z)
+            return SurfaceQuery(
+                self.to_world(q.point[0], w, q.point[1]),
+                self.normal_to_world(q.normal),
+                q.signed_distance,
+            )
+        return self._query_finite(s, w, z)
+
+    def height(self, x: float, y: float) -> float:
+        """Top of the surface above ``(x, y)`` [m]; see :meth:`StairProfile.surface_height`.
+
+        Beside a finite-width stair this is the floor height.
+        """
+        s, w, _ = self.to_profile(np.array([x, y, self.origin[2]]))
+        if abs(w) > 0.5 * self.width_m:
+            return float(self.origin[2])
+        return float(self.origin[2] + self.profile.surface_height(s))
+
+    def project_vertical(self, point_world, max_travel_m: float = 50.0) -> np.ndarray:
+        """Point where the vertical line through ``point_world`` meets the top of the surface.
+
+        A point on a riser (the vertical line runs along it) is returned unchanged.
+        """
+        p = np.asarray(point_world, dtype=float)
+        if abs(self.signed_distance(p)) <= EDGE_NORMAL_TOL_M:
+            return p.copy()
+        z = self.height(float(p[0]), float(p[1]))
+        if abs(z - p[2]) > max_travel_m:
+            raise TerrainInputError(
+                f"terrain {self.name}: the vertical line through x={p[0]:.4g}, y={p[1]:.4g} m "
+                f"does not meet the surface within {max_travel_m:g} m"
+            )
+        return np.array([p[0], p[1], z])
+
+    # -- finite width -------------------------------------------------------------------------
+    def _query_finite(self, s: float, w: float, z: float) -> SurfaceQuery:
+        """Closest point on floor, stair faces and side walls of a block of width ``width_m``."""
+        half = 0.5 * self.width_m
+        side = 1.0 if w >= 0.0 else -1.0
+        w_clamped = min(max(w, -half), half)
+        q_full = self.profile.query_2d(s, z)
+        inside = z < 0.0 or (abs(w) <= half and q_full.signed_distance < 0.0)
+        in_block_2d = z >= 0.0 and s >= self.profile.start_m and q_full.signed_distance <= 0.0
+        in_footprint = s > self.profile.start_m and abs(w) < half
+        # (point (3,) in (s, w, z), face normal (3,) in (s, w, z) or None for edges)
+        candidates: list[tuple[np.ndarray, np.ndarray | None]] = []
+        # floor beside and in front of the block
+        if not in_footprint:
+            candidates.append((np.array([s, w, 0.0]), np.array([0.0, 0.0, 1.0])))
+        else:
+            candidates.append((np.array([self.profile.start_m, w, 0.0]), None))
+            candidates.append((np.array([s, side * half, 0.0]), None))
+        # stair faces (treads, risers, nosings) within the width
+        q_block = self.profile._closest(s, z, include_floor=False)
+        n_sz = q_block.normal if abs(w) <= half and q_block.feature != "end" else None
+        candidates.append(
+            (
+                np.array([q_block.point[0], w_clamped, q_block.point[1]]),
+                None if n_sz is None else np.array([n_sz[0], 0.0, n_sz[1]]),
+            )
+        )
+        # side walls
+        if in_block_2d:
+            candidates.append((np.array([s, side * half, z]), np.array([0.0, side, 0.0])))
+        else:
+            bottom_s = max(s, self.profile.start_m)
+            bottom = np.array([bottom_s, side * half, 0.0])
+            upper = np.array([q_block.point[0], side * half, q_block.point[1]])
+            candidates.append((bottom, None))
+            candidates.append((upper, None))
+        p_sz = np.array([s, w, z])
+        dists = [float(np.linalg.norm(p_sz - c)) for c, _ in candidates]
+        best = min(range(len(candidates)), key=lambda i: (dists[i], candidates[i][1] is None))
+        c_swz, n_face = candidates[best]
+        sign = -1.0 if inside else 1.0
+        if n_face is not None:
+            n_swz = n_face
+            dot = float((p_sz - c_swz).dot(n_face))
+            sign = 1.0 if dot > 0.0 else (-1.0 if dot < 0.0 else sign)
+        elif dists[best] > EDGE_NORMAL_TOL_M:
+            n_swz = sign * (p_sz - c_swz) / dists[best]
+        else:
+            faces = [n for (c, n), d in zip(candidates, dists, strict=True) if n is not None]
+            n_swz = np.sum(faces, axis=0) if faces else np.array([0.0, side, 1.0])
+            n_swz = n_swz / np.linalg.norm(n_swz)
+        point = self.to_world(*c_swz)
+        normal = self.normal_to_world(np.array([n_swz[0], n_swz[2]]), n_swz[1])
+        return SurfaceQuery(point, normal / np.linalg.norm(normal), sign * dists[best])
+
+
+def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> Stairs:
+    """Build a :class:`Stairs` from a validated ``stairs`` spec."""
+    del source_dir
+    if spec.width is not None and not np.isfinite(spec.width):
+        raise DescriptionError(source, "width", "must be finite (leave it out for infinite)")
+    a = np.radians(spec.uphill_azimuth_deg)
+    profile = StairProfile(
+        riser_height_m=spec.riser_height,
+        tread_length_m=spec.tread_length,
+        steps=spec.steps,
+        start_m=spec.start,
+        nosing_radius_m=spec.nosing_radius,
+    )
+    return Stairs(
+        **spec.common(default_name),
+        profile=profile,
+        origin=np.asarray(spec.origin, dtype=float),
+        along_unit=np.array([np.cos(a), np.sin(a), 0.0]),
+        width_m=np.inf if spec.width is None else float(spec.width),
+    )
