@@ -193,12 +193,22 @@ def test_sharp_edge_normal_is_distance_gradient_and_bisector_on_the_edge():
     assert q.feature == "edge"
     assert np.allclose(q.point, edge)
     assert np.allclose(q.normal, offset / np.linalg.norm(offset), atol=1e-15)
-    on_edge = surface.profile_query_2d(*edge)
-    assert on_edge.signed_distance == 0.0
-    # on the edge a face wins the exact tie; nudged into the edge's Voronoi region, the bisector
-    nudged = surface.profile_query_2d(S0 - 1e-14, H + 1e-14)
-    assert nudged.feature == "edge"
-    assert np.allclose(nudged.normal, np.array([-1.0, 1.0]) / np.sqrt(2.0))
+    bisector = np.array([-1.0, 1.0]) / np.sqrt(2.0)
+    for k in range(N):
+        for corner, feature, sign in (
+            (np.array([S0 + k * T, (k + 1) * H]), "edge", 1.0),
+            (np.array([S0 + k * T, k * H]), "corner", -1.0),
+        ):
+            on_vertex = surface.profile_query_2d(*corner)
+            assert on_vertex.feature == feature and on_vertex.index == k
+            assert on_vertex.signed_distance == 0.0
+            assert np.allclose(on_vertex.normal, bisector)
+            # off the vertex inside its Voronoi region: the distance gradient
+            off = corner + sign * 0.01 * np.array([-0.6, 0.8])
+            q = surface.profile_query_2d(*off)
+            assert q.feature == feature
+            assert np.allclose(q.normal, [-0.6, 0.8], atol=1e-14)
+            assert q.signed_distance == pytest.approx(sign * 0.01, abs=1e-15)
 
 
 def test_contact_frame_orthonormal_right_handed():
@@ -265,6 +275,48 @@ def test_finite_width_block_sign_and_closest_point():
     assert surface.height(1.5, 0.9) == 0.0
     q = surface.query([1.5, 0.6, 0.3])
     assert np.allclose(q.normal, [0.0, 1.0, 0.0]) and q.signed_distance == pytest.approx(0.1)
+
+
+def sample_finite_width_surface(p: np.ndarray, half: float, spacing: float) -> np.ndarray:
+    """(m, 3) points on floor, stair faces and side walls of the finite stair near ``p``."""
+    window = 0.3
+    axis = np.arange(-window, window + spacing, spacing)
+    s_grid, w_grid, z_grid = p[0] + axis, p[1] + axis, p[2] + axis
+    ss, ww = np.meshgrid(s_grid, w_grid)
+    in_footprint = (ss > S0) & (np.abs(ww) < half)
+    floor = np.column_stack([ss[~in_footprint], ww[~in_footprint], 0 * ss[~in_footprint]])
+    profile = sample_profile(R)
+    near = np.all(np.abs(profile - p[[0, 2]]) <= window, axis=1)
+    profile = profile[near][:: max(int(spacing / SAMPLE_SPACING_M), 1)]
+    w_faces = w_grid[np.abs(w_grid) <= half]
+    faces = np.array([(a, w, b) for a, b in profile for w in w_faces]).reshape(-1, 3)
+    ss, zz = np.meshgrid(s_grid, z_grid)
+    block = np.array(
+        [
+            a >= S0 and b >= 0 and reference_inside(a, b, R)
+            for a, b in zip(ss.ravel(), zz.ravel(), strict=True)
+        ]
+    )
+    walls = [
+        np.column_stack([ss.ravel()[block], np.full(block.sum(), side * half), zz.ravel()[block]])
+        for side in (-1.0, 1.0)
+    ]
+    return np.vstack([floor, faces, *walls])
+
+
+def test_finite_width_closest_point_against_dense_sampling():
+    width, spacing = 1.0, 4e-3
+    surface = make_stairs(width=width)
+    rng = np.random.default_rng(8)
+    lo, hi = np.array([0.3, 0.2, -0.1]), np.array([1.6, 0.8, 0.6])
+    for p in lo + (hi - lo) * rng.random((15, 3)):
+        q = surface.query(p)
+        samples = sample_finite_width_surface(p, width / 2, spacing)
+        sampled = np.min(np.linalg.norm(samples - p, axis=1))
+        if sampled > 0.25:
+            continue  # the window may not hold the closest point
+        assert abs(q.signed_distance) <= sampled + 1e-12
+        assert abs(q.signed_distance) >= sampled - spacing
 
 
 def test_shipped_file_loads():
