@@ -111,9 +111,6 @@ class HeightMap(Surface):
         self._check_xy(float(point_world[0]), float(point_world[1]), "the point")
         return graph_query(point_world, self.evaluate, self.name)
 
-    def _vertical_function(self):
-        return lambda p: float(p[2]) - self.height(float(p[0]), float(p[1]))
-
     def height(self, x: float, y: float) -> float:
         """Spline height z(x, y) [m]; raises :class:`TerrainInputError` outside the extent."""
         self._check_xy(x, y, "the point")
@@ -121,6 +118,7 @@ class HeightMap(Surface):
 
     def normal_at_xy(self, x: float, y: float) -> np.ndarray:
         """(3,) outward unit normal of the surface point above ``(x, y)``."""
+        self._check_xy(x, y, "the point")
         f = self.evaluate(x, y)
         return graph_normal(f[1], f[2])
 

@@ -157,9 +157,14 @@ class StairProfile:
         return z
 
     # -- closest point ---------------------------------------------------------------------------
-    def query_2d(self, s: float, z: float) -> ProfileQuery:
-        """Closest profile point, outward normal and signed distance of ``(s, z)`` [m]."""
-        return self._closest(float(s), float(z), include_floor=True)
+    def query_2d(self, s: float, z: float, include_floor: bool = True) -> ProfileQuery:
+        """Closest profile point, outward normal and signed distance of ``(s, z)`` [m].
+
+        With ``include_floor=False`` the floor (tread 0) is left out and the foot of riser 0 is
+        a free end (feature ``"end"``); the distance is then unsigned in effect (used for the
+        stair block of a finite-width stair).
+        """
+        return self._closest(float(s), float(z), include_floor)
 
     def signed_distance_2d(self, s: float, z: float) -> float:
         """Signed distance [m] of ``(s, z)`` from the profile, positive in the air."""
@@ -170,10 +175,6 @@ class StairProfile:
 
         A point within ``EDGE_NORMAL_TOL_M`` of a sharp edge or a concave corner is reported on
         that edge or corner, with the bisector normal ``(-1, 1) / sqrt(2)``.
-
-        With ``include_floor=False`` the floor and the corner at the foot of riser 0 are left
-        out and the foot of riser 0 is a free end (feature ``"end"``); the distance is then
-        unsigned (used for the side walls of a finite-width stair).
         """
         best: ProfileQuery | None = None
         for candidate in self._candidates(s, z, include_floor):

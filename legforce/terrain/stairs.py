@@ -168,59 +168,73 @@ class Stairs(Surface):
         return np.array([p[0], p[1], z])
 
     # -- finite width -------------------------------------------------------------------------
-    def _query_finite(self, s: float, w: float, z: float) -> SurfaceQuery:
-        """Closest point on floor, stair faces and side walls of a block of width ``width_m``."""
-        half = 0.5 * self.width_m
+    def _finite_candidates(
+        self, s: float, w: float, z: float
+    ) -> list[tuple[np.ndarray, np.ndarray | None]]:
+        """Closest points ``(s, w, z)`` on each piece of a finite-width stair's boundary.
+
+        Each candidate carries its face normal in ``(s, w, z)``, or ``None`` on an edge. The
+        pieces: the floor outside the block's footprint, the stair faces within the width and
+        the two side walls.
+        """
+        start, half = self.profile.start_m, 0.5 * self.width_m
         side = 1.0 if w >= 0.0 else -1.0
-        w_clamped = min(max(w, -half), half)
-        q_full = self.profile.query_2d(s, z)
-        inside = z < 0.0 or (abs(w) <= half and q_full.signed_distance < 0.0)
-        in_block_2d = z >= 0.0 and s >= self.profile.start_m and q_full.signed_distance <= 0.0
-        in_footprint = s > self.profile.start_m and abs(w) < half
-        # (point (3,) in (s, w, z), face normal (3,) in (s, w, z) or None for edges)
         candidates: list[tuple[np.ndarray, np.ndarray | None]] = []
-        # floor beside and in front of the block
-        if not in_footprint:
+        if not (s > start and abs(w) < half):  # floor beside and in front of the block
             candidates.append((np.array([s, w, 0.0]), np.array([0.0, 0.0, 1.0])))
-        else:
-            candidates.append((np.array([self.profile.start_m, w, 0.0]), None))
+        else:  # under the block: the nearest edge of its footprint
+            candidates.append((np.array([start, w, 0.0]), None))
             candidates.append((np.array([s, side * half, 0.0]), None))
-        # stair faces (treads, risers, nosings) within the width
-        q_block = self.profile._closest(s, z, include_floor=False)
-        n_sz = q_block.normal if abs(w) <= half and q_block.feature != "end" else None
+        q_block = self.profile.query_2d(s, z, include_floor=False)
+        face = abs(w) <= half and q_block.feature != "end"
         candidates.append(
             (
-                np.array([q_block.point[0], w_clamped, q_block.point[1]]),
-                None if n_sz is None else np.array([n_sz[0], 0.0, n_sz[1]]),
+                np.array([q_block.point[0], min(max(w, -half), half), q_block.point[1]]),
+                np.array([q_block.normal[0], 0.0, q_block.normal[1]]) if face else None,
             )
         )
-        # side walls
-        if in_block_2d:
+        in_block_2d = z >= 0.0 and s >= start and self.profile.signed_distance_2d(s, z) <= 0.0
+        if in_block_2d:  # the nearer side wall
             candidates.append((np.array([s, side * half, z]), np.array([0.0, side, 0.0])))
-        else:
-            bottom_s = max(s, self.profile.start_m)
-            bottom = np.array([bottom_s, side * half, 0.0])
-            upper = np.array([q_block.point[0], side * half, q_block.point[1]])
-            candidates.append((bottom, None))
-            candidates.append((upper, None))
-        p_sz = np.array([s, w, z])
-        dists = [float(np.linalg.norm(p_sz - c)) for c, _ in candidates]
+        else:  # the wall's boundary: its bottom edge or the stair profile
+            candidates.append((np.array([max(s, start), side * half, 0.0]), None))
+            candidates.append((np.array([q_block.point[0], side * half, q_block.point[1]]), None))
+        return candidates
+
+    def _query_finite(self, s: float, w: float, z: float) -> SurfaceQuery:
+        """Closest point on floor, stair faces and side walls of a block of width ``width_m``.
+
+        The nearest candidate wins (a face on an exact tie). On a face the normal is the face's
+        and the sign that of ``(p - c) . n``; on an edge the normal is the distance gradient and
+        the sign comes from an inside test; on the edge itself, the normalised sum of the tied
+        faces' normals.
+        """
+        inside = z < 0.0 or (
+            abs(w) <= 0.5 * self.width_m and self.profile.signed_distance_2d(s, z) < 0.0
+        )
+        sign = -1.0 if inside else 1.0
+        candidates = self._finite_candidates(s, w, z)
+        p_swz = np.array([s, w, z])
+        dists = [float(np.linalg.norm(p_swz - c)) for c, _ in candidates]
         best = min(range(len(candidates)), key=lambda i: (dists[i], candidates[i][1] is None))
         c_swz, n_face = candidates[best]
-        sign = -1.0 if inside else 1.0
         if n_face is not None:
             n_swz = n_face
-            dot = float((p_sz - c_swz).dot(n_face))
+            dot = float((p_swz - c_swz).dot(n_face))
             sign = 1.0 if dot > 0.0 else (-1.0 if dot < 0.0 else sign)
         elif dists[best] > EDGE_NORMAL_TOL_M:
-            n_swz = sign * (p_sz - c_swz) / dists[best]
+            n_swz = sign * (p_swz - c_swz) / dists[best]
         else:
-            faces = [n for (c, n), d in zip(candidates, dists, strict=True) if n is not None]
-            n_swz = np.sum(faces, axis=0) if faces else np.array([0.0, side, 1.0])
-            n_swz = n_swz / np.linalg.norm(n_swz)
-        point = self.to_world(*c_swz)
+            tied = [
+                n
+                for (_, n), d in zip(candidates, dists, strict=True)
+                if n is not None and d <= EDGE_NORMAL_TOL_M
+            ]
+            n_swz = np.sum(tied, axis=0) if tied else np.array([0.0, np.sign(w) or 1.0, 1.0])
         normal = self.normal_to_world(np.array([n_swz[0], n_swz[2]]), n_swz[1])
-        return SurfaceQuery(point, normal / np.linalg.norm(normal), sign * dists[best])
+        return SurfaceQuery(
+            self.to_world(*c_swz), normal / np.linalg.norm(normal), sign * dists[best]
+        )
 
 
 def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> Stairs:
