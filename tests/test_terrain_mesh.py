@@ -203,9 +203,9 @@ def test_shipped_mesh_is_reproduced_by_the_generator(tmp_path):
     assert shipped.stat().st_size < 200_000
 
 
-def test_shipped_rubble_heights_match_the_generator(rubble):
+def test_shipped_rubble_vertices_match_the_generator(rubble):
     tool = load_tool()
-    x, y = tool.grid_axes()
-    z = tool.rubble_heights()
-    for i, j in [(0, 0), (7, 30), (40, 12), (20, 20)]:
-        assert rubble.height(x[j], y[i]) == pytest.approx(z[i, j], abs=1e-7)  # float32 STL
+    vertices = tool.rubble_vertices()
+    for i, j in [(0, 0), (7, 30), (40, 12), (20, 20), (13, 1)]:
+        x, y, z = vertices[i, j]
+        assert rubble.height(x, y) == pytest.approx(z, abs=1e-7)  # float32 in the STL

@@ -10,9 +10,11 @@ they do not come from the seed papers.
 
 * Height map: 41 x 41 grid over x, y in [-2, 2] m (0.1 m spacing), a sum of 8 Gaussian bumps of
   amplitude within +-3 cm and width (sigma) 0.35-0.7 m.
-* Rubble: the same kind of grid (41 x 41 vertices, 3,200 triangles) triangulated as a height
-  field whose heights are a gentle +-1 cm undulation plus 30 random rectangular blocks 2-6 cm
-  high and 0.15-0.5 m long per side; the blocks' edges become slanted over one 0.1 m cell.
+* Rubble: a 41 x 41 grid of vertices (3,200 triangles) over the same square, the interior
+  vertices jittered in x and y by up to +-0.02 m (an irregular triangulation, as from a scan,
+  whose edges do not fall on round coordinates such as x = 0), triangulated as a height field.
+  Heights: a gentle +-1 cm undulation plus 30 random rectangular blocks 2-6 cm high and
+  0.15-0.5 m long per side; the blocks' edges become slanted over one ~0.1 m cell.
 
 Usage::
 
@@ -33,6 +35,7 @@ EXTENT_M = (-2.0, 2.0)
 HEIGHTMAP_FILE = "heightmap_grid.csv"
 RUBBLE_FILE = "rubble.stl"
 STL_HEADER = b"legforce rubble field (tools/make_terrain_data.py), units m, z up"
+RUBBLE_JITTER_M = 0.02
 
 
 def grid_axes() -> tuple[np.ndarray, np.ndarray]:
@@ -55,11 +58,14 @@ def heightmap_heights() -> np.ndarray:
     return np.round(z, 6)
 
 
-def rubble_heights() -> np.ndarray:
-    """(ny, nx) vertex heights [m] of the rubble field; row i is y[i], column j is x[j]."""
+def rubble_vertices() -> np.ndarray:
+    """(ny, nx, 3) vertex positions [m] of the rubble field; row i ~ y[i], column j ~ x[j]."""
     rng = np.random.default_rng(RUBBLE_SEED)
     x, y = grid_axes()
     xx, yy = np.meshgrid(x, y)
+    jitter = rng.uniform(-RUBBLE_JITTER_M, RUBBLE_JITTER_M, (2, *xx.shape))
+    xx[1:-1, 1:-1] += jitter[0, 1:-1, 1:-1]  # the border stays on the square
+    yy[1:-1, 1:-1] += jitter[1, 1:-1, 1:-1]
     phase = rng.uniform(0.0, 2 * np.pi, 2)
     z = 0.01 * np.sin(1.3 * xx + phase[0]) * np.cos(1.1 * yy + phase[1])
     for _ in range(30):
@@ -68,7 +74,7 @@ def rubble_heights() -> np.ndarray:
         top = rng.uniform(0.02, 0.06)
         block = (np.abs(xx - cx) <= half_x) & (np.abs(yy - cy) <= half_y)
         z = np.where(block, np.maximum(z, top), z)
-    return z
+    return np.stack([xx, yy, z], axis=-1)
 
 
 def write_heightmap_csv(path: Path) -> None:
@@ -83,15 +89,18 @@ def write_heightmap_csv(path: Path) -> None:
     path.write_text("\n".join(lines) + "\n", encoding="ascii", newline="\n")
 
 
-def height_field_triangles(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-    """(2 (nx-1) (ny-1), 3, 3) triangles of a height field, counter-clockwise seen from above."""
-    xx, yy = np.meshgrid(x, y)
-    vertices = np.stack([xx, yy, z], axis=-1)
+def height_field_triangles(vertices: np.ndarray) -> np.ndarray:
+    """(2 (nx-1) (ny-1), 3, 3) triangles of a (ny, nx, 3) vertex grid, counter-clockwise from
+    above (checked: a jitter that folded a triangle over raises ``ValueError``)."""
     v00, v10 = vertices[:-1, :-1], vertices[:-1, 1:]
     v01, v11 = vertices[1:, :-1], vertices[1:, 1:]
     lower = np.stack([v00, v10, v11], axis=-2).reshape(-1, 3, 3)
     upper = np.stack([v00, v11, v01], axis=-2).reshape(-1, 3, 3)
-    return np.concatenate([lower, upper])
+    triangles = np.concatenate([lower, upper])
+    e1, e2 = triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0]
+    if np.any(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0] <= 0.0):
+        raise ValueError("a triangle is not counter-clockwise seen from above")
+    return triangles
 
 
 def write_binary_stl(path: Path, triangles: np.ndarray) -> None:
@@ -111,8 +120,7 @@ def write_binary_stl(path: Path, triangles: np.ndarray) -> None:
 
 def write_rubble_stl(path: Path) -> None:
     """Write the rubble field as a binary STL."""
-    x, y = grid_axes()
-    write_binary_stl(path, height_field_triangles(x, y, rubble_heights()))
+    write_binary_stl(path, height_field_triangles(rubble_vertices()))
 
 
 def main(output_dir: Path) -> list[Path]:
