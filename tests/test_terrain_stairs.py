@@ -221,17 +221,34 @@ def test_contact_frame_orthonormal_right_handed():
         assert np.linalg.det(rotation) == pytest.approx(1.0, abs=1e-12)
 
 
-def test_vertical_projection_lands_on_surface_and_height_is_the_upper_tread():
-    surface = make_stairs(nosing=0.0, azimuth_deg=20.0, origin=(0.3, -0.2, 0.1))
+@pytest.mark.parametrize("nosing", [0.0, R])
+def test_vertical_projection_lands_on_surface_and_height_is_the_upper_tread(nosing):
+    surface = make_stairs(nosing=nosing, azimuth_deg=20.0, origin=(0.3, -0.2, 0.1))
     rng = np.random.default_rng(6)
-    for s in rng.uniform(-0.5, 2.5, 40):
-        p = surface.to_world(s, 0.1, 1.5)
-        landed = surface.project_vertical(p)
-        assert np.allclose(landed[:2], p[:2])
-        assert abs(surface.signed_distance(landed)) <= ON_SURFACE_TOL_M
-    # at a riser x the height is the upper tread
+    near_risers = (S0 + T * rng.integers(0, N, 40) + rng.uniform(0.0, 1.2 * R, 40)).tolist()
+    for s in rng.uniform(-0.5, 2.5, 40).tolist() + near_risers:
+        for z in (1.5, -0.2):  # from the air and from inside the solid
+            p = surface.to_world(s, 0.1, z)
+            landed = surface.project_vertical(p)
+            assert np.allclose(landed[:2], p[:2])
+            assert abs(surface.signed_distance(landed)) <= ON_SURFACE_TOL_M
+    # at a riser x the height is the top of the riser: the upper tread for a sharp edge
     x, y, _ = surface.to_world(S0 + 2 * T, 0.0, 0.0)
-    assert surface.height(x, y) == pytest.approx(0.1 + 3 * H, abs=1e-12)
+    assert surface.height(x, y) == pytest.approx(0.1 + 3 * H - nosing, abs=1e-12)
+
+
+def test_height_follows_the_nosing_and_tread_height_is_the_step_function():
+    surface = make_stairs()
+    s_k = S0 + 2 * T
+    # at the riser x: the top of the riser (start of the arc) vs the upper tread
+    assert surface.height(s_k, 0.0) == pytest.approx(3 * H - R, abs=1e-15)
+    assert surface.tread_height(s_k, 0.0) == pytest.approx(3 * H, abs=1e-15)
+    # on the arc, half a radius ahead of the riser
+    expected = 3 * H - R + np.sqrt(R**2 - (0.5 * R) ** 2)
+    assert surface.height(s_k + 0.5 * R, 0.0) == pytest.approx(expected, abs=1e-15)
+    # mid-tread both agree; before the first riser the floor
+    assert surface.height(s_k + 0.5 * T, 0.0) == surface.tread_height(s_k + 0.5 * T, 0.0)
+    assert surface.height(S0 - 1e-9, 0.0) == 0.0 and surface.height(S0, 0.0) == H - R
 
 
 def test_profile_faces_by_index():

@@ -151,9 +151,10 @@ class StairProfile:
         r = self.nosing_radius_m
         if r > 0.0 and s >= self.start_m:
             k = round(z / self.riser_height_m) - 1
-            c = self.nosing_center(k)
-            if s < c[0]:
-                z = float(c[1] + np.sqrt(max(r * r - (s - c[0]) ** 2, 0.0)))
+            ahead = s - self.riser_s(k)  # 0 <= ahead; on the arc while ahead < r
+            if ahead < r:
+                # r^2 - (ahead - r)^2 = ahead (2 r - ahead): exact at the riser (ahead = 0)
+                z = float(self.nosing_center(k)[1] + np.sqrt(ahead * (2.0 * r - ahead)))
         return z
 
     # -- closest point ---------------------------------------------------------------------------

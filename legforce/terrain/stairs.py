@@ -151,6 +151,17 @@ class Stairs(Surface):
             return float(self.origin[2])
         return float(self.origin[2] + self.profile.surface_height(s))
 
+    def tread_height(self, x: float, y: float) -> float:
+        """Step-function height [m] above ``(x, y)``: the tread's, ignoring the nosing rounding.
+
+        At a riser ``x`` this is the upper tread. Equal to :meth:`height` except within
+        ``nosing_radius`` ahead of a riser, where :meth:`height` follows the arc.
+        """
+        s, w, _ = self.to_profile(np.array([x, y, self.origin[2]]))
+        if abs(w) > 0.5 * self.width_m:
+            return float(self.origin[2])
+        return float(self.origin[2] + self.profile.tread_height(s))
+
     def project_vertical(self, point_world, max_travel_m: float = 50.0) -> np.ndarray:
         """Point where the vertical line through ``point_world`` meets the top of the surface.
 
