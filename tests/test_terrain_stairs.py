@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from legforce.errors import DescriptionError
+from legforce.errors import DescriptionError, InputError
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.stairs import StairProfile, Stairs
 
@@ -263,6 +263,9 @@ def test_profile_faces_by_index():
     assert len(profile.profile_arcs()) == N
     with pytest.raises(IndexError):
         profile.riser(N)
+    for bad in ((H, T, N, S0, H), (0.0, T, N), (H, T, 0), (H, np.nan, N)):
+        with pytest.raises(InputError):
+            StairProfile(*bad)
 
 
 @pytest.mark.parametrize(

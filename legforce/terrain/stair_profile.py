@@ -20,6 +20,7 @@ from typing import Literal
 import numpy as np
 
 from legforce.constants import EDGE_NORMAL_TOL_M
+from legforce.errors import InputError
 
 __all__ = ["FeatureKind", "ProfileQuery", "StairProfile"]
 
@@ -43,8 +44,9 @@ class ProfileQuery:
     signed_distance
         Distance [m], positive in the air.
     feature
-        ``"tread"``, ``"riser"``, ``"nosing"`` (arc), ``"edge"`` (sharp convex edge) or
-        ``"corner"`` (concave corner at the foot of a riser).
+        ``"tread"``, ``"riser"``, ``"nosing"`` (arc), ``"edge"`` (sharp convex edge),
+        ``"corner"`` (concave corner at the foot of a riser) or ``"end"`` (the foot of riser 0
+        when the floor is left out, see :meth:`StairProfile.query_2d`).
     index
         Index of the tread (0 = lower floor, ``steps`` = top landing) or of the riser, nosing,
         edge or corner (that of the riser it belongs to).
@@ -78,6 +80,18 @@ class StairProfile:
     steps: int
     start_m: float = 0.0
     nosing_radius_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        h, t, r = self.riser_height_m, self.tread_length_m, self.nosing_radius_m
+        if not (np.isfinite([h, t, r, self.start_m]).all() and h > 0 and t > 0):
+            raise InputError(f"stair profile: riser {h!r} and tread {t!r} must be finite and > 0")
+        if self.steps < 1:
+            raise InputError(f"stair profile: steps must be >= 1, got {self.steps!r}")
+        if not 0.0 <= r < min(h, t):
+            raise InputError(
+                f"stair profile: nosing radius {r!r} m must be in [0, min(riser, tread)) = "
+                f"[0, {min(h, t):g}) m"
+            )
 
     # -- faces by index -----------------------------------------------------------------------
     def riser_s(self, k: int) -> float:
