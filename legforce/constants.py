@@ -17,3 +17,17 @@ PLACEMENT_TOL_M = 1e-9
 NORMAL_VANISH_TOL = 1e-10
 #: Newton iterations for closest points and inverse kinematics.
 MAX_NEWTON_ITER = 100
+
+#: Longest accepted terrain expression text [characters].
+EXPRESSION_MAX_CHARS = 2000
+#: Integer exponents above this magnitude are made floats (no exact big-integer powers).
+EXPRESSION_MAX_INTEGER_EXPONENT = 64
+#: Points per parameter of the coarse grid that seeds the parametric closest-point Newton.
+PARAMETRIC_START_GRID = 41
+#: Number of best coarse-grid points from which the parametric Newton is started.
+PARAMETRIC_STARTS = 3
+#: A patch parameter within this of its bound (relative to the parameter range) is "on the edge".
+PARAMETER_BOUND_TOL = 1e-12
+#: Tangential residual [m] below which the implicit tangent-plane iteration hands over to the
+#: Lagrange-Newton refinement.
+IMPLICIT_HANDOVER_TOL_M = 1e-6

@@ -1,0 +1,405 @@
+"""Safe arithmetic expressions for analytic terrains (explicit, parametric, implicit).
+
+A terrain file gives its surface as text, e.g. ``z: "0.05*sin(2*x)*cos(3*y)"``. That text is
+parsed with :func:`ast.parse` (``mode="eval"``) and the syntax tree is walked node by node. Only
+these constructs are accepted:
+
+* numeric constants (int or float; not bool, complex or strings);
+* the variables the caller allows (``x, y`` for explicit, ``u, v`` for parametric, ``x, y, z``
+  for implicit), the constants ``pi`` and ``e``, and the user parameters of the ``params:`` key;
+* the binary operators ``+ - * / **`` and the unary operators ``+ -``;
+* calls, by name and with positional arguments only, of the functions in :data:`FUNCTIONS`.
+
+Anything else (attribute access, subscripts, lambdas, comparisons, conditionals, strings,
+unknown names, keyword arguments, ...) raises :class:`~legforce.errors.DescriptionError` naming
+the construct and listing what is allowed.
+
+Security note: the user's string is never given to ``eval``, ``exec``, :func:`sympy.sympify` or
+:func:`sympy.parse_expr` (``sympify`` uses ``eval``). The sympy expression is built directly from
+the validated syntax tree, differentiated exactly with :func:`sympy.diff`, and compiled with
+:func:`sympy.lambdify`. The code ``lambdify`` generates comes from sympy's printer of that
+validated tree, not from the user's text.
+"""
+
+from __future__ import annotations
+
+import ast
+import keyword
+import math
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+import sympy
+
+from legforce.constants import EXPRESSION_MAX_CHARS, EXPRESSION_MAX_INTEGER_EXPONENT
+from legforce.errors import DescriptionError
+
+__all__ = ["CONSTANTS", "FUNCTIONS", "Expression", "parse_expression"]
+
+#: Whitelisted function name -> (sympy function, number of positional arguments).
+FUNCTIONS: dict[str, tuple[Callable[..., sympy.Expr], int]] = {
+    "sin": (sympy.sin, 1),
+    "cos": (sympy.cos, 1),
+    "tan": (sympy.tan, 1),
+    "asin": (sympy.asin, 1),
+    "acos": (sympy.acos, 1),
+    "atan": (sympy.atan, 1),
+    "atan2": (sympy.atan2, 2),
+    "sinh": (sympy.sinh, 1),
+    "cosh": (sympy.cosh, 1),
+    "tanh": (sympy.tanh, 1),
+    "exp": (sympy.exp, 1),
+    "log": (sympy.log, 1),
+    "sqrt": (sympy.sqrt, 1),
+    "abs": (sympy.Abs, 1),
+}
+
+#: Named constants every expression may use.
+CONSTANTS: dict[str, sympy.Expr] = {"pi": sympy.pi, "e": sympy.E}
+
+_BINARY_OPS: dict[type[ast.operator], tuple[str, Callable[[sympy.Expr, sympy.Expr], sympy.Expr]]]
+_BINARY_OPS = {
+    ast.Add: ("+", lambda a, b: a + b),
+    ast.Sub: ("-", lambda a, b: a - b),
+    ast.Mult: ("*", lambda a, b: a * b),
+    ast.Div: ("/", lambda a, b: a / b),
+}
+
+_OPERATOR_SYMBOLS: dict[type[ast.AST], str] = {
+    ast.FloorDiv: "//",
+    ast.Mod: "%",
+    ast.MatMult: "@",
+    ast.BitXor: "^ (use ** for powers)",
+    ast.BitAnd: "&",
+    ast.BitOr: "|",
+    ast.LShift: "<<",
+    ast.RShift: ">>",
+    ast.Invert: "~",
+    ast.Not: "not",
+}
+
+_CONSTRUCT_NAMES: dict[type[ast.AST], str] = {
+    ast.Attribute: "attribute access (a.b)",
+    ast.Subscript: "subscripts (a[i])",
+    ast.Lambda: "lambda functions",
+    ast.IfExp: "conditional expressions (a if c else b)",
+    ast.Compare: "comparisons (<, ==, ...)",
+    ast.BoolOp: "boolean operators (and, or)",
+    ast.Tuple: "tuples",
+    ast.List: "lists",
+    ast.Set: "sets",
+    ast.Dict: "dictionaries",
+    ast.ListComp: "comprehensions",
+    ast.SetComp: "comprehensions",
+    ast.DictComp: "comprehensions",
+    ast.GeneratorExp: "generator expressions",
+    ast.JoinedStr: "f-strings",
+    ast.NamedExpr: "assignment expressions (:=)",
+    ast.Starred: "starred arguments (*a)",
+    ast.Await: "await",
+    ast.Yield: "yield",
+    ast.YieldFrom: "yield",
+    ast.Slice: "slices",
+}
+
+
+def _allowed_text(variables: Sequence[str], params: Mapping[str, float]) -> str:
+    names = ", ".join(variables) or "none"
+    param_text = f"the parameters {', '.join(params)}, " if params else ""
+    functions = ", ".join(f"{name}()" for name in FUNCTIONS)
+    return (
+        f"allowed: numbers, the variables {names}, the constants pi and e, {param_text}"
+        f"the operators + - * / ** and unary + -, and the functions {functions}"
+    )
+
+
+class _Builder:
+    """Turns a validated :mod:`ast` tree into a sympy expression (one instance per parse)."""
+
+    def __init__(
+        self,
+        symbols: Mapping[str, sympy.Symbol],
+        params: Mapping[str, float],
+        source: str,
+        key_path: str,
+        text: str,
+    ) -> None:
+        self.symbols = symbols
+        self.params = params
+        self.source = source
+        self.key_path = key_path
+        self.text = text
+
+    def fail(self, problem: str) -> DescriptionError:
+        allowed = _allowed_text(list(self.symbols), self.params)
+        return DescriptionError(
+            self.source, self.key_path, f"in expression {self.text!r}: {problem}; {allowed}"
+        )
+
+    def build(self, node: ast.AST) -> sympy.Expr:
+        if isinstance(node, ast.Expression):
+            return self.build(node.body)
+        if isinstance(node, ast.Constant):
+            return self._constant(node)
+        if isinstance(node, ast.Name):
+            return self._name(node)
+        if isinstance(node, ast.BinOp):
+            return self._binary(node)
+        if isinstance(node, ast.UnaryOp):
+            return self._unary(node)
+        if isinstance(node, ast.Call):
+            return self._call(node)
+        construct = _CONSTRUCT_NAMES.get(type(node), f"the construct {type(node).__name__}")
+        raise self.fail(f"not allowed: {construct}")
+
+    def _constant(self, node: ast.Constant) -> sympy.Expr:
+        value = node.value
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise self.fail(f"the constant {value!r} ({type(value).__name__}) is not allowed")
+        if isinstance(value, int):
+            return sympy.Integer(value)
+        if not math.isfinite(value):
+            raise self.fail(f"the constant {value!r} is not finite")
+        return sympy.Float(value)
+
+    def _name(self, node: ast.Name) -> sympy.Expr:
+        name = node.id
+        if name in self.symbols:
+            return self.symbols[name]
+        if name in self.params:
+            return sympy.Float(self.params[name])
+        if name in CONSTANTS:
+            return CONSTANTS[name]
+        if name in FUNCTIONS:
+            raise self.fail(f"the function {name} must be called, e.g. {name}(...)")
+        raise self.fail(f"unknown name {name!r}")
+
+    def _binary(self, node: ast.BinOp) -> sympy.Expr:
+        op_type = type(node.op)
+        if op_type is ast.Pow:
+            return self._power(self.build(node.left), self.build(node.right))
+        if op_type not in _BINARY_OPS:
+            symbol = _OPERATOR_SYMBOLS.get(op_type, op_type.__name__)
+            raise self.fail(f"the operator {symbol} is not allowed")
+        left, right = self.build(node.left), self.build(node.right)
+        if op_type is ast.Div and right.is_zero:
+            raise self.fail("division by zero")
+        return _BINARY_OPS[op_type][1](left, right)
+
+    def _power(self, base: sympy.Expr, exponent: sympy.Expr) -> sympy.Expr:
+        """``base ** exponent`` without exact big-integer arithmetic (``9**9**9`` must not hang)."""
+        if base.is_Number and exponent.is_Number:
+            try:
+                folded = float(base) ** float(exponent)
+            except (OverflowError, ZeroDivisionError) as exc:
+                raise self.fail(f"the constant power {base}**{exponent} fails ({exc})") from None
+            if isinstance(folded, complex) or not math.isfinite(folded):
+                raise self.fail(f"the constant power {base}**{exponent} is not a finite real")
+            return sympy.Float(folded)
+        if exponent.is_Integer and abs(int(exponent)) > EXPRESSION_MAX_INTEGER_EXPONENT:
+            exponent = sympy.Float(int(exponent))
+        return base**exponent
+
+    def _unary(self, node: ast.UnaryOp) -> sympy.Expr:
+        operand = self.build(node.operand)
+        if isinstance(node.op, ast.UAdd):
+            return operand
+        if isinstance(node.op, ast.USub):
+            return -operand
+        symbol = _OPERATOR_SYMBOLS.get(type(node.op), type(node.op).__name__)
+        raise self.fail(f"the operator {symbol} is not allowed")
+
+    def _call(self, node: ast.Call) -> sympy.Expr:
+        if not isinstance(node.func, ast.Name):
+            raise self.fail("only whitelisted functions called by name are allowed")
+        name = node.func.id
+        if name not in FUNCTIONS:
+            raise self.fail(f"the function {name!r} is not allowed")
+        if node.keywords:
+            raise self.fail(f"keyword arguments in {name}() are not allowed")
+        function, arity = FUNCTIONS[name]
+        if len(node.args) != arity:
+            plural = "s" if arity != 1 else ""
+            raise self.fail(f"{name}() takes {arity} argument{plural}, got {len(node.args)}")
+        return function(*(self.build(arg) for arg in node.args))
+
+
+def _check_params(
+    params: Mapping[str, float], variables: Sequence[str], source: str, params_path: str
+) -> dict[str, float]:
+    checked: dict[str, float] = {}
+    reserved = set(variables) | set(CONSTANTS) | set(FUNCTIONS)
+    for name, value in params.items():
+        where = f"{params_path}.{name}" if params_path else name
+        if not isinstance(name, str) or not name.isidentifier() or keyword.iskeyword(name):
+            raise DescriptionError(source, where, "a parameter name must be a plain identifier")
+        if name.startswith("_"):
+            raise DescriptionError(source, where, "a parameter name must not start with '_'")
+        if name in reserved:
+            raise DescriptionError(
+                source,
+                where,
+                f"the parameter name {name!r} is reserved (a variable, pi, e or a function name)",
+            )
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise DescriptionError(source, where, f"a parameter must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise DescriptionError(source, where, f"a parameter must be finite, got {value!r}")
+        checked[name] = float(value)
+    return checked
+
+
+def parse_expression(
+    text: str | float,
+    variables: Sequence[str],
+    params: Mapping[str, float] | None = None,
+    *,
+    source: str = "<expression>",
+    key_path: str = "",
+    params_path: str = "params",
+) -> tuple[sympy.Expr, tuple[sympy.Symbol, ...]]:
+    """Parse ``text`` through the whitelist into a sympy expression.
+
+    Parameters
+    ----------
+    text
+        The expression (a bare number is accepted too, e.g. ``zeta: 0`` in YAML).
+    variables
+        Names of the free variables, in argument order.
+    params
+        User parameters, name -> value; they are substituted as numbers.
+    source, key_path
+        File and key of the expression, for error messages.
+    params_path
+        Key path of the parameter mapping, for error messages.
+
+    Returns
+    -------
+    (expression, symbols)
+        The sympy expression and the real symbols of ``variables``, in order.
+
+    Raises
+    ------
+    DescriptionError
+        Syntax error, forbidden construct, unknown name or bad parameter.
+    """
+    checked = _check_params(params or {}, variables, source, params_path)
+    if isinstance(text, bool) or not isinstance(text, str | int | float):
+        raise DescriptionError(source, key_path, f"expected an expression string, got {text!r}")
+    text = text if isinstance(text, str) else repr(text)
+    if len(text) > EXPRESSION_MAX_CHARS:
+        raise DescriptionError(
+            source, key_path, f"the expression is longer than {EXPRESSION_MAX_CHARS} characters"
+        )
+    symbols = {name: sympy.Symbol(name, real=True) for name in variables}
+    builder = _Builder(symbols, checked, source, key_path, text)
+    try:
+        tree = ast.parse(text.strip(), mode="eval")
+    except SyntaxError as exc:
+        raise builder.fail(f"not a valid expression ({exc.msg})") from None
+    try:
+        expression = builder.build(tree)
+    except RecursionError:
+        raise builder.fail("the expression is nested too deeply") from None
+    if not isinstance(expression, sympy.Expr) or expression.has(sympy.zoo, sympy.nan):
+        raise builder.fail("the expression is undefined (e.g. a constant division by zero)")
+    return expression, tuple(symbols.values())
+
+
+def _almost_everywhere(derivative: sympy.Expr) -> sympy.Expr:
+    """Drop Dirac deltas (from differentiating ``abs`` twice): the derivative almost everywhere."""
+    return derivative.replace(sympy.DiracDelta, lambda *args: sympy.S.Zero)
+
+
+class Expression:
+    """A whitelisted expression of a few real variables with exact first and second derivatives.
+
+    Parameters
+    ----------
+    text
+        The expression text, e.g. ``"0.05*sin(2*x)*cos(3*y)"``.
+    variables
+        Names of the variables in argument order, e.g. ``("x", "y")``.
+    params
+        User parameters, name -> value.
+    source, key_path
+        File and key of the expression, for error messages.
+    params_path
+        Key path of the parameter mapping, for error messages.
+
+    Notes
+    -----
+    The derivatives are exact (:func:`sympy.diff`); the derivative of ``abs`` is taken almost
+    everywhere (``sign``; its Dirac delta is dropped). Evaluation accepts floats or broadcastable
+    arrays; the results have the broadcast shape of the arguments.
+    """
+
+    def __init__(
+        self,
+        text: str | float,
+        variables: Sequence[str],
+        params: Mapping[str, float] | None = None,
+        *,
+        source: str = "<expression>",
+        key_path: str = "",
+        params_path: str = "params",
+    ) -> None:
+        self.text = text if isinstance(text, str) else repr(text)
+        self.variables = tuple(variables)
+        self.symbolic, symbols = parse_expression(
+            text, self.variables, params, source=source, key_path=key_path, params_path=params_path
+        )
+        n = len(symbols)
+        gradient = [_almost_everywhere(sympy.diff(self.symbolic, s)) for s in symbols]
+        hessian = [[_almost_everywhere(sympy.diff(g, s)) for s in symbols] for g in gradient]
+        self.symbolic_gradient: tuple[sympy.Expr, ...] = tuple(gradient)
+        self.symbolic_hessian: tuple[tuple[sympy.Expr, ...], ...] = tuple(map(tuple, hessian))
+        flat = [self.symbolic, *gradient, *(hessian[i][j] for i in range(n) for j in range(n))]
+        self._n = n
+        self._compiled = sympy.lambdify(symbols, flat, modules="numpy")
+        self._compiled_value = sympy.lambdify(symbols, self.symbolic, modules="numpy")
+
+    def __repr__(self) -> str:
+        return f"Expression({self.text!r}, variables={self.variables!r})"
+
+    def _evaluate(
+        self, function: Callable[..., object], args: Sequence[float | np.ndarray]
+    ) -> tuple[object, tuple[int, ...]]:
+        if len(args) != self._n:
+            raise TypeError(f"{self!r} takes {self._n} arguments, got {len(args)}")
+        arrays = [np.asarray(a, dtype=float) for a in args]
+        shape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
+        with np.errstate(all="ignore"):
+            return function(*arrays), shape
+
+    def derivatives(self, *args: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Value, gradient and Hessian in one evaluation.
+
+        Returns
+        -------
+        (value, gradient, hessian)
+            Shapes ``S``, ``(n, *S)`` and ``(n, n, *S)`` for ``n`` variables and arguments of
+            broadcast shape ``S`` (``()`` for floats).
+        """
+        raw, shape = self._evaluate(self._compiled, args)
+        results = [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in raw]
+        n = self._n
+        value = results[0]
+        gradient = np.stack(results[1 : 1 + n]) if n else np.empty((0, *value.shape))
+        hessian = np.stack(results[1 + n :]).reshape(n, n, *value.shape)
+        return value, gradient, hessian
+
+    def value(self, *args: float | np.ndarray) -> float | np.ndarray:
+        """Value of the expression; a float for float arguments, else an array of shape ``S``."""
+        raw, shape = self._evaluate(self._compiled_value, args)
+        if shape == ():
+            return float(raw)
+        return np.array(np.broadcast_to(np.asarray(raw, dtype=float), shape))
+
+    def gradient(self, *args: float | np.ndarray) -> np.ndarray:
+        """``(n, *S)`` first derivatives with respect to the variables, in order."""
+        return np.array(self.derivatives(*args)[1])
+
+    def hessian(self, *args: float | np.ndarray) -> np.ndarray:
+        """``(n, n, *S)`` second derivatives with respect to the variables."""
+        return np.array(self.derivatives(*args)[2])
