@@ -210,6 +210,8 @@ class _Builder:
         raise self.fail(f"the operator {symbol} is not allowed")
 
     def _call(self, node: ast.Call) -> sympy.Expr:
+        if isinstance(node.func, ast.Attribute):
+            raise self.fail(f"not allowed: {_CONSTRUCT_NAMES[ast.Attribute]}")
         if not isinstance(node.func, ast.Name):
             raise self.fail("only whitelisted functions called by name are allowed")
         name = node.func.id
@@ -382,8 +384,11 @@ class Expression:
             broadcast shape ``S`` (``()`` for floats).
         """
         raw, shape = self._evaluate(self._compiled, args)
-        results = [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in raw]
         n = self._n
+        if shape == ():  # fast path for one point (closest-point iterations)
+            flat = np.array([float(r) for r in raw])
+            return flat[0], flat[1 : 1 + n], flat[1 + n :].reshape(n, n)
+        results = [np.broadcast_to(np.asarray(r, dtype=float), shape) for r in raw]
         value = results[0]
         gradient = np.stack(results[1 : 1 + n]) if n else np.empty((0, *value.shape))
         hessian = np.stack(results[1 + n :]).reshape(n, n, *value.shape)

@@ -278,7 +278,7 @@ class ParametricSurface(Surface):
 
     # -- vertical -----------------------------------------------------------------------------
     def height(self, x: float, y: float) -> float:
-        """Height [m] where the vertical line through ``(x, y)`` [m] first meets the patch from above.
+        """Height [m] where the vertical line through ``(x, y)`` [m] first meets the patch.
 
         The search starts 1 m above the highest point of the coarse grid.
         """
