@@ -64,6 +64,18 @@ def _dome() -> ImplicitSurface:
     )
 
 
+_RIPPLE = "0.07*sin(1.7*x)*cos(1.1*y) + 0.04*x*y"
+
+
+def _ripple_implicit() -> ImplicitSurface:
+    # a non-spherical implicit surface (the graph z = ripple(x, y) written as F = z - ripple)
+    return terrain_from_dict({"kind": "implicit", "F": f"2*(z - ({_RIPPLE}))"})
+
+
+def _ripple_graph() -> ExplicitSurface:
+    return terrain_from_dict({"kind": "explicit", "z": _RIPPLE})
+
+
 @dataclass(frozen=True)
 class Case:
     """A surface, a box of query points near it and a dense sampler of the surface."""
@@ -114,7 +126,7 @@ def _sphere_sampler(centre: np.ndarray, radius_m: float, n: int = 401):
 def _cases() -> dict[str, Case]:
     wavy, bumps = load_terrain("wavy"), _bumps()
     saddle, pipe = load_terrain("saddle"), _half_pipe()
-    bowl, dome = load_terrain("bowl"), _dome()
+    bowl, dome, ripple = load_terrain("bowl"), _dome(), _ripple_implicit()
     return {
         "wavy": Case(wavy, 1.5, (-0.3, 1.2), _graph_sampler(wavy)),
         "bumps": Case(bumps, 1.5, (-0.3, 1.2), _graph_sampler(bumps)),
@@ -122,6 +134,7 @@ def _cases() -> dict[str, Case]:
         "half-pipe": Case(pipe, 0.8, (-0.3, 0.6), _patch_sampler(pipe)),
         "bowl": Case(bowl, 1.5, (-0.3, 1.2), _sphere_sampler(np.array([0.0, 0.0, 4.0]), 4.0)),
         "dome": Case(dome, 1.0, (-0.3, 1.2), _sphere_sampler(np.array([0.0, 0.0, -2.5]), 2.5)),
+        "ripple-implicit": Case(ripple, 1.5, (-0.3, 1.2), _graph_sampler(_ripple_graph())),
     }
 
 
@@ -390,6 +403,16 @@ def test_implicit_bowl_closest_point_is_the_radial_projection() -> None:
         np.testing.assert_allclose(q.point, expected, atol=1e-12)
         assert q.signed_distance == pytest.approx(radius - np.linalg.norm(p - centre), abs=1e-12)
         np.testing.assert_allclose(q.normal, (centre - expected) / radius, atol=1e-12)
+
+
+def test_implicit_and_explicit_forms_of_one_graph_agree() -> None:
+    # two independent algorithms: Lagrange-Newton on F = 0 and Newton on z = f(x, y)
+    implicit, graph = _ripple_implicit(), _ripple_graph()
+    for p in _query_points(CASES["ripple-implicit"], 8, RNG_SEED + 9):
+        a, b = implicit.query(p), graph.query(p)
+        np.testing.assert_allclose(a.point, b.point, atol=1e-10)
+        np.testing.assert_allclose(a.normal, b.normal, atol=1e-10)
+        assert a.signed_distance == pytest.approx(b.signed_distance, abs=1e-10)
 
 
 def test_implicit_box_bounds_query_points_and_closest_points() -> None:
