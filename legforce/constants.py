@@ -30,3 +30,16 @@ MESH_TIE_TOL_M = 1e-12
 MESH_BARYCENTRIC_TOL = 1e-12
 #: Fewest grid points per axis of a height map (bicubic interpolation needs 4).
 HEIGHTMAP_MIN_POINTS = 4
+#: Longest accepted terrain expression text [characters].
+EXPRESSION_MAX_CHARS = 2000
+#: Integer exponents above this magnitude are made floats (no exact big-integer powers).
+EXPRESSION_MAX_INTEGER_EXPONENT = 64
+#: Points per parameter of the coarse grid that seeds the parametric closest-point Newton.
+PARAMETRIC_START_GRID = 41
+#: Number of best coarse-grid points from which the parametric Newton is started.
+PARAMETRIC_STARTS = 3
+#: A patch parameter within this of its bound (relative to the parameter range) is "on the edge".
+PARAMETER_BOUND_TOL = 1e-12
+#: Tangential residual [m] below which the implicit tangent-plane iteration hands over to the
+#: Lagrange-Newton refinement.
+IMPLICIT_HANDOVER_TOL_M = 1e-6
