@@ -75,5 +75,18 @@ class AnalysisError(LegforceError):
     """The analysis itself says no (infeasible, unstable; CLI exit code 1)."""
 
 
+class MechanismError(AnalysisError):
+    """The support set cannot hold the platform in every direction (e.g. collinear feet)."""
+
+
+class SingularFlexibilityError(InputError):
+    """The flexibility (or stiffness) matrix is singular: the structure needs more compliance
+    data (typically axial stiffness ``EA`` of legs that would otherwise be axially rigid)."""
+
+
+class InfeasibleError(AnalysisError):
+    """No force distribution satisfies the constraints (friction cones, bounds, torque limits)."""
+
+
 class LegforceWarning(UserWarning):
     """Root of the warnings legforce emits."""
