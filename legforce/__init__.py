@@ -12,15 +12,19 @@ __version__ = "0.1.0"
 from legforce.errors import (
     AnalysisError,
     DescriptionError,
+    InfeasibleError,
     InputError,
     LegforceError,
     LegforceWarning,
+    MechanismError,
     PlacementError,
     ReachError,
+    SingularFlexibilityError,
     TerrainError,
     TerrainInputError,
     UnknownNameError,
 )
+from legforce.forces import ExternalLoad, ForceSolution, QpOptions, solve
 from legforce.placement import Placement, place, place_on_footholds, place_on_terrain
 from legforce.robot.load import load_robot, robot_from_dict
 from legforce.robot.model import Foot, RobotModel
@@ -30,14 +34,20 @@ __all__ = [
     "AnalysisError",
     "ContactFrame",
     "DescriptionError",
+    "ExternalLoad",
+    "ForceSolution",
+    "InfeasibleError",
     "Foot",
     "InputError",
     "LegforceError",
     "LegforceWarning",
+    "MechanismError",
     "Placement",
     "PlacementError",
+    "QpOptions",
     "ReachError",
     "RobotModel",
+    "SingularFlexibilityError",
     "Surface",
     "TerrainError",
     "TerrainInputError",
@@ -49,5 +59,6 @@ __all__ = [
     "place_on_footholds",
     "place_on_terrain",
     "robot_from_dict",
+    "solve",
     "terrain_from_dict",
 ]

@@ -7,9 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-import yaml
-
 from legforce.cli import main
+from legforce.description import load_yaml
 from legforce.library import data_dir
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -17,7 +16,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def shipped(kind: str, name: str) -> dict:
     """A shipped description as plain data (YAML aliases expanded into independent copies)."""
-    data = yaml.safe_load((data_dir(kind) / f"{name}.yaml").read_text())
+    data = load_yaml(data_dir(kind) / f"{name}.yaml")  # legforce's loader: YAML 1.2 floats
     return json.loads(json.dumps(data))  # breaks YAML aliases: every copy independent
 
 

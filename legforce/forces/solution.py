@@ -1,0 +1,208 @@
+"""The result of every force method: forces, friction use, residual, torques, diagnostics."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from legforce.forces.contacts import ContactSet, equilibrium_matrix
+from legforce.forces.load import StanceLoad
+
+__all__ = ["EquilibriumResidual", "FootForce", "ForceSolution"]
+
+
+@dataclass(frozen=True)
+class EquilibriumResidual:
+    """How far a force distribution is from platform equilibrium.
+
+    Attributes
+    ----------
+    force_N
+        Norm of the force imbalance [N].
+    moment_Nm
+        Norm of the moment imbalance about the centre of mass [N m].
+    relative
+        ``max(force_N, moment_Nm / arm) / weight`` with ``arm`` the largest foot distance from
+        the centre of mass: the imbalance as a fraction of the weight.
+    """
+
+    force_N: float
+    moment_Nm: float
+    relative: float
+
+    def to_dict(self) -> dict[str, float]:
+        return {"force_N": self.force_N, "moment_Nm": self.moment_Nm, "relative": self.relative}
+
+
+@dataclass(frozen=True)
+class FootForce:
+    """The force of the terrain on one foot and its friction state.
+
+    Attributes
+    ----------
+    name
+        Foot name.
+    point, normal
+        (3,) contact point [m] and outward unit normal.
+    force
+        (3,) force, world [N].
+    N
+        Normal part ``f . n`` [N] (negative: the terrain would have to pull).
+    T
+        Magnitude of the tangential part [N]; ``T1``, ``T2`` its components along t1, t2.
+    mu
+        Friction coefficient of the contact.
+    friction_use
+        ``T / (mu N)`` (``inf`` when ``N <= 0``).
+    mu_required
+        Smallest friction coefficient that holds the foot, ``T / N`` (``inf`` when ``N <= 0``).
+    slip
+        ``T > mu N`` or ``N <= 0``.
+    """
+
+    name: str
+    point: np.ndarray
+    normal: np.ndarray
+    force: np.ndarray
+    N: float
+    T: float
+    T1: float
+    T2: float
+    mu: float
+    friction_use: float
+    mu_required: float
+    slip: bool
+
+    def to_dict(self) -> dict[str, object]:
+        def finite(v: float) -> float | None:
+            return float(v) if np.isfinite(v) else None
+
+        return {
+            "name": self.name,
+            "point": self.point.tolist(),
+            "normal": self.normal.tolist(),
+            "force": self.force.tolist(),
+            "N": self.N,
+            "T": self.T,
+            "T1": self.T1,
+            "T2": self.T2,
+            "mu": self.mu,
+            "friction_use": finite(self.friction_use),
+            "mu_required": finite(self.mu_required),
+            "slip": self.slip,
+        }
+
+
+@dataclass(frozen=True)
+class ForceSolution:
+    """Foot forces of a stance by one method.
+
+    Attributes
+    ----------
+    method
+        ``flexibility``, ``stiffness``, ``least-norm``, ``determinate`` or ``qp``.
+    contacts
+        The support contacts.
+    forces_world
+        (n, 3) force of the terrain on each foot, world [N].
+    load
+        The applied load (weight and external wrench).
+    feet
+        Per-foot forces and friction state.
+    residual
+        Equilibrium residual.
+    joint_torques
+        Joint name -> torque [N m] (``tau = g(q) - sum J^T f``), when a placement was given.
+    diagnostics
+        Method-specific: redundant count and components, condition numbers, solver, cone, ...
+    """
+
+    method: str
+    contacts: ContactSet
+    forces_world: np.ndarray
+    load: StanceLoad
+    feet: tuple[FootForce, ...]
+    residual: EquilibriumResidual
+    joint_torques: dict[str, float] = field(default_factory=dict)
+    diagnostics: dict[str, object] = field(default_factory=dict)
+
+    @classmethod
+    def build(
+        cls,
+        method: str,
+        contacts: ContactSet,
+        forces_world: np.ndarray,
+        load: StanceLoad,
+        joint_torques: dict[str, float] | None = None,
+        diagnostics: dict[str, object] | None = None,
+    ) -> ForceSolution:
+        """Derive normal and tangential parts, friction use and the residual from the forces."""
+        forces_world = np.asarray(forces_world, dtype=float).reshape(len(contacts), 3)
+        local = contacts.to_contact(forces_world)
+        feet = []
+        for k, name in enumerate(contacts.names):
+            t1, t2, n_force = local[k]
+            tangential = float(np.hypot(t1, t2))
+            mu = float(contacts.mu[k])
+            use = tangential / (mu * n_force) if n_force > 0 else np.inf
+            feet.append(
+                FootForce(
+                    name=name,
+                    point=contacts.points[k],
+                    normal=contacts.normals[k],
+                    force=forces_world[k],
+                    N=float(n_force),
+                    T=tangential,
+                    T1=float(t1),
+                    T2=float(t2),
+                    mu=mu,
+                    friction_use=float(use),
+                    mu_required=float(tangential / n_force) if n_force > 0 else np.inf,
+                    slip=bool(n_force <= 0 or tangential > mu * n_force),
+                )
+            )
+        return cls(
+            method=method,
+            contacts=contacts,
+            forces_world=forces_world,
+            load=load,
+            feet=tuple(feet),
+            residual=equilibrium_residual(contacts, forces_world, load),
+            joint_torques=dict(joint_torques or {}),
+            diagnostics=dict(diagnostics or {}),
+        )
+
+    @property
+    def max_friction_use(self) -> float:
+        return max(f.friction_use for f in self.feet)
+
+    @property
+    def any_slip(self) -> bool:
+        return any(f.slip for f in self.feet)
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "method": self.method,
+            "weight": self.load.weight_N,
+            "com": self.load.com.tolist(),
+            "applied_force": self.load.force.tolist(),
+            "applied_moment_about_com": self.load.moment.tolist(),
+            "feet": [f.to_dict() for f in self.feet],
+            "equilibrium_residual": self.residual.to_dict(),
+            "joint_torques": self.joint_torques,
+            "diagnostics": self.diagnostics,
+        }
+
+
+def equilibrium_residual(
+    contacts: ContactSet, forces_world: np.ndarray, load: StanceLoad
+) -> EquilibriumResidual:
+    """Imbalance ``A f + w`` of the platform (seed 001, eq. 8)."""
+    imbalance = (
+        equilibrium_matrix(contacts.points, load.reference) @ forces_world.ravel() + load.wrench
+    )
+    arm = float(np.max(np.linalg.norm(contacts.points - load.reference, axis=1)))
+    force_n, moment_nm = float(np.linalg.norm(imbalance[:3])), float(np.linalg.norm(imbalance[3:]))
+    scale = max(load.weight_N, float(np.linalg.norm(load.force)), 1e-300)
+    return EquilibriumResidual(force_n, moment_nm, max(force_n, moment_nm / arm) / scale)

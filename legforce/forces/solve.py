@@ -1,0 +1,153 @@
+"""One entry point for every force method: ``solve(placement, method=...) -> ForceSolution``."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+
+import numpy as np
+
+from legforce.errors import AnalysisError, InputError
+from legforce.forces.contacts import ContactSet, contact_set
+from legforce.forces.flexibility import solve_flexibility
+from legforce.forces.load import ExternalLoad, StanceLoad, stance_load
+from legforce.forces.qp import QpOptions, TorqueLimits, solve_qp
+from legforce.forces.simple import solve_determinate, solve_least_norm
+from legforce.forces.solution import ForceSolution
+from legforce.forces.stiffness import solve_stiffness
+from legforce.placement import Placement
+from legforce.structure import StanceStructure, TerrainCompliance, build_structure
+from legforce.torques import joint_torques
+
+__all__ = ["METHODS", "RESIDUAL_LIMIT", "solve", "solve_contacts", "torque_limits"]
+
+log = logging.getLogger(__name__)
+
+METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
+#: a solution whose relative equilibrium residual exceeds this is an error, not an answer
+RESIDUAL_LIMIT = 1e-6
+
+
+def solve_contacts(
+    contacts: ContactSet,
+    load: StanceLoad,
+    structure: StanceStructure | None = None,
+    method: str = "flexibility",
+    redundants: Sequence[str] | None = None,
+    qp: QpOptions | None = None,
+) -> tuple[np.ndarray, dict[str, object]]:
+    """Forces (n, 3) world [N] and diagnostics of one method, without joint torques."""
+    if method not in METHODS:
+        raise InputError(f"unknown force method {method!r} (expected one of: {', '.join(METHODS)})")
+    if method in ("flexibility", "stiffness") and structure is None:
+        raise InputError(f"the {method} method needs the legs' structure")
+    if method == "flexibility":
+        return solve_flexibility(contacts, load, structure, redundants)  # type: ignore[arg-type]
+    if method == "stiffness":
+        return solve_stiffness(contacts, load, structure)  # type: ignore[arg-type]
+    if method == "least-norm":
+        return solve_least_norm(contacts, load)
+    if method == "determinate":
+        return solve_determinate(contacts, load)
+    return solve_qp(contacts, load, qp)
+
+
+def torque_limits(placement: Placement, contacts: ContactSet) -> TorqueLimits:
+    """Joint-torque limits of the support legs, linear in the foot forces (for the QP)."""
+    import pinocchio as pin
+
+    robot = placement.robot
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, placement.q)
+    pin.updateFramePlacements(model, data)
+    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    jac = np.hstack(
+        [
+            pin.getFrameJacobian(model, data, robot.foot(n).frame_id, frame)[:3].T
+            for n in contacts.names
+        ]
+    )  # (nv, 3n)
+    tau_0 = joint_torques(robot, placement.q, (), np.zeros((0, 3)), placement.surface.gravity)
+    names = tuple(n for n in robot.joint_names if n in robot.effort_limits)
+    rows = [model.joints[model.getJointId(n)].idx_v for n in names]
+    return TorqueLimits(
+        names=names,
+        jacobian_T=jac[rows],
+        tau_0=tau_0[rows],
+        limit=np.array([robot.effort_limits[n] for n in names]),
+    )
+
+
+def solve(
+    placement: Placement,
+    method: str = "flexibility",
+    load: ExternalLoad | None = None,
+    structure: StanceStructure | None = None,
+    terrain_compliance: dict[str, TerrainCompliance] | TerrainCompliance | None = None,
+    redundants: Sequence[str] | None = None,
+    qp: QpOptions | None = None,
+    limit_torques: bool = False,
+) -> ForceSolution:
+    """Foot forces of a placed stance by ``method``, with friction state and joint torques.
+
+    Parameters
+    ----------
+    placement
+        The stance (support feet on the terrain).
+    method
+        ``flexibility`` (seed 001), ``stiffness``, ``least-norm``, ``determinate`` or ``qp``.
+    load
+        External wrench in addition to the weight (payload, wind).
+    structure
+        The legs' beam model; built from the placement when needed and not given.
+    terrain_compliance
+        Terrain springs (one for all contacts, or per foot) for the structural methods.
+    redundants
+        Redundant reaction components for the flexibility method (default: chosen automatically).
+    qp
+        Options of the QP method; its ``closest`` objective defaults to the flexibility forces.
+    limit_torques
+        Add the description's joint-torque limits to the QP.
+
+    Raises
+    ------
+    AnalysisError
+        The result is not in equilibrium (residual above ``RESIDUAL_LIMIT`` of the weight).
+    """
+    contacts = contact_set(placement)
+    applied = stance_load(placement, load)
+    needs_structure = method in ("flexibility", "stiffness") or (
+        method == "qp"
+        and qp is not None
+        and qp.objective == "closest"
+        and qp.reference_forces is None
+    )
+    if needs_structure and structure is None:
+        structure = build_structure(placement, terrain_compliance)
+    if method == "qp":
+        qp = qp or QpOptions()
+        if qp.objective == "closest" and qp.reference_forces is None:
+            reference, _ = solve_flexibility(contacts, applied, structure, redundants)  # type: ignore[arg-type]
+            qp = QpOptions(**{**qp.__dict__, "reference_forces": reference})
+        if limit_torques:
+            qp = QpOptions(**{**qp.__dict__, "torque_limits": torque_limits(placement, contacts)})
+    forces, diagnostics = solve_contacts(contacts, applied, structure, method, redundants, qp)
+    tau = joint_torques(
+        placement.robot, placement.q, contacts.names, forces, placement.surface.gravity
+    )
+    names = placement.robot.joint_names
+    torques = {
+        n: float(tau[placement.robot.model.joints[placement.robot.model.getJointId(n)].idx_v])
+        for n in names
+    }
+    diagnostics["base_wrench_residual"] = float(np.linalg.norm(tau[:6]))
+    solution = ForceSolution.build(method, contacts, forces, applied, torques, diagnostics)
+    if not solution.residual.relative <= RESIDUAL_LIMIT:
+        raise AnalysisError(
+            f"{method}: equilibrium residual {solution.residual.relative:.3g} of the weight "
+            f"exceeds "
+            f"{RESIDUAL_LIMIT:g} (force {solution.residual.force_N:.3g} N, moment "
+            f"{solution.residual.moment_Nm:.3g} N m)"
+        )
+    log.info("%s: %d feet, residual %.2e W", method, len(contacts), solution.residual.relative)
+    return solution
