@@ -10,9 +10,9 @@ import json
 
 import numpy as np
 import pytest
-
 from fe_frame import solve_stance
 from helpers import run_cli
+
 from legforce import ExternalLoad, load_robot, load_terrain, place, solve
 from legforce.structure import build_structure
 
