@@ -22,6 +22,8 @@ __all__ = ["main"]
 
 log = logging.getLogger("legforce")
 
+_METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
+
 
 class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors and exit code 2."""
@@ -111,16 +113,14 @@ def _cmd_list(kind: str, args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_place(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+def _stance(args: argparse.Namespace):
     from legforce.placement import place
 
-    _guard_output(args.output, args.robot, args.terrain)
     robot = _load_robot(args.robot)
     surface = _load_terrain(args.terrain)
     support = [s.strip() for s in args.support.split(",") if s.strip()] if args.support else None
     at_xy = _floats(args.at, 2, "--at") if args.at else (0.0, 0.0)
-    placement = place(
+    return place(
         robot,
         surface,
         support=support,
@@ -129,10 +129,98 @@ def _cmd_place(args: argparse.Namespace) -> int:
         base_height_m=args.base_height,
         keep_joints=args.keep_joints,
     )
+
+
+def _cmd_place(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+
+    _guard_output(args.output, args.robot, args.terrain)
+    placement = _stance(args)
     if args.json or args.output:
         _emit(to_json(placement.to_dict()), args.output)
     else:
         sys.stdout.write(_placement_table(placement))
+    return 0
+
+
+def _solve_options(args: argparse.Namespace) -> dict[str, object]:
+    from legforce.forces import QpOptions, parse_load
+    from legforce.structure import TerrainCompliance
+
+    options: dict[str, object] = {
+        "qp": QpOptions(
+            solver=args.solver, cone=args.cone, facets=args.facets, objective=args.objective
+        ),
+        "limit_torques": args.torque_limits,
+    }
+    if args.load:
+        options["load"] = parse_load(args.load)
+    if args.terrain_stiffness:
+        k_n, k_t = _floats(args.terrain_stiffness, 2, "--terrain-stiffness")
+        options["terrain_compliance"] = TerrainCompliance(k_n=k_n, k_t=k_t)
+    return options
+
+
+def _cmd_solve(args: argparse.Namespace) -> int:
+    from legforce.forces import solve
+    from legforce.io import to_json
+    from legforce.report import solution_document
+
+    _guard_output(args.output, args.robot, args.terrain)
+    placement = _stance(args)
+    solution = solve(placement, args.method, **_solve_options(args))  # type: ignore[arg-type]
+    if args.json or args.output:
+        _emit(to_json(solution_document(placement, solution)), args.output)
+    else:
+        sys.stdout.write(_solution_table(placement, solution))
+    return 0
+
+
+def _solution_table(placement, solution) -> str:
+    lines = [
+        f"robot {placement.robot.name} on terrain {placement.surface.name}: {solution.method}",
+        f"weight {solution.load.weight_N:.3f} N, equilibrium residual "
+        f"{solution.residual.relative:.2e} of the weight",
+        "",
+        f"{'foot':<6} {'Fx [N]':>9} {'Fy [N]':>9} {'Fz [N]':>9} {'N [N]':>9} {'T [N]':>8} "
+        f"{'mu':>5} {'T/muN':>7} slip",
+    ]
+    for f in solution.feet:
+        use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
+        lines.append(
+            f"{f.name:<6} {f.force[0]:>9.3f} {f.force[1]:>9.3f} {f.force[2]:>9.3f} {f.N:>9.3f} "
+            f"{f.T:>8.3f} {f.mu:>5.2f} {use:>7} {'YES' if f.slip else 'no'}"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.report import compare_methods, comparison_table
+
+    comparison = compare_methods(_stance(args), **_solve_options(args))
+    if args.json:
+        doc = {m: s.to_dict() for m, s in comparison.solutions.items()}
+        doc["not_applicable"] = comparison.failures  # type: ignore[assignment]
+        sys.stdout.write(to_json(doc))
+    else:
+        sys.stdout.write(comparison_table(comparison))
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from legforce.report import compare_methods, write_report
+
+    folder = Path(args.output)
+    for item in (args.robot, args.terrain):
+        if item != "-" and Path(item).is_file() and Path(item).resolve().parent == folder.resolve():
+            for name in ("report.md", "report.json", "forces.csv"):
+                _guard_output(str(folder / name), item)
+    comparison = compare_methods(_stance(args), **_solve_options(args))
+    written = write_report(comparison, folder, args.method)
+    for path in written:
+        log.info("wrote %s", path)
+    sys.stdout.write(f"wrote {len(written)} files to {folder}\n")
     return 0
 
 
@@ -197,27 +285,85 @@ def _parser() -> argparse.ArgumentParser:
             func=lambda a, k=("robots" if kind == "robots" else "terrain"): _cmd_list(k, a)
         )
 
+    stance = _Parser(add_help=False)
+    stance.add_argument("robot", help="shipped robot name or robot YAML path ('-' reads stdin)")
+    stance.add_argument(
+        "--terrain", required=True, help="shipped terrain name or terrain YAML path"
+    )
+    stance.add_argument(
+        "--support", help="comma-separated support feet (default: all), e.g. LF,RF,LH"
+    )
+    stance.add_argument("--at", metavar="X,Y", help="where the support-feet centroid stands [m]")
+    stance.add_argument(
+        "--yaw", type=float, default=0.0, help="heading of the base [deg] (default 0)"
+    )
+    stance.add_argument("--base-height", type=float, help="base height above the mean foothold [m]")
+    stance.add_argument(
+        "--keep-joints", action="store_true", help="keep joint angles, solve base pose"
+    )
+
+    forces = _Parser(add_help=False)
+    forces.add_argument("--solver", default="osqp", help="QP backend (default osqp)")
+    forces.add_argument(
+        "--cone",
+        choices=["inner", "outer", "exact"],
+        default="inner",
+        help="friction cone of the QP: inner (conservative) or outer pyramid, or exact",
+    )
+    forces.add_argument("--facets", type=int, default=8, help="facets of the friction pyramid")
+    forces.add_argument(
+        "--objective",
+        choices=["min-force", "min-friction", "closest"],
+        default="min-force",
+        help="QP objective",
+    )
+    forces.add_argument(
+        "--load", metavar="FX,FY,FZ@X,Y,Z", help="external force [N] at a point [m]"
+    )
+    forces.add_argument(
+        "--torque-limits", action="store_true", help="QP respects joint effort limits"
+    )
+    forces.add_argument(
+        "--terrain-stiffness",
+        metavar="KN,KT",
+        help="terrain springs at every contact, normal and tangential [N/m]",
+    )
+
     p = sub.add_parser(
         "place",
+        parents=[stance],
         help="put a robot in a stance on a terrain",
         description="Place the robot's nominal stance on the terrain: footholds are the nominal "
         "feet projected vertically; the legs reach them by inverse kinematics (or, with "
         "--keep-joints, the joint angles are kept and the base pose is solved).",
     )
-    p.add_argument("robot", help="shipped robot name or robot YAML path ('-' reads stdin)")
-    p.add_argument("--terrain", required=True, help="shipped terrain name or terrain YAML path")
-    p.add_argument("--support", help="comma-separated support feet (default: all), e.g. LF,RF,LH")
-    p.add_argument(
-        "--at", metavar="X,Y", help="where the support-feet centroid stands [m] (default 0,0)"
-    )
-    p.add_argument("--yaw", type=float, default=0.0, help="heading of the base [deg] (default 0)")
-    p.add_argument("--base-height", type=float, help="base height above the mean foothold [m]")
-    p.add_argument(
-        "--keep-joints", action="store_true", help="keep joint angles, solve the base pose"
-    )
     p.add_argument("--json", action="store_true", help="JSON on stdout")
     p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
     p.set_defaults(func=_cmd_place)
+
+    p = sub.add_parser(
+        "solve",
+        parents=[stance, forces],
+        help="foot forces of a stance by one method",
+        description="Place the stance, then distribute the load over the support feet.",
+    )
+    p.add_argument("--method", choices=list(_METHODS), default="flexibility", help="force method")
+    p.add_argument("--json", action="store_true", help="JSON on stdout")
+    p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
+    p.set_defaults(func=_cmd_solve)
+
+    p = sub.add_parser("compare", parents=[stance, forces], help="every force method side by side")
+    p.add_argument("--json", action="store_true", help="JSON on stdout")
+    p.set_defaults(func=_cmd_compare)
+
+    p = sub.add_parser(
+        "report",
+        parents=[stance, forces],
+        help="Markdown, JSON, CSV and plots of a stance's forces",
+    )
+    p.add_argument("--method", choices=list(_METHODS), default="flexibility", help="main method")
+    p.add_argument("-o", "--output", required=True, help="folder to write the report into")
+    p.set_defaults(func=_cmd_report)
 
     p = sub.add_parser("export-urdf", help="write the robot's model as URDF")
     p.add_argument("robot", help="shipped robot name or robot YAML path")

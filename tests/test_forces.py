@@ -288,12 +288,17 @@ def test_property_qp_forces_inside_their_cones(slope_deg, azimuth_deg, cone, obj
     solution = solve(placement, "qp", qp=QpOptions(cone=cone, objective=objective))
     assert solution.residual.relative <= 1e-6
     facets = 8
+    angles = 2 * np.pi * np.arange(facets) / facets
+    tol = 1e-6 * solution.load.weight_N
     for foot in solution.feet:
-        limit = foot.mu * foot.N * (np.cos(np.pi / facets) if cone == "inner" else 1.0)
-        if cone == "outer":
-            limit = foot.mu * foot.N / np.cos(np.pi / facets)  # the outer pyramid's corners
-        assert -1e-6 * solution.load.weight_N <= foot.N
-        assert limit + 1e-6 * solution.load.weight_N >= foot.T
+        assert foot.N >= -tol
+        # the inner pyramid lies inside the exact cone; the outer one reaches mu N / cos(pi/k)
+        reach = 1.0 / np.cos(np.pi / facets) if cone == "outer" else 1.0
+        assert foot.T <= foot.mu * foot.N * reach + tol
+        if cone != "exact":
+            shrink = np.cos(np.pi / facets) if cone == "inner" else 1.0
+            facet_use = np.cos(angles) * foot.T1 + np.sin(angles) * foot.T2
+            assert facet_use.max() <= shrink * foot.mu * foot.N + tol
 
 
 # -- QP specifics ---------------------------------------------------------------------------------
