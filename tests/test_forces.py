@@ -291,10 +291,10 @@ def test_property_qp_forces_inside_their_cones(slope_deg, azimuth_deg, cone, obj
     angles = 2 * np.pi * np.arange(facets) / facets
     tol = 1e-6 * solution.load.weight_N
     for foot in solution.feet:
-        assert foot.N >= -tol
+        assert -tol <= foot.N
         # the inner pyramid lies inside the exact cone; the outer one reaches mu N / cos(pi/k)
         reach = 1.0 / np.cos(np.pi / facets) if cone == "outer" else 1.0
-        assert foot.T <= foot.mu * foot.N * reach + tol
+        assert foot.mu * foot.N * reach + tol >= foot.T
         if cone != "exact":
             shrink = np.cos(np.pi / facets) if cone == "inner" else 1.0
             facet_use = np.cos(angles) * foot.T1 + np.sin(angles) * foot.T2
