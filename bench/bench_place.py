@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import platform
-import resource
 import subprocess
 import sys
 import time
@@ -34,27 +33,34 @@ def api_rate(robot: legforce.RobotModel, terrain: str, seconds: float = 1.0) -> 
 
 
 def cli_end_to_end(terrain: str, repeats: int = 3) -> tuple[float, float]:
-    """Best wall time [s] and peak RSS [MB] of ``python -m legforce place hexapod ...``."""
+    """Best wall time [s] and peak RSS [MB] of ``python -m legforce place hexapod ...``.
+
+    Each run is wrapped in its own ``python -c`` so that the RSS is that command's alone (a
+    child's ``ru_maxrss`` also counts the image of the parent it was forked from).
+    """
+    command = [sys.executable, "-m", "legforce", "place", "hexapod", "--terrain", terrain, "--json"]
+    probe = (
+        "import resource, subprocess, sys, time; t = time.perf_counter(); "
+        f"subprocess.run({command!r}, check=True, capture_output=True); "
+        "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+    )
     best, peak = float("inf"), 0.0
     for _ in range(repeats):
-        start = time.perf_counter()
-        subprocess.run(
-            [sys.executable, "-m", "legforce", "place", "hexapod", "--terrain", terrain, "--json"],
-            check=True,
-            capture_output=True,
+        out = subprocess.run(
+            [sys.executable, "-c", probe], check=True, capture_output=True, text=True
         )
-        best = min(best, time.perf_counter() - start)
-        peak = max(peak, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0)
+        wall, rss_kb = out.stdout.split()
+        best, peak = min(best, float(wall)), max(peak, float(rss_kb) / 1024.0)
     return best, peak
 
 
 def main() -> None:
+    # the CLI first, each terrain in a fresh process measured on its own
+    cli = {t: cli_end_to_end(t) for t in ("slope-10deg", "rubble")}
     robot = legforce.load_robot("hexapod")
     rows = {t: {"placements_per_s": api_rate(robot, t)} for t in list_shipped("terrain")}
-    for terrain in ("slope-10deg", "rubble"):
-        if terrain in rows:
-            wall, rss = cli_end_to_end(terrain)
-            rows[terrain].update({"cli_wall_s": wall, "cli_peak_rss_mb": rss})
+    for terrain, (wall, rss) in cli.items():
+        rows[terrain].update({"cli_wall_s": wall, "cli_peak_rss_mb": rss})
     result = {
         "machine": f"{platform.machine()} Python {platform.python_version()}",
         "date": time.strftime("%Y-%m-%d"),

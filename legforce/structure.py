@@ -20,6 +20,7 @@ Simpson's rule integrates the products exactly.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import pinocchio as pin
@@ -75,11 +76,11 @@ class Segment:
     GI_x: float
     EA: float | None
 
-    @property
+    @cached_property
     def length(self) -> float:
         return float(np.linalg.norm(self.end - self.start))
 
-    @property
+    @cached_property
     def axes(self) -> np.ndarray:
         """(3, 3) rows: local x, y, z in world coordinates."""
         x = (self.end - self.start) / self.length

@@ -8,7 +8,6 @@ import numpy as np
 
 from legforce.errors import InputError
 from legforce.placement import Placement
-from legforce.structure import skew
 
 __all__ = ["ContactSet", "contact_set", "equilibrium_matrix"]
 
@@ -88,8 +87,11 @@ def equilibrium_matrix(points: np.ndarray, reference: np.ndarray) -> np.ndarray:
     ``f`` stacks the foot forces (force of the terrain on the robot, world axes) and ``w`` the
     applied wrench about ``reference``: rows 0-2 sum the forces, rows 3-5 their moments.
     """
-    n = len(points)
-    A = np.zeros((6, 3 * n))
-    A[:3] = np.tile(np.eye(3), n)
-    A[3:] = np.concatenate(list(skew(points - reference)), axis=1)
+    r = np.asarray(points, dtype=float) - reference
+    A = np.zeros((6, 3 * len(r)))
+    A[0, 0::3] = A[1, 1::3] = A[2, 2::3] = 1.0
+    # moment rows: r x f = (r_y f_z - r_z f_y, r_z f_x - r_x f_z, r_x f_y - r_y f_x)
+    A[3, 1::3], A[3, 2::3] = -r[:, 2], r[:, 1]
+    A[4, 0::3], A[4, 2::3] = r[:, 2], -r[:, 0]
+    A[5, 0::3], A[5, 1::3] = -r[:, 1], r[:, 0]
     return A

@@ -128,10 +128,16 @@ def mohr_matrices(
 ) -> np.ndarray:
     """Mohr integrals ``int m_i m_j / EI`` between load cases, by Simpson's rule.
 
+    For every segment the moment diagrams of the load cases are evaluated in the segment's
+    local axes (torsion ``m_x``, bending ``m_y``, ``m_z``) at its two ends and its middle, and
+    ``int M m ds = L/6 (M_a m_a + 4 M_m m_m + M_b m_b)`` (exact for linear diagrams,
+    seed-math 2.4) is summed over segments and legs, with ``n N / EA`` where EA is given and
+    the terrain springs where there are any.
+
     Parameters
     ----------
     structure
-        The legs' beam model (legs in the order of ``contacts``).
+        The legs' beam model (legs in the order of ``contacts``; same segment count per leg).
     contacts
         The support contacts.
     cases
@@ -139,25 +145,33 @@ def mohr_matrices(
 
     Returns
     -------
-    (c, c) matrix of ``delta_ij`` [m/N for unit loads].
+    (c, c) matrix of ``delta_ij``.
     """
-    forces = np.einsum("nij,njc->nic", contacts.rotations, cases.reshape(len(contacts), 3, -1))
-    total = np.zeros((cases.shape[1], cases.shape[1]))
-    for leg, f_leg in zip(structure.legs, forces, strict=True):  # f_leg (3, c) world
-        for seg in leg.segments:
-            axes, length = seg.axes, seg.length
-            stiff = np.array([seg.GI_x, seg.EI_y, seg.EI_z])
-            stations = (seg.start, 0.5 * (seg.start + seg.end), seg.end)
-            weights = np.array([1.0, 4.0, 1.0]) * length / 6.0
-            for station, weight in zip(stations, weights, strict=True):
-                # moment of the foot force about the section: M = (p - s) x f, local components
-                moments = axes @ skew(leg.foot_point - station) @ f_leg  # (3, c)
-                total += weight * (moments / stiff[:, None]).T @ moments
-            if seg.EA is not None:
-                axial = axes[0] @ f_leg  # (c,)
-                total += (length / seg.EA) * np.outer(axial, axial)
+    n, c = len(contacts), cases.shape[1]
+    forces = np.einsum("nij,njc->nic", contacts.rotations, cases.reshape(n, 3, c))  # world
+    segments = [leg.segments for leg in structure.legs]
+    starts = np.array([[s.start for s in legs] for legs in segments])  # (n, s, 3)
+    ends = np.array([[s.end for s in legs] for legs in segments])
+    axes = np.array([[s.axes for s in legs] for legs in segments])  # (n, s, 3, 3)
+    lengths = np.linalg.norm(ends - starts, axis=-1)  # (n, s)
+    stiffness = np.array([[[s.GI_x, s.EI_y, s.EI_z] for s in legs] for legs in segments])
+    stations = np.stack([starts, 0.5 * (starts + ends), ends], axis=2)  # (n, s, 3, 3)
+    arms = structure.foot_points()[:, None, None, :] - stations
+    # local moment components at each station for each load case: a_k . (arm x f)
+    moments = np.einsum("nskj,nstjl,nlc->nstkc", axes, skew(arms), forces)  # (n, s, st, 3, c)
+    weights = lengths[:, :, None] * np.array([1.0, 4.0, 1.0]) / 6.0  # (n, s, st)
+    scaled = moments * (weights[..., None, None] / stiffness[:, :, None, :, None])
+    total = np.einsum("nstkc,nstkd->cd", scaled, moments)
+    axial_flex = np.array(
+        [[0.0 if s.EA is None else 1.0 / s.EA for s in legs] for legs in segments]
+    )
+    axial = (
+        np.einsum("nsj,njc->nsc", axes[:, :, 0], forces) * np.sqrt(axial_flex * lengths)[..., None]
+    )
+    total += np.einsum("nsc,nsd->cd", axial, axial)
+    for leg, f_leg in zip(structure.legs, forces, strict=True):  # terrain springs
         if leg.terrain is not None:
-            local = leg.contact_rotation.T @ f_leg  # contact components of the foot force
+            local = leg.contact_rotation.T @ f_leg
             springs = np.array([leg.terrain.k_t, leg.terrain.k_t, leg.terrain.k_n])
             total += (local / springs[:, None]).T @ local
     return total

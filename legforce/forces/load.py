@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -53,7 +54,7 @@ class StanceLoad:
     moment: np.ndarray
     reference: np.ndarray
 
-    @property
+    @cached_property
     def wrench(self) -> np.ndarray:
         """(6,) ``[force, moment]`` about ``reference``."""
         return np.concatenate([self.force, self.moment])

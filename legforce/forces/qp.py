@@ -14,16 +14,19 @@ friction-feasible distribution closest to a reference, by default the flexibilit
 
 from __future__ import annotations
 
+import threading
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse
 
 from legforce.errors import InfeasibleError, InputError
-from legforce.forces.contacts import ContactSet, equilibrium_matrix
+from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
+from legforce.structure import skew
 
 __all__ = ["CONES", "OBJECTIVES", "QpOptions", "TorqueLimits", "installed_solvers", "solve_qp"]
 
@@ -90,11 +93,16 @@ class QpOptions:
             raise InputError("normal-force bounds need 0 <= min < max")
 
 
-def installed_solvers() -> list[str]:
-    """Names of the QP backends qpsolvers can use on this machine."""
+@lru_cache(maxsize=1)
+def _installed() -> tuple[str, ...]:
     import qpsolvers
 
-    return sorted(qpsolvers.available_solvers)
+    return tuple(sorted(qpsolvers.available_solvers))
+
+
+def installed_solvers() -> list[str]:
+    """Names of the QP backends qpsolvers can use on this machine."""
+    return list(_installed())
 
 
 def _check_solver(options: QpOptions) -> None:
@@ -106,112 +114,184 @@ def _check_solver(options: QpOptions) -> None:
                 "the exact friction cone needs the conic backend clarabel (pip install clarabel)"
             ) from None
         return
-    solvers = installed_solvers()
+    solvers = _installed()
     if options.solver not in solvers:
         raise InputError(
             f"unknown or uninstalled QP solver {options.solver!r} (installed: {', '.join(solvers)})"
         )
 
 
-def _cone_rows(contacts: ContactSet, scale: np.ndarray, options: QpOptions) -> np.ndarray:
-    """(n k, 3n) rows ``d_j . f - mu' (n . f) <= 0`` of the polyhedral friction cones.
+@dataclass(frozen=True)
+class _Layout:
+    """Constant parts of the constraint array for n feet and k facets (contact-frame variables)."""
 
-    ``mu' = mu cos(pi / k)`` for the inner pyramid (inscribed: its edges lie on the cone),
-    ``mu' = mu`` for the outer pyramid (circumscribed: its facets touch the cone).
+    template: np.ndarray  # (m, 3n): friction directions, normal-bound rows
+    slope_index: np.ndarray  # flat indices of the N entries of the friction rows
+    slope_foot: np.ndarray  # the foot of each friction row
+
+
+@lru_cache(maxsize=64)
+def _layout(n: int, k: int, n_max: int, m_t: int) -> _Layout:
+    m = 6 + n * k + n + n_max + m_t
+    template = np.zeros((m, n, 3))
+    feet = np.arange(n)
+    if k:
+        angles = 2 * np.pi * np.arange(k) / k
+        rows = 6 + np.arange(n * k)
+        cone_feet = np.repeat(feet, k)
+        template[rows, cone_feet, 0] = -np.tile(np.cos(angles), n)
+        template[rows, cone_feet, 1] = -np.tile(np.sin(angles), n)
+        slope_index = (rows * 3 * n + 3 * cone_feet + 2).astype(np.intp)
+    else:
+        slope_index, cone_feet = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
+    first = 6 + n * k
+    template[first + feet, feet, 2] = 1.0
+    if n_max:
+        template[first + n + feet, feet, 2] = -1.0
+    return _Layout(template.reshape(m, 3 * n), slope_index, cone_feet)
+
+
+_WORKSPACES = threading.local()
+
+
+def _workspace(layout: _Layout) -> tuple[np.ndarray, np.ndarray]:
+    """This thread's constraint buffers for ``layout``, reused from stance to stance.
+
+    Every entry that depends on the stance is rewritten by :func:`_constraints`; the constant
+    entries come from the template once. Callers must not keep the arrays across calls.
     """
-    k = options.facets
-    angles = 2 * np.pi * np.arange(k) / k
-    shrink = np.cos(np.pi / k) if options.cone == "inner" else 1.0
-    n = len(contacts)
-    rows = np.zeros((n * k, 3 * n))
-    for i in range(n):
-        t1, t2, normal = contacts.rotations[i].T
-        directions = np.outer(np.cos(angles), t1) + np.outer(np.sin(angles), t2)
-        rows[i * k : (i + 1) * k, 3 * i : 3 * i + 3] = (
-            directions - shrink * scale[i] * contacts.mu[i] * normal
-        )
-    return rows
+    cache = getattr(_WORKSPACES, "cache", None)
+    if cache is None:
+        cache = _WORKSPACES.cache = {}
+    key = id(layout)
+    if key not in cache:
+        cache[key] = (layout, layout.template.copy(), np.zeros(layout.template.shape[0]))
+    return cache[key][1], cache[key][2]
 
 
-def _normal_rows(
-    contacts: ContactSet, options: QpOptions, weight: float
+def _constraints(
+    contacts: ContactSet,
+    load: StanceLoad,
+    options: QpOptions,
+    cone_scale: np.ndarray,
+    pyramid: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
-    n = len(contacts)
-    G, h = [], []
-    for i in range(n):
-        row = np.zeros(3 * n)
-        row[3 * i : 3 * i + 3] = contacts.normals[i]
-        G.append(-row)
-        h.append(-options.normal_min_N / weight)
-        if options.normal_max_N is not None:
-            G.append(row)
-            h.append(options.normal_max_N / weight)
-    return np.array(G), np.array(h)
+    """All constraints on ``x`` in one array: rows 0-5 ``M x = r``, the other rows ``M x >= r``.
 
-
-def _torque_rows(options: QpOptions, weight: float) -> tuple[np.ndarray, np.ndarray]:
+    The variables ``x`` are the contact-frame components ``(T1, T2, N) / W`` of every foot force
+    (``f_i = W R_i x_i``), so the friction pyramids are the same rows for every stance:
+    ``mu' N - cos(2 pi j / k) T1 - sin(2 pi j / k) T2 >= 0`` with ``mu' = mu cos(pi / k)`` for the
+    inner pyramid (inscribed: its edges lie on the cone) and ``mu' = mu`` for the outer one
+    (circumscribed: its facets touch the cone); then ``N >= N_min``, optionally
+    ``-N >= -N_max``, and the torque rows. Rows 0-5 are the platform equilibrium
+    ``sum R_i x_i = -F / W``, ``sum r_i x R_i x_i = -M / W`` (seed 001, eq. 8). Without
+    ``pyramid`` (exact cone, given to the conic solver separately) the friction rows are left
+    out. Everything is written in place into one buffer: this is the QP hot path.
+    """
+    weight = load.weight_N
+    n, k = len(contacts), options.facets if pyramid else 0
+    n_max = n if options.normal_max_N is not None else 0
     limits = options.torque_limits
-    if limits is None or len(limits.names) == 0:
-        return np.zeros((0, 0)), np.zeros(0)
-    # lower <= tau_0 - J^T f <= upper  <=>  -J^T f <= upper - tau_0,  J^T f <= tau_0 + limit
-    G = np.vstack([-limits.jacobian_T, limits.jacobian_T])
-    h = np.concatenate([limits.limit - limits.tau_0, limits.tau_0 + limits.limit]) / weight
-    return G, h
+    m_t = 0 if limits is None else 2 * len(limits.names)
+    layout = _layout(n, k, n_max, m_t)
+    M, rhs = _workspace(layout)
+    m = M.shape[0]
+    R = contacts.rotations
+    equilibrium = M[:6].reshape(6, n, 3)
+    equilibrium[:3] = R.transpose(1, 0, 2)
+    equilibrium[3:] = (skew(contacts.points - load.reference) @ R).transpose(1, 0, 2)
+    rhs[:6] = load.wrench / -weight
+    if k:
+        shrink = np.cos(np.pi / k) if options.cone == "inner" else 1.0
+        M.reshape(-1)[layout.slope_index] = (shrink * cone_scale * contacts.mu)[layout.slope_foot]
+    first = 6 + n * k
+    rhs[first : first + n] = options.normal_min_N / weight
+    if n_max:
+        rhs[first + n : first + 2 * n] = -options.normal_max_N / weight  # type: ignore[operator]
+    if m_t:
+        assert limits is not None
+        # |tau_0 - J^T f| <= limit  <=>  J^T f >= tau_0 - limit  and  -J^T f >= -tau_0 - limit
+        local = (limits.jacobian_T.reshape(-1, n, 3)[:, :, None, :] @ R[None])[:, :, 0, :]
+        local = local.reshape(-1, 3 * n)
+        M[m - m_t :] = np.vstack([local, -local])
+        rhs[m - m_t :] = (
+            np.concatenate([limits.tau_0 - limits.limit, -limits.tau_0 - limits.limit]) / weight
+        )
+    return M, rhs
 
 
 def _objective(
     contacts: ContactSet, options: QpOptions, weight: float
 ) -> tuple[np.ndarray, np.ndarray]:
+    """``1/2 x^T x + q^T x``: the sum of squared forces (rotation invariant), or the distance to
+    reference forces (``closest``), in contact-frame components scaled by the weight."""
     size = 3 * len(contacts)
-    P = np.eye(size)
+    P = np.eye(size)  # fresh: quadprog factorises its Hessian in place
     if options.objective == "closest":
         if options.reference_forces is None:
             raise InputError("the 'closest' QP objective needs reference forces")
-        return P, -np.asarray(options.reference_forces, dtype=float).ravel() / weight
+        reference = contacts.to_contact(np.asarray(options.reference_forces, dtype=float))
+        return P, -reference.ravel() / weight
     return P, np.zeros(size)
 
 
-def _solve_polyhedral(
-    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: np.ndarray
-) -> np.ndarray | None:
+def _quadprog(P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    import quadprog
+
+    try:  # quadprog: min 1/2 x^T P x - a^T x  s.t.  C^T x >= b, the first meq rows equalities
+        return quadprog.solve_qp(P, -q, M.T, rhs, 6)[0]
+    except ValueError:  # "constraints are inconsistent, no solution"
+        return None
+
+
+@lru_cache(maxsize=64)
+def _daqp_sense(m: int) -> np.ndarray:
+    sense = np.zeros(m, dtype=np.intc)
+    sense[:6] = 5  # equality
+    return sense
+
+
+def _daqp(P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    import daqp
+
+    upper = np.full(len(rhs), 1e30)
+    upper[:6] = rhs[:6]
+    x, _, exitflag, _ = daqp.solve(P, q, M, upper, rhs, _daqp_sense(len(rhs)).copy())
+    return x if exitflag > 0 else None
+
+
+#: dense active-set backends called directly on the hot path (others go through qpsolvers)
+_NATIVE = {"quadprog": _quadprog, "daqp": _daqp}
+
+
+def _call_backend(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray):
+    if solver in _NATIVE:
+        return _NATIVE[solver](P, q, M, rhs)
     import qpsolvers
 
-    weight = load.weight_N
-    A = equilibrium_matrix(contacts.points, load.reference)
-    b = -load.wrench / weight
-    P, q = _objective(contacts, options, weight)
-    G_parts, h_parts = (
-        [_cone_rows(contacts, cone_scale, options)],
-        [np.zeros(len(contacts) * options.facets)],
-    )
-    G_n, h_n = _normal_rows(contacts, options, weight)
-    G_parts.append(G_n)
-    h_parts.append(h_n)
-    G_t, h_t = _torque_rows(options, weight)
-    if len(h_t):
-        G_parts.append(G_t)
-        h_parts.append(h_t)
-    G, h = np.vstack(G_parts), np.concatenate(h_parts)
     kwargs: dict[str, object] = {}
-    if options.solver == "osqp":
-        kwargs = {
-            "eps_abs": QP_TOL,
-            "eps_rel": QP_TOL,
-            "polishing": True,
-            "max_iter": 100000,
-            "verbose": False,
-        }
-    elif options.solver in ("proxqp", "piqp", "clarabel"):
-        kwargs = {"eps_abs": QP_TOL, "eps_rel": 0.0} if options.solver != "clarabel" else {}
-    if options.solver in SPARSE_SOLVERS:
+    if solver == "osqp":
+        kwargs = {"eps_abs": QP_TOL, "eps_rel": QP_TOL, "polishing": True, "max_iter": 100000}
+    elif solver in ("proxqp", "piqp"):
+        kwargs = {"eps_abs": QP_TOL, "eps_rel": 0.0}
+    A, b, G, h = M[:6], rhs[:6], -M[6:], -rhs[6:]
+    if solver in SPARSE_SOLVERS:
         P, G, A = (scipy.sparse.csc_matrix(m) for m in (P, G, A))
     with warnings.catch_warnings():
         # osqp 1.x announces a change of its raise_error default on every solve
         warnings.simplefilter("ignore", PendingDeprecationWarning)
         # an infeasible problem (e.g. inside the friction bisection) is answered by None
         warnings.filterwarnings("ignore", category=UserWarning, module="qpsolvers")
-        x = qpsolvers.solve_qp(P, q, G, h, A, b, solver=options.solver, **kwargs)
-    return None if x is None else x.reshape(-1, 3) * weight
+        return qpsolvers.solve_qp(P, q, G, h, A, b, solver=solver, **kwargs)
+
+
+def _solve_polyhedral(
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: np.ndarray
+) -> np.ndarray | None:
+    P, q = _objective(contacts, options, load.weight_N)
+    M, rhs = _constraints(contacts, load, options, cone_scale)
+    x = _call_backend(options.solver, P, q, M, rhs)
+    return None if x is None else contacts.to_world(np.asarray(x).reshape(-1, 3) * load.weight_N)
 
 
 def _solve_exact(
@@ -222,23 +302,18 @@ def _solve_exact(
 
     weight = load.weight_N
     n = len(contacts)
-    A_eq = equilibrium_matrix(contacts.points, load.reference)
-    b_eq = -load.wrench / weight
     P, q = _objective(contacts, options, weight)
-    G_n, h_n = _normal_rows(contacts, options, weight)
-    G_t, h_t = _torque_rows(options, weight)
-    soc_rows = []
-    for i in range(n):
-        t1, t2, normal = contacts.rotations[i].T
-        block = np.zeros((3, 3 * n))
-        block[0, 3 * i : 3 * i + 3] = -cone_scale[i] * contacts.mu[i] * normal
-        block[1, 3 * i : 3 * i + 3] = -t1
-        block[2, 3 * i : 3 * i + 3] = -t2
-        soc_rows.append(block)
-    linear = [G_n] + ([G_t] if len(h_t) else [])
-    A = np.vstack([A_eq, *linear, *soc_rows])
-    b = np.concatenate([b_eq, h_n, h_t, np.zeros(3 * n)])
-    cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(len(h_n) + len(h_t))]
+    M, rhs = _constraints(contacts, load, options, cone_scale, pyramid=False)
+    soc = np.zeros((n, 3, n, 3))  # s = -A x in the cone: (mu' N, T1, T2)
+    diagonal = np.arange(n)
+    soc[diagonal, 0, diagonal, 2] = -(cone_scale * contacts.mu)
+    soc[diagonal, 1, diagonal, 0] = -1.0
+    soc[diagonal, 2, diagonal, 1] = -1.0
+    # clarabel: A x + s = b, s in cones; equalities then nonnegative rows (-M x + s = -rhs)
+    A = np.vstack([M[:6], -M[6:], soc.reshape(3 * n, 3 * n)])
+    b = np.concatenate([rhs[:6], -rhs[6:], np.zeros(3 * n)])
+    h_lin = rhs[6:]
+    cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(len(h_lin))]
     cones += [clarabel.SecondOrderConeT(3) for _ in range(n)]
     settings = clarabel.DefaultSettings()
     settings.verbose = False
@@ -249,7 +324,7 @@ def _solve_exact(
     result = solver.solve()
     if str(result.status) not in ("Solved", "AlmostSolved"):
         return None
-    return np.asarray(result.x).reshape(-1, 3) * weight
+    return contacts.to_world(np.asarray(result.x).reshape(-1, 3) * weight)
 
 
 def solve_qp(

@@ -34,6 +34,7 @@ Example
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -277,11 +278,45 @@ class ParametricSurface(Surface):
         return SurfaceQuery(closest, normal, signed)
 
     # -- vertical -----------------------------------------------------------------------------
-    def height(self, x: float, y: float) -> float:
-        """Height [m] where the vertical line through ``(x, y)`` [m] first meets the patch.
+    def _vertical_candidates(self, x: float, y: float) -> list[np.ndarray]:
+        """Patch points with ``(xi, eta) = (x, y)``: Newton on the 2x2 system from the grid
+        points nearest in plan view (the patch may fold, so several may exist)."""
+        grid_uv, grid_r = self._start_grid
+        squared = (grid_r[:, 0] - x) ** 2 + (grid_r[:, 1] - y) ** 2
+        found: list[np.ndarray] = []
+        for index in np.argsort(squared)[: 2 * PARAMETRIC_STARTS]:
+            uv = grid_uv[index].copy()
+            for _ in range(MAX_NEWTON_ITER):
+                r, jacobian, _ = self.evaluate(*uv)
+                residual = r[:2] - (x, y)
+                if np.max(np.abs(residual)) < SURFACE_TOL_M:
+                    found.append(r)
+                    break
+                plan = jacobian[:2]
+                if abs(np.linalg.det(plan)) < NORMAL_VANISH_TOL:
+                    break
+                uv = np.clip(uv - np.linalg.solve(plan, residual), self._lower, self._upper)
+        return found
 
-        The search starts 1 m above the highest point of the coarse grid.
-        """
+    def project_vertical(
+        self, point_world: Sequence[float] | np.ndarray, max_travel_m: float = 50.0
+    ) -> np.ndarray:
+        """First patch point below ``point_world`` on its vertical line (above it, if the point
+        is under the patch), by Newton on ``(xi, eta)(u, v) = (x, y)``; the generic search of
+        :class:`Surface` where that fails (vertical parts of the patch)."""
+        p = np.asarray(point_world, dtype=float)
+        candidates = self._vertical_candidates(float(p[0]), float(p[1]))
+        below = [c for c in candidates if c[2] <= p[2] and p[2] - c[2] <= max_travel_m]
+        above = [c for c in candidates if c[2] > p[2] and c[2] - p[2] <= max_travel_m]
+        if below and self.signed_distance(p) >= 0.0:
+            return np.array([p[0], p[1], max(c[2] for c in below)])
+        if above and self.signed_distance(p) < 0.0:
+            return np.array([p[0], p[1], min(c[2] for c in above)])
+        return super().project_vertical(p, max_travel_m)
+
+    def height(self, x: float, y: float) -> float:
+        """Height [m] where the vertical line through ``(x, y)`` [m] first meets the patch from
+        above (1 m above the highest point of the coarse grid)."""
         z_grid = self._start_grid[1][:, 2]
         top = float(z_grid.max()) + 1.0
         travel = top - float(z_grid.min()) + 1.0

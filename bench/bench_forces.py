@@ -1,0 +1,253 @@
+"""Benchmark: foot-force distribution on the hexapod (figures, not assertions).
+
+* flexibility method one stance at a time (``solve_flexibility`` on a freshly built structure:
+  basic system, Mohr integrals, canonical equations) and through ``legforce.solve`` (placement
+  given: contacts, load, structure, torques, residual);
+* flexibility method batched over 100,000 stances (``flexibility_batch``: delta assembly
+  included). The batch tiles 500 distinct stances (random slopes and headings) 200 times: every
+  stance is computed in full, nothing is cached between them;
+* the friction-cone QP per stance for every installed backend, through legforce (matrices built
+  per stance, as along a gait) and the raw backend called natively on prebuilt matrices;
+* ``legforce solve`` end to end (fresh process): wall time and peak resident memory.
+
+Run: ``python bench/bench_forces.py``; writes ``bench/results/forces.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from legforce import load_robot, place, solve
+from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
+from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.flexibility import solve_flexibility
+from legforce.forces.qp import _constraints, _objective, solve_qp
+from legforce.structure import build_structure
+from legforce.terrain.plane import Plane, normal_from_slope
+from legforce.terrain.surface import FrictionMap
+
+RESULTS = Path(__file__).parent / "results" / "forces.json"
+
+
+def best_time(fn, number: int, repeat: int = 5) -> float:
+    """Smallest mean time of ``fn`` over ``repeat`` runs of ``number`` calls [s]."""
+    fn()
+    best = float("inf")
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(number):
+            fn()
+        best = min(best, (time.perf_counter() - start) / number)
+    return best
+
+
+def stances(count: int, seed: int = 0):
+    robot = load_robot("hexapod")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        surface = Plane(
+            name="plane",
+            friction=FrictionMap(0.7),
+            point=np.zeros(3),
+            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
+        )
+        out.append(place(robot, surface, yaw_rad=rng.uniform(-np.pi, np.pi)))
+    return out
+
+
+def native_calls():
+    """The raw backends, on matrices in each one's own form."""
+    calls = {}
+
+    def add(name, make):
+        if name in installed_solvers():
+            calls[name] = make
+
+    def quadprog_call(P, q, M, rhs):
+        import quadprog
+
+        return lambda: quadprog.solve_qp(P.copy(), -q, M.T, rhs, 6)
+
+    def daqp_call(P, q, M, rhs):
+        import daqp
+
+        upper = np.full(len(rhs), 1e30)
+        upper[:6] = rhs[:6]
+        sense = np.zeros(len(rhs), dtype=np.intc)
+        sense[:6] = 5
+        return lambda: daqp.solve(P, q, M, upper, rhs, sense)
+
+    def osqp_call(P, q, M, rhs):
+        import osqp
+        import scipy.sparse as sp
+
+        upper = np.full(len(rhs), np.inf)
+        upper[:6] = rhs[:6]
+
+        def run():
+            solver = osqp.OSQP()
+            solver.setup(
+                sp.csc_matrix(P),
+                q,
+                sp.csc_matrix(M),
+                rhs,
+                upper,
+                verbose=False,
+                eps_abs=1e-10,
+                eps_rel=1e-10,
+                polishing=True,
+                max_iter=100000,
+            )
+            return solver.solve(raise_error=False)
+
+        return run
+
+    def proxqp_call(P, q, M, rhs):
+        import proxsuite
+
+        def run():
+            return proxsuite.proxqp.dense.solve(
+                P, q, M[:6], rhs[:6], -M[6:], None, -rhs[6:], eps_abs=1e-10
+            )
+
+        return run
+
+    def piqp_call(P, q, M, rhs):
+        import piqp
+
+        def run():
+            solver = piqp.DenseSolver()
+            solver.settings.eps_abs = 1e-10
+            solver.settings.eps_rel = 0.0
+            solver.setup(P, q, M[:6], rhs[:6], -M[6:], -rhs[6:])
+            return solver.solve()
+
+        return run
+
+    def clarabel_call(P, q, M, rhs):
+        import clarabel
+        import scipy.sparse as sp
+
+        def run():
+            settings = clarabel.DefaultSettings()
+            settings.verbose = False
+            A = sp.csc_matrix(np.vstack([M[:6], -M[6:]]))
+            b = np.concatenate([rhs[:6], -rhs[6:]])
+            cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(len(rhs) - 6)]
+            return clarabel.DefaultSolver(
+                sp.csc_matrix(np.triu(P)), q, A, b, cones, settings
+            ).solve()
+
+        return run
+
+    for name, make in (
+        ("quadprog", quadprog_call),
+        ("daqp", daqp_call),
+        ("osqp", osqp_call),
+        ("proxqp", proxqp_call),
+        ("piqp", piqp_call),
+        ("clarabel", clarabel_call),
+    ):
+        add(name, make)
+    return calls
+
+
+def cli_end_to_end(repeats: int = 3) -> tuple[float, float]:
+    """Best wall time [s] and peak RSS [MB] of ``legforce solve`` in a fresh process, measured
+    through a small ``python -c`` probe so that the RSS is that command's alone (a child's
+    ``ru_maxrss`` also counts the image of the parent it was forked from)."""
+    command = [sys.executable, "-m", "legforce", "solve", "hexapod", "--terrain", "slope-10deg"]
+    probe = (
+        "import resource, subprocess, sys, time; t = time.perf_counter(); "
+        f"subprocess.run({[*command, '--json']!r}, check=True, capture_output=True); "
+        "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+    )
+    best, peak = float("inf"), 0.0
+    for _ in range(repeats):
+        out = subprocess.run(
+            [sys.executable, "-c", probe], check=True, capture_output=True, text=True
+        )
+        wall, rss_kb = out.stdout.split()
+        best, peak = min(best, float(wall)), max(peak, float(rss_kb) / 1024.0)
+    return best, peak
+
+
+def main() -> None:
+    wall, rss = cli_end_to_end()
+    placements = stances(500)
+    items = [(contact_set(p), stance_load(p), build_structure(p)) for p in placements]
+    results: dict[str, object] = {
+        "machine": f"{platform.machine()} Python {platform.python_version()}",
+        "numpy": np.__version__,
+        "date": time.strftime("%Y-%m-%d"),
+    }
+
+    # one at a time: a fresh structure per call, so no cached segment geometry is reused
+    fresh = [(c, ld, build_structure(p)) for p, (c, ld, _) in zip(placements, items, strict=True)]
+    start = time.perf_counter()
+    for contacts, load, structure in fresh:
+        solve_flexibility(contacts, load, structure)
+    one = (time.perf_counter() - start) / len(fresh)
+    results["flexibility_one_at_a_time_per_s"] = 1.0 / one
+    results["solve_flexibility_with_torques_per_s"] = 1.0 / best_time(
+        lambda: solve(placements[0]), 200
+    )
+
+    batch = stack_stances(items * 200)
+    flexibility_batch(batch)
+    start = time.perf_counter()
+    flexibility_batch(batch)
+    results["flexibility_batched_100k_per_s"] = len(batch) / (time.perf_counter() - start)
+
+    contacts, load = items[0][0], items[0][1]
+    natives = native_calls()
+    rows = {}
+    for solver in installed_solvers():
+        options = QpOptions(solver=solver)
+        ours = best_time(
+            lambda options=options: solve_qp(contacts, load, options),
+            300 if solver in ("quadprog", "daqp") else 30,
+        )
+        row = {"legforce_us": ours * 1e6}
+        if solver in natives:
+            P, q = _objective(contacts, options, load.weight_N)
+            M, rhs = _constraints(contacts, load, options, np.ones(len(contacts)))
+            call = natives[solver](P, q, M, rhs)
+            row["native_us"] = best_time(call, 300 if solver in ("quadprog", "daqp") else 30) * 1e6
+        rows[solver] = row
+    fastest_native = min(r["native_us"] for r in rows.values() if "native_us" in r)
+    fastest_ours = min(r["legforce_us"] for r in rows.values())
+    results["qp_per_stance"] = rows
+    results["qp_hot_path_over_fastest_native"] = fastest_ours / fastest_native
+
+    results["cli_solve_wall_s"] = wall
+    results["cli_solve_peak_rss_mb"] = rss
+
+    RESULTS.parent.mkdir(exist_ok=True)
+    RESULTS.write_text(json.dumps(results, indent=2) + "\n")
+    for label, key in (
+        ("flexibility, one stance at a time", "flexibility_one_at_a_time_per_s"),
+        ("solve() with torques and residual", "solve_flexibility_with_torques_per_s"),
+        ("flexibility, batched (100k stances)", "flexibility_batched_100k_per_s"),
+    ):
+        print(f"{label:<38} {results[key]:>10.0f} /s")
+    print(f"{'QP backend':<12} {'legforce [us]':>14} {'native [us]':>12}")
+    for solver, row in rows.items():
+        native = f"{row['native_us']:.1f}" if "native_us" in row else "-"
+        print(f"{solver:<12} {row['legforce_us']:>14.1f} {native:>12}")
+    print(
+        f"QP hot path / fastest native backend   {results['qp_hot_path_over_fastest_native']:.2f}"
+    )
+    print(f"legforce solve end to end: {wall:.2f} s wall, {rss:.0f} MB peak RSS")
+
+
+if __name__ == "__main__":
+    main()

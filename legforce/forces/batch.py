@@ -1,0 +1,272 @@
+"""Vectorised flexibility method over many stances (seed 001, eq. 9), as numpy arrays.
+
+The Mohr integrals of two load cases on a leg are a bilinear form of their foot forces,
+``delta_ab = f_a^T C f_b``, with the leg's foot compliance
+``C = sum_segments sum_stations w (S^T diag(1/GI_x, 1/EI_y, 1/EI_z) S) (+ L/EA x x^T)``,
+``S = axes skew(p - s)`` the map from the foot force to the local moments at station ``s`` and
+``w`` Simpson's weights ``L/6 (1, 4, 1)`` (exact for the linear moment diagrams). So
+``delta = B^T C B`` with ``B`` the basic-system reactions of the unit load cases: the canonical
+equations of every stance in a batch are assembled and solved with a handful of einsums and
+batched LAPACK calls, with no Python loop over stances, legs or segments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from legforce.forces.contacts import ContactSet
+from legforce.forces.load import StanceLoad
+from legforce.structure import StanceStructure, skew
+
+__all__ = [
+    "StanceArrays",
+    "compliance_batch",
+    "compliance_world",
+    "equilibrium_batch",
+    "flexibility_batch",
+    "flexibility_many",
+    "stack_stances",
+]
+
+_SIMPSON = np.array([1.0, 4.0, 1.0]) / 6.0
+
+
+@dataclass(frozen=True)
+class StanceArrays:
+    """A batch of N stances of one robot with n support feet and s segments per leg.
+
+    Attributes
+    ----------
+    foot_points
+        (N, n, 3) foot points [m].
+    rotations
+        (N, n, 3, 3) contact frames (columns t1, t2, n).
+    starts, ends, y_axes
+        (N, n, s, 3) segment ends [m] and unit local y axes.
+    flexibility
+        (n, s, 3) ``1/GI_x, 1/EI_y, 1/EI_z`` [1/(N m^2)].
+    axial
+        (n, s) ``1/EA`` [1/N] (0 for axially rigid).
+    terrain
+        (n, 3) ``1/k_t, 1/k_t, 1/k_n`` [m/N] (0 for rigid terrain).
+    wrench
+        (N, 6) applied force and moment about ``reference``.
+    reference
+        (N, 3) moment reference points [m].
+    """
+
+    foot_points: np.ndarray
+    rotations: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+    y_axes: np.ndarray
+    flexibility: np.ndarray
+    axial: np.ndarray
+    terrain: np.ndarray
+    wrench: np.ndarray
+    reference: np.ndarray
+
+    def __len__(self) -> int:
+        return self.foot_points.shape[0]
+
+
+def stack_stances(
+    items: list[tuple[ContactSet, StanceLoad, StanceStructure]],
+) -> StanceArrays:
+    """Stack stances of one robot (same support feet and segment sections) into arrays."""
+    first = items[0][2]
+    flexibility = np.array(
+        [[[1 / s.GI_x, 1 / s.EI_y, 1 / s.EI_z] for s in leg.segments] for leg in first.legs]
+    )
+    axial = np.array(
+        [[0.0 if s.EA is None else 1 / s.EA for s in leg.segments] for leg in first.legs]
+    )
+    terrain = np.array(
+        [
+            [0.0, 0.0, 0.0]
+            if leg.terrain is None
+            else [1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n]
+            for leg in first.legs
+        ]
+    )
+    return StanceArrays(
+        foot_points=np.array([c.points for c, _, _ in items]),
+        rotations=np.array([c.rotations for c, _, _ in items]),
+        starts=np.array(
+            [[[s.start for s in leg.segments] for leg in st.legs] for _, _, st in items]
+        ),
+        ends=np.array([[[s.end for s in leg.segments] for leg in st.legs] for _, _, st in items]),
+        y_axes=np.array(
+            [[[s.y_axis for s in leg.segments] for leg in st.legs] for _, _, st in items]
+        ),
+        flexibility=flexibility,
+        axial=axial,
+        terrain=terrain,
+        wrench=np.array([load.wrench for _, load, _ in items]),
+        reference=np.array([load.reference for _, load, _ in items]),
+    )
+
+
+def _soa(vectors: np.ndarray) -> np.ndarray:
+    """(N, n, s, 3) -> (3, s, N, n) contiguous: long inner loops for the elementwise kernels."""
+    return np.ascontiguousarray(np.transpose(vectors, (3, 2, 0, 1)))
+
+
+def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of component-major vectors (3, ...)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
+
+
+_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
+
+
+def compliance_world(arrays: StanceArrays) -> np.ndarray:
+    """(N, n, 3, 3) foot compliances in world axes [m/N]: the Mohr integrals in closed form.
+
+    A foot force ``f`` at ``p`` gives the local moment ``m_k(xi) = a_k . ((p - s(xi)) x f)
+    = (a_k x (p - s(xi))) . f`` at ``s(xi) = start + xi x``, so with ``r = p - start``:
+    torsion ``u_x = x x r`` is constant, bending about y ``y x r + xi z`` and about z
+    ``z x r - xi y`` are linear in ``xi``. The integral ``int u u^T d xi / S_k`` over the
+    segment is ``[u0 v] Q [u0 v]^T`` with ``Q = [[L, L^2/2], [L^2/2, L^3/3]] / S_k``
+    (``u = u0 + xi v``): exactly what Simpson's rule gives for these linear diagrams
+    (seed-math 2.4). Factoring ``Q`` (Cholesky) writes each leg's compliance as ``E^T E`` with
+    six vectors per segment (torsion, two per bending axis, axial ``sqrt(L / EA) x``).
+    The kernel works on component-major arrays (3, segments, N, n) so that every operation is
+    one long elementwise loop.
+    """
+    start = _soa(arrays.starts)  # (3, s, N, n)
+    axis_vector = _soa(arrays.ends) - start
+    L = np.sqrt(axis_vector[0] ** 2 + axis_vector[1] ** 2 + axis_vector[2] ** 2)  # (s, N, n)
+    x = axis_vector / L
+    y = _soa(arrays.y_axes)
+    z = _cross3(x, y)
+    foot = np.transpose(arrays.foot_points, (2, 0, 1))[:, None]  # (3, 1, N, n)
+    arm = foot - start
+    flex = np.transpose(arrays.flexibility, (1, 0, 2))[:, None]  # (s, 1, n, 3)
+    sqrt_L = np.sqrt(L)
+    # Cholesky of [[L, L^2/2], [L^2/2, L^3/3]]: [[sqrt L, 0], [sqrt(L) L/2, L sqrt(L/12)]]
+    tail = L * np.sqrt(L / 12.0)
+    vectors = [np.sqrt(flex[..., 0]) * sqrt_L * _cross3(x, arm)]
+    for axis, other, sign, k in ((y, z, 1.0, 1), (z, y, -1.0, 2)):
+        scale = np.sqrt(flex[..., k])
+        u0 = _cross3(axis, arm)
+        vectors.append(scale * sqrt_L * (u0 + sign * 0.5 * L * other))
+        vectors.append(scale * sign * tail * other)
+    vectors.append(np.sqrt(np.transpose(arrays.axial)[:, None] * L) * x)
+    stacked = np.concatenate(vectors, axis=1)  # (3, 6 s, N, n)
+    out = np.empty((*L.shape[1:], 3, 3))
+    for i, j in _PAIRS:
+        out[:, :, i, j] = out[:, :, j, i] = np.einsum("k...,k...->...", stacked[i], stacked[j])
+    return out
+
+
+def compliance_batch(arrays: StanceArrays) -> np.ndarray:
+    """(N, n, 3, 3) foot compliances in contact-frame components [m/N] (Mohr integrals)."""
+    R = arrays.rotations
+    contact = np.swapaxes(R, -1, -2) @ compliance_world(arrays) @ R
+    return contact + arrays.terrain[None, :, :, None] * np.eye(3)
+
+
+def _terrain_world(arrays: StanceArrays) -> np.ndarray:
+    """(N, n, 3, 3) terrain-spring compliances in world axes."""
+    R = arrays.rotations
+    return (R * arrays.terrain[None, :, None, :]) @ np.swapaxes(R, -1, -2)
+
+
+def equilibrium_batch(arrays: StanceArrays) -> np.ndarray:
+    """(N, 6, 3n) equilibrium matrices ``A f + w = 0`` on world force components."""
+    N, n = arrays.foot_points.shape[:2]
+    arms = arrays.foot_points - arrays.reference[:, None, :]
+    A = np.zeros((N, 6, n, 3))
+    A[:, 0, :, 0] = A[:, 1, :, 1] = A[:, 2, :, 2] = 1.0
+    A[:, 3:] = np.moveaxis(skew(arms), 1, 2)  # (N, 3, n, 3)
+    return A.reshape(N, 6, 3 * n)
+
+
+#: stances per chunk: small enough for the temporaries to stay in cache (bench/bench_forces.py)
+CHUNK = 512
+
+
+def _chunk(arrays: StanceArrays, start: int, stop: int) -> StanceArrays:
+    fields = {}
+    for name in StanceArrays.__dataclass_fields__:
+        value = getattr(arrays, name)
+        per_stance = name not in ("flexibility", "axial", "terrain")
+        fields[name] = value[start:stop] if per_stance else value
+    return StanceArrays(**fields)
+
+
+def flexibility_batch(
+    arrays: StanceArrays, basic: np.ndarray | None = None, chunk: int = CHUNK
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Foot forces of every stance by the flexibility method.
+
+    Parameters
+    ----------
+    arrays
+        The batch.
+    basic
+        (6,) indices of the basic-system reaction components (world ``x, y, z`` per foot);
+        default: chosen by column-pivoted QR on the first stance.
+
+    Returns
+    -------
+    forces
+        (N, n, 3) forces of the terrain on the feet, world [N].
+    redundant_values
+        (N, 3n - 6) the redundants ``X``.
+    basic
+        (6,) the basic components used.
+    """
+    if basic is None:
+        import scipy.linalg
+
+        first = equilibrium_batch(_chunk(arrays, 0, 1))[0]
+        basic = np.sort(scipy.linalg.qr(first, pivoting=True, mode="r")[1][:6])
+    parts = [
+        _flexibility_chunk(_chunk(arrays, k, k + chunk), basic)
+        for k in range(0, len(arrays), chunk)
+    ]
+    forces = np.concatenate([f for f, _ in parts])
+    return forces, np.concatenate([x for _, x in parts]), basic
+
+
+def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    A = equilibrium_batch(arrays)
+    N, _, n3 = A.shape
+    redundant = np.setdiff1d(np.arange(n3), basic)
+    r = len(redundant)
+    rhs = np.concatenate([arrays.wrench[:, :, None], A[:, :, redundant]], axis=2)  # (N, 6, 1 + r)
+    solved = np.linalg.solve(A[:, :, basic], rhs)
+    cases = np.zeros((N, n3, 1 + r))  # load case S_0 in column 0, S_j (X_j = 1) in column j
+    cases[:, basic] = -solved
+    cases[:, redundant, 1 + np.arange(r)] = 1.0
+    compliance = compliance_world(arrays)
+    if np.any(arrays.terrain):
+        compliance = compliance + _terrain_world(arrays)
+    per_foot = cases.reshape(N, n3 // 3, 3, 1 + r)
+    # Mohr integrals delta_ij (and delta_i0 in column 0) = B^T C B, foot by foot
+    flexed = (compliance @ per_foot).reshape(N, n3, 1 + r)
+    mohr = np.swapaxes(cases, 1, 2) @ flexed
+    x = np.linalg.solve(mohr[:, 1:, 1:], -mohr[:, 1:, :1])[..., 0]  # canonical equations (9)
+    reactions = cases[:, :, 0] + (cases[:, :, 1:] @ x[..., None])[..., 0]
+    return reactions.reshape(N, -1, 3), x
+
+
+def flexibility_many(placements: list, load: object | None = None) -> np.ndarray:
+    """(N, n, 3) flexibility forces of many stances of one robot with the same support feet.
+
+    A convenience over :func:`stack_stances` and :func:`flexibility_batch` for a gait or a
+    parameter sweep; ``load`` is an optional :class:`~legforce.forces.load.ExternalLoad` applied
+    to every stance.
+    """
+    from legforce.forces.contacts import contact_set
+    from legforce.forces.load import stance_load
+    from legforce.structure import build_structure
+
+    items = [(contact_set(p), stance_load(p, load), build_structure(p)) for p in placements]
+    return flexibility_batch(stack_stances(items))[0]

@@ -1,0 +1,77 @@
+"""The vectorised flexibility method against the one-stance implementation."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from legforce import ExternalLoad, load_terrain, place
+from legforce.forces import contact_set, stance_load
+from legforce.forces.batch import (
+    compliance_world,
+    flexibility_batch,
+    flexibility_many,
+    stack_stances,
+)
+from legforce.forces.flexibility import solve_flexibility
+from legforce.structure import TerrainCompliance, build_structure
+from legforce.terrain.plane import Plane, normal_from_slope
+from legforce.terrain.surface import FrictionMap
+
+
+def random_stances(robot, count, seed, support=None, terrain=None, payload=False):
+    rng = np.random.default_rng(seed)
+    items = []
+    for _ in range(count):
+        surface = Plane(
+            name="p",
+            friction=FrictionMap(0.6),
+            point=np.zeros(3),
+            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
+        )
+        placement = place(robot, surface, support=support, yaw_rad=rng.uniform(-np.pi, np.pi))
+        load = ExternalLoad(rng.normal(0, 10, 3), placement.base_position) if payload else None
+        items.append(
+            (
+                contact_set(placement),
+                stance_load(placement, load),
+                build_structure(placement, terrain),
+            )
+        )
+    return items
+
+
+def test_closed_form_compliance_equals_simpson_per_segment(hexapod):
+    items = random_stances(hexapod, 5, seed=1)
+    closed = compliance_world(stack_stances(items))
+    for k, (_, _, structure) in enumerate(items):
+        simpson = np.array([leg.compliance() for leg in structure.legs])
+        np.testing.assert_allclose(
+            closed[k], simpson, rtol=1e-12, atol=1e-12 * np.abs(simpson).max()
+        )
+
+
+@pytest.mark.parametrize(
+    ("support", "terrain", "payload"),
+    [
+        (None, None, False),
+        (["LF", "RF", "LM", "RH"], None, True),
+        (None, TerrainCompliance(k_n=2e4, k_t=1e4), True),
+        (["LF", "RM", "LH"], None, False),
+    ],
+)
+def test_batch_equals_one_at_a_time(hexapod, support, terrain, payload):
+    items = random_stances(hexapod, 12, seed=2, support=support, terrain=terrain, payload=payload)
+    forces, redundants, basic = flexibility_batch(stack_stances(items), chunk=5)
+    assert redundants.shape == (12, 3 * len(items[0][0]) - 6) and basic.shape == (6,)
+    for k, (contacts, load, structure) in enumerate(items):
+        reference, _ = solve_flexibility(contacts, load, structure)
+        np.testing.assert_allclose(forces[k], reference, rtol=0, atol=1e-9 * load.weight_N)
+
+
+def test_flexibility_many_from_placements(quadruped):
+    placements = [place(quadruped, load_terrain(t)) for t in ("flat", "slope-10deg", "wavy")]
+    forces = flexibility_many(placements)
+    for placement, f in zip(placements, forces, strict=True):
+        load = stance_load(placement)
+        np.testing.assert_allclose(f.sum(axis=0), -load.force, atol=1e-9 * load.weight_N)
