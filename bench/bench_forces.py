@@ -17,12 +17,12 @@ from __future__ import annotations
 
 import json
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from probe import fresh_process
 
 from legforce import load_robot, place, solve
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
@@ -160,24 +160,11 @@ def native_calls():
     return calls
 
 
-def cli_end_to_end(repeats: int = 3) -> tuple[float, float]:
-    """Best wall time [s] and peak RSS [MB] of ``legforce solve`` in a fresh process, measured
-    through a small ``python -c`` probe so that the RSS is that command's alone (a child's
-    ``ru_maxrss`` also counts the image of the parent it was forked from)."""
-    command = [sys.executable, "-m", "legforce", "solve", "hexapod", "--terrain", "slope-10deg"]
-    probe = (
-        "import resource, subprocess, sys, time; t = time.perf_counter(); "
-        f"subprocess.run({[*command, '--json']!r}, check=True, capture_output=True); "
-        "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+def cli_end_to_end() -> tuple[float, float]:
+    """``legforce solve`` in a fresh process: best wall time [s], peak RSS [MB]."""
+    return fresh_process(
+        [sys.executable, "-m", "legforce", "solve", "hexapod", "--terrain", "slope-10deg", "--json"]
     )
-    best, peak = float("inf"), 0.0
-    for _ in range(repeats):
-        out = subprocess.run(
-            [sys.executable, "-c", probe], check=True, capture_output=True, text=True
-        )
-        wall, rss_kb = out.stdout.split()
-        best, peak = min(best, float(wall)), max(peak, float(rss_kb) / 1024.0)
-    return best, peak
 
 
 def main() -> None:

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 import json
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
+
+from probe import fresh_process
 
 import legforce
 from legforce.library import list_shipped
@@ -32,26 +33,11 @@ def api_rate(robot: legforce.RobotModel, terrain: str, seconds: float = 1.0) -> 
     return count / (time.perf_counter() - start)
 
 
-def cli_end_to_end(terrain: str, repeats: int = 3) -> tuple[float, float]:
-    """Best wall time [s] and peak RSS [MB] of ``python -m legforce place hexapod ...``.
-
-    Each run is wrapped in its own ``python -c`` so that the RSS is that command's alone (a
-    child's ``ru_maxrss`` also counts the image of the parent it was forked from).
-    """
-    command = [sys.executable, "-m", "legforce", "place", "hexapod", "--terrain", terrain, "--json"]
-    probe = (
-        "import resource, subprocess, sys, time; t = time.perf_counter(); "
-        f"subprocess.run({command!r}, check=True, capture_output=True); "
-        "print(time.perf_counter() - t, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)"
+def cli_end_to_end(terrain: str) -> tuple[float, float]:
+    """``legforce place`` in a fresh process: best wall time [s], peak RSS [MB]."""
+    return fresh_process(
+        [sys.executable, "-m", "legforce", "place", "hexapod", "--terrain", terrain, "--json"]
     )
-    best, peak = float("inf"), 0.0
-    for _ in range(repeats):
-        out = subprocess.run(
-            [sys.executable, "-c", probe], check=True, capture_output=True, text=True
-        )
-        wall, rss_kb = out.stdout.split()
-        best, peak = min(best, float(wall)), max(peak, float(rss_kb) / 1024.0)
-    return best, peak
 
 
 def main() -> None:

@@ -26,7 +26,7 @@ from legforce.constants import HEIGHTMAP_MIN_POINTS
 from legforce.errors import DescriptionError, TerrainInputError
 from legforce.terrain.graph import graph_normal, graph_query
 from legforce.terrain.spec import TerrainSpecBase
-from legforce.terrain.surface import Surface, SurfaceQuery
+from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
 
@@ -124,14 +124,7 @@ class HeightMap(Surface):
 
     def project_vertical(self, point_world, max_travel_m: float = 50.0) -> np.ndarray:
         """``(x, y, z(x, y))``: the surface point on the vertical line (exact for a graph)."""
-        p = np.asarray(point_world, dtype=float)
-        z = self.height(float(p[0]), float(p[1]))
-        if abs(z - p[2]) > max_travel_m:
-            raise TerrainInputError(
-                f"terrain {self.name}: the vertical line through x={p[0]:.4g}, y={p[1]:.4g} m "
-                f"does not meet the surface within {max_travel_m:g} m"
-            )
-        return np.array([p[0], p[1], z])
+        return graph_projection(self, point_world, max_travel_m)
 
 
 # -- reading the grid ------------------------------------------------------------------------

@@ -37,10 +37,10 @@ import numpy as np
 import pydantic
 
 from legforce.constants import EDGE_NORMAL_TOL_M
-from legforce.errors import DescriptionError, TerrainInputError
+from legforce.errors import DescriptionError
 from legforce.terrain.spec import TerrainSpecBase, Vec3
 from legforce.terrain.stair_profile import ProfileQuery, StairProfile
-from legforce.terrain.surface import Surface, SurfaceQuery
+from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["ProfileQuery", "Spec", "StairProfile", "Stairs", "build"]
 
@@ -170,13 +170,7 @@ class Stairs(Surface):
         p = np.asarray(point_world, dtype=float)
         if abs(self.signed_distance(p)) <= EDGE_NORMAL_TOL_M:
             return p.copy()
-        z = self.height(float(p[0]), float(p[1]))
-        if abs(z - p[2]) > max_travel_m:
-            raise TerrainInputError(
-                f"terrain {self.name}: the vertical line through x={p[0]:.4g}, y={p[1]:.4g} m "
-                f"does not meet the surface within {max_travel_m:g} m"
-            )
-        return np.array([p[0], p[1], z])
+        return graph_projection(self, p, max_travel_m)
 
     # -- finite width -------------------------------------------------------------------------
     def _finite_candidates(

@@ -23,6 +23,7 @@ __all__ = [
     "FrictionRegion",
     "Surface",
     "SurfaceQuery",
+    "graph_projection",
     "tangent_frame",
 ]
 
@@ -260,6 +261,26 @@ class Surface(ABC):
             f"terrain {self.name}: the vertical line through x={p[0]:.4g}, y={p[1]:.4g} m "
             f"does not meet the surface within {max_travel_m:g} m"
         )
+
+
+def graph_projection(
+    surface: Surface, point_world: Sequence[float] | np.ndarray, max_travel_m: float
+) -> np.ndarray:
+    """``(x, y, z(x, y))`` for a surface that is a graph over the xy plane (exact projection).
+
+    Raises
+    ------
+    TerrainInputError
+        The surface lies farther than ``max_travel_m`` from the point along the vertical.
+    """
+    p = _as_point(point_world)
+    z = surface.height(float(p[0]), float(p[1]))
+    if abs(z - p[2]) > max_travel_m:
+        raise TerrainInputError(
+            f"terrain {surface.name}: the vertical line through x={p[0]:.4g}, y={p[1]:.4g} m "
+            f"does not meet the surface within {max_travel_m:g} m"
+        )
+    return np.array([p[0], p[1], z])
 
 
 def _as_point(point_world: Sequence[float] | np.ndarray) -> np.ndarray:
