@@ -8,6 +8,7 @@ import pydantic
 
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
 from legforce.terrain.load import KINDS, kind_module
+from legforce.wmr.design import WmrSpec
 
 __all__ = ["robot_schema", "terrain_schema"]
 
@@ -22,8 +23,8 @@ def _union_schema(models: list[type[pydantic.BaseModel]], title: str) -> dict[st
 
 
 def robot_schema() -> dict[str, Any]:
-    """JSON Schema of ``robots/*.yaml`` (``kind: modular`` or ``kind: urdf``)."""
-    return _union_schema([ModularRobotSpec, UrdfRobotSpec], "legforce robot description")
+    """JSON Schema of ``robots/*.yaml`` (``kind: modular``, ``urdf`` or ``stair_wmr``)."""
+    return _union_schema([ModularRobotSpec, UrdfRobotSpec, WmrSpec], "legforce robot description")
 
 
 def terrain_schema() -> dict[str, Any]:

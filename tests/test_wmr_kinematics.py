@@ -1,0 +1,86 @@
+"""Stair-WMR configurations against the seed's closed forms (20), (21), (23), (29)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from legforce import load_terrain
+from legforce.wmr.design import load_wmr, wmr_pose
+from legforce.wmr.kinematics import STATES, contact_gap, sweep
+
+
+@pytest.fixture(scope="module")
+def design():
+    return load_wmr("stair_wmr")
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return load_terrain("stairs").profile
+
+
+def theta2_closed_form(design, K):
+    """Eq. (20)/(29): theta2 from (L3 - R) cos theta2 + L4 sin theta2 = K."""
+    L, R = design.L, design.R
+    a, b = L[3] - R, L[4]
+    root = np.sqrt(a * a + b * b - K * K)
+    return np.arctan2(b * K - a * root, a * K + b * root)
+
+
+def closure_closed_forms(design, theta1, theta2):
+    """Eq. (21): theta_b and theta3 by the half-angle solutions of seed-math 1.7."""
+    L, R = design.L, design.R
+    Mx = (
+        (L[3] + L[5] - R) * np.sin(theta1)
+        - (L[4] + L[6] - L[11]) * np.cos(theta1)
+        + (L[4] - L[8]) * np.cos(theta2)
+        + (L[7] - L[3]) * np.sin(theta2)
+    )
+    My = (
+        -(L[3] + L[5] - R) * np.cos(theta1)
+        - (L[4] + L[6] - L[11]) * np.sin(theta1)
+        + (L[4] - L[8]) * np.sin(theta2)
+        - (L[7] - L[3]) * np.cos(theta2)
+    )
+    Dx, Dy = L[11] - L[6] - L[10], L[9] - L[5]
+    B1, B2 = np.hypot(Dx, Dy), np.hypot(Mx, My)
+    length = design.link3_length
+    a, b, c = Mx * Dx + My * Dy, My * Dx - Mx * Dy, (B1**2 + B2**2 - length**2) / 2
+    theta_b = 2 * np.arctan((b + np.sqrt(a * a + b * b - c * c)) / (a + c))
+    k = (B2**2 + length**2 - B1**2) / (2 * length)
+    theta3 = 2 * np.arctan((-Mx + np.sqrt(B2**2 - k * k)) / (My - k))
+    return theta_b, theta3
+
+
+def test_state1_matches_eqs_20_and_21(design, profile):
+    L, R = design.L, design.R
+    thetas = np.radians(np.arange(0.0, 30.5, 1.0))
+    for pose in sweep(design, profile, STATES["1"], thetas):
+        K1 = (L[3] - R) * np.cos(pose.theta1) + (L[4] - L[11] + L[12]) * np.sin(pose.theta1)
+        assert pose.theta2 == pytest.approx(theta2_closed_form(design, K1), abs=1e-10)
+        theta_b, theta3 = closure_closed_forms(design, pose.theta1, pose.theta2)
+        assert pose.theta_b == pytest.approx(theta_b, abs=1e-10)
+        assert pose.theta3 == pytest.approx(theta3, abs=1e-10)
+        for contact in STATES["1"].contacts:
+            assert abs(contact_gap(pose, contact, profile, R)) < 1e-12
+        np.testing.assert_allclose(pose.closure_residual, 0.0, atol=1e-12)
+
+
+def test_state3_matches_eq_29(design, profile):
+    """Wheel 1 on the first tread: y_A - y_C = H_s, so theta2 follows (29) with K2."""
+    L, R, H = design.L, design.R, profile.riser_height_m
+    thetas = np.radians(np.arange(22.0, 40.0, 2.0))
+    for pose in sweep(design, profile, STATES["3-2"], thetas):
+        K2 = (L[3] - R) * np.cos(pose.theta1) + (L[4] - L[11]) * np.sin(pose.theta1) + H
+        assert pose.theta2 == pytest.approx(theta2_closed_form(design, K2), abs=1e-10)
+        assert pose.A[1] - pose.C[1] == pytest.approx(H, abs=1e-12)
+
+
+def test_eq_23_link_angle_at_the_step_edge(design):
+    """theta1_max = asin((H_s - R) / L12): wheel 1's axle reaches the edge height H_s."""
+    for height in (0.10, 0.15, 3 * design.R):
+        theta1 = np.arcsin((height - design.R) / design.L[12])
+        pose = wmr_pose(design, theta1, 0.0, 0.0, 0.0, np.array([0.0, design.R]))
+        # with wheels 2 on the floor (y_B = R) the axle of wheel 1 stands H_s - R above it
+        assert pose.A[1] - pose.B[1] == pytest.approx(height - design.R, abs=1e-12)
