@@ -43,3 +43,13 @@ PARAMETER_BOUND_TOL = 1e-12
 #: Tangential residual [m] below which the implicit tangent-plane iteration hands over to the
 #: Lagrange-Newton refinement.
 IMPLICIT_HANDOVER_TOL_M = 1e-6
+
+#: A planar contact normal or tangent counts as a unit vector when | |v| - 1 | is below this, and
+#: a tangent as perpendicular to its normal when |n . t| is below this [-].
+PLANAR_UNIT_TOL = 1e-9
+#: A planar equilibrium matrix is singular (a mechanism or statically indeterminate) when its
+#: smallest singular value is below this fraction of its largest [-].
+PLANAR_SINGULAR_RTOL = 1e-11
+#: A solved planar system is rejected when a body's equilibrium residual exceeds this fraction of
+#: the scale of its terms (|A| |x| + |b|) [-].
+PLANAR_RESIDUAL_RTOL = 1e-9

@@ -79,6 +79,39 @@ class MechanismError(AnalysisError):
     """The support set cannot hold the platform in every direction (e.g. collinear feet)."""
 
 
+class PlanarMechanismError(MechanismError):
+    """A planar equilibrium matrix is rank-deficient: a mechanism (a free motion no unknown
+    resists) and, the system being square, as many undetermined unknown combinations.
+
+    Attributes
+    ----------
+    rank, size
+        Numerical rank and order of the square equilibrium matrix.
+    motion
+        One free motion per missing rank, by equation name: the weight of each equilibrium
+        equation in a combination that no unknown enters. Read per body as the virtual velocity
+        ``(vx, vy)`` of its moment point and its angular velocity ``omega`` (from the ``.Fx``,
+        ``.Fy`` and ``.M`` rows), under which no unknown force does work.
+    undetermined
+        One combination of unknowns per missing rank, by unknown name, that can be added to any
+        solution without disturbing equilibrium (a self-stress).
+    """
+
+    def __init__(
+        self,
+        message: str,
+        rank: int,
+        size: int,
+        motion: list[dict[str, float]],
+        undetermined: list[dict[str, float]],
+    ) -> None:
+        self.rank = rank
+        self.size = size
+        self.motion = motion
+        self.undetermined = undetermined
+        super().__init__(message)
+
+
 class SingularFlexibilityError(InputError):
     """The flexibility (or stiffness) matrix is singular: the structure needs more compliance
     data (typically axial stiffness ``EA`` of legs that would otherwise be axially rigid)."""

@@ -1,0 +1,31 @@
+"""Planar quasi-static equilibrium of linkages: the stair-climbing wheeled robot of seed 000
+and the walking robot's leg mechanism of seed 001 are both built on it.
+
+>>> from legforce.planar import Body, Contact, Load, PlanarSystem
+>>> ladder = PlanarSystem(
+...     bodies=[Body("ladder", moment_point=(0.0, 0.0))],
+...     contacts=[
+...         Contact("floor", "ladder", (0.0, 0.0), normal=(0.0, 1.0)),
+...         Contact("wall", "ladder", (1.0, 2.0), normal=(-1.0, 0.0), law="frictionless"),
+...     ],
+...     loads=[Load.weight("ladder", (0.5, 1.0), mass=10.0)],
+... )
+>>> round(ladder.solve()["F_floor"], 6)  # W/2 cot(angle), cot = 1/2
+24.525
+"""
+
+from __future__ import annotations
+
+from legforce.planar.assembler import PlanarSolution, PlanarSystem
+from legforce.planar.elements import FRICTION_LAWS, Body, Contact, FrictionLaw, Load, Pin
+
+__all__ = [
+    "FRICTION_LAWS",
+    "Body",
+    "Contact",
+    "FrictionLaw",
+    "Load",
+    "Pin",
+    "PlanarSolution",
+    "PlanarSystem",
+]
