@@ -12,15 +12,10 @@ import math
 import numpy as np
 import pytest
 
-import legforce
 from legforce.errors import AnalysisError, InputError, MechanismError, PlanarMechanismError
 from legforce.planar import Body, Contact, Load, Pin, PlanarSystem
 
 G = 9.81
-
-
-def test_runs_from_this_worktree():
-    assert "wt-planar" in legforce.__file__
 
 
 # --------------------------------------------------------------------------- closed forms
