@@ -246,6 +246,64 @@ def _placement_table(placement) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _theta_range(text: str) -> np.ndarray:
+    """``START:STOP:STEP`` in degrees (STOP included when on the grid) -> radians."""
+    parts = text.split(":")
+    try:
+        start, stop, step = (float(v) for v in parts)
+    except ValueError:
+        raise _UsageError(f"--theta1: expected START:STOP:STEP in degrees, got {text!r}") from None
+    if step <= 0 or stop < start or not all(np.isfinite([start, stop, step])):
+        raise _UsageError(f"--theta1: need STEP > 0 and STOP >= START, got {text!r}")
+    count = int(np.floor((stop - start) / step + 1e-9)) + 1
+    return np.radians(start + step * np.arange(count))
+
+
+def _cmd_wmr_forces(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.wmr.design import load_wmr
+    from legforce.wmr.kinematics import STATES
+    from legforce.wmr.kinetics import sweep_forces
+
+    _guard_output(args.output, args.robot, args.stair)
+    if args.state not in STATES:
+        raise _UsageError(f"--state: unknown state {args.state!r} (defined: {', '.join(STATES)})")
+    design = load_wmr(args.robot)
+    if args.mu is not None:
+        if not args.mu > 0:
+            raise _UsageError(f"--mu: the friction coefficient must be > 0, got {args.mu}")
+        design = design.replace(mu=args.mu)
+    surface = _load_terrain(args.stair)
+    profile = getattr(surface, "profile", None)
+    if profile is None:
+        raise _UsageError(
+            f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
+        )
+    rows = [
+        r.to_row()
+        for r in sweep_forces(design, profile, STATES[args.state], _theta_range(args.theta1))
+    ]
+    if args.plot:
+        from legforce.wmr.plots import plot_forces
+
+        plot_forces(rows, args.plot, design)
+    if args.json or args.output:
+        _emit(to_json(rows), args.output)
+    else:
+        header = f"{'theta1':>7} " + " ".join(
+            f"{k:>8}" for k in ("F_W1", "N_W1", "F_W2", "N_W2", "F_W3", "N_W3", "margin")
+        )
+        lines = [f"state {args.state}, design {design.name}, mu {design.mu:g}", header]
+        for row in rows:
+            values = " ".join(
+                f"{row.get(k, float('nan')):>8.3f}"
+                for k in ("F_W1", "N_W1", "F_W2", "N_W2", "F_W3", "N_W3", "margin")
+            )
+            lines.append(f"{np.degrees(row['theta1']):>7.2f} {values}")
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from legforce.robot.urdf import export_urdf
 
@@ -364,6 +422,26 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--method", choices=list(_METHODS), default="flexibility", help="main method")
     p.add_argument("-o", "--output", required=True, help="folder to write the report into")
     p.set_defaults(func=_cmd_report)
+
+    wmr = sub.add_parser("wmr", help="the stair-climbing wheeled robot of seed 000")
+    wmr_sub = wmr.add_subparsers(dest="wmr_command", metavar="WMR_COMMAND", parser_class=_Parser)
+    wmr_sub.required = True
+    p = wmr_sub.add_parser(
+        "forces",
+        help="wheel and pin forces of a climbing state over a range of theta1",
+        description="Quasi-static forces of a climbing state (seed 000) for each progress angle.",
+    )
+    p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
+    p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
+    p.add_argument("--state", required=True, help="climbing state: 1, 3-2")
+    p.add_argument(
+        "--theta1", required=True, metavar="START:STOP:STEP", help="progress angle [deg]"
+    )
+    p.add_argument("--mu", type=float, help="override the design's friction coefficient")
+    p.add_argument("--plot", metavar="PNG", help="also plot forces and margin against theta1")
+    p.add_argument("--json", action="store_true", help="JSON rows on stdout")
+    p.add_argument("-o", "--output", help="write the JSON rows to this file (atomically)")
+    p.set_defaults(func=_cmd_wmr_forces)
 
     p = sub.add_parser("export-urdf", help="write the robot's model as URDF")
     p.add_argument("robot", help="shipped robot name or robot YAML path")

@@ -17,11 +17,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-from legforce.errors import AnalysisError, InputError
+from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign, WmrPose, wmr_pose
 
-__all__ = ["STATES", "ContactSpec", "StateSpec", "solve_configuration", "sweep"]
+__all__ = ["STATES", "ContactSpec", "StateSpec", "check_stair", "solve_configuration", "sweep"]
 
 
 @dataclass(frozen=True)
@@ -50,8 +50,8 @@ class StateSpec:
 #: The kinetically dominant states of seed 000 whose contacts the text states (Figs. 6, 9):
 #: state 1, wheel 1 against the first riser, wheels 2 and 3 on the floor, Coulomb at C2 and C3
 #: (eq. 14); state 3, wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the
-#: floor, split into 3-1 (pin P at its limit, Coulomb fails at C3: eq. 24) and 3-2 (Coulomb fails
-#: at C2; at C1 and C3 it holds [I]).
+#: floor, split into 3-1 (pin P at its limit, Coulomb fails at C3: eq. 24; not modelled yet) and
+#: 3-2 (Coulomb fails at C2; at C1 and C3 it holds [I]).
 STATES: dict[str, StateSpec] = {
     "1": StateSpec(
         "1",
@@ -61,16 +61,6 @@ STATES: dict[str, StateSpec] = {
             ContactSpec(3, "tread", 0, "coulomb"),
         ),
         description="wheel 1 against the first riser, wheels 2 and 3 on the floor",
-    ),
-    "3-1": StateSpec(
-        "3-1",
-        (
-            ContactSpec(1, "tread", 1, "coulomb"),
-            ContactSpec(2, "riser", 0, "coulomb"),
-            ContactSpec(3, "tread", 0, "unknown"),
-        ),
-        pin_at_limit=True,
-        description="wheel 1 on the first tread, wheel 2 against the riser, pin P at its limit",
     ),
     "3-2": StateSpec(
         "3-2",
@@ -82,6 +72,21 @@ STATES: dict[str, StateSpec] = {
         description="wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the floor",
     ),
 }
+
+
+def check_stair(design: WmrDesign, profile: StairProfile) -> None:
+    """The wheels must be able to meet the riser face (riser higher than the wheel radius).
+
+    Raises
+    ------
+    InputError
+        The robot cannot touch the stair's risers with its wheels.
+    """
+    if profile.riser_height_m <= design.R:
+        raise InputError(
+            f"stair riser {profile.riser_height_m:.4g} m is not higher than the wheel radius "
+            f"{design.R:.4g} m: the wheels cannot touch the riser face (no climbing states)"
+        )
 
 
 def _axle(pose: WmrPose, wheel: int) -> np.ndarray:
@@ -129,22 +134,67 @@ def solve_configuration(
 
     Raises
     ------
-    AnalysisError
-        The linkage cannot assemble with those contacts (closure impossible), names the residual.
+    InputError
+        The linkage cannot assemble with those contacts (closure impossible; names the residual)
+        or ``theta1`` is outside the state's domain.
     """
+    check_stair(design, profile)
     start = rest_guess(design, profile) if guess is None else guess
     solution = root(
         _residuals, start, args=(theta1, design, profile, state), method="hybr", tol=1e-14
     )
     residual = _residuals(solution.x, theta1, design, profile, state)
     if not np.max(np.abs(residual)) < 1e-10:
-        raise AnalysisError(
+        raise InputError(
             f"state {state.name}: the linkage cannot assemble at theta1 = "
             f"{np.degrees(theta1):.3f} deg with its contacts "
             f"(residual {np.max(np.abs(residual)):.3g} m)"
         )
     x_c, y_c, theta2, theta3, theta_b = solution.x
-    return wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
+    pose = wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
+    _check_domain(pose, state, profile, design)
+    return pose
+
+
+#: slack of the domain checks [m]
+_DOMAIN_TOL_M = 1e-9
+
+
+def _check_domain(
+    pose: WmrPose, state: StateSpec, profile: StairProfile, design: WmrDesign
+) -> None:
+    """The state's contacts must lie on their faces, the other wheels clear of the stair.
+
+    Raises
+    ------
+    InputError
+        ``theta1`` is outside the state's domain (names the wheel and what goes wrong).
+    """
+    where = f"theta1 = {np.degrees(pose.theta1):.3f} deg is outside state {state.name}'s domain"
+    touching = set()
+    for contact in state.contacts:
+        axle = _axle(pose, contact.wheel)
+        touching.add(contact.wheel)
+        if contact.face == "tread":
+            start = -np.inf if contact.index == 0 else profile.riser_s(contact.index - 1)
+            end = profile.riser_s(contact.index) if contact.index < profile.steps else np.inf
+            if not (start - _DOMAIN_TOL_M <= axle[0] <= end + _DOMAIN_TOL_M):
+                raise InputError(f"{where}: wheel {contact.wheel} leaves tread {contact.index}")
+        else:
+            low, high = (
+                contact.index * profile.riser_height_m,
+                (contact.index + 1) * profile.riser_height_m,
+            )
+            if not (low - _DOMAIN_TOL_M <= axle[1] <= high + _DOMAIN_TOL_M):
+                raise InputError(
+                    f"{where}: wheel {contact.wheel} would touch riser {contact.index} "
+                    f"outside its height ({axle[1]:.4f} m not in [{low:.4f}, {high:.4f}] m)"
+                )
+    for wheel in {1, 2, 3} - touching:
+        axle = _axle(pose, wheel)
+        clearance = profile.signed_distance_2d(float(axle[0]), float(axle[1])) - design.R
+        if clearance < -_DOMAIN_TOL_M:
+            raise InputError(f"{where}: wheel {wheel} would sink {-clearance:.4f} m into the stair")
 
 
 def sweep(
