@@ -23,6 +23,8 @@ __all__ = ["main"]
 log = logging.getLogger("legforce")
 
 _METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
+#: progress variable of each modelled WMR state (for tables; legforce.wmr.kinematics.STATES)
+STATE_PROGRESS = {"1": "theta1", "3-2": "theta1", "7": "theta2", "10": "theta2"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -261,24 +263,13 @@ def _theta_range(text: str) -> np.ndarray:
 
 def _cmd_wmr_forces(args: argparse.Namespace) -> int:
     from legforce.io import to_json
-    from legforce.wmr.design import load_wmr
     from legforce.wmr.kinematics import STATES
     from legforce.wmr.kinetics import sweep_forces
 
     _guard_output(args.output, args.robot, args.stair)
     if args.state not in STATES:
         raise _UsageError(f"--state: unknown state {args.state!r} (defined: {', '.join(STATES)})")
-    design = load_wmr(args.robot)
-    if args.mu is not None:
-        if not args.mu > 0:
-            raise _UsageError(f"--mu: the friction coefficient must be > 0, got {args.mu}")
-        design = design.replace(mu=args.mu)
-    surface = _load_terrain(args.stair)
-    profile = getattr(surface, "profile", None)
-    if profile is None:
-        raise _UsageError(
-            f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
-        )
+    design, profile = _wmr_inputs(args)
     rows = [
         r.to_row()
         for r in sweep_forces(design, profile, STATES[args.state], _theta_range(args.theta1))
@@ -301,6 +292,82 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
             )
             lines.append(f"{np.degrees(row['theta1']):>7.2f} {values}")
         sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
+def _wmr_inputs(args: argparse.Namespace):
+    from legforce.wmr.design import load_wmr
+
+    design = load_wmr(args.robot)
+    if getattr(args, "mu", None) is not None:
+        if not args.mu > 0:
+            raise _UsageError(f"--mu: the friction coefficient must be > 0, got {args.mu}")
+        design = design.replace(mu=args.mu)
+    surface = _load_terrain(args.stair)
+    profile = getattr(surface, "profile", None)
+    if profile is None:
+        raise _UsageError(
+            f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
+        )
+    return design, profile
+
+
+def _cmd_wmr_climb(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.wmr.climb import climb
+    from legforce.wmr.kinematics import check_stair
+
+    _guard_output(args.output, args.robot, args.stair)
+    design, profile = _wmr_inputs(args)
+    check_stair(design, profile)
+    result = climb(design, profile)
+    if args.json or args.output:
+        _emit(to_json(result.to_dict()), args.output)
+    else:
+        lines = [
+            f"design {design.name} on a {profile.riser_height_m:.3f} m riser "
+            f"({profile.riser_height_m / design.R:.2f} R): "
+            + ("climbs" if result.climbs else f"fails: {result.first_failure}")
+        ]
+        for scan in result.scans:
+            span = scan.progress_range_deg()
+            where = (
+                f"{STATE_PROGRESS[scan.state]} {span[0]:.0f}..{span[1]:.0f} deg"
+                if span
+                else "not reached"
+            )
+            margin = f"{scan.min_margin:.3f} N" if scan.reached else "-"
+            lines.append(
+                f"  state {scan.state:<4} {where:<28} min margin {margin:<12} "
+                f"{'ok' if scan.reached and not scan.failures else 'FAILS'}"
+            )
+        lines.append(
+            "  objectives "
+            + ", ".join(f"OF{k + 1} = {v:.3f} N" for k, v in enumerate(result.objectives))
+        )
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0 if result.climbs else 1
+
+
+def _cmd_wmr_max_step(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.wmr.climb import max_step
+
+    _guard_output(args.output, args.robot, args.stair)
+    design, profile = _wmr_inputs(args)
+    height, result = max_step(design, profile)
+    doc = {
+        "max_riser_height": height,
+        "over_R": height / design.R,
+        "climb": result.to_dict() if result else None,
+    }
+    if args.json or args.output:
+        _emit(to_json(doc), args.output)
+    else:
+        sys.stdout.write(
+            f"design {design.name}: largest riser climbed {height:.4f} m "
+            f"= {height / design.R:.2f} R\n"
+        )
     return 0
 
 
@@ -442,6 +509,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="JSON rows on stdout")
     p.add_argument("-o", "--output", help="write the JSON rows to this file (atomically)")
     p.set_defaults(func=_cmd_wmr_forces)
+
+    for name, func, text in (
+        ("climb", _cmd_wmr_climb, "drive the robot over one step through the climbing states"),
+        ("max-step", _cmd_wmr_max_step, "largest riser the design climbs (bisection), in R"),
+    ):
+        p = wmr_sub.add_parser(name, help=text, description=text)
+        p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
+        p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
+        p.add_argument("--mu", type=float, help="override the design's friction coefficient")
+        p.add_argument("--json", action="store_true", help="JSON on stdout")
+        p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
+        p.set_defaults(func=func)
 
     p = sub.add_parser("export-urdf", help="write the robot's model as URDF")
     p.add_argument("robot", help="shipped robot name or robot YAML path")

@@ -75,7 +75,7 @@ def test_plot_is_written(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "needle"),
     [
-        (["--state", "7", "--theta1", "0:30:5"], "unknown state '7' (defined: 1, 3-2)"),
+        (["--state", "9", "--theta1", "0:30:5"], "unknown state '9' (defined: 1, 3-2, 7, 10)"),
         (
             ["--state", "1", "--theta1", "0:60:5"],
             "outside state 1's domain: wheel 1 would touch riser 0",

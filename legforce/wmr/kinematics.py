@@ -27,7 +27,8 @@ __all__ = ["STATES", "ContactSpec", "StateSpec", "check_stair", "solve_configura
 @dataclass(frozen=True)
 class ContactSpec:
     """A wheel touching a face: ``wheel`` 1, 2 or 3; ``face`` ``tread`` or ``riser``; ``index``
-    of that face in the profile (tread 0 is the lower floor, riser 0 the first riser); ``law`` of
+    of that face in the profile (tread 0 is the lower floor, riser 0 the first riser; a tread index
+    of -1 is whichever tread is under the wheel, for wheels ahead by more than a tread); ``law`` of
     its friction: ``coulomb`` (driven wheel at the Coulomb limit, ``F = mu N``) or ``unknown``
     (friction found from equilibrium; the margin ``mu N - F`` is checked)."""
 
@@ -45,13 +46,19 @@ class StateSpec:
     contacts: tuple[ContactSpec, ...]
     pin_at_limit: bool = False
     description: str = ""
+    progress: str = "theta1"
 
 
 #: The kinetically dominant states of seed 000 whose contacts the text states (Figs. 6, 9):
 #: state 1, wheel 1 against the first riser, wheels 2 and 3 on the floor, Coulomb at C2 and C3
 #: (eq. 14); state 3, wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the
 #: floor, split into 3-1 (pin P at its limit, Coulomb fails at C3: eq. 24; not modelled yet) and
-#: 3-2 (Coulomb fails at C2; at C1 and C3 it holds [I]).
+#: 3-2 (Coulomb fails at C2; at C1 and C3 it holds [I]). The printed text is cut for states 7 and
+#: 10; from Fig. 13 (contacts C1 and C3 only) and the climbing order legforce takes [I]: state 7,
+#: wheel 1 on the first tread, wheel 2 lifted by the linkage with the pin P at its limit, wheel 3
+#: against the riser; state 10, wheels 1 and 2 on the first tread, wheel 3 against the riser. In
+#: both the rear wheel's friction is the unknown one (its margin gives OF3 and OF4) and the
+#: progress variable is theta2 (link 2 turns as wheel 3 climbs).
 STATES: dict[str, StateSpec] = {
     "1": StateSpec(
         "1",
@@ -70,6 +77,24 @@ STATES: dict[str, StateSpec] = {
             ContactSpec(3, "tread", 0, "coulomb"),
         ),
         description="wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the floor",
+    ),
+    "7": StateSpec(
+        "7",
+        (ContactSpec(1, "tread", -1, "coulomb"), ContactSpec(3, "riser", 0, "unknown")),
+        pin_at_limit=True,
+        description="wheel 1 on the first tread, wheel 2 lifted (pin P at its limit), "
+        "wheel 3 against the riser",
+        progress="theta2",
+    ),
+    "10": StateSpec(
+        "10",
+        (
+            ContactSpec(1, "tread", -1, "coulomb"),
+            ContactSpec(2, "tread", -1, "coulomb"),
+            ContactSpec(3, "riser", 0, "unknown"),
+        ),
+        description="wheels 1 and 2 on the first tread, wheel 3 against the riser",
+        progress="theta2",
     ),
 }
 
@@ -97,63 +122,102 @@ def contact_gap(pose: WmrPose, contact: ContactSpec, profile: StairProfile, radi
     """Distance from the wheel's rim to its face [m] (zero when it touches)."""
     axle = _axle(pose, contact.wheel)
     if contact.face == "tread":
-        return float(axle[1] - contact.index * profile.riser_height_m - radius)
+        height = (
+            profile.tread_height(float(axle[0]))
+            if contact.index < 0
+            else contact.index * profile.riser_height_m
+        )
+        return float(axle[1] - height - radius)
     if contact.face == "riser":
         return float(profile.riser_s(contact.index) - axle[0] - radius)
     raise InputError(f"unknown stair face {contact.face!r} (expected tread or riser)")
 
 
+VARIABLES = ("x_C", "y_C", "theta1", "theta2", "theta3", "theta_b")
+
+
+def _pose(variables: np.ndarray, design: WmrDesign) -> WmrPose:
+    x_c, y_c, theta1, theta2, theta3, theta_b = variables
+    return wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
+
+
 def _residuals(
-    unknowns: np.ndarray,
-    theta1: float,
+    free: np.ndarray,
+    given: float,
     design: WmrDesign,
     profile: StairProfile,
     state: StateSpec,
 ) -> np.ndarray:
-    x_c, y_c, theta2, theta3, theta_b = unknowns
-    pose = wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
+    index = VARIABLES.index(state.progress)
+    pose = _pose(np.insert(free, index, given), design)
     gaps = [contact_gap(pose, c, profile, design.R) for c in state.contacts]
+    if state.pin_at_limit:
+        gaps.append(pose.theta1 - pose.theta_b - design.theta_max)
     return np.concatenate([pose.closure_residual, gaps])
 
 
 def rest_guess(design: WmrDesign, profile: StairProfile) -> np.ndarray:
-    """Unknowns of the rest pose with wheel 1 at the first riser (theta1 = theta2 = theta_b = 0)."""
+    """All six variables of the rest pose with wheel 1 at the first riser (angles 0)."""
     L, R = design.L, design.R
     theta3 = float(np.arctan2(-(L[8] - L[10]), L[7] + L[9] - R))
-    return np.array([profile.riser_s(0) - R - L[11], R, 0.0, theta3, 0.0])
+    return np.array([profile.riser_s(0) - R - L[11], R, 0.0, 0.0, theta3, 0.0])
+
+
+def _variables(pose: WmrPose) -> np.ndarray:
+    return np.array([*pose.C, pose.theta1, pose.theta2, pose.theta3, pose.theta_b])
 
 
 def solve_configuration(
     design: WmrDesign,
     profile: StairProfile,
     state: StateSpec,
-    theta1: float,
+    progress: float,
     guess: np.ndarray | None = None,
 ) -> WmrPose:
-    """The pose of ``state`` at progress angle ``theta1`` [rad].
+    """The pose of ``state`` at the value ``progress`` of its progress variable (``theta1`` for
+    states 1 and 3-2, ``theta2`` for 7 and 10) [rad].
+
+    The other five of ``x_C, y_C, theta1, theta2, theta3, theta_b`` solve the loop closure, the
+    state's contacts and, where the state has it, the pin limit ``theta1 - theta_b = theta_max``.
+    ``guess`` holds all six variables.
 
     Raises
     ------
     InputError
         The linkage cannot assemble with those contacts (closure impossible; names the residual)
-        or ``theta1`` is outside the state's domain.
+        or ``progress`` is outside the state's domain.
     """
     check_stair(design, profile)
-    start = rest_guess(design, profile) if guess is None else guess
+    index = VARIABLES.index(state.progress)
+    start = state_guess(design, profile, state) if guess is None else np.asarray(guess, dtype=float)
+    free = np.delete(start, index)
     solution = root(
-        _residuals, start, args=(theta1, design, profile, state), method="hybr", tol=1e-14
+        _residuals, free, args=(progress, design, profile, state), method="hybr", tol=1e-14
     )
-    residual = _residuals(solution.x, theta1, design, profile, state)
+    residual = _residuals(solution.x, progress, design, profile, state)
     if not np.max(np.abs(residual)) < 1e-10:
         raise InputError(
-            f"state {state.name}: the linkage cannot assemble at theta1 = "
-            f"{np.degrees(theta1):.3f} deg with its contacts "
+            f"state {state.name}: the linkage cannot assemble at {state.progress} = "
+            f"{np.degrees(progress):.3f} deg with its contacts "
             f"(residual {np.max(np.abs(residual)):.3g} m)"
         )
-    x_c, y_c, theta2, theta3, theta_b = solution.x
-    pose = wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
-    _check_domain(pose, state, profile, design)
+    pose = _pose(np.insert(solution.x, index, progress), design)
+    _check_domain(pose, state, profile, design, progress)
     return pose
+
+
+def state_guess(design: WmrDesign, profile: StairProfile, state: StateSpec) -> np.ndarray:
+    """A starting configuration for ``state``: the rest pose moved to the state's stair faces."""
+    guess = rest_guess(design, profile)
+    wheels_on_upper = [c.wheel for c in state.contacts if c.face == "tread" and c.index != 0]
+    if 3 in {c.wheel for c in state.contacts if c.face == "riser"}:
+        # wheel 3 at the riser: the robot stands ahead, front wheels up on the first tread
+        L, R, H = design.L, design.R, profile.riser_height_m
+        guess[0] = profile.riser_s(0) - R
+        guess[1] = R
+        tilt = np.arcsin(min(0.99, H / L[11])) if wheels_on_upper else 0.0
+        guess[2], guess[3], guess[5] = 0.0, tilt, tilt
+    return guess
 
 
 #: slack of the domain checks [m]
@@ -161,7 +225,7 @@ _DOMAIN_TOL_M = 1e-9
 
 
 def _check_domain(
-    pose: WmrPose, state: StateSpec, profile: StairProfile, design: WmrDesign
+    pose: WmrPose, state: StateSpec, profile: StairProfile, design: WmrDesign, progress: float
 ) -> None:
     """The state's contacts must lie on their faces, the other wheels clear of the stair.
 
@@ -170,11 +234,15 @@ def _check_domain(
     InputError
         ``theta1`` is outside the state's domain (names the wheel and what goes wrong).
     """
-    where = f"theta1 = {np.degrees(pose.theta1):.3f} deg is outside state {state.name}'s domain"
+    where = (
+        f"{state.progress} = {np.degrees(progress):.3f} deg is outside state {state.name}'s domain"
+    )
     touching = set()
     for contact in state.contacts:
         axle = _axle(pose, contact.wheel)
         touching.add(contact.wheel)
+        if contact.face == "tread" and contact.index < 0:
+            continue  # whichever tread is under the wheel
         if contact.face == "tread":
             start = -np.inf if contact.index == 0 else profile.riser_s(contact.index - 1)
             end = profile.riser_s(contact.index) if contact.index < profile.steps else np.inf
@@ -198,12 +266,12 @@ def _check_domain(
 
 
 def sweep(
-    design: WmrDesign, profile: StairProfile, state: StateSpec, theta1_values: np.ndarray
+    design: WmrDesign, profile: StairProfile, state: StateSpec, progress_values: np.ndarray
 ) -> list[WmrPose]:
-    """Poses along ``theta1_values`` [rad], each solved from the previous one (continuation)."""
+    """Poses along ``progress_values`` [rad], each solved from the previous one (continuation)."""
     poses, guess = [], None
-    for theta1 in theta1_values:
-        pose = solve_configuration(design, profile, state, float(theta1), guess)
-        guess = np.array([*pose.C, pose.theta2, pose.theta3, pose.theta_b])
+    for value in progress_values:
+        pose = solve_configuration(design, profile, state, float(value), guess)
+        guess = _variables(pose)
         poses.append(pose)
     return poses

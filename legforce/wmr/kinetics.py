@@ -15,10 +15,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import InputError
 from legforce.planar import Body, Contact, Load, Pin, PlanarSolution, PlanarSystem
 from legforce.wmr.design import WmrDesign, WmrPose
-from legforce.wmr.kinematics import STATES, ContactSpec, StateSpec, sweep
+from legforce.wmr.kinematics import ContactSpec, StateSpec, sweep
 
 __all__ = ["StateForces", "state_forces", "state_system", "sweep_forces"]
 
@@ -36,11 +35,6 @@ def _contact(pose: WmrPose, spec: ContactSpec, design: WmrDesign) -> Contact:
 
 def state_system(design: WmrDesign, pose: WmrPose, state: StateSpec) -> PlanarSystem:
     """The planar equilibrium of ``state`` in ``pose`` (for state 1: system (15))."""
-    if state.pin_at_limit:
-        raise InputError(
-            f"state {state.name}: the pin-limit states are not modelled yet (states: "
-            f"{', '.join(n for n, s in STATES.items() if not s.pin_at_limit)})"
-        )
     g = design.g
     return PlanarSystem(
         bodies=[
@@ -50,7 +44,7 @@ def state_system(design: WmrDesign, pose: WmrPose, state: StateSpec) -> PlanarSy
             Body("body", tuple(pose.S)),
         ],
         pins=[
-            Pin("P", "link1", "body", tuple(pose.P)),
+            Pin("P", "link1", "body", tuple(pose.P), torque=state.pin_at_limit),
             Pin("Q", "link1", "link2", tuple(pose.Q)),
             Pin("R", "link2", "link3", tuple(pose.R)),
             Pin("S", "link3", "body", tuple(pose.S)),

@@ -1,0 +1,210 @@
+"""The whole climb of one step, the objectives OF1..OF4 and the largest climbable riser.
+
+A climb runs the kinetically dominant states that legforce models, in order (1, 3-2, 7, 10;
+seed 000, Fig. 5), each over the connected range of its progress variable where the linkage
+assembles with the state's contacts. At every sampled configuration the forces are solved and
+checked:
+
+* the friction margin ``mu N - F`` of the wheel whose friction is not at its limit is >= 0
+  (eq. 22), else the robot slides back;
+* every normal force is >= 0, else that wheel lifts off (the state cannot hold);
+* the limited pin holds: ``theta1 - theta_b <= theta_max`` (eq. 23) in the states where the pin
+  is free, else link 1 over-rotates: the sticking of the seed's Fig. 3.
+
+The objectives are those margins at the states' critical points: OF1 = ``mu N_W1 - F_W1`` in
+state 1 at ``theta1 = 0`` (eq. 50); OF2 = the smallest ``mu N_W2 - F_W2`` over state 3-2;
+OF3, OF4 = the smallest ``mu N_W3 - F_W3`` over states 7 and 10 ([I]: the printed text is cut
+after OF2; these are the analogous margins of the rear wheel).
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from legforce.errors import InputError
+from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr.design import WmrDesign
+from legforce.wmr.kinematics import STATES, StateSpec, solve_configuration, state_guess
+from legforce.wmr.kinetics import StateForces, state_forces
+
+__all__ = [
+    "CLIMB_SEQUENCE",
+    "ClimbResult",
+    "StateScan",
+    "climb",
+    "max_step",
+    "objectives",
+    "scan_state",
+]
+
+log = logging.getLogger(__name__)
+
+CLIMB_SEQUENCE = ("1", "3-2", "7", "10")
+#: grid of the progress variable scanned for each state's domain [deg]
+SCAN_GRID_DEG = np.arange(-60.0, 90.0001, 2.0)
+
+
+@dataclass(frozen=True)
+class StateScan:
+    """A state over its domain: the forces at each sampled progress value and what failed."""
+
+    state: str
+    forces: tuple[StateForces, ...]
+    failures: tuple[str, ...]
+
+    @property
+    def reached(self) -> bool:
+        return bool(self.forces)
+
+    @property
+    def min_margin(self) -> float:
+        return min((f.margin for f in self.forces), default=-np.inf)
+
+    def progress_range_deg(self) -> tuple[float, float] | None:
+        if not self.forces:
+            return None
+        name = STATES[self.state].progress
+        values = [np.degrees(getattr(f.pose, name)) for f in self.forces]
+        return float(min(values)), float(max(values))
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "state": self.state,
+            "reached": self.reached,
+            "progress": STATES[self.state].progress,
+            "range_deg": self.progress_range_deg(),
+            "min_margin": self.min_margin if self.reached else None,
+            "failures": list(self.failures),
+        }
+
+
+def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[str]:
+    pose, name = result.pose, STATES[state.name].progress
+    where = f"state {state.name} at {name} = {np.degrees(getattr(pose, name)):.2f} deg"
+    out = []
+    if result.margin < 0:
+        out.append(f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)")
+    for wheel, (_, normal) in sorted(result.contact.items()):
+        if normal < 0:
+            out.append(f"{where}: wheel {wheel} normal force {normal:.3g} N < 0 (lifts off)")
+    if not state.pin_at_limit and pose.theta1 - pose.theta_b > design.theta_max + 1e-12:
+        out.append(
+            f"{where}: theta1 - theta_b = {np.degrees(pose.theta1 - pose.theta_b):.2f} deg exceeds "
+            f"theta_max = {np.degrees(design.theta_max):.2f} deg (sticking)"
+        )
+    return out
+
+
+def scan_state(
+    design: WmrDesign, profile: StairProfile, state: StateSpec, grid_deg: np.ndarray = SCAN_GRID_DEG
+) -> StateScan:
+    """Forces over the first connected range of ``grid_deg`` where the state assembles."""
+    forces: list[StateForces] = []
+    failures: list[str] = []
+    guess = state_guess(design, profile, state)
+    for value in np.radians(grid_deg):
+        try:
+            pose = solve_configuration(design, profile, state, float(value), guess)
+        except InputError:
+            if forces:
+                break  # end of the connected domain
+            continue
+        guess = np.array([*pose.C, pose.theta1, pose.theta2, pose.theta3, pose.theta_b])
+        result = state_forces(design, pose, state)
+        forces.append(result)
+        for failure in _checks(design, state, result):
+            kind = failure.split(": ", 1)[1].split(" ", 2)[:2]
+            if not any(f.split(": ", 1)[1].split(" ", 2)[:2] == kind for f in failures):
+                failures.append(failure)  # the first of each kind: where the state first fails
+    if not forces:
+        failures.append(f"state {state.name}: the linkage never assembles with its contacts")
+    return StateScan(state.name, tuple(forces), tuple(failures))
+
+
+@dataclass(frozen=True)
+class ClimbResult:
+    """A climb of one step: per-state scans, success, and the first failure."""
+
+    scans: tuple[StateScan, ...]
+    riser_height_m: float
+    wheel_radius_m: float
+    objectives: tuple[float, ...] = field(default=())
+
+    @property
+    def climbs(self) -> bool:
+        return all(scan.reached and not scan.failures for scan in self.scans)
+
+    @property
+    def first_failure(self) -> str | None:
+        for scan in self.scans:
+            if scan.failures:
+                return scan.failures[0]
+        return None
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "climbs": self.climbs,
+            "riser_height": self.riser_height_m,
+            "riser_over_R": self.riser_height_m / self.wheel_radius_m,
+            "first_failure": self.first_failure,
+            "states": [s.to_dict() for s in self.scans],
+            "objectives": dict(zip(("OF1", "OF2", "OF3", "OF4"), self.objectives, strict=False)),
+        }
+
+
+def _objectives(scans: dict[str, StateScan]) -> tuple[float, ...]:
+    first = scans["1"].forces
+    of1 = first[0].margin if first and abs(first[0].pose.theta1) < 1e-9 else -np.inf
+    return (of1, scans["3-2"].min_margin, scans["7"].min_margin, scans["10"].min_margin)
+
+
+def climb(design: WmrDesign, profile: StairProfile) -> ClimbResult:
+    """Run the modelled states of one step and check every configuration (module docstring)."""
+    scans = {name: scan_state(design, profile, STATES[name]) for name in CLIMB_SEQUENCE}
+    scans["1"] = scan_state(design, profile, STATES["1"], np.arange(0.0, 90.0001, 2.0))
+    ordered = tuple(scans[name] for name in CLIMB_SEQUENCE)
+    return ClimbResult(ordered, profile.riser_height_m, design.R, _objectives(scans))
+
+
+def objectives(design: WmrDesign, profile: StairProfile) -> tuple[float, ...]:
+    """OF1..OF4 [N] of the design on the stair (to maximise)."""
+    return climb(design, profile).objectives
+
+
+def max_step(
+    design: WmrDesign,
+    profile: StairProfile,
+    low_m: float | None = None,
+    high_m: float | None = None,
+    tol_m: float = 1e-3,
+) -> tuple[float, ClimbResult | None]:
+    """Largest riser height the design climbs [m], by bisection (climbing assumed monotone).
+
+    Returns the height and the climb at that height (``(0, None)`` if even ``low_m`` fails).
+    """
+    from dataclasses import replace
+
+    low = low_m if low_m is not None else 1.05 * design.R
+    high = high_m if high_m is not None else 8.0 * design.R
+
+    def attempt(height: float) -> ClimbResult:
+        return climb(design, replace(profile, riser_height_m=height))
+
+    best = attempt(low)
+    if not best.climbs:
+        return 0.0, None
+    top = attempt(high)
+    if top.climbs:
+        return high, top
+    while high - low > tol_m:
+        mid = 0.5 * (low + high)
+        result = attempt(mid)
+        if result.climbs:
+            low, best = mid, result
+        else:
+            high = mid
+        log.info("max-step: riser %.4f m %s", mid, "climbs" if result.climbs else "fails")
+    return low, best

@@ -1,0 +1,86 @@
+"""The whole climb, its checks and objectives, and the largest climbable riser."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from legforce import load_terrain
+from legforce.wmr.climb import CLIMB_SEQUENCE, climb, max_step, scan_state
+from legforce.wmr.design import load_wmr
+from legforce.wmr.kinematics import STATES
+
+
+@pytest.fixture(scope="module")
+def design():
+    return load_wmr("stair_wmr")
+
+
+@pytest.fixture(scope="module")
+def profile():
+    return load_terrain("stairs").profile
+
+
+def test_objective_of1_is_the_state1_margin_at_theta1_0(design, profile):
+    result = climb(design, profile)
+    first = scan_state(design, profile, STATES["1"], np.array([0.0])).forces[0]
+    assert result.objectives[0] == pytest.approx(
+        design.mu * first.contact[1][1] - first.contact[1][0], abs=1e-12
+    )
+    assert [s.state for s in result.scans] == list(CLIMB_SEQUENCE)
+
+
+def test_baseline_fails_where_its_margin_is_negative(design, profile):
+    """The baseline's state-1 margin at theta1 = 0 is slightly negative (as seed-math 1.9 finds
+    for its own numbers): the climb must report exactly that failure first."""
+    result = climb(design, profile)
+    assert not result.climbs
+    assert result.objectives[0] < 0
+    assert result.first_failure.startswith("state 1 at theta1 = 0.00 deg: friction margin")
+
+
+def test_lower_pin_q_passes_state_1(design, profile):
+    """Moving Q down (L3 0.12 -> 0.095 m) makes OF1 positive: state 1 then holds throughout."""
+    better = design.replace(L3=0.095)
+    scan = scan_state(better, profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
+    assert scan.reached and not scan.failures
+    assert scan.forces[0].margin > 0
+
+
+def test_pin_limit_is_checked(design, profile):
+    tight = replace(design, theta_max=np.radians(5.0))
+    scan = scan_state(tight.replace(L3=0.095), profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
+    assert any("exceeds theta_max = 5.00 deg (sticking)" in f for f in scan.failures)
+
+
+def test_max_step_bisection_finds_the_limit(design, profile, monkeypatch):
+    """The bisection against a climb that succeeds below a known riser height (0.123 m)."""
+    import legforce.wmr.climb as climb_module
+
+    class Fake:
+        def __init__(self, height):
+            self.climbs = height < 0.123
+
+    monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(p.riser_height_m))
+    height, result = max_step(design, profile, tol_m=1e-4)
+    assert height == pytest.approx(0.123, abs=1e-4) and result.climbs
+    monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(10.0))
+    assert max_step(design, profile) == (0.0, None)
+
+
+def test_max_step_of_the_baseline_is_zero(design, profile):
+    """The baseline slides back in state 1 at any riser: it climbs nothing (honest result)."""
+    assert max_step(design, profile, tol_m=1e-2) == (0.0, None)
+
+
+def test_cli_climb_json_and_exit_code(capsys):
+    code, out, err = run_cli(capsys, "wmr", "climb", "stair_wmr", "--stair", "stairs", "--json")
+    doc = json.loads(out)
+    assert code == (0 if doc["climbs"] else 1), err
+    assert doc["riser_over_R"] == pytest.approx(3.0)
+    assert set(doc["objectives"]) == {"OF1", "OF2", "OF3", "OF4"}
+    assert [s["state"] for s in doc["states"]] == list(CLIMB_SEQUENCE)
