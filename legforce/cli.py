@@ -371,6 +371,104 @@ def _cmd_wmr_max_step(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
+    import csv
+    import functools
+    import io
+
+    import yaml
+
+    from legforce.io import to_json, write_atomic
+    from legforce.wmr.climb import climb
+    from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
+    from legforce.wmr.optimize import optimize, terminal_progress
+    from legforce.wmr.plots import plot_pareto, plot_pose_strip
+
+    base, profile = _wmr_inputs(args)
+    folder = Path(args.output)
+    if folder.exists() and not folder.is_dir():
+        raise _UsageError(f"-o {args.output}: exists and is not a folder")
+    evaluate = functools.partial(evaluate_design, base=base, profile=profile)
+    executor = None
+    if args.workers is not None:
+        from concurrent.futures import ProcessPoolExecutor
+
+        executor = ProcessPoolExecutor(max_workers=args.workers)
+    try:
+        result = optimize(
+            evaluate,
+            default_bounds(base, args.spread),
+            n_weights=args.weights,
+            population=args.population,
+            generations=args.generations,
+            seed=args.seed,
+            executor=executor,
+            progress=terminal_progress(),
+            initial_samples=args.initial,
+        )
+    finally:
+        if executor is not None:
+            executor.shutdown()
+    names = ("OF1", "OF2", "OF3", "OF4")
+    pareto = [
+        {"x": p.x, "objectives": dict(zip(names, p.objectives, strict=True)), "info": p.info}
+        for p in result.pareto
+    ]
+    doc: dict[str, object] = {
+        "base": base.name,
+        "stair_riser": profile.riser_height_m,
+        "seed": result.seed,
+        "evaluations": result.evaluations,
+        "wall_time_s": result.wall_time_s,
+        "pareto": pareto,
+    }
+    if result.compromise is not None:
+        best = design_from(result.compromise.x, base, profile)
+        check = climb(best, profile)
+        doc["compromise"] = {
+            "x": result.compromise.x,
+            "theta_max_deg": float(np.degrees(best.theta_max)),
+            "climb": check.to_dict(),
+        }
+        spec = {
+            "kind": "stair_wmr",
+            "name": f"{base.name}_optimized",
+            "description": f"Compromise design of legforce wmr optimize (seed {result.seed})",
+            "provenance": "legforce wmr optimize; see pareto.json beside this file",
+            **{f"L{k}": float(best.L[k]) for k in range(1, 13)},
+            "R": best.R,
+            "theta_max": float(np.degrees(best.theta_max)),
+            "M_b": best.M_b,
+            "M_W1": best.M_W1,
+            "M_W2": best.M_W2,
+            "mu": best.mu,
+        }
+        write_atomic(folder / "compromise.yaml", yaml.safe_dump(spec, sort_keys=False))
+        plot_pose_strip(best, profile, check.scans, folder / "compromise_climb.png")
+    write_atomic(folder / "pareto.json", to_json(doc))
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow([*names, *(f"L{k}" for k in range(1, 13)), "climbs"])
+    for p in result.pareto:
+        writer.writerow(
+            [*p.objectives, *(p.x[f"L{k}"] for k in range(1, 13)), p.info.get("climbs")]
+        )
+    write_atomic(folder / "pareto.csv", buffer.getvalue())
+    if result.pareto:
+        compromise = np.array(result.compromise.objectives) if result.compromise else None
+        plot_pareto(
+            np.array([p.objectives for p in result.pareto]), compromise, folder / "pareto.png"
+        )
+    climbs = bool(result.compromise and doc["compromise"]["climb"]["climbs"])  # type: ignore[index]
+    sys.stdout.write(
+        f"{result.evaluations} designs evaluated in {result.wall_time_s:.1f} s; Pareto front "
+        f"{len(result.pareto)} designs; compromise "
+        + (("climbs" if climbs else "does not climb") if result.compromise else "none")
+        + f" the {profile.riser_height_m:.3f} m riser; wrote {folder}\n"
+    )
+    return 0
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from legforce.robot.urdf import export_urdf
 
@@ -521,6 +619,30 @@ def _parser() -> argparse.ArgumentParser:
         p.add_argument("--json", action="store_true", help="JSON on stdout")
         p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
         p.set_defaults(func=func)
+
+    p = wmr_sub.add_parser(
+        "optimize",
+        help="multi-objective optimisation of the linkage (Pareto front of OF1..OF4)",
+        description="Optimise L1..L12 of the design for the stair: maximise OF1..OF4 under the "
+        "assembly and pin-limit constraints (theta_max from eq. 23).",
+    )
+    p.add_argument("robot", help="base stair-WMR design: shipped name or YAML path")
+    p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
+    p.add_argument(
+        "-o", "--output", required=True, help="folder for pareto.json, .csv, .png, compromise.yaml"
+    )
+    p.add_argument("--weights", type=int, default=4, help="weight vectors (DE runs), default 4")
+    p.add_argument("--population", type=int, default=8, help="DE population per run, default 8")
+    p.add_argument("--generations", type=int, default=6, help="DE generations per run, default 6")
+    p.add_argument(
+        "--spread", type=float, default=0.35, help="bounds: base value +- spread (fraction)"
+    )
+    p.add_argument("--seed", type=int, default=0, help="random seed (reproducible)")
+    p.add_argument(
+        "--initial", type=int, help="initial Latin-hypercube sample (default: automatic)"
+    )
+    p.add_argument("--workers", type=int, help="processes (default: a process pool of all cores)")
+    p.set_defaults(func=_cmd_wmr_optimize)
 
     p = sub.add_parser("export-urdf", help="write the robot's model as URDF")
     p.add_argument("robot", help="shipped robot name or robot YAML path")

@@ -8,11 +8,16 @@ checked:
 * the friction margin ``mu N - F`` of the wheel whose friction is not at its limit is >= 0
   (eq. 22), else the robot slides back;
 * every normal force is >= 0, else that wheel lifts off (the state cannot hold);
-* the limited pin holds: ``theta1 - theta_b <= theta_max`` (eq. 23) in the states where the pin
-  is free, else link 1 over-rotates: the sticking of the seed's Fig. 3.
+* the limited pin holds: ``theta1 - theta_b <= theta_max`` (eq. 23) in state 1, else link 1
+  over-rotates against the wall: the sticking of the seed's Fig. 3. In the later free-pin states
+  (3-2, 10) the limit bounds the state's domain instead: beyond it the pin holds link 1 and the
+  robot is in a pin-limit state.
 
 The objectives are those margins at the states' critical points: OF1 = ``mu N_W1 - F_W1`` in
-state 1 at ``theta1 = 0`` (eq. 50); OF2 = the smallest ``mu N_W2 - F_W2`` over state 3-2;
+state 1 at its smallest, which is at ``theta1 = 0`` (eq. 50) when the margin grows with
+``theta1`` as the seed shows (Fig. 8), and legforce takes the minimum over the state so that a
+design whose margin falls later is not rated by its start; OF2 = the smallest
+``mu N_W2 - F_W2`` over state 3-2;
 OF3, OF4 = the smallest ``mu N_W3 - F_W3`` over states 7 and 10 ([I]: the printed text is cut
 after OF2; these are the analogous margins of the rear wheel).
 """
@@ -90,7 +95,7 @@ def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[st
     for wheel, (_, normal) in sorted(result.contact.items()):
         if normal < 0:
             out.append(f"{where}: wheel {wheel} normal force {normal:.3g} N < 0 (lifts off)")
-    if not state.pin_at_limit and pose.theta1 - pose.theta_b > design.theta_max + 1e-12:
+    if state.name == "1" and pose.theta1 - pose.theta_b > design.theta_max + 1e-12:
         out.append(
             f"{where}: theta1 - theta_b = {np.degrees(pose.theta1 - pose.theta_b):.2f} deg exceeds "
             f"theta_max = {np.degrees(design.theta_max):.2f} deg (sticking)"
@@ -113,6 +118,13 @@ def scan_state(
                 break  # end of the connected domain
             continue
         guess = np.array([*pose.C, pose.theta1, pose.theta2, pose.theta3, pose.theta_b])
+        over_limit = pose.theta1 - pose.theta_b > design.theta_max + 1e-12
+        if over_limit and state.name != "1" and not state.pin_at_limit:
+            # beyond the limit the pin holds link 1: that configuration belongs to a pin-limit
+            # state (3-1, 7), not to this free-pin state; it bounds the domain
+            if forces:
+                break
+            continue
         result = state_forces(design, pose, state)
         forces.append(result)
         for failure in _checks(design, state, result):
@@ -156,9 +168,7 @@ class ClimbResult:
 
 
 def _objectives(scans: dict[str, StateScan]) -> tuple[float, ...]:
-    first = scans["1"].forces
-    of1 = first[0].margin if first and abs(first[0].pose.theta1) < 1e-9 else -np.inf
-    return (of1, scans["3-2"].min_margin, scans["7"].min_margin, scans["10"].min_margin)
+    return tuple(scans[name].min_margin for name in ("1", "3-2", "7", "10"))
 
 
 def climb(design: WmrDesign, profile: StairProfile) -> ClimbResult:

@@ -1,0 +1,56 @@
+"""legforce wmr optimize end to end on a tiny budget: files, reproducibility, Pareto property."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+from helpers import run_cli
+
+
+def run(tmp_path, capsys, name, seed):
+    folder = tmp_path / name
+    argv = [
+        "wmr",
+        "optimize",
+        "stair_wmr",
+        "--stair",
+        "stairs",
+        "-o",
+        str(folder),
+        "--weights",
+        "2",
+        "--population",
+        "5",
+        "--generations",
+        "1",
+        "--initial",
+        "6",
+        "--seed",
+        str(seed),
+        "--workers",
+        "2",
+    ]
+    code, out, err = run_cli(capsys, *argv)
+    assert code == 0, err
+    assert "designs evaluated" in out
+    return folder
+
+
+def test_optimize_writes_a_pareto_front_and_is_reproducible(tmp_path, capsys):
+    first = run(tmp_path, capsys, "a", seed=3)
+    assert {p.name for p in first.iterdir()} >= {"pareto.json", "pareto.csv", "pareto.png"}
+    doc = json.loads((first / "pareto.json").read_text())
+    assert doc["evaluations"] == 6 + 2 * 5 * 2
+    objectives = np.array([list(p["objectives"].values()) for p in doc["pareto"]])
+    for k, row in enumerate(objectives):  # no front member dominates another
+        others = np.delete(objectives, k, axis=0)
+        assert not np.any(np.all(others >= row, axis=1) & np.any(others > row, axis=1))
+    second = run(tmp_path, capsys, "b", seed=3)
+    assert json.loads((second / "pareto.json").read_text())["pareto"] == doc["pareto"]
+    if "compromise" in doc:
+        assert (first / "compromise.yaml").is_file() and (first / "compromise_climb.png").is_file()
+        _, out, _ = run_cli(
+            capsys, "wmr", "climb", str(first / "compromise.yaml"), "--stair", "stairs", "--json"
+        )
+        assert json.loads(out)["climbs"] == doc["compromise"]["climb"]["climbs"]
