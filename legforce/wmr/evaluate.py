@@ -6,8 +6,10 @@ stair, ``theta_max = theta1_max - theta_b(theta1_max)`` with ``theta1_max = asin
 the link-1 angle at which wheel 1's axle reaches the step edge in state 1.
 
 Constraints (``violation`` > 0 when broken): the four-bar assembles in state 1 up to
-``theta1_max``, every modelled state is reached, and no configuration over-rotates the pin
-(sticking). Objectives (maximised): OF1 .. OF4 of :mod:`legforce.wmr.climb`.
+``theta1_max``, every modelled state is reached, no configuration over-rotates the pin
+(sticking), and no wheel's normal force is negative (lift-off; the violation grows with the
+negative normal forces, summed over the sampled configurations, over the half weight).
+Objectives (maximised): OF1 .. OF4 of :mod:`legforce.wmr.climb`.
 """
 
 from __future__ import annotations
@@ -72,7 +74,12 @@ def evaluate_design(x: dict[str, float], base: WmrDesign, profile: StairProfile)
     result = climb(design, profile)
     unreached = sum(not scan.reached for scan in result.scans)
     sticking = sum("sticking" in f for scan in result.scans for f in scan.failures)
-    violation = float(unreached + sticking)
+    lift = sum(
+        max(0.0, -min(normal for _, normal in f.contact.values()))
+        for scan in result.scans
+        for f in scan.forces
+    ) / design.half_weight
+    violation = float(unreached + sticking + lift)
     objectives = tuple(float(v) if np.isfinite(v) else np.nan for v in result.objectives)
     if violation == 0 and not all(np.isfinite(objectives)):
         violation = 1.0
