@@ -74,11 +74,14 @@ def evaluate_design(x: dict[str, float], base: WmrDesign, profile: StairProfile)
     result = climb(design, profile)
     unreached = sum(not scan.reached for scan in result.scans)
     sticking = sum("sticking" in f for scan in result.scans for f in scan.failures)
-    lift = sum(
-        max(0.0, -min(normal for _, normal in f.contact.values()))
-        for scan in result.scans
-        for f in scan.forces
-    ) / design.half_weight
+    lift = (
+        sum(
+            max(0.0, -min(normal for _, normal in f.contact.values()))
+            for scan in result.scans
+            for f in scan.forces
+        )
+        / design.half_weight
+    )
     violation = float(unreached + sticking + lift)
     objectives = tuple(float(v) if np.isfinite(v) else np.nan for v in result.objectives)
     if violation == 0 and not all(np.isfinite(objectives)):
