@@ -17,8 +17,9 @@ def weight_vectors(n_weights: int, n_objectives: int) -> np.ndarray:
 
     One weight vector: the centroid. Two objectives: ``(t, 1 - t)`` for ``t`` evenly spaced
     from 1 to 0. More objectives: the corners of the simplex first, in objective order (when
-    ``n_weights >= n_objectives``), then points of the smallest Das-Dennis lattice with enough
-    points, each farthest from those already taken (ties: lattice order).
+    ``n_weights >= n_objectives``), then the centroid (the balanced max-min direction, which is
+    what "every margin positive" needs), then points of the smallest Das-Dennis lattice with
+    enough points, each farthest from those already taken (ties: lattice order).
 
     Returns
     -------
@@ -49,6 +50,11 @@ def weight_vectors(n_weights: int, n_objectives: int) -> np.ndarray:
     distance = np.full(len(lattice), np.inf)
     for i in chosen:
         distance = np.minimum(distance, np.linalg.norm(lattice - lattice[i], axis=1))
+    if len(chosen) < n_weights:  # the centroid next: the balanced direction
+        centroid = np.full(m, 1.0 / m)
+        lattice = np.vstack([lattice, centroid])
+        chosen.append(len(lattice) - 1)
+        distance = np.min([np.linalg.norm(lattice - lattice[i], axis=1) for i in chosen], axis=0)
     while len(chosen) < n_weights:
         i = int(np.argmax(distance))
         chosen.append(i)
