@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -13,7 +11,7 @@ import numpy as np
 
 from legforce.errors import LegforceError
 from legforce.forces import METHODS, ForceSolution, solve
-from legforce.io import to_json, write_atomic
+from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.placement import Placement
 from legforce.structure import build_structure
 
@@ -151,16 +149,6 @@ def _csv(comparison: Comparison) -> str:
     return buffer.getvalue()
 
 
-def _save_figure(fig, path: Path) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, path)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-
-
 def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[str]:
     import matplotlib
 
@@ -212,8 +200,7 @@ def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[st
         ax.legend(loc="best", fontsize=8)
         ax.set_title(f"{p.robot.name} on {p.surface.name}: {view} view")
         name = f"{view}_view.png"
-        _save_figure(fig, folder / name)
-        plt.close(fig)
+        save_figure_atomic(fig, folder / name)
         names.append(name)
     fig, ax = plt.subplots(figsize=(6, 3.5))
     uses = [min(f.friction_use, 10.0) for f in main.feet]
@@ -226,8 +213,7 @@ def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[st
     ax.set_ylabel("T / (mu N)")
     ax.set_title(f"friction use per foot ({main.method})")
     ax.legend(fontsize=8)
-    _save_figure(fig, folder / "friction_use.png")
-    plt.close(fig)
+    save_figure_atomic(fig, folder / "friction_use.png")
     names.append("friction_use.png")
     fig, ax = plt.subplots(figsize=(7, 3.8))
     methods = list(comparison.solutions)
@@ -239,8 +225,7 @@ def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[st
     ax.set_ylabel("normal force N [N]")
     ax.set_title("normal forces by method")
     ax.legend(fontsize=8)
-    _save_figure(fig, folder / "forces_by_method.png")
-    plt.close(fig)
+    save_figure_atomic(fig, folder / "forces_by_method.png")
     names.append("forces_by_method.png")
     return names
 

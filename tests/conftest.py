@@ -34,3 +34,15 @@ def flat():
 @pytest.fixture(scope="session")
 def slope():
     return load_terrain("slope-10deg")
+
+
+@pytest.fixture(scope="session")
+def wmr_design():
+    from legforce.wmr.design import load_wmr
+
+    return load_wmr("stair_wmr")
+
+
+@pytest.fixture(scope="session")
+def stair_profile():
+    return load_terrain("stairs").profile

@@ -9,20 +9,18 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from legforce import load_terrain
 from legforce.wmr.climb import CLIMB_SEQUENCE, climb, max_step, scan_state
-from legforce.wmr.design import load_wmr
 from legforce.wmr.kinematics import STATES
 
 
-@pytest.fixture(scope="module")
-def design():
-    return load_wmr("stair_wmr")
+@pytest.fixture
+def design(wmr_design):
+    return wmr_design
 
 
-@pytest.fixture(scope="module")
-def profile():
-    return load_terrain("stairs").profile
+@pytest.fixture
+def profile(stair_profile):
+    return stair_profile
 
 
 def test_objective_of1_is_the_state1_margin_at_theta1_0(design, profile):

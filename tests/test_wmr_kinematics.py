@@ -5,19 +5,18 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from legforce import load_terrain
-from legforce.wmr.design import load_wmr, wmr_pose
+from legforce.wmr.design import wmr_pose
 from legforce.wmr.kinematics import STATES, contact_gap, sweep
 
 
-@pytest.fixture(scope="module")
-def design():
-    return load_wmr("stair_wmr")
+@pytest.fixture
+def design(wmr_design):
+    return wmr_design
 
 
-@pytest.fixture(scope="module")
-def profile():
-    return load_terrain("stairs").profile
+@pytest.fixture
+def profile(stair_profile):
+    return stair_profile
 
 
 def theta2_closed_form(design, K):

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
+from legforce.io import save_figure_atomic
 from legforce.wmr.design import WmrDesign
 
 __all__ = ["plot_forces", "plot_pareto", "plot_pose_strip"]
@@ -38,31 +37,7 @@ def plot_forces(rows: list[dict[str, object]], path: str | Path, design: WmrDesi
     margin_ax.set_ylabel("mu N - F [N]")
     margin_ax.set_title("friction margin of the wheel whose friction is not at its limit")
     margin_ax.grid(alpha=0.3)
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp.png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, target)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-        plt.close(fig)
-
-
-def _save(fig, path: str | Path) -> None:
-    import matplotlib.pyplot as plt
-
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp.png")
-    os.close(fd)
-    try:
-        fig.savefig(tmp, dpi=110, bbox_inches="tight")
-        os.replace(tmp, target)
-    finally:
-        Path(tmp).unlink(missing_ok=True)
-        plt.close(fig)
+    save_figure_atomic(fig, path)
 
 
 def plot_pareto(objectives: np.ndarray, compromise: np.ndarray | None, path: str | Path) -> None:
@@ -95,7 +70,7 @@ def plot_pareto(objectives: np.ndarray, compromise: np.ndarray | None, path: str
         ax.axis("off")
     axes.ravel()[0].legend(fontsize=8)
     fig.suptitle("stair WMR: Pareto front of the friction margins (maximised)")
-    _save(fig, path)
+    save_figure_atomic(fig, path)
 
 
 def plot_pose_strip(design: WmrDesign, profile, scans, path: str | Path) -> None:
@@ -137,4 +112,4 @@ def plot_pose_strip(design: WmrDesign, profile, scans, path: str | Path) -> None
     ax.set_ylabel("height [m]")
     ax.set_title(f"{design.name}: poses over the climb")
     ax.legend(fontsize=8, loc="upper left")
-    _save(fig, path)
+    save_figure_atomic(fig, path)
