@@ -82,3 +82,15 @@ def test_cli_climb_json_and_exit_code(capsys):
     assert doc["riser_over_R"] == pytest.approx(3.0)
     assert set(doc["objectives"]) == {"OF1", "OF2", "OF3", "OF4"}
     assert [s["state"] for s in doc["states"]] == list(CLIMB_SEQUENCE)
+
+
+@pytest.mark.parametrize("state", ["1", "3-2", "7", "10"])
+def test_every_state_is_in_whole_robot_equilibrium(design, profile, state):
+    """Sum of all external forces and moments (pins cancel) vanishes in every configuration."""
+    scan = scan_state(design, profile, STATES[state])
+    assert scan.reached
+    for result in scan.forces:
+        scale = max(design.half_weight, max(abs(v) for v in result.solution.values.values()))
+        assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
+        bodies = np.concatenate(list(result.solution.body_residuals.values()))
+        assert np.max(np.abs(bodies)) <= 1e-12 * scale
