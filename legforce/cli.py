@@ -598,9 +598,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
     p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
-    p.add_argument("--state", required=True, help="climbing state: 1, 3-2")
+    p.add_argument("--state", required=True, help="climbing state: 1, 3-2, 7, 10")
     p.add_argument(
-        "--theta1", required=True, metavar="START:STOP:STEP", help="progress angle [deg]"
+        "--theta1",
+        required=True,
+        metavar="START:STOP:STEP",
+        help="progress angle [deg]: theta1 in states 1 and 3-2, theta2 in states 7 and 10",
     )
     p.add_argument("--mu", type=float, help="override the design's friction coefficient")
     p.add_argument("--plot", metavar="PNG", help="also plot forces and margin against theta1")
