@@ -10,6 +10,7 @@ import pytest
 from helpers import run_cli
 
 from legforce.wmr.climb import CLIMB_SEQUENCE, climb, max_step, scan_state
+from legforce.wmr.design import load_wmr
 from legforce.wmr.kinematics import STATES
 
 
@@ -94,3 +95,15 @@ def test_every_state_is_in_whole_robot_equilibrium(design, profile, state):
         assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
         bodies = np.concatenate(list(result.solution.body_residuals.values()))
         assert np.max(np.abs(bodies)) <= 1e-12 * scale
+
+
+def test_optimized_design_climbs_three_wheel_radii(profile):
+    """The shipped optimised design: the whole climb of the 150 mm riser (3 R) succeeds, every
+    margin is positive, and max-step reaches at least 3 R (the paper's prototype result)."""
+    optimized = load_wmr("stair_wmr_optimized")
+    result = climb(optimized, profile)
+    assert result.climbs, result.first_failure
+    assert profile.riser_height_m / optimized.R == pytest.approx(3.0)
+    assert min(result.objectives) > 0
+    height, best = max_step(optimized, profile, tol_m=2e-3)
+    assert height / optimized.R >= 3.0 - 1e-9 and best.climbs

@@ -190,10 +190,16 @@ def max_step(
     low_m: float | None = None,
     high_m: float | None = None,
     tol_m: float = 1e-3,
+    grid_step_R: float = 0.25,
 ) -> tuple[float, ClimbResult | None]:
-    """Largest riser height the design climbs [m], by bisection (climbing assumed monotone).
+    """Largest riser height the design climbs [m].
 
-    Returns the height and the climb at that height (``(0, None)`` if even ``low_m`` fails).
+    Climbing is not monotone in the riser height (a design tuned for one stair may fail on a much
+    lower one), so the heights from ``low_m`` (default 1.05 R) to ``high_m`` (default 8 R) are
+    scanned on a grid of ``grid_step_R`` wheel radii, plus the profile's own riser height, first;
+    the bisection then refines the boundary above the highest climbing height, to ``tol_m``.
+
+    Returns the height and the climb at that height (``(0, None)`` if no grid height climbs).
     """
     from dataclasses import replace
 
@@ -203,18 +209,23 @@ def max_step(
     def attempt(height: float) -> ClimbResult:
         return climb(design, replace(profile, riser_height_m=height))
 
-    best = attempt(low)
-    if not best.climbs:
+    grid = np.arange(low, high + 1e-12, grid_step_R * design.R)
+    heights = np.unique(np.append(grid, profile.riser_height_m))  # the given stair too
+    results = [attempt(h) for h in heights]
+    climbing = [k for k, r in enumerate(results) if r.climbs]
+    if not climbing:
         return 0.0, None
-    top = attempt(high)
-    if top.climbs:
-        return high, top
-    while high - low > tol_m:
-        mid = 0.5 * (low + high)
+    k = climbing[-1]
+    best_height, best = float(heights[k]), results[k]
+    if k == len(heights) - 1:
+        return best_height, best
+    top = float(heights[k + 1])
+    while top - best_height > tol_m:
+        mid = 0.5 * (best_height + top)
         result = attempt(mid)
         if result.climbs:
-            low, best = mid, result
+            best_height, best = mid, result
         else:
-            high = mid
+            top = mid
         log.info("max-step: riser %.4f m %s", mid, "climbs" if result.climbs else "fails")
-    return low, best
+    return best_height, best

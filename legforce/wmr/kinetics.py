@@ -91,7 +91,8 @@ class StateForces:
             "theta3": self.pose.theta3,
             "theta_b": self.pose.theta_b,
         }
-        for wheel, (friction, normal) in sorted(self.contact.items()):
+        for wheel in (1, 2, 3):  # a wheel off the stair carries nothing
+            friction, normal = self.contact.get(wheel, (0.0, 0.0))
             row[f"F_W{wheel}"], row[f"N_W{wheel}"] = friction, normal
         for pin in ("P", "Q", "R", "S"):
             row[pin] = [self.solution[f"{pin}.x"], self.solution[f"{pin}.y"]]
