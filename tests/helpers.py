@@ -44,3 +44,15 @@ def run_installed(*argv: str, stdin: str | None = None) -> subprocess.CompletedP
         input=stdin,
         timeout=120,
     )
+
+
+def load_terrain_tool():
+    """The data generator ``tools/make_terrain_data.py`` as a module (it is not a package)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(
+        "make_terrain_data", ROOT / "tools" / "make_terrain_data.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import load_terrain_tool
 
 from legforce.errors import DescriptionError, TerrainInputError
 from legforce.library import data_dir
@@ -17,15 +17,6 @@ FD_STEP_M = 1e-6
 NORMAL_FD_TOL = 1e-6
 ON_SURFACE_TOL_M = 1e-9
 REPO = Path(__file__).resolve().parent.parent
-
-
-def load_tool():
-    spec = importlib.util.spec_from_file_location(
-        "make_terrain_data", REPO / "tools" / "make_terrain_data.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +162,7 @@ def test_bad_extent_raises_description_error():
 
 
 def test_shipped_grid_is_reproduced_by_the_generator(tmp_path):
-    tool = load_tool()
+    tool = load_terrain_tool()
     tool.write_heightmap_csv(tmp_path / "heightmap_grid.csv")
     shipped = data_dir("terrain") / "heightmap_grid.csv"
     assert (tmp_path / "heightmap_grid.csv").read_bytes() == shipped.read_bytes()

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import load_terrain_tool
 
 from legforce.errors import DescriptionError, TerrainInputError
 from legforce.library import data_dir
@@ -17,15 +17,6 @@ FD_STEP_M = 1e-6
 NORMAL_FD_TOL = 1e-6
 ON_SURFACE_TOL_M = 1e-9
 REPO = Path(__file__).resolve().parent.parent
-
-
-def load_tool():
-    spec = importlib.util.spec_from_file_location(
-        "make_terrain_data", REPO / "tools" / "make_terrain_data.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -196,7 +187,7 @@ def test_bad_mesh_file_raises_description_error(tmp_path, name, content, message
 
 
 def test_shipped_mesh_is_reproduced_by_the_generator(tmp_path):
-    tool = load_tool()
+    tool = load_terrain_tool()
     tool.write_rubble_stl(tmp_path / "rubble.stl")
     shipped = data_dir("terrain") / "rubble.stl"
     assert (tmp_path / "rubble.stl").read_bytes() == shipped.read_bytes()
@@ -204,7 +195,7 @@ def test_shipped_mesh_is_reproduced_by_the_generator(tmp_path):
 
 
 def test_shipped_rubble_vertices_match_the_generator(rubble):
-    tool = load_tool()
+    tool = load_terrain_tool()
     vertices = tool.rubble_vertices()
     for i, j in [(0, 0), (7, 30), (40, 12), (20, 20), (13, 1)]:
         x, y, z = vertices[i, j]

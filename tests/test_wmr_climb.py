@@ -14,49 +14,41 @@ from legforce.wmr.design import load_wmr
 from legforce.wmr.kinematics import STATES
 
 
-@pytest.fixture
-def design(wmr_design):
-    return wmr_design
-
-
-@pytest.fixture
-def profile(stair_profile):
-    return stair_profile
-
-
-def test_objective_of1_is_the_state1_margin_at_theta1_0(design, profile):
-    result = climb(design, profile)
-    first = scan_state(design, profile, STATES["1"], np.array([0.0])).forces[0]
+def test_objective_of1_is_the_state1_margin_at_theta1_0(wmr_design, stair_profile):
+    result = climb(wmr_design, stair_profile)
+    first = scan_state(wmr_design, stair_profile, STATES["1"], np.array([0.0])).forces[0]
     assert result.objectives[0] == pytest.approx(
-        design.mu * first.contact[1][1] - first.contact[1][0], abs=1e-12
+        wmr_design.mu * first.contact[1][1] - first.contact[1][0], abs=1e-12
     )
     assert [s.state for s in result.scans] == list(CLIMB_SEQUENCE)
 
 
-def test_baseline_fails_where_its_margin_is_negative(design, profile):
+def test_baseline_fails_where_its_margin_is_negative(wmr_design, stair_profile):
     """The baseline's state-1 margin at theta1 = 0 is slightly negative (as seed-math 1.9 finds
     for its own numbers): the climb must report exactly that failure first."""
-    result = climb(design, profile)
+    result = climb(wmr_design, stair_profile)
     assert not result.climbs
     assert result.objectives[0] < 0
     assert result.first_failure.startswith("state 1 at theta1 = 0.00 deg: friction margin")
 
 
-def test_lower_pin_q_passes_state_1(design, profile):
+def test_lower_pin_q_passes_state_1(wmr_design, stair_profile):
     """Moving Q down (L3 0.12 -> 0.095 m) makes OF1 positive: state 1 then holds throughout."""
-    better = design.replace(L3=0.095)
-    scan = scan_state(better, profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
+    better = wmr_design.replace(L3=0.095)
+    scan = scan_state(better, stair_profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
     assert scan.reached and not scan.failures
     assert scan.forces[0].margin > 0
 
 
-def test_pin_limit_is_checked(design, profile):
-    tight = replace(design, theta_max=np.radians(5.0))
-    scan = scan_state(tight.replace(L3=0.095), profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
+def test_pin_limit_is_checked(wmr_design, stair_profile):
+    tight = replace(wmr_design, theta_max=np.radians(5.0))
+    scan = scan_state(
+        tight.replace(L3=0.095), stair_profile, STATES["1"], np.arange(0.0, 40.0, 2.0)
+    )
     assert any("exceeds theta_max = 5.00 deg (sticking)" in f for f in scan.failures)
 
 
-def test_max_step_bisection_finds_the_limit(design, profile, monkeypatch):
+def test_max_step_bisection_finds_the_limit(wmr_design, stair_profile, monkeypatch):
     """The bisection against a climb that succeeds below a known riser height (0.123 m)."""
     import legforce.wmr.climb as climb_module
 
@@ -65,15 +57,15 @@ def test_max_step_bisection_finds_the_limit(design, profile, monkeypatch):
             self.climbs = height < 0.123
 
     monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(p.riser_height_m))
-    height, result = max_step(design, profile, tol_m=1e-4)
+    height, result = max_step(wmr_design, stair_profile, tol_m=1e-4)
     assert height == pytest.approx(0.123, abs=1e-4) and result.climbs
     monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(10.0))
-    assert max_step(design, profile) == (0.0, None)
+    assert max_step(wmr_design, stair_profile) == (0.0, None)
 
 
-def test_max_step_of_the_baseline_is_zero(design, profile):
+def test_max_step_of_the_baseline_is_zero(wmr_design, stair_profile):
     """The baseline slides back in state 1 at any riser: it climbs nothing (honest result)."""
-    assert max_step(design, profile, tol_m=1e-2) == (0.0, None)
+    assert max_step(wmr_design, stair_profile, tol_m=1e-2) == (0.0, None)
 
 
 def test_cli_climb_json_and_exit_code(capsys):
@@ -86,24 +78,24 @@ def test_cli_climb_json_and_exit_code(capsys):
 
 
 @pytest.mark.parametrize("state", ["1", "3-2", "7", "10"])
-def test_every_state_is_in_whole_robot_equilibrium(design, profile, state):
+def test_every_state_is_in_whole_robot_equilibrium(wmr_design, stair_profile, state):
     """Sum of all external forces and moments (pins cancel) vanishes in every configuration."""
-    scan = scan_state(design, profile, STATES[state])
+    scan = scan_state(wmr_design, stair_profile, STATES[state])
     assert scan.reached
     for result in scan.forces:
-        scale = max(design.half_weight, max(abs(v) for v in result.solution.values.values()))
+        scale = max(wmr_design.half_weight, max(abs(v) for v in result.solution.values.values()))
         assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
         bodies = np.concatenate(list(result.solution.body_residuals.values()))
         assert np.max(np.abs(bodies)) <= 1e-12 * scale
 
 
-def test_optimized_design_climbs_three_wheel_radii(profile):
-    """The shipped optimised design: the whole climb of the 150 mm riser (3 R) succeeds, every
+def test_optimized_design_climbs_three_wheel_radii(stair_profile):
+    """The shipped optimised wmr_design: the whole climb of the 150 mm riser (3 R) succeeds, every
     margin is positive, and max-step reaches at least 3 R (the paper's prototype result)."""
     optimized = load_wmr("stair_wmr_optimized")
-    result = climb(optimized, profile)
+    result = climb(optimized, stair_profile)
     assert result.climbs, result.first_failure
-    assert profile.riser_height_m / optimized.R == pytest.approx(3.0)
+    assert stair_profile.riser_height_m / optimized.R == pytest.approx(3.0)
     assert min(result.objectives) > 0
-    height, best = max_step(optimized, profile, tol_m=2e-3)
+    height, best = max_step(optimized, stair_profile, tol_m=2e-3)
     assert height / optimized.R >= 3.0 - 1e-9 and best.climbs

@@ -9,27 +9,17 @@ from legforce.wmr.design import wmr_pose
 from legforce.wmr.kinematics import STATES, contact_gap, sweep
 
 
-@pytest.fixture
-def design(wmr_design):
-    return wmr_design
-
-
-@pytest.fixture
-def profile(stair_profile):
-    return stair_profile
-
-
-def theta2_closed_form(design, K):
+def theta2_closed_form(wmr_design, K):
     """Eq. (20)/(29): theta2 from (L3 - R) cos theta2 + L4 sin theta2 = K."""
-    L, R = design.L, design.R
+    L, R = wmr_design.L, wmr_design.R
     a, b = L[3] - R, L[4]
     root = np.sqrt(a * a + b * b - K * K)
     return np.arctan2(b * K - a * root, a * K + b * root)
 
 
-def closure_closed_forms(design, theta1, theta2):
+def closure_closed_forms(wmr_design, theta1, theta2):
     """Eq. (21): theta_b and theta3 by the half-angle solutions of seed-math 1.7."""
-    L, R = design.L, design.R
+    L, R = wmr_design.L, wmr_design.R
     Mx = (
         (L[3] + L[5] - R) * np.sin(theta1)
         - (L[4] + L[6] - L[11]) * np.cos(theta1)
@@ -44,7 +34,7 @@ def closure_closed_forms(design, theta1, theta2):
     )
     Dx, Dy = L[11] - L[6] - L[10], L[9] - L[5]
     B1, B2 = np.hypot(Dx, Dy), np.hypot(Mx, My)
-    length = design.link3_length
+    length = wmr_design.link3_length
     a, b, c = Mx * Dx + My * Dy, My * Dx - Mx * Dy, (B1**2 + B2**2 - length**2) / 2
     theta_b = 2 * np.arctan((b + np.sqrt(a * a + b * b - c * c)) / (a + c))
     k = (B2**2 + length**2 - B1**2) / (2 * length)
@@ -52,34 +42,34 @@ def closure_closed_forms(design, theta1, theta2):
     return theta_b, theta3
 
 
-def test_state1_matches_eqs_20_and_21(design, profile):
-    L, R = design.L, design.R
+def test_state1_matches_eqs_20_and_21(wmr_design, stair_profile):
+    L, R = wmr_design.L, wmr_design.R
     thetas = np.radians(np.arange(0.0, 30.5, 1.0))
-    for pose in sweep(design, profile, STATES["1"], thetas):
+    for pose in sweep(wmr_design, stair_profile, STATES["1"], thetas):
         K1 = (L[3] - R) * np.cos(pose.theta1) + (L[4] - L[11] + L[12]) * np.sin(pose.theta1)
-        assert pose.theta2 == pytest.approx(theta2_closed_form(design, K1), abs=1e-10)
-        theta_b, theta3 = closure_closed_forms(design, pose.theta1, pose.theta2)
+        assert pose.theta2 == pytest.approx(theta2_closed_form(wmr_design, K1), abs=1e-10)
+        theta_b, theta3 = closure_closed_forms(wmr_design, pose.theta1, pose.theta2)
         assert pose.theta_b == pytest.approx(theta_b, abs=1e-10)
         assert pose.theta3 == pytest.approx(theta3, abs=1e-10)
         for contact in STATES["1"].contacts:
-            assert abs(contact_gap(pose, contact, profile, R)) < 1e-12
+            assert abs(contact_gap(pose, contact, stair_profile, R)) < 1e-12
         np.testing.assert_allclose(pose.closure_residual, 0.0, atol=1e-12)
 
 
-def test_state3_matches_eq_29(design, profile):
+def test_state3_matches_eq_29(wmr_design, stair_profile):
     """Wheel 1 on the first tread: y_A - y_C = H_s, so theta2 follows (29) with K2."""
-    L, R, H = design.L, design.R, profile.riser_height_m
+    L, R, H = wmr_design.L, wmr_design.R, stair_profile.riser_height_m
     thetas = np.radians(np.arange(22.0, 40.0, 2.0))
-    for pose in sweep(design, profile, STATES["3-2"], thetas):
+    for pose in sweep(wmr_design, stair_profile, STATES["3-2"], thetas):
         K2 = (L[3] - R) * np.cos(pose.theta1) + (L[4] - L[11]) * np.sin(pose.theta1) + H
-        assert pose.theta2 == pytest.approx(theta2_closed_form(design, K2), abs=1e-10)
+        assert pose.theta2 == pytest.approx(theta2_closed_form(wmr_design, K2), abs=1e-10)
         assert pose.A[1] - pose.C[1] == pytest.approx(H, abs=1e-12)
 
 
-def test_eq_23_link_angle_at_the_step_edge(design):
+def test_eq_23_link_angle_at_the_step_edge(wmr_design):
     """theta1_max = asin((H_s - R) / L12): wheel 1's axle reaches the edge height H_s."""
-    for height in (0.10, 0.15, 3 * design.R):
-        theta1 = np.arcsin((height - design.R) / design.L[12])
-        pose = wmr_pose(design, theta1, 0.0, 0.0, 0.0, np.array([0.0, design.R]))
+    for height in (0.10, 0.15, 3 * wmr_design.R):
+        theta1 = np.arcsin((height - wmr_design.R) / wmr_design.L[12])
+        pose = wmr_pose(wmr_design, theta1, 0.0, 0.0, 0.0, np.array([0.0, wmr_design.R]))
         # with wheels 2 on the floor (y_B = R) the axle of wheel 1 stands H_s - R above it
-        assert pose.A[1] - pose.B[1] == pytest.approx(height - design.R, abs=1e-12)
+        assert pose.A[1] - pose.B[1] == pytest.approx(height - wmr_design.R, abs=1e-12)
