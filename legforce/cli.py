@@ -405,6 +405,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             executor=executor,
             progress=terminal_progress(),
             initial_samples=args.initial,
+            start_design={f"L{k}": base.L[k] for k in range(1, 13)},
         )
     finally:
         if executor is not None:

@@ -13,7 +13,9 @@ def run(tmp_path, capsys, name, seed):
     argv = [
         "wmr",
         "optimize",
-        "stair_wmr",
+        "stair_wmr_optimized",
+        "--spread",
+        "0.03",
         "--stair",
         "stairs",
         "-o",
@@ -39,9 +41,11 @@ def run(tmp_path, capsys, name, seed):
 
 def test_optimize_writes_a_pareto_front_and_is_reproducible(tmp_path, capsys):
     first = run(tmp_path, capsys, "a", seed=3)
-    assert {p.name for p in first.iterdir()} >= {"pareto.json", "pareto.csv", "pareto.png"}
     doc = json.loads((first / "pareto.json").read_text())
-    assert doc["evaluations"] == 6 + 2 * 5 * 2
+    # the base design (the optimised one, which climbs) is evaluated too: a front exists
+    assert doc["pareto"], "no feasible design near the optimised one"
+    assert {p.name for p in first.iterdir()} >= {"pareto.json", "pareto.csv", "pareto.png"}
+    assert doc["evaluations"] == 1 + 6 + 2 * 5 * 2  # the base design, the sample, DE
     objectives = np.array([list(p["objectives"].values()) for p in doc["pareto"]])
     for k, row in enumerate(objectives):  # no front member dominates another
         others = np.delete(objectives, k, axis=0)

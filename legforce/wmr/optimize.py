@@ -323,6 +323,7 @@ def optimize(
     executor: Executor | None = None,
     progress: Progress | None = None,
     initial_samples: int | None = None,
+    start_design: Mapping[str, float] | None = None,
 ) -> OptimizationResult:
     """Pareto front of ``evaluate`` over the box ``bounds`` (all objectives maximised).
 
@@ -348,6 +349,9 @@ def optimize(
         :class:`~concurrent.futures.ProcessPoolExecutor` created and shut down here.
     progress
         ``progress(done, total)`` after each batch of evaluations; see :func:`terminal_progress`.
+    start_design
+        A design to evaluate with the initial sample (e.g. the base design), so that the result
+        is never worse than it: it joins the archive and, when feasible, the Pareto front.
     initial_samples
         Size of the Latin-hypercube sample that estimates the objective ranges; default
         ``max(2 * population, 10 * len(bounds))``.
@@ -375,7 +379,7 @@ def optimize(
                 "evaluate must be picklable for a process pool (a module-level function or a "
                 f"functools.partial of one): {e}"
             ) from e
-    total = n_initial + n_weights * population * (generations + 1)
+    total = n_initial + (start_design is not None) + n_weights * population * (generations + 1)
     report = progress if progress is not None else no_progress
     own = executor is None
     pool = ProcessPoolExecutor() if own else executor
@@ -386,6 +390,12 @@ def optimize(
     lo, hi = limits[:, 0], limits[:, 1]
     try:
         sample = qmc.scale(qmc.LatinHypercube(d=len(names), rng=seeds[0]).random(n_initial), lo, hi)
+        if start_design is not None:
+            missing = sorted(set(names) - set(start_design))
+            if missing:
+                raise InputError(f"start design lacks {', '.join(missing)}")
+            first = np.clip([start_design[n] for n in names], lo, hi)
+            sample = np.vstack([first, sample])
         ideal, nadir = _normalisation(archive.evaluate(func, sample))
         scale = np.where(ideal - nadir > 0.0, ideal - nadir, np.maximum(np.abs(ideal), 1.0))
         weights = weight_vectors(n_weights, len(ideal))
