@@ -5,8 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 from legforce import load_robot, load_terrain
+
+# Property tests are seeded: the same examples on every run and machine (reproducible CI).
+settings.register_profile("legforce", derandomize=True, deadline=None)
+settings.load_profile("legforce")
 
 ROOT = Path(__file__).resolve().parent.parent
 
