@@ -470,6 +470,31 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_stability(args: argparse.Namespace) -> int:
+    from legforce.forces import parse_load
+    from legforce.io import to_json
+    from legforce.stability import stance_stability
+
+    _guard_output(args.output, args.robot, args.terrain)
+    placement = _stance(args)
+    report = stance_stability(placement, parse_load(args.load) if args.load else None)
+    if args.json or args.output:
+        _emit(to_json(report.to_dict()), args.output)
+    else:
+        lines = [
+            f"robot {placement.robot.name} on {placement.surface.name}: "
+            f"{'statically stable' if report.stable else 'NOT statically stable'}",
+            f"support polygon: {', '.join(report.polygon_feet)}",
+        ]
+        for name, margin in report.margins.items():
+            lines.append(
+                f"  {name:<18} {margin.value:>12.5g} {margin.unit:<4} edge "
+                f"{margin.critical_edge[0]}-{margin.critical_edge[1]}"
+            )
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from legforce.robot.urdf import export_urdf
 
@@ -575,6 +600,16 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="JSON on stdout")
     p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
     p.set_defaults(func=_cmd_solve)
+
+    p = sub.add_parser(
+        "stability",
+        parents=[stance],
+        help="static stability margins (McGhee-Frank, longitudinal, energy, force angle)",
+    )
+    p.add_argument("--load", metavar="FX,FY,FZ@X,Y,Z", help="external force [N] at a point [m]")
+    p.add_argument("--json", action="store_true", help="JSON on stdout")
+    p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
+    p.set_defaults(func=_cmd_stability)
 
     p = sub.add_parser("compare", parents=[stance, forces], help="every force method side by side")
     p.add_argument("--json", action="store_true", help="JSON on stdout")
