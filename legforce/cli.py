@@ -130,7 +130,22 @@ def _stance(args: argparse.Namespace):
         yaw_rad=float(np.radians(args.yaw)),
         base_height_m=args.base_height,
         keep_joints=args.keep_joints,
+        joint_angles=_joint_angles(args.joints, robot) if args.joints else None,
     )
+
+
+def _joint_angles(text: str, robot) -> dict[str, float]:
+    """``NAME=DEG,NAME=DEG`` -> joint name -> angle [rad] (names checked against the robot)."""
+    out = {}
+    for item in text.split(","):
+        name, _, value = item.partition("=")
+        try:
+            angle = float(value)
+        except ValueError:
+            raise _UsageError(f"--joints: expected NAME=DEG pairs, got {item!r}") from None
+        robot.joint_q_index(name.strip())
+        out[name.strip()] = float(np.radians(angle))
+    return out
 
 
 def _cmd_place(args: argparse.Namespace) -> int:
@@ -495,6 +510,27 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_overturn(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.overturn import overturn
+
+    _guard_output(args.output, args.robot, args.terrain)
+    result = overturn(_stance(args), args.step, args.speed, args.tilt_limit)
+    if args.json or args.output:
+        _emit(to_json(result.to_dict()), args.output)
+    else:
+        sys.stdout.write(
+            f"overturning about {result.axis_feet[0]}-{result.axis_feet[1]}: "
+            f"m {result.mass:.3f} kg, "
+            f"I {result.inertia:.4g} kg m^2, AG {result.AG:.4f} m, alpha0 {result.alpha0:.4f} rad\n"
+            f"swing {result.swing_time:.4f} s at {result.speed:g} m/s: tilt "
+            f"{result.tilt_at_swing_end:.4f} rad (limit {result.tilt_limit:g} rad)\n"
+            f"the tilt reaches the limit after {result.time_to_limit:.4f} s: walk at least "
+            f"{result.min_speed:.3f} m/s to cross the unstable phase within it\n"
+        )
+    return 0
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from legforce.robot.urdf import export_urdf
 
@@ -549,6 +585,9 @@ def _parser() -> argparse.ArgumentParser:
     stance.add_argument("--base-height", type=float, help="base height above the mean foothold [m]")
     stance.add_argument(
         "--keep-joints", action="store_true", help="keep joint angles, solve base pose"
+    )
+    stance.add_argument(
+        "--joints", metavar="NAME=DEG,...", help="joint angles overriding the stance [deg]"
     )
 
     forces = _Parser(add_help=False)
@@ -610,6 +649,18 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="JSON on stdout")
     p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
     p.set_defaults(func=_cmd_stability)
+
+    p = sub.add_parser(
+        "overturn",
+        parents=[stance],
+        help="rotation about the support line when the centre of mass is outside (eqs. 10-13)",
+    )
+    p.add_argument("--step", type=float, default=0.2, help="step length [m] (default 0.2)")
+    p.add_argument("--speed", type=float, default=3.63, help="forward speed [m/s] (default 3.63)")
+    p.add_argument("--tilt-limit", type=float, default=0.174533, help="largest platform tilt [rad]")
+    p.add_argument("--json", action="store_true", help="JSON on stdout")
+    p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
+    p.set_defaults(func=_cmd_overturn)
 
     p = sub.add_parser("compare", parents=[stance, forces], help="every force method side by side")
     p.add_argument("--json", action="store_true", help="JSON on stdout")

@@ -1,0 +1,73 @@
+"""Overturning about the support line (seed 001, eqs. 10-13, with gravity counted once)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from legforce import AnalysisError, load_terrain, place
+from legforce.overturn import overturn, tilt_history
+
+LIFTED = {"LH_hip": np.radians(35.0), "RH_hip": np.radians(-35.0)}
+
+
+@pytest.fixture(scope="module")
+def unstable(quadruped):
+    """Quadruped with LF lifted and the hind feet turned back: G outside the support triangle."""
+    return place(quadruped, load_terrain("flat"), support=["RF", "LH", "RH"], joint_angles=LIFTED)
+
+
+def test_energy_is_conserved_and_tilt_grows(unstable):
+    result = overturn(unstable, 0.2, 3.63, 0.174533)
+    assert result.energy_drift <= 1e-8
+    _, alpha, rate = tilt_history(
+        result.mass, result.inertia, result.AG, result.alpha0, 9.81, 0.5
+    )
+    tilt = result.alpha0 - alpha
+    assert np.all(np.diff(tilt) > 0)  # monotone once the centre of mass is outside
+    assert np.all(rate[1:] < 0)
+    J = result.inertia + result.mass * result.AG**2
+    energy = 0.5 * J * rate**2 + result.mass * 9.81 * result.AG * np.sin(alpha)
+    assert np.max(np.abs(energy - energy[0])) <= 1e-8 * abs(energy[0])
+
+
+def test_start_follows_the_closed_form_and_not_the_printed_double_count(unstable):
+    """From rest, alpha(t) = alpha0 - (m g AG cos(alpha0) / J) t^2 / 2 + O(t^4): single gravity
+    count. The printed eq. (13) would double the curvature."""
+    r = overturn(unstable, 0.2, 3.63, 0.174533)
+    J = r.inertia + r.mass * r.AG**2
+    t = 1e-4
+    _, alpha, _ = tilt_history(r.mass, r.inertia, r.AG, r.alpha0, 9.81, t)
+    expected = r.alpha0 - 0.5 * (r.mass * 9.81 * r.AG * np.cos(r.alpha0) / J) * t**2
+    assert alpha[-1] == pytest.approx(expected, abs=1e-11)
+    doubled = r.alpha0 - (r.mass * 9.81 * r.AG * np.cos(r.alpha0) / J) * t**2
+    assert abs(alpha[-1] - doubled) > 1e-9
+
+
+def test_speed_and_tilt_limit_are_consistent(unstable):
+    r = overturn(unstable, 0.2, 3.63, 0.174533)
+    assert r.axis_feet == ("RF", "LH")
+    assert r.swing_time == pytest.approx(0.2 / 3.63)
+    assert r.tilt_at_swing_end < r.tilt_limit  # 3.63 m/s crosses in time (the seed's example)
+    slower = overturn(unstable, 0.2, 0.99 * r.min_speed, 0.174533)
+    assert slower.tilt_at_swing_end > r.tilt_limit
+    faster = overturn(unstable, 0.2, 1.01 * r.min_speed, 0.174533)
+    assert faster.tilt_at_swing_end < r.tilt_limit
+
+
+def test_stable_stance_does_not_overturn(quadruped):
+    with pytest.raises(AnalysisError, match="statically stable"):
+        overturn(place(quadruped, load_terrain("flat")), 0.2, 3.63, 0.174533)
+
+
+def test_cli_overturn_json(capsys):
+    code, out, err = run_cli(
+        capsys, "overturn", "quadruped", "--terrain", "flat", "--support", "RF,LH,RH",
+        "--joints", "LH_hip=35,RH_hip=-35", "--json",
+    )  # fmt: skip
+    assert code == 0, err
+    doc = json.loads(out)
+    assert doc["axis_feet"] == ["RF", "LH"] and doc["min_speed"] > 0 and doc["energy_drift"] <= 1e-8
