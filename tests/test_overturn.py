@@ -23,9 +23,7 @@ def unstable(quadruped):
 def test_energy_is_conserved_and_tilt_grows(unstable):
     result = overturn(unstable, 0.2, 3.63, 0.174533)
     assert result.energy_drift <= 1e-8
-    _, alpha, rate = tilt_history(
-        result.mass, result.inertia, result.AG, result.alpha0, 9.81, 0.5
-    )
+    _, alpha, rate = tilt_history(result.mass, result.inertia, result.AG, result.alpha0, 9.81, 0.5)
     tilt = result.alpha0 - alpha
     assert np.all(np.diff(tilt) > 0)  # monotone once the centre of mass is outside
     assert np.all(rate[1:] < 0)
