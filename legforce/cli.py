@@ -531,6 +531,30 @@ def _cmd_overturn(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_gait(args: argparse.Namespace) -> int:
+    from legforce.gait import GaitParameters, analyse_gait, write_gait_report
+
+    robot = _load_robot(args.robot)
+    surface = _load_terrain(args.terrain)
+    params = GaitParameters(
+        step_length=args.step_length,
+        step_height=args.step_height,
+        duty=args.duty,
+        speed=args.speed,
+        body_height=args.base_height,
+        instants=args.instants,
+        cycles=args.steps,
+    )
+    instants = analyse_gait(robot, surface, args.gait, params, args.method)
+    written = write_gait_report(instants, Path(args.output), robot)
+    flagged = sum(bool(i.flags) for i in instants)
+    sys.stdout.write(
+        f"{len(instants)} instants, {flagged} flagged; "
+        f"wrote {len(written)} files to {args.output}\n"
+    )
+    return 0
+
+
 def _cmd_export_urdf(args: argparse.Namespace) -> int:
     from legforce.robot.urdf import export_urdf
 
@@ -661,6 +685,21 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="JSON on stdout")
     p.add_argument("-o", "--output", help="write the JSON to this file (atomically)")
     p.set_defaults(func=_cmd_overturn)
+
+    p = sub.add_parser("gait", help="gait-cycle analysis: forces, margins, torques over time")
+    p.add_argument("robot", help="shipped robot name or robot YAML path")
+    p.add_argument("--terrain", required=True, help="shipped terrain name or terrain YAML path")
+    p.add_argument("--gait", required=True, help="tripod (hexapod) or wave")
+    p.add_argument("--steps", type=int, default=1, help="gait cycles (default 1)")
+    p.add_argument("--instants", type=int, default=48, help="instants per cycle (default 48)")
+    p.add_argument("--step-length", type=float, default=0.10, help="stride [m] (default 0.10)")
+    p.add_argument("--step-height", type=float, default=0.04, help="swing height [m]")
+    p.add_argument("--duty", type=float, help="duty factor (default: the gait's)")
+    p.add_argument("--speed", type=float, default=0.05, help="body speed [m/s] (default 0.05)")
+    p.add_argument("--base-height", type=float, help="body height above the footholds [m]")
+    p.add_argument("--method", choices=list(_METHODS), default="flexibility", help="force method")
+    p.add_argument("-o", "--output", required=True, help="folder for gait.json, .csv and plots")
+    p.set_defaults(func=_cmd_gait)
 
     p = sub.add_parser("compare", parents=[stance, forces], help="every force method side by side")
     p.add_argument("--json", action="store_true", help="JSON on stdout")
