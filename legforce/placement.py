@@ -25,6 +25,7 @@ from legforce.constants import MAX_NEWTON_ITER, PLACEMENT_TOL_M
 from legforce.errors import PlacementError, ReachError
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
+from legforce.vec import cross3
 
 __all__ = [
     "FootPlacement",
@@ -219,7 +220,7 @@ def place_on_terrain(
             arm = R @ b
             query = surface.query(p + arm)
             residual[k] = query.signed_distance
-            rows.append(np.concatenate([query.normal, np.cross(arm, query.normal)]))
+            rows.append(np.concatenate([query.normal, cross3(arm, query.normal)]))
         if np.max(np.abs(residual)) < _SOLVE_TOL_M:
             break
         step = -np.linalg.lstsq(np.array(rows), residual, rcond=None)[0]

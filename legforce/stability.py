@@ -26,6 +26,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from legforce.errors import AnalysisError, PlacementError
+from legforce.vec import cross3
 
 __all__ = ["Margin", "StabilityReport", "stability_margins", "stance_stability"]
 
@@ -74,7 +75,7 @@ def _frame(gravity: np.ndarray, heading: np.ndarray) -> np.ndarray:
     if np.linalg.norm(e1) < 1e-9:
         e1 = np.array([1.0, 0.0, 0.0]) - z[0] * z
     e1 /= np.linalg.norm(e1)
-    return np.array([e1, np.cross(z, e1), z])
+    return np.array([e1, cross3(z, e1), z])
 
 
 def stability_margins(
@@ -214,11 +215,11 @@ def _force_angle(
         f_axis = projector @ force
         n_axis = np.outer(axis, axis) @ moment
         arm_unit = arm / np.linalg.norm(arm)
-        effective = f_axis + np.cross(arm_unit, n_axis) / np.linalg.norm(arm)
+        effective = f_axis + cross3(arm_unit, n_axis) / np.linalg.norm(arm)
         f_unit = effective / np.linalg.norm(effective)
         theta = float(np.arccos(np.clip(f_unit.dot(arm_unit), -1.0, 1.0)))
         # positive while the effective force passes inside the axis (stable side)
-        sign = 1.0 if np.cross(f_unit, arm_unit).dot(axis) < 0 else -1.0
+        sign = 1.0 if cross3(f_unit, arm_unit).dot(axis) < 0 else -1.0
         d = -arm + arm.dot(f_unit) * f_unit
         values.append(sign * theta * np.linalg.norm(d) * magnitude)
     k = int(np.argmin(values))
@@ -234,7 +235,7 @@ def stance_stability(placement, load=None) -> StabilityReport:
     force = moment = None
     if load is not None:
         force = load.force
-        moment = np.cross(load.point - com, load.force) + load.moment
+        moment = cross3(load.point - com, load.force) + load.moment
     return stability_margins(
         feet,
         com,

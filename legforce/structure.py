@@ -27,6 +27,7 @@ import pinocchio as pin
 
 from legforce.errors import InputError
 from legforce.placement import Placement
+from legforce.vec import cross3
 
 __all__ = [
     "LegStructure",
@@ -84,7 +85,7 @@ class Segment:
     def axes(self) -> np.ndarray:
         """(3, 3) rows: local x, y, z in world coordinates."""
         x = (self.end - self.start) / self.length
-        return np.array([x, self.y_axis, np.cross(x, self.y_axis)])
+        return np.array([x, self.y_axis, cross3(x, self.y_axis)])
 
     def to_dict(self) -> dict[str, object]:
         return {

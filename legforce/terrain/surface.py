@@ -16,6 +16,7 @@ import numpy as np
 
 from legforce.constants import GRAVITY_WORLD, HEIGHT_SEARCH_START_Z_M
 from legforce.errors import TerrainError, TerrainInputError
+from legforce.vec import cross3
 
 __all__ = [
     "ContactFrame",
@@ -44,7 +45,7 @@ def tangent_frame(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     ref = np.array([1.0, 0.0, 0.0]) if abs(n[0]) < 1.0 - 1e-6 else np.array([0.0, 1.0, 0.0])
     t1 = ref - ref.dot(n) * n
     t1 /= np.linalg.norm(t1)
-    t2 = np.cross(n, t1)
+    t2 = cross3(n, t1)
     return t1, t2, n
 
 
