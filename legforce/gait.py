@@ -29,14 +29,7 @@ from legforce.errors import (
     UnknownNameError,
 )
 from legforce.forces import solve
-from legforce.placement import (
-    Placement,
-    _check_limits,
-    _feet_in_base,
-    _finish,
-    _solve_ik,
-    level_rotation,
-)
+from legforce.placement import Placement, feet_in_base, level_rotation, place_feet
 from legforce.robot.model import RobotModel
 from legforce.stability import stance_stability
 from legforce.terrain.surface import Surface
@@ -185,7 +178,7 @@ def analyse_gait(
     period = params.step_length / params.speed
     q = robot.q_stance.copy()
     R = level_rotation(surface.gravity)
-    nominal = _feet_in_base(robot, q) @ R.T
+    nominal = feet_in_base(robot, q) @ R.T
     centre = nominal[:, :2].mean(axis=0)
     height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
     instants = []
@@ -207,35 +200,20 @@ def analyse_gait(
         base = np.array([body_x - centre[0], -centre[1], 0.0])
         base[2] = float(np.mean([targets[f][2] for f in support])) + height
         q = robot.configuration(base, R, robot.joint_angles(q) if k else None)
-        names = tuple(robot.foot_names)
-        q, gaps, _ = _solve_ik(
-            robot, names, np.array([targets[f] for f in names]), q, base_scale=0.0
-        )
-        worst = int(np.argmax(gaps))
-        if gaps[worst] > 1e-9:
-            if k == 0:
-                raise ReachError(
-                    names[worst],
-                    float(gaps[worst]),
-                    "at the start of the gait: step too long for the legs",
-                )
-            flags.append(f"foot {names[worst]} cannot reach its target (gap {gaps[worst]:.4g} m)")
-            instants.append(
-                GaitInstant(
-                    t, tuple(support), None, np.nan, np.nan, {}, {}, np.nan, np.nan, tuple(flags)
-                )
-            )
-            continue
+        where = f"at t = {t:.4g} s of the {gait} gait (step too long or body too high)"
         try:
-            _check_limits(robot, q)
-        except PlacementError as exc:
+            placement = place_feet(robot, surface, targets, support, q)
+        except ReachError as exc:
             if strict_reach:
-                raise PlacementError(
-                    f"at t = {t:.4g} s of the {gait} gait, step too long: {exc}"
-                ) from None
+                raise ReachError(exc.foot, exc.gap_m, where) from None
             instants.append(_failed(t, support, None, [*flags, str(exc)]))
             continue
-        placement = _finish(robot, surface, q, tuple(support), "gait", 0)
+        except PlacementError as exc:  # a joint outside its limits
+            if strict_reach:
+                raise PlacementError(f"{where}: {exc}") from None
+            instants.append(_failed(t, support, None, [*flags, str(exc)]))
+            continue
+        q = placement.q
         try:
             solution = solve(placement, method)
             report = stance_stability(placement)

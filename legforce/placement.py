@@ -30,8 +30,10 @@ from legforce.vec import cross3
 __all__ = [
     "FootPlacement",
     "Placement",
+    "feet_in_base",
     "level_rotation",
     "place",
+    "place_feet",
     "place_on_footholds",
     "place_on_terrain",
     "support_feet",
@@ -178,7 +180,7 @@ def level_rotation(gravity: np.ndarray, yaw_rad: float = 0.0) -> np.ndarray:
     return tilt @ np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _feet_in_base(robot: RobotModel, q: np.ndarray) -> np.ndarray:
+def feet_in_base(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     """(n_feet, 3) foot points in the base frame for the joint angles of ``q``."""
     q0 = q.copy()
     q0[:7] = pin.neutral(robot.model)[:7]
@@ -210,7 +212,7 @@ def place_on_terrain(
     """
     names = support_feet(robot, support)
     index = [robot.foot_names.index(n) for n in names]
-    feet_base = _feet_in_base(robot, q_guess)[index]
+    feet_base = feet_in_base(robot, q_guess)[index]
     p, R = RobotModel.base_pose(q_guess)
     residual = np.full(len(names), np.inf)
     iterations = 0
@@ -324,6 +326,33 @@ def _solve_ik(
     return q, np.linalg.norm(r, axis=1), iterations
 
 
+def place_feet(
+    robot: RobotModel,
+    surface: Surface,
+    targets: dict[str, np.ndarray],
+    support: Sequence[str],
+    q_guess: np.ndarray,
+) -> Placement:
+    """Every foot of ``targets`` to its target by leg inverse kinematics, the base kept where
+    ``q_guess`` puts it (a gait instant: support feet on footholds, swing feet in the air).
+
+    Raises
+    ------
+    ReachError
+        A foot cannot reach its target (names the foot and the gap in metres).
+    PlacementError
+        The solution puts a joint outside its limits.
+    """
+    names = tuple(targets)
+    goal = np.array([np.asarray(targets[n], dtype=float) for n in names])
+    q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, base_scale=0.0)
+    worst = int(np.argmax(gaps))
+    if gaps[worst] > PLACEMENT_TOL_M:
+        raise ReachError(names[worst], gaps[worst], f"target {goal[worst].round(4).tolist()} m")
+    _check_limits(robot, q)
+    return _finish(robot, surface, q, support_feet(robot, support), "targets", iterations)
+
+
 def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
     model = robot.model
     deg = getattr(robot.spec, "angle_unit", "rad") == "deg"
@@ -405,7 +434,7 @@ def place(
     index = [robot.foot_names.index(n) for n in names]
     q = robot.configuration(np.zeros(3), np.eye(3), joint_angles)
     R = level_rotation(surface.gravity, yaw_rad)
-    feet_base = _feet_in_base(robot, q)
+    feet_base = feet_in_base(robot, q)
     arms = feet_base @ R.T
     up = R[:, 2]
     offset = np.array([at_xy[0], at_xy[1], 0.0]) - np.append(arms[index, :2].mean(axis=0), 0.0)

@@ -79,7 +79,7 @@ def test_unknown_gait_and_step_too_long(hexapod):
         "unused",
     )
     assert result.returncode == 2 and result.stderr.count("\n") == 1
-    assert "step too long: joint LF_hip would be at" in result.stderr
+    assert "(step too long or body too high): joint LF_hip would be at" in result.stderr
 
 
 def test_cli_gait_writes_series_and_plots(tmp_path, capsys):
@@ -92,3 +92,16 @@ def test_cli_gait_writes_series_and_plots(tmp_path, capsys):
     rows = json.loads((folder / "gait.json").read_text())
     assert len(rows) == 12 and all(r["ssm"] > 0 for r in rows)
     assert (folder / "gait.csv").read_text().splitlines()[0].startswith("time,support,ssm_m")
+
+
+def test_body_too_high_names_the_foot_and_the_gap(hexapod):
+    from legforce import ReachError
+
+    with pytest.raises(ReachError) as info:
+        analyse_gait(hexapod, load_terrain("flat"), "tripod", GaitParameters(body_height=0.5))
+    assert info.value.foot in hexapod.foot_names and info.value.gap_m > 0.1
+    flagged = analyse_gait(
+        hexapod, load_terrain("flat"), "tripod", GaitParameters(body_height=0.5, instants=4),
+        strict_reach=False,
+    )  # fmt: skip
+    assert all(any("cannot reach" in f for f in i.flags) for i in flagged)
