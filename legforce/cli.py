@@ -23,8 +23,6 @@ __all__ = ["main"]
 log = logging.getLogger("legforce")
 
 _METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
-#: progress variable of each modelled WMR state (for tables; legforce.wmr.kinematics.STATES)
-STATE_PROGRESS = {"1": "theta1", "3-2": "theta1", "7": "theta2", "10": "theta2"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -330,7 +328,7 @@ def _wmr_inputs(args: argparse.Namespace):
 def _cmd_wmr_climb(args: argparse.Namespace) -> int:
     from legforce.io import to_json
     from legforce.wmr.climb import climb
-    from legforce.wmr.kinematics import check_stair
+    from legforce.wmr.kinematics import STATES, check_stair
 
     _guard_output(args.output, args.robot, args.stair)
     design, profile = _wmr_inputs(args)
@@ -347,7 +345,7 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
         for scan in result.scans:
             span = scan.progress_range_deg()
             where = (
-                f"{STATE_PROGRESS[scan.state]} {span[0]:.0f}..{span[1]:.0f} deg"
+                f"{STATES[scan.state].progress} {span[0]:.0f}..{span[1]:.0f} deg"
                 if span
                 else "not reached"
             )

@@ -83,16 +83,20 @@ def _rhs(mass: float, inertia: float, AG: float, g: float):
     return f
 
 
+def _integrate(mass: float, inertia: float, AG: float, alpha0: float, g: float, t_end: float):
+    """The motion from rest at ``alpha0``: a dense solution ``sol(t) -> (alpha, alpha_dot)``."""
+    return solve_ivp(
+        _rhs(mass, inertia, AG, g), (0.0, t_end), [alpha0, 0.0], method="DOP853",
+        rtol=1e-12, atol=1e-14, dense_output=True,
+    ).sol  # fmt: skip
+
+
 def tilt_history(
     mass: float, inertia: float, AG: float, alpha0: float, g: float, t_end: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Times [s], angles alpha [rad] and rates [rad/s] from rest at ``alpha0``."""
-    solution = solve_ivp(
-        _rhs(mass, inertia, AG, g), (0.0, t_end), [alpha0, 0.0], method="DOP853",
-        rtol=1e-12, atol=1e-14, dense_output=True,
-    )  # fmt: skip
     times = np.linspace(0.0, t_end, 2001)
-    alpha, rate = solution.sol(times)
+    alpha, rate = _integrate(mass, inertia, AG, alpha0, g, t_end)(times)
     return times, alpha, rate
 
 
@@ -157,18 +161,17 @@ def overturn(
     inertia = _axis_inertia(placement, axis)
     swing = step_length_m / speed_m_s
     horizon = max(10 * swing, 2.0)
-    _, alpha, rate = tilt_history(mass, inertia, AG, alpha0, g, horizon)
+    motion = _integrate(mass, inertia, AG, alpha0, g, horizon)  # one integration for everything
+    alpha, rate = motion(np.linspace(0.0, horizon, 2001))
     J = inertia + mass * AG * AG
     energy = 0.5 * J * rate**2 + mass * g * AG * np.sin(alpha)
     drift = float(np.max(np.abs(energy - energy[0])) / (mass * g * AG))
     tilt = alpha0 - alpha
-    sol = solve_ivp(_rhs(mass, inertia, AG, g), (0.0, horizon), [alpha0, 0.0], method="DOP853",
-                    rtol=1e-12, atol=1e-14, dense_output=True)  # fmt: skip
-    tilt_at = float(alpha0 - sol.sol(swing)[0]) if swing <= horizon else float(tilt[-1])
+    tilt_at = float(alpha0 - motion(swing)[0])  # swing <= horizon by construction
     if tilt[-1] < tilt_limit_rad:
         raise AnalysisError(f"the tilt stays below {tilt_limit_rad:g} rad for {horizon:g} s")
     t_limit = float(
-        brentq(lambda t: alpha0 - sol.sol(t)[0] - tilt_limit_rad, 0.0, horizon, xtol=1e-14)
+        brentq(lambda t: alpha0 - motion(t)[0] - tilt_limit_rad, 0.0, horizon, xtol=1e-14)
     )
     return Overturn(
         axis_feet=(a, b), mass=mass, inertia=inertia, AG=AG, alpha0=alpha0, swing_time=swing,

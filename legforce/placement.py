@@ -271,13 +271,18 @@ def place_on_footholds(
     if move_base and np.max(gaps) > PLACEMENT_TOL_M:
         q, gaps, more = _solve_ik(robot, names, targets, q, base_scale=1.0 / _BASE_WEIGHT)
         iterations += more
-    worst = int(np.argmax(gaps))
-    if gaps[worst] > PLACEMENT_TOL_M:
-        raise ReachError(
-            names[worst], gaps[worst], f"foothold {targets[worst].round(4).tolist()} m"
-        )
+    _raise_unreached(names, gaps, targets, "foothold")
     _check_limits(robot, q)
     return _finish(robot, surface, q, names, "footholds", iterations)
+
+
+def _raise_unreached(
+    names: Sequence[str], gaps: np.ndarray, targets: np.ndarray, what: str
+) -> None:
+    """ReachError for the foot farthest from its target when any gap exceeds the tolerance."""
+    worst = int(np.argmax(gaps))
+    if gaps[worst] > PLACEMENT_TOL_M:
+        raise ReachError(names[worst], gaps[worst], f"{what} {targets[worst].round(4).tolist()} m")
 
 
 def _solve_ik(
@@ -346,9 +351,7 @@ def place_feet(
     names = tuple(targets)
     goal = np.array([np.asarray(targets[n], dtype=float) for n in names])
     q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, base_scale=0.0)
-    worst = int(np.argmax(gaps))
-    if gaps[worst] > PLACEMENT_TOL_M:
-        raise ReachError(names[worst], gaps[worst], f"target {goal[worst].round(4).tolist()} m")
+    _raise_unreached(names, gaps, goal, "target")
     _check_limits(robot, q)
     return _finish(robot, surface, q, support_feet(robot, support), "targets", iterations)
 

@@ -249,7 +249,7 @@ def build_structure(
         points = [data.oMi[j].translation.copy() for j in joint_ids] + [contact.position.copy()]
         axes = [_joint_axis_world(model, data, j) for j in joint_ids]
         segments = []
-        names = getattr(robot.spec, "kind", "") == "modular"
+        modular = getattr(robot.spec, "kind", "") == "modular"
         for k, section in enumerate(foot.sections):
             start, end = points[k], points[k + 1]
             length = np.linalg.norm(end - start)
@@ -263,7 +263,7 @@ def build_structure(
             stiff = section.stiffness()
             segments.append(
                 Segment(
-                    name=("upper", "middle", "lower")[k] if names and k < 3 else f"segment{k}",
+                    name=("upper", "middle", "lower")[k] if modular and k < 3 else f"segment{k}",
                     start=start,
                     end=end,
                     y_axis=_y_axis(axes[k], x_axis, distal_axis),

@@ -153,3 +153,11 @@ def test_schema_validates_every_shipped_file(which, capsys):
         jsonschema.validate({"kind": "plane", "mu": -1}, schema) if which == "terrain" else (
             jsonschema.validate({"kind": "modular", "name": "x"}, schema)
         )
+
+
+def test_cli_method_names_are_the_library_ones():
+    """The CLI keeps its own copy of the method names (to stay light at start): they must match."""
+    from legforce import cli
+    from legforce.forces import METHODS
+
+    assert cli._METHODS == METHODS

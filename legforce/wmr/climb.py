@@ -86,19 +86,31 @@ class StateScan:
         }
 
 
-def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[str]:
+def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tuple[str, str]]:
+    """``(kind, message)`` of every check the configuration fails: ``slip``, ``lift-off <wheel>``
+    or ``sticking``."""
     pose, name = result.pose, STATES[state.name].progress
     where = f"state {state.name} at {name} = {np.degrees(getattr(pose, name)):.2f} deg"
     out = []
     if result.margin < 0:
-        out.append(f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)")
+        out.append(
+            ("slip", f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)")
+        )
     for wheel, (_, normal) in sorted(result.contact.items()):
         if normal < 0:
-            out.append(f"{where}: wheel {wheel} normal force {normal:.3g} N < 0 (lifts off)")
+            out.append(
+                (
+                    f"lift-off {wheel}",
+                    f"{where}: wheel {wheel} normal force {normal:.3g} N < 0 (lifts off)",
+                )
+            )
     if state.name == "1" and pose.theta1 - pose.theta_b > design.theta_max + 1e-12:
         out.append(
-            f"{where}: theta1 - theta_b = {np.degrees(pose.theta1 - pose.theta_b):.2f} deg exceeds "
-            f"theta_max = {np.degrees(design.theta_max):.2f} deg (sticking)"
+            (
+                "sticking",
+                f"{where}: theta1 - theta_b = {np.degrees(pose.theta1 - pose.theta_b):.2f} deg "
+                f"exceeds theta_max = {np.degrees(design.theta_max):.2f} deg (sticking)",
+            )
         )
     return out
 
@@ -109,6 +121,7 @@ def scan_state(
     """Forces over the first connected range of ``grid_deg`` where the state assembles."""
     forces: list[StateForces] = []
     failures: list[str] = []
+    kinds: set[str] = set()
     guess = state_guess(design, profile, state)
     for value in np.radians(grid_deg):
         try:
@@ -127,10 +140,10 @@ def scan_state(
             continue
         result = state_forces(design, pose, state)
         forces.append(result)
-        for failure in _checks(design, state, result):
-            kind = failure.split(": ", 1)[1].split(" ", 2)[:2]
-            if not any(f.split(": ", 1)[1].split(" ", 2)[:2] == kind for f in failures):
-                failures.append(failure)  # the first of each kind: where the state first fails
+        for kind, message in _checks(design, state, result):
+            if kind not in kinds:  # the first of each kind: where the state first fails
+                kinds.add(kind)
+                failures.append(message)
     if not forces:
         failures.append(f"state {state.name}: the linkage never assembles with its contacts")
     return StateScan(state.name, tuple(forces), tuple(failures))
