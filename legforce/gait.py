@@ -38,8 +38,11 @@ __all__ = [
     "GAITS",
     "GaitInstant",
     "GaitParameters",
+    "GaitPlan",
     "analyse_gait",
+    "analyse_plan",
     "gait_phases",
+    "plan_gait",
     "write_gait_report",
 ]
 
@@ -155,6 +158,61 @@ def _failed(
     )
 
 
+@dataclass(frozen=True)
+class GaitPlan:
+    """What the gait asks for at every instant, before any kinematics or forces.
+
+    ``targets_world_m[k, i]`` is foot ``i``'s target at instant ``k`` (its foothold while it
+    supports, a point of its swing arch otherwise); ``base_world_m[k]`` the base position, with
+    the base orientation ``base_rotation`` (level, heading along +x).
+    """
+
+    gait: str
+    foot_names: tuple[str, ...]
+    times_s: np.ndarray  # (n,)
+    support: np.ndarray  # (n, feet) bool
+    targets_world_m: np.ndarray  # (n, feet, 3)
+    base_world_m: np.ndarray  # (n, 3)
+    base_rotation: np.ndarray  # (3, 3)
+
+    def support_names(self, k: int) -> list[str]:
+        return [f for f, on in zip(self.foot_names, self.support[k], strict=True) if on]
+
+
+def plan_gait(
+    robot: RobotModel, surface: Surface, gait: str, parameters: GaitParameters | None = None
+) -> GaitPlan:
+    """Support sets, foot targets and base positions over ``cycles`` cycles (module docstring)."""
+    params = parameters or GaitParameters()
+    phases, default_duty = gait_phases(robot, gait)
+    beta = params.duty if params.duty is not None else default_duty
+    period = params.step_length / params.speed
+    R = level_rotation(surface.gravity)
+    nominal = feet_in_base(robot, robot.q_stance) @ R.T
+    centre = nominal[:, :2].mean(axis=0)
+    height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
+    n = params.instants * params.cycles
+    feet = robot.foot_names
+    times = np.arange(n) * period / params.instants
+    support = np.zeros((n, len(feet)), dtype=bool)
+    targets = np.zeros((n, len(feet), 3))
+    base = np.zeros((n, 3))
+    for k, t in enumerate(times):
+        t_frac = (t / period) % 1.0
+        body_x = params.speed * t
+        for i, (f, nom) in enumerate(zip(feet, nominal, strict=True)):
+            on_ground, xy, s = _foot_target(
+                nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
+            )
+            z = surface.height(float(xy[0]), float(xy[1]))
+            if not on_ground:
+                z += params.step_height * np.sin(np.pi * s)
+            support[k, i] = on_ground
+            targets[k, i] = (xy[0], xy[1], z)
+        base[k] = (body_x - centre[0], -centre[1], targets[k, support[k], 2].mean() + height)
+    return GaitPlan(gait, tuple(feet), times, support, targets, base, R)
+
+
 def analyse_gait(
     robot: RobotModel,
     surface: Surface,
@@ -163,7 +221,20 @@ def analyse_gait(
     method: str = "flexibility",
     strict_reach: bool = True,
 ) -> list[GaitInstant]:
-    """Analyse ``cycles`` gait cycles at ``instants`` instants each (module docstring).
+    """Plan ``cycles`` gait cycles (:func:`plan_gait`) and analyse every instant
+    (:func:`analyse_plan`)."""
+    plan = plan_gait(robot, surface, gait, parameters)
+    return analyse_plan(robot, surface, plan, method, strict_reach)
+
+
+def analyse_plan(
+    robot: RobotModel,
+    surface: Surface,
+    plan: GaitPlan,
+    method: str = "flexibility",
+    strict_reach: bool = True,
+) -> list[GaitInstant]:
+    """Placement, forces, margins and torques at every instant of ``plan``.
 
     Raises
     ------
@@ -172,35 +243,16 @@ def analyse_gait(
         long (or the body too high) for the legs; names the leg, the gap and the time. Without
         it, such instants are flagged.
     """
-    params = parameters or GaitParameters()
-    phases, default_duty = gait_phases(robot, gait)
-    beta = params.duty if params.duty is not None else default_duty
-    period = params.step_length / params.speed
     q = robot.q_stance.copy()
-    R = level_rotation(surface.gravity)
-    nominal = feet_in_base(robot, q) @ R.T
-    centre = nominal[:, :2].mean(axis=0)
-    height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
     instants = []
-    for k in range(params.instants * params.cycles):
-        t = k * period / params.instants
-        t_frac = (t / period) % 1.0
-        body_x = params.speed * t
-        support, targets, flags = [], {}, []
-        for f, nom in zip(robot.foot_names, nominal, strict=True):
-            on_ground, xy, s = _foot_target(
-                nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
-            )
-            z = surface.height(float(xy[0]), float(xy[1]))
-            if on_ground:
-                support.append(f)
-            else:
-                z += params.step_height * np.sin(np.pi * s)
-            targets[f] = np.array([xy[0], xy[1], z])
-        base = np.array([body_x - centre[0], -centre[1], 0.0])
-        base[2] = float(np.mean([targets[f][2] for f in support])) + height
-        q = robot.configuration(base, R, robot.joint_angles(q) if k else None)
-        where = f"at t = {t:.4g} s of the {gait} gait (step too long or body too high)"
+    for k, t in enumerate(plan.times_s):
+        support = plan.support_names(k)
+        targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
+        flags: list[str] = []
+        q = robot.configuration(
+            plan.base_world_m[k], plan.base_rotation, robot.joint_angles(q) if k else None
+        )
+        where = f"at t = {t:.4g} s of the {plan.gait} gait (step too long or body too high)"
         try:
             placement = place_feet(robot, surface, targets, support, q)
         except ReachError as exc:
