@@ -114,6 +114,7 @@ class GaitInstant:
     max_torque_ratio: float
     residual: float
     flags: tuple[str, ...] = field(default=())
+    joint_torques: dict[str, float] = field(default_factory=dict)  # [N m], by joint name
 
     def to_row(self) -> dict[str, object]:
         com = (
@@ -130,6 +131,7 @@ class GaitInstant:
             "normal": self.normal,
             "slip": self.slip,
             "max_torque_ratio": self.max_torque_ratio,
+            "joint_torques": self.joint_torques,
             "equilibrium_residual": self.residual,
             "flags": list(self.flags),
         }
@@ -163,8 +165,9 @@ class GaitPlan:
     """What the gait asks for at every instant, before any kinematics or forces.
 
     ``targets_world_m[k, i]`` is foot ``i``'s target at instant ``k`` (its foothold while it
-    supports, a point of its swing arch otherwise); ``base_world_m[k]`` the base position, with
-    the base orientation ``base_rotation`` (level, heading along +x).
+    supports, a point of its swing arch otherwise); ``base_world_m[k]`` the base position and
+    ``base_rotation[k]`` the base orientation (world from base; level, heading along +x, unless
+    the gait tilts the body).
     """
 
     gait: str
@@ -173,7 +176,7 @@ class GaitPlan:
     support: np.ndarray  # (n, feet) bool
     targets_world_m: np.ndarray  # (n, feet, 3)
     base_world_m: np.ndarray  # (n, 3)
-    base_rotation: np.ndarray  # (3, 3)
+    base_rotation: np.ndarray  # (n, 3, 3)
 
     def support_names(self, k: int) -> list[str]:
         return [f for f, on in zip(self.foot_names, self.support[k], strict=True) if on]
@@ -210,7 +213,7 @@ def plan_gait(
             support[k, i] = on_ground
             targets[k, i] = (xy[0], xy[1], z)
         base[k] = (body_x - centre[0], -centre[1], targets[k, support[k], 2].mean() + height)
-    return GaitPlan(gait, tuple(feet), times, support, targets, base, R)
+    return GaitPlan(gait, tuple(feet), times, support, targets, base, np.repeat(R[None], n, 0))
 
 
 def analyse_gait(
@@ -250,7 +253,7 @@ def analyse_plan(
         targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
         flags: list[str] = []
         q = robot.configuration(
-            plan.base_world_m[k], plan.base_rotation, robot.joint_angles(q) if k else None
+            plan.base_world_m[k], plan.base_rotation[k], robot.joint_angles(q) if k else None
         )
         where = f"at t = {t:.4g} s of the {plan.gait} gait (step too long or body too high)"
         try:
@@ -299,7 +302,7 @@ def analyse_plan(
             GaitInstant(
                 t, tuple(support), placement, ssm, report.margins["energy"].value,
                 {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
-                tuple(flags),
+                tuple(flags), dict(solution.joint_torques),
             )
         )  # fmt: skip
     return instants
