@@ -282,11 +282,22 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
     _guard_output(args.output, args.robot, args.stair)
     if args.state not in STATES:
         raise _UsageError(f"--state: unknown state {args.state!r} (defined: {', '.join(STATES)})")
+    state = STATES[args.state]
+    if state.progress is None and args.theta1 is not None:
+        raise _UsageError(
+            f"--theta1: state {state.name} has one configuration (the pin at its limit with "
+            "three contacts); omit --theta1"
+        )
+    if state.progress is not None and args.theta1 is None:
+        raise _UsageError(f"--theta1: state {state.name} needs a range START:STOP:STEP [deg]")
     design, profile = _wmr_inputs(args)
-    rows = [
-        r.to_row()
-        for r in sweep_forces(design, profile, STATES[args.state], _theta_range(args.theta1))
-    ]
+    if state.progress is None:
+        from legforce.wmr.kinematics import solve_point_state
+        from legforce.wmr.kinetics import state_forces
+
+        rows = [state_forces(design, solve_point_state(design, profile, state), state).to_row()]
+    else:
+        rows = [r.to_row() for r in sweep_forces(design, profile, state, _theta_range(args.theta1))]
     if args.plot:
         from legforce.wmr.plots import plot_forces
 
@@ -325,10 +336,27 @@ def _wmr_inputs(args: argparse.Namespace):
     return design, profile
 
 
+def _climb_scan_line(scan) -> str:
+    """One line of ``legforce wmr climb``: the state, where it ran, its smallest margin."""
+    from legforce.wmr.kinematics import STATES
+
+    span, progress = scan.progress_range_deg(), STATES[scan.state].progress
+    if span is None:
+        where = "does not occur" if scan.skipped else "not reached"
+    elif progress is None:
+        where = f"theta1 {span[0]:.1f} deg (one pose)"
+    else:
+        where = f"{progress} {span[0]:.0f}..{span[1]:.0f} deg"
+    margin = f"{scan.min_margin:.3f} N" if scan.reached else "-"
+    return f"  state {scan.state:<4} {where:<28} min margin {margin:<12} " + (
+        "ok" if scan.passed else "FAILS"
+    )
+
+
 def _cmd_wmr_climb(args: argparse.Namespace) -> int:
     from legforce.io import to_json
     from legforce.wmr.climb import climb
-    from legforce.wmr.kinematics import STATES, check_stair
+    from legforce.wmr.kinematics import check_stair
 
     _guard_output(args.output, args.robot, args.stair)
     design, profile = _wmr_inputs(args)
@@ -343,17 +371,7 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
             + ("climbs" if result.climbs else f"fails: {result.first_failure}")
         ]
         for scan in result.scans:
-            span = scan.progress_range_deg()
-            where = (
-                f"{STATES[scan.state].progress} {span[0]:.0f}..{span[1]:.0f} deg"
-                if span
-                else "not reached"
-            )
-            margin = f"{scan.min_margin:.3f} N" if scan.reached else "-"
-            lines.append(
-                f"  state {scan.state:<4} {where:<28} min margin {margin:<12} "
-                f"{'ok' if scan.reached and not scan.failures else 'FAILS'}"
-            )
+            lines.append(_climb_scan_line(scan))
         lines.append(
             "  objectives "
             + ", ".join(f"OF{k + 1} = {v:.3f} N" for k, v in enumerate(result.objectives))
@@ -419,6 +437,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             progress=terminal_progress(),
             initial_samples=args.initial,
             start_design={f"L{k}": base.L[k] for k in range(1, 13)},
+            aspiration=(0.0, 0.0, 0.0, 0.0),  # margins below 0 N: the robot slides back
         )
     finally:
         if executor is not None:
@@ -722,12 +741,12 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
     p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
-    p.add_argument("--state", required=True, help="climbing state: 1, 3-2, 7, 10")
+    p.add_argument("--state", required=True, help="climbing state: 1, 3-1, 3-2, 4, 7, 10")
     p.add_argument(
         "--theta1",
-        required=True,
         metavar="START:STOP:STEP",
-        help="progress angle [deg]: theta1 in states 1 and 3-2, theta2 in states 7 and 10",
+        help="progress angle [deg]: theta1 in states 1, 3-2 and 4, theta2 in states 7 and 10; "
+        "not for 3-1, which has one configuration",
     )
     p.add_argument("--mu", type=float, help="override the design's friction coefficient")
     p.add_argument("--plot", metavar="PNG", help="also plot forces and margin against theta1")

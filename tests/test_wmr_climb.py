@@ -95,6 +95,8 @@ def test_optimized_design_climbs_three_wheel_radii(stair_profile):
     optimized = load_wmr("stair_wmr_optimized")
     result = climb(optimized, stair_profile)
     assert result.climbs, result.first_failure
+    scans = {scan.state: scan for scan in result.scans}
+    assert scans["3-1"].reached and scans["3-1"].min_margin > 0  # the pin-limit pose holds
     assert stair_profile.riser_height_m / optimized.R == pytest.approx(3.0)
     assert min(result.objectives) > 0
     height, best = max_step(optimized, stair_profile, tol_m=2e-3)

@@ -75,7 +75,13 @@ def test_plot_is_written(tmp_path, capsys):
 @pytest.mark.parametrize(
     ("extra", "needle"),
     [
-        (["--state", "9", "--theta1", "0:30:5"], "unknown state '9' (defined: 1, 3-2, 7, 10)"),
+        (
+            ["--state", "9", "--theta1", "0:30:5"],
+            "unknown state '9' (defined: 1, 3-1, 3-2, 4, 7, 10)",
+        ),
+        (["--state", "3-1", "--theta1", "0:30:5"], "state 3-1 has one configuration"),
+        (["--state", "3-1"], "state 3-1: the pin never reaches its limit"),
+        (["--state", "1"], "--theta1: state 1 needs a range START:STOP:STEP"),
         (
             ["--state", "1", "--theta1", "0:60:5"],
             "outside state 1's domain: wheel 1 would touch riser 0",

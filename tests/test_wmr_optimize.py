@@ -131,6 +131,21 @@ def test_compromise_is_the_knee_of_the_symmetric_front(schaffer_result):
     assert c.x["x"] == pytest.approx(1.0, abs=0.05)
 
 
+def test_compromise_reaches_the_aspiration_levels():
+    """With f1 >= -0.25 asked for (x in [-0.5, 0.5]), the compromise leaves the knee (x = 1) for
+    the nearest point of the front that reaches it; unreachable levels change nothing."""
+    from legforce.wmr.optimize import _compromise
+
+    r = run(schaffer, SCHAFFER_BOUNDS)
+    c = _compromise(r.pareto, (-0.25, -np.inf))
+    assert c.objectives[0] >= -0.25
+    reaching = [p for p in r.pareto if p.objectives[0] >= -0.25]
+    assert c.x["x"] == pytest.approx(max(p.x["x"] for p in reaching))
+    assert _compromise(r.pareto, (1.0, 1.0)) == r.compromise
+    asked = run(schaffer, SCHAFFER_BOUNDS, aspiration=(-0.25, -np.inf))
+    assert asked.compromise == c and asked.pareto == r.pareto
+
+
 def test_constraint_cuts_the_middle_of_the_front():
     gap = 0.5
     r = run(partial(schaffer_gap, gap=gap), SCHAFFER_BOUNDS)

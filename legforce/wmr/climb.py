@@ -1,9 +1,10 @@
 """The whole climb of one step, the objectives OF1..OF4 and the largest climbable riser.
 
-A climb runs the kinetically dominant states that legforce models, in order (1, 3-2, 7, 10;
+A climb runs the kinetically dominant states that legforce models, in order (1, 3-1, 3-2, 7, 10;
 seed 000, Fig. 5), each over the connected range of its progress variable where the linkage
-assembles with the state's contacts. At every sampled configuration the forces are solved and
-checked:
+assembles with the state's contacts; state 3-1 has one configuration (the pin reaching its limit
+with three contacts; it does not occur when state 3's free-pin family never reaches the limit). At
+every sampled configuration the forces are solved and checked:
 
 * the friction margin ``mu N - F`` of the wheel whose friction is not at its limit is >= 0
   (eq. 22), else the robot slides back;
@@ -16,8 +17,11 @@ checked:
 The objectives are those margins at the states' critical points: OF1 = ``mu N_W1 - F_W1`` in
 state 1 at its smallest, which is at ``theta1 = 0`` (eq. 50) when the margin grows with
 ``theta1`` as the seed shows (Fig. 8), and legforce takes the minimum over the state so that a
-design whose margin falls later is not rated by its start; OF2 = the smallest
-``mu N_W2 - F_W2`` over state 3-2;
+design whose margin falls later is not rated by its start; OF2 = the smallest margin of state 3:
+``mu N_W2 - F_W2`` over state 3-2 (the seed's definition) and ``mu N_W3 - F_W3`` of state 3-1
+(legforce's addition [I]: the seed's objectives as printed leave 3-1 out, and the two change sign
+together at the configuration they share, so an optimiser pressing on OF2 alone drives 3-1 to a
+knife edge);
 OF3, OF4 = the smallest ``mu N_W3 - F_W3`` over states 7 and 10 ([I]: the printed text is cut
 after OF2; these are the analogous margins of the rear wheel).
 """
@@ -32,7 +36,13 @@ import numpy as np
 from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
-from legforce.wmr.kinematics import STATES, StateSpec, solve_configuration, state_guess
+from legforce.wmr.kinematics import (
+    STATES,
+    StateSpec,
+    solve_configuration,
+    solve_point_state,
+    state_guess,
+)
 from legforce.wmr.kinetics import StateForces, state_forces
 
 __all__ = [
@@ -47,7 +57,7 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-CLIMB_SEQUENCE = ("1", "3-2", "7", "10")
+CLIMB_SEQUENCE = ("1", "3-1", "3-2", "7", "10")
 #: grid of the progress variable scanned for each state's domain [deg]
 SCAN_GRID_DEG = np.arange(-60.0, 90.0001, 2.0)
 
@@ -59,10 +69,16 @@ class StateScan:
     state: str
     forces: tuple[StateForces, ...]
     failures: tuple[str, ...]
+    skipped: str | None = None  # why a state that need not occur did not
 
     @property
     def reached(self) -> bool:
         return bool(self.forces)
+
+    @property
+    def passed(self) -> bool:
+        """Reached without failure, or a state that does not occur for this design."""
+        return not self.failures and (self.reached or self.skipped is not None)
 
     @property
     def min_margin(self) -> float:
@@ -71,7 +87,7 @@ class StateScan:
     def progress_range_deg(self) -> tuple[float, float] | None:
         if not self.forces:
             return None
-        name = STATES[self.state].progress
+        name = STATES[self.state].progress or "theta1"
         values = [np.degrees(getattr(f.pose, name)) for f in self.forces]
         return float(min(values)), float(max(values))
 
@@ -83,13 +99,14 @@ class StateScan:
             "range_deg": self.progress_range_deg(),
             "min_margin": self.min_margin if self.reached else None,
             "failures": list(self.failures),
+            "skipped": self.skipped,
         }
 
 
 def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tuple[str, str]]:
     """``(kind, message)`` of every check the configuration fails: ``slip``, ``lift-off <wheel>``
     or ``sticking``."""
-    pose, name = result.pose, STATES[state.name].progress
+    pose, name = result.pose, STATES[state.name].progress or "theta1"
     where = f"state {state.name} at {name} = {np.degrees(getattr(pose, name)):.2f} deg"
     out = []
     if result.margin < 0:
@@ -118,7 +135,10 @@ def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tu
 def scan_state(
     design: WmrDesign, profile: StairProfile, state: StateSpec, grid_deg: np.ndarray = SCAN_GRID_DEG
 ) -> StateScan:
-    """Forces over the first connected range of ``grid_deg`` where the state assembles."""
+    """Forces over the first connected range of ``grid_deg`` where the state assembles (the one
+    configuration of a state without a progress variable)."""
+    if state.progress is None:
+        return _scan_point_state(design, profile, state)
     forces: list[StateForces] = []
     failures: list[str] = []
     kinds: set[str] = set()
@@ -149,6 +169,16 @@ def scan_state(
     return StateScan(state.name, tuple(forces), tuple(failures))
 
 
+def _scan_point_state(design: WmrDesign, profile: StairProfile, state: StateSpec) -> StateScan:
+    try:
+        pose = solve_point_state(design, profile, state)
+    except InputError as exc:
+        return StateScan(state.name, (), (), skipped=str(exc))
+    result = state_forces(design, pose, state)
+    failures = tuple(message for _, message in _checks(design, state, result))
+    return StateScan(state.name, (result,), failures)
+
+
 @dataclass(frozen=True)
 class ClimbResult:
     """A climb of one step: per-state scans, success, and the first failure."""
@@ -160,7 +190,7 @@ class ClimbResult:
 
     @property
     def climbs(self) -> bool:
-        return all(scan.reached and not scan.failures for scan in self.scans)
+        return all(scan.passed for scan in self.scans)
 
     @property
     def first_failure(self) -> str | None:
@@ -181,7 +211,10 @@ class ClimbResult:
 
 
 def _objectives(scans: dict[str, StateScan]) -> tuple[float, ...]:
-    return tuple(scans[name].min_margin for name in ("1", "3-2", "7", "10"))
+    state3 = scans["3-2"].min_margin
+    if scans["3-1"].reached:
+        state3 = min(state3, scans["3-1"].min_margin)
+    return (scans["1"].min_margin, state3, scans["7"].min_margin, scans["10"].min_margin)
 
 
 def climb(design: WmrDesign, profile: StairProfile) -> ClimbResult:

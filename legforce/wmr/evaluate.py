@@ -72,7 +72,7 @@ def evaluate_design(x: dict[str, float], base: WmrDesign, profile: StairProfile)
     except InputError as exc:
         return Evaluation((np.nan,) * 4, violation=10.0, info={"failure": str(exc)})
     result = climb(design, profile)
-    unreached = sum(not scan.reached for scan in result.scans)
+    unreached = sum(not scan.reached and scan.skipped is None for scan in result.scans)
     sticking = sum("sticking" in f for scan in result.scans for f in scan.failures)
     lift = (
         sum(

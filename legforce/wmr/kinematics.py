@@ -21,7 +21,15 @@ from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign, WmrPose, wmr_pose
 
-__all__ = ["STATES", "ContactSpec", "StateSpec", "check_stair", "solve_configuration", "sweep"]
+__all__ = [
+    "STATES",
+    "ContactSpec",
+    "StateSpec",
+    "check_stair",
+    "solve_configuration",
+    "solve_point_state",
+    "sweep",
+]
 
 
 @dataclass(frozen=True)
@@ -40,25 +48,48 @@ class ContactSpec:
 
 @dataclass(frozen=True)
 class StateSpec:
-    """A climbing state: its contacts and whether the pin at P sits at its limit."""
+    """A climbing state: its contacts and whether the pin at P sits at its limit.
+
+    ``progress`` names the variable that moves the robot through the state; ``None`` for a state
+    whose constraints fix one configuration (3-1: three contacts and the pin limit leave the
+    linkage no freedom). ``stop_moment``: whether the pin's stop carries a moment (an unknown of
+    the kinetics) when ``pin_at_limit``.
+    """
 
     name: str
     contacts: tuple[ContactSpec, ...]
     pin_at_limit: bool = False
     description: str = ""
-    progress: str = "theta1"
+    progress: str | None = "theta1"
+    stop_moment: bool = True
+
+    @property
+    def free_pin(self) -> StateSpec:
+        """The same contacts with the pin off its limit (the family a point state ends)."""
+        return StateSpec(f"{self.name} (free pin)", self.contacts, False, self.description)
 
 
-#: The kinetically dominant states of seed 000 whose contacts the text states (Figs. 6, 9):
-#: state 1, wheel 1 against the first riser, wheels 2 and 3 on the floor, Coulomb at C2 and C3
-#: (eq. 14); state 3, wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the
-#: floor, split into 3-1 (pin P at its limit, Coulomb fails at C3: eq. 24; not modelled yet) and
-#: 3-2 (Coulomb fails at C2; at C1 and C3 it holds [I]). The printed text is cut for states 7 and
-#: 10; from Fig. 13 (contacts C1 and C3 only) and the climbing order legforce takes [I]: state 7,
-#: wheel 1 on the first tread, wheel 2 lifted by the linkage with the pin P at its limit, wheel 3
-#: against the riser; state 10, wheels 1 and 2 on the first tread, wheel 3 against the riser. In
-#: both the rear wheel's friction is the unknown one (its margin gives OF3 and OF4) and the
-#: progress variable is theta2 (link 2 turns as wheel 3 climbs).
+#: The kinetically dominant states of seed 000 whose contacts the text states (Figs. 6, 9): state 1,
+#: wheel 1 against the first riser, wheels 2 and 3 on the floor, Coulomb at C2 and C3 (eq. 14);
+#: state 3, wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the floor, split into
+#: 3-1 (pin P at its limit, Coulomb fails at C3: eq. 24) and 3-2 (Coulomb fails at C2; at C1 and C3
+#: it holds [I]). With three contacts and the pin at its limit the linkage has no freedom left, so
+#: 3-1 is one configuration: where state 3's free-pin family meets the limit (link 1 lands on the
+#: tread with the pin at its stop, then the pin leaves the stop and 3-2 runs with theta1 falling).
+#: Its kinetics take the stop at the instant it releases, carrying no moment: 12 unknowns (N_W1,
+#: N_W2, N_W3, F_W3 and the pins) for 12 equations, the count of the seed's (25)-(28) [I]; a stop
+#: moment would add a 13th unknown the rigid model cannot fix. State 4 is "kinetically analogous to
+#: state 1" (group G2 [T]): legforce reads it as wheel 1 against the second riser with wheels 2 and
+#: 3 on whichever treads are under them [I]. It checks the second riser of a robot whose wheelbase
+#: exceeds the tread (wheel 1 climbs riser 2 before wheel 3 has climbed riser 1); for a short robot
+#: it is state 1 one step up. It is not in the climb sequence: its contact set is not always the
+#: physical one (wheel 3 can lift off), and the states that would follow are not modelled;
+#: ``legforce wmr forces --state 4`` shows it. The printed text is cut for states 7 and 10; from
+#: Fig. 13 (contacts C1 and C3 only) and the climbing order legforce takes [I]: state 7, wheel 1 on
+#: the first tread, wheel 2 lifted by the linkage with the pin P at its limit, wheel 3 against the
+#: riser; state 10, wheels 1 and 2 on the first tread, wheel 3 against the riser. In both the rear
+#: wheel's friction is the unknown one (its margin gives OF3 and OF4) and the progress variable is
+#: theta2 (link 2 turns as wheel 3 climbs).
 STATES: dict[str, StateSpec] = {
     "1": StateSpec(
         "1",
@@ -69,6 +100,19 @@ STATES: dict[str, StateSpec] = {
         ),
         description="wheel 1 against the first riser, wheels 2 and 3 on the floor",
     ),
+    "3-1": StateSpec(
+        "3-1",
+        (
+            ContactSpec(1, "tread", 1, "coulomb"),
+            ContactSpec(2, "riser", 0, "coulomb"),
+            ContactSpec(3, "tread", 0, "unknown"),
+        ),
+        pin_at_limit=True,
+        description="wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the floor, "
+        "pin P at its limit (the stop releasing)",
+        progress=None,
+        stop_moment=False,
+    ),
     "3-2": StateSpec(
         "3-2",
         (
@@ -77,6 +121,15 @@ STATES: dict[str, StateSpec] = {
             ContactSpec(3, "tread", 0, "coulomb"),
         ),
         description="wheel 1 on the first tread, wheel 2 against the riser, wheel 3 on the floor",
+    ),
+    "4": StateSpec(
+        "4",
+        (
+            ContactSpec(1, "riser", 1, "unknown"),
+            ContactSpec(2, "tread", -1, "coulomb"),
+            ContactSpec(3, "tread", -1, "coulomb"),
+        ),
+        description="wheel 1 against the second riser, wheels 2 and 3 on the treads under them",
     ),
     "7": StateSpec(
         "7",
@@ -141,15 +194,20 @@ def _pose(variables: np.ndarray, design: WmrDesign) -> WmrPose:
     return wmr_pose(design, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
 
 
+def _all_variables(free: np.ndarray, given: float | None, state: StateSpec) -> np.ndarray:
+    if state.progress is None:
+        return free
+    return np.insert(free, VARIABLES.index(state.progress), given)
+
+
 def _residuals(
     free: np.ndarray,
-    given: float,
+    given: float | None,
     design: WmrDesign,
     profile: StairProfile,
     state: StateSpec,
 ) -> np.ndarray:
-    index = VARIABLES.index(state.progress)
-    pose = _pose(np.insert(free, index, given), design)
+    pose = _pose(_all_variables(free, given, state), design)
     gaps = [contact_gap(pose, c, profile, design.R) for c in state.contacts]
     if state.pin_at_limit:
         gaps.append(pose.theta1 - pose.theta_b - design.theta_max)
@@ -171,7 +229,7 @@ def solve_configuration(
     design: WmrDesign,
     profile: StairProfile,
     state: StateSpec,
-    progress: float,
+    progress: float | None,
     guess: np.ndarray | None = None,
 ) -> WmrPose:
     """The pose of ``state`` at the value ``progress`` of its progress variable (``theta1`` for
@@ -179,7 +237,8 @@ def solve_configuration(
 
     The other five of ``x_C, y_C, theta1, theta2, theta3, theta_b`` solve the loop closure, the
     state's contacts and, where the state has it, the pin limit ``theta1 - theta_b = theta_max``.
-    ``guess`` holds all six variables.
+    ``guess`` holds all six variables. A state without a progress variable (3-1) ignores
+    ``progress`` and solves all six; :func:`solve_point_state` finds its guess.
 
     Raises
     ------
@@ -188,22 +247,71 @@ def solve_configuration(
         or ``progress`` is outside the state's domain.
     """
     check_stair(design, profile)
-    index = VARIABLES.index(state.progress)
     start = state_guess(design, profile, state) if guess is None else np.asarray(guess, dtype=float)
-    free = np.delete(start, index)
+    if state.progress is None:
+        progress, free = None, start
+    else:
+        free = np.delete(start, VARIABLES.index(state.progress))
     solution = root(
         _residuals, free, args=(progress, design, profile, state), method="hybr", tol=1e-14
     )
     residual = _residuals(solution.x, progress, design, profile, state)
     if not np.max(np.abs(residual)) < 1e-10:
         raise InputError(
-            f"state {state.name}: the linkage cannot assemble at {state.progress} = "
-            f"{np.degrees(progress):.3f} deg with its contacts "
-            f"(residual {np.max(np.abs(residual)):.3g} m)"
+            f"state {state.name}: the linkage cannot assemble{_at(state, progress)} with its "
+            f"contacts (residual {np.max(np.abs(residual)):.3g} m)"
         )
-    pose = _pose(np.insert(solution.x, index, progress), design)
+    pose = _pose(_all_variables(solution.x, progress, state), design)
     _check_domain(pose, state, profile, design, progress)
     return pose
+
+
+def _at(state: StateSpec, progress: float | None) -> str:
+    if state.progress is None or progress is None:
+        return ""
+    return f" at {state.progress} = {np.degrees(progress):.3f} deg"
+
+
+def solve_point_state(
+    design: WmrDesign,
+    profile: StairProfile,
+    state: StateSpec,
+    grid_deg: np.ndarray | None = None,
+) -> WmrPose:
+    """The one configuration of a pin-limit state without a progress variable (3-1).
+
+    Follows the state's free-pin family along ``theta1`` over ``grid_deg`` (default -60..90 deg
+    in 2 deg steps) to the first sign change of ``theta1 - theta_b - theta_max`` and solves the
+    point state from the pose there.
+
+    Raises
+    ------
+    InputError
+        The pin never reaches its limit while the free-pin family assembles (the state does not
+        occur for this design and stair), or the point state does not assemble.
+    """
+    grid = np.arange(-60.0, 90.0001, 2.0) if grid_deg is None else grid_deg
+    family, guess, previous = state.free_pin, state_guess(design, profile, state), None
+    for value in np.radians(grid):
+        try:
+            pose = solve_configuration(design, profile, family, float(value), guess)
+        except InputError:
+            if previous is not None:
+                break
+            continue
+        guess = _variables(pose)
+        over = pose.theta1 - pose.theta_b - design.theta_max
+        if previous is not None and np.sign(over) != np.sign(previous[1]):
+            # start from the side inside the limit, interpolated towards the crossing
+            weight = previous[1] / (previous[1] - over)
+            start = previous[0] + weight * (guess - previous[0])
+            return solve_configuration(design, profile, state, None, start)
+        previous = (guess, over)
+    raise InputError(
+        f"state {state.name}: the pin never reaches its limit theta_max = "
+        f"{np.degrees(design.theta_max):.2f} deg while the state's contacts hold with the pin "
+        "free (the state does not occur)"
+    )
 
 
 def state_guess(design: WmrDesign, profile: StairProfile, state: StateSpec) -> np.ndarray:
@@ -217,6 +325,18 @@ def state_guess(design: WmrDesign, profile: StairProfile, state: StateSpec) -> n
         guess[1] = R
         tilt = np.arcsin(min(0.99, H / L[11])) if wheels_on_upper else 0.0
         guess[2], guess[3], guess[5] = 0.0, tilt, tilt
+    front = [c.index for c in state.contacts if c.wheel == 1 and c.face == "riser"]
+    if front and front[0] > 0:
+        # wheel 1 at a later riser: the rest pose one or more treads ahead; wheels 2 and 3 on
+        # the treads under them, link 2 tilted when the first riser falls between them
+        L, R, H = design.L, design.R, profile.riser_height_m
+        guess[0] += front[0] * profile.tread_length_m
+        x_b = guess[0] + L[11]
+        steps_c = profile.tread_height(float(guess[0])) / H
+        steps_b = profile.tread_height(float(x_b)) / H
+        guess[1] = R + steps_c * H
+        tilt = float(np.arcsin(min(0.99, (steps_b - steps_c) * H / L[11])))
+        guess[3], guess[5] = tilt, tilt
     return guess
 
 
@@ -225,7 +345,11 @@ _DOMAIN_TOL_M = 1e-9
 
 
 def _check_domain(
-    pose: WmrPose, state: StateSpec, profile: StairProfile, design: WmrDesign, progress: float
+    pose: WmrPose,
+    state: StateSpec,
+    profile: StairProfile,
+    design: WmrDesign,
+    progress: float | None,
 ) -> None:
     """The state's contacts must lie on their faces, the other wheels clear of the stair.
 
@@ -235,7 +359,10 @@ def _check_domain(
         ``theta1`` is outside the state's domain (names the wheel and what goes wrong).
     """
     where = (
-        f"{state.progress} = {np.degrees(progress):.3f} deg is outside state {state.name}'s domain"
+        f"state {state.name}'s configuration is outside its domain"
+        if state.progress is None or progress is None
+        else f"{state.progress} = {np.degrees(progress):.3f} deg is outside state "
+        f"{state.name}'s domain"
     )
     touching = set()
     for contact in state.contacts:

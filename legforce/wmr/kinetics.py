@@ -44,7 +44,9 @@ def state_system(design: WmrDesign, pose: WmrPose, state: StateSpec) -> PlanarSy
             Body("body", tuple(pose.S)),
         ],
         pins=[
-            Pin("P", "link1", "body", tuple(pose.P), torque=state.pin_at_limit),
+            Pin(
+                "P", "link1", "body", tuple(pose.P), torque=state.pin_at_limit and state.stop_moment
+            ),
             Pin("Q", "link1", "link2", tuple(pose.Q)),
             Pin("R", "link2", "link3", tuple(pose.R)),
             Pin("S", "link3", "body", tuple(pose.S)),

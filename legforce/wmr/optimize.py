@@ -42,7 +42,7 @@ import math
 import os
 import pickle
 import time
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import NamedTuple
@@ -144,8 +144,9 @@ class OptimizationResult:
         Non-dominated feasible points of the archive, sorted by objectives (ascending).
     compromise
         The Pareto point nearest (Euclidean) to the front's ideal point after each objective is
-        scaled to ``[0, 1]`` over the front (0 = the front's worst, 1 = its best); ``None`` when
-        no feasible point was found.
+        scaled to ``[0, 1]`` over the front (0 = the front's worst, 1 = its best), sought among
+        the points that reach every aspiration level when any does; ``None`` when no feasible
+        point was found.
     evaluations
         Number of calls of ``evaluate``.
     archive
@@ -324,6 +325,7 @@ def optimize(
     progress: Progress | None = None,
     initial_samples: int | None = None,
     start_design: Mapping[str, float] | None = None,
+    aspiration: Sequence[float] | None = None,
 ) -> OptimizationResult:
     """Pareto front of ``evaluate`` over the box ``bounds`` (all objectives maximised).
 
@@ -355,6 +357,10 @@ def optimize(
     initial_samples
         Size of the Latin-hypercube sample that estimates the objective ranges; default
         ``max(2 * population, 10 * len(bounds))``.
+    aspiration
+        Level each objective should reach (e.g. 0 for a friction margin: below it the robot
+        slides). The compromise is chosen among the Pareto points reaching all of them, when
+        any does; the front itself is unchanged.
 
     Returns
     -------
@@ -426,7 +432,23 @@ def optimize(
             pool.shutdown()
     if archive.evaluations < total:
         report(total, total)
-    return _result(archive, names, weights, ideal, nadir, seed, time.perf_counter() - start)
+    return _result(
+        archive, names, weights, ideal, nadir, seed, time.perf_counter() - start, aspiration
+    )
+
+
+def _compromise(pareto: list[ParetoPoint], aspiration: Sequence[float] | None) -> ParetoPoint:
+    """The point nearest the front's ideal in ``[0, 1]``-scaled objectives, among those that
+    reach ``aspiration`` when any does (see :class:`OptimizationResult`)."""
+    P = np.array([p.objectives for p in pareto])
+    best, worst = P.max(axis=0), P.min(axis=0)
+    span = np.where(best > worst, best - worst, 1.0)
+    distance = np.linalg.norm((best - P) / span, axis=1)
+    if aspiration is not None:
+        reached = np.all(np.asarray(aspiration, dtype=float) <= P, axis=1)
+        if reached.any():
+            distance = np.where(reached, distance, np.inf)
+    return pareto[int(np.argmin(distance))]
 
 
 def _result(
@@ -437,6 +459,7 @@ def _result(
     nadir: np.ndarray,
     seed: int,
     wall_time_s: float,
+    aspiration: Sequence[float] | None = None,
 ) -> OptimizationResult:
     entries = list(archive.points.values())
     feasible = [(x, ev) for x, ev in entries if ev.feasible]
@@ -450,10 +473,7 @@ def _result(
             ParetoPoint(dict(zip(names, x.tolist(), strict=True)), ev.objectives, ev.info)
             for x, ev in kept
         ]
-        P = np.array([p.objectives for p in pareto])
-        best, worst = P.max(axis=0), P.min(axis=0)
-        span = np.where(best > worst, best - worst, 1.0)
-        compromise = pareto[int(np.argmin(np.linalg.norm((best - P) / span, axis=1)))]
+        compromise = _compromise(pareto, aspiration)
     return OptimizationResult(
         pareto=pareto,
         compromise=compromise,

@@ -1,0 +1,99 @@
+"""State 3-1: the pin at its limit with three contacts (seed 000, eq. 24).
+
+With the pin at its stop and wheels 1, 2 and 3 on the first tread, the riser and the floor, the
+linkage has no freedom: 3-1 is the one configuration where state 3's free-pin family (3-2) meets
+the limit. Its kinetics take the stop at release (no moment): F_W1 = mu N_W1, F_W2 = mu N_W2, F_W3
+unknown.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from legforce.wmr.design import load_wmr
+from legforce.wmr.kinematics import (
+    STATES,
+    contact_gap,
+    solve_configuration,
+    solve_point_state,
+)
+from legforce.wmr.kinetics import state_forces
+
+STATE = STATES["3-1"]
+
+
+@pytest.fixture(scope="module")
+def optimized():
+    return load_wmr("stair_wmr_optimized")
+
+
+@pytest.fixture(scope="module")
+def pose31(optimized, stair_profile):
+    return solve_point_state(optimized, stair_profile, STATE)
+
+
+def test_pose_closes_touches_and_sits_at_the_limit(optimized, stair_profile, pose31):
+    assert np.max(np.abs(pose31.closure_residual)) <= 1e-10
+    for contact in STATE.contacts:
+        assert abs(contact_gap(pose31, contact, stair_profile, optimized.R)) <= 1e-10
+    assert pose31.theta1 - pose31.theta_b == pytest.approx(optimized.theta_max, abs=1e-10)
+
+
+def test_pose_ends_the_free_pin_family(optimized, stair_profile, pose31):
+    """At 3-1's theta1, state 3-2 (same contacts, pin free) has the same configuration."""
+    free = solve_configuration(optimized, stair_profile, STATES["3-2"], pose31.theta1)
+    for name in ("A", "B", "C", "P", "Q", "R", "S"):
+        np.testing.assert_allclose(getattr(free, name), getattr(pose31, name), atol=1e-9)
+
+
+def test_forces_obey_the_state_laws_and_balance(optimized, pose31):
+    result = state_forces(optimized, pose31, STATE)
+    for wheel in (1, 2):  # driven wheels at the Coulomb limit (eq. 24)
+        friction, normal = result.contact[wheel]
+        assert friction == pytest.approx(optimized.mu * normal, rel=1e-12)
+    friction3, normal3 = result.contact[3]
+    assert result.margin == pytest.approx(optimized.mu * normal3 - friction3, abs=1e-12)
+    assert "P.M" not in result.solution.values  # the stop carries no moment at release
+    scale = optimized.half_weight
+    assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
+    # whole robot: the treads carry N_W1 + N_W3 and the riser's friction F_W2 lifts
+    assert result.contact[1][1] + normal3 + result.contact[2][0] == pytest.approx(
+        optimized.half_weight, rel=1e-12
+    )
+
+
+@pytest.mark.parametrize("scale_l3", [0.97, 1.0, 1.03])
+def test_margins_of_3_1_and_3_2_change_sign_together(optimized, stair_profile, scale_l3):
+    """In the shared configuration the two law sets differ only in which wheel's friction is
+    free; when one margin is zero all three wheels are at the Coulomb limit, so the other is zero
+    too: the two margins have the same sign (why OF2 includes 3-1)."""
+    design = optimized.replace(L3=optimized.L[3] * scale_l3)
+    pose = solve_point_state(design, stair_profile, STATE)
+    m31 = state_forces(design, pose, STATE).margin
+    m32 = state_forces(design, pose, STATES["3-2"]).margin
+    assert np.sign(m31) == np.sign(m32) and abs(m31) > 1e-9
+
+
+def test_cli_gives_one_row(capsys):
+    code, out, err = run_cli(
+        capsys, "wmr", "forces", "stair_wmr_optimized", "--stair", "stairs", "--state", "3-1",
+        "--json",
+    )  # fmt: skip
+    assert code == 0, err
+    (row,) = json.loads(out)
+    assert row["state"] == "3-1" and row["residual"] <= 1e-12
+    assert row["F_W1"] == pytest.approx(0.7 * row["N_W1"], rel=1e-12)
+
+
+def test_state_that_does_not_occur_is_skipped_not_failed(wmr_design, stair_profile):
+    """The baseline's state-3 family never reaches its pin limit: 3-1 does not occur, which is
+    neither reached nor a failure."""
+    from legforce.wmr.climb import scan_state
+
+    scan = scan_state(wmr_design, stair_profile, STATE)
+    assert not scan.reached and not scan.failures and scan.passed
+    assert "the pin never reaches its limit" in scan.skipped
