@@ -26,6 +26,27 @@ def to_json(data: Any) -> str:
     return json.dumps(data, indent=2, default=_default, allow_nan=False) + "\n"
 
 
+def _umask() -> int:
+    """The process umask, read without changing it where the OS allows (Linux ``/proc``);
+    elsewhere by setting and restoring it."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("Umask:"):
+                return int(line.split()[1], 8)
+    except OSError:
+        pass
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+def _publish(tmp: str, target: Path) -> None:
+    """Give the temporary file the mode an ordinary ``open`` would (``mkstemp`` makes it
+    owner-only: ``0o666`` less the umask), then rename it onto ``target``."""
+    os.chmod(tmp, 0o666 & ~_umask())
+    os.replace(tmp, target)
+
+
 def write_atomic(path: Path | str, text: str) -> None:
     """Write ``text`` to ``path`` atomically: a temporary file in the same folder, then rename.
 
@@ -39,7 +60,7 @@ def write_atomic(path: Path | str, text: str) -> None:
             handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())
-        os.replace(tmp, target)
+        _publish(tmp, target)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -55,7 +76,7 @@ def save_figure_atomic(fig: Any, path: Path | str, dpi: int = 110) -> None:
     os.close(fd)
     try:
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
-        os.replace(tmp, target)
+        _publish(tmp, target)
     finally:
         Path(tmp).unlink(missing_ok=True)
         plt.close(fig)
