@@ -542,6 +542,9 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         body_height=args.base_height,
         instants=args.instants,
         cycles=args.steps,
+        body_shift=args.body_shift,
+        swing_tilt_rad=args.tilt,
+        **({} if args.shift_margin is None else {"shift_margin_m": args.shift_margin}),
     )
     instants = analyse_gait(robot, surface, args.gait, params, args.method)
     written = write_gait_report(instants, Path(args.output), robot)
@@ -687,7 +690,12 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("gait", help="gait-cycle analysis: forces, margins, torques over time")
     p.add_argument("robot", help="shipped robot name or robot YAML path")
     p.add_argument("--terrain", required=True, help="shipped terrain name or terrain YAML path")
-    p.add_argument("--gait", required=True, help="tripod (hexapod) or wave")
+    p.add_argument(
+        "--gait",
+        required=True,
+        help="tripod (hexapod), wave (hexapod, quadruped; with the body shift: the waved gait) "
+        "or swinging (quadruped; tilts the platform and its load)",
+    )
     p.add_argument("--steps", type=int, default=1, help="gait cycles (default 1)")
     p.add_argument("--instants", type=int, default=48, help="instants per cycle (default 48)")
     p.add_argument("--step-length", type=float, default=0.10, help="stride [m] (default 0.10)")
@@ -695,6 +703,25 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--duty", type=float, help="duty factor (default: the gait's)")
     p.add_argument("--speed", type=float, default=0.05, help="body speed [m/s] (default 0.05)")
     p.add_argument("--base-height", type=float, help="body height above the footholds [m]")
+    p.add_argument(
+        "--body-shift",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="shift the body away from each leg before it lifts (the waved gait; default: on "
+        "for the quadruped wave gait, off otherwise)",
+    )
+    p.add_argument(
+        "--shift-margin",
+        type=float,
+        help="distance of the centre of mass inside the support polygon that the body shift or "
+        "the swinging tilt aims at [m] (default 0.02, legforce's choice)",
+    )
+    p.add_argument(
+        "--tilt",
+        type=float,
+        help="platform tilt of the swinging gait [rad] (default: the smallest that reaches the "
+        "shift margin)",
+    )
     p.add_argument("--method", choices=list(_METHODS), default="flexibility", help="force method")
     p.add_argument("-o", "--output", required=True, help="folder for gait.json, .csv and plots")
     p.set_defaults(func=_cmd_gait)

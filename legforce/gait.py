@@ -1,17 +1,11 @@
-"""Periodic gaits and the gait-cycle analysis (seed 001, section 5).
+"""Gait-cycle analysis (seed 001, section 5; seed-math 2.5).
 
-A gait gives every foot a phase offset in the cycle and a duty factor ``beta`` (the fraction of
-the cycle it supports). The body moves at constant speed ``v`` along its heading; over one cycle
-of period ``T`` it advances the stride ``lambda = v T``, and each foot, while swinging for
-``(1 - beta) T``, moves ``lambda`` ahead on a sine arch of height ``step_height``. A support
-foot stays on its foothold, chosen so that the foot is at its nominal position at the middle of
-its support phase. Footholds are projected vertically onto the terrain; the base stays level at
-``body_height`` above the mean height of the support footholds; the legs reach their targets by
-inverse kinematics through Pinocchio.
-
-At each instant: the support set, the placement, the force distribution (any method), the
-stability margins and the joint torques, with flags where the centre of mass leaves the support
-polygon, a foot would slip, a joint-torque limit is exceeded or a foot cannot reach.
+A gait plan (:mod:`legforce.gait_plan`: the tripod, wave and swinging gaits, the waved gait's
+body shift) says what each foot and the body do at every instant. At each instant the analysis
+gives the support set, the placement (the legs reach their targets by inverse kinematics through
+Pinocchio, the base where the plan puts it), the force distribution (any method), the stability
+margins and the joint torques, with flags where the centre of mass leaves the support polygon,
+a foot would slip, a joint-torque limit is exceeded or a foot cannot reach.
 """
 
 from __future__ import annotations
@@ -21,15 +15,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legforce.errors import (
-    InputError,
-    LegforceError,
-    PlacementError,
-    ReachError,
-    UnknownNameError,
-)
+from legforce.errors import LegforceError, PlacementError, ReachError
 from legforce.forces import solve
-from legforce.placement import Placement, feet_in_base, level_rotation, place_feet
+from legforce.gait_plan import GAITS, GaitParameters, GaitPlan, gait_phases, plan_gait
+from legforce.placement import Placement, place_feet
 from legforce.robot.model import RobotModel
 from legforce.stability import stance_stability
 from legforce.terrain.surface import Surface
@@ -47,57 +36,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-#: phase offsets (fraction of the cycle at which each foot lifts off) and default duty factor
-GAITS: dict[str, dict[str, object]] = {
-    "tripod": {
-        "feet": {"LF": 0.0, "RM": 0.0, "LH": 0.0, "RF": 0.5, "LM": 0.5, "RH": 0.5},
-        "duty": 0.5,
-    },
-    "wave": {
-        "hexapod": {"RH": 0.0, "RM": 1 / 6, "RF": 2 / 6, "LH": 3 / 6, "LM": 4 / 6, "LF": 5 / 6},
-        "quadruped": {"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75},
-        "duty": 5 / 6,
-    },
-}
-
-
-@dataclass(frozen=True)
-class GaitParameters:
-    """Step length (the stride) [m], step height [m], duty factor, speed [m/s], body height [m]
-    above the mean support foothold (default: the nominal stance height), instants per cycle."""
-
-    step_length: float = 0.10
-    step_height: float = 0.04
-    duty: float | None = None
-    speed: float = 0.05
-    body_height: float | None = None
-    instants: int = 48
-    cycles: int = 1
-
-    def __post_init__(self) -> None:
-        for name in ("step_length", "step_height", "speed"):
-            if not getattr(self, name) > 0:
-                raise InputError(f"gait: {name} must be positive, got {getattr(self, name)}")
-        if self.duty is not None and not 0.5 <= self.duty < 1.0:
-            raise InputError(f"gait: the duty factor must be in [0.5, 1), got {self.duty}")
-        if self.instants < 4 or self.cycles < 1:
-            raise InputError("gait: need at least 4 instants per cycle and 1 cycle")
-
-
-def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
-    """Lift-off phase of every foot and the default duty factor of ``gait`` for ``robot``."""
-    if gait not in GAITS:
-        raise UnknownNameError(f"unknown gait {gait!r} (expected one of: {', '.join(GAITS)})")
-    spec = GAITS[gait]
-    table = spec.get("feet") or spec.get("hexapod" if len(robot.feet) == 6 else "quadruped")
-    feet = set(robot.foot_names)
-    if not isinstance(table, dict) or set(table) != feet:
-        raise InputError(
-            f"gait {gait} is defined for feet {sorted(table) if isinstance(table, dict) else '-'}; "
-            f"robot {robot.name} has {sorted(feet)}"
-        )
-    return dict(table), float(spec["duty"])  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -137,83 +75,12 @@ class GaitInstant:
         }
 
 
-def _foot_target(
-    nominal_xy: np.ndarray, phase: float, beta: float, stride: float, body_x: float, t_frac: float
-) -> tuple[bool, np.ndarray, float]:
-    """(support?, plan position, swing progress) of a foot at cycle fraction ``t_frac``."""
-    local = (t_frac - phase) % 1.0  # 0 at lift-off
-    swing = 1.0 - beta
-    if local >= swing:  # supporting: the foothold puts the foot at nominal at mid-support
-        to_mid = swing + beta / 2 - local  # cycles from now to the middle of this support
-        return True, np.array([nominal_xy[0] + body_x + stride * to_mid, nominal_xy[1]]), 0.0
-    s = local / swing  # swing progress 0..1 from the previous foothold to the next
-    start = nominal_xy[0] + body_x - stride * (local + beta / 2)
-    end = nominal_xy[0] + body_x + stride * (swing - local + beta / 2)
-    return False, np.array([start + s * (end - start), nominal_xy[1]]), s
-
-
 def _failed(
     t: float, support: list[str], placement: Placement | None, flags: list[str]
 ) -> GaitInstant:
     return GaitInstant(
         t, tuple(support), placement, np.nan, np.nan, {}, {}, np.nan, np.nan, tuple(flags)
     )
-
-
-@dataclass(frozen=True)
-class GaitPlan:
-    """What the gait asks for at every instant, before any kinematics or forces.
-
-    ``targets_world_m[k, i]`` is foot ``i``'s target at instant ``k`` (its foothold while it
-    supports, a point of its swing arch otherwise); ``base_world_m[k]`` the base position and
-    ``base_rotation[k]`` the base orientation (world from base; level, heading along +x, unless
-    the gait tilts the body).
-    """
-
-    gait: str
-    foot_names: tuple[str, ...]
-    times_s: np.ndarray  # (n,)
-    support: np.ndarray  # (n, feet) bool
-    targets_world_m: np.ndarray  # (n, feet, 3)
-    base_world_m: np.ndarray  # (n, 3)
-    base_rotation: np.ndarray  # (n, 3, 3)
-
-    def support_names(self, k: int) -> list[str]:
-        return [f for f, on in zip(self.foot_names, self.support[k], strict=True) if on]
-
-
-def plan_gait(
-    robot: RobotModel, surface: Surface, gait: str, parameters: GaitParameters | None = None
-) -> GaitPlan:
-    """Support sets, foot targets and base positions over ``cycles`` cycles (module docstring)."""
-    params = parameters or GaitParameters()
-    phases, default_duty = gait_phases(robot, gait)
-    beta = params.duty if params.duty is not None else default_duty
-    period = params.step_length / params.speed
-    R = level_rotation(surface.gravity)
-    nominal = feet_in_base(robot, robot.q_stance) @ R.T
-    centre = nominal[:, :2].mean(axis=0)
-    height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
-    n = params.instants * params.cycles
-    feet = robot.foot_names
-    times = np.arange(n) * period / params.instants
-    support = np.zeros((n, len(feet)), dtype=bool)
-    targets = np.zeros((n, len(feet), 3))
-    base = np.zeros((n, 3))
-    for k, t in enumerate(times):
-        t_frac = (t / period) % 1.0
-        body_x = params.speed * t
-        for i, (f, nom) in enumerate(zip(feet, nominal, strict=True)):
-            on_ground, xy, s = _foot_target(
-                nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
-            )
-            z = surface.height(float(xy[0]), float(xy[1]))
-            if not on_ground:
-                z += params.step_height * np.sin(np.pi * s)
-            support[k, i] = on_ground
-            targets[k, i] = (xy[0], xy[1], z)
-        base[k] = (body_x - centre[0], -centre[1], targets[k, support[k], 2].mean() + height)
-    return GaitPlan(gait, tuple(feet), times, support, targets, base, np.repeat(R[None], n, 0))
 
 
 def analyse_gait(
@@ -309,7 +176,9 @@ def analyse_plan(
 
 
 def write_gait_report(instants: list[GaitInstant], folder, robot: RobotModel) -> list:
-    """``gait.json``, ``gait.csv`` and plots (normal forces, margin, torque use, top view)."""
+    """``gait.json``, ``gait.csv`` (with every joint torque, ``tau_<joint>_Nm``) and plots:
+    normal forces, margin and torque use against time, the top view, and the joint torques
+    (one panel per leg, effort limits dashed). Every file is written atomically."""
     import csv
     import io
     from pathlib import Path
@@ -328,12 +197,14 @@ def write_gait_report(instants: list[GaitInstant], folder, robot: RobotModel) ->
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     feet = robot.foot_names
+    joints = robot.joint_names
     writer.writerow(["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
-                     "max_torque_ratio", "flags"])  # fmt: skip
+                     "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints), "flags"])  # fmt: skip
     for i in instants:
         writer.writerow([f"{i.time:.6g}", "+".join(i.support), f"{i.ssm:.6g}", f"{i.energy:.6g}",
                          *(f"{i.normal.get(f, 0.0):.6g}" for f in feet),
                          f"{i.max_torque_ratio:.6g}",
+                         *(f"{i.joint_torques.get(j, np.nan):.6g}" for j in joints),
                          "; ".join(i.flags)])  # fmt: skip
     write_atomic(folder / "gait.csv", buffer.getvalue())
     times = np.array([i.time for i in instants])
@@ -370,6 +241,42 @@ def write_gait_report(instants: list[GaitInstant], folder, robot: RobotModel) ->
     ax.set_title("support polygons and centre-of-mass path (top view)")
     ax.legend(fontsize=8)
     save_figure_atomic(fig, folder / "gait_top_view.png")
-    return [
-        folder / n for n in ("gait.json", "gait.csv", "gait_time_series.png", "gait_top_view.png")
-    ]
+    save_figure_atomic(_joint_torque_figure(plt, instants, robot), folder / _TORQUE_PLOT)
+    names = ("gait.json", "gait.csv", "gait_time_series.png", "gait_top_view.png", _TORQUE_PLOT)
+    return [folder / n for n in names]
+
+
+_TORQUE_PLOT = "gait_joint_torques.png"
+
+
+def _joint_torque_figure(plt, instants: list[GaitInstant], robot: RobotModel):
+    """Torque of every joint against time [N m]: a panel per leg (its own joints), one for the
+    joints of no leg (inter-module) if any; each joint's effort limits dashed in its colour."""
+    panels = [(f"leg {foot.name}", foot.leg_joints) for foot in robot.feet]
+    in_legs = {j for _, leg in panels for j in leg}
+    others = tuple(j for j in robot.joint_names if j not in in_legs)
+    if others:
+        panels.append(("inter-module joints", others))
+    rows = (len(panels) + 1) // 2
+    fig, axes = plt.subplots(rows, 2, figsize=(9, 2.2 * rows), sharex=True, squeeze=False)
+    times = np.array([i.time for i in instants])
+    for ax, (title, joints) in zip(axes.flat, panels, strict=False):
+        for joint in joints:
+            line = ax.plot(times, [i.joint_torques.get(joint, np.nan) for i in instants],
+                           label=joint, lw=1.2)[0]  # fmt: skip
+            limit = robot.effort_limits.get(joint)
+            if limit is not None:
+                for bound in (-limit, limit):
+                    ax.axhline(bound, color=line.get_color(), ls="--", lw=0.8, alpha=0.7)
+        ax.set_title(title, fontsize=9)
+        ax.set_ylabel("torque [N m]", fontsize=8)
+        ax.legend(fontsize=7, ncol=len(joints), loc="upper right")
+        ax.grid(alpha=0.3)
+    for ax in axes.flat[len(panels) :]:
+        ax.set_visible(False)
+    for column in range(min(2, len(panels))):  # the lowest panel of a column shows the time
+        last = len(panels) - 1 if (len(panels) - 1) % 2 == column else len(panels) - 2
+        axes[last // 2, column].xaxis.set_tick_params(labelbottom=True)
+        axes[last // 2, column].set_xlabel("time [s]")
+    fig.suptitle("joint torques (dashed: effort limits)", fontsize=10)
+    return fig
