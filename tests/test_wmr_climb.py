@@ -77,13 +77,22 @@ def test_cli_climb_json_and_exit_code(capsys):
     assert [s["state"] for s in doc["states"]] == list(CLIMB_SEQUENCE)
 
 
-@pytest.mark.parametrize("state", ["1", "3-2", "7", "10"])
-def test_every_state_is_in_whole_robot_equilibrium(wmr_design, stair_profile, state):
-    """Sum of all external forces and moments (pins cancel) vanishes in every configuration."""
-    scan = scan_state(wmr_design, stair_profile, STATES[state])
+@pytest.mark.parametrize(
+    ("design_name", "state"),
+    [("stair_wmr", s) for s in ("1", "3-1", "3-2", "7", "10")]
+    + [("stair_wmr_optimized", s) for s in ("1", "3-1", "3-2", "4", "7", "10")],
+)  # the baseline is too short to straddle the first riser in state 4
+def test_every_state_is_in_whole_robot_equilibrium(stair_profile, design_name, state):
+    """Sum of all external forces and moments (pins cancel) vanishes in every configuration, and
+    every body is in equilibrium; a state either occurs or says why not (3-1 of the baseline)."""
+    design = load_wmr(design_name)
+    scan = scan_state(design, stair_profile, STATES[state])
+    if state == "3-1" and design_name == "stair_wmr":
+        assert not scan.reached and "never reaches its limit" in scan.skipped
+        return
     assert scan.reached
     for result in scan.forces:
-        scale = max(wmr_design.half_weight, max(abs(v) for v in result.solution.values.values()))
+        scale = max(design.half_weight, max(abs(v) for v in result.solution.values.values()))
         assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
         bodies = np.concatenate(list(result.solution.body_residuals.values()))
         assert np.max(np.abs(bodies)) <= 1e-12 * scale
