@@ -73,3 +73,25 @@ def test_eq_23_link_angle_at_the_step_edge(wmr_design):
         pose = wmr_pose(wmr_design, theta1, 0.0, 0.0, 0.0, np.array([0.0, wmr_design.R]))
         # with wheels 2 on the floor (y_B = R) the axle of wheel 1 stands H_s - R above it
         assert pose.A[1] - pose.B[1] == pytest.approx(height - wmr_design.R, abs=1e-12)
+
+
+def test_no_configuration_on_the_other_assembly_branch(stair_profile):
+    """Newton can land on the four-bar's other branch (R across the line QS), which the linkage
+    cannot reach without passing through a dead centre; every pose a climb keeps is on the rest
+    pose's branch (without the check, state 7 of the optimised design on 0.21 m and 0.25 m
+    risers contained such poses)."""
+    from dataclasses import replace
+
+    from legforce.wmr.climb import climb
+    from legforce.wmr.design import load_wmr
+    from legforce.wmr.kinematics import _branch, _pose, rest_guess
+
+    design = load_wmr("stair_wmr_optimized")
+    rest = _branch(_pose(rest_guess(design, stair_profile), design))
+    kept = 0
+    for height in (0.15, 0.21, 0.25):
+        for scan in climb(design, replace(stair_profile, riser_height_m=height)).scans:
+            for result in scan.forces:
+                assert _branch(result.pose) == rest
+                kept += 1
+    assert kept > 20

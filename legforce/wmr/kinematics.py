@@ -364,6 +364,11 @@ def _check_domain(
         else f"{state.progress} = {np.degrees(progress):.3f} deg is outside state "
         f"{state.name}'s domain"
     )
+    if _branch(pose) != _branch(_pose(rest_guess(design, profile), design)):
+        raise InputError(
+            f"{where}: the four-bar would be assembled on its other branch (pin R on the other "
+            "side of the line QS than in the rest pose)"
+        )
     touching = set()
     for contact in state.contacts:
         axle = _axle(pose, contact.wheel)
@@ -390,6 +395,12 @@ def _check_domain(
         clearance = profile.signed_distance_2d(float(axle[0]), float(axle[1])) - design.R
         if clearance < -_DOMAIN_TOL_M:
             raise InputError(f"{where}: wheel {wheel} would sink {-clearance:.4f} m into the stair")
+
+
+def _branch(pose: WmrPose) -> float:
+    """Assembly branch of the four-bar P-Q-R-S: the side of the diagonal QS on which R lies."""
+    (ax, ay), (bx, by) = pose.R - pose.Q, pose.S - pose.R
+    return float(np.sign(ax * by - ay * bx))
 
 
 def sweep(
