@@ -110,3 +110,18 @@ def test_optimized_design_climbs_three_wheel_radii(stair_profile):
     assert min(result.objectives) > 0
     height, best = max_step(optimized, stair_profile, tol_m=2e-3)
     assert height / optimized.R >= 3.0 - 1e-9 and best.climbs
+
+
+def test_optimized_verdict_holds_on_a_finer_scan_grid(stair_profile):
+    """The climb samples each state every 2 degrees; on a 0.5-degree grid every state of the
+    optimised design still holds (no negative margin or normal force between the samples), with
+    smallest margins within a few newtons of the 2-degree ones."""
+    optimized = load_wmr("stair_wmr_optimized")
+    coarse = {s.state: s for s in climb(optimized, stair_profile).scans}
+    for state in ("1", "3-2", "7", "10"):
+        grid = np.arange(0.0 if state == "1" else -60.0, 90.0001, 0.5)
+        fine = scan_state(optimized, stair_profile, STATES[state], grid)
+        assert fine.reached and not fine.failures, fine.failures
+        assert len(fine.forces) >= len(coarse[state].forces)
+        assert fine.min_margin <= coarse[state].min_margin + 1e-9
+        assert fine.min_margin == pytest.approx(coarse[state].min_margin, abs=3.0)
