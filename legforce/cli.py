@@ -17,6 +17,7 @@ import numpy as np
 
 from legforce import __version__
 from legforce.errors import InputError, LegforceError
+from legforce.progress import terminal_progress
 
 __all__ = ["main"]
 
@@ -543,7 +544,9 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         instants=args.instants,
         cycles=args.steps,
     )
-    instants = analyse_gait(robot, surface, args.gait, params, args.method)
+    instants = analyse_gait(
+        robot, surface, args.gait, params, args.method, progress=terminal_progress()
+    )
     written = write_gait_report(instants, Path(args.output), robot)
     flagged = sum(bool(i.flags) for i in instants)
     sys.stdout.write(

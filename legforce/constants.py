@@ -17,6 +17,8 @@ PLACEMENT_TOL_M = 1e-9
 NORMAL_VANISH_TOL = 1e-10
 #: Default start height of the vertical search of Surface.height for non-graph surfaces [m].
 HEIGHT_SEARCH_START_Z_M = 2.0
+#: A placed joint may lie this far outside its position limits [rad].
+JOINT_LIMIT_TOL_RAD = 1e-9
 #: Newton iterations for closest points and inverse kinematics.
 MAX_NEWTON_ITER = 100
 
@@ -53,3 +55,20 @@ PLANAR_SINGULAR_RTOL = 1e-11
 #: A solved planar system is rejected when a body's equilibrium residual exceeds this fraction of
 #: the scale of its terms (|A| |x| + |b|) [-].
 PLANAR_RESIDUAL_RTOL = 1e-9
+
+#: The batched gait analysis (:mod:`legforce.gait_batch`) keeps an instant only when it clears
+#: every threshold of the one-instant path by a margin; the others are analysed one at a time.
+#: Largest foot gap left by the batched leg inverse kinematics [m].
+BATCH_IK_GAP_M = 1e-11
+#: Distance a joint must keep from the edge of its limits' tolerance band [rad].
+BATCH_LIMIT_MARGIN_RAD = 1e-10
+#: Factor by which the conditioning must clear the mechanism and singular-flexibility tests [-].
+BATCH_CONDITION_MARGIN = 1e4
+#: Largest condition number of the batch's basic system (one per support set) [-].
+BATCH_BASIC_CONDITION = 1e8
+#: Largest relative equilibrium residual of a batched force solution [-].
+BATCH_RESIDUAL = 1e-9
+#: Plan distance within which a support foot counts as on the line of two others [m].
+BATCH_HULL_TIE_M = 1e-9
+#: Shortest leg segment of a batched structure (the structure rejects 1e-9 m) [m].
+BATCH_SEGMENT_M = 1e-8

@@ -30,6 +30,7 @@ from legforce.errors import (
 )
 from legforce.forces import solve
 from legforce.placement import Placement, feet_in_base, level_rotation, place_feet
+from legforce.progress import Progress, no_progress
 from legforce.robot.model import RobotModel
 from legforce.stability import stance_stability
 from legforce.terrain.surface import Surface
@@ -40,9 +41,12 @@ __all__ = [
     "GaitParameters",
     "GaitPlan",
     "analyse_gait",
+    "analyse_instant",
     "analyse_plan",
     "gait_phases",
+    "instant_flags",
     "plan_gait",
+    "torque_ratio",
     "write_gait_report",
 ]
 
@@ -223,11 +227,13 @@ def analyse_gait(
     parameters: GaitParameters | None = None,
     method: str = "flexibility",
     strict_reach: bool = True,
+    progress: Progress | None = None,
+    batched: bool = True,
 ) -> list[GaitInstant]:
     """Plan ``cycles`` gait cycles (:func:`plan_gait`) and analyse every instant
     (:func:`analyse_plan`)."""
     plan = plan_gait(robot, surface, gait, parameters)
-    return analyse_plan(robot, surface, plan, method, strict_reach)
+    return analyse_plan(robot, surface, plan, method, strict_reach, progress, batched)
 
 
 def analyse_plan(
@@ -236,8 +242,25 @@ def analyse_plan(
     plan: GaitPlan,
     method: str = "flexibility",
     strict_reach: bool = True,
+    progress: Progress | None = None,
+    batched: bool = True,
 ) -> list[GaitInstant]:
     """Placement, forces, margins and torques at every instant of ``plan``.
+
+    Parameters
+    ----------
+    method
+        Force method (:data:`legforce.forces.METHODS`).
+    strict_reach
+        Raise when a foot cannot reach (else flag the instant).
+    progress
+        ``progress(done, total)`` as instants are analysed (e.g.
+        :func:`legforce.progress.terminal_progress`).
+    batched
+        Analyse the instants together (:mod:`legforce.gait_batch`) where the method and the
+        robot allow it (the flexibility method, legs of revolute joints with beam sections, the
+        plan's feet in the robot's order); the results equal those of the one-instant-at-a-time
+        path (``batched=False``) to rounding.
 
     Raises
     ------
@@ -246,66 +269,82 @@ def analyse_plan(
         long (or the body too high) for the legs; names the leg, the gap and the time. Without
         it, such instants are flagged.
     """
-    q = robot.q_stance.copy()
-    instants = []
-    for k, t in enumerate(plan.times_s):
-        support = plan.support_names(k)
-        targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
-        flags: list[str] = []
-        q = robot.configuration(
-            plan.base_world_m[k], plan.base_rotation[k], robot.joint_angles(q) if k else None
-        )
-        where = f"at t = {t:.4g} s of the {plan.gait} gait (step too long or body too high)"
-        try:
-            placement = place_feet(robot, surface, targets, support, q)
-        except ReachError as exc:
-            if strict_reach:
-                raise ReachError(exc.foot, exc.gap_m, where) from None
-            instants.append(_failed(t, support, None, [*flags, str(exc)]))
-            continue
-        except PlacementError as exc:  # a joint outside its limits
-            if strict_reach:
-                raise PlacementError(f"{where}: {exc}") from None
-            instants.append(_failed(t, support, None, [*flags, str(exc)]))
-            continue
-        q = placement.q
-        try:
-            solution = solve(placement, method)
-            report = stance_stability(placement)
-        except LegforceError as exc:
-            flags.append(str(exc))
-            instants.append(
-                GaitInstant(
-                    t,
-                    tuple(support),
-                    placement,
-                    np.nan,
-                    np.nan,
-                    {},
-                    {},
-                    np.nan,
-                    np.nan,
-                    tuple(flags),
-                )
-            )
-            continue
-        ssm = report.margins["ssm"].value
-        if ssm < 0:
-            flags.append(f"centre of mass outside the support polygon (margin {ssm:.4g} m)")
-        slips = {f.name: f.slip for f in solution.feet}
-        flags += [f"foot {n} slips" for n, s_ in slips.items() if s_]
-        ratios = [abs(solution.joint_torques[n]) / lim for n, lim in robot.effort_limits.items()]
-        ratio = max(ratios) if ratios else 0.0
-        if ratio > 1.0:
-            flags.append(f"joint torque {ratio:.3g} x its limit")
-        instants.append(
-            GaitInstant(
-                t, tuple(support), placement, ssm, report.margins["energy"].value,
-                {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
-                tuple(flags), dict(solution.joint_torques),
-            )
-        )  # fmt: skip
+    report = progress or no_progress
+    if batched and method == "flexibility":
+        from legforce.gait_batch import analyse_batched, batch_model
+
+        model = batch_model(robot)
+        if model is not None and plan.foot_names == robot.foot_names:
+            return analyse_batched(model, surface, plan, strict_reach, report)
+    instants: list[GaitInstant] = []
+    angles = None
+    for k in range(len(plan.times_s)):
+        instant, q = analyse_instant(robot, surface, plan, k, angles, method, strict_reach)
+        instants.append(instant)
+        if q is not None:
+            angles = robot.joint_angles(q)
+        report(k + 1, len(plan.times_s))
     return instants
+
+
+def analyse_instant(
+    robot: RobotModel,
+    surface: Surface,
+    plan: GaitPlan,
+    k: int,
+    joint_angles: dict[str, float] | None,
+    method: str = "flexibility",
+    strict_reach: bool = True,
+) -> tuple[GaitInstant, np.ndarray | None]:
+    """Instant ``k`` of ``plan`` on its own: the legs start from ``joint_angles`` (those of the
+    last placed instant; ``None``: the stance). Returns the instant and its configuration
+    (``None`` when the feet could not be placed)."""
+    t = float(plan.times_s[k])
+    support = plan.support_names(k)
+    targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
+    q = robot.configuration(plan.base_world_m[k], plan.base_rotation[k], joint_angles)
+    where = f"at t = {t:.4g} s of the {plan.gait} gait (step too long or body too high)"
+    try:
+        placement = place_feet(robot, surface, targets, support, q)
+    except ReachError as exc:
+        if strict_reach:
+            raise ReachError(exc.foot, exc.gap_m, where) from None
+        return _failed(t, support, None, [str(exc)]), None
+    except PlacementError as exc:  # a joint outside its limits
+        if strict_reach:
+            raise PlacementError(f"{where}: {exc}") from None
+        return _failed(t, support, None, [str(exc)]), None
+    try:
+        solution = solve(placement, method)
+        report = stance_stability(placement)
+    except LegforceError as exc:
+        return _failed(t, support, placement, [str(exc)]), placement.q
+    ssm = report.margins["ssm"].value
+    slips = {f.name: f.slip for f in solution.feet}
+    ratio = torque_ratio(robot, solution.joint_torques)
+    instant = GaitInstant(
+        t, tuple(support), placement, ssm, report.margins["energy"].value,
+        {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
+        tuple(instant_flags(ssm, slips, ratio)), dict(solution.joint_torques),
+    )  # fmt: skip
+    return instant, placement.q
+
+
+def torque_ratio(robot: RobotModel, joint_torques: dict[str, float]) -> float:
+    """Largest ``|tau| / limit`` over the joints with a torque limit (0 without any)."""
+    ratios = [abs(joint_torques[n]) / lim for n, lim in robot.effort_limits.items()]
+    return max(ratios) if ratios else 0.0
+
+
+def instant_flags(ssm: float, slips: dict[str, bool], ratio: float) -> list[str]:
+    """Flags of an analysed instant: margin below zero, slipping feet, a torque over its limit."""
+    flags = []
+    if ssm < 0:
+        flags.append(f"centre of mass outside the support polygon (margin {ssm:.4g} m)")
+    flags += [f"foot {n} slips" for n, s_ in slips.items() if s_]
+    if ratio > 1.0:
+        flags.append(f"joint torque {ratio:.3g} x its limit")
+    return flags
 
 
 def write_gait_report(instants: list[GaitInstant], folder, robot: RobotModel) -> list:

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from legforce.constants import MAX_NEWTON_ITER, PLACEMENT_TOL_M
+from legforce.constants import JOINT_LIMIT_TOL_RAD, MAX_NEWTON_ITER, PLACEMENT_TOL_M
 from legforce.errors import PlacementError, ReachError
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
@@ -362,7 +362,7 @@ def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
     for name in robot.joint_names:
         idx = robot.joint_q_index(name)
         lo, hi = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
-        if not (lo - 1e-9 <= q[idx] <= hi + 1e-9):
+        if not (lo - JOINT_LIMIT_TOL_RAD <= q[idx] <= hi + JOINT_LIMIT_TOL_RAD):
             conv = np.degrees if deg else (lambda v: v)
             unit = "deg" if deg else "rad"
             raise PlacementError(

@@ -6,7 +6,7 @@ import sys
 from collections.abc import Callable
 from typing import TextIO
 
-__all__ = ["Progress", "terminal_progress"]
+__all__ = ["Progress", "no_progress", "terminal_progress"]
 
 #: ``progress(done, total)``: called after each batch of work.
 Progress = Callable[[int, int], None]
@@ -42,10 +42,6 @@ def terminal_progress(stream: TextIO | None = None, width: int = 30) -> Progress
         out.flush()
 
     return draw
-
-
-def _no_progress(done: int, total: int) -> None:
-    """Progress callback that does nothing."""
 
 
 def no_progress(done: int, total: int) -> None:

@@ -28,7 +28,13 @@ from scipy.spatial import ConvexHull, QhullError
 from legforce.errors import AnalysisError, PlacementError
 from legforce.vec import cross3
 
-__all__ = ["Margin", "StabilityReport", "stability_margins", "stance_stability"]
+__all__ = [
+    "Margin",
+    "StabilityReport",
+    "stability_margins",
+    "stance_stability",
+    "support_margins_batch",
+]
 
 
 @dataclass(frozen=True)
@@ -245,3 +251,89 @@ def stance_stability(placement, load=None) -> StabilityReport:
         external_force=force,
         external_moment=moment,
     )
+
+
+def support_margins_batch(
+    points: np.ndarray,
+    com: np.ndarray,
+    gravity: np.ndarray,
+    heading: np.ndarray,
+    tie_m: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``ssm`` and ``energy_normalized`` margins of N stances with n support feet at once.
+
+    The same definitions as :func:`stability_margins`. The convex hull comes from testing every
+    ordered pair of feet ``(a, b)``: a counter-clockwise hull edge has every other foot strictly
+    on its left in plan. Where a foot lies within ``tie_m`` of the line of two others (three
+    feet of one side of a hexapod in a row, say), that test and Qhull may disagree on the hull,
+    so those stances take Qhull's hull as :func:`stability_margins` does.
+
+    Parameters
+    ----------
+    points
+        (N, n, 3) support feet, world [m].
+    com
+        (N, 3) centres of mass [m].
+    gravity
+        (3,) gravity vector [m/s^2].
+    heading
+        (N, 3) walking directions.
+    tie_m
+        Plan distance below which a foot counts as on the line of two others [m].
+
+    Returns
+    -------
+    ssm
+        (N,) signed distance from the projected centre of mass to the polygon [m].
+    energy_normalized
+        (N,) the energy stability margin divided by the weight [m].
+    undecided
+        (N,) stances without a support polygon (collinear or coincident feet: Qhull fails).
+    """
+    n = points.shape[1]
+    z = -np.asarray(gravity, dtype=float) / np.linalg.norm(gravity)
+    e1 = heading - (heading @ z)[:, None] * z
+    vertical = np.linalg.norm(e1, axis=1) < 1e-9
+    e1[vertical] = np.array([1.0, 0.0, 0.0]) - z[0] * z
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(z, e1)
+    relative = points - com[:, None, :]
+    plan = np.stack([np.einsum("nfi,ni->nf", relative, e) for e in (e1, e2)], axis=-1)
+    pairs = np.array([(i, j) for i in range(n) for j in range(n) if i != j])
+    a, b = pairs[:, 0], pairs[:, 1]
+    edge = plan[:, b] - plan[:, a]  # (N, P, 2)
+    length = np.linalg.norm(edge, axis=-1)
+    offsets = plan[:, None, :, :] - plan[:, a, None, :]  # (N, P, n, 2) every foot from a
+    with np.errstate(divide="ignore", invalid="ignore"):
+        left = (edge[..., None, 0] * offsets[..., 1] - edge[..., None, 1] * offsets[..., 0]) / (
+            length[..., None]
+        )
+        distance = (plan[:, a, 0] * edge[..., 1] - plan[:, a, 1] * edge[..., 0]) / length
+    others = np.ones((len(a), n), dtype=bool)
+    others[np.arange(len(a)), a] = others[np.arange(len(a)), b] = False
+    hull = np.all((left > 0) | ~others, axis=-1)  # (N, P)
+    tied = (
+        np.any((np.abs(left) < tie_m) & others, axis=(1, 2))
+        | np.any(length < tie_m, axis=1)
+        | (hull.sum(axis=1) < 3)
+    )
+    undecided = np.zeros(len(points), dtype=bool)
+    pair_index = np.full((n, n), -1)
+    pair_index[a, b] = np.arange(len(a))
+    for k in np.flatnonzero(tied):
+        try:
+            order = ConvexHull(plan[k]).vertices
+        except QhullError:
+            undecided[k] = True
+            continue
+        hull[k] = False
+        hull[k, pair_index[order, np.roll(order, -1)]] = True
+    axis = points[:, b] - points[:, a]
+    axis /= np.linalg.norm(axis, axis=-1, keepdims=True)
+    arm = com[:, None, :] - points[:, a]
+    R = arm - np.einsum("npi,npi->np", arm, axis)[..., None] * axis
+    rise = np.linalg.norm(R, axis=-1) * np.sqrt(np.maximum(0.0, 1.0 - (axis @ z) ** 2)) - R @ z
+    height = np.where(distance >= 0, rise, -rise)
+    ssm = np.where(hull, distance, np.inf).min(axis=1)
+    energy_normalized = np.where(hull, height, np.inf).min(axis=1)
+    return ssm, energy_normalized, undecided

@@ -21,12 +21,14 @@ from legforce.forces.load import StanceLoad
 from legforce.structure import StanceStructure, skew
 
 __all__ = [
+    "FlexibilityBatch",
     "StanceArrays",
     "compliance_batch",
     "compliance_world",
     "equilibrium_batch",
     "flexibility_batch",
     "flexibility_many",
+    "flexibility_solve",
     "stack_stances",
 ]
 
@@ -200,10 +202,39 @@ def _chunk(arrays: StanceArrays, start: int, stop: int) -> StanceArrays:
     return StanceArrays(**fields)
 
 
-def flexibility_batch(
+@dataclass(frozen=True)
+class FlexibilityBatch:
+    """Flexibility-method results of a batch of N stances with n feet.
+
+    Attributes
+    ----------
+    forces
+        (N, n, 3) forces of the terrain on the feet, world [N].
+    redundant_values
+        (N, 3n - 6) the redundants ``X``.
+    basic
+        (6,) basic-system reaction components (world ``x, y, z`` per foot).
+    equilibrium_rcond
+        (N,) smallest over largest singular value of the equilibrium matrix ``A`` (near 0: the
+        feet are a mechanism).
+    basic_condition
+        (N,) condition number of the basic-system matrix ``A[:, basic]``.
+    delta_condition
+        (N,) condition number of the flexibility matrix ``delta_ij``.
+    """
+
+    forces: np.ndarray
+    redundant_values: np.ndarray
+    basic: np.ndarray
+    equilibrium_rcond: np.ndarray
+    basic_condition: np.ndarray
+    delta_condition: np.ndarray
+
+
+def flexibility_solve(
     arrays: StanceArrays, basic: np.ndarray | None = None, chunk: int = CHUNK
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Foot forces of every stance by the flexibility method.
+) -> FlexibilityBatch:
+    """Foot forces of every stance by the flexibility method, with the conditioning of each.
 
     Parameters
     ----------
@@ -212,15 +243,8 @@ def flexibility_batch(
     basic
         (6,) indices of the basic-system reaction components (world ``x, y, z`` per foot);
         default: chosen by column-pivoted QR on the first stance.
-
-    Returns
-    -------
-    forces
-        (N, n, 3) forces of the terrain on the feet, world [N].
-    redundant_values
-        (N, 3n - 6) the redundants ``X``.
-    basic
-        (6,) the basic components used.
+    chunk
+        Stances per chunk of the computation.
     """
     if basic is None:
         import scipy.linalg
@@ -231,17 +255,38 @@ def flexibility_batch(
         _flexibility_chunk(_chunk(arrays, k, k + chunk), basic)
         for k in range(0, len(arrays), chunk)
     ]
-    forces = np.concatenate([f for f, _ in parts])
-    return forces, np.concatenate([x for _, x in parts]), basic
+    forces, x, rcond, basic_condition, delta_condition = (
+        np.concatenate([p[i] for p in parts]) for i in range(5)
+    )
+    return FlexibilityBatch(forces, x, basic, rcond, basic_condition, delta_condition)
 
 
-def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def flexibility_batch(
+    arrays: StanceArrays, basic: np.ndarray | None = None, chunk: int = CHUNK
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Foot forces of every stance by the flexibility method (:func:`flexibility_solve`).
+
+    Returns
+    -------
+    forces
+        (N, n, 3) forces of the terrain on the feet, world [N].
+    redundant_values
+        (N, 3n - 6) the redundants ``X``.
+    basic
+        (6,) the basic components used.
+    """
+    result = flexibility_solve(arrays, basic, chunk)
+    return result.forces, result.redundant_values, result.basic
+
+
+def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndarray, ...]:
     A = equilibrium_batch(arrays)
     N, _, n3 = A.shape
     redundant = np.setdiff1d(np.arange(n3), basic)
     r = len(redundant)
     rhs = np.concatenate([arrays.wrench[:, :, None], A[:, :, redundant]], axis=2)  # (N, 6, 1 + r)
-    solved = np.linalg.solve(A[:, :, basic], rhs)
+    A_basic = A[:, :, basic]
+    solved = np.linalg.solve(A_basic, rhs)
     cases = np.zeros((N, n3, 1 + r))  # load case S_0 in column 0, S_j (X_j = 1) in column j
     cases[:, basic] = -solved
     cases[:, redundant, 1 + np.arange(r)] = 1.0
@@ -254,7 +299,15 @@ def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndar
     mohr = np.swapaxes(cases, 1, 2) @ flexed
     x = np.linalg.solve(mohr[:, 1:, 1:], -mohr[:, 1:, :1])[..., 0]  # canonical equations (9)
     reactions = cases[:, :, 0] + (cases[:, :, 1:] @ x[..., None])[..., 0]
-    return reactions.reshape(N, -1, 3), x
+    singular = np.linalg.svd(A, compute_uv=False)
+    delta_condition = np.linalg.cond(mohr[:, 1:, 1:]) if r else np.ones(N)
+    return (
+        reactions.reshape(N, -1, 3),
+        x,
+        singular[:, -1] / singular[:, 0],
+        np.linalg.cond(A_basic),
+        delta_condition,
+    )
 
 
 def flexibility_many(placements: list, load: object | None = None) -> np.ndarray:

@@ -29,7 +29,7 @@ import pydantic
 from legforce.errors import TerrainInputError
 from legforce.terrain.analytic import ExpressionText, Interval, Params, check_in_box, params_field
 from legforce.terrain.expr import Expression
-from legforce.terrain.graph import graph_query
+from legforce.terrain.graph import graph_query, graph_query_many
 from legforce.terrain.spec import TerrainSpecBase
 from legforce.terrain.surface import Surface, SurfaceQuery
 
@@ -90,6 +90,35 @@ class ExplicitSurface(Surface):
         result = graph_query(point_world, self._graph_derivatives, self.name)
         self._check_domain(result.point, "the closest point")
         return result
+
+    def _graph_derivatives_many(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, ...]:
+        """:meth:`_graph_derivatives` on (m,) arrays: six (m,) arrays."""
+        value, gradient, hessian = self.height_expression.derivatives(x_m, y_m)
+        out = (value, gradient[0], gradient[1], hessian[0, 0], hessian[0, 1], hessian[1, 1])
+        finite = np.all(np.isfinite(np.stack(out)), axis=0)
+        if not np.all(finite):
+            k = int(np.argmin(finite))
+            self._graph_derivatives(float(x_m[k]), float(y_m[k]))  # raises, naming the point
+        return out
+
+    def _check_domain_many(self, points_world: np.ndarray, what: str) -> None:
+        box = (self.x_range_m, self.y_range_m)
+        for axis, interval in enumerate(box):
+            if interval is None:
+                continue
+            outside = (points_world[:, axis] < interval[0]) | (points_world[:, axis] > interval[1])
+            if np.any(outside):
+                self._check_domain(points_world[int(np.argmax(outside))], what)
+
+    def query_many(self, points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`_query` of (m, 3) points by the vectorised graph Newton iteration."""
+        points = np.asarray(points_world, dtype=float)
+        if not np.all(np.isfinite(points)) or not len(points):
+            return super().query_many(points)  # the per-point check names the bad point
+        self._check_domain_many(points, "the query point")
+        closest, normals, signed = graph_query_many(points, self._graph_derivatives_many, self.name)
+        self._check_domain_many(closest, "the closest point")
+        return closest, normals, signed
 
     def _vertical_function(self) -> Callable[[np.ndarray], float]:
         def above(point_world: np.ndarray) -> float:

@@ -16,10 +16,18 @@ from legforce.constants import MAX_NEWTON_ITER, SURFACE_TOL_M
 from legforce.errors import TerrainError
 from legforce.terrain.surface import SurfaceQuery
 
-__all__ = ["GraphDerivatives", "graph_normal", "graph_query"]
+__all__ = [
+    "GraphDerivatives",
+    "GraphDerivativesMany",
+    "graph_normal",
+    "graph_query",
+    "graph_query_many",
+]
 
 #: evaluate(x, y) -> (f, f_x, f_y, f_xx, f_xy, f_yy), all floats
 GraphDerivatives = Callable[[float, float], tuple[float, float, float, float, float, float]]
+#: the same on (m,) arrays of x and y, six (m,) arrays
+GraphDerivativesMany = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, ...]]
 
 
 def graph_normal(fx: float, fy: float) -> np.ndarray:
@@ -69,3 +77,62 @@ def graph_query(point_world: np.ndarray, evaluate: GraphDerivatives, name: str) 
     closest = np.array([x, y, f])
     normal = graph_normal(fx, fy)
     return SurfaceQuery(closest, normal, float(normal.dot(point_world - closest)))
+
+
+def graph_query_many(
+    points_world: np.ndarray, evaluate: GraphDerivativesMany, name: str
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`graph_query` of (m, 3) points at once: the same Newton iteration with the same
+    line search, run on the points that have not converged yet.
+
+    Returns
+    -------
+    closest, normals, signed_distances
+        (m, 3), (m, 3) and (m,).
+    """
+    px, py, pz = (np.array(c, dtype=float) for c in np.asarray(points_world, dtype=float).T)
+    x, y = px.copy(), py.copy()
+
+    def phi(x: np.ndarray, y: np.ndarray, at: np.ndarray) -> np.ndarray:
+        f = evaluate(x, y)[0]
+        return 0.5 * ((x - px[at]) ** 2 + (y - py[at]) ** 2 + (f - pz[at]) ** 2)
+
+    active = np.arange(len(px))
+    for _ in range(MAX_NEWTON_ITER):
+        if not len(active):
+            break
+        xa, ya = x[active], y[active]
+        f, fx, fy, fxx, fxy, fyy = evaluate(xa, ya)
+        r = f - pz[active]
+        g0, g1 = xa - px[active] + r * fx, ya - py[active] + r * fy
+        gn00, gn01, gn11 = 1.0 + fx * fx, fx * fy, 1.0 + fy * fy
+        h00, h01, h11 = gn00 + r * fxx, gn01 + r * fxy, gn11 + r * fyy
+        indefinite = (h00 * h11 - h01 * h01 <= 0.0) | (h00 <= 0.0)  # then Gauss-Newton
+        h00, h01, h11 = (
+            np.where(indefinite, gn, h)
+            for gn, h in zip((gn00, gn01, gn11), (h00, h01, h11), strict=True)
+        )
+        det = h00 * h11 - h01 * h01
+        s0, s1 = -(h11 * g0 - h01 * g1) / det, -(h00 * g1 - h01 * g0) / det
+        slope = g0 * s0 + g1 * s1
+        phi0 = 0.5 * ((xa - px[active]) ** 2 + (ya - py[active]) ** 2 + r**2)
+        t = np.ones(len(active))
+        trying = np.arange(len(active))
+        while len(trying):
+            at = active[trying]
+            xt, yt = xa[trying] + t[trying] * s0[trying], ya[trying] + t[trying] * s1[trying]
+            worse = phi(xt, yt, at) > phi0[trying] + 1e-4 * t[trying] * slope[trying]
+            trying = trying[worse & (t[trying] > 1e-8)]
+            t[trying] *= 0.5
+        x[active], y[active] = xa + t * s0, ya + t * s1
+        active = active[t * np.hypot(s0, s1) >= SURFACE_TOL_M]
+    else:
+        if len(active):
+            point = np.array([px[active[0]], py[active[0]], pz[active[0]]])
+            raise TerrainError(f"terrain {name}: closest point did not converge near {point!r}")
+    f, fx, fy = evaluate(x, y)[:3]
+    closest = np.stack([x, y, f], axis=1)
+    normals = np.stack([-fx, -fy, np.ones_like(fx)], axis=1)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    signed = np.einsum("mi,mi->m", normals, np.stack([px, py, pz], axis=1) - closest)
+    return closest, normals, signed

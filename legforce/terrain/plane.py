@@ -41,6 +41,15 @@ class Plane(Surface):
         d = float(self.unit_normal.dot(point_world - self.point))
         return SurfaceQuery(point_world - d * self.unit_normal, self.unit_normal.copy(), d)
 
+    def query_many(self, points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Closed form of :meth:`_query` for (m, 3) points."""
+        points = np.asarray(points_world, dtype=float)
+        if points.size and not np.all(np.isfinite(points)):
+            return super().query_many(points)  # the per-point check names the bad point
+        d = (points - self.point) @ self.unit_normal
+        normals = np.broadcast_to(self.unit_normal, points.shape).copy()
+        return points - d[:, None] * self.unit_normal, normals, d
+
     def _vertical_function(self):
         return lambda p: float(self.unit_normal.dot(p - self.point))
 

@@ -26,6 +26,7 @@ __all__ = [
     "SurfaceQuery",
     "graph_projection",
     "tangent_frame",
+    "tangent_frames",
 ]
 
 
@@ -47,6 +48,19 @@ def tangent_frame(normal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     t1 /= np.linalg.norm(t1)
     t2 = cross3(n, t1)
     return t1, t2, n
+
+
+def tangent_frames(normals: np.ndarray) -> np.ndarray:
+    """(m, 3, 3) contact frames, columns ``t1, t2, n``: :func:`tangent_frame` of each (m, 3)
+    outward normal (normalised here)."""
+    n = normals / np.linalg.norm(normals, axis=1, keepdims=True)
+    ref = np.zeros_like(n)
+    near_x = np.abs(n[:, 0]) >= 1.0 - 1e-6
+    ref[~near_x, 0] = 1.0
+    ref[near_x, 1] = 1.0
+    t1 = ref - np.einsum("mi,mi->m", ref, n)[:, None] * n
+    t1 /= np.linalg.norm(t1, axis=1, keepdims=True)
+    return np.stack([t1, np.cross(n, t1), n], axis=2)
 
 
 @dataclass(frozen=True)
@@ -183,6 +197,37 @@ class Surface(ABC):
         """Closest point, outward normal and signed distance of ``point_world`` (3,) [m]."""
         p = _as_point(point_world)
         return self._query(p)
+
+    def query_many(self, points_world: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`query` of many points at once.
+
+        Parameters
+        ----------
+        points_world
+            (m, 3) query points [m].
+
+        Returns
+        -------
+        closest, normals, signed_distances
+            (m, 3) closest points [m], (m, 3) outward unit normals and (m,) signed distances [m].
+            The default queries one point at a time; kinds with a closed form or a vectorised
+            closest point override it.
+        """
+        queries = [self.query(p) for p in np.asarray(points_world, dtype=float)]
+        if not queries:
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        return (
+            np.array([q.point for q in queries]),
+            np.array([q.normal for q in queries]),
+            np.array([q.signed_distance for q in queries]),
+        )
+
+    def mu_many(self, points_world: np.ndarray) -> np.ndarray:
+        """(m,) friction coefficients at (m, 3) points (:meth:`mu_at` of each)."""
+        points = np.asarray(points_world, dtype=float)
+        if not self.friction.regions:
+            return np.full(len(points), self.friction.default)
+        return np.array([self.friction.mu_at(p) for p in points])
 
     def closest_point(self, point_world: Sequence[float] | np.ndarray) -> np.ndarray:
         """(3,) point of the surface closest to ``point_world`` [m]."""
