@@ -57,13 +57,14 @@ class GaitInstant:
     residual: float
     flags: tuple[str, ...] = field(default=())
     joint_torques: dict[str, float] = field(default_factory=dict)  # [N m], by joint name
+    com_world_m: tuple[float, float, float] | None = None  # centre of mass, when known
 
     def to_row(self) -> dict[str, object]:
-        com = (
-            self.placement.robot.center_of_mass(self.placement.q).tolist()
-            if self.placement is not None
-            else None
-        )
+        com: list[float] | None = None
+        if self.com_world_m is not None:
+            com = list(self.com_world_m)
+        elif self.placement is not None:
+            com = self.placement.robot.center_of_mass(self.placement.q).tolist()
         return {
             "time": self.time,
             "support": list(self.support),

@@ -449,6 +449,7 @@ def _instants(
                 float(plan.times_s[k]), tuple(names), placement, ssm, float(statics.energy_J[m]),
                 normals, slips, r, float(statics.residual[m]), tuple(instant_flags(ssm, slips, r)),
                 dict(zip(model.joint_names, torques[m].tolist(), strict=True)),
+                tuple(kin.com_m[m].tolist()),
             ),
             kin.q[m],
         )  # fmt: skip

@@ -49,6 +49,13 @@ def assert_same_instants(batched, reference, weight_N):
         assert (b.placement is None) == (r.placement is None)
         if r.placement is not None:
             assert_same_placement(b.placement, r.placement)
+            # the batch's own centre of mass = Pinocchio's at the reference configuration
+            np.testing.assert_allclose(
+                b.to_row()["com"],
+                r.placement.robot.center_of_mass(r.placement.q),
+                rtol=0,
+                atol=TOL,
+            )
 
 
 def assert_same_placement(b, r):
