@@ -97,3 +97,32 @@ def test_state_that_does_not_occur_is_skipped_not_failed(wmr_design, stair_profi
     scan = scan_state(wmr_design, stair_profile, STATE)
     assert not scan.reached and not scan.failures and scan.passed
     assert "the pin never reaches its limit" in scan.skipped
+
+
+@pytest.mark.parametrize("mu", [0.6, 0.7])
+def test_stop_moment_range_ends_where_a_check_becomes_active(optimized, stair_profile, mu):
+    """The state holds (margin and normal forces >= 0) for the stop moments of the range, each
+    end has one of them at zero, a moment just outside fails; re-solved at each moment rather
+    than from the affine map. mu 0.7: the releasing stop (0) is inside; mu 0.6: it is not, but a
+    clockwise stop moment would hold the state."""
+    from legforce.wmr.kinetics import stop_moment_range
+
+    design = optimized.replace(mu=mu)
+    pose = solve_point_state(design, stair_profile, STATE)
+    low, high = stop_moment_range(design, pose, STATE)
+    assert low < high <= 0.0
+
+    def checks(moment):
+        result = state_forces(design, pose, STATE, moment)
+        return np.array([result.margin, *(n for _, n in result.contact.values())])
+
+    for moment in np.linspace(low, high, 5):
+        assert np.all(checks(moment) >= -1e-9)
+    assert np.min(checks(low)) == pytest.approx(0.0, abs=1e-9)
+    assert np.min(checks(low - 1e-3)) < 0
+    if high < 0:
+        assert np.min(checks(high)) == pytest.approx(0.0, abs=1e-9)
+        assert np.min(checks(high + 1e-3)) < 0
+    released = state_forces(design, pose, STATE)
+    assert (released.margin >= 0) == (high == 0.0)
+    assert released.stop_moment_range == (low, high)

@@ -110,9 +110,14 @@ def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tu
     where = f"state {state.name} at {name} = {np.degrees(getattr(pose, name)):.2f} deg"
     out = []
     if result.margin < 0:
-        out.append(
-            ("slip", f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)")
-        )
+        message = f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)"
+        if result.stop_moment_range is not None:
+            low, high = result.stop_moment_range
+            message += (
+                f"; a stop moment in [{low:.3g}, {high:.3g}] N m would hold it, which the rigid "
+                "model cannot decide"
+            )
+        out.append(("slip", message))
     for wheel, (_, normal) in sorted(result.contact.items()):
         if normal < 0:
             out.append(

@@ -11,15 +11,21 @@ Coulomb limit ``F = mu N``, or friction unknown with its margin ``mu N - F`` che
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from legforce.planar import Body, Contact, Load, Pin, PlanarSolution, PlanarSystem
 from legforce.wmr.design import WmrDesign, WmrPose
-from legforce.wmr.kinematics import ContactSpec, StateSpec, sweep
+from legforce.wmr.kinematics import STATES, ContactSpec, StateSpec, sweep
 
-__all__ = ["StateForces", "state_forces", "state_system", "sweep_forces"]
+__all__ = [
+    "StateForces",
+    "state_forces",
+    "state_system",
+    "stop_moment_range",
+    "sweep_forces",
+]
 
 #: outward normal and friction direction of each face in the profile plane
 _FACES = {"tread": ((0.0, 1.0), (1.0, 0.0)), "riser": ((-1.0, 0.0), (0.0, 1.0))}
@@ -33,9 +39,23 @@ def _contact(pose: WmrPose, spec: ContactSpec, design: WmrDesign) -> Contact:
     return Contact(f"W{spec.wheel}", body, tuple(point), normal, tangent, spec.law, mu=design.mu)
 
 
-def state_system(design: WmrDesign, pose: WmrPose, state: StateSpec) -> PlanarSystem:
-    """The planar equilibrium of ``state`` in ``pose`` (for state 1: system (15))."""
+def state_system(
+    design: WmrDesign, pose: WmrPose, state: StateSpec, stop_moment_Nm: float = 0.0
+) -> PlanarSystem:
+    """The planar equilibrium of ``state`` in ``pose`` (for state 1: system (15)).
+
+    ``stop_moment_Nm`` is a known moment the pin's stop puts on link 1 (CCW positive; the
+    opposite one on the body), for a pin-limit state whose stop moment is not an unknown (3-1).
+    """
     g = design.g
+    stop = (
+        [
+            Load("link1", tuple(pose.P), moment=stop_moment_Nm, name="stop"),
+            Load("body", tuple(pose.P), moment=-stop_moment_Nm, name="stop"),
+        ]
+        if stop_moment_Nm
+        else []
+    )
     return PlanarSystem(
         bodies=[
             Body("link1", tuple(pose.P)),
@@ -57,6 +77,7 @@ def state_system(design: WmrDesign, pose: WmrPose, state: StateSpec) -> PlanarSy
             Load.weight("link1", tuple(pose.B), design.M_W1, g),
             Load.weight("link2", tuple(pose.C), design.M_W2, g),
             Load.weight("body", tuple(pose.G), design.M_b / 2, g),
+            *stop,
         ],
     )
 
@@ -77,6 +98,9 @@ class StateForces:
         Wheel -> (F, N) [N]: friction along the face's positive tangent, normal force.
     margin
         ``mu N - F`` [N] of the contact whose friction is unknown (state 1: wheel 1, OF1).
+    stop_moment_range
+        For 3-1 only: the stop moments [N m] for which the state would hold
+        (:func:`stop_moment_range`; ``None`` when none does, or for other states).
     """
 
     state: str
@@ -84,6 +108,7 @@ class StateForces:
     solution: PlanarSolution
     contact: dict[int, tuple[float, float]]
     margin: float
+    stop_moment_range: tuple[float, float] | None = None
 
     def to_row(self) -> dict[str, object]:
         row: dict[str, object] = {
@@ -99,13 +124,30 @@ class StateForces:
         for pin in ("P", "Q", "R", "S"):
             row[pin] = [self.solution[f"{pin}.x"], self.solution[f"{pin}.y"]]
         row["margin"] = self.margin
+        if STATES[self.state].pin_at_limit and not STATES[self.state].stop_moment:
+            row["stop_moment_range"] = (
+                list(self.stop_moment_range) if self.stop_moment_range else None
+            )
         row["residual"] = float(np.max(np.abs(self.solution.system_residual)))
         return row
 
 
-def state_forces(design: WmrDesign, pose: WmrPose, state: StateSpec) -> StateForces:
-    """Solve the state's equilibrium in ``pose``."""
-    solution = state_system(design, pose, state).solve()
+def state_forces(
+    design: WmrDesign, pose: WmrPose, state: StateSpec, stop_moment_Nm: float = 0.0
+) -> StateForces:
+    """Solve the state's equilibrium in ``pose`` (with a known stop moment, see
+    :func:`state_system`). For a pin-limit state whose stop moment is not an unknown (3-1) the
+    result also carries :func:`stop_moment_range`."""
+    result = _state_forces(design, pose, state, stop_moment_Nm)
+    if state.pin_at_limit and not state.stop_moment:
+        result = replace(result, stop_moment_range=stop_moment_range(design, pose, state))
+    return result
+
+
+def _state_forces(
+    design: WmrDesign, pose: WmrPose, state: StateSpec, stop_moment_Nm: float
+) -> StateForces:
+    solution = state_system(design, pose, state, stop_moment_Nm).solve()
     contact = {}
     for spec in state.contacts:
         normal = solution[f"N_W{spec.wheel}"]
@@ -123,3 +165,34 @@ def sweep_forces(
     return [
         state_forces(design, pose, state) for pose in sweep(design, profile, state, theta1_values)
     ]
+
+
+def _holds(result: StateForces) -> np.ndarray:
+    """The quantities that must be >= 0 for the state to hold: the margin, every normal force."""
+    return np.array([result.margin, *(normal for _, normal in result.contact.values())])
+
+
+def stop_moment_range(
+    design: WmrDesign, pose: WmrPose, state: StateSpec
+) -> tuple[float, float] | None:
+    """The stop moments on link 1 [N m] for which a pin-limit state without a moment unknown
+    (3-1) holds: margin and every normal force >= 0.
+
+    The rigid model leaves the stop moment ``M`` undetermined (a 13th unknown); the forces are
+    affine in ``M`` (superposition of the solutions at ``M = 0`` and ``M = 1``). The stop pushes
+    link 1 back from the limit (``theta1 - theta_b`` falling), i.e. clockwise: ``M <= 0``. ``0``
+    is the releasing stop that :func:`state_forces` uses by default. Returns ``(low, high)``
+    with ``high <= 0``, or ``None`` when no stop moment makes the state hold.
+    """
+    at_zero = _holds(_state_forces(design, pose, state, 0.0))
+    rate = _holds(_state_forces(design, pose, state, 1.0)) - at_zero  # per N m
+    low, high = -np.inf, 0.0
+    for value, slope in zip(at_zero, rate, strict=True):  # value + slope M >= 0
+        if abs(slope) < 1e-12 * max(1.0, abs(value)):
+            if value < 0:
+                return None
+        elif slope > 0:
+            low = max(low, -value / slope)
+        else:
+            high = min(high, -value / slope)
+    return (float(low), float(high)) if low <= high else None
