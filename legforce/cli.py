@@ -9,14 +9,15 @@ from __future__ import annotations
 import argparse
 import logging
 import sys
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import NoReturn, TextIO
 
 import numpy as np
 
 from legforce import __version__
-from legforce.errors import InputError, LegforceError
+from legforce.errors import InputError, LegforceError, LegforceWarning
 from legforce.progress import terminal_progress
 
 __all__ = ["main"]
@@ -207,6 +208,12 @@ def _solution_table(placement, solution) -> str:
             f"{f.name:<6} {f.force[0]:>9.3f} {f.force[1]:>9.3f} {f.force[2]:>9.3f} {f.N:>9.3f} "
             f"{f.T:>8.3f} {f.mu:>5.2f} {use:>7} {'YES' if f.slip else 'no'}"
         )
+    rotations = solution.diagnostics.get("joint_rotations_rad", {})
+    if rotations:  # compliant inter-module joints
+        lines += ["", f"{'spring':<8} {'k [N m/rad]':>12} {'rotation [mrad]':>16} {'M [N m]':>9}"]
+        for name, phi in rotations.items():
+            k = placement.robot.joint_stiffness[name]
+            lines.append(f"{name:<8} {k:>12.4g} {1e3 * phi:>16.4f} {k * phi:>9.4f}")
     return "\n".join(lines) + "\n"
 
 
@@ -841,13 +848,35 @@ def _configure_logging(verbose: bool) -> None:
     root.propagate = False
 
 
+def _one_line_warning(command: str) -> Callable[..., None]:
+    """``warnings.showwarning`` writing legforce's warnings as one stderr line, no source."""
+    default = warnings.showwarning
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        if issubclass(category, LegforceWarning):
+            sys.stderr.write(f"legforce {command}: warning: {message}\n")
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    return show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input)."""
     parser = _parser()
     args = parser.parse_args(list(argv) if argv is not None else None)
     _configure_logging(args.verbose)
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            warnings.showwarning = _one_line_warning(args.command)
+            return int(args.func(args))
     except InputError as exc:
         sys.stderr.write(f"legforce {args.command}: error: {exc}\n")
         return 2

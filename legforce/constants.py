@@ -72,3 +72,7 @@ BATCH_RESIDUAL = 1e-9
 BATCH_HULL_TIE_M = 1e-9
 #: Shortest leg segment of a batched structure (the structure rejects 1e-9 m) [m].
 BATCH_SEGMENT_M = 1e-8
+
+#: A compliant inter-module joint turning more than this [rad] (about 3 deg) under the load
+#: leaves the small-rotation hypothesis of the linear structural model: ``solve`` warns.
+SMALL_ROTATION_RAD = 0.05

@@ -95,7 +95,11 @@ class BatchModel:
 
 def batch_model(robot: RobotModel) -> BatchModel | None:
     """The batch's view of ``robot``, or ``None`` where the batch does not apply (legs that
-    are not disjoint revolute chains, or legs without beam sections)."""
+    are not disjoint revolute chains, legs without beam sections, or compliant inter-module
+    joints: the batch's flexibility method assumes a rigid platform)."""
+    if robot.joint_stiffness:
+        log.debug("robot %s: compliant inter-module joints; one instant at a time", robot.name)
+        return None
     chains = leg_chains(robot)
     if chains is None:
         return None

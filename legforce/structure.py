@@ -2,8 +2,10 @@
 
 Each support leg is a chain of straight beam segments between consecutive joint origins
 (hip, knee, ankle) and the foot, with the section stiffnesses of the description. The platform
-is rigid (inter-module joints locked); the foot is pinned on the terrain (3 reactions, no
-moment), optionally through terrain springs.
+is rigid (inter-module joints locked), unless the description gives inter-module joints a
+rotational ``stiffness``: it is then a chain of rigid modules joined by those rotational springs
+(:mod:`legforce.modules`), each leg clamped to its module. The foot is pinned on the terrain (3
+reactions, no moment), optionally through terrain springs.
 
 Local segment axes (architecture.md): x from the proximal to the distal end, y the axis of the
 segment's proximal joint made perpendicular to x, z = x cross y. ``EI_y`` resists the moment
@@ -26,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.errors import InputError
+from legforce.modules import CompliantJoint, compliant_joints, foot_joint_columns, foot_modules
 from legforce.placement import Placement
 from legforce.vec import cross3
 
@@ -128,6 +131,9 @@ class LegStructure:
         (3, 3) contact frame to world, columns ``t1, t2, n``.
     terrain
         Optional terrain springs at the contact.
+    module
+        The module the hip is clamped to, where inter-module joints are compliant (else
+        ``None``: one rigid platform).
     """
 
     foot: str
@@ -135,6 +141,7 @@ class LegStructure:
     foot_point: np.ndarray
     contact_rotation: np.ndarray
     terrain: TerrainCompliance | None = None
+    module: str | None = None
 
     def compliance(self) -> np.ndarray:
         """(3, 3) foot compliance [m/N] relative to the rigid platform (Mohr integrals)."""
@@ -157,15 +164,33 @@ class LegStructure:
         }
         if self.terrain is not None:
             out["terrain"] = {"k_n": self.terrain.k_n, "k_t": self.terrain.k_t}
+        if self.module is not None:
+            out["module"] = self.module
         return out
 
 
 @dataclass(frozen=True)
 class StanceStructure:
-    """The hyperstatic structure of a stance: a rigid platform on its support legs."""
+    """The hyperstatic structure of a stance: a platform on its support legs.
+
+    Attributes
+    ----------
+    legs
+        The support legs.
+    joints
+        The compliant inter-module joints (empty: one rigid platform, the seed's model).
+    modules
+        Module names front to rear where ``joints`` is not empty (else empty).
+    foot_joint_columns
+        (n, 3, nc) foot-point motion per unit rotation of each compliant joint [m/rad]
+        (Pinocchio frame Jacobians), for the displacement method.
+    """
 
     legs: tuple[LegStructure, ...]
     extras: dict[str, object] = field(default_factory=dict)
+    joints: tuple[CompliantJoint, ...] = ()
+    modules: tuple[str, ...] = ()
+    foot_joint_columns: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 0)))
 
     @property
     def feet(self) -> tuple[str, ...]:
@@ -180,7 +205,19 @@ class StanceStructure:
         return np.array([leg.compliance() for leg in self.legs])
 
     def to_dict(self) -> dict[str, object]:
-        return {"platform": "rigid", "feet": "pinned", "legs": [leg.to_dict() for leg in self.legs]}
+        legs = [leg.to_dict() for leg in self.legs]
+        if not self.joints:
+            return {"platform": "rigid", "feet": "pinned", "legs": legs}
+        return {
+            "platform": "rigid modules joined by rotational springs",
+            "feet": "pinned",
+            "modules": [
+                {"name": m, "parent": self.modules[k - 1] if k else None}
+                for k, m in enumerate(self.modules)
+            ],
+            "springs": [j.to_dict() for j in self.joints],
+            "legs": legs,
+        }
 
 
 def segment_compliance(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
@@ -281,9 +318,19 @@ def build_structure(
                 foot_point=contact.position.copy(),
                 contact_rotation=contact.contact.rotation,
                 terrain=springs,
+                module=foot_modules(robot).get(foot.name),
             )
         )
-    return StanceStructure(tuple(legs))
+    joints = compliant_joints(robot, placement.q)
+    if not joints:
+        return StanceStructure(tuple(legs))
+    feet = tuple(leg.foot for leg in legs)
+    return StanceStructure(
+        tuple(legs),
+        joints=joints,
+        modules=tuple(m.name for m in robot.spec.modules),  # type: ignore[union-attr]
+        foot_joint_columns=foot_joint_columns(robot, placement.q, feet, joints),
+    )
 
 
 def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:

@@ -23,6 +23,11 @@ Model
   first segment's ``start``) is slaved to it, ``u_hip = u_m + theta_m x (x_hip - x_m)``,
   ``theta_hip = theta_m``, by a transformation of the DOFs (not by stiff elements). The hip is a
   rigid (clamped) connection of the first segment to the platform.
+* Optionally (``modules`` and ``springs`` in the structure) the platform is a chain of rigid
+  modules instead, each a master node; a module's master is a *hinge* child of its parent's:
+  the same rigid motion plus one small rotation per spring between them (a new unknown with its
+  rotational stiffness ``k``), by the same kind of transformation; each hip is slaved to its
+  module's master. The load is then given per module.
 * Every foot (last segment's ``end``) is pinned: its three translations are fixed, its rotations
   are free, so it transmits no moment.
 
@@ -49,7 +54,7 @@ stiffness, repeated foot name).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -118,6 +123,8 @@ class FrameSolution:
         Axial force of every element, tension positive [N].
     residual
         Norm of the out-of-balance generalised forces at the free (reduced) DOFs.
+    spring_rotations
+        Rotation of every hinge spring [rad], in the order of ``hinges`` and their springs.
     """
 
     displacements: FloatArray
@@ -125,6 +132,7 @@ class FrameSolution:
     end_forces: list[FloatArray]
     axial_forces: FloatArray
     residual: float
+    spring_rotations: FloatArray = field(default_factory=lambda: np.zeros(0))
 
 
 def _skew(v: FloatArray) -> FloatArray:
@@ -236,6 +244,7 @@ def solve_frame(
     fixed: Mapping[int, Sequence[int]],
     loads: Mapping[int, ArrayLike],
     rigid: Mapping[int, int] | None = None,
+    hinges: Mapping[int, tuple[int, Sequence[tuple[ArrayLike, ArrayLike, float]]]] | None = None,
 ) -> FrameSolution:
     """Linear static analysis of a space frame by the direct stiffness method.
 
@@ -253,6 +262,15 @@ def solve_frame(
         ``{slave: master}``: slave nodes rigidly attached to master nodes,
         ``u_s = u_m + theta_m x (x_s - x_m)``, ``theta_s = theta_m`` (eliminated by a
         transformation). A master must not itself be a slave; slaves must not be fixed.
+        A master may be a hinge child.
+    hinges
+        ``{child: (parent, [(origin, axis, k), ...])}``: node ``child`` moves with node
+        ``parent`` rigidly except for small rotations ``phi`` about the unit ``axis`` through
+        ``origin`` of each spring (in series), ``u_c = u_p + theta_p x (x_c - x_p)
+        + sum phi a x (x_c - o)``, ``theta_c = theta_p + sum phi a``; each ``phi`` is a new
+        unknown with a rotational spring of stiffness ``k`` [N m/rad]. No springs: a rigid
+        link. No loops; hinge nodes are neither fixed nor rigid slaves (reactions are recovered
+        from the elements at the fixed nodes).
 
     Returns
     -------
@@ -290,21 +308,55 @@ def solve_frame(
                 raise ValueError(f"fixed DOF {d!r} of node {node} is not in 0..5")
             is_fixed[6 * node + d] = True
 
-    # Transformation u = T q: independent, free DOFs only.
+    # Transformation u = T q: independent free DOFs, then one rotation per hinge spring.
+    hinges = dict(hinges or {})
+    for c, (pa, springs) in hinges.items():
+        check_node(c, "hinge child")
+        check_node(pa, "hinge parent")
+        if c in rigid or c in fixed or pa in rigid or pa in fixed or c == pa:
+            raise ValueError(f"hinge {pa} -> {c}: nodes must be distinct, free, non-slave masters")
+        for _origin, axis, k in springs:
+            _check_stiffness(f"hinge {pa} -> {c} spring stiffness", k, allow_none=False)
+            if abs(np.linalg.norm(np.asarray(axis, dtype=float)) - 1.0) > AXIS_TOL:
+                raise ValueError(f"hinge {pa} -> {c}: spring axis {axis!r} is not a unit vector")
     independent = [
-        6 * k + d for k in range(n) if k not in rigid for d in range(6) if not is_fixed[6 * k + d]
+        6 * k + d
+        for k in range(n)
+        if k not in rigid and k not in hinges
+        for d in range(6)
+        if not is_fixed[6 * k + d]
     ]
     col = {dof: c for c, dof in enumerate(independent)}
-    T = np.zeros((ndof, len(independent)))
+    spring_list = [spring for _, springs in hinges.values() for spring in springs]
+    T = np.zeros((ndof, len(independent) + len(spring_list)))
     for dof, c in col.items():
         T[dof, c] = 1.0
-    for s, m in rigid.items():
+
+    def rigid_block(offset: FloatArray) -> FloatArray:
         block = np.eye(6)
-        block[:3, 3:] = -_skew(X[s] - X[m])  # theta x d = -d x theta
-        for r in range(6):
-            for cc in range(6):
-                if block[r, cc] != 0.0 and (6 * m + cc) in col:
-                    T[6 * s + r, col[6 * m + cc]] += block[r, cc]
+        block[:3, 3:] = -_skew(offset)  # theta x d = -d x theta
+        return block
+
+    first_col, start = {}, len(independent)
+    for c, (_, springs) in hinges.items():  # the springs' columns, in the order of spring_list
+        first_col[c] = start
+        start += len(springs)
+    pending = dict(hinges)
+    while pending:  # parents before children
+        ready = [c for c, (pa, _) in pending.items() if pa not in pending]
+        if not ready:
+            raise ValueError(f"hinges {sorted(pending)} form a loop")
+        for c in ready:
+            pa, springs = pending.pop(c)
+            T[6 * c : 6 * c + 6] = rigid_block(X[c] - X[pa]) @ T[6 * pa : 6 * pa + 6]
+            for spring_col, (origin, axis, _k) in enumerate(springs, start=first_col[c]):
+                a = np.asarray(axis, dtype=float)
+                T[6 * c : 6 * c + 3, spring_col] += np.cross(a, X[c] - np.asarray(origin, float))
+                T[6 * c + 3 : 6 * c + 6, spring_col] += a
+    for s, m in rigid.items():
+        T[6 * s : 6 * s + 6] = rigid_block(X[s] - X[m]) @ T[6 * m : 6 * m + 6]
+    spring_stiffness = np.zeros(T.shape[1])
+    spring_stiffness[len(independent) :] = [k for _, _, k in spring_list]
 
     # Assembly.
     K = np.zeros((ndof, ndof))
@@ -342,7 +394,7 @@ def solve_frame(
             raise ValueError(f"load at node {node} must be 6 finite numbers")
         F[6 * node : 6 * node + 6] += f
 
-    Kq = T.T @ K @ T
+    Kq = T.T @ K @ T + np.diag(spring_stiffness)
     Fq = T.T @ F
     nq = Kq.shape[0]
 
@@ -408,13 +460,14 @@ def solve_frame(
 
     g = internal - F  # out of balance: the reactions at fixed DOFs, zero elsewhere
     reactions = np.where(is_fixed, g, 0.0).reshape(n, 6)
-    residual = float(np.linalg.norm(T.T @ g))
+    residual = float(np.linalg.norm(T.T @ g + spring_stiffness * q))
     return FrameSolution(
         displacements=u.reshape(n, 6),
         reactions=reactions,
         end_forces=end_forces,
         axial_forces=axial,
         residual=residual,
+        spring_rotations=q[len(independent) :].copy(),
     )
 
 
@@ -425,32 +478,79 @@ def _vec3(value: object, what: str) -> FloatArray:
     return v
 
 
+def _module_loads(load: dict, p: FloatArray, module_node: dict[str, int]) -> dict[int, FloatArray]:
+    """Nodal loads at the module masters (all at ``p``) from ``load["parts"]``."""
+    loads: dict[int, FloatArray] = {}
+    for k, part in enumerate(load["parts"]):
+        module = part["module"]
+        if module not in module_node:
+            raise ValueError(f"load parts[{k}]: unknown module {module!r}")
+        f = _vec3(part["force"], f"load parts[{k}].force")
+        x = _vec3(part["point"], f"load parts[{k}].point")
+        m = _vec3(part.get("moment", [0.0, 0.0, 0.0]), f"load parts[{k}].moment")
+        node = module_node[module]
+        loads[node] = loads.get(node, np.zeros(6)) + np.r_[f, m + np.cross(x - p, f)]
+    return loads
+
+
+def _module_hinges(
+    structure: dict, module_node: dict[str, int]
+) -> dict[int, tuple[int, list[tuple[FloatArray, FloatArray, float]]]]:
+    """Hinges between consecutive module masters: the springs from each module to its parent."""
+    parents = {m["name"]: m["parent"] for m in structure["modules"]}
+    hinges: dict[int, tuple[int, list[tuple[FloatArray, FloatArray, float]]]] = {}
+    for name, parent in parents.items():
+        if parent is not None:
+            if parent not in module_node:
+                raise ValueError(f"module {name}: unknown parent {parent!r}")
+            hinges[module_node[name]] = (module_node[parent], [])
+    for k, spring in enumerate(structure.get("springs", [])):
+        child, parent = spring["child"], spring["parent"]
+        if child not in parents or parents[child] != parent:
+            raise ValueError(f"springs[{k}] joins {parent} -> {child}, not a module and its parent")
+        axis = _vec3(spring["axis"], f"springs[{k}].axis")
+        origin = _vec3(spring["origin"], f"springs[{k}].origin")
+        hinges[module_node[child]][1].append((origin, axis, float(spring["stiffness_Nm_per_rad"])))
+    return hinges
+
+
 def solve_stance(structure: dict, load: dict) -> dict:
-    """Foot reactions of a stance: legs clamped to a rigid platform, feet pinned to the ground.
+    """Foot reactions of a stance: legs clamped to a platform, feet pinned to the ground.
+
+    The platform is one rigid body, or, when ``structure`` has ``modules``, rigid modules (one
+    master node each) joined by the rotational ``springs`` between a module and its parent
+    (hinges of :func:`solve_frame`; a module with no spring to its parent is rigidly linked to
+    it). Each leg's hip is clamped to the master of its ``module``.
 
     Parameters
     ----------
     structure
         ``{"legs": [{"foot": name, "segments": [{"start", "end", "EI_y", "EI_z", "GI_x",
-        "EA", "y_axis"}, ...]}, ...]}`` in world coordinates; the segments of a leg form a chain
-        from the hip (first ``start``) to the foot (last ``end``). See the module docstring for
-        the conventions.
+        "EA", "y_axis"}, ...], "module": name (with modules)}, ...], "modules": [{"name",
+        "parent"}, ...] (optional), "springs": [{"parent", "child", "origin", "axis",
+        "stiffness_Nm_per_rad"}, ...] (optional)}`` in world coordinates; the segments of a leg
+        form a chain from the hip (first ``start``) to the foot (last ``end``). See the module
+        docstring for the conventions.
     load
         ``{"point": [x, y, z], "force": [Fx, Fy, Fz], "moment": [Mx, My, Mz]}``: the total
-        external wrench on the platform, moment about ``point``.
+        external wrench on the platform, moment about ``point``; with modules also ``"parts":
+        [{"module", "point", "force", "moment"}, ...]``, the same load split by module (then
+        the parts are applied and the total is only the check of the residual).
 
     Returns
     -------
     dict
         ``{"reactions": {foot: [Rx, Ry, Rz]}, "residual": float,
-        "platform_displacement": [ux, uy, uz, theta_x, theta_y, theta_z]}``; reactions are the
-        forces of the ground on the robot.
+        "platform_displacement": [ux, uy, uz, theta_x, theta_y, theta_z],
+        "spring_rotations": {spring name: rad}}``; reactions are the forces of the ground on the
+        robot; the displacement is the first module's.
 
     Raises
     ------
     ValueError
-        Malformed structure (broken chain, bad axes or stiffnesses, repeated foot names), a
-        mechanism, or redundant axially rigid members.
+        Malformed structure (broken chain, bad axes or stiffnesses, repeated foot names, a leg
+        on an unknown module, loads not split by module), a mechanism, or redundant axially
+        rigid members.
     """
     p = _vec3(load["point"], "load point")
     force = _vec3(load["force"], "load force")
@@ -458,8 +558,12 @@ def solve_stance(structure: dict, load: dict) -> dict:
     legs = structure["legs"]
     if not legs:
         raise ValueError("structure has no legs")
+    modules = [m["name"] for m in structure.get("modules", [])] or [None]
+    if modules != [None] and "parts" not in load:
+        raise ValueError("a platform of modules needs the load split by module (load parts)")
 
-    points: list[FloatArray] = [p]  # node 0: platform master at the load point
+    points: list[FloatArray] = [p] * len(modules)  # one master per module, at the load point
+    module_node = {name: k for k, name in enumerate(modules)}
     elements: list[Beam] = []
     rigid: dict[int, int] = {}
     fixed: dict[int, list[int]] = {}
@@ -468,12 +572,14 @@ def solve_stance(structure: dict, load: dict) -> dict:
         name = str(leg["foot"])
         if name in feet:
             raise ValueError(f"foot {name!r} appears twice")
+        if leg.get("module") not in module_node:
+            raise ValueError(f"leg {leg_no} ({name}) is on unknown module {leg.get('module')!r}")
         segments = leg["segments"]
         if not segments:
             raise ValueError(f"leg {leg_no} ({name}) has no segments")
         hip = _vec3(segments[0]["start"], f"legs[{leg_no}].segments[0].start")
         points.append(hip)
-        rigid[len(points) - 1] = 0
+        rigid[len(points) - 1] = module_node[leg.get("module")]
         prev = hip
         for k, seg in enumerate(segments):
             where = f"legs[{leg_no}].segments[{k}]"
@@ -502,14 +608,26 @@ def solve_stance(structure: dict, load: dict) -> dict:
         feet[name] = len(points) - 1
         fixed[len(points) - 1] = [0, 1, 2]
 
-    sol = solve_frame(np.array(points), elements, fixed, {0: np.r_[force, moment]}, rigid=rigid)
+    if modules == [None]:
+        loads, hinges = {0: np.r_[force, moment]}, {}
+    else:
+        loads = _module_loads(load, p, module_node)
+        hinges = _module_hinges(structure, module_node)
+    sol = solve_frame(np.array(points), elements, fixed, loads, rigid=rigid, hinges=hinges)
     reactions = {name: sol.reactions[node, :3].copy() for name, node in feet.items()}
     total_force = force + sum(reactions.values())
     total_moment = moment + sum(np.cross(points[feet[f]] - p, r) for f, r in reactions.items())
     residual = float(np.sqrt(total_force @ total_force + total_moment @ total_moment))
     residual = float(np.hypot(residual, sol.residual))
+    ordered = [  # solve_frame's order: by hinge (module), then the springs of that hinge
+        s["name"]
+        for name in modules[1:]
+        for s in structure.get("springs", [])
+        if s["child"] == name
+    ]
     return {
         "reactions": {name: r.tolist() for name, r in reactions.items()},
         "residual": residual,
         "platform_displacement": sol.displacements[0].tolist(),
+        "spring_rotations": dict(zip(ordered, sol.spring_rotations.tolist(), strict=True)),
     }

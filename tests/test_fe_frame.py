@@ -501,3 +501,62 @@ def test_bad_structures_raise():
     with pytest.raises(ValueError, match="EA missing"):
         solve_stance(no_ea, vertical_load(0, 0))
     solve_stance(good, vertical_load(0, 0))
+
+
+def test_hinge_spring_adds_its_rotation_to_a_cantilever():
+    """A cantilever clamped at x = L, a rotational spring k about z at its free end x = 0 and a
+    rigid arm to x = -a carrying a load P along y. Maxwell-Mohr with M(s) = P (a + s) along the
+    beam and P a through the spring: the load point moves
+    ``P ((a + L)^3 - a^3) / (3 EI_z) + P a^2 / k``; the spring turns ``P a / k``."""
+    L, a, EI_z, k, P = 0.4, 0.15, 60.0, 25.0, 3.0
+    nodes = [[-a, 0.0, 0.0], [0.0, 0.0, 0.0], [L, 0.0, 0.0]]
+    beam = Beam(1, 2, EI_y=40.0, EI_z=EI_z, GI_x=30.0, EA=2.0e6, y_axis=(0.0, 1.0, 0.0))
+    spring = (np.zeros(3), np.array([0.0, 0.0, 1.0]), k)
+    sol = solve_frame(
+        nodes,
+        [beam],
+        {2: range(6)},
+        {0: [0.0, P, 0.0, 0.0, 0.0, 0.0]},
+        hinges={1: (0, [spring])},
+    )
+    expected = P * ((a + L) ** 3 - a**3) / (3 * EI_z) + P * a**2 / k
+    assert sol.displacements[0, 1] == pytest.approx(expected, rel=1e-12)
+    assert abs(sol.spring_rotations[0]) == pytest.approx(P * a / k, rel=1e-12)
+    # the clamp balances the load: force -P, moment -((-a - L) x P)_z = P (a + L)
+    np.testing.assert_allclose(sol.reactions[2], [0, -P, 0, 0, 0, P * (a + L)], atol=1e-12)
+    stiff = solve_frame(
+        nodes, [beam], {2: range(6)}, {0: [0, P, 0, 0, 0, 0]}, hinges={1: (0, [])}
+    )  # no spring: a rigid link
+    assert stiff.displacements[0, 1] == pytest.approx(expected - P * a**2 / k, rel=1e-12)
+
+
+def test_hinge_without_springs_is_rigid_and_stance_with_springs_balances():
+    plate = vertical_legs([[0.3, 0.2, 0.5], [0.3, -0.2, 0.5], [-0.3, 0.2, 0.5], [-0.3, -0.2, 0.5]])
+    load = {"point": [0.0, 0.0, 0.5], "force": [0.0, 0.0, -W], "moment": [0.0, 0.0, 0.0]}
+    rigid = solve_stance(plate, load)
+    modules = {**plate, "modules": [{"name": "A", "parent": None}, {"name": "B", "parent": "A"}]}
+    for k, leg in enumerate(modules["legs"]):
+        leg["module"] = "A" if k < 2 else "B"
+    split = {**load, "parts": [{"module": "A", "point": [0.0, 0.0, 0.5], "force": [0, 0, -W]}]}
+    linked = solve_stance(modules, split)  # modules but no spring: the same rigid plate
+    for foot, force in rigid["reactions"].items():
+        np.testing.assert_allclose(linked["reactions"][foot], force, rtol=0, atol=1e-9 * W)
+    spring = {"name": "roll", "parent": "A", "child": "B", "origin": [0.0, 0.0, 0.5]}
+    hinged = {
+        **modules,
+        "springs": [{**spring, "axis": [1.0, 0.0, 0.0], "stiffness_Nm_per_rad": 2.0}],
+    }
+    offset = {**split, "parts": [{"module": "B", "point": [0.0, 0.1, 0.5], "force": [0, 0, -W]}]}
+    offset["moment"] = [-0.1 * W, 0.0, 0.0]
+    result = solve_stance(hinged, offset)
+    assert result["residual"] < 1e-9 * W
+    # a soft roll spring: module A's feet carry (almost) none of B's roll moment
+    roll_a = sum(
+        np.cross(
+            np.array(leg["segments"][-1]["end"]) - [0, 0, 0.5], result["reactions"][leg["foot"]]
+        )[0]
+        for leg in hinged["legs"][:2]
+    )
+    assert abs(roll_a) == pytest.approx(2.0 * abs(result["spring_rotations"]["roll"]), abs=1e-9)
+    with pytest.raises(ValueError, match="load split by module"):
+        solve_stance(hinged, load)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from legforce.errors import InputError
 from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
 from legforce.structure import StanceStructure, skew
@@ -77,7 +78,20 @@ class StanceArrays:
 def stack_stances(
     items: list[tuple[ContactSet, StanceLoad, StanceStructure]],
 ) -> StanceArrays:
-    """Stack stances of one robot (same support feet and segment sections) into arrays."""
+    """Stack stances of one robot (same support feet and segment sections) into arrays.
+
+    Raises
+    ------
+    InputError
+        A stance has compliant inter-module joints: the batch models a rigid platform only
+        (solve such stances one at a time,
+        :func:`~legforce.forces.flexibility.solve_flexibility`).
+    """
+    if any(structure.joints for _, _, structure in items):
+        raise InputError(
+            "the batched flexibility method models a rigid platform only; stances with "
+            "compliant inter-module joints are solved one at a time"
+        )
     first = items[0][2]
     flexibility = np.array(
         [[[1 / s.GI_x, 1 / s.EI_y, 1 / s.EI_z] for s in leg.segments] for leg in first.legs]
@@ -315,11 +329,17 @@ def flexibility_many(placements: list, load: object | None = None) -> np.ndarray
 
     A convenience over :func:`stack_stances` and :func:`flexibility_batch` for a gait or a
     parameter sweep; ``load`` is an optional :class:`~legforce.forces.load.ExternalLoad` applied
-    to every stance.
+    to every stance. Robots with compliant inter-module joints fall back to one
+    :func:`~legforce.forces.flexibility.solve_flexibility` per stance (the batch assumes a rigid
+    platform).
     """
     from legforce.forces.contacts import contact_set
     from legforce.forces.load import stance_load
     from legforce.structure import build_structure
 
     items = [(contact_set(p), stance_load(p, load), build_structure(p)) for p in placements]
+    if any(structure.joints for _, _, structure in items):  # compliant joints: not batched
+        from legforce.forces.flexibility import solve_flexibility
+
+        return np.array([solve_flexibility(*item)[0] for item in items])
     return flexibility_batch(stack_stances(items))[0]

@@ -13,6 +13,17 @@
    + m_zi m_zj / EI_z + n_i n_j / EA) ds`` and ``delta_i0`` likewise with ``M``.
 4. Canonical equations ``sum_j delta_ij X_j = -delta_i0`` (eq. 9); all reactions rebuilt
    from the basic system.
+
+Compliant inter-module joints (optional; :mod:`legforce.modules`): the platform is then a chain
+of rigid modules joined by rotational springs of stiffness ``k_J``. A spring is one more elastic
+member of the structure; its complementary energy ``M_J^2 / (2 k_J)`` adds to the legs' and
+eq. (9)'s coefficients (seed-math 2.4's Maxwell-Mohr integrals) gain
+``delta_ij += sum_J m_i^J m_j^J / k_J``: the Mohr integral ``int m_i m_j / EI dx`` of a beam of
+vanishing length ``l`` with ``EI / l = k_J`` bending only about the joint axis (every other
+component rigid). ``m_i^J`` is the moment about joint J's axis, through its origin, of every
+force on J's distal side in load case i: the reactions of the distal feet, plus in case 0 the
+weight and external loads of the distal modules. The basic system and the redundant count
+``3n - 6`` are unchanged (a spring transmits its moment, it is not a release).
 """
 
 from __future__ import annotations
@@ -28,7 +39,14 @@ from legforce.forces.contacts import ContactSet, equilibrium_matrix
 from legforce.forces.load import StanceLoad
 from legforce.structure import StanceStructure, skew
 
-__all__ = ["BasicSystem", "basic_system", "mohr_matrices", "solve_flexibility"]
+__all__ = [
+    "BasicSystem",
+    "applied_spring_moments",
+    "basic_system",
+    "mohr_matrices",
+    "solve_flexibility",
+    "spring_moments",
+]
 
 #: a 6x6 basic-system matrix whose reciprocal condition number falls below this is a mechanism
 MECHANISM_RCOND = 1e-10
@@ -177,6 +195,60 @@ def mohr_matrices(
     return total
 
 
+def spring_moments(
+    structure: StanceStructure, contacts: ContactSet, cases: np.ndarray
+) -> np.ndarray:
+    """(nc, c) moments of the feet's reactions about the compliant joints' axes [N m].
+
+    ``m_i^J = a_J . sum_{f distal of J} (p_f - o_J) x f_f,i`` for the c load cases (columns of
+    ``cases``, (3n, c) contact-frame reactions); zero rows for feet on J's proximal side.
+    """
+    n, c = len(contacts), cases.shape[1]
+    forces = np.einsum("nij,njc->nic", contacts.rotations, cases.reshape(n, 3, c))  # world
+    points = structure.foot_points()
+    out = np.zeros((len(structure.joints), c))
+    for k, joint in enumerate(structure.joints):
+        distal = np.array([leg.module in joint.distal_modules for leg in structure.legs])
+        arms = points[distal] - joint.origin
+        moments = np.einsum("nij,njc->nic", skew(arms), forces[distal])  # (n_distal, 3, c)
+        out[k] = joint.axis @ moments.sum(axis=0)
+    return out
+
+
+def applied_spring_moments(structure: StanceStructure, load: StanceLoad) -> np.ndarray:
+    """(nc,) moments of the applied load on each joint's distal side about its axis [N m].
+
+    Raises
+    ------
+    InputError
+        The structure has compliant joints but the load was not split by module.
+    """
+    if structure.joints and not load.parts:
+        raise InputError("compliant inter-module joints need the load split by module")
+    return np.array(
+        [
+            sum(
+                (joint.axis @ part.moment_about(joint.origin))
+                for part in load.parts
+                if part.module in joint.distal_modules
+            )
+            for joint in structure.joints
+        ],
+        dtype=float,
+    )
+
+
+def _spring_terms(
+    structure: StanceStructure, contacts: ContactSet, load: StanceLoad, cases: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Spring moments ``m^J`` of the load cases (column 0 the applied load) and their Mohr terms
+    ``sum_J m_i^J m_j^J / k_J``."""
+    moments = spring_moments(structure, contacts, cases)
+    moments[:, 0] += applied_spring_moments(structure, load)
+    stiffness = np.array([j.stiffness_Nm_per_rad for j in structure.joints])
+    return moments, (moments / stiffness[:, None]).T @ moments
+
+
 def solve_flexibility(
     contacts: ContactSet,
     load: StanceLoad,
@@ -184,6 +256,10 @@ def solve_flexibility(
     redundants: Sequence[str] | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Foot forces (n, 3) world [N] by the flexibility method, and diagnostics.
+
+    With compliant inter-module joints the spring terms ``sum_J m_i^J m_j^J / k_J`` are added
+    to eq. (9)'s coefficients (module docstring) and the diagnostics give each spring's rotation
+    ``M_J / k_J`` [rad] (``joint_rotations_rad``).
 
     Raises
     ------
@@ -195,13 +271,17 @@ def solve_flexibility(
     system = basic_system(contacts, load, redundants)
     r = len(system.redundant)
     names = contacts.component_names()
+    cases = np.column_stack([system.f0, system.unit_cases])
+    if structure.joints:
+        spring_cases, spring_mohr = _spring_terms(structure, contacts, load, cases)
     if r == 0:
         delta = np.zeros((0, 0))
         x = np.zeros(0)
         delta_condition = 1.0
     else:
-        cases = np.column_stack([system.f0, system.unit_cases])
         mohr = mohr_matrices(structure, contacts, cases)
+        if structure.joints:
+            mohr = mohr + spring_mohr
         delta, delta_0 = mohr[1:, 1:], mohr[1:, 0]
         delta_condition = float(np.linalg.cond(delta))
         if not np.isfinite(delta_condition) or 1.0 / delta_condition < SINGULAR_RCOND:
@@ -221,4 +301,10 @@ def solve_flexibility(
         "condition_number": delta_condition,
         "redundant_values": x.tolist(),
     }
+    if structure.joints:
+        moment_Nm = spring_cases[:, 0] + spring_cases[:, 1:] @ x
+        diagnostics["joint_rotations_rad"] = {
+            j.name: float(m / j.stiffness_Nm_per_rad)
+            for j, m in zip(structure.joints, moment_Nm, strict=True)
+        }
     return forces, diagnostics

@@ -8,6 +8,13 @@ from functools import cached_property
 import numpy as np
 
 from legforce.errors import InputError
+from legforce.modules import (
+    ModuleLoad,
+    compliant_joints,
+    external_module,
+    joint_generalised_forces,
+    module_loads,
+)
 from legforce.placement import Placement
 
 __all__ = ["ExternalLoad", "StanceLoad", "parse_load", "stance_load"]
@@ -15,11 +22,16 @@ __all__ = ["ExternalLoad", "StanceLoad", "parse_load", "stance_load"]
 
 @dataclass(frozen=True)
 class ExternalLoad:
-    """A force [N] (and optional moment [N m]) applied at a point of the platform [m], world."""
+    """A force [N] (and optional moment [N m]) applied at a point of the platform [m], world.
+
+    ``module`` names the module it acts on when inter-module joints are compliant (default: the
+    module whose platform frame is nearest ``point``); it is irrelevant on a rigid platform.
+    """
 
     force: np.ndarray
     point: np.ndarray
     moment: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    module: str | None = None
 
     def __post_init__(self) -> None:
         for name in ("force", "point", "moment"):
@@ -45,6 +57,12 @@ class StanceLoad:
         (3,) total applied force [N] and moment about ``reference`` [N m] (weight included).
     reference
         (3,) point the moment is taken about [m] (the centre of mass).
+    parts
+        The same load split by module when inter-module joints are compliant (each module's
+        weight, the external load); empty on a rigid platform.
+    joint_force_Nm
+        (nc,) generalised forces of the load on the compliant joints' rotations [N m]
+        (Pinocchio Jacobians; :func:`legforce.modules.joint_generalised_forces`).
     """
 
     weight_N: float
@@ -53,6 +71,8 @@ class StanceLoad:
     force: np.ndarray
     moment: np.ndarray
     reference: np.ndarray
+    parts: tuple[ModuleLoad, ...] = ()
+    joint_force_Nm: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @cached_property
     def wrench(self) -> np.ndarray:
@@ -61,7 +81,11 @@ class StanceLoad:
 
 
 def stance_load(placement: Placement, external: ExternalLoad | None = None) -> StanceLoad:
-    """Weight ``m g`` at the Pinocchio centre of mass plus ``external``, about the com."""
+    """Weight ``m g`` at the Pinocchio centre of mass plus ``external``, about the com.
+
+    With compliant inter-module joints the load is also split by module (``parts``) and reduced
+    to the joints' generalised forces (``joint_force_Nm``).
+    """
     robot = placement.robot
     com = robot.center_of_mass(placement.q)
     gravity = np.asarray(placement.surface.gravity, dtype=float)
@@ -70,6 +94,16 @@ def stance_load(placement: Placement, external: ExternalLoad | None = None) -> S
     if external is not None:
         force = force + external.force
         moment = moment + np.cross(external.point - com, external.force) + external.moment
+    parts: tuple[ModuleLoad, ...] = ()
+    joint_force = np.zeros(0)
+    joints = compliant_joints(robot, placement.q)
+    if joints:
+        applied = None
+        if external is not None:
+            module = external_module(robot, placement.q, external.point, external.module)
+            applied = (external.force, external.point, external.moment, module)
+        parts = module_loads(robot, placement.q, gravity, applied)
+        joint_force = joint_generalised_forces(robot, placement.q, gravity, joints, applied)
     return StanceLoad(
         weight_N=float(robot.mass * np.linalg.norm(gravity)),
         com=com,
@@ -77,6 +111,8 @@ def stance_load(placement: Placement, external: ExternalLoad | None = None) -> S
         force=force,
         moment=moment,
         reference=com,
+        parts=parts,
+        joint_force_Nm=joint_force,
     )
 
 

@@ -182,7 +182,7 @@ class ForceSolution:
         return any(f.slip for f in self.feet)
 
     def to_dict(self) -> dict[str, object]:
-        return {
+        out: dict[str, object] = {
             "method": self.method,
             "weight": self.load.weight_N,
             "com": self.load.com.tolist(),
@@ -193,6 +193,9 @@ class ForceSolution:
             "joint_torques": self.joint_torques,
             "diagnostics": self.diagnostics,
         }
+        if self.load.parts:  # compliant inter-module joints: the load split by module
+            out["module_loads"] = [part.to_dict() for part in self.load.parts]
+        return out
 
 
 def equilibrium_residual(

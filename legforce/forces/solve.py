@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import logging
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 
-from legforce.errors import AnalysisError, InputError
+from legforce.constants import SMALL_ROTATION_RAD
+from legforce.errors import AnalysisError, InputError, LegforceWarning
 from legforce.forces.contacts import ContactSet, contact_set
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.load import ExternalLoad, StanceLoad, stance_load
@@ -149,5 +151,21 @@ def solve(
             f"{RESIDUAL_LIMIT:g} (force {solution.residual.force_N:.3g} N, moment "
             f"{solution.residual.moment_Nm:.3g} N m)"
         )
+    _warn_large_rotations(method, diagnostics)
     log.info("%s: %d feet, residual %.2e W", method, len(contacts), solution.residual.relative)
     return solution
+
+
+def _warn_large_rotations(method: str, diagnostics: dict[str, object]) -> None:
+    """Warn when a compliant inter-module joint turns beyond the small-rotation hypothesis."""
+    rotations: dict[str, float] = diagnostics.get("joint_rotations_rad", {})  # type: ignore[assignment]
+    large = {name: phi for name, phi in rotations.items() if abs(phi) > SMALL_ROTATION_RAD}
+    if large:
+        listed = ", ".join(f"{name} {phi:+.3f} rad" for name, phi in large.items())
+        warnings.warn(
+            f"{method}: inter-module springs turn {listed}, beyond the small-rotation "
+            f"hypothesis ({SMALL_ROTATION_RAD} rad) of the linear model; the forces are "
+            "indicative only (stiffer springs or more support feet)",
+            LegforceWarning,
+            stacklevel=3,
+        )

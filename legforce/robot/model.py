@@ -75,6 +75,9 @@ class RobotModel:
         Joint name -> torque limit [N m] where the description gives one.
     source
         File the robot came from.
+    joint_stiffness
+        Compliant inter-module joint name -> rotational spring stiffness [N m/rad]; the other
+        inter-module joints are locked (empty: one rigid platform).
     """
 
     name: str
@@ -84,6 +87,7 @@ class RobotModel:
     q_stance: np.ndarray
     effort_limits: dict[str, float] = field(default_factory=dict)
     source: str = ""
+    joint_stiffness: dict[str, float] = field(default_factory=dict)
 
     # -- names and indices --------------------------------------------------------------------
     @property
@@ -284,7 +288,13 @@ def build_modular_model(spec: ModularRobotSpec, source: str = "") -> RobotModel:
         for j in group
         if j.effort is not None
     }
-    return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source)
+    stiffness = {
+        j.name: float(j.stiffness)
+        for link in spec.inter_module
+        for j in link.joints
+        if j.stiffness is not None
+    }
+    return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source, stiffness)
 
 
 # -- URDF robots ---------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from legforce.description import Strict
 __all__ = [
     "DHJointSpec",
     "InertiaSpec",
+    "InterModuleJointSpec",
     "InterModuleSpec",
     "LegSpec",
     "ModularRobotSpec",
@@ -162,6 +163,21 @@ class DHJointSpec(Strict):
         return value
 
 
+class InterModuleJointSpec(DHJointSpec):
+    """An inter-module revolute joint: DH parameters and an optional rotational spring.
+
+    Without ``stiffness`` the joint is locked (the modules it joins move as one rigid body, the
+    seed's hypothesis); with it the joint is a linear rotational spring of that stiffness about
+    its axis, ``moment = stiffness * rotation``, in SI units whatever ``angle_unit`` is.
+    """
+
+    stiffness: Positive | None = pydantic.Field(
+        None,
+        description="rotational spring stiffness about the joint axis [N m/rad], always SI "
+        "(absent: locked joint, rigid platform)",
+    )
+
+
 class SegmentSpec(SectionSpec):
     """A leg segment: rigid body of link j (mass properties in DH frame j) and its beam section."""
 
@@ -228,7 +244,9 @@ class InterModuleSpec(Strict):
     mount: PoseSpec = pydantic.Field(
         description="parent platform frame -> DH frame of the first joint"
     )
-    joints: list[DHJointSpec] = pydantic.Field(description="three DH joints")
+    joints: list[InterModuleJointSpec] = pydantic.Field(
+        description="three DH joints, each optionally compliant"
+    )
     child_mount: PoseSpec = pydantic.Field(
         description="DH frame of the last joint -> child platform frame"
     )
@@ -238,7 +256,7 @@ class InterModuleSpec(Strict):
 
     @pydantic.field_validator("joints")
     @classmethod
-    def _three_joints(cls, value: list[DHJointSpec]) -> list[DHJointSpec]:
+    def _three_joints(cls, value: list[InterModuleJointSpec]) -> list[InterModuleJointSpec]:
         if len(value) != 3:
             raise ValueError(f"modules are joined by exactly 3 joints, got {len(value)}")
         return value

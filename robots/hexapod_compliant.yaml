@@ -1,0 +1,125 @@
+# The hexapod of hexapod.yaml with COMPLIANT inter-module joints: an example of the optional
+# rotational springs (force-distribution issue: "inter-module joints locked (optionally
+# compliant)"). Everything else is hexapod.yaml's, numbers and provenance included.
+#
+# PROVENANCE OF THE STIFFNESSES. The seed gives none (it locks the inter-module joints). The
+# values below are legforce's choice, not the paper's: a position-controlled servo of the
+# Dynamixel MX-64 class (about 6 N m stall torque) held by its position loop behaves as a
+# rotational spring of the order of 10 to 100 N m/rad; legforce takes 40 N m/rad for the yaw
+# (theta7, theta10) and pitch (theta8, theta11) joints and 20 N m/rad for the roll joints
+# (theta9, theta12), whose bracket is the longer lever. Stiffness is always in N m/rad, whatever
+# angle_unit says.
+#
+# (hexapod.yaml:) MERO-like modular hexapod: 3 modules x 2 legs x 3 revolute joints (seed 001, "Modular Walking
+# Robots", Ion, Simionescu, Curaj et al.).
+#
+# PROVENANCE OF THE NUMBERS. The seed gives the structure (modules, 3-DOF legs, DH chains,
+# 3 inter-module joints theta7..theta12, upper/middle/lower leg elements with GI_x, EI_y, EI_z)
+# but NO masses, lengths or stiffnesses. Every number below is chosen by legforce as a plausible
+# value for a small aluminium walking robot of this layout; none is the paper's:
+#   * platform 0.30 x 0.20 x 0.08 m aluminium box, 3.0 kg per module; box inertia m(b^2+c^2)/12;
+#   * module pitch 0.35 m (0.175 m from each platform centre to the inter-module joint block);
+#   * legs: coxa 0.05 m, femur 0.15 m, tibia 0.20 m (proportions of common 3-DOF hexapods);
+#   * link masses 0.15 / 0.30 / 0.25 kg, slender-rod inertias m L^2 / 12;
+#   * sections: coxa a stiff aluminium block (EI 800 N m^2, GI_x 600 N m^2 given directly);
+#     femur an aluminium tube D 20 mm x 2 mm (E 70 GPa, G 26 GPa, I = pi (D^4 - d^4) / 64,
+#     J = 2 I, A = pi (D^2 - d^2) / 4); tibia an aluminium tube D 16 mm x 1.5 mm;
+#   * foot friction 0.8 (rubber foot pad).
+#
+# Frames: platform x forward, y left, z up. DH convention A = Rz(theta) Tz(d) Tx(a) Rx(alpha),
+# theta = q + theta_offset. Leg DH frame 0 has z vertical at the hip; the foot is the origin of
+# DH frame 3 (the tibia tip). Segment mass properties are in their DH frame j (x along the link,
+# from O_(j-1) to O_j, so the centre of mass of a uniform link is at x = -a/2).
+kind: modular
+name: hexapod_compliant
+description: MERO-like modular hexapod, 3 modules, 18 leg joints, 6 compliant inter-module joints.
+provenance: All numbers chosen by legforce (plausible small aluminium robot, servo-stiffness inter-module joints); the seed gives none.
+angle_unit: deg
+foot_mu: 0.8
+
+modules:
+  - &module
+    name: M1
+    platform: {mass: 3.0, com: [0, 0, 0], inertia: [0.0116, 0.0241, 0.0325]}
+    size: [0.30, 0.20, 0.08]
+  - {<<: *module, name: M2}
+  - {<<: *module, name: M3}
+
+inter_module:
+  - &link
+    parent: M1
+    child: M2
+    mount: {xyz: [-0.175, 0, 0], rpy: [0, 0, 0]}     # from platform centre to the joint block
+    joints:                                          # yaw (theta7), pitch (theta8), roll (theta9)
+      - {name: theta7, a: 0, alpha: -90, d: 0, theta_offset: 0, limits: [-30, 30],
+         stiffness: 40}
+      - {name: theta8, a: 0, alpha: 90, d: 0, theta_offset: 90, limits: [-30, 30],
+         stiffness: 40}
+      - {name: theta9, a: 0, alpha: 0, d: 0, theta_offset: 0, limits: [-20, 20],
+         stiffness: 20}
+    child_mount: {xyz: [0, 0, -0.175], rpy: [0, -90, 0]}   # DH frame 9 -> platform of M2
+  - <<: *link
+    parent: M2
+    child: M3
+    joints:                                          # theta10, theta11, theta12
+      - {name: theta10, a: 0, alpha: -90, d: 0, theta_offset: 0, limits: [-30, 30],
+         stiffness: 40}
+      - {name: theta11, a: 0, alpha: 90, d: 0, theta_offset: 90, limits: [-30, 30],
+         stiffness: 40}
+      - {name: theta12, a: 0, alpha: 0, d: 0, theta_offset: 0, limits: [-20, 20],
+         stiffness: 20}
+
+legs:
+  - &left_leg
+    name: LF
+    module: M1
+    mount: {xyz: [0, 0.10, 0], rpy: [0, 0, 90]}       # hip on the left side, DH x0 pointing out
+    joints:
+      - {name: LF_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: LF_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: LF_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
+    foot: [0, 0, 0]
+    stance: [0, 25, -105]
+    segments: &segments
+      - {name: upper, mass: 0.15, com: [-0.025, 0, 0], inertia: [7.5e-6, 3.1e-5, 3.1e-5],
+         EI_y: 800, EI_z: 800, GI_x: 600}
+      - {name: middle, mass: 0.30, com: [-0.075, 0, 0], inertia: [3.0e-5, 5.6e-4, 5.6e-4],
+         E: 7.0e10, G: 2.6e10, I_y: 4.637e-9, I_z: 4.637e-9, J: 9.274e-9, A: 1.131e-4}
+      - {name: lower, mass: 0.25, com: [-0.10, 0, 0], inertia: [1.6e-5, 8.3e-4, 8.3e-4],
+         E: 7.0e10, G: 2.6e10, I_y: 1.815e-9, I_z: 1.815e-9, J: 3.630e-9, A: 6.833e-5}
+  - &right_leg
+    <<: *left_leg
+    name: RF
+    mount: {xyz: [0, -0.10, 0], rpy: [0, 0, -90]}     # mirrored by a half turn about z
+    joints:
+      - {name: RF_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: RF_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: RF_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
+  - <<: *left_leg
+    name: LM
+    module: M2
+    joints:
+      - {name: LM_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: LM_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: LM_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
+  - <<: *right_leg
+    name: RM
+    module: M2
+    joints:
+      - {name: RM_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: RM_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: RM_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
+  - <<: *left_leg
+    name: LH
+    module: M3
+    joints:
+      - {name: LH_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: LH_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: LH_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
+  - <<: *right_leg
+    name: RH
+    module: M3
+    joints:
+      - {name: RH_hip, a: 0.05, alpha: 90, d: 0, theta_offset: 0, limits: [-45, 45], effort: 8}
+      - {name: RH_knee, a: 0.15, alpha: 0, d: 0, theta_offset: 0, limits: [-60, 90], effort: 8}
+      - {name: RH_ankle, a: 0.20, alpha: 0, d: 0, theta_offset: 0, limits: [-150, 0], effort: 8}
