@@ -1,4 +1,8 @@
-"""Joint torques of a stance: ``tau = g(q) - sum_i J_i^T f_i`` (quasi-static)."""
+"""Joint torques of a stance: ``tau = g(q) - sum_i J_i^T f_i - J_e^T w_e`` (quasi-static).
+
+``f_i`` are the terrain's forces on the feet and ``w_e`` an external wrench (payload, wind) on
+the body that carries it.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,7 @@ import pinocchio as pin
 
 from legforce.robot.model import RobotModel
 
-__all__ = ["generalized_gravity", "joint_torques"]
+__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques", "load_joint"]
 
 
 def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -21,14 +25,48 @@ def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -
     return -robot.mass * jac_com.T @ np.asarray(gravity, dtype=float)
 
 
+def load_joint(robot: RobotModel, q: np.ndarray, point: np.ndarray, module: str | None) -> int:
+    """The Pinocchio joint of the body an external load at ``point`` acts on: a modular robot's
+    module (``module``, or the module whose platform is nearest ``point``; as the force methods
+    take it, :func:`legforce.modules.external_module`), else the floating base."""
+    from legforce.modules import _modular, _platform_joint, external_module
+
+    if _modular(robot) is None:
+        return 1  # the free-flyer base
+    return _platform_joint(robot, external_module(robot, q, point, module))
+
+
+def external_generalized_force(
+    robot: RobotModel,
+    q: np.ndarray,
+    joint_id: int,
+    force_world: np.ndarray,
+    point_world: np.ndarray,
+    moment_world: np.ndarray,
+) -> np.ndarray:
+    """(nv,) ``J_e^T w_e``: the generalized force of a wrench (force [N] through ``point``
+    [m], moment [N m], world axes) on the body of ``joint_id``, with that body's world-aligned
+    Jacobian moved to the point, ``J_p = J_v + J_w x (p - o)``."""
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, q)
+    jac = pin.getJointJacobian(model, data, joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    arm = np.asarray(point_world, dtype=float) - data.oMi[joint_id].translation
+    linear = jac[:3] + np.cross(jac[3:].T, arm).T
+    return linear.T @ np.asarray(force_world, dtype=float) + jac[3:].T @ np.asarray(
+        moment_world, dtype=float
+    )
+
+
 def joint_torques(
     robot: RobotModel,
     q: np.ndarray,
     feet: tuple[str, ...],
     forces_world: np.ndarray,
     gravity: np.ndarray,
+    external: np.ndarray | None = None,
 ) -> np.ndarray:
-    """(nv,) generalized forces ``g(q) - sum_i J_i^T f_i`` [N m] (first 6: base wrench residual).
+    """(nv,) generalized forces ``g(q) - sum_i J_i^T f_i - J_e^T w_e`` [N m] (first 6: base
+    wrench residual, zero when the forces balance the loads).
 
     Parameters
     ----------
@@ -38,11 +76,15 @@ def joint_torques(
         (n, 3) force of the terrain on each foot, world axes [N].
     gravity
         (3,) gravity vector [m/s^2].
+    external
+        (nv,) ``J_e^T w_e`` of an external load (:func:`external_generalized_force`), if any.
     """
     model, data = robot.model, robot.model.createData()
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
     tau = generalized_gravity(robot, q, gravity)
+    if external is not None:
+        tau = tau - external
     frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     for name, force in zip(feet, forces_world, strict=True):
         jac = pin.getFrameJacobian(model, data, robot.foot(name).frame_id, frame)[:3]

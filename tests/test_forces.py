@@ -171,31 +171,38 @@ def test_flexibility_does_not_depend_on_the_redundants(quadruped, slope):
 
 
 def test_joint_torques_equal_rnea_with_contact_forces(hexapod, slope):
+    """tau = RNEA(q, 0, 0, f_ext) with the foot forces and the payload as external forces (the
+    payload on the module nearest its point, the force methods' convention); the base rows of
+    RNEA then vanish, since the forces balance weight and payload."""
+    from legforce.torques import load_joint
+
+    payload = ExternalLoad(np.array([5.0, -2.0, -10.0]), np.array([-0.3, 0.05, 0.2]))
     placement = place(hexapod, slope)
-    solution = solve(
-        placement,
-        "flexibility",
-        load=ExternalLoad(np.array([5.0, -2.0, -10.0]), np.array([-0.3, 0.05, 0.2])),
-    )
+    solution = solve(placement, "flexibility", load=payload)
     model, data = hexapod.model, hexapod.model.createData()
     q = placement.q
     pin.framesForwardKinematics(model, data, q)
     fext = pin.StdVec_Force()
     for _ in range(model.njoints):
         fext.append(pin.Force.Zero())
+
+    def apply(joint_id, force_world, point_world):
+        joint = data.oMi[joint_id]
+        f_local = joint.rotation.T @ force_world
+        r_local = joint.rotation.T @ (point_world - joint.translation)
+        fext[joint_id] += pin.Force(f_local, np.cross(r_local, f_local))
+
     for foot in solution.feet:
-        frame = model.frames[hexapod.foot(foot.name).frame_id]
-        joint = data.oMi[frame.parentJoint]
-        f_local = joint.rotation.T @ foot.force
-        r_local = joint.rotation.T @ (foot.point - joint.translation)
-        fext[frame.parentJoint] += pin.Force(f_local, np.cross(r_local, f_local))
+        apply(model.frames[hexapod.foot(foot.name).frame_id].parentJoint, foot.force, foot.point)
+    apply(load_joint(hexapod, q, payload.point, None), payload.force, payload.point)
     zero = np.zeros(model.nv)
     tau_rnea = pin.rnea(model, data, q, zero, zero, fext)
+    assert set(solution.joint_torques) == set(hexapod.joint_names)  # legs and inter-module
     for name, tau in solution.joint_torques.items():
         assert tau == pytest.approx(tau_rnea[model.joints[model.getJointId(name)].idx_v], abs=1e-10)
-    # the base rows of RNEA are the platform equilibrium residual: the payload is not applied there,
-    # so compare only the leg joints; the solution's own base residual includes the payload.
-    assert solution.diagnostics["base_wrench_residual"] < 20.0
+    weight = hexapod.mass * 9.81
+    assert np.max(np.abs(tau_rnea[:6])) <= 1e-9 * weight
+    assert solution.diagnostics["base_wrench_residual"] <= 1e-9 * weight
 
 
 def test_base_rows_of_tau_vanish_without_external_load(hexapod, slope):

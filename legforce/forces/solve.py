@@ -19,7 +19,7 @@ from legforce.forces.solution import ForceSolution
 from legforce.forces.stiffness import solve_stiffness
 from legforce.placement import Placement
 from legforce.structure import StanceStructure, TerrainCompliance, build_structure
-from legforce.torques import joint_torques
+from legforce.torques import external_generalized_force, joint_torques, load_joint
 
 __all__ = ["METHODS", "RESIDUAL_LIMIT", "solve", "solve_contacts", "torque_limits"]
 
@@ -54,7 +54,18 @@ def solve_contacts(
     return solve_qp(contacts, load, qp)
 
 
-def torque_limits(placement: Placement, contacts: ContactSet) -> TorqueLimits:
+def _external_torque(placement: Placement, load: ExternalLoad | None) -> np.ndarray | None:
+    """``J_e^T w_e`` of the external load on the body carrying it (None without a load)."""
+    if load is None:
+        return None
+    robot, q = placement.robot, placement.q
+    joint_id = load_joint(robot, q, load.point, load.module)
+    return external_generalized_force(robot, q, joint_id, load.force, load.point, load.moment)
+
+
+def torque_limits(
+    placement: Placement, contacts: ContactSet, load: ExternalLoad | None = None
+) -> TorqueLimits:
     """Joint-torque limits of the support legs, linear in the foot forces (for the QP)."""
     import pinocchio as pin
 
@@ -69,7 +80,14 @@ def torque_limits(placement: Placement, contacts: ContactSet) -> TorqueLimits:
             for n in contacts.names
         ]
     )  # (nv, 3n)
-    tau_0 = joint_torques(robot, placement.q, (), np.zeros((0, 3)), placement.surface.gravity)
+    tau_0 = joint_torques(
+        robot,
+        placement.q,
+        (),
+        np.zeros((0, 3)),
+        placement.surface.gravity,
+        _external_torque(placement, load),
+    )
     names = tuple(n for n in robot.joint_names if n in robot.effort_limits)
     rows = [model.joints[model.getJointId(n)].idx_v for n in names]
     return TorqueLimits(
@@ -132,10 +150,17 @@ def solve(
             reference, _ = solve_flexibility(contacts, applied, structure, redundants)  # type: ignore[arg-type]
             qp = QpOptions(**{**qp.__dict__, "reference_forces": reference})
         if limit_torques:
-            qp = QpOptions(**{**qp.__dict__, "torque_limits": torque_limits(placement, contacts)})
+            qp = QpOptions(
+                **{**qp.__dict__, "torque_limits": torque_limits(placement, contacts, load)}
+            )
     forces, diagnostics = solve_contacts(contacts, applied, structure, method, redundants, qp)
     tau = joint_torques(
-        placement.robot, placement.q, contacts.names, forces, placement.surface.gravity
+        placement.robot,
+        placement.q,
+        contacts.names,
+        forces,
+        placement.surface.gravity,
+        _external_torque(placement, load),
     )
     names = placement.robot.joint_names
     torques = {
