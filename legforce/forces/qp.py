@@ -14,7 +14,6 @@ friction-feasible distribution closest to a reference, by default the flexibilit
 
 from __future__ import annotations
 
-import threading
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,7 +25,12 @@ import scipy.sparse
 from legforce.errors import InfeasibleError, InputError
 from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
-from legforce.structure import skew
+from legforce.forces.qp_buffers import Workspace, workspace
+
+try:  # np.einsum minus its Python dispatch layer (np.einsum without ``optimize`` calls it)
+    from numpy._core.multiarray import c_einsum as _einsum
+except ImportError:  # pragma: no cover - other numpy layouts
+    _einsum = np.einsum
 
 __all__ = ["CONES", "OBJECTIVES", "QpOptions", "TorqueLimits", "installed_solvers", "solve_qp"]
 
@@ -121,152 +125,134 @@ def _check_solver(options: QpOptions) -> None:
         )
 
 
-@dataclass(frozen=True)
-class _Layout:
-    """Constant parts of the constraint array for n feet and k facets (contact-frame variables)."""
-
-    template: np.ndarray  # (m, 3n): friction directions, normal-bound rows
-    slope_index: np.ndarray  # flat indices of the N entries of the friction rows
-    slope_foot: np.ndarray  # the foot of each friction row
-
-
-@lru_cache(maxsize=64)
-def _layout(n: int, k: int, n_max: int, m_t: int) -> _Layout:
-    m = 6 + n * k + n + n_max + m_t
-    template = np.zeros((m, n, 3))
-    feet = np.arange(n)
-    if k:
-        angles = 2 * np.pi * np.arange(k) / k
-        rows = 6 + np.arange(n * k)
-        cone_feet = np.repeat(feet, k)
-        template[rows, cone_feet, 0] = -np.tile(np.cos(angles), n)
-        template[rows, cone_feet, 1] = -np.tile(np.sin(angles), n)
-        slope_index = (rows * 3 * n + 3 * cone_feet + 2).astype(np.intp)
-    else:
-        slope_index, cone_feet = np.zeros(0, dtype=np.intp), np.zeros(0, dtype=np.intp)
-    first = 6 + n * k
-    template[first + feet, feet, 2] = 1.0
-    if n_max:
-        template[first + n + feet, feet, 2] = -1.0
-    return _Layout(template.reshape(m, 3 * n), slope_index, cone_feet)
+def _workspace_for(contacts: ContactSet, options: QpOptions, pyramid: bool) -> Workspace:
+    """This thread's constraint buffers for the stance's problem size."""
+    n = len(contacts.names)
+    limits = options.torque_limits
+    return workspace(
+        n,
+        options.facets if pyramid else 0,
+        n if options.normal_max_N is not None else 0,
+        0 if limits is None else 2 * len(limits.names),
+    )
 
 
-_WORKSPACES = threading.local()
+def _fill_constraints(
+    ws: Workspace, contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: float
+) -> None:
+    """Write the stance into ``ws``: see :func:`_constraints` for the rows."""
+    weight = load.weight_N
+    shrink = ws.inner_shrink if options.cone == "inner" else 1.0
+    ws.write_stance(
+        contacts.points,
+        contacts.rotations,
+        load.reference,
+        load.wrench,
+        weight,
+        contacts.mu,
+        shrink * cone_scale,
+    )
+    if ws.bounds_key != (weight, options.normal_min_N, options.normal_max_N):
+        ws.write_normal_bounds(weight, options.normal_min_N, options.normal_max_N)
+    if ws.m_t:
+        _fill_torque_rows(ws, contacts, options.torque_limits, weight)  # type: ignore[arg-type]
 
 
-def _workspace(layout: _Layout) -> tuple[np.ndarray, np.ndarray]:
-    """This thread's constraint buffers for ``layout``, reused from stance to stance.
-
-    Every entry that depends on the stance is rewritten by :func:`_constraints`; the constant
-    entries come from the template once. Callers must not keep the arrays across calls.
-    """
-    cache = getattr(_WORKSPACES, "cache", None)
-    if cache is None:
-        cache = _WORKSPACES.cache = {}
-    key = id(layout)
-    if key not in cache:
-        cache[key] = (layout, layout.template.copy(), np.zeros(layout.template.shape[0]))
-    return cache[key][1], cache[key][2]
+def _fill_torque_rows(
+    ws: Workspace, contacts: ContactSet, limits: TorqueLimits, weight: float
+) -> None:
+    """|tau_0 - J^T f| <= limit  <=>  J^T f >= tau_0 - limit  and  -J^T f >= -tau_0 - limit."""
+    n, m_t = len(contacts.names), ws.m_t
+    R = contacts.rotations
+    local = (limits.jacobian_T.reshape(-1, n, 3)[:, :, None, :] @ R[None])[:, :, 0, :]
+    local = local.reshape(-1, 3 * n)
+    ws.M[-m_t:] = np.vstack([local, -local])
+    ws.rhs[-m_t:] = (
+        np.concatenate([limits.tau_0 - limits.limit, -limits.tau_0 - limits.limit]) / weight
+    )
 
 
 def _constraints(
     contacts: ContactSet,
     load: StanceLoad,
     options: QpOptions,
-    cone_scale: np.ndarray,
+    cone_scale: float = 1.0,
     pyramid: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """All constraints on ``x`` in one array: rows 0-5 ``M x = r``, the other rows ``M x >= r``.
 
     The variables ``x`` are the contact-frame components ``(T1, T2, N) / W`` of every foot force
     (``f_i = W R_i x_i``), so the friction pyramids are the same rows for every stance:
-    ``mu' N - cos(2 pi j / k) T1 - sin(2 pi j / k) T2 >= 0`` with ``mu' = mu cos(pi / k)`` for the
-    inner pyramid (inscribed: its edges lie on the cone) and ``mu' = mu`` for the outer one
-    (circumscribed: its facets touch the cone); then ``N >= N_min``, optionally
-    ``-N >= -N_max``, and the torque rows. Rows 0-5 are the platform equilibrium
-    ``sum R_i x_i = -F / W``, ``sum r_i x R_i x_i = -M / W`` (seed 001, eq. 8). Without
-    ``pyramid`` (exact cone, given to the conic solver separately) the friction rows are left
-    out. Everything is written in place into one buffer: this is the QP hot path.
+    ``mu' N - cos(2 pi j / k) T1 - sin(2 pi j / k) T2 >= 0`` with ``mu' = s mu cos(pi / k)`` for
+    the inner pyramid (inscribed: its edges lie on the cone) and ``mu' = s mu`` for the outer one
+    (circumscribed: its facets touch the cone), ``s`` the common ``cone_scale``; then
+    ``N >= N_min``, optionally ``-N >= -N_max``, and the torque rows. Rows 0-5 are the platform
+    equilibrium ``sum R_i x_i = -F / W``, ``sum r_i x R_i x_i = -M / W`` (seed 001, eq. 8).
+    Without ``pyramid`` (exact cone, given to the conic solver separately) the friction rows are
+    left out. Everything is written in place into this thread's buffers (see
+    :mod:`legforce.forces.qp_buffers`): the arrays are overwritten by the next call.
     """
-    weight = load.weight_N
-    n, k = len(contacts), options.facets if pyramid else 0
-    n_max = n if options.normal_max_N is not None else 0
-    limits = options.torque_limits
-    m_t = 0 if limits is None else 2 * len(limits.names)
-    layout = _layout(n, k, n_max, m_t)
-    M, rhs = _workspace(layout)
-    m = M.shape[0]
-    R = contacts.rotations
-    equilibrium = M[:6].reshape(6, n, 3)
-    equilibrium[:3] = R.transpose(1, 0, 2)
-    equilibrium[3:] = (skew(contacts.points - load.reference) @ R).transpose(1, 0, 2)
-    rhs[:6] = load.wrench / -weight
-    if k:
-        shrink = np.cos(np.pi / k) if options.cone == "inner" else 1.0
-        M.reshape(-1)[layout.slope_index] = (shrink * cone_scale * contacts.mu)[layout.slope_foot]
-    first = 6 + n * k
-    rhs[first : first + n] = options.normal_min_N / weight
-    if n_max:
-        rhs[first + n : first + 2 * n] = -options.normal_max_N / weight  # type: ignore[operator]
-    if m_t:
-        assert limits is not None
-        # |tau_0 - J^T f| <= limit  <=>  J^T f >= tau_0 - limit  and  -J^T f >= -tau_0 - limit
-        local = (limits.jacobian_T.reshape(-1, n, 3)[:, :, None, :] @ R[None])[:, :, 0, :]
-        local = local.reshape(-1, 3 * n)
-        M[m - m_t :] = np.vstack([local, -local])
-        rhs[m - m_t :] = (
-            np.concatenate([limits.tau_0 - limits.limit, -limits.tau_0 - limits.limit]) / weight
-        )
-    return M, rhs
+    ws = _workspace_for(contacts, options, pyramid)
+    _fill_constraints(ws, contacts, load, options, cone_scale)
+    return ws.M, ws.rhs
+
+
+def _reference_term(contacts: ContactSet, options: QpOptions, weight: float) -> np.ndarray | None:
+    """Linear cost ``q`` of the ``closest`` objective (``None`` for ``q = 0``: min-force)."""
+    if options.objective != "closest":
+        return None
+    if options.reference_forces is None:
+        raise InputError("the 'closest' QP objective needs reference forces")
+    reference = contacts.to_contact(np.asarray(options.reference_forces, dtype=float))
+    return -reference.ravel() / weight
 
 
 def _objective(
     contacts: ContactSet, options: QpOptions, weight: float
 ) -> tuple[np.ndarray, np.ndarray]:
     """``1/2 x^T x + q^T x``: the sum of squared forces (rotation invariant), or the distance to
-    reference forces (``closest``), in contact-frame components scaled by the weight."""
+    reference forces (``closest``), in contact-frame components scaled by the weight.
+
+    Fresh arrays (the backends called through qpsolvers may keep or modify them)."""
     size = 3 * len(contacts)
-    P = np.eye(size)  # fresh: quadprog factorises its Hessian in place
-    if options.objective == "closest":
-        if options.reference_forces is None:
-            raise InputError("the 'closest' QP objective needs reference forces")
-        reference = contacts.to_contact(np.asarray(options.reference_forces, dtype=float))
-        return P, -reference.ravel() / weight
-    return P, np.zeros(size)
+    q = _reference_term(contacts, options, weight)
+    return np.eye(size), np.zeros(size) if q is None else q
 
 
-def _quadprog(P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+def _quadprog(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
+    """quadprog on the buffers: min 1/2 x^T P x - a^T x  s.t.  C^T x >= b, first 6 equalities."""
     import quadprog
 
-    try:  # quadprog: min 1/2 x^T P x - a^T x  s.t.  C^T x >= b, the first meq rows equalities
-        return quadprog.solve_qp(P, -q, M.T, rhs, 6)[0]
+    # a fresh Hessian: quadprog is documented to factorise it in place
+    a = -ws.zeros if q is None else -q
+    try:
+        return quadprog.solve_qp(ws.hessian.copy(), a, ws.M.T, ws.rhs, 6)[0]
     except ValueError:  # "constraints are inconsistent, no solution"
         return None
 
 
-@lru_cache(maxsize=64)
-def _daqp_sense(m: int) -> np.ndarray:
-    sense = np.zeros(m, dtype=np.intc)
-    sense[:6] = 5  # equality
-    return sense
+def _daqp(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
+    """daqp on the buffers: ``rhs <= M x <= upper``, rows 0-5 equalities (``sense`` 5).
 
-
-def _daqp(P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    daqp leaves its arguments untouched (neither the Hessian nor ``sense`` is modified), so the
+    workspace's arrays are passed as they are.
+    """
     import daqp
 
-    upper = np.full(len(rhs), 1e30)
-    upper[:6] = rhs[:6]
-    x, _, exitflag, _ = daqp.solve(P, q, M, upper, rhs, _daqp_sense(len(rhs)).copy())
+    f = ws.zeros if q is None else q
+    x, _, exitflag, _ = daqp.solve(ws.hessian, f, ws.M, ws.upper, ws.rhs, ws.sense)
     return x if exitflag > 0 else None
 
 
 #: dense active-set backends called directly on the hot path (others go through qpsolvers)
-_NATIVE = {"quadprog": _quadprog, "daqp": _daqp}
+_NATIVE: dict[str, Callable[[Workspace, np.ndarray | None], np.ndarray | None]] = {
+    "quadprog": _quadprog,
+    "daqp": _daqp,
+}
 
 
-def _call_backend(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray):
-    if solver in _NATIVE:
-        return _NATIVE[solver](P, q, M, rhs)
+def _call_qpsolvers(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs: np.ndarray):
+    """Any other backend through qpsolvers (``G x <= h``, ``A x = b``)."""
     import qpsolvers
 
     kwargs: dict[str, object] = {}
@@ -286,17 +272,30 @@ def _call_backend(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rhs:
 
 
 def _solve_polyhedral(
-    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: np.ndarray
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: float
 ) -> np.ndarray | None:
-    P, q = _objective(contacts, options, load.weight_N)
-    M, rhs = _constraints(contacts, load, options, cone_scale)
-    x = _call_backend(options.solver, P, q, M, rhs)
-    return None if x is None else contacts.to_world(np.asarray(x).reshape(-1, 3) * load.weight_N)
+    """World forces (n, 3) of the pyramid QP with friction coefficients ``cone_scale * mu``."""
+    weight = load.weight_N
+    q = _reference_term(contacts, options, weight)
+    ws = _workspace_for(contacts, options, pyramid=True)
+    _fill_constraints(ws, contacts, load, options, cone_scale)
+    native = _NATIVE.get(options.solver)
+    if native is not None:
+        x = native(ws, q)
+    else:
+        P = np.eye(ws.M.shape[1])
+        x = _call_qpsolvers(options.solver, P, np.zeros(len(P)) if q is None else q, ws.M, ws.rhs)
+        x = None if x is None else np.asarray(x)
+    if x is None:
+        return None
+    # contacts.to_world, the same einsum
+    return _einsum("nij,nj->ni", contacts.rotations, x.reshape(-1, 3) * weight)
 
 
 def _solve_exact(
-    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: np.ndarray
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: float
 ) -> np.ndarray | None:
+    """World forces (n, 3) with second-order friction cones ``||T|| <= cone_scale mu N``."""
     import clarabel
     import scipy.sparse as sp
 
@@ -343,7 +342,6 @@ def solve_qp(
     options = options or QpOptions()
     _check_solver(options)
     solve: Callable = _solve_exact if options.cone == "exact" else _solve_polyhedral
-    unit = np.ones(len(contacts))
     diagnostics: dict[str, object] = {
         "solver": "clarabel" if options.cone == "exact" else options.solver,
         "cone": options.cone,
@@ -354,10 +352,10 @@ def solve_qp(
         scale = _smallest_cone_scale(contacts, load, options, solve, upper=1.0)
         if scale is None:
             raise _infeasible(contacts, load, options, solve)
-        forces = solve(contacts, load, options, unit * scale * (1 + 10 * BISECTION_TOL))
+        forces = solve(contacts, load, options, scale * (1 + 10 * BISECTION_TOL))
         diagnostics["friction_scale"] = scale
     else:
-        forces = solve(contacts, load, options, unit)
+        forces = solve(contacts, load, options, 1.0)
     if forces is None:
         raise _infeasible(contacts, load, options, solve)
     return forces, diagnostics
@@ -365,13 +363,12 @@ def solve_qp(
 
 def _smallest_cone_scale(contacts, load, options, solve, upper: float) -> float | None:
     """Smallest common factor s of the friction coefficients with a feasible QP (bisection)."""
-    unit = np.ones(len(contacts))
-    if solve(contacts, load, options, unit * upper) is None:
+    if solve(contacts, load, options, upper) is None:
         return None
     low, high = 0.0, upper
     while high - low > BISECTION_TOL * high:
         mid = 0.5 * (low + high)
-        if solve(contacts, load, options, unit * mid) is None:
+        if solve(contacts, load, options, mid) is None:
             low = mid
         else:
             high = mid
@@ -386,9 +383,7 @@ def _infeasible(contacts, load, options, solve) -> InfeasibleError:
             "no foot-force distribution exists even with unlimited friction: the normal-force "
             "bounds or joint-torque limits cannot be met"
         )
-    forces = solve(
-        contacts, load, relaxed, np.ones(len(contacts)) * scale * (1 + 10 * BISECTION_TOL)
-    )
+    forces = solve(contacts, load, relaxed, scale * (1 + 10 * BISECTION_TOL))
     local = contacts.to_contact(forces)
     use = np.hypot(local[:, 0], local[:, 1]) / np.maximum(local[:, 2], 1e-300) / contacts.mu
     worst = int(np.argmax(use))
