@@ -7,7 +7,11 @@
   included). The batch tiles 500 distinct stances (random slopes and headings) 200 times: every
   stance is computed in full, nothing is cached between them;
 * the friction-cone QP per stance for every installed backend, through legforce (matrices built
-  per stance, as along a gait) and the raw backend called natively on prebuilt matrices;
+  per stance, as along a gait) and the raw backend called natively on prebuilt matrices. For the
+  hot-path backends (daqp, quadprog) both run over the same 100 distinct stances, in
+  alternating rounds; the figures are medians over the rounds, the ratio the median of the
+  per-round ratios. The daqp hot path is also broken down (constraints written, native solve on
+  the buffers, the rest: world forces, diagnostics, dispatch);
 * ``legforce solve`` end to end (fresh process): wall time and peak resident memory.
 
 Run: ``python bench/bench_forces.py``; writes ``bench/results/forces.json``.
@@ -28,12 +32,21 @@ from legforce import load_robot, place, solve
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
 from legforce.forces.batch import flexibility_batch, stack_stances
 from legforce.forces.flexibility import solve_flexibility
-from legforce.forces.qp import _constraints, _objective, solve_qp
+from legforce.forces.qp import (
+    _constraints,
+    _daqp,
+    _fill_constraints,
+    _objective,
+    _workspace_for,
+    solve_qp,
+)
 from legforce.structure import build_structure
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 
 RESULTS = Path(__file__).parent / "results" / "forces.json"
+#: backends timed over distinct stances in alternating rounds (the others: one stance, best of 5)
+HOT_PATH = ("daqp", "quadprog")
 
 
 def best_time(fn, number: int, repeat: int = 5) -> float:
@@ -160,6 +173,89 @@ def native_calls():
     return calls
 
 
+def median(values: list[float]) -> float:
+    ordered = sorted(values)
+    return ordered[len(ordered) // 2]
+
+
+def per_call_us(passes: dict[str, object], count: int, rounds: int) -> dict[str, list[float]]:
+    """Time every pass (a callable over ``count`` stances) once per round, in turn [us / stance].
+
+    Alternating the passes within each round exposes them to the same machine load.
+    """
+    for run in passes.values():
+        for _ in range(3):
+            run()
+    times: dict[str, list[float]] = {name: [] for name in passes}
+    for _ in range(rounds):
+        for name, run in passes.items():
+            start = time.perf_counter_ns()
+            run()
+            times[name].append((time.perf_counter_ns() - start) / count / 1e3)
+    return times
+
+
+def hot_path_rows(items, natives, rounds: int = 200) -> dict[str, dict[str, float]]:
+    """legforce vs native on the same distinct stances, for the hot-path backends."""
+    rows = {}
+    for solver in (s for s in HOT_PATH if s in natives):
+        options = QpOptions(solver=solver)
+        prebuilt = []
+        for contacts, load in items:
+            P, q = _objective(contacts, options, load.weight_N)
+            M, rhs = _constraints(contacts, load, options, 1.0)
+            prebuilt.append(natives[solver](P, q, M.copy(), rhs.copy()))
+
+        def ours(options=options):
+            for contacts, load in items:
+                solve_qp(contacts, load, options)
+
+        def native(prebuilt=prebuilt):
+            for call in prebuilt:
+                call()
+
+        times = per_call_us({"legforce": ours, "native": native}, len(items), rounds)
+        ratios = [a / b for a, b in zip(times["legforce"], times["native"], strict=True)]
+        rows[solver] = {
+            "legforce_us": median(times["legforce"]),
+            "native_us": median(times["native"]),
+            "legforce_over_native": median(ratios),
+        }
+    return rows
+
+
+def daqp_breakdown(items, rounds: int = 200) -> dict[str, float]:
+    """Where the daqp hot path spends its time, by differences of nested passes [us / stance]."""
+    options = QpOptions(solver="daqp")
+    ws = _workspace_for(items[0][0], options, pyramid=True)
+
+    def fill():
+        for contacts, load in items:
+            _fill_constraints(ws, contacts, load, options, 1.0)
+
+    def fill_solve():
+        for contacts, load in items:
+            _fill_constraints(ws, contacts, load, options, 1.0)
+            _daqp(ws, None)
+
+    def full():
+        for contacts, load in items:
+            solve_qp(contacts, load, options)
+
+    t = {
+        k: median(v)
+        for k, v in per_call_us(
+            {"fill": fill, "fill_solve": fill_solve, "full": full}, len(items), rounds
+        ).items()
+    }
+    return {
+        "constraints_us": t["fill"],
+        "daqp_solve_on_buffers_us": t["fill_solve"] - t["fill"],
+        "world_forces_diagnostics_dispatch_us": t["full"] - t["fill_solve"],
+        "total_us": t["full"],
+    }
+
+
 def cli_end_to_end() -> tuple[float, float]:
     """``legforce solve`` in a fresh process: best wall time [s], peak RSS [MB]."""
     return fresh_process(
@@ -196,24 +292,35 @@ def main() -> None:
 
     contacts, load = items[0][0], items[0][1]
     natives = native_calls()
-    rows = {}
+    distinct = [(c, ld) for c, ld, _ in items[:100]]
+    rows = hot_path_rows(distinct, natives)
     for solver in installed_solvers():
+        if solver in rows:
+            continue
         options = QpOptions(solver=solver)
-        ours = best_time(
-            lambda options=options: solve_qp(contacts, load, options),
-            300 if solver in ("quadprog", "daqp") else 30,
-        )
-        row = {"legforce_us": ours * 1e6}
+        row = {
+            "legforce_us": best_time(lambda options=options: solve_qp(contacts, load, options), 30)
+            * 1e6
+        }
         if solver in natives:
             P, q = _objective(contacts, options, load.weight_N)
-            M, rhs = _constraints(contacts, load, options, np.ones(len(contacts)))
-            call = natives[solver](P, q, M, rhs)
-            row["native_us"] = best_time(call, 300 if solver in ("quadprog", "daqp") else 30) * 1e6
+            M, rhs = _constraints(contacts, load, options, 1.0)
+            row["native_us"] = best_time(natives[solver](P, q, M.copy(), rhs.copy()), 30) * 1e6
+            row["legforce_over_native"] = row["legforce_us"] / row["native_us"]
         rows[solver] = row
-    fastest_native = min(r["native_us"] for r in rows.values() if "native_us" in r)
-    fastest_ours = min(r["legforce_us"] for r in rows.values())
+    rows = dict(sorted(rows.items()))
+    fastest = min((r for r in rows.values() if "native_us" in r), key=lambda r: r["native_us"])
+    fastest_ours = min(rows.values(), key=lambda r: r["legforce_us"])
     results["qp_per_stance"] = rows
-    results["qp_hot_path_over_fastest_native"] = fastest_ours / fastest_native
+    # the interleaved per-round ratio when one backend is fastest both ways (daqp), else the
+    # ratio of the two medians
+    results["qp_hot_path_over_fastest_native"] = (
+        fastest["legforce_over_native"]
+        if fastest is fastest_ours and "legforce_over_native" in fastest
+        else fastest_ours["legforce_us"] / fastest["native_us"]
+    )
+    if "daqp" in rows:
+        results["qp_daqp_breakdown"] = daqp_breakdown(distinct)
 
     results["cli_solve_wall_s"] = wall
     results["cli_solve_peak_rss_mb"] = rss
@@ -226,10 +333,13 @@ def main() -> None:
         ("flexibility, batched (100k stances)", "flexibility_batched_100k_per_s"),
     ):
         print(f"{label:<38} {results[key]:>10.0f} /s")
-    print(f"{'QP backend':<12} {'legforce [us]':>14} {'native [us]':>12}")
+    print(f"{'QP backend':<12} {'legforce [us]':>14} {'native [us]':>12} {'ratio':>6}")
     for solver, row in rows.items():
         native = f"{row['native_us']:.1f}" if "native_us" in row else "-"
-        print(f"{solver:<12} {row['legforce_us']:>14.1f} {native:>12}")
+        ratio = f"{row['legforce_over_native']:.2f}" if "native_us" in row else "-"
+        print(f"{solver:<12} {row['legforce_us']:>14.1f} {native:>12} {ratio:>6}")
+    for part, value in results.get("qp_daqp_breakdown", {}).items():
+        print(f"  daqp hot path: {part:<40} {value:6.2f}")
     print(
         f"QP hot path / fastest native backend   {results['qp_hot_path_over_fastest_native']:.2f}"
     )

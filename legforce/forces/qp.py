@@ -285,11 +285,12 @@ def _solve_polyhedral(
     else:
         P = np.eye(ws.M.shape[1])
         x = _call_qpsolvers(options.solver, P, np.zeros(len(P)) if q is None else q, ws.M, ws.rhs)
-        x = None if x is None else np.asarray(x)
+        x = None if x is None else np.array(x, dtype=float)  # own copy: some are read-only
     if x is None:
         return None
+    x *= weight  # a fresh array of ours: scaled in place
     # contacts.to_world, the same einsum
-    return _einsum("nij,nj->ni", contacts.rotations, x.reshape(-1, 3) * weight)
+    return _einsum("nij,nj->ni", contacts.rotations, x.reshape(-1, 3))
 
 
 def _solve_exact(
