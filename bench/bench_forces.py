@@ -273,23 +273,7 @@ def main() -> None:
         "date": time.strftime("%Y-%m-%d"),
     }
 
-    # one at a time: a fresh structure per call, so no cached segment geometry is reused
-    fresh = [(c, ld, build_structure(p)) for p, (c, ld, _) in zip(placements, items, strict=True)]
-    start = time.perf_counter()
-    for contacts, load, structure in fresh:
-        solve_flexibility(contacts, load, structure)
-    one = (time.perf_counter() - start) / len(fresh)
-    results["flexibility_one_at_a_time_per_s"] = 1.0 / one
-    results["solve_flexibility_with_torques_per_s"] = 1.0 / best_time(
-        lambda: solve(placements[0]), 200
-    )
-
-    batch = stack_stances(items * 200)
-    flexibility_batch(batch)
-    start = time.perf_counter()
-    flexibility_batch(batch)
-    results["flexibility_batched_100k_per_s"] = len(batch) / (time.perf_counter() - start)
-
+    # the QP first, on a fresh heap (before the 100k-stance batch is allocated)
     contacts, load = items[0][0], items[0][1]
     natives = native_calls()
     distinct = [(c, ld) for c, ld, _ in items[:100]]
@@ -321,6 +305,23 @@ def main() -> None:
     )
     if "daqp" in rows:
         results["qp_daqp_breakdown"] = daqp_breakdown(distinct)
+
+    # one at a time: a fresh structure per call, so no cached segment geometry is reused
+    fresh = [(c, ld, build_structure(p)) for p, (c, ld, _) in zip(placements, items, strict=True)]
+    start = time.perf_counter()
+    for contacts, load, structure in fresh:
+        solve_flexibility(contacts, load, structure)
+    one = (time.perf_counter() - start) / len(fresh)
+    results["flexibility_one_at_a_time_per_s"] = 1.0 / one
+    results["solve_flexibility_with_torques_per_s"] = 1.0 / best_time(
+        lambda: solve(placements[0]), 200
+    )
+
+    batch = stack_stances(items * 200)
+    flexibility_batch(batch)
+    start = time.perf_counter()
+    flexibility_batch(batch)
+    results["flexibility_batched_100k_per_s"] = len(batch) / (time.perf_counter() - start)
 
     results["cli_solve_wall_s"] = wall
     results["cli_solve_peak_rss_mb"] = rss

@@ -223,7 +223,8 @@ def _quadprog(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
     """quadprog on the buffers: min 1/2 x^T P x - a^T x  s.t.  C^T x >= b, first 6 equalities."""
     import quadprog
 
-    # a fresh Hessian: quadprog is documented to factorise it in place
+    # a copy of the Hessian: the buffer must stay the identity even where quadprog factorises
+    # G in place (0.1.14 does not; the copy costs well under a microsecond)
     a = -ws.zeros if q is None else -q
     try:
         return quadprog.solve_qp(ws.hessian.copy(), a, ws.M.T, ws.rhs, 6)[0]
@@ -234,8 +235,9 @@ def _quadprog(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
 def _daqp(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
     """daqp on the buffers: ``rhs <= M x <= upper``, rows 0-5 equalities (``sense`` 5).
 
-    daqp leaves its arguments untouched (neither the Hessian nor ``sense`` is modified), so the
-    workspace's arrays are passed as they are.
+    daqp leaves its arguments untouched (checked for daqp 0.11: neither the Hessian nor ``sense``
+    is modified; the comparisons with fresh arrays in ``tests/test_qp_hot_path.py`` would show a
+    change), so the workspace's arrays are passed as they are.
     """
     import daqp
 

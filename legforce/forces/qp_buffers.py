@@ -179,14 +179,19 @@ class Workspace:
         self.bounds_key = key
 
 
-_LOCAL = threading.local()
+class _PerThread(threading.local):
+    """Each thread's workspaces, by problem size."""
+
+    def __init__(self) -> None:
+        self.cache: dict[tuple[int, int, int, int], Workspace] = {}
+
+
+_LOCAL = _PerThread()
 
 
 def workspace(n: int, k: int, n_max: int, m_t: int) -> Workspace:
     """This thread's :class:`Workspace` for the problem size (created on first use)."""
-    cache = getattr(_LOCAL, "cache", None)
-    if cache is None:
-        cache = _LOCAL.cache = {}
+    cache = _LOCAL.cache
     key = (n, k, n_max, m_t)
     found = cache.get(key)
     if found is None:
