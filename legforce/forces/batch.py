@@ -246,7 +246,10 @@ class FlexibilityBatch:
 
 
 def flexibility_solve(
-    arrays: StanceArrays, basic: np.ndarray | None = None, chunk: int = CHUNK
+    arrays: StanceArrays,
+    basic: np.ndarray | None = None,
+    chunk: int = CHUNK,
+    conditioning: bool = True,
 ) -> FlexibilityBatch:
     """Foot forces of every stance by the flexibility method, with the conditioning of each.
 
@@ -259,6 +262,9 @@ def flexibility_solve(
         default: chosen by column-pivoted QR on the first stance.
     chunk
         Stances per chunk of the computation.
+    conditioning
+        Compute the three condition measures (three small SVDs per stance, about 3/4 of the
+        time); without it they are NaN.
     """
     if basic is None:
         import scipy.linalg
@@ -266,7 +272,7 @@ def flexibility_solve(
         first = equilibrium_batch(_chunk(arrays, 0, 1))[0]
         basic = np.sort(scipy.linalg.qr(first, pivoting=True, mode="r")[1][:6])
     parts = [
-        _flexibility_chunk(_chunk(arrays, k, k + chunk), basic)
+        _flexibility_chunk(_chunk(arrays, k, k + chunk), basic, conditioning)
         for k in range(0, len(arrays), chunk)
     ]
     forces, x, rcond, basic_condition, delta_condition = (
@@ -289,11 +295,13 @@ def flexibility_batch(
     basic
         (6,) the basic components used.
     """
-    result = flexibility_solve(arrays, basic, chunk)
+    result = flexibility_solve(arrays, basic, chunk, conditioning=False)
     return result.forces, result.redundant_values, result.basic
 
 
-def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndarray, ...]:
+def _flexibility_chunk(
+    arrays: StanceArrays, basic: np.ndarray, conditioning: bool
+) -> tuple[np.ndarray, ...]:
     A = equilibrium_batch(arrays)
     N, _, n3 = A.shape
     redundant = np.setdiff1d(np.arange(n3), basic)
@@ -313,6 +321,9 @@ def _flexibility_chunk(arrays: StanceArrays, basic: np.ndarray) -> tuple[np.ndar
     mohr = np.swapaxes(cases, 1, 2) @ flexed
     x = np.linalg.solve(mohr[:, 1:, 1:], -mohr[:, 1:, :1])[..., 0]  # canonical equations (9)
     reactions = cases[:, :, 0] + (cases[:, :, 1:] @ x[..., None])[..., 0]
+    if not conditioning:
+        nan = np.full(N, np.nan)
+        return reactions.reshape(N, -1, 3), x, nan, nan, nan
     singular = np.linalg.svd(A, compute_uv=False)
     delta_condition = np.linalg.cond(mohr[:, 1:, 1:]) if r else np.ones(N)
     return (
