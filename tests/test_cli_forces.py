@@ -168,4 +168,4 @@ def test_infeasible_qp_exits_1_with_the_needed_friction(tmp_path):
         "exact",
     )
     assert result.returncode == 1, result.stderr
-    assert "needs mu >= 0.577" in result.stderr and result.stderr.count("\n") == 1
+    assert "need mu >= 0.577" in result.stderr and result.stderr.count("\n") == 1

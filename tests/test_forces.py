@@ -326,7 +326,14 @@ def test_infeasible_slope_names_the_friction_needed(hexapod, cone, factor):
     placement = place(hexapod, plane(35.0, 0.0, mu=0.4), keep_joints=True)
     with pytest.raises(InfeasibleError) as info:
         solve(placement, "qp", qp=QpOptions(cone=cone))
-    needed = float(str(info.value).split("needs mu >= ")[1].split(" ")[0])
+    import re
+
+    message = str(info.value)
+    needed = float(re.search(r"needs? mu >= ([0-9.]+)", message).group(1))
+    # on a plane several feet reach their cones together: all of them are named, not one by
+    # rounding
+    named = message.split("feet ")[1].split(" need mu")[0].split(", ")
+    assert len(named) >= 2 and set(named) <= set(placement.support)
     assert needed == pytest.approx(np.tan(np.radians(35.0)) * factor, rel=1e-3)
 
 

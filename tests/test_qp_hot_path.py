@@ -121,11 +121,23 @@ def reference_infeasible_message(contacts, load, options: QpOptions) -> str:
     forces = reference_solve(contacts, load, relaxed, scale * (1 + 10 * BISECTION_TOL))
     local = np.einsum("nji,nj->ni", contacts.rotations, forces)
     use = np.hypot(local[:, 0], local[:, 1]) / np.maximum(local[:, 2], 1e-300) / contacts.mu
-    worst = int(np.argmax(use))
+    tied = np.flatnonzero(use >= use.max() * (1 - 1e-6))
+    if len(tied) == 1:
+        i = int(tied[0])
+        who = f"foot {contacts.names[i]} needs mu >= {scale * contacts.mu[i]:.4g} (has "
+        who += f"{contacts.mu[i]:.4g})"
+    elif len(set(contacts.mu[tied].tolist())) == 1:
+        feet = ", ".join(contacts.names[i] for i in tied)
+        i = int(tied[0])
+        who = f"feet {feet} need mu >= {scale * contacts.mu[i]:.4g} (have {contacts.mu[i]:.4g})"
+    else:
+        who = "feet need mu: " + ", ".join(
+            f"{contacts.names[i]} >= {scale * contacts.mu[i]:.4g} (has {contacts.mu[i]:.4g})"
+            for i in tied
+        )
     return (
-        f"the stance is infeasible with the given friction ({options.cone} cone): foot "
-        f"{contacts.names[worst]} needs mu >= {scale * contacts.mu[worst]:.4g} (has "
-        f"{contacts.mu[worst]:.4g}); all friction coefficients must grow by a factor {scale:.4g}"
+        f"the stance is infeasible with the given friction ({options.cone} cone): {who}; all "
+        f"friction coefficients must grow by a factor {scale:.4g}"
     )
 
 
@@ -216,7 +228,7 @@ def test_infeasible_message_matches_the_plain_construction(hexapod, solver, cone
     for objective in ("min-force", "min-friction"):
         options = QpOptions(solver=solver, cone=cone, objective=objective)
         expected = reference_qp(contacts, load, options)
-        assert isinstance(expected, str) and "needs mu >= " in expected
+        assert isinstance(expected, str) and " mu" in expected and ">= " in expected
         assert_same_as_reference(contacts, load, options)
 
 

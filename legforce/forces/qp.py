@@ -388,10 +388,27 @@ def _infeasible(contacts, load, options, solve) -> InfeasibleError:
     forces = solve(contacts, load, relaxed, scale * (1 + 10 * BISECTION_TOL))
     local = contacts.to_contact(forces)
     use = np.hypot(local[:, 0], local[:, 1]) / np.maximum(local[:, 2], 1e-300) / contacts.mu
-    worst = int(np.argmax(use))
-    needed = scale * contacts.mu[worst]
     return InfeasibleError(
-        f"the stance is infeasible with the given friction ({options.cone} cone): foot "
-        f"{contacts.names[worst]} needs mu >= {needed:.4g} (has {contacts.mu[worst]:.4g}); "
-        f"all friction coefficients must grow by a factor {scale:.4g}"
+        f"the stance is infeasible with the given friction ({options.cone} cone): "
+        f"{_feet_at_limit(contacts.names, use, contacts.mu, scale)}; all friction coefficients "
+        f"must grow by a factor {scale:.4g}"
     )
+
+
+#: feet whose friction use is within this fraction of the largest count as at the limit
+TIE_RTOL = 1e-6
+
+
+def _feet_at_limit(names, use: np.ndarray, mu: np.ndarray, scale: float) -> str:
+    """ "foot X needs mu >= a (has b)" for the foot at its cone limit, or every foot there when
+    several are (on a plane all are): naming one of equals would hang on rounding."""
+    at_limit = [i for i in range(len(use)) if use[i] >= use.max() * (1.0 - TIE_RTOL)]
+    if len(at_limit) == 1:
+        (i,) = at_limit
+        return f"foot {names[i]} needs mu >= {scale * mu[i]:.4g} (has {mu[i]:.4g})"
+    feet = ", ".join(names[i] for i in at_limit)
+    if len({float(mu[i]) for i in at_limit}) == 1:
+        i = at_limit[0]
+        return f"feet {feet} need mu >= {scale * mu[i]:.4g} (have {mu[i]:.4g})"
+    each = ", ".join(f"{names[i]} >= {scale * mu[i]:.4g} (has {mu[i]:.4g})" for i in at_limit)
+    return f"feet need mu: {each}"
