@@ -29,15 +29,17 @@ import pinocchio as pin
 from legforce.errors import UnknownNameError
 from legforce.robot.model import RobotModel
 from legforce.robot.spec import ModularRobotSpec
-from legforce.torques import generalized_gravity
+from legforce.torques import external_generalized_force, generalized_gravity
 
 __all__ = [
     "CompliantJoint",
     "ModuleLoad",
     "compliant_joints",
+    "external_module",
     "foot_joint_columns",
     "foot_modules",
     "joint_generalised_forces",
+    "load_joint",
     "module_loads",
 ]
 
@@ -245,18 +247,23 @@ def joint_generalised_forces(
     ``F`` at ``p`` with moment ``M`` on a module: ``J_p^T F + J_w^T M`` with the module's joint
     Jacobian (world-aligned), ``J_p = J_v + J_w x (p - o)``.
     """
-    model, data = robot.model, robot.model.createData()
+    model = robot.model
     columns = [model.joints[model.getJointId(j.name)].idx_v for j in joints]
     total = -generalized_gravity(robot, q, gravity)
     if external is not None:
         force, point, moment, module = external
         joint_id = _platform_joint(robot, module)
-        pin.computeJointJacobians(model, data, q)
-        jac = pin.getJointJacobian(model, data, joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        arm = point - data.oMi[joint_id].translation
-        linear = jac[:3] + np.cross(jac[3:].T, arm).T  # v_p = v + w x (p - o)
-        total = total + linear.T @ force + jac[3:].T @ moment
+        total = total + external_generalized_force(robot, q, joint_id, force, point, moment)
     return np.asarray(total[columns], dtype=float)
+
+
+def load_joint(robot: RobotModel, q: np.ndarray, point: np.ndarray, module: str | None) -> int:
+    """The Pinocchio joint of the body an external load at ``point`` acts on: a modular robot's
+    module (``module``, or the module whose platform is nearest ``point``, as
+    :func:`external_module`), else the floating base."""
+    if _modular(robot) is None:
+        return 1  # the free-flyer base
+    return _platform_joint(robot, external_module(robot, q, point, module))
 
 
 def foot_joint_columns(

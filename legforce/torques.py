@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from legforce.robot.model import RobotModel
 
-__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques", "load_joint"]
+__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques"]
 
 
 def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -23,17 +23,6 @@ def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -
     data = robot.model.createData()
     jac_com = pin.jacobianCenterOfMass(robot.model, data, q)
     return -robot.mass * jac_com.T @ np.asarray(gravity, dtype=float)
-
-
-def load_joint(robot: RobotModel, q: np.ndarray, point: np.ndarray, module: str | None) -> int:
-    """The Pinocchio joint of the body an external load at ``point`` acts on: a modular robot's
-    module (``module``, or the module whose platform is nearest ``point``; as the force methods
-    take it, :func:`legforce.modules.external_module`), else the floating base."""
-    from legforce.modules import _modular, _platform_joint, external_module
-
-    if _modular(robot) is None:
-        return 1  # the free-flyer base
-    return _platform_joint(robot, external_module(robot, q, point, module))
 
 
 def external_generalized_force(

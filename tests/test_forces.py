@@ -174,7 +174,7 @@ def test_joint_torques_equal_rnea_with_contact_forces(hexapod, slope):
     """tau = RNEA(q, 0, 0, f_ext) with the foot forces and the payload as external forces (the
     payload on the module nearest its point, the force methods' convention); the base rows of
     RNEA then vanish, since the forces balance weight and payload."""
-    from legforce.torques import load_joint
+    from legforce.modules import load_joint
 
     payload = ExternalLoad(np.array([5.0, -2.0, -10.0]), np.array([-0.3, 0.05, 0.2]))
     placement = place(hexapod, slope)

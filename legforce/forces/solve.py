@@ -17,9 +17,10 @@ from legforce.forces.qp import QpOptions, TorqueLimits, solve_qp
 from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
 from legforce.forces.stiffness import solve_stiffness
+from legforce.modules import load_joint
 from legforce.placement import Placement
 from legforce.structure import StanceStructure, TerrainCompliance, build_structure
-from legforce.torques import external_generalized_force, joint_torques, load_joint
+from legforce.torques import external_generalized_force, joint_torques
 
 __all__ = ["METHODS", "RESIDUAL_LIMIT", "solve", "solve_contacts", "torque_limits"]
 
