@@ -7,6 +7,7 @@ Errors are one line on stderr, never a traceback. JSON goes to stdout, or atomic
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import logging
 import sys
 import warnings
@@ -170,8 +171,10 @@ def _solve_options(args: argparse.Namespace) -> dict[str, object]:
         ),
         "limit_torques": args.torque_limits,
     }
+    if args.load_module and not args.load:
+        raise _UsageError("--load-module: give the load with --load FX,FY,FZ@X,Y,Z")
     if args.load:
-        options["load"] = parse_load(args.load)
+        options["load"] = dataclasses.replace(parse_load(args.load), module=args.load_module)
     if args.terrain_stiffness:
         k_n, k_t = _floats(args.terrain_stiffness, 2, "--terrain-stiffness")
         options["terrain_compliance"] = TerrainCompliance(k_n=k_n, k_t=k_t)
@@ -661,6 +664,11 @@ def _parser() -> argparse.ArgumentParser:
     )
     forces.add_argument(
         "--load", metavar="FX,FY,FZ@X,Y,Z", help="external force [N] at a point [m]"
+    )
+    forces.add_argument(
+        "--load-module",
+        metavar="MODULE",
+        help="module of a modular robot that carries the --load (default: the nearest platform)",
     )
     forces.add_argument(
         "--torque-limits", action="store_true", help="QP respects joint effort limits"

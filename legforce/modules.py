@@ -114,8 +114,14 @@ class CompliantJoint:
 
 
 def _modular(robot: RobotModel) -> ModularRobotSpec | None:
-    spec = robot.spec
-    return spec if isinstance(spec, ModularRobotSpec) and robot.joint_stiffness else None
+    """The spec of a modular robot with compliant inter-module joints (else None)."""
+    spec = _modules_spec(robot)
+    return spec if spec is not None and robot.joint_stiffness else None
+
+
+def _modules_spec(robot: RobotModel) -> ModularRobotSpec | None:
+    """The spec of any modular robot, locked or compliant (else None)."""
+    return robot.spec if isinstance(robot.spec, ModularRobotSpec) else None
 
 
 def foot_modules(robot: RobotModel) -> dict[str, str]:
@@ -176,7 +182,7 @@ def external_module(robot: RobotModel, q: np.ndarray, point: np.ndarray, module:
     UnknownNameError
         ``module`` is not a module of the robot.
     """
-    spec = _modular(robot)
+    spec = _modules_spec(robot)
     assert spec is not None
     names = [m.name for m in spec.modules]
     if module is not None:
@@ -261,7 +267,12 @@ def load_joint(robot: RobotModel, q: np.ndarray, point: np.ndarray, module: str 
     """The Pinocchio joint of the body an external load at ``point`` acts on: a modular robot's
     module (``module``, or the module whose platform is nearest ``point``, as
     :func:`external_module`), else the floating base."""
-    if _modular(robot) is None:
+    if _modules_spec(robot) is None:
+        if module is not None:
+            raise UnknownNameError(
+                f"robot {robot.name} has no modules (kind: urdf): a load's module {module!r} "
+                "does not apply"
+            )
         return 1  # the free-flyer base
     return _platform_joint(robot, external_module(robot, q, point, module))
 

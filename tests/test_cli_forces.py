@@ -144,6 +144,39 @@ def test_report_writes_every_file(tmp_path, capsys):
             2,
             "terrain stiffness must be positive",
         ),
+        (
+            ["solve", "hexapod", "--terrain", "flat", "--load-module", "M1"],
+            2,
+            "--load-module: give the load with --load",
+        ),
+        (
+            [
+                "solve",
+                "hexapod",
+                "--terrain",
+                "flat",
+                "--load",
+                "0,0,-5@0,0,0",
+                "--load-module",
+                "M9",
+            ],
+            2,
+            "robot hexapod has no module 'M9' (modules: M1, M2, M3)",
+        ),
+        (
+            [
+                "solve",
+                "minipod",
+                "--terrain",
+                "flat",
+                "--load",
+                "0,0,-5@0,0,0",
+                "--load-module",
+                "M1",
+            ],
+            2,
+            "robot minipod has no modules",
+        ),
     ],
 )
 def test_solve_errors_are_one_line(argv, code, needle):

@@ -194,7 +194,16 @@ def test_joint_torques_equal_rnea_with_contact_forces(hexapod, slope):
 
     for foot in solution.feet:
         apply(model.frames[hexapod.foot(foot.name).frame_id].parentJoint, foot.force, foot.point)
-    apply(load_joint(hexapod, q, payload.point, None), payload.force, payload.point)
+    # the payload on the module whose platform frame is nearest its point (chosen here directly)
+    modules = ("M1", "M2", "M3")
+    nearest = min(
+        modules,
+        key=lambda m: np.linalg.norm(data.oMf[model.getFrameId(m)].translation - payload.point),
+    )
+    assert nearest == "M3" and load_joint(hexapod, q, payload.point, None) == (
+        model.frames[model.getFrameId("M3")].parentJoint
+    )
+    apply(model.frames[model.getFrameId(nearest)].parentJoint, payload.force, payload.point)
     zero = np.zeros(model.nv)
     tau_rnea = pin.rnea(model, data, q, zero, zero, fext)
     assert set(solution.joint_torques) == set(hexapod.joint_names)  # legs and inter-module
@@ -363,6 +372,23 @@ def test_qp_closest_to_flexibility_is_flexibility_when_it_is_feasible(hexapod, s
     np.testing.assert_allclose(
         closest.forces_world, flexible.forces_world, atol=1e-6 * flexible.load.weight_N
     )
+
+
+def test_the_module_carrying_a_payload_moves_only_the_inter_module_torques(hexapod, slope):
+    """On a locked (rigid) platform the foot forces do not depend on which module carries the
+    payload; the inter-module joints' torques do, and the leg joints' do not."""
+    placement = place(hexapod, slope)
+    force, point = np.array([0.0, 0.0, -20.0]), np.array([-0.3, 0.05, 0.2])
+    rear = solve(placement, "flexibility", load=ExternalLoad(force, point, module="M3"))
+    front = solve(placement, "flexibility", load=ExternalLoad(force, point, module="M1"))
+    np.testing.assert_allclose(front.forces_world, rear.forces_world, rtol=0, atol=1e-12)
+    inter = {j.name for link in hexapod.spec.inter_module for j in link.joints}
+    moved = max(abs(front.joint_torques[n] - rear.joint_torques[n]) for n in inter)
+    assert moved > 1.0  # the payload's moment now passes through the joints between M1 and M3
+    for name in set(hexapod.joint_names) - inter:
+        assert front.joint_torques[name] == pytest.approx(rear.joint_torques[name], abs=1e-9)
+    for solution in (front, rear):
+        assert solution.diagnostics["base_wrench_residual"] <= 1e-9 * hexapod.mass * 9.81
 
 
 def test_qp_torque_limits_bind(hexapod, slope):
