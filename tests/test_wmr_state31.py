@@ -66,16 +66,18 @@ def test_forces_obey_the_state_laws_and_balance(optimized, pose31):
     )
 
 
-@pytest.mark.parametrize("scale_l3", [0.97, 1.0, 1.03])
-def test_margins_of_3_1_and_3_2_change_sign_together(optimized, stair_profile, scale_l3):
+@pytest.mark.parametrize("mu", [0.6, 0.64, 0.65, 0.7])
+def test_margins_of_3_1_and_3_2_change_sign_together(optimized, stair_profile, mu):
     """In the shared configuration the two law sets differ only in which wheel's friction is
     free; when one margin is zero all three wheels are at the Coulomb limit, so the other is zero
-    too: the two margins have the same sign (why OF2 includes 3-1)."""
-    design = optimized.replace(L3=optimized.L[3] * scale_l3)
+    too: the two margins have the same sign (why OF2 includes 3-1). The friction coefficients
+    straddle the sign change (between 0.64 and 0.65 for this design)."""
+    design = optimized.replace(mu=mu)
     pose = solve_point_state(design, stair_profile, STATE)
     m31 = state_forces(design, pose, STATE).margin
     m32 = state_forces(design, pose, STATES["3-2"]).margin
     assert np.sign(m31) == np.sign(m32) and abs(m31) > 1e-9
+    assert (m31 > 0) == (mu >= 0.65)
 
 
 def test_cli_gives_one_row(capsys):
