@@ -37,6 +37,7 @@ from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.kinematics import (
+    PROGRESS_GRID_DEG,
     STATES,
     StateSpec,
     solve_configuration,
@@ -58,8 +59,8 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 CLIMB_SEQUENCE = ("1", "3-1", "3-2", "7", "10")
-#: grid of the progress variable scanned for each state's domain [deg]
-SCAN_GRID_DEG = np.arange(-60.0, 90.0001, 2.0)
+#: the state-1 grid starts at theta1 = 0, wheel 1 just at the riser (eq. 50) [deg]
+STATE1_GRID_DEG = PROGRESS_GRID_DEG[PROGRESS_GRID_DEG >= 0.0]
 
 
 @dataclass(frozen=True)
@@ -138,7 +139,10 @@ def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tu
 
 
 def scan_state(
-    design: WmrDesign, profile: StairProfile, state: StateSpec, grid_deg: np.ndarray = SCAN_GRID_DEG
+    design: WmrDesign,
+    profile: StairProfile,
+    state: StateSpec,
+    grid_deg: np.ndarray = PROGRESS_GRID_DEG,
 ) -> StateScan:
     """Forces over the first connected range of ``grid_deg`` where the state assembles (the one
     configuration of a state without a progress variable)."""
@@ -224,8 +228,12 @@ def _objectives(scans: dict[str, StateScan]) -> tuple[float, ...]:
 
 def climb(design: WmrDesign, profile: StairProfile) -> ClimbResult:
     """Run the modelled states of one step and check every configuration (module docstring)."""
-    scans = {name: scan_state(design, profile, STATES[name]) for name in CLIMB_SEQUENCE}
-    scans["1"] = scan_state(design, profile, STATES["1"], np.arange(0.0, 90.0001, 2.0))
+    scans = {
+        name: scan_state(
+            design, profile, STATES[name], STATE1_GRID_DEG if name == "1" else PROGRESS_GRID_DEG
+        )
+        for name in CLIMB_SEQUENCE
+    }
     ordered = tuple(scans[name] for name in CLIMB_SEQUENCE)
     return ClimbResult(ordered, profile.riser_height_m, design.R, _objectives(scans))
 

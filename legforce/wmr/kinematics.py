@@ -187,6 +187,8 @@ def contact_gap(pose: WmrPose, contact: ContactSpec, profile: StairProfile, radi
 
 
 VARIABLES = ("x_C", "y_C", "theta1", "theta2", "theta3", "theta_b")
+#: grid of a progress variable scanned for a state's domain [deg]
+PROGRESS_GRID_DEG = np.arange(-60.0, 90.0001, 2.0)
 
 
 def _pose(variables: np.ndarray, design: WmrDesign) -> WmrPose:
@@ -290,7 +292,7 @@ def solve_point_state(
         The pin never reaches its limit while the free-pin family assembles (the state does not
         occur for this design and stair), or the point state does not assemble.
     """
-    grid = np.arange(-60.0, 90.0001, 2.0) if grid_deg is None else grid_deg
+    grid = PROGRESS_GRID_DEG if grid_deg is None else grid_deg
     family, guess, previous = state.free_pin, state_guess(design, profile, state), None
     for value in np.radians(grid):
         try:
