@@ -151,6 +151,33 @@ def test_flexibility_equals_stiffness(hexapod, terrain):
     assert flexible.diagnostics["redundant_count"] == 12
 
 
+def test_legs_may_have_different_segment_counts(hexapod, slope):
+    """A segment split into two collinear halves of the same section changes nothing (the moment
+    diagrams are linear along it, Simpson's rule is exact): the flexibility forces agree, with
+    one leg of four segments beside legs of three (which the stacked Mohr arrays had refused)."""
+    import dataclasses
+
+    placement = place(hexapod, slope)
+    structure = build_structure(placement)
+    leg = structure.legs[0]
+    first, *rest = leg.segments
+    middle = 0.5 * (first.start + first.end)
+    halves = (
+        dataclasses.replace(first, name="upper_a", end=middle),
+        dataclasses.replace(first, name="upper_b", start=middle),
+    )
+    split = dataclasses.replace(
+        structure, legs=(dataclasses.replace(leg, segments=(*halves, *rest)), *structure.legs[1:])
+    )
+    assert [len(leg.segments) for leg in split.legs] == [4, 3, 3, 3, 3, 3]
+    reference = solve(placement, "flexibility", structure=structure)
+    again = solve(placement, "flexibility", structure=split)
+    weight = reference.load.weight_N
+    np.testing.assert_allclose(
+        again.forces_world, reference.forces_world, rtol=0, atol=1e-12 * weight
+    )
+
+
 def test_flexibility_does_not_depend_on_the_redundants(quadruped, slope):
     placement = place(quadruped, slope)
     automatic = solve(placement, "flexibility")

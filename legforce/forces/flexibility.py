@@ -155,7 +155,7 @@ def mohr_matrices(
     Parameters
     ----------
     structure
-        The legs' beam model (legs in the order of ``contacts``; same segment count per leg).
+        The legs' beam model (legs in the order of ``contacts``).
     contacts
         The support contacts.
     cases
@@ -167,31 +167,34 @@ def mohr_matrices(
     """
     n, c = len(contacts), cases.shape[1]
     forces = np.einsum("nij,njc->nic", contacts.rotations, cases.reshape(n, 3, c))  # world
-    segments = [leg.segments for leg in structure.legs]
-    starts = np.array([[s.start for s in legs] for legs in segments])  # (n, s, 3)
-    ends = np.array([[s.end for s in legs] for legs in segments])
-    axes = np.array([[s.axes for s in legs] for legs in segments])  # (n, s, 3, 3)
-    lengths = np.linalg.norm(ends - starts, axis=-1)  # (n, s)
-    stiffness = np.array([[[s.GI_x, s.EI_y, s.EI_z] for s in legs] for legs in segments])
-    stations = np.stack([starts, 0.5 * (starts + ends), ends], axis=2)  # (n, s, 3, 3)
-    arms = structure.foot_points()[:, None, None, :] - stations
+    total = np.zeros((c, c))
+    for leg, foot, f_leg in zip(structure.legs, structure.foot_points(), forces, strict=True):
+        total += _leg_mohr(leg, foot, f_leg)
+    return total
+
+
+def _leg_mohr(leg, foot_point: np.ndarray, forces: np.ndarray) -> np.ndarray:
+    """(c, c) Mohr integrals of one leg (its segments by Simpson's rule, EA, terrain springs)
+    for its (3, c) world foot reactions of the load cases."""
+    segments = leg.segments
+    starts = np.array([s.start for s in segments])  # (s, 3)
+    ends = np.array([s.end for s in segments])
+    axes = np.array([s.axes for s in segments])  # (s, 3, 3)
+    lengths = np.array([s.length for s in segments])  # (s,)
+    stiffness = np.array([[s.GI_x, s.EI_y, s.EI_z] for s in segments])
+    stations = np.stack([starts, 0.5 * (starts + ends), ends], axis=1)  # (s, 3, 3)
     # local moment components at each station for each load case: a_k . (arm x f)
-    moments = np.einsum("nskj,nstjl,nlc->nstkc", axes, skew(arms), forces)  # (n, s, st, 3, c)
-    weights = lengths[:, :, None] * np.array([1.0, 4.0, 1.0]) / 6.0  # (n, s, st)
-    scaled = moments * (weights[..., None, None] / stiffness[:, :, None, :, None])
-    total = np.einsum("nstkc,nstkd->cd", scaled, moments)
-    axial_flex = np.array(
-        [[0.0 if s.EA is None else 1.0 / s.EA for s in legs] for legs in segments]
-    )
-    axial = (
-        np.einsum("nsj,njc->nsc", axes[:, :, 0], forces) * np.sqrt(axial_flex * lengths)[..., None]
-    )
-    total += np.einsum("nsc,nsd->cd", axial, axial)
-    for leg, f_leg in zip(structure.legs, forces, strict=True):  # terrain springs
-        if leg.terrain is not None:
-            local = leg.contact_rotation.T @ f_leg
-            springs = np.array([leg.terrain.k_t, leg.terrain.k_t, leg.terrain.k_n])
-            total += (local / springs[:, None]).T @ local
+    moments = np.einsum("skj,stjl,lc->stkc", axes, skew(foot_point - stations), forces)
+    weights = lengths[:, None] * np.array([1.0, 4.0, 1.0]) / 6.0  # (s, st)
+    scaled = moments * (weights[..., None, None] / stiffness[:, None, :, None])
+    total = np.einsum("stkc,stkd->cd", scaled, moments)
+    axial_flex = np.array([0.0 if s.EA is None else 1.0 / s.EA for s in segments])
+    axial = (axes[:, 0] @ forces) * np.sqrt(axial_flex * lengths)[:, None]  # (s, c)
+    total += axial.T @ axial
+    if leg.terrain is not None:  # terrain springs
+        local = leg.contact_rotation.T @ forces
+        springs = np.array([leg.terrain.k_t, leg.terrain.k_t, leg.terrain.k_n])
+        total += (local / springs[:, None]).T @ local
     return total
 
 
