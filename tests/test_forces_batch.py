@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from legforce import ExternalLoad, load_terrain, place
-from legforce.forces import contact_set, stance_load
+from legforce.forces import contact_set, solve, stance_load
 from legforce.forces.batch import (
     compliance_world,
     flexibility_batch,
@@ -75,3 +75,6 @@ def test_flexibility_many_from_placements(quadruped):
     for placement, f in zip(placements, forces, strict=True):
         load = stance_load(placement)
         np.testing.assert_allclose(f.sum(axis=0), -load.force, atol=1e-9 * load.weight_N)
+        # not only admissible: the flexibility forces of each stance
+        reference = solve(placement, "flexibility").forces_world
+        np.testing.assert_allclose(f, reference, rtol=0, atol=1e-9 * load.weight_N)

@@ -19,9 +19,10 @@ def test_tripod_on_flat_ground_keeps_a_positive_margin(hexapod):
     )
     assert len(instants) == 48
     supports = {i.support for i in instants}
-    assert supports == {("LF", "RM", "LH"), ("RF", "LM", "RH")} or all(
-        len(s) == 3 for s in supports
-    )
+    assert {frozenset(s) for s in supports} == {
+        frozenset({"LF", "RM", "LH"}),
+        frozenset({"RF", "LM", "RH"}),
+    }  # exactly the two alternating tripods
     for instant in instants:
         assert not instant.flags, instant.flags
         assert instant.ssm > 0

@@ -20,11 +20,11 @@ from legforce.errors import InputError
 from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
 from legforce.structure import StanceStructure, skew
+from legforce.vec import cross3
 
 __all__ = [
     "FlexibilityBatch",
     "StanceArrays",
-    "compliance_batch",
     "compliance_world",
     "equilibrium_batch",
     "flexibility_batch",
@@ -130,13 +130,6 @@ def _soa(vectors: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.transpose(vectors, (3, 2, 0, 1)))
 
 
-def _cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross product of component-major vectors (3, ...)."""
-    return np.array(
-        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-    )
-
-
 _PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
 
@@ -159,17 +152,17 @@ def compliance_world(arrays: StanceArrays) -> np.ndarray:
     L = np.sqrt(axis_vector[0] ** 2 + axis_vector[1] ** 2 + axis_vector[2] ** 2)  # (s, N, n)
     x = axis_vector / L
     y = _soa(arrays.y_axes)
-    z = _cross3(x, y)
+    z = cross3(x, y)
     foot = np.transpose(arrays.foot_points, (2, 0, 1))[:, None]  # (3, 1, N, n)
     arm = foot - start
     flex = np.transpose(arrays.flexibility, (1, 0, 2))[:, None]  # (s, 1, n, 3)
     sqrt_L = np.sqrt(L)
     # Cholesky of [[L, L^2/2], [L^2/2, L^3/3]]: [[sqrt L, 0], [sqrt(L) L/2, L sqrt(L/12)]]
     tail = L * np.sqrt(L / 12.0)
-    vectors = [np.sqrt(flex[..., 0]) * sqrt_L * _cross3(x, arm)]
+    vectors = [np.sqrt(flex[..., 0]) * sqrt_L * cross3(x, arm)]
     for axis, other, sign, k in ((y, z, 1.0, 1), (z, y, -1.0, 2)):
         scale = np.sqrt(flex[..., k])
-        u0 = _cross3(axis, arm)
+        u0 = cross3(axis, arm)
         vectors.append(scale * sqrt_L * (u0 + sign * 0.5 * L * other))
         vectors.append(scale * sign * tail * other)
     vectors.append(np.sqrt(np.transpose(arrays.axial)[:, None] * L) * x)
@@ -178,13 +171,6 @@ def compliance_world(arrays: StanceArrays) -> np.ndarray:
     for i, j in _PAIRS:
         out[:, :, i, j] = out[:, :, j, i] = np.einsum("k...,k...->...", stacked[i], stacked[j])
     return out
-
-
-def compliance_batch(arrays: StanceArrays) -> np.ndarray:
-    """(N, n, 3, 3) foot compliances in contact-frame components [m/N] (Mohr integrals)."""
-    R = arrays.rotations
-    contact = np.swapaxes(R, -1, -2) @ compliance_world(arrays) @ R
-    return contact + arrays.terrain[None, :, :, None] * np.eye(3)
 
 
 def _terrain_world(arrays: StanceArrays) -> np.ndarray:

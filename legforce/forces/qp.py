@@ -27,10 +27,6 @@ from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
 from legforce.forces.qp_buffers import Workspace, workspace
 
-#: the public einsum (numpy's private ``c_einsum`` would save about 1 us a call, not worth
-#: depending on numpy internals)
-_einsum = np.einsum
-
 __all__ = ["CONES", "OBJECTIVES", "QpOptions", "TorqueLimits", "installed_solvers", "solve_qp"]
 
 CONES = ("inner", "outer", "exact")
@@ -151,8 +147,7 @@ def _fill_constraints(
         contacts.mu,
         shrink * cone_scale,
     )
-    if ws.bounds_key != (weight, options.normal_min_N, options.normal_max_N):
-        ws.write_normal_bounds(weight, options.normal_min_N, options.normal_max_N)
+    ws.write_normal_bounds(weight, options.normal_min_N, options.normal_max_N)
     if ws.m_t:
         _fill_torque_rows(ws, contacts, options.torque_limits, weight)  # type: ignore[arg-type]
 
@@ -291,7 +286,7 @@ def _solve_polyhedral(
         return None
     x *= weight  # a fresh array of ours: scaled in place
     # contacts.to_world, the same einsum
-    return _einsum("nij,nj->ni", contacts.rotations, x.reshape(-1, 3))
+    return contacts.to_world(x.reshape(-1, 3))
 
 
 def _solve_exact(

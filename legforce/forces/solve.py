@@ -65,9 +65,10 @@ def _external_torque(placement: Placement, load: ExternalLoad | None) -> np.ndar
 
 
 def torque_limits(
-    placement: Placement, contacts: ContactSet, load: ExternalLoad | None = None
+    placement: Placement, contacts: ContactSet, external: np.ndarray | None = None
 ) -> TorqueLimits:
-    """Joint-torque limits of the support legs, linear in the foot forces (for the QP)."""
+    """Joint-torque limits of the support legs, linear in the foot forces (for the QP);
+    ``external`` is the (nv,) ``J_e^T w_e`` of an external load, if any."""
     import pinocchio as pin
 
     robot = placement.robot
@@ -87,7 +88,7 @@ def torque_limits(
         (),
         np.zeros((0, 3)),
         placement.surface.gravity,
-        _external_torque(placement, load),
+        external,
     )
     names = tuple(n for n in robot.joint_names if n in robot.effort_limits)
     rows = [model.joints[model.getJointId(n)].idx_v for n in names]
@@ -145,6 +146,7 @@ def solve(
     )
     if needs_structure and structure is None:
         structure = build_structure(placement, terrain_compliance)
+    external = _external_torque(placement, load)
     if method == "qp":
         qp = qp or QpOptions()
         if qp.objective == "closest" and qp.reference_forces is None:
@@ -152,7 +154,7 @@ def solve(
             qp = QpOptions(**{**qp.__dict__, "reference_forces": reference})
         if limit_torques:
             qp = QpOptions(
-                **{**qp.__dict__, "torque_limits": torque_limits(placement, contacts, load)}
+                **{**qp.__dict__, "torque_limits": torque_limits(placement, contacts, external)}
             )
     forces, diagnostics = solve_contacts(contacts, applied, structure, method, redundants, qp)
     tau = joint_torques(
@@ -161,7 +163,7 @@ def solve(
         contacts.names,
         forces,
         placement.surface.gravity,
-        _external_torque(placement, load),
+        external,
     )
     names = placement.robot.joint_names
     torques = {
