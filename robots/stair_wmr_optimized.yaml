@@ -15,8 +15,10 @@
 #      (781 designs, 455 s on 2 cores while other jobs ran; OF2 includes state 3-1, and the
 #      compromise is chosen among the designs whose four margins are >= 0). This file is that
 #      compromise, full precision.
-# Verified by tests/test_wmr_climb.py: the whole climb of the 150 mm riser (3 R) succeeds with
-# OF1..OF4 = 9.93, 2.33, 15.80, 43.81 N, and legforce wmr max-step gives 3.00 R.
+# The run reported OF1..OF4 = 9.93, 2.33, 15.80, 43.81 N. Since then the climb's domain check
+# keeps wheel contacts off the nosing arcs and places each state's domain ends between grid
+# points; with that, tests/test_wmr_climb.py verifies: the whole climb of the 150 mm riser (3 R)
+# succeeds with OF1..OF4 = 9.93, 2.33, 16.27, 41.82 N, and legforce wmr max-step gives 3.00 R.
 kind: stair_wmr
 name: stair_wmr_optimized
 description: 'Optimised linkage: climbs the 150 mm test riser (3 wheel radii).'

@@ -108,6 +108,8 @@ def test_optimized_design_climbs_three_wheel_radii(stair_profile):
     assert scans["3-1"].reached and scans["3-1"].min_margin > 0  # the pin-limit pose holds
     assert stair_profile.riser_height_m / optimized.R == pytest.approx(3.0)
     assert min(result.objectives) > 0
+    # the figures quoted in robots/stair_wmr_optimized.yaml and the README
+    assert result.objectives == pytest.approx((9.932, 2.332, 16.274, 41.823), abs=5e-3)
     height, best = max_step(optimized, stair_profile, tol_m=2e-3)
     assert height / optimized.R >= 3.0 - 1e-9 and best.climbs
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from legforce.wmr.design import wmr_pose
-from legforce.wmr.kinematics import STATES, contact_gap, sweep
+from legforce.wmr.kinematics import STATES, contact_gap, solve_configuration, sweep
 
 
 def theta2_closed_form(wmr_design, K):
@@ -66,13 +65,25 @@ def test_state3_matches_eq_29(wmr_design, stair_profile):
         assert pose.A[1] - pose.C[1] == pytest.approx(H, abs=1e-12)
 
 
-def test_eq_23_link_angle_at_the_step_edge(wmr_design):
-    """theta1_max = asin((H_s - R) / L12): wheel 1's axle reaches the edge height H_s."""
-    for height in (0.10, 0.15, 3 * wmr_design.R):
-        theta1 = np.arcsin((height - wmr_design.R) / wmr_design.L[12])
-        pose = wmr_pose(wmr_design, theta1, 0.0, 0.0, 0.0, np.array([0.0, wmr_design.R]))
-        # with wheels 2 on the floor (y_B = R) the axle of wheel 1 stands H_s - R above it
-        assert pose.A[1] - pose.B[1] == pytest.approx(height - wmr_design.R, abs=1e-12)
+def test_eq_23_link_angle_at_the_step_edge(wmr_design, stair_profile):
+    """theta_max of eq. (23): at theta1_max = asin((H - R) / L12) the solved state-1 pose has
+    wheel 1's axle at the step-edge height H (wheels 2 and 3 on the floor), and theta_max is
+    theta1_max minus that pose's theta_b."""
+    from dataclasses import replace
+
+    from legforce.wmr.evaluate import theta_max_eq23
+
+    design = wmr_design.replace(L3=0.095)
+    for height in (0.12, 0.15, 3 * design.R):
+        profile = replace(stair_profile, riser_height_m=height)
+        theta1_max = float(np.arcsin((height - design.R) / design.L[12]))
+        pose = solve_configuration(design, profile, STATES["1"], theta1_max, check_domain=False)
+        assert pose.A[1] == pytest.approx(height, abs=1e-10)
+        assert pose.B[1] == pytest.approx(design.R, abs=1e-10)
+        assert pose.C[1] == pytest.approx(design.R, abs=1e-10)
+        assert theta_max_eq23(design, profile) == pytest.approx(
+            theta1_max - pose.theta_b, abs=1e-12
+        )
 
 
 def test_no_configuration_on_the_other_assembly_branch(stair_profile):

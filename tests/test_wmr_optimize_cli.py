@@ -52,9 +52,9 @@ def test_optimize_writes_a_pareto_front_and_is_reproducible(tmp_path, capsys):
         assert not np.any(np.all(others >= row, axis=1) & np.any(others > row, axis=1))
     second = run(tmp_path, capsys, "b", seed=3)
     assert json.loads((second / "pareto.json").read_text())["pareto"] == doc["pareto"]
-    if "compromise" in doc:
-        assert (first / "compromise.yaml").is_file() and (first / "compromise_climb.png").is_file()
-        _, out, _ = run_cli(
-            capsys, "wmr", "climb", str(first / "compromise.yaml"), "--stair", "stairs", "--json"
-        )
-        assert json.loads(out)["climbs"] == doc["compromise"]["climb"]["climbs"]
+    assert "compromise" in doc  # a front exists, so a compromise does
+    assert (first / "compromise.yaml").is_file() and (first / "compromise_climb.png").is_file()
+    _, out, _ = run_cli(
+        capsys, "wmr", "climb", str(first / "compromise.yaml"), "--stair", "stairs", "--json"
+    )
+    assert json.loads(out)["climbs"] == doc["compromise"]["climb"]["climbs"]

@@ -35,11 +35,12 @@ import numpy as np
 
 from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
-from legforce.wmr.design import WmrDesign
+from legforce.wmr.design import WmrDesign, WmrPose
 from legforce.wmr.kinematics import (
     PROGRESS_GRID_DEG,
     STATES,
     StateSpec,
+    pose_variables,
     solve_configuration,
     solve_point_state,
     state_guess,
@@ -148,25 +149,11 @@ def scan_state(
     configuration of a state without a progress variable)."""
     if state.progress is None:
         return _scan_point_state(design, profile, state)
+    poses = _domain_poses(design, profile, state, np.radians(grid_deg))
     forces: list[StateForces] = []
     failures: list[str] = []
     kinds: set[str] = set()
-    guess = state_guess(design, profile, state)
-    for value in np.radians(grid_deg):
-        try:
-            pose = solve_configuration(design, profile, state, float(value), guess)
-        except InputError:
-            if forces:
-                break  # end of the connected domain
-            continue
-        guess = np.array([*pose.C, pose.theta1, pose.theta2, pose.theta3, pose.theta_b])
-        over_limit = pose.theta1 - pose.theta_b > design.theta_max + 1e-12
-        if over_limit and state.name != "1" and not state.pin_at_limit:
-            # beyond the limit the pin holds link 1: that configuration belongs to a pin-limit
-            # state (3-1, 7), not to this free-pin state; it bounds the domain
-            if forces:
-                break
-            continue
+    for pose in poses:
         result = state_forces(design, pose, state)
         forces.append(result)
         for kind, message in _checks(design, state, result):
@@ -176,6 +163,71 @@ def scan_state(
     if not forces:
         failures.append(f"state {state.name}: the linkage never assembles with its contacts")
     return StateScan(state.name, tuple(forces), tuple(failures))
+
+
+#: bisection steps that place each end of a state's domain between two grid points
+#: (2 deg / 2**6 = 0.03 deg)
+DOMAIN_END_STEPS = 6
+
+
+def _in_domain(
+    design: WmrDesign, profile: StairProfile, state: StateSpec, value: float, guess: np.ndarray
+) -> WmrPose | None:
+    """The state's pose at ``value`` [rad] of its progress variable, or None outside its domain
+    (no assembly, a contact off its face, or, for a free-pin state other than 1, the pin beyond
+    its limit: that configuration belongs to a pin-limit state such as 3-1 or 7)."""
+    try:
+        pose = solve_configuration(design, profile, state, value, guess)
+    except InputError:
+        return None
+    over_limit = pose.theta1 - pose.theta_b > design.theta_max + 1e-12
+    if over_limit and state.name != "1" and not state.pin_at_limit:
+        return None
+    return pose
+
+
+def _domain_poses(
+    design: WmrDesign, profile: StairProfile, state: StateSpec, values: np.ndarray
+) -> list[WmrPose]:
+    """Poses over the first connected run of ``values`` inside the domain (by continuation),
+    with each end of the run moved by bisection to the domain's edge between grid points."""
+    guess, run, before, after = state_guess(design, profile, state), [], None, None
+    for k, value in enumerate(values):
+        pose = _in_domain(design, profile, state, float(value), guess)
+        if pose is None:
+            if run:
+                after = float(value)
+                break
+            continue
+        if not run and k > 0:
+            before = float(values[k - 1])
+        guess = pose_variables(pose)
+        run.append(pose)
+    if not run:
+        return []
+    if before is not None:
+        run.insert(0, _domain_edge(design, profile, state, run[0], before))
+    if after is not None:
+        run.append(_domain_edge(design, profile, state, run[-1], after))
+    return run
+
+
+def _domain_edge(
+    design: WmrDesign, profile: StairProfile, state: StateSpec, inside: WmrPose, outside: float
+) -> WmrPose:
+    """The pose nearest the domain's edge between ``inside`` and the progress value ``outside``
+    [rad] that is out of it."""
+    name = state.progress
+    assert name is not None
+    good, bad = inside, outside
+    for _ in range(DOMAIN_END_STEPS):
+        mid = 0.5 * (getattr(good, name) + bad)
+        pose = _in_domain(design, profile, state, mid, pose_variables(good))
+        if pose is None:
+            bad = mid
+        else:
+            good = pose
+    return good
 
 
 def _scan_point_state(design: WmrDesign, profile: StairProfile, state: StateSpec) -> StateScan:

@@ -54,7 +54,7 @@ def theta_max_eq23(design: WmrDesign, profile: StairProfile) -> float:
             f"eq. (23): (H - R) / L12 = {ratio:.3g}: wheel 1 cannot reach the step edge"
         )
     theta1_max = float(np.arcsin(ratio))
-    pose = solve_configuration(design, profile, STATES["1"], theta1_max)
+    pose = solve_configuration(design, profile, STATES["1"], theta1_max, check_domain=False)
     return theta1_max - pose.theta_b
 
 

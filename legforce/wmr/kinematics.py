@@ -26,6 +26,7 @@ __all__ = [
     "ContactSpec",
     "StateSpec",
     "check_stair",
+    "pose_variables",
     "solve_configuration",
     "solve_point_state",
     "sweep",
@@ -223,7 +224,8 @@ def rest_guess(design: WmrDesign, profile: StairProfile) -> np.ndarray:
     return np.array([profile.riser_s(0) - R - L[11], R, 0.0, 0.0, theta3, 0.0])
 
 
-def _variables(pose: WmrPose) -> np.ndarray:
+def pose_variables(pose: WmrPose) -> np.ndarray:
+    """The six variables ``x_C, y_C, theta1, theta2, theta3, theta_b`` of a pose (a guess)."""
     return np.array([*pose.C, pose.theta1, pose.theta2, pose.theta3, pose.theta_b])
 
 
@@ -233,6 +235,7 @@ def solve_configuration(
     state: StateSpec,
     progress: float | None,
     guess: np.ndarray | None = None,
+    check_domain: bool = True,
 ) -> WmrPose:
     """The pose of ``state`` at the value ``progress`` of its progress variable (``theta1`` for
     states 1 and 3-2, ``theta2`` for 7 and 10) [rad].
@@ -240,7 +243,9 @@ def solve_configuration(
     The other five of ``x_C, y_C, theta1, theta2, theta3, theta_b`` solve the loop closure, the
     state's contacts and, where the state has it, the pin limit ``theta1 - theta_b = theta_max``.
     ``guess`` holds all six variables. A state without a progress variable (3-1) ignores
-    ``progress`` and solves all six; :func:`solve_point_state` finds its guess.
+    ``progress`` and solves all six; :func:`solve_point_state` finds its guess. Without
+    ``check_domain`` the pose is the geometric solution even where a contact is off its face's
+    flat part (eq. 23 places wheel 1's axle at the very step edge).
 
     Raises
     ------
@@ -264,7 +269,8 @@ def solve_configuration(
             f"contacts (residual {np.max(np.abs(residual)):.3g} m)"
         )
     pose = _pose(_all_variables(solution.x, progress, state), design)
-    _check_domain(pose, state, profile, design, progress)
+    if check_domain:
+        _check_domain(pose, state, profile, design, progress)
     return pose
 
 
@@ -301,7 +307,7 @@ def solve_point_state(
             if previous is not None:
                 break
             continue
-        guess = _variables(pose)
+        guess = pose_variables(pose)
         over = pose.theta1 - pose.theta_b - design.theta_max
         if previous is not None and np.sign(over) != np.sign(previous[1]):
             # start from the side inside the limit, interpolated towards the crossing
@@ -377,16 +383,12 @@ def _check_domain(
         touching.add(contact.wheel)
         if contact.face == "tread" and contact.index < 0:
             continue  # whichever tread is under the wheel
-        if contact.face == "tread":
-            start = -np.inf if contact.index == 0 else profile.riser_s(contact.index - 1)
-            end = profile.riser_s(contact.index) if contact.index < profile.steps else np.inf
+        if contact.face == "tread":  # the flat part of the face (nosing arcs excluded)
+            start, end = (point[0] for point in profile.tread(contact.index))
             if not (start - _DOMAIN_TOL_M <= axle[0] <= end + _DOMAIN_TOL_M):
                 raise InputError(f"{where}: wheel {contact.wheel} leaves tread {contact.index}")
         else:
-            low, high = (
-                contact.index * profile.riser_height_m,
-                (contact.index + 1) * profile.riser_height_m,
-            )
+            low, high = (point[1] for point in profile.riser(contact.index))
             if not (low - _DOMAIN_TOL_M <= axle[1] <= high + _DOMAIN_TOL_M):
                 raise InputError(
                     f"{where}: wheel {contact.wheel} would touch riser {contact.index} "
@@ -412,6 +414,6 @@ def sweep(
     poses, guess = [], None
     for value in progress_values:
         pose = solve_configuration(design, profile, state, float(value), guess)
-        guess = _variables(pose)
+        guess = pose_variables(pose)
         poses.append(pose)
     return poses
