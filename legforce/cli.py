@@ -26,6 +26,8 @@ __all__ = ["main"]
 log = logging.getLogger("legforce")
 
 _METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
+_CONES = ("inner", "outer", "exact")
+_OBJECTIVES = ("min-force", "min-friction", "closest")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -423,7 +425,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     from legforce.io import to_json, write_atomic
     from legforce.wmr.climb import climb
     from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
-    from legforce.wmr.optimize import optimize, terminal_progress
+    from legforce.wmr.optimize import optimize
     from legforce.wmr.plots import plot_pareto, plot_pose_strip
 
     base, profile = _wmr_inputs(args)
@@ -651,14 +653,14 @@ def _parser() -> argparse.ArgumentParser:
     forces.add_argument("--solver", default="osqp", help="QP backend (default osqp)")
     forces.add_argument(
         "--cone",
-        choices=["inner", "outer", "exact"],
+        choices=list(_CONES),
         default="inner",
         help="friction cone of the QP: inner (conservative) or outer pyramid, or exact",
     )
     forces.add_argument("--facets", type=int, default=8, help="facets of the friction pyramid")
     forces.add_argument(
         "--objective",
-        choices=["min-force", "min-friction", "closest"],
+        choices=list(_OBJECTIVES),
         default="min-force",
         help="QP objective",
     )

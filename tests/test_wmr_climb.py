@@ -46,6 +46,7 @@ def test_pin_limit_is_checked(wmr_design, stair_profile):
         tight.replace(L3=0.095), stair_profile, STATES["1"], np.arange(0.0, 40.0, 2.0)
     )
     assert any("exceeds theta_max = 5.00 deg (sticking)" in f for f in scan.failures)
+    assert len(scan.failure_kinds) == len(scan.failures) and "sticking" in scan.failure_kinds
 
 
 def test_max_step_bisection_finds_the_limit(wmr_design, stair_profile, monkeypatch):

@@ -25,13 +25,9 @@ import pytest
 from scipy.spatial import ConvexHull
 
 from legforce.errors import InputError
-from legforce.wmr.optimize import (
-    Evaluation,
-    optimize,
-    pareto_mask,
-    terminal_progress,
-    weight_vectors,
-)
+from legforce.progress import terminal_progress
+from legforce.wmr.optimize import Evaluation, optimize
+from legforce.wmr.pareto import pareto_mask, weight_vectors
 
 SCHAFFER_BOUNDS = {"x": (-5.0, 5.0)}
 SCHAFFER_HV = 40.0 / 3.0

@@ -72,6 +72,7 @@ class StateScan:
     forces: tuple[StateForces, ...]
     failures: tuple[str, ...]
     skipped: str | None = None  # why a state that need not occur did not
+    failure_kinds: tuple[str, ...] = ()  # of each failure: slip, lift-off <wheel>, sticking, ...
 
     @property
     def reached(self) -> bool:
@@ -152,17 +153,18 @@ def scan_state(
     poses = _domain_poses(design, profile, state, np.radians(grid_deg))
     forces: list[StateForces] = []
     failures: list[str] = []
-    kinds: set[str] = set()
+    kinds: list[str] = []
     for pose in poses:
         result = state_forces(design, pose, state)
         forces.append(result)
         for kind, message in _checks(design, state, result):
             if kind not in kinds:  # the first of each kind: where the state first fails
-                kinds.add(kind)
+                kinds.append(kind)
                 failures.append(message)
     if not forces:
+        kinds.append("unreached")
         failures.append(f"state {state.name}: the linkage never assembles with its contacts")
-    return StateScan(state.name, tuple(forces), tuple(failures))
+    return StateScan(state.name, tuple(forces), tuple(failures), failure_kinds=tuple(kinds))
 
 
 #: bisection steps that place each end of a state's domain between two grid points
@@ -236,8 +238,13 @@ def _scan_point_state(design: WmrDesign, profile: StairProfile, state: StateSpec
     except InputError as exc:
         return StateScan(state.name, (), (), skipped=str(exc))
     result = state_forces(design, pose, state)
-    failures = tuple(message for _, message in _checks(design, state, result))
-    return StateScan(state.name, (result,), failures)
+    checks = _checks(design, state, result)
+    return StateScan(
+        state.name,
+        (result,),
+        tuple(message for _, message in checks),
+        failure_kinds=tuple(kind for kind, _ in checks),
+    )
 
 
 @dataclass(frozen=True)

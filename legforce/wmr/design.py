@@ -157,11 +157,6 @@ class WmrPose:
         """(2,) ``R(link 2) - R(link 3)`` [m]: zero when the four-bar closes."""
         return self.R - self.R_from_link3
 
-    def to_dict(self) -> dict[str, object]:
-        return {
-            k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in self.__dict__.items()
-        }
-
 
 def wmr_pose(
     design: WmrDesign, theta1: float, theta2: float, theta3: float, theta_b: float, C: np.ndarray

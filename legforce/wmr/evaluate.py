@@ -73,7 +73,7 @@ def evaluate_design(x: dict[str, float], base: WmrDesign, profile: StairProfile)
         return Evaluation((np.nan,) * 4, violation=10.0, info={"failure": str(exc)})
     result = climb(design, profile)
     unreached = sum(not scan.reached and scan.skipped is None for scan in result.scans)
-    sticking = sum("sticking" in f for scan in result.scans for f in scan.failures)
+    sticking = sum(kind == "sticking" for scan in result.scans for kind in scan.failure_kinds)
     lift = (
         sum(
             max(0.0, -min(normal for _, normal in f.contact.values()))

@@ -52,7 +52,7 @@ from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
 from legforce.errors import InputError
-from legforce.progress import Progress, no_progress, terminal_progress
+from legforce.progress import Progress, no_progress
 from legforce.wmr.pareto import pareto_mask, weight_vectors
 
 __all__ = [
@@ -61,9 +61,6 @@ __all__ = [
     "OptimizationResult",
     "ParetoPoint",
     "optimize",
-    "pareto_mask",
-    "terminal_progress",
-    "weight_vectors",
 ]
 
 logger = logging.getLogger(__name__)
@@ -350,7 +347,8 @@ def optimize(
         Evaluates the populations through ``executor.map``. Default: a
         :class:`~concurrent.futures.ProcessPoolExecutor` created and shut down here.
     progress
-        ``progress(done, total)`` after each batch of evaluations; see :func:`terminal_progress`.
+        ``progress(done, total)`` after each batch of evaluations; see
+        :func:`legforce.progress.terminal_progress`.
     start_design
         A design to evaluate with the initial sample (e.g. the base design), so that the result
         is never worse than it: it joins the archive and, when feasible, the Pareto front.
