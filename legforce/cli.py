@@ -314,11 +314,12 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
     if args.plot:
         from legforce.wmr.plots import plot_forces
 
-        plot_forces(rows, args.plot, design)
+        plot_forces(rows, args.plot, design, state.progress or "theta1")
     if args.json or args.output:
         _emit(to_json(rows), args.output)
     else:
-        header = f"{'theta1':>7} " + " ".join(
+        progress = state.progress or "theta1"
+        header = f"{progress:>7} " + " ".join(
             f"{k:>8}" for k in ("F_W1", "N_W1", "F_W2", "N_W2", "F_W3", "N_W3", "margin")
         )
         lines = [f"state {args.state}, design {design.name}, mu {design.mu:g}", header]
@@ -327,7 +328,7 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
                 f"{row.get(k, float('nan')):>8.3f}"
                 for k in ("F_W1", "N_W1", "F_W2", "N_W2", "F_W3", "N_W3", "margin")
             )
-            lines.append(f"{np.degrees(row['theta1']):>7.2f} {values}")
+            lines.append(f"{np.degrees(row[progress]):>7.2f} {values}")
         sys.stdout.write("\n".join(lines) + "\n")
     return 0
 

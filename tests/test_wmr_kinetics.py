@@ -127,3 +127,15 @@ def test_bad_design_value(tmp_path):
         "wmr", "forces", str(bad), "--stair", "stairs", "--state", "1", "--theta1", "0:10:5"
     )
     assert result.returncode == 2 and f"{bad}: mu: must be greater than 0" in result.stderr
+
+
+def test_table_of_a_theta2_state_is_by_theta2(capsys):
+    """States 7 and 10 progress in theta2: the table's first column is theta2, as in the JSON."""
+    args = ("wmr", "forces", "stair_wmr_optimized", "--stair", "stairs", "--state", "7")
+    code, out, err = run_cli(capsys, *args, "--theta1", "10:16:3")
+    assert code == 0, err
+    header, *lines = out.splitlines()[1:]
+    assert header.split()[0] == "theta2"
+    code, out, _ = run_cli(capsys, *args, "--theta1", "10:16:3", "--json")
+    expected = [np.degrees(r["theta2"]) for r in json.loads(out)]
+    assert [float(line.split()[0]) for line in lines] == pytest.approx(expected, abs=5e-3)

@@ -1,4 +1,5 @@
-"""Plots of the stair WMR's forces against theta1 (like the seed's Figs. 7 and 8)."""
+"""Plots of the stair WMR: forces against the progress angle (like the seed's Figs. 7 and 8),
+poses over the climb, the Pareto front."""
 
 from __future__ import annotations
 
@@ -12,28 +13,31 @@ from legforce.wmr.design import WmrDesign
 __all__ = ["plot_forces", "plot_pareto", "plot_pose_strip"]
 
 
-def plot_forces(rows: list[dict[str, object]], path: str | Path, design: WmrDesign) -> None:
-    """Wheel forces and the friction margin against theta1, written atomically as PNG."""
+def plot_forces(
+    rows: list[dict[str, object]], path: str | Path, design: WmrDesign, progress: str = "theta1"
+) -> None:
+    """Wheel forces and the friction margin against the state's progress variable
+    (``theta1``, or ``theta2`` for states 7 and 10), written atomically as PNG."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    theta = np.degrees([float(r["theta1"]) for r in rows])  # type: ignore[arg-type]
+    theta = np.degrees([float(r[progress]) for r in rows])  # type: ignore[arg-type]
     fig, (forces_ax, margin_ax) = plt.subplots(1, 2, figsize=(11, 4))
     for key in ("F_W1", "N_W1", "F_W2", "N_W2", "F_W3", "N_W3"):
         if key in rows[0]:
             forces_ax.plot(
                 theta, [r[key] for r in rows], label=key, ls="-" if key[0] == "N" else "--"
             )
-    forces_ax.set_xlabel("theta1 [deg]")
+    forces_ax.set_xlabel(f"{progress} [deg]")
     forces_ax.set_ylabel("force [N]")
     forces_ax.set_title(f"state {rows[0]['state']}: wheel forces ({design.name})")
     forces_ax.legend(fontsize=8)
     forces_ax.grid(alpha=0.3)
     margin_ax.plot(theta, [r["margin"] for r in rows], color="k")
     margin_ax.axhline(0.0, color="tab:red", lw=1)
-    margin_ax.set_xlabel("theta1 [deg]")
+    margin_ax.set_xlabel(f"{progress} [deg]")
     margin_ax.set_ylabel("mu N - F [N]")
     margin_ax.set_title("friction margin of the wheel whose friction is not at its limit")
     margin_ax.grid(alpha=0.3)
