@@ -101,19 +101,11 @@ def tilt_history(
 
 
 def _axis_inertia(placement: Placement, axis: np.ndarray) -> float:
-    """Inertia of the whole robot about the line through its centre of mass along ``axis``."""
+    """Inertia of the whole robot about the line through its centre of mass along ``axis``:
+    Pinocchio's centroidal composite inertia (``ccrba``: about the centre of mass, world axes)."""
     model, data = placement.robot.model, placement.robot.model.createData()
-    pin.forwardKinematics(model, data, placement.q)
-    com = placement.robot.center_of_mass(placement.q)
-    total = np.zeros((3, 3))
-    for j in range(1, model.njoints):
-        inertia = model.inertias[j]
-        if inertia.mass <= 0:
-            continue
-        R, p = data.oMi[j].rotation, data.oMi[j].translation
-        c = p + R @ inertia.lever - com
-        total += R @ inertia.inertia @ R.T + inertia.mass * (c.dot(c) * np.eye(3) - np.outer(c, c))
-    return float(axis @ total @ axis)
+    pin.ccrba(model, data, placement.q, np.zeros(model.nv))
+    return float(axis @ data.Ig.inertia @ axis)
 
 
 def overturn(

@@ -69,3 +69,30 @@ def test_cli_overturn_json(capsys):
     assert code == 0, err
     doc = json.loads(out)
     assert doc["axis_feet"] == ["RF", "LH"] and doc["min_speed"] > 0 and doc["energy_drift"] <= 1e-8
+
+
+def test_axis_inertia_is_the_sum_of_the_bodies_about_the_centre_of_mass(quadruped):
+    """Pinocchio's centroidal inertia about an axis through G equals the bodies' inertias moved
+    there by the parallel-axis theorem, summed (written out here), with a turned base."""
+    import dataclasses
+
+    import pinocchio as pin
+
+    from legforce import load_terrain, place
+    from legforce.overturn import _axis_inertia
+
+    placement = place(quadruped, load_terrain("flat"))
+    q = placement.q.copy()
+    q[3:7] = pin.Quaternion(pin.exp3(np.array([0.3, -0.5, 0.9]))).coeffs()
+    turned = dataclasses.replace(placement, q=q)
+    model, data = quadruped.model, quadruped.model.createData()
+    pin.forwardKinematics(model, data, q)
+    com = quadruped.center_of_mass(q)
+    total = np.zeros((3, 3))
+    for j in range(1, model.njoints):
+        body = model.inertias[j]
+        R, p = data.oMi[j].rotation, data.oMi[j].translation
+        c = p + R @ body.lever - com
+        total += R @ body.inertia @ R.T + body.mass * (c @ c * np.eye(3) - np.outer(c, c))
+    axis = np.array([0.3, 0.8, 0.1]) / np.linalg.norm([0.3, 0.8, 0.1])
+    assert _axis_inertia(turned, axis) == pytest.approx(axis @ total @ axis, rel=1e-12)
