@@ -132,10 +132,10 @@ def analyse_batched(
     plan: GaitPlan,
     strict_reach: bool,
     progress: Progress,
-    chunk: int = CHUNK,
 ) -> list[GaitInstant]:
-    """Every instant of ``plan`` by the flexibility method, chunk by chunk (module docstring)."""
-    robot, n = model.robot, len(plan.times_s)
+    """Every instant of ``plan`` by the flexibility method, :data:`CHUNK` instants at a time
+    (module docstring)."""
+    robot, n, chunk = model.robot, len(plan.times_s), CHUNK
     instants: list[GaitInstant] = []
     last_q: np.ndarray | None = None  # configuration of the last placed instant
     alone = 0

@@ -238,7 +238,8 @@ def test_methods_the_batch_does_not_cover_take_the_one_instant_path(hexapod, one
 
 
 @pytest.mark.parametrize("batched", [True, False])
-def test_progress_reaches_the_total(hexapod, batched):
+def test_progress_reaches_the_total(hexapod, batched, monkeypatch):
+    monkeypatch.setattr(gait_batch, "CHUNK", 5)  # several chunks: progress more than once
     calls = []
     instants = analyse_gait(
         hexapod, load_terrain("flat"), "tripod", GaitParameters(instants=12),
@@ -246,7 +247,7 @@ def test_progress_reaches_the_total(hexapod, batched):
     )  # fmt: skip
     assert calls[-1] == (len(instants), len(instants))
     done = [d for d, _ in calls]
-    assert done == sorted(done) and len(set(done)) == len(done)
+    assert len(done) >= 3 and done == sorted(done) and len(set(done)) == len(done)
 
 
 class _Terminal(io.StringIO):
