@@ -164,13 +164,14 @@ def wmr_pose(
     """All points from the angles and the wheel-3 axle ``C`` (seed-math 1.2)."""
     L, R = design.L, design.R
     C = np.asarray(C, dtype=float)
-    Q = C + rot(theta2) @ [L[4], L[3] - R]
-    P = Q - rot(theta1) @ [L[4] + L[6] - L[11], L[3] + L[5] - R]
-    A = P + rot(theta1) @ [L[6], L[5]]
-    B = P + rot(theta1) @ [L[6] - L[12], L[5]]
-    R_point = C + rot(theta2) @ [L[8], L[7] - R]
-    S = P - rot(theta_b) @ [L[11] - L[6] - L[10], L[9] - L[5]]
-    G = S + rot(theta_b) @ [L[2] - L[10], L[1] + L[9] - R]
+    rot1, rot2, rot_b = rot(theta1), rot(theta2), rot(theta_b)
+    Q = C + rot2 @ [L[4], L[3] - R]
+    P = Q - rot1 @ [L[4] + L[6] - L[11], L[3] + L[5] - R]
+    A = P + rot1 @ [L[6], L[5]]
+    B = P + rot1 @ [L[6] - L[12], L[5]]
+    R_point = C + rot2 @ [L[8], L[7] - R]
+    S = P - rot_b @ [L[11] - L[6] - L[10], L[9] - L[5]]
+    G = S + rot_b @ [L[2] - L[10], L[1] + L[9] - R]
     R3 = S + design.link3_length * np.array([-np.sin(theta3), np.cos(theta3)])
     return WmrPose(theta1, theta2, theta3, theta_b, A, B, C, P, Q, R_point, S, G, R3)
 

@@ -198,9 +198,12 @@ def _pose(variables: np.ndarray, design: WmrDesign) -> WmrPose:
 
 
 def _all_variables(free: np.ndarray, given: float | None, state: StateSpec) -> np.ndarray:
+    """The six variables from the five free ones and the given progress value (all six free
+    for a state without a progress variable)."""
     if state.progress is None:
         return free
-    return np.insert(free, VARIABLES.index(state.progress), given)
+    index = VARIABLES.index(state.progress)
+    return np.concatenate((free[:index], (given,), free[index:]))
 
 
 def _residuals(
