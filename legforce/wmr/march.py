@@ -1,0 +1,955 @@
+"""The stair climb as a quasi-static march whose contact changes are found from the forces.
+
+The robot (seed 000's passive four-bar, :mod:`legforce.wmr.design`) has four degrees of freedom
+in the plane: ``q = (x_C, y_C, theta1, theta2, theta3, theta_b)`` less the two loop-closure
+equations. A *contact set* holds three constraints: wheel-face contacts (:mod:`legforce.wmr.faces`:
+treads, risers, nosing arcs) and, possibly, the pin stop ``theta1 - theta_b = theta_max``. The
+robot then has one degree of freedom, and the march drives it forward by the **progress
+variable** ``s = x_G``, the horizontal travel of the body's centre of gravity [m]. At every step
+the quasi-static forces of the set are solved (:mod:`legforce.wmr.contact_statics`) and the
+march watches, with continuous event functions:
+
+* every wheel against every face: a new contact when a gap would turn negative (no penetration);
+* a contact leaving its face's extent: it moves onto the neighbouring feature (riser -> nosing
+  arc -> tread), with the inclined normal of the arc in between;
+* lift-off: a normal force would turn negative;
+* the stop: it engages when ``theta1 - theta_b`` reaches ``theta_max`` and releases when its
+  moment would take the pulling sign (a one-sided stop only pushes, ``M <= 0``);
+* slip: the climbing wheel's margin ``mu N - F`` would turn negative (the seed's eq. (22)):
+  the climbing wheel spins and the robot stalls (a failure);
+* the motion folding back (``s`` cannot increase along the set's motion: the robot is stuck, the
+  sticking of the seed's Fig. 3).
+
+Events are located by regula falsi (Illinois) on the event function to :data:`EVENT_TOL_M` of
+``s``, keeping the side before the event, so that no reported pose penetrates a face. At an
+event the next set is chosen from the physics: among the subsets of the geometrically active
+constraints that leave one degree of freedom, the admissible ones carry the loads with every
+normal force >= 0 and the stop moment <= 0, and their forward motion separates every dropped
+constraint (its gap grows, or the pin leaves its stop). None admissible: the robot **jams**. With
+only two constraints left (after a lift-off or a stop release) the linkage swings under gravity
+at fixed ``s`` onto the next constraint (a *drop*, reported with its height; the impact is not
+modelled). The seed's states 1-11 are labels of the sets found (:func:`state_label`).
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from legforce.errors import InputError
+from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr.contact_statics import ContactForces, climbing_contact, solve_contact_forces
+from legforce.wmr.design import WmrDesign
+from legforce.wmr.faces import Face, StairFaces
+from legforce.wmr.linkage import POINTS, Linkage
+
+__all__ = [
+    "Climb",
+    "ClimbEvent",
+    "ClimbSample",
+    "Contact",
+    "march",
+    "state_label",
+]
+
+log = logging.getLogger(__name__)
+
+#: regula-falsi bracket on the progress variable at events [m]
+EVENT_TOL_M = 1e-9
+#: march step of the progress variable [m]
+STEP_M = 0.008
+#: Newton tolerance on the constraint residuals [m, rad]
+NEWTON_TOL = 1e-13
+#: the wheel-1 start distance before the first riser [m]
+APPROACH_M = 0.01
+#: a gap below this counts as a contact (geometric activity) [m]
+ACTIVE_GAP_M = 1e-9
+#: a normal force or stop moment within this fraction of the half weight counts as zero
+FORCE_ZERO_REL = 1e-9
+#: swing step of the pin angle while the linkage drops [rad]
+SWING_STEP_RAD = np.radians(0.5)
+#: lowest pin angle ``theta1 - theta_b`` searched in a drop [rad]
+SWING_LIMIT_RAD = np.radians(-120.0)
+#: at most this many events per step of the stair (a guard against cycling)
+MAX_EVENTS_PER_STEP = 80
+
+_AXLE = {1: 0, 2: 1, 3: 2}  # rows of A, B, C in POINTS
+_G, _R, _R3 = POINTS.index("G"), POINTS.index("R"), POINTS.index("R3")
+
+
+class MarchFailure(Exception):
+    """Raised inside the march when the robot cannot go on (carries the failure event)."""
+
+    def __init__(self, event: ClimbEvent) -> None:
+        super().__init__(event.detail)
+        self.event = event
+
+
+@dataclass(frozen=True, order=True)
+class Contact:
+    """Wheel ``wheel`` (1, 2, 3) against ``face``."""
+
+    wheel: int
+    face: Face
+
+    def __str__(self) -> str:
+        return f"W{self.wheel}-{self.face}"
+
+
+@dataclass(frozen=True)
+class ContactSet:
+    """Active constraints: the contacts (sorted) and whether the pin stop is engaged."""
+
+    contacts: tuple[Contact, ...]
+    stop: bool
+
+    @property
+    def size(self) -> int:
+        return len(self.contacts) + int(self.stop)
+
+    def __str__(self) -> str:
+        parts = [str(c) for c in self.contacts] + (["stop"] if self.stop else [])
+        return "{" + ", ".join(parts) + "}"
+
+
+@dataclass(frozen=True)
+class ClimbSample:
+    """One pose of the march: the set, the configuration and every force.
+
+    ``progress_m`` is ``s = x_G``; ``q`` the configuration (``x_C, y_C`` [m], four angles
+    [rad]); ``forces`` the set's :class:`~legforce.wmr.contact_statics.ContactForces` (contact
+    order of ``contact_set.contacts``); ``label`` the seed's state (:func:`state_label`).
+    """
+
+    progress_m: float
+    contact_set: ContactSet
+    q: np.ndarray
+    points: np.ndarray
+    forces: ContactForces
+    label: str
+    min_clearance_m: float
+
+    @property
+    def pin_angle(self) -> float:
+        """``theta1 - theta_b`` [rad]."""
+        return float(self.q[2] - self.q[5])
+
+    def normal(self, wheel: int) -> float:
+        """Normal force on ``wheel`` [N] (0 off the stair)."""
+        for contact, normal in zip(self.contact_set.contacts, self.forces.normal_N, strict=True):
+            if contact.wheel == wheel:
+                return float(normal)
+        return 0.0
+
+    @property
+    def climber(self) -> Contact | None:
+        i = self.forces.climber
+        return None if i is None else self.contact_set.contacts[i]
+
+
+@dataclass(frozen=True)
+class ClimbEvent:
+    """A change of the contact set, or the failure that ends the climb.
+
+    ``kind``: ``contact`` (a wheel meets a face), ``handover`` (a contact moves onto the next
+    feature), ``lift-off``, ``stop-engage``, ``stop-release``, ``drop`` (the linkage swings onto
+    a new constraint), or a failure: ``slip``, ``jam``, ``stuck``, ``falls``, ``limit``.
+    """
+
+    kind: str
+    progress_m: float
+    wheel: int | None
+    face: Face | None
+    before: str
+    after: str
+    detail: str
+    failure: bool = False
+
+
+@dataclass
+class Climb:
+    """The full time line of a climb: samples, events, and the outcome."""
+
+    design: WmrDesign
+    profile: StairProfile
+    mu: float
+    samples: list[ClimbSample] = field(default_factory=list)
+    events: list[ClimbEvent] = field(default_factory=list)
+    climbs: bool = False
+    periodic_from_step: int | None = None
+
+    @property
+    def failure(self) -> ClimbEvent | None:
+        return next((e for e in self.events if e.failure), None)
+
+    def worst_margin(self, labels: tuple[str, ...] | None = None) -> float:
+        """Smallest climbing-wheel margin [N] over the samples (with one of ``labels``)."""
+        values = [
+            s.forces.margin_N
+            for s in self.samples
+            if np.isfinite(s.forces.margin_N)
+            and (labels is None or s.label.split(" ")[0] in labels)
+        ]
+        return float(min(values)) if values else float("inf")
+
+
+# -- labels ----------------------------------------------------------------------------------
+def state_label(contact_set: ContactSet, steps: int) -> str:
+    """The seed's state (Fig. 5) that a contact set corresponds to, relative to the step
+    wheel 3 climbs (``"1"``, ``"3-1"`` ...), or ``"-"`` for a set the paper does not show.
+
+    Mapping (per wheel: ``T0`` the tread wheel 3 stands on or climbs from, ``T1`` the next tread,
+    ``R0``/``N0`` the riser and nosing between them, ``R1`` the next riser, ``air``):
+
+    ========  ===============================  ======  ==================================
+    state     W1 / W2 / W3                     stop    source
+    ========  ===============================  ======  ==================================
+    1         R0 / T0 / T0                     free    printed (Fig. 6, eq. 14)
+    2         N0 or T1 / T0 / T0               free    inferred (G4: nothing resists)
+    3-1       T1 / R0 / T0                     on      printed (Fig. 9a, eq. 24)
+    3-2       T1 / R0 / T0                     free    printed (Fig. 9b)
+    4         R1 / any / any                   any     inferred ("like state 1")
+    5         T1 / N0 / T0                     any     inferred (G3)
+    6         T1 / T1 / T0                     free    inferred (G3)
+    7         T1 / air / R0                    on      printed fragment (Fig. 13)
+    8         T1 / T1 / N0                     any     inferred ("analogous to state 2")
+    9         T1 / air / N0                    on      inferred ("analogous to state 2")
+    10        T1 / T1 / R0                     any     inferred (the printed text is cut)
+    11        T1 / T1 / T1                     any     inferred (G4)
+    ========  ===============================  ======  ==================================
+
+    The printed text of the seed is cut for states 4 to 11 except the fragment of state 7; the
+    inferred rows are legforce's reading of the groups G2-G4.
+    """
+    where = {c.wheel: c.face for c in contact_set.contacts}
+    w3 = where.get(3)
+    if w3 is None:
+        return "-"
+    base = w3.index if w3.kind != "tread" else w3.index
+    if w3.kind == "tread" and all(f.kind == "tread" and f.index == base for f in where.values()):
+        if len(where) == 3:
+            return "11" if base > 0 else "0"  # all on one tread: the approach or the landing
+    code = {}
+    for wheel in (1, 2, 3):
+        face = where.get(wheel)
+        if face is None:
+            code[wheel] = "air"
+            continue
+        level = face.index - base
+        code[wheel] = {"tread": "T", "riser": "R", "nosing": "N"}[face.kind] + str(level)
+    w1, w2, w3c = code[1], code[2], code[3]
+    stop = contact_set.stop
+    if w1 == "R1":
+        return "4"
+    table = {
+        ("R0", "T0", "T0"): "1",
+        ("N0", "T0", "T0"): "2",
+        ("T1", "T0", "T0"): "2",
+        ("T1", "R0", "T0"): "3-1" if stop else "3-2",
+        ("T1", "N0", "T0"): "5",
+        ("T1", "T1", "T0"): "6",
+        ("T1", "air", "R0"): "7",
+        ("T1", "T1", "N0"): "8",
+        ("T1", "air", "N0"): "9",
+        ("T1", "T1", "R0"): "10",
+    }
+    label = table.get((w1, w2, w3c), "-")
+    if label == "11" and base + 1 > steps:
+        return "-"
+    return label
+
+
+# -- the march ---------------------------------------------------------------------------------
+class _Marcher:
+    """State of one march (see the module notes)."""
+
+    def __init__(self, design: WmrDesign, profile: StairProfile, mu: float) -> None:
+        self.design, self.profile, self.mu = design, profile, mu
+        self.linkage = Linkage(design)
+        self.faces = StairFaces(profile, design.R)
+        self.force_zero = FORCE_ZERO_REL * design.half_weight
+        self.climb = Climb(design, profile, mu)
+        #: scale of the configuration variables in the arclength [m per unit]: angles by the
+        #: wheelbase L11, so that the progress is a length
+        self.metric = np.array([1.0, 1.0, *(4 * [design.L[11]])])
+
+    # -- constraints ------------------------------------------------------------------------
+    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None):
+        """Residuals and Jacobian rows of the closure, the set's constraints."""
+        lk, faces = self.linkage, self.faces
+        pts = lk.points(q) if pts is None else pts
+        jac = lk.jacobian(q) if jac is None else jac
+        res = [pts[_R, 0] - pts[_R3, 0], pts[_R, 1] - pts[_R3, 1]]
+        rows = [jac[_R, 0] - jac[_R3, 0], jac[_R, 1] - jac[_R3, 1]]
+        for contact in cset.contacts:
+            axle = pts[_AXLE[contact.wheel]]
+            res.append(faces.gap(contact.face, axle))
+            rows.append(faces.normal(contact.face, axle) @ jac[_AXLE[contact.wheel]])
+        if cset.stop:
+            res.append(q[2] - q[5] - self.design.theta_max)
+            rows.append(np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0]))
+        return res, rows, pts, jac
+
+    def _solve(self, q0: np.ndarray, cset: ContactSet, extra) -> np.ndarray | None:
+        """Newton on the closure, the set's constraints and ``extra(q, pts, jac) -> (r, row)``
+        (the progress equation, an event equation or the pin-angle equation)."""
+        q = np.array(q0, dtype=float)
+        for _ in range(30):
+            res, rows, pts, jac = self._rows(q, cset)
+            r_extra, row_extra = extra(q, pts, jac)
+            res.append(r_extra)
+            rows.append(row_extra)
+            residual = np.asarray(res)
+            if len(residual) != 6:
+                raise ValueError(f"contact set {cset} does not leave one degree of freedom")
+            if np.max(np.abs(residual)) < NEWTON_TOL:
+                return q
+            try:
+                step = np.linalg.solve(np.asarray(rows), -residual)
+            except np.linalg.LinAlgError:
+                return None
+            q = q + step
+            if not np.all(np.isfinite(q)) or np.max(np.abs(step[2:])) > 1.0:
+                return None
+        res, _, pts, jac = self._rows(q, cset)
+        res.append(extra(q, pts, jac)[0])
+        return q if np.max(np.abs(res)) < 1e3 * NEWTON_TOL else None
+
+    @staticmethod
+    def _progress(s: float):
+        def extra(q, pts, jac):
+            return pts[_G, 0] - s, jac[_G, 0]
+
+        return extra
+
+    def _arc(self, anchor: np.ndarray, tangent: np.ndarray, delta: float):
+        """The pseudo-arclength equation: the scaled step from ``anchor`` along ``tangent``."""
+        row = self.metric**2 * tangent
+
+        def extra(q, pts, jac):
+            return float(row @ (q - anchor)) - delta, row
+
+        return extra
+
+    def _tangent(self, q: np.ndarray, cset: ContactSet, previous: np.ndarray | None = None):
+        """Unit tangent ``dq/du`` of the set's motion in the scaled metric (:attr:`metric`),
+        oriented along ``previous`` or, without one, by the driving rule (:meth:`_drive`);
+        ``None`` at a dead point (the constraints lose rank)."""
+        _, rows, pts, jac = self._rows(q, cset)
+        mat = np.asarray(rows)
+        if mat.shape != (5, 6):
+            return None
+        _, sigma, vt = np.linalg.svd(mat / self.metric)
+        if sigma[-1] < 1e-9 * sigma[0]:
+            return None
+        tangent = vt[-1] / self.metric
+        if previous is not None:
+            sign = float(self.metric**2 * tangent @ previous)
+        else:
+            sign = self._drive(pts, jac, cset, tangent)
+        return -tangent if sign < 0 else tangent
+
+    def _drive(self, pts, jac, cset: ContactSet, tangent: np.ndarray) -> float:
+        """Rate at which the robot advances along ``tangent``: the climbing wheel's axle speed
+        along its face's tangent (up a riser, over a nosing), else the mean axle speed in x."""
+        normals = [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
+        climber = climbing_contact(np.array(normals).reshape(-1, 2))
+        if climber is None:
+            return float(np.mean([jac[_AXLE[w], 0] @ tangent for w in (1, 2, 3)]))
+        n = normals[climber]
+        wheel = cset.contacts[climber].wheel
+        return float(np.array([n[1], -n[0]]) @ jac[_AXLE[wheel]] @ tangent)
+
+    # -- forces and the sample --------------------------------------------------------------
+    def _forces(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray) -> ContactForces:
+        normals = np.array(
+            [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
+        ).reshape(-1, 2)
+        wheels = tuple(c.wheel for c in cset.contacts)
+        return solve_contact_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
+
+    def _sample(self, s: float, q: np.ndarray, cset: ContactSet) -> ClimbSample:
+        pts = self.linkage.points(q)
+        forces = self._forces(q, cset, pts)
+        clearance = min(
+            self._clearance(pts, wheel, cset) for wheel in (1, 2, 3)
+        )
+        return ClimbSample(
+            float(s),
+            cset,
+            q.copy(),
+            pts,
+            forces,
+            state_label(cset, self.profile.steps),
+            clearance,
+        )
+
+    def _clearance(self, pts: np.ndarray, wheel: int, cset: ContactSet) -> float:
+        """Smallest gap of ``wheel`` to any face it is not in contact with [m]."""
+        gaps = self.faces.gaps(pts[_AXLE[wheel]])
+        for contact in cset.contacts:
+            if contact.wheel == wheel:
+                gaps[self.faces.slot(contact.face)] = np.inf
+        return float(np.min(gaps))
+
+    # -- event functions --------------------------------------------------------------------
+    def _events(self, sample: ClimbSample, tangent=None) -> list[tuple[str, float, object]]:
+        """Event functions at a sample: (kind, value, what); an event fires when value < 0."""
+        out: list[tuple[str, float, object]] = []
+        if tangent is not None:
+            q = sample.q
+            local = self._tangent(q, sample.contact_set, tangent)
+            if local is not None:
+                jac = self.linkage.jacobian(q)
+                out.append(("reverse", self._drive(sample.points, jac, sample.contact_set, local),
+                            None))
+        cset, pts, f = sample.contact_set, sample.points, sample.forces
+        for i, contact in enumerate(cset.contacts):
+            axle = pts[_AXLE[contact.wheel]]
+            out.append(("handover", self.faces.extent(contact.face, axle), contact))
+            out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
+        out.extend(self._contact_events(pts, cset))
+        if cset.stop:
+            out.append(("stop-release", -f.stop_moment_Nm + self.force_zero, None))
+        else:
+            out.append(("stop-engage", self.design.theta_max - sample.pin_angle, None))
+        if f.climber is not None:
+            out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
+        return out
+
+    def _contact_events(self, pts: np.ndarray, cset: ContactSet):
+        """The gap of every wheel to every face it does not touch (the nearest per wheel, and
+        every one already below zero)."""
+        out = []
+        for wheel in (1, 2, 3):
+            gaps = self.faces.gaps(pts[_AXLE[wheel]])
+            for contact in cset.contacts:
+                if contact.wheel != wheel:
+                    continue
+                gaps[self.faces.slot(contact.face)] = np.inf
+                for face in self.faces.adjacent(contact.face):
+                    # a smooth join: the active contact's handover reaches it
+                    gaps[self.faces.slot(face)] = np.inf
+            for j in np.flatnonzero(gaps < 0.0) if np.min(gaps) < 0 else [int(np.argmin(gaps))]:
+                if np.isfinite(gaps[j]):
+                    out.append(("contact", float(gaps[j]), Contact(wheel, self.faces.faces[j])))
+        return out
+
+    def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
+        if kind == "contact":
+            gap = self.faces.gaps(sample.points[_AXLE[what.wheel]])[self.faces.slot(what.face)]
+            return float(gap) if np.isfinite(gap) else -1.0
+        for k, value, w in self._events(sample, tangent):
+            if k == kind and w == what:
+                return float(value)
+        return -1.0
+
+    def _first_event(self, sample: ClimbSample, tangent=None) -> tuple[str, object] | None:
+        fired = [(kind, what) for kind, value, what in self._events(sample, tangent) if value < 0]
+        return fired[0] if fired else None
+
+    # -- the march loop ---------------------------------------------------------------------
+    def run(self) -> Climb:
+        q, cset = self._start()
+        u = 0.0
+        sample = self._sample(u, q, cset)
+        self.climb.samples.append(sample)
+        u_end = self._u_end()
+        events_left = MAX_EVENTS_PER_STEP * self.profile.steps
+        tangent = None
+        try:
+            while True:
+                if self._arrived(sample):
+                    self.climb.climbs = True
+                    break
+                if u > u_end:
+                    raise MarchFailure(
+                        self._failure("stuck", u, None, None, cset, "travel limit reached")
+                    )
+                u, q, cset, sample, tangent, evented = self._advance(u, q, cset, tangent)
+                if evented:
+                    events_left -= 1
+                    if events_left <= 0:
+                        raise MarchFailure(
+                            self._failure(
+                                "stuck", u, None, None, cset, "too many contact changes (cycling)"
+                            )
+                        )
+        except MarchFailure as failure:
+            self.climb.events.append(failure.event)
+        self.climb.periodic_from_step = _periodic_from(self.climb, self.profile)
+        return self.climb
+
+    def _u_end(self) -> float:
+        p, d = self.profile, self.design
+        return 4.0 * (p.steps * (p.tread_length_m + p.riser_height_m) + 2 * d.L[11] + 0.5)
+
+    def _arrived(self, sample: ClimbSample) -> bool:
+        top = self.profile.steps
+        contacts = sample.contact_set.contacts
+        return len(contacts) == 3 and all(
+            c.face == Face("tread", top) for c in contacts
+        )
+
+    def _start(self) -> tuple[np.ndarray, ContactSet]:
+        """The rest pose on the floor, wheel 1 :data:`APPROACH_M` before the first riser."""
+        d, L, R = self.design, self.design.L, self.design.R
+        theta3 = float(np.arctan2(-(L[8] - L[10]), L[7] + L[9] - R))
+        x_c = self.profile.riser_s(0) - R - L[11] - APPROACH_M
+        q = np.array([x_c, R, 0.0, 0.0, theta3, 0.0])
+        floor = Face("tread", 0)
+        cset = ContactSet(tuple(Contact(w, floor) for w in (1, 2, 3)), False)
+        if d.theta_max <= 0:
+            raise InputError("theta_max must be positive")
+        solved = self._solve(q, cset, self._progress(float(self.linkage.points(q)[_G, 0])))
+        if solved is None:
+            raise InputError(
+                f"design {d.name}: the four-bar does not assemble in the rest pose on the floor"
+            )
+        pts = self.linkage.points(solved)
+        for wheel in (1, 2, 3):
+            if self._clearance(pts, wheel, cset) < -ACTIVE_GAP_M:
+                raise InputError(
+                    f"design {d.name}: wheel {wheel} is inside the stair in the start pose "
+                    "(the stair's first riser is too close to the robot's start)"
+                )
+        return solved, cset
+
+    def _advance(self, u: float, q: np.ndarray, cset: ContactSet, previous):
+        """One step of the progress ``u``, or up to the first event inside it and the set that
+        follows. Returns ``(u, q, set, sample, tangent, evented)``."""
+        tangent = self._tangent(q, cset, previous)
+        if tangent is None:
+            raise MarchFailure(
+                self._failure("stuck", u, None, None, cset, "the linkage locks (a dead point)")
+            )
+        ds = STEP_M
+        while True:
+            q_new = self._solve(q + ds * tangent, cset, self._arc(q, tangent, ds))
+            if q_new is not None and _same_branch(q, q_new):
+                break
+            ds /= 2
+            if ds < 1e-7:
+                raise MarchFailure(
+                    self._failure(
+                        "stuck", u, None, None, cset, "the linkage cannot follow the motion"
+                    )
+                )
+        new = self._sample(u + ds, q_new, cset)
+        fired = self._first_event(new, tangent)
+        if fired is None:
+            self.climb.samples.append(new)
+            return u + ds, q_new, cset, new, tangent, False
+        delta, q_event, ev_sample, (kind, what) = self._locate(u, q, tangent, ds, q_new, cset)
+        self.climb.samples.append(ev_sample)
+        cset2, q2 = self._transition(u + delta, q_event, cset, kind, what, ev_sample)
+        sample2 = self._sample(u + delta, q2, cset2)
+        self.climb.samples.append(sample2)
+        return u + delta, q2, cset2, sample2, None, True
+
+    def _locate(self, u0, q0, tangent, ds, q1, cset):
+        """The first event inside the step: regula falsi (Illinois) on each fired event's
+        function over the step's arclength, to :data:`EVENT_TOL_M`; returns the last pose
+        before it as ``(delta, q, sample, event)``."""
+        start = self._sample(u0, q0, cset)
+        end = self._sample(u0 + ds, q1, cset)
+        fired = [(k, w) for k, v, w in self._events(end, tangent) if v < 0]
+        best = None
+        for kind, what in fired:
+            lo = (0.0, q0, self._event_value(start, kind, what, tangent))
+            hi = (ds, q1, self._event_value(end, kind, what, tangent))
+            if lo[2] < 0:  # already fired at the start (a set entered on its boundary)
+                best = ((0.0, q0, start), (kind, what))
+                break
+            side = 0
+            while hi[0] - lo[0] > EVENT_TOL_M:
+                f_lo, f_hi = lo[2], hi[2]
+                if side == 1:
+                    f_lo *= 0.5
+                elif side == -1:
+                    f_hi *= 0.5
+                mid = lo[0] + (hi[0] - lo[0]) * f_lo / (f_lo - f_hi)
+                if not np.isfinite(mid) or hi[0] - lo[0] < 50 * EVENT_TOL_M:
+                    mid = 0.5 * (lo[0] + hi[0])
+                mid = min(max(mid, lo[0] + 0.25 * EVENT_TOL_M), hi[0] - 0.25 * EVENT_TOL_M)
+                weight = (mid - lo[0]) / (hi[0] - lo[0])
+                guess = lo[1] + weight * (hi[1] - lo[1])
+                q_mid = self._solve(guess, cset, self._arc(q0, tangent, mid))
+                if q_mid is None:
+                    break
+                value = self._event_value(self._sample(u0 + mid, q_mid, cset), kind, what, tangent)
+                if value < 0:
+                    hi, side = (mid, q_mid, value), -1
+                else:
+                    lo, side = (mid, q_mid, value), 1
+            if best is None or lo[0] < best[0][0]:
+                best = ((lo[0], lo[1], None), (kind, what))
+        (delta, q_event, sample), event = best
+        sample = sample or self._sample(u0 + delta, q_event, cset)
+        return delta, q_event, sample, event
+
+    def _failure(self, kind, s, wheel, face, cset, detail) -> ClimbEvent:
+        return ClimbEvent(kind, float(s), wheel, face, str(cset), "-", detail, failure=True)
+
+    # -- transitions ------------------------------------------------------------------------
+    def _transition(self, s, q, cset, kind, what, sample):
+        if kind == "slip":
+            contact = what
+            raise MarchFailure(
+                self._failure(
+                    "slip",
+                    s,
+                    contact.wheel,
+                    contact.face,
+                    cset,
+                    f"wheel {contact.wheel} on {contact.face} needs more friction than "
+                    f"mu N along the face: its margin mu N - F falls below 0 N (state "
+                    f"{sample.label})",
+                )
+            )
+        if kind == "reverse":
+            raise MarchFailure(
+                self._failure(
+                    "stuck", s, None, None, cset,
+                    f"the motion of state {sample.label} turns back (the climbing wheel would "
+                    "have to go down): the robot sticks",
+                )
+            )
+        if kind == "handover":
+            contact = what
+            axle = sample.points[_AXLE[contact.wheel]]
+            nxt = self.faces.neighbour(contact.face, axle)
+            if nxt is None:
+                raise MarchFailure(
+                    self._failure(
+                        "stuck", s, contact.wheel, contact.face, cset, "contact leaves the stair"
+                    )
+                )
+            moved = Contact(contact.wheel, nxt)
+            new = ContactSet(
+                tuple(sorted(moved if c == contact else c for c in cset.contacts)), cset.stop
+            )
+            self._event("handover", s, contact.wheel, nxt, cset, new, f"{contact} -> {moved}")
+            return new, q
+        if kind == "contact":
+            active = _add(cset, what)
+            return self._resolve(s, q, cset, active, f"wheel {what.wheel} meets {what.face}", what)
+        if kind == "stop-engage":
+            active = ContactSet(cset.contacts, True)
+            return self._resolve(s, q, cset, active, "the pin reaches its stop", None)
+        if kind == "lift-off":
+            contact = what
+            rest = ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
+            self._event(
+                "lift-off", s, contact.wheel, contact.face, cset, rest,
+                f"wheel {contact.wheel}'s normal force on {contact.face} falls to 0 N",
+            )
+            return self._drop(s, q, rest)
+        if kind == "stop-release":
+            rest = ContactSet(cset.contacts, False)
+            self._event(
+                "stop-release", s, None, None, cset, rest,
+                "the stop's moment would pull: the pin leaves its stop",
+            )
+            return self._drop(s, q, rest)
+        raise AssertionError(kind)
+
+    def _event(self, kind, s, wheel, face, before, after, detail) -> None:
+        self.climb.events.append(
+            ClimbEvent(kind, float(s), wheel, face, str(before), str(after), detail)
+        )
+
+    def _active(self, q: np.ndarray, pts: np.ndarray, base: ContactSet) -> ContactSet:
+        """``base`` plus every other constraint that is geometrically active at ``q``."""
+        contacts = set(base.contacts)
+        for wheel in (1, 2, 3):
+            gaps = self.faces.gaps(pts[_AXLE[wheel]])
+            for contact in base.contacts:
+                if contact.wheel == wheel:  # the smooth joins of a held contact are the same one
+                    for face in self.faces.adjacent(contact.face):
+                        gaps[self.faces.slot(face)] = np.inf
+            for j in np.flatnonzero(gaps < ACTIVE_GAP_M):
+                contacts.add(Contact(wheel, self.faces.faces[j]))
+        stop = base.stop or (q[2] - q[5] - self.design.theta_max) > -1e-9
+        return ContactSet(tuple(sorted(contacts)), stop)
+
+    def _resolve(self, s, q, before, active, why, new_contact):
+        """Choose the set that continues from the active constraints (module notes)."""
+        pts = self.linkage.points(q)
+        active = self._active(q, pts, active)
+        candidates, reasons = [], []
+        for keep in _subsets(active, 3):
+            verdict, reason = self._admissible(q, pts, active, keep)
+            if verdict is not None:
+                candidates.append((verdict, keep))
+            else:
+                reasons.append(reason)
+        if not candidates:
+            if active.size <= 2:
+                return self._drop(s, q, active)
+            raise MarchFailure(
+                self._failure(
+                    "jam",
+                    s,
+                    new_contact.wheel if new_contact else None,
+                    new_contact.face if new_contact else None,
+                    active,
+                    f"{why}: no contact set can carry the loads and move forward "
+                    f"(active: {active}; " + "; ".join(reasons) + "); the robot jams",
+                )
+            )
+        candidates.sort(key=lambda c: -c[0])
+        chosen = candidates[0][1]
+        note = f" ({len(candidates)} admissible sets; the one with the largest smallest " \
+            "normal force taken)" if len(candidates) > 1 else ""
+        kind = "contact" if new_contact else "stop-engage"
+        self._event(
+            kind, s, new_contact.wheel if new_contact else None,
+            new_contact.face if new_contact else None, before, chosen, why + note,
+        )
+        return chosen, q
+
+    def _admissible(self, q, pts, active: ContactSet, keep: ContactSet) -> tuple[float | None, str]:
+        """(the smallest normal force [N] of ``keep`` when it may continue, else ``None``; why
+        not)."""
+        try:
+            forces = self._forces(q, keep, pts)
+        except np.linalg.LinAlgError:
+            return None, f"{keep} cannot carry the loads"
+        if np.any(forces.normal_N < -self.force_zero):
+            worst = int(np.argmin(forces.normal_N))
+            return None, (
+                f"{keep}: {keep.contacts[worst]} would pull ({forces.normal_N[worst]:.3g} N)"
+            )
+        if keep.stop and forces.stop_moment_Nm > self.force_zero:
+            return None, f"{keep}: the stop would pull ({forces.stop_moment_Nm:.3g} N m)"
+        tangent = self._tangent(q, keep)
+        if tangent is None:
+            return None, f"{keep} cannot move forward"
+        jac = self.linkage.jacobian(q)
+        for contact in set(active.contacts) - set(keep.contacts):
+            axle = pts[_AXLE[contact.wheel]]
+            rate = self.faces.normal(contact.face, axle) @ jac[_AXLE[contact.wheel]] @ tangent
+            if rate < -1e-9:
+                return None, f"{keep}: moving forward would push wheel {contact.wheel} into {contact.face}"
+        if active.stop and not keep.stop and tangent[2] - tangent[5] > 1e-9:
+            return None, f"{keep}: moving forward would turn the pin past its stop"
+        if forces.climber is not None and forces.margin_N < -self.force_zero:
+            return -1e9 + float(forces.margin_N), "slips"
+        return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), ""
+
+    def _drop(self, s, q, rest: ContactSet):
+        """Two constraints left: swing the pin under gravity at fixed ``s`` onto the next one."""
+        if rest.size >= 3:
+            return rest, q
+        if rest.size < 2:
+            raise MarchFailure(
+                self._failure("falls", s, None, None, rest, "fewer than two supports left")
+            )
+        phi = float(q[2] - q[5])
+        direction = self._downhill(q, rest, s, phi)
+        if direction == 0:
+            raise MarchFailure(
+                self._failure("stuck", s, None, None, rest,
+                              "the linkage hangs in equilibrium on two supports (not modelled)")
+            )
+        q_prev, phi_prev = q, phi
+        start = self.linkage.points(q)
+        while True:
+            phi_next = phi_prev + direction * SWING_STEP_RAD
+            if direction > 0:
+                phi_next = min(phi_next, self.design.theta_max)
+            q_next = self._swing(q_prev, rest, s, phi_next)
+            if q_next is None or phi_next < SWING_LIMIT_RAD:
+                raise MarchFailure(
+                    self._failure("falls", s, None, None, rest,
+                                  "the linkage swings without meeting a support")
+                )
+            hit = self._swing_hit(q_next, rest, phi_next)
+            if hit is not None:
+                q_hit = self._swing_locate(q_prev, phi_prev, q_next, phi_next, rest, s)
+                pts = self.linkage.points(q_hit)
+                active = self._active(q_hit, pts, rest)
+                drop = float(np.max(np.abs(pts[:3, 1] - start[:3, 1])))
+                chosen, q_out = self._resolve(
+                    s, q_hit, rest, active,
+                    f"the linkage swings {np.degrees(abs(phi_next - phi)):.2f} deg at the pin "
+                    f"(axles move up to {1e3 * drop:.2f} mm; the impact is not modelled)",
+                    None,
+                )
+                self.climb.events[-1] = _as_drop(self.climb.events[-1])
+                return chosen, q_out
+            if direction != self._downhill(q_next, rest, s, phi_next):
+                raise MarchFailure(
+                    self._failure("stuck", s, None, None, rest,
+                                  "the linkage hangs in equilibrium on two supports "
+                                  "(not modelled)")
+                )
+            q_prev, phi_prev = q_next, phi_next
+
+    def _swing(self, q0, rest, s, phi):
+        def extra(q, pts, jac):
+            return q[2] - q[5] - phi, np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0])
+
+        cset = rest
+        # the progress equation as a fifth constraint: append it through a wrapper set
+        def both(q, pts, jac):
+            return extra(q, pts, jac)
+
+        return self._solve_two(q0, cset, s, phi)
+
+    def _solve_two(self, q0, rest: ContactSet, s: float, phi: float):
+        q = np.array(q0, dtype=float)
+        for _ in range(30):
+            res, rows, pts, jac = self._rows(q, rest)
+            res += [pts[_G, 0] - s, q[2] - q[5] - phi]
+            rows += [jac[_G, 0], np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0])]
+            residual = np.asarray(res)
+            if np.max(np.abs(residual)) < NEWTON_TOL:
+                return q
+            try:
+                q = q + np.linalg.solve(np.asarray(rows), -residual)
+            except np.linalg.LinAlgError:
+                return None
+        return None
+
+    def _downhill(self, q, rest, s, phi) -> int:
+        """+1 / -1: the pin-angle direction in which the weight falls; 0 if flat."""
+        h = 1e-6
+        qa, qb = self._solve_two(q, rest, s, phi - h), self._solve_two(q, rest, s, phi + h)
+        if qa is None or qb is None:
+            return 0
+        slope = (self._potential(qb) - self._potential(qa)) / (2 * h)
+        if abs(slope) < 1e-9 * self.design.half_weight:
+            return 0
+        return -1 if slope > 0 else 1
+
+    def _potential(self, q) -> float:
+        d = self.design
+        pts = self.linkage.points(q)
+        return d.g * (
+            d.M_W1 * (pts[0, 1] + pts[1, 1]) + d.M_W2 * pts[2, 1] + d.M_b / 2 * pts[_G, 1]
+        )
+
+    def _swing_hit(self, q, rest, phi):
+        pts = self.linkage.points(q)
+        if phi >= self.design.theta_max - 1e-12:
+            return "stop"
+        for wheel in (1, 2, 3):
+            if self._clearance(pts, wheel, rest) < 0:
+                return wheel
+        return None
+
+    def _swing_locate(self, q0, phi0, q1, phi1, rest, s):
+        lo_q, lo_phi, hi_q, hi_phi = q0, phi0, q1, phi1
+        if self._swing_hit(q1, rest, phi1) == "stop":
+            return q1
+        while abs(hi_phi - lo_phi) > 1e-11:
+            mid = 0.5 * (lo_phi + hi_phi)
+            q_mid = self._solve_two(lo_q, rest, s, mid)
+            if q_mid is None:
+                break
+            if self._swing_hit(q_mid, rest, mid) is None:
+                lo_q, lo_phi = q_mid, mid
+            else:
+                hi_q, hi_phi = q_mid, mid
+        return lo_q
+
+
+def _as_drop(event: ClimbEvent) -> ClimbEvent:
+    return ClimbEvent("drop", event.progress_m, event.wheel, event.face, event.before,
+                      event.after, event.detail, event.failure)
+
+
+def _adjacent(a: Face, b: Face) -> bool:
+    """Whether faces ``a`` and ``b`` meet at a smooth join (riser k - nosing k - tread k+1)."""
+    pairs = {("riser", "nosing", 0), ("nosing", "tread", 1)}
+    for x, y in ((a, b), (b, a)):
+        for kind1, kind2, shift in pairs:
+            if x.kind == kind1 and y.kind == kind2 and y.index == x.index + shift:
+                return True
+    return False
+
+
+def _add(cset: ContactSet, contact: Contact) -> ContactSet:
+    return ContactSet(tuple(sorted({*cset.contacts, contact})), cset.stop)
+
+
+def _subsets(active: ContactSet, size: int):
+    items: list[object] = list(active.contacts) + (["stop"] if active.stop else [])
+    for keep in itertools.combinations(items, min(size, len(items))):
+        contacts = tuple(sorted(c for c in keep if c != "stop"))
+        if len({c.wheel for c in contacts}) < len(contacts) and len(contacts) > 0:
+            # one wheel on two faces (a concave corner) is allowed
+            pass
+        yield ContactSet(contacts, "stop" in keep)
+
+
+def _same_branch(q0: np.ndarray, q1: np.ndarray) -> bool:
+    return bool(np.max(np.abs(q1[2:] - q0[2:])) < 0.5)
+
+
+def _periodic_from(climb: Climb, profile: StairProfile) -> int | None:
+    """The first step from which the sequence of contact changes repeats step after step."""
+    if profile.steps < 2 or not climb.climbs:
+        return None
+    per_step: dict[int, list[tuple[str, float]]] = {}
+    t = profile.tread_length_m
+    for event in climb.events:
+        if event.face is None:
+            continue
+        step = _event_step(event, profile)
+        if step is None:
+            continue
+        shifted = event.progress_m - step * t
+        per_step.setdefault(step, []).append((event.kind + str(event.wheel) + event.face.kind,
+                                              shifted))
+    steps = sorted(per_step)
+    for a, b in itertools.pairwise(steps):
+        ea, eb = per_step[a], per_step[b]
+        if len(ea) == len(eb) and all(
+            x[0] == y[0] and abs(x[1] - y[1]) < 1e-6 for x, y in zip(ea, eb, strict=True)
+        ):
+            return a
+    return None
+
+
+def _event_step(event: ClimbEvent, profile: StairProfile) -> int | None:
+    face = event.face
+    if face is None:
+        return None
+    return face.index - (1 if face.kind == "tread" else 0) if face.index >= 0 else None
+
+
+def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> Climb:
+    """The quasi-static climb of ``design`` over ``profile`` (module notes).
+
+    Parameters
+    ----------
+    design
+        The robot.
+    profile
+        The stair (any number of steps; the climb ends with the three wheels on the landing).
+    mu
+        Friction coefficient of the wheels on the stair (default: the design's).
+
+    Returns
+    -------
+    Climb
+        Every sample and event; ``climbs`` and the failure, if any.
+
+    Raises
+    ------
+    InputError
+        The robot cannot be placed before the stair (its linkage does not assemble, or the
+        stair's riser is not higher than the wheel radius).
+    """
+    if profile.riser_height_m <= design.R:
+        raise InputError(
+            f"stair riser {profile.riser_height_m:.4g} m is not higher than the wheel radius "
+            f"{design.R:.4g} m: the wheels cannot meet the riser face"
+        )
+    return _Marcher(design, profile, design.mu if mu is None else float(mu)).run()
