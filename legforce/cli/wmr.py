@@ -76,7 +76,7 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
     if state.progress is not None and args.theta1 is None:
         raise UsageError(f"--theta1: state {state.name} needs a range START:STOP:STEP [deg]")
     thetas = _theta_range(args.theta1) if args.theta1 is not None else None
-    design, profile = _wmr_inputs(args)
+    design, profile, _ = _wmr_inputs(args)
     if state.progress is None:
         from legforce.wmr.kinematics import solve_point_state
         from legforce.wmr.kinetics import state_forces
@@ -107,6 +107,9 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
 
 
 def _wmr_inputs(args: argparse.Namespace):
+    """The design, the stair profile and the friction coefficient of the wheels on the stair:
+    ``--mu``, else the stair file's ``mu`` (the surface's; the design's own ``mu`` is its
+    nominal value for the state tables of ``wmr forces``)."""
     from legforce.wmr.design import load_wmr
 
     design = load_wmr(args.robot)
@@ -120,50 +123,72 @@ def _wmr_inputs(args: argparse.Namespace):
         raise UsageError(
             f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
         )
-    return design, profile
+    steps = getattr(args, "steps", None)
+    if steps is not None:
+        from dataclasses import replace
+
+        profile = replace(profile, steps=steps)
+    mu = args.mu if getattr(args, "mu", None) is not None else float(surface.friction.default)
+    return design, profile, mu
 
 
-def _climb_scan_line(scan) -> str:
-    """One line of ``legforce wmr climb``: the state, where it ran, its smallest margin."""
-    from legforce.wmr.kinematics import STATES
+def _climb_lines(result) -> list[str]:
+    """The text report of ``legforce wmr climb``: outcome, events with units, objectives."""
+    from legforce.wmr.climb import OBJECTIVE_STATES, objectives
 
-    span, progress = scan.progress_range_deg(), STATES[scan.state].progress
-    if span is None:
-        where = "does not occur" if scan.skipped else "not reached"
-    elif progress is None:
-        where = f"theta1 {span[0]:.1f} deg (one pose)"
-    else:
-        where = f"{progress} {span[0]:.0f}..{span[1]:.0f} deg"
-    margin = f"{scan.min_margin:.3f} N" if scan.reached else "-"
-    return f"  state {scan.state:<4} {where:<28} min margin {margin:<12} " + (
-        "ok" if scan.passed else "FAILS"
+    design, p = result.design, result.profile
+    failure = result.failure
+    head = (
+        f"design {design.name} on {p.steps} step(s) of {1e3 * p.riser_height_m:.1f} mm riser "
+        f"({p.riser_height_m / design.R:.2f} R) / {1e3 * p.tread_length_m:.0f} mm tread, "
+        f"mu {result.mu:g}, theta_max {np.degrees(design.theta_max):.2f} deg: "
     )
+    if result.climbs:
+        head += "climbs onto the landing"
+        if result.periodic_from_step is not None:
+            head += f" (periodic from step {result.periodic_from_step + 1})"
+    else:
+        where = f" at progress {failure.progress_m:.4f} m" if failure else ""
+        head += f"FAILS ({failure.kind if failure else '?'}){where}: "
+        head += failure.detail if failure else "did not arrive"
+    lines = [head, f"  {'progress [m]':>12}  {'event':<12} {'state':<5} contact set after"]
+    label_at = {}
+    for sample in result.samples:
+        label_at.setdefault(round(sample.progress_m, 9), sample.label)
+    for event in result.events:
+        if event.failure:
+            continue
+        lines.append(
+            f"  {event.progress_m:>12.6f}  {event.kind:<12} "
+            f"{_label_after(result, event):<5} {event.after}"
+        )
+    for name, value in objectives(result).items():
+        labels, wheel = OBJECTIVE_STATES[name]
+        text = f"{value:.3f} N" if np.isfinite(value) else "state not reached"
+        lines.append(
+            f"  {name} (state {'/'.join(labels)}, wheel {wheel}): worst margin mu N - F = {text}"
+        )
+    return lines
+
+
+def _label_after(result, event) -> str:
+    for sample in result.samples:
+        if sample.progress_m >= event.progress_m - 1e-12 and str(sample.contact_set) == event.after:
+            return sample.label
+    return "-"
 
 
 def _cmd_wmr_climb(args: argparse.Namespace) -> int:
     from legforce.io import to_json
-    from legforce.wmr.climb import climb
-    from legforce.wmr.kinematics import check_stair
+    from legforce.wmr.climb import climb, climb_to_dict
 
     guard_output(args.output, args.robot, args.stair)
-    design, profile = _wmr_inputs(args)
-    check_stair(design, profile)
-    result = climb(design, profile)
+    design, profile, mu = _wmr_inputs(args)
+    result = climb(design, profile, mu)
     if args.json or args.output:
-        emit(to_json(result.to_dict()), args.output)
+        emit(to_json(climb_to_dict(result)), args.output)
     else:
-        lines = [
-            f"design {design.name} on a {profile.riser_height_m:.3f} m riser "
-            f"({profile.riser_height_m / design.R:.2f} R): "
-            + ("climbs" if result.climbs else f"fails: {result.first_failure}")
-        ]
-        for scan in result.scans:
-            lines.append(_climb_scan_line(scan))
-        lines.append(
-            "  objectives "
-            + ", ".join(f"OF{k + 1} = {v:.3f} N" for k, v in enumerate(result.objectives))
-        )
-        sys.stdout.write("\n".join(lines) + "\n")
+        sys.stdout.write("\n".join(_climb_lines(result)) + "\n")
     return 0 if result.climbs else 1
 
 
@@ -172,22 +197,34 @@ def _cmd_wmr_max_step(args: argparse.Namespace) -> int:
     from legforce.wmr.climb import max_step
 
     guard_output(args.output, args.robot, args.stair)
-    design, profile = _wmr_inputs(args)
-    height, result = max_step(
-        design, profile, progress=cli_progress("legforce wmr max-step", "climbs")
-    )
+    design, profile, mu = _wmr_inputs(args)
+    found = max_step(design, profile, mu, progress=cli_progress("legforce wmr max-step", "climbs"))
     doc = {
-        "max_riser_height": height,
-        "over_R": height / design.R,
-        "climb": result.to_dict() if result else None,
+        "max_riser_m": found.height_m,
+        "max_riser_over_R": found.height_m / design.R,
+        "first_failure_riser_m": found.first_failure_m,
+        "first_failure": found.first_failure,
+        "climbs_again_above_m": list(found.climbs_again_m),
+        "scanned_risers_m": list(found.scanned_m),
+        "mu": mu,
+        "tread_m": profile.tread_length_m,
     }
     if args.json or args.output:
         emit(to_json(doc), args.output)
     else:
-        sys.stdout.write(
-            f"design {design.name}: largest riser climbed {height:.4f} m "
-            f"= {height / design.R:.2f} R\n"
+        text = (
+            f"design {design.name} on {1e3 * profile.tread_length_m:.0f} mm treads, mu {mu:g}: "
+            f"climbs every riser up to {1e3 * found.height_m:.1f} mm = "
+            f"{found.height_m / design.R:.2f} R"
         )
+        if found.first_failure_m is not None:
+            text += f"; fails at {1e3 * found.first_failure_m:.1f} mm ({found.first_failure})"
+        if found.climbs_again_m:
+            text += (
+                f"; gap: climbs again at {len(found.climbs_again_m)} higher scanned risers "
+                f"({1e3 * found.climbs_again_m[0]:.1f} .. {1e3 * found.climbs_again_m[-1]:.1f} mm)"
+            )
+        sys.stdout.write(text + "\n")
     return 0
 
 
@@ -206,7 +243,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
 
     _check_optimize_counts(args)
     guard_folder(args.output, OPTIMIZE_FILES, args.robot, args.stair)
-    base, profile = _wmr_inputs(args)
+    base, profile, _ = _wmr_inputs(args)
     folder = Path(args.output)
     evaluate = functools.partial(evaluate_design, base=base, profile=profile)
     executor = None
@@ -338,13 +375,30 @@ def add_parsers(sub) -> None:
     p.set_defaults(func=_cmd_wmr_forces)
 
     for name, func, text in (
-        ("climb", _cmd_wmr_climb, "drive the robot over one step through the climbing states"),
-        ("max-step", _cmd_wmr_max_step, "largest riser the design climbs (bisection), in R"),
+        (
+            "climb",
+            _cmd_wmr_climb,
+            "drive the robot quasi-statically over the stair's steps onto the landing; the "
+            "contact changes are found from the forces (exit 1 when it does not climb)",
+        ),
+        (
+            "max-step",
+            _cmd_wmr_max_step,
+            "largest riser climbed with every lower riser climbed too (scan, then bisection)",
+        ),
     ):
         p = wmr_sub.add_parser(name, help=text, description=text)
         p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
         p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
-        p.add_argument("--mu", type=FINITE, help="friction coefficient > 0 (default: the design's)")
+        p.add_argument(
+            "--mu", type=FINITE, help="friction coefficient > 0 (default: the stair file's mu)"
+        )
+        if name == "climb":
+            p.add_argument(
+                "--steps",
+                type=bounded_int(1, 50),
+                help="number of steps of the flight (default: the stair file's)",
+            )
         add_json_output(p)
         p.set_defaults(func=func)
 

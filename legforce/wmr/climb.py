@@ -1,364 +1,303 @@
-"""The whole climb of one step, the objectives OF1..OF4 and the largest climbable riser.
+"""The climb of a stair (a step or a flight), its objectives over a robust set of stairs, and the
+largest climbable riser: all from the quasi-static march of :mod:`legforce.wmr.march`.
 
-A climb runs the kinetically dominant states that legforce models, in order (1, 3-1, 3-2, 7, 10;
-seed 000, Fig. 5), each over the connected range of its progress variable where the linkage
-assembles with the state's contacts; state 3-1 has one configuration (the pin reaching its limit
-with three contacts; it does not occur when state 3's free-pin family never reaches the limit). At
-every sampled configuration the forces are solved and checked:
+**Objectives** (maximised). The seed's OF1..OF4 are friction margins of its kinetically dominant
+states 1, 3, 7 and 10 (eq. 50 for OF1; OF2 "the force difference between N_W2 and F_W2" of state
+3-2; OF3 and OF4 cut from the printed text). legforce reads them as *worst-case margins of the
+dominant contact sets found by the march* [I]: OF1 = the smallest climbing margin ``mu N - F`` of
+the samples labelled state 1 (wheel 1 against the riser), OF2 of those labelled 3-1 or 3-2
+(wheel 2 against the riser), OF3 of state 7 (wheel 3 against the riser, wheel 2 lifted, the pin
+at its stop) and OF4 of state 10 (wheel 3 against the riser, wheels 1 and 2 on the tread). Over
+a set of stairs each objective is the smallest over the set; a contact set that never occurs on
+any stair of the set does not constrain (``+inf``). Whether the robot climbs is a constraint,
+not an objective.
 
-* the friction margin ``mu N - F`` of the wheel whose friction is not at its limit is >= 0
-  (eq. 22), else the robot slides back;
-* every normal force is >= 0, else that wheel lifts off (the state cannot hold);
-* the limited pin holds: ``theta1 - theta_b <= theta_max`` (eq. 23) in state 1, else link 1
-  over-rotates against the wall: the sticking of the seed's Fig. 3. In the later free-pin states
-  (3-2, 10) the limit bounds the state's domain instead: beyond it the pin holds link 1 and the
-  robot is in a pin-limit state.
-
-The objectives are those margins at the states' critical points: OF1 = ``mu N_W1 - F_W1`` in
-state 1 at its smallest, which is at ``theta1 = 0`` (eq. 50) when the margin grows with
-``theta1`` as the seed shows (Fig. 8), and legforce takes the minimum over the state so that a
-design whose margin falls later is not rated by its start; OF2 = the smallest margin of state 3:
-``mu N_W2 - F_W2`` over state 3-2 (the seed's definition) and ``mu N_W3 - F_W3`` of state 3-1
-(legforce's addition [I]: the seed's objectives as printed leave 3-1 out, and the two change sign
-together at the configuration they share, so an optimiser pressing on OF2 alone drives 3-1 to a
-knife edge);
-OF3, OF4 = the smallest ``mu N_W3 - F_W3`` over states 7 and 10 ([I]: the printed text is cut
-after OF2; these are the analogous margins of the rear wheel).
+**Robust set** (:func:`robust_cases`): by default risers from 2 R to 3 R (five heights), treads
+0.22, 0.26 and 0.30 m, mu 0.6, 0.7 and 0.8: 45 stairs of one step, nosing radius 5 mm
+(legforce's choice of a realistic range; the seed gives two stairs, 150/260 and 165/280 mm).
 """
 
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from legforce.errors import InputError
 from legforce.progress import Progress, no_progress
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign, WmrPose
-from legforce.wmr.kinematics import (
-    PROGRESS_GRID_DEG,
-    STATES,
-    StateSpec,
-    pose_variables,
-    solve_configuration,
-    solve_point_state,
-    state_guess,
-)
-from legforce.wmr.kinetics import StateForces, state_forces
+from legforce.wmr.march import Climb, march
 
 __all__ = [
-    "CLIMB_SEQUENCE",
-    "ClimbResult",
-    "StateScan",
+    "OBJECTIVE_STATES",
+    "MaxStep",
+    "StairCase",
     "climb",
+    "climb_poses",
+    "climb_to_dict",
     "max_step",
     "objectives",
-    "scan_state",
+    "robust_cases",
+    "robust_objectives",
 ]
 
 log = logging.getLogger(__name__)
 
-CLIMB_SEQUENCE = ("1", "3-1", "3-2", "7", "10")
-#: the state-1 grid starts at theta1 = 0, wheel 1 just at the riser (eq. 50) [deg]
-STATE1_GRID_DEG = PROGRESS_GRID_DEG[PROGRESS_GRID_DEG >= 0.0]
+#: the seed's objectives and the state labels whose climbing margins they take, with the wheel
+OBJECTIVE_STATES: dict[str, tuple[tuple[str, ...], int]] = {
+    "OF1": (("1",), 1),
+    "OF2": (("3-1", "3-2"), 2),
+    "OF3": (("7",), 3),
+    "OF4": (("10",), 3),
+}
+#: default robust set: risers as multiples of R, treads [m], friction coefficients
+ROBUST_RISERS_R = (2.0, 2.25, 2.5, 2.75, 3.0)
+ROBUST_TREADS_M = (0.22, 0.26, 0.30)
+ROBUST_MUS = (0.6, 0.7, 0.8)
+#: nosing radius and first-riser position of the robust set's stairs [m]
+ROBUST_NOSING_M = 0.005
+ROBUST_START_M = 0.8
+
+
+def climb(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> Climb:
+    """The quasi-static climb of ``design`` over ``profile`` (see :func:`legforce.wmr.march`)."""
+    return march(design, profile, mu)
+
+
+def objectives(result: Climb) -> dict[str, float]:
+    """OF1..OF4 [N] of one climb (module notes); ``+inf`` for a state that does not occur."""
+    return {name: result.worst_margin(labels) for name, (labels, _) in OBJECTIVE_STATES.items()}
 
 
 @dataclass(frozen=True)
-class StateScan:
-    """A state over its domain: the forces at each sampled progress value and what failed."""
+class StairCase:
+    """One stair of a robust set: riser and tread [m], friction coefficient, steps."""
 
-    state: str
-    forces: tuple[StateForces, ...]
-    failures: tuple[str, ...]
-    skipped: str | None = None  # why a state that need not occur did not
-    failure_kinds: tuple[str, ...] = ()  # of each failure: slip, lift-off <wheel>, sticking, ...
+    riser_m: float
+    tread_m: float
+    mu: float
+    steps: int = 1
 
-    @property
-    def reached(self) -> bool:
-        return bool(self.forces)
+    def profile(self) -> StairProfile:
+        return StairProfile(self.riser_m, self.tread_m, self.steps, ROBUST_START_M, ROBUST_NOSING_M)
 
-    @property
-    def passed(self) -> bool:
-        """Reached without failure, or a state that does not occur for this design."""
-        return not self.failures and (self.reached or self.skipped is not None)
-
-    @property
-    def min_margin(self) -> float:
-        return min((f.margin for f in self.forces), default=-np.inf)
-
-    def progress_range_deg(self) -> tuple[float, float] | None:
-        if not self.forces:
-            return None
-        name = STATES[self.state].progress or "theta1"
-        values = [np.degrees(getattr(f.pose, name)) for f in self.forces]
-        return float(min(values)), float(max(values))
-
-    def to_dict(self) -> dict[str, object]:
-        return {
-            "state": self.state,
-            "reached": self.reached,
-            "progress": STATES[self.state].progress,
-            "range_deg": self.progress_range_deg(),
-            "min_margin": self.min_margin if self.reached else None,
-            "failures": list(self.failures),
-            "skipped": self.skipped,
-        }
+    def __str__(self) -> str:
+        return f"{1e3 * self.riser_m:.1f}/{1e3 * self.tread_m:.0f} mm, mu {self.mu:g}"
 
 
-def _checks(design: WmrDesign, state: StateSpec, result: StateForces) -> list[tuple[str, str]]:
-    """``(kind, message)`` of every check the configuration fails: ``slip``, ``lift-off <wheel>``
-    or ``sticking``."""
-    pose, name = result.pose, STATES[state.name].progress or "theta1"
-    where = f"state {state.name} at {name} = {np.degrees(getattr(pose, name)):.2f} deg"
-    out = []
-    if result.margin < 0:
-        message = f"{where}: friction margin mu N - F = {result.margin:.3g} N < 0 (slides back)"
-        if result.stop_moment_range is not None:
-            low, high = result.stop_moment_range
-            message += (
-                f"; a stop moment in [{low:.3g}, {high:.3g}] N m would hold it, which the rigid "
-                "model cannot decide"
-            )
-        out.append(("slip", message))
-    for wheel, (_, normal) in sorted(result.contact.items()):
-        if normal < 0:
-            out.append(
-                (
-                    f"lift-off {wheel}",
-                    f"{where}: wheel {wheel} normal force {normal:.3g} N < 0 (lifts off)",
-                )
-            )
-    if state.name == "1" and pose.theta1 - pose.theta_b > design.theta_max + 1e-12:
-        out.append(
-            (
-                "sticking",
-                f"{where}: theta1 - theta_b = {np.degrees(pose.theta1 - pose.theta_b):.2f} deg "
-                f"exceeds theta_max = {np.degrees(design.theta_max):.2f} deg (sticking)",
-            )
+def robust_cases(
+    R: float,
+    risers_R: Sequence[float] = ROBUST_RISERS_R,
+    treads_m: Sequence[float] = ROBUST_TREADS_M,
+    mus: Sequence[float] = ROBUST_MUS,
+    steps: int = 1,
+) -> list[StairCase]:
+    """The robust set of stairs (module notes) for a wheel radius ``R`` [m]."""
+    return [
+        StairCase(float(h * R), float(t), float(mu), steps)
+        for h in risers_R
+        for t in treads_m
+        for mu in mus
+    ]
+
+
+def robust_objectives(
+    design: WmrDesign, cases: Sequence[StairCase]
+) -> tuple[dict[str, float], list[tuple[StairCase, str]]]:
+    """Worst-case OF1..OF4 [N] over ``cases`` and the cases that fail (with why)."""
+    worst = dict.fromkeys(OBJECTIVE_STATES, float("inf"))
+    failures = []
+    for case in cases:
+        result = march(design, case.profile(), case.mu)
+        for name, value in objectives(result).items():
+            worst[name] = min(worst[name], value)
+        if not result.climbs:
+            failure = result.failure
+            failures.append((case, failure.detail if failure else "did not arrive"))
+    return worst, failures
+
+
+# -- reports ------------------------------------------------------------------------------------
+def _law(sample, i: int) -> str:
+    forces = sample.forces
+    if forces.climber is None:
+        return "rolling (F = 0: nothing resists)"
+    if i == forces.climber:
+        return "climbing (F from equilibrium, margin mu N - F)"
+    if forces.thrust < 1.0:
+        return f"driven at {forces.thrust:.4f} of mu N (the full thrust would over-drive)"
+    return "driven at the Coulomb limit (F = mu N)"
+
+
+def _sample_dict(sample) -> dict[str, object]:
+    q = sample.q
+    pts = sample.points
+    contacts = []
+    for i, contact in enumerate(sample.contact_set.contacts):
+        contacts.append(
+            {
+                "wheel": contact.wheel,
+                "face": contact.face.kind,
+                "face_index": contact.face.index,
+                "friction_law": _law(sample, i),
+                "normal_N": float(sample.forces.normal_N[i]),
+                "friction_N": float(sample.forces.friction_N[i]),
+            }
         )
-    return out
-
-
-def scan_state(
-    design: WmrDesign,
-    profile: StairProfile,
-    state: StateSpec,
-    grid_deg: np.ndarray = PROGRESS_GRID_DEG,
-) -> StateScan:
-    """Forces over the first connected range of ``grid_deg`` where the state assembles (the one
-    configuration of a state without a progress variable)."""
-    if state.progress is None:
-        return _scan_point_state(design, profile, state)
-    poses = _domain_poses(design, profile, state, np.radians(grid_deg))
-    forces: list[StateForces] = []
-    failures: list[str] = []
-    kinds: list[str] = []
-    for pose in poses:
-        result = state_forces(design, pose, state)
-        forces.append(result)
-        for kind, message in _checks(design, state, result):
-            if kind not in kinds:  # the first of each kind: where the state first fails
-                kinds.append(kind)
-                failures.append(message)
-    if not forces:
-        kinds.append("unreached")
-        failures.append(f"state {state.name}: the linkage never assembles with its contacts")
-    return StateScan(state.name, tuple(forces), tuple(failures), failure_kinds=tuple(kinds))
-
-
-#: bisection steps that place each end of a state's domain between two grid points
-#: (2 deg / 2**6 = 0.03 deg)
-DOMAIN_END_STEPS = 6
-
-
-def _in_domain(
-    design: WmrDesign, profile: StairProfile, state: StateSpec, value: float, guess: np.ndarray
-) -> WmrPose | None:
-    """The state's pose at ``value`` [rad] of its progress variable, or None outside its domain
-    (no assembly, a contact off its face, or, for a free-pin state other than 1, the pin beyond
-    its limit: that configuration belongs to a pin-limit state such as 3-1 or 7)."""
-    try:
-        pose = solve_configuration(design, profile, state, value, guess)
-    except InputError:
-        return None
-    over_limit = pose.theta1 - pose.theta_b > design.theta_max + 1e-12
-    if over_limit and state.name != "1" and not state.pin_at_limit:
-        return None
-    return pose
-
-
-def _domain_poses(
-    design: WmrDesign, profile: StairProfile, state: StateSpec, values: np.ndarray
-) -> list[WmrPose]:
-    """Poses over the first connected run of ``values`` inside the domain (by continuation),
-    with each end of the run moved by bisection to the domain's edge between grid points."""
-    guess, run, before, after = state_guess(design, profile, state), [], None, None
-    for k, value in enumerate(values):
-        pose = _in_domain(design, profile, state, float(value), guess)
-        if pose is None:
-            if run:
-                after = float(value)
-                break
-            continue
-        if not run and k > 0:
-            before = float(values[k - 1])
-        guess = pose_variables(pose)
-        run.append(pose)
-    if not run:
-        return []
-    if before is not None:
-        run.insert(0, _domain_edge(design, profile, state, run[0], before))
-    if after is not None:
-        run.append(_domain_edge(design, profile, state, run[-1], after))
-    return run
-
-
-def _domain_edge(
-    design: WmrDesign, profile: StairProfile, state: StateSpec, inside: WmrPose, outside: float
-) -> WmrPose:
-    """The pose nearest the domain's edge between ``inside`` and the progress value ``outside``
-    [rad] that is out of it."""
-    name = state.progress
-    assert name is not None
-    good, bad = inside, outside
-    for _ in range(DOMAIN_END_STEPS):
-        mid = 0.5 * (getattr(good, name) + bad)
-        pose = _in_domain(design, profile, state, mid, pose_variables(good))
-        if pose is None:
-            bad = mid
-        else:
-            good = pose
-    return good
-
-
-def _scan_point_state(design: WmrDesign, profile: StairProfile, state: StateSpec) -> StateScan:
-    try:
-        pose = solve_point_state(design, profile, state)
-    except InputError as exc:
-        return StateScan(state.name, (), (), skipped=str(exc))
-    result = state_forces(design, pose, state)
-    checks = _checks(design, state, result)
-    return StateScan(
-        state.name,
-        (result,),
-        tuple(message for _, message in checks),
-        failure_kinds=tuple(kind for kind, _ in checks),
-    )
-
-
-@dataclass(frozen=True)
-class ClimbResult:
-    """A climb of one step: per-state scans, success, and the first failure."""
-
-    scans: tuple[StateScan, ...]
-    riser_height_m: float
-    wheel_radius_m: float
-    objectives: tuple[float, ...] = field(default=())
-
-    @property
-    def climbs(self) -> bool:
-        return all(scan.passed for scan in self.scans)
-
-    @property
-    def first_failure(self) -> str | None:
-        for scan in self.scans:
-            if scan.failures:
-                return scan.failures[0]
-        return None
-
-    def to_dict(self) -> dict[str, object]:
-        return {
-            "climbs": self.climbs,
-            "riser_height": self.riser_height_m,
-            "riser_over_R": self.riser_height_m / self.wheel_radius_m,
-            "first_failure": self.first_failure,
-            "states": [s.to_dict() for s in self.scans],
-            "objectives": dict(zip(("OF1", "OF2", "OF3", "OF4"), self.objectives, strict=False)),
-        }
-
-
-def _objectives(scans: dict[str, StateScan]) -> tuple[float, ...]:
-    state3 = scans["3-2"].min_margin
-    if scans["3-1"].reached:
-        state3 = min(state3, scans["3-1"].min_margin)
-    return (scans["1"].min_margin, state3, scans["7"].min_margin, scans["10"].min_margin)
-
-
-def climb(design: WmrDesign, profile: StairProfile) -> ClimbResult:
-    """Run the modelled states of one step and check every configuration (module docstring)."""
-    scans = {
-        name: scan_state(
-            design, profile, STATES[name], STATE1_GRID_DEG if name == "1" else PROGRESS_GRID_DEG
-        )
-        for name in CLIMB_SEQUENCE
+    climber = sample.climber
+    return {
+        "progress_m": sample.progress_m,
+        "state": sample.label,
+        "contacts": contacts,
+        "stop_engaged": sample.contact_set.stop,
+        "stop_moment_Nm": sample.forces.stop_moment_Nm,
+        "climbing_wheel": None if climber is None else climber.wheel,
+        "margin_N": None if climber is None else sample.forces.margin_N,
+        "thrust": sample.forces.thrust,
+        "x_C_m": float(q[0]),
+        "y_C_m": float(q[1]),
+        "theta1_rad": float(q[2]),
+        "theta2_rad": float(q[3]),
+        "theta3_rad": float(q[4]),
+        "theta_b_rad": float(q[5]),
+        "pin_angle_rad": sample.pin_angle,
+        "G_m": [float(pts[7, 0]), float(pts[7, 1])],
+        "P_m": [float(pts[3, 0]), float(pts[3, 1])],
+        "pins_N": {k: [float(v) for v in sample.forces.pins_N[i]] for i, k in enumerate("PQRS")},
+        "residual_N": sample.forces.residual_N,
+        "min_clearance_m": sample.min_clearance_m,
     }
-    ordered = tuple(scans[name] for name in CLIMB_SEQUENCE)
-    return ClimbResult(ordered, profile.riser_height_m, design.R, _objectives(scans))
 
 
-def objectives(design: WmrDesign, profile: StairProfile) -> tuple[float, ...]:
-    """OF1..OF4 [N] of the design on the stair (to maximise)."""
-    return climb(design, profile).objectives
+def _event_dict(event) -> dict[str, object]:
+    return {
+        "kind": event.kind,
+        "progress_m": event.progress_m,
+        "wheel": event.wheel,
+        "face": None if event.face is None else event.face.kind,
+        "face_index": None if event.face is None else event.face.index,
+        "before": event.before,
+        "after": event.after,
+        "detail": event.detail,
+        "failure": event.failure,
+    }
+
+
+def climb_to_dict(result: Climb, samples: bool = True) -> dict[str, object]:
+    """The climb as JSON-ready data: units in the keys, angles in radians (``_rad``)."""
+    p = result.profile
+    failure = result.failure
+    of = objectives(result)
+    doc: dict[str, object] = {
+        "design": result.design.name,
+        "stair": {
+            "riser_m": p.riser_height_m,
+            "tread_m": p.tread_length_m,
+            "steps": p.steps,
+            "nosing_radius_m": p.nosing_radius_m,
+            "first_riser_x_m": p.start_m,
+        },
+        "mu": result.mu,
+        "theta_max_rad": result.design.theta_max,
+        "climbs": result.climbs,
+        "failure": None if failure is None else _event_dict(failure),
+        "periodic_from_step": result.periodic_from_step,
+        "objectives_N": {k: (None if not np.isfinite(v) else v) for k, v in of.items()},
+        "objective_wheels": {k: wheel for k, (_, wheel) in OBJECTIVE_STATES.items()},
+        "units": {
+            "progress_m": "m, arclength of the configuration path (angles scaled by L11)",
+            "forces": "N",
+            "moments": "N m",
+            "angles": "rad",
+            "lengths": "m",
+        },
+        "events": [_event_dict(e) for e in result.events],
+    }
+    if samples:
+        doc["samples"] = [_sample_dict(s) for s in result.samples]
+    return doc
+
+
+def climb_poses(result: Climb, count: int = 12) -> list[tuple[str, WmrPose]]:
+    """About ``count`` labelled poses spread over the climb, for a pose strip."""
+    from legforce.wmr.linkage import Linkage
+
+    linkage = Linkage(result.design)
+    picks = np.unique(np.linspace(0, len(result.samples) - 1, count).round().astype(int))
+    return [(f"state {result.samples[i].label}", linkage.pose(result.samples[i].q)) for i in picks]
+
+
+# -- the largest riser --------------------------------------------------------------------------
+@dataclass(frozen=True)
+class MaxStep:
+    """The largest riser [m] climbed with every riser below it (on the scan grid) also climbed,
+    the first riser that fails and why, and risers above it that climb again (gaps)."""
+
+    height_m: float
+    first_failure_m: float | None
+    first_failure: str | None
+    climbs_again_m: tuple[float, ...]
+    scanned_m: tuple[float, ...]
 
 
 def max_step(
     design: WmrDesign,
     profile: StairProfile,
-    low_m: float | None = None,
-    high_m: float | None = None,
-    tol_m: float = 1e-3,
-    grid_step_R: float = 0.25,
-    progress: Progress | None = None,
-) -> tuple[float, ClimbResult | None]:
-    """Largest riser height the design climbs [m].
+    mu: float | None = None,
+    step_m: float = 0.0025,
+    top_R: float = 5.0,
+    progress: Progress = no_progress,
+) -> MaxStep:
+    """Scan risers from just above ``R`` to ``top_R`` R every ``step_m`` (the stair's tread,
+    steps and nosing), then bisect the first failure to 0.1 mm.
 
-    Climbing is not monotone in the riser height (a design tuned for one stair may fail on a much
-    lower one), so the heights from ``low_m`` (default 1.05 R) to ``high_m`` (default 8 R) are
-    scanned on a grid of ``grid_step_R`` wheel radii, plus the profile's own riser height, first;
-    the bisection then refines the boundary above the highest climbing height, to ``tol_m``.
-
-    Returns the height and the climb at that height (``(0, None)`` if no grid height climbs).
-    ``progress(done, total)`` is called after each climb; ``total`` counts the grid and the
-    most bisection steps a grid interval needs, and the last call, ``(done, done)``, gives the
-    climbs actually made.
+    Returns the largest riser such that every scanned riser below it climbs, and reports the
+    risers above the first failure that climb again (a gap in the design's range).
     """
-    from dataclasses import replace
-
-    low = low_m if low_m is not None else 1.05 * design.R
-    high = high_m if high_m is not None else 8.0 * design.R
-    grid = np.arange(low, high + 1e-12, grid_step_R * design.R)
-    heights = np.unique(np.append(grid, profile.riser_height_m))  # the given stair too
-    bisections = max(0, int(np.ceil(np.log2(grid_step_R * design.R / tol_m))))
-    total, done = len(heights) + bisections, 0
-    report = progress or no_progress
-
-    def attempt(height: float) -> ClimbResult:
-        nonlocal done
-        result = climb(design, replace(profile, riser_height_m=height))
-        done += 1
-        report(min(done, total - 1), total)
-        return result
-
-    results = [attempt(h) for h in heights]
-    climbing = [k for k, r in enumerate(results) if r.climbs]
-    if not climbing:
-        report(done, done)
-        return 0.0, None
-    k = climbing[-1]
-    best_height, best = float(heights[k]), results[k]
-    if k == len(heights) - 1:
-        report(done, done)
-        return best_height, best
-    top = float(heights[k + 1])
-    while top - best_height > tol_m:
-        mid = 0.5 * (best_height + top)
-        result = attempt(mid)
+    low = design.R + max(profile.nosing_radius_m, 1e-3) + 1e-3
+    heights = np.arange(low, top_R * design.R + 1e-12, step_m)
+    outcomes = []
+    total = len(heights) + 8
+    for i, h in enumerate(heights):
+        progress(i, total)
+        result = march(design, replace(profile, riser_height_m=float(h)), mu)
+        outcomes.append((float(h), result))
+    fails = [i for i, (_, r) in enumerate(outcomes) if not r.climbs]
+    if not fails:
+        progress(total, total)
+        return MaxStep(float(heights[-1]), None, None, (), tuple(map(float, heights)))
+    first = fails[0]
+    if first == 0:
+        failure = outcomes[0][1].failure
+        progress(total, total)
+        return MaxStep(
+            0.0,
+            float(heights[0]),
+            failure.detail if failure else None,
+            tuple(h for h, r in outcomes if r.climbs),
+            tuple(map(float, heights)),
+        )
+    lo, hi = outcomes[first - 1][0], outcomes[first][0]
+    hi_result = outcomes[first][1]
+    for k in range(8):
+        progress(len(heights) + k, total)
+        if hi - lo < 1e-4:
+            break
+        mid = 0.5 * (lo + hi)
+        result = march(design, replace(profile, riser_height_m=mid), mu)
         if result.climbs:
-            best_height, best = mid, result
+            lo = mid
         else:
-            top = mid
-        log.info("max-step: riser %.4f m %s", mid, "climbs" if result.climbs else "fails")
-    report(done, done)
-    return best_height, best
+            hi, hi_result = mid, result
+    progress(total, total)
+    again = tuple(h for h, r in outcomes[first:] if r.climbs)
+    failure = hi_result.failure
+    return MaxStep(
+        float(lo),
+        float(hi),
+        failure.detail if failure else None,
+        again,
+        tuple(map(float, heights)),
+    )

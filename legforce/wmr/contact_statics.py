@@ -14,8 +14,8 @@ tangent (up the face) than it has and slips back. When the full thrust would nee
 *brake* (``F < 0``: near the top of a nosing, or with the weight already helping), the seed's
 model no longer holds; legforce then lets the climber roll free (``F = 0``) and finds the
 fraction ``thrust`` in [-1, 1] of their Coulomb limit at which the other wheels push
-(:attr:`ContactForces.thrust`; continuous with the seed's model at ``F = 0``, thrust 1) [I]. With no contact opposing the motion (all on treads) nothing resists the
-robot (the seed's "automatically surmountable" states): the frictions are zero and the system is
+(:attr:`ContactForces.thrust`; continuous with the seed's model at ``F = 0``, thrust 1) [I].
+With no contact opposing the motion (all on treads) nothing resists the robot (the seed's "automatically surmountable" states): the frictions are zero and the system is
 solved in least squares (one equation, the whole robot's horizontal balance, is then 0 = 0). The
 stop of the limited pin P, when engaged, puts an unknown moment ``M`` on link 1 and ``-M`` on the
 body; it can only push link 1 back from the limit, ``M <= 0`` (clockwise).
@@ -29,16 +29,38 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from legforce.wmr.design import WmrDesign
 
-__all__ = ["ContactForces", "climbing_contact", "solve_contact_forces"]
+__all__ = [
+    "ContactForces",
+    "climbing_contact",
+    "equilibrium_defect",
+    "solve_contact_forces",
+    "solve_linear",
+]
 
-#: a normal with n_x below this opposes the forward motion (a riser or a nosing) [-]
-OPPOSING_NORMAL_X = -1e-9
+#: a normal with n_x below this opposes the forward motion (a riser or a nosing arc) [-]
+OPPOSING_NORMAL_X = 0.0
 #: row order: link 1, link 2, link 3, body; each Fx, Fy, M
 BODIES = ("link1", "link2", "link3", "body")
 _WHEEL_BODY = {1: 0, 2: 0, 3: 1}  # wheels 1, 2 on link 1, wheel 3 on link 2
+
+
+def _pin_force_rows() -> np.ndarray:
+    """(12, 8) force rows of the pins P, Q, R, S (x, y each): +1 on the body the pin acts on,
+    -1 on the body that reacts (P: link 1 / body, Q: link 1 / link 2, R: link 2 / link 3,
+    S: link 3 / body); the moment rows are filled per pose."""
+    rows = np.zeros((12, 8))
+    for column, (on, by) in enumerate(((0, 3), (0, 1), (1, 2), (2, 3))):
+        for axis in (0, 1):
+            rows[3 * on + axis, 2 * column + axis] = 1.0
+            rows[3 * by + axis, 2 * column + axis] = -1.0
+    return rows
+
+
+_PIN_FORCE_ROWS = _pin_force_rows()
 
 
 @dataclass(frozen=True)
@@ -75,8 +97,17 @@ class ContactForces:
 
     @property
     def overdriven(self) -> bool:
-        """The full Coulomb thrust of the rear wheels would over-drive the climb (``thrust < 1``)."""
+        """The rear wheels' full Coulomb thrust would over-drive the climb (``thrust < 1``)."""
         return self.climber is not None and self.thrust < 1.0
+
+
+def solve_linear(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``matrix^-1 rhs`` by LAPACK's ``gesv`` (a third of ``numpy.linalg.solve``'s overhead on
+    these small systems); raises ``numpy.linalg.LinAlgError`` when singular."""
+    _, _, solution, info = lapack.dgesv(matrix, rhs)
+    if info != 0 or not np.all(np.isfinite(solution)):
+        raise np.linalg.LinAlgError("singular matrix")
+    return solution
 
 
 def climbing_contact(normals: np.ndarray) -> int | None:
@@ -87,62 +118,65 @@ def climbing_contact(normals: np.ndarray) -> int | None:
     return i if normals[i, 0] < OPPOSING_NORMAL_X else None
 
 
-def _cross(r: np.ndarray, f: np.ndarray) -> float:
-    return float(r[0] * f[1] - r[1] * f[0])
-
-
 class _Assembly:
     """The equilibrium rows of one contact set in one pose, with the rear wheels' thrust
     scalable: ``matrix(thrust)`` has the non-climbing contacts' columns ``n + thrust mu t``."""
 
     def __init__(self, design, points, wheels, normals, stop, mu) -> None:
-        A, B, C, P, Q, Rp, S, G = points[:8]
+        pts = points.tolist()
+        A, B, C, P, Q, Rp, S, G = pts[:8]
         k = len(wheels)
         self.k, self.stop = k, stop
         self.climber = climbing_contact(normals)
         self.rolling = self.climber is None
         columns = 8 + k + (0 if self.rolling else 1) + (1 if stop else 0)
         self.columns = columns
-        about = np.array((P, C, S, S))
+        about = (P, C, S, S)
         base = np.zeros((12, columns))
         thrust = np.zeros((12, columns))
         rhs = np.zeros(12)
-
-        def put(target, body, column, force, at, sign=1.0):
-            row = 3 * body
-            target[row, column] += sign * force[0]
-            target[row + 1, column] += sign * force[1]
-            r = at - about[body]
-            target[row + 2, column] += sign * (r[0] * force[1] - r[1] * force[0])
-
-        ex, ey = (1.0, 0.0), (0.0, 1.0)
+        base[:, :8] = _PIN_FORCE_ROWS
         for column, (point, on, by) in enumerate(((P, 0, 3), (Q, 0, 1), (Rp, 1, 2), (S, 2, 3))):
-            for axis, unit in enumerate((ex, ey)):
-                put(base, on, 2 * column + axis, unit, point)
-                put(base, by, 2 * column + axis, unit, point, -1.0)
-        axles = {1: A, 2: B, 3: C}
+            for body, sign in ((on, 1.0), (by, -1.0)):
+                ax, ay = about[body]
+                base[3 * body + 2, 2 * column] = -sign * (point[1] - ay)
+                base[3 * body + 2, 2 * column + 1] = sign * (point[0] - ax)
+        axles = (None, A, B, C)
+        R = design.R
         self.friction_column = 8 + k
-        for j, (wheel, n) in enumerate(zip(wheels, normals, strict=True)):
+        for j, (wheel, n) in enumerate(zip(wheels, normals.tolist(), strict=True)):
             body = _WHEEL_BODY[wheel]
-            at = axles[wheel] - design.R * n
-            t = (n[1], -n[0])
-            put(base, body, 8 + j, n, at)
+            row = 3 * body
+            axle = axles[wheel]
+            nx, ny = n
+            rx, ry = axle[0] - R * nx - about[body][0], axle[1] - R * ny - about[body][1]
+            base[row, 8 + j] = nx
+            base[row + 1, 8 + j] = ny
+            base[row + 2, 8 + j] = rx * ny - ry * nx
             if self.rolling:
                 continue
+            tx, ty = ny, -nx
             if j == self.climber:
-                put(base, body, self.friction_column, t, at)
-            else:
-                put(thrust, body, 8 + j, (mu * t[0], mu * t[1]), at)  # F = thrust mu N along t
+                column = self.friction_column
+                base[row, column], base[row + 1, column] = tx, ty
+                base[row + 2, column] = rx * ty - ry * tx
+            else:  # F = thrust mu N along t
+                thrust[row, 8 + j] = mu * tx
+                thrust[row + 1, 8 + j] = mu * ty
+                thrust[row + 2, 8 + j] = mu * (rx * ty - ry * tx)
         if stop:
-            base[2, columns - 1] += 1.0  # M on link 1
-            base[11, columns - 1] -= 1.0  # -M on the body
+            base[2, columns - 1] = 1.0  # M on link 1
+            base[11, columns - 1] = -1.0  # -M on the body
         g = design.g
-        for body, mass, at in ((0, design.M_W1, A), (0, design.M_W1, B), (1, design.M_W2, C),
-                               (3, design.M_b / 2, G)):
-            r = at - about[body]
+        for body, mass, at in (
+            (0, design.M_W1, A),
+            (0, design.M_W1, B),
+            (1, design.M_W2, C),
+            (3, design.M_b / 2, G),
+        ):
             row = 3 * body
             rhs[row + 1] += mass * g
-            rhs[row + 2] += r[0] * mass * g
+            rhs[row + 2] += (at[0] - about[body][0]) * mass * g
         self.base, self.thrust, self.rhs = base, thrust, rhs
 
     def matrix(self, thrust: float) -> np.ndarray:
@@ -150,41 +184,116 @@ class _Assembly:
 
     def solve(self, thrust: float) -> np.ndarray:
         mat = self.matrix(thrust)
-        if self.rolling:
+        if self.rolling or self.columns < 12:
             solution, *_ = np.linalg.lstsq(mat, self.rhs, rcond=None)
             if np.linalg.matrix_rank(mat) < self.columns:
                 raise np.linalg.LinAlgError("contact set cannot carry the loads (rank deficient)")
             return solution
-        return np.linalg.solve(mat, self.rhs)
+        return solve_linear(mat, self.rhs)
 
 
-def _thrust_root(assembly: _Assembly, f_full: float) -> tuple[float, np.ndarray]:
-    """The thrust fraction in [-1, 1] at which the climber needs no friction (secant, bracketed);
-    ``f_full`` is its friction at the full thrust 1 (< 0: over-driven)."""
+#: grid of the thrust fraction scanned for the branch continuous with the previous pose
+_THRUST_GRID = np.linspace(1.0, -1.0, 33)
+
+
+def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]:
+    """The thrust fraction on the branch continuous with ``hint`` (the previous pose's):
+    the seed's full thrust 1 while the climber needs friction up its face there (``F >= 0``)
+    and ``F`` stays finite between ``hint`` and 1; else the root of ``F(thrust) = 0`` nearest
+    to ``hint`` in a pole-free bracket of the grid (the equilibrium matrix turns singular at
+    some thrust values, where ``F`` changes sign through infinity); ``-1`` (the wheels brake
+    at their limit) when no root exists. Newton's method refines the root."""
     fc = assembly.friction_column
-    lo, f_lo = 1.0, f_full
-    hi = 0.0
-    solution = assembly.solve(hi)
-    f_hi = solution[fc]
-    if f_hi < 0:  # even without thrust the climber must hold the robot back: brake
-        hi = -1.0
-        solution = assembly.solve(hi)
-        f_hi = solution[fc]
-        if f_hi < 0:
-            return hi, solution
-    for _ in range(60):
-        x = hi - f_hi * (hi - lo) / (f_hi - f_lo) if f_hi != f_lo else 0.5 * (lo + hi)
-        solution = assembly.solve(x)
-        fx = solution[fc]
-        if abs(fx) < 1e-11 * (1.0 + abs(f_full)) or abs(hi - lo) < 1e-14:
-            return x, solution
-        if (fx < 0) == (f_lo < 0):
-            lo, f_lo = x, fx
-            f_hi *= 0.5  # Illinois
+    values = []
+    for lam in _THRUST_GRID:
+        try:
+            values.append(float(assembly.solve(float(lam))[fc]))
+        except np.linalg.LinAlgError:
+            values.append(np.nan)
+    values = np.array(values)
+    start = int(np.argmin(np.abs(_THRUST_GRID - hint)))
+    # walk from the hint towards 1 while F is continuous; the seed's model if F(1) >= 0
+    roots = []
+    for a in range(len(_THRUST_GRID) - 1):
+        fa, fb = values[a], values[a + 1]
+        if not (np.isfinite(fa) and np.isfinite(fb)) or (fa < 0) == (fb < 0):
+            continue
+        la, lb = _THRUST_GRID[a], _THRUST_GRID[a + 1]
+        try:
+            mid = float(assembly.solve(0.5 * (la + lb))[fc])
+        except np.linalg.LinAlgError:
+            continue
+        if min(fa, fb) <= mid <= max(fa, fb):  # a root, not a pole
+            roots.append((abs(0.5 * (la + lb) - hint), a))
+    full_ok = values[0] >= 0 and np.all(np.isfinite(values[: start + 1]))
+    pole_free = full_ok and _monotone_segment(values[: start + 1])
+    if pole_free and (not roots or hint >= 1.0 - 1e-12):
+        return 1.0, assembly.solve(1.0)
+    if not roots:
+        return (1.0, assembly.solve(1.0)) if values[0] >= 0 else (-1.0, assembly.solve(-1.0))
+    _, a = min(roots)
+    return _thrust_newton(assembly, float(_THRUST_GRID[a + 1]), float(_THRUST_GRID[a]), 1.0)
+
+
+def _monotone_segment(values: np.ndarray) -> bool:
+    """No pole between the grid values: no jump by more than ten times the segment's range
+    of the others (a sign change through infinity shows as a huge jump)."""
+    steps = np.abs(np.diff(values))
+    return bool(len(steps) == 0 or np.max(steps) <= 10 * (np.median(steps) + 1e-9) + 1e-6)
+
+
+def _thrust_newton(assembly: _Assembly, lo: float, hi: float, f_full: float):
+    fc = assembly.friction_column
+    x = 0.5 * (lo + hi)
+    for _ in range(50):
+        mat = assembly.matrix(x)
+        solution = solve_linear(mat, assembly.rhs)
+        fx = float(solution[fc])
+        if fx < 0:
+            hi = x
         else:
-            hi, f_hi = x, fx
-            f_lo *= 0.5
+            lo = x
+        if abs(fx) <= 1e-11 * (1.0 + abs(f_full)) or hi - lo < 1e-15:
+            return x, solution
+        slope = -float(solve_linear(mat, assembly.thrust @ solution)[fc])
+        step = x - fx / slope if slope != 0 else 0.5 * (lo + hi)
+        x = step if lo < step < hi else 0.5 * (lo + hi)
     return x, solution
+
+
+def equilibrium_defect(
+    design: WmrDesign,
+    points: np.ndarray,
+    wheels: tuple[int, ...],
+    normals: np.ndarray,
+    stop: bool,
+    mu: float,
+    reference: np.ndarray | None = None,
+) -> tuple[float, np.ndarray]:
+    """How far a set with fewer unknowns than equations (two supports, the pin free: the
+    linkage *hangs*) is from equilibrium: ``w . b / |b|`` for the unit left null vector ``w``
+    of the equilibrium matrix (zero exactly when some forces balance the loads), with ``w``'s
+    sign aligned to ``reference``. Uses the seed's thrust (1) for a set with a climber.
+    Returns ``(defect, w)``."""
+    assembly = _Assembly(design, points, wheels, normals, stop, mu)
+    mat = assembly.matrix(0.0 if assembly.rolling else 1.0)
+    u, sigma, _ = np.linalg.svd(mat, full_matrices=True)
+    rank = int(np.sum(sigma > 1e-12 * sigma[0]))
+    null = u[:, rank:]
+    if assembly.rolling:  # the whole robot's horizontal balance is 0 = 0: project it out
+        trivial = np.zeros(12)
+        trivial[0::3] = 0.5
+        null = null - np.outer(trivial, trivial @ null)
+        norms = np.linalg.norm(null, axis=0)
+        null = null[:, norms > 1e-8]
+    if null.shape[1] == 0:
+        return 0.0, np.zeros(12)
+    w = null[:, 0] / np.linalg.norm(null[:, 0])
+    flip = float(w @ reference) < 0 if reference is not None else w[int(np.argmax(np.abs(w)))] < 0
+    if flip:
+        w = -w
+    scale = float(np.linalg.norm(assembly.rhs))
+    return float(w @ assembly.rhs) / scale, w
 
 
 def solve_contact_forces(
@@ -194,18 +303,28 @@ def solve_contact_forces(
     normals: np.ndarray,
     stop: bool,
     mu: float,
+    thrust_hint: float = 1.0,
 ) -> ContactForces:
     """Equilibrium of the four bodies with contacts ``wheels`` (normals ``(k, 2)``) and the stop.
 
-    ``points`` are the linkage points in the order of :data:`legforce.wmr.linkage.POINTS`.
-    Raises ``numpy.linalg.LinAlgError`` when the set cannot carry the loads (singular).
+    ``points`` are the linkage points in the order of :data:`legforce.wmr.linkage.POINTS`;
+    ``thrust_hint`` the previous pose's thrust fraction (the branch to follow). Raises
+    ``numpy.linalg.LinAlgError`` when the set cannot carry the loads (singular).
     """
     assembly = _Assembly(design, points, wheels, normals, stop, mu)
     k, climber = assembly.k, assembly.climber
     thrust = 0.0 if assembly.rolling else 1.0
-    solution = assembly.solve(thrust)
-    if not assembly.rolling and solution[assembly.friction_column] < 0:
-        thrust, solution = _thrust_root(assembly, float(solution[assembly.friction_column]))
+    solution = None
+    if thrust_hint >= 1.0 or assembly.rolling:
+        try:
+            solution = assembly.solve(thrust)
+        except np.linalg.LinAlgError:
+            if assembly.rolling:
+                raise
+    if not assembly.rolling and (
+        solution is None or solution[assembly.friction_column] < 0 or thrust_hint < 1.0
+    ):
+        thrust, solution = _thrust_branch(assembly, thrust_hint)
     residual = float(np.max(np.abs(assembly.matrix(thrust) @ solution - assembly.rhs)))
     normal = solution[8 : 8 + k].copy()
     friction = thrust * mu * normal

@@ -1,42 +1,60 @@
 """The design problem of the stair WMR: variables, bounds, constraints and objectives.
 
-Variables: the linkage lengths ``L1`` .. ``L12`` (the wheel radius ``R``, the masses and ``mu``
-stay those of the base design). ``theta_max`` is not free: eq. (23) gives it for the target
-stair, ``theta_max = theta1_max - theta_b(theta1_max)`` with ``theta1_max = asin((H - R) / L12)``,
-the link-1 angle at which wheel 1's axle reaches the step edge in state 1.
+Variables: the linkage lengths ``L1`` .. ``L12`` and the pin limit ``theta_max`` [deg] (the wheel
+radius ``R`` and the masses stay those of the base design). Eq. (23) gives the seed's
+``theta_max`` for one stair (:func:`theta_max_eq23`); over a robust set of stairs it is a bound,
+not a target, so legforce lets the optimiser choose it.
 
-Constraints (``violation`` > 0 when broken): the four-bar assembles in state 1 up to
-``theta1_max``, every modelled state is reached, no configuration over-rotates the pin
-(sticking), and no wheel's normal force is negative (lift-off; the violation grows with the
-negative normal forces, summed over the sampled configurations, over the half weight).
-Objectives (maximised): OF1 .. OF4 of :mod:`legforce.wmr.climb`.
+Evaluated over a set of stairs (:func:`legforce.wmr.climb.robust_cases`), each climbed by the
+quasi-static march. Constraint (``violation`` > 0 when broken): the robot climbs every stair of
+the set; the violation sums, over the stairs it fails, ``1 +`` the part of the stair's travel
+it did not make, so that an optimiser is guided towards designs that get further. Objectives
+(maximised): the worst-case OF1 .. OF4 over the set (:mod:`legforce.wmr.climb`), a contact set
+that never occurs counting as :data:`UNCONSTRAINED_MARGIN_N`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 
 import numpy as np
 
 from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
-from legforce.wmr.climb import climb
+from legforce.wmr.climb import StairCase, objectives
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.kinematics import STATES, solve_configuration
+from legforce.wmr.march import march
 from legforce.wmr.optimize import Evaluation
 
-__all__ = ["DESIGN_VARIABLES", "default_bounds", "design_from", "evaluate_design", "theta_max_eq23"]
+__all__ = [
+    "DESIGN_VARIABLES",
+    "default_bounds",
+    "design_from",
+    "evaluate_design",
+    "theta_max_eq23",
+]
 
-DESIGN_VARIABLES = tuple(f"L{k}" for k in range(1, 13))
+DESIGN_VARIABLES = (*(f"L{k}" for k in range(1, 13)), "theta_max")
+#: the objective value of a dominant state that does not occur on any stair of the set [N]
+UNCONSTRAINED_MARGIN_N = 1000.0
+#: bounds of theta_max [deg]
+THETA_MAX_BOUNDS_DEG = (10.0, 70.0)
 
 
 def default_bounds(base: WmrDesign, spread: float = 0.35) -> dict[str, tuple[float, float]]:
-    """``L_k`` within ``(1 -+ spread)`` of the base design (``+-0.05 m`` around a zero value)."""
+    """``L_k`` within ``(1 -+ spread)`` of the base design (``+-0.05 m`` around a zero value);
+    ``theta_max`` [deg] within ``(1 -+ spread)`` of the base's, inside
+    :data:`THETA_MAX_BOUNDS_DEG`."""
     bounds = {}
-    for name in DESIGN_VARIABLES:
+    for name in DESIGN_VARIABLES[:12]:
         value = base.L[int(name[1:])]
         span = abs(value) * spread if value != 0 else 0.05
         bounds[name] = (value - span, value + span)
+    theta = float(np.degrees(base.theta_max))
+    low, high = THETA_MAX_BOUNDS_DEG
+    bounds["theta_max"] = (max(low, theta * (1 - spread)), min(high, theta * (1 + spread)))
     return bounds
 
 
@@ -58,37 +76,51 @@ def theta_max_eq23(design: WmrDesign, profile: StairProfile) -> float:
     return theta1_max - pose.theta_b
 
 
-def design_from(x: dict[str, float], base: WmrDesign, profile: StairProfile) -> WmrDesign:
-    """The design of variables ``x`` with ``theta_max`` from eq. (23)."""
-    design = base.replace(**x)
-    return replace(design, theta_max=theta_max_eq23(design, profile))
+def design_from(x: dict[str, float], base: WmrDesign) -> WmrDesign:
+    """The design of variables ``x`` (``theta_max`` in degrees)."""
+    lengths = {k: v for k, v in x.items() if k != "theta_max"}
+    design = base.replace(**lengths)
+    if "theta_max" in x:
+        design = replace(design, theta_max=float(np.radians(x["theta_max"])))
+    return design
 
 
-def evaluate_design(x: dict[str, float], base: WmrDesign, profile: StairProfile) -> Evaluation:
-    """Objectives OF1..OF4 [N] and the constraint violation of the design ``x`` (picklable with
-    :func:`functools.partial` for a process pool)."""
-    try:
-        design = design_from(x, base, profile)
-    except InputError as exc:
-        return Evaluation((np.nan,) * 4, violation=10.0, info={"failure": str(exc)})
-    result = climb(design, profile)
-    unreached = sum(not scan.reached and scan.skipped is None for scan in result.scans)
-    sticking = sum(kind == "sticking" for scan in result.scans for kind in scan.failure_kinds)
-    lift = (
-        sum(
-            max(0.0, -min(normal for _, normal in f.contact.values()))
-            for scan in result.scans
-            for f in scan.forces
-        )
-        / design.half_weight
-    )
-    violation = float(unreached + sticking + lift)
-    objectives = tuple(float(v) if np.isfinite(v) else np.nan for v in result.objectives)
-    if violation == 0 and not all(np.isfinite(objectives)):
-        violation = 1.0
+def _unfinished(result, case: StairCase) -> float:
+    """The part [0, 1] of the stair's travel a failed climb did not make: wheel 3's axle from
+    its start to the last riser (plus R)."""
+    start = result.samples[0].q[0]
+    goal = case.profile().riser_s(case.steps - 1) + result.design.R
+    done = (result.samples[-1].q[0] - start) / (goal - start)
+    return float(np.clip(1.0 - done, 0.0, 1.0))
+
+
+def evaluate_design(x: dict[str, float], base: WmrDesign, cases: Sequence[StairCase]) -> Evaluation:
+    """Worst-case objectives OF1..OF4 [N] over ``cases`` and the constraint violation of the
+    design ``x`` (picklable with :func:`functools.partial` for a process pool)."""
+    design = design_from(x, base)
+    worst = dict.fromkeys(("OF1", "OF2", "OF3", "OF4"), UNCONSTRAINED_MARGIN_N)
+    violation, failures = 0.0, []
+    for case in cases:
+        try:
+            result = march(design, case.profile(), case.mu)
+        except InputError as exc:
+            return Evaluation(
+                (np.nan,) * 4, violation=10.0 * len(cases), info={"failure": str(exc)}
+            )
+        for name, value in objectives(result).items():
+            worst[name] = min(worst[name], value)
+        if not result.climbs:
+            violation += 1.0 + _unfinished(result, case)
+            failure = result.failure
+            failures.append(f"{case}: " + (failure.kind if failure else "did not arrive"))
+    values = tuple(float(v) for v in worst.values())
+    if not all(np.isfinite(values)):
+        violation = max(violation, 1.0)
     info = {
         "theta_max_deg": float(np.degrees(design.theta_max)),
-        "climbs": result.climbs,
-        "first_failure": result.first_failure,
+        "climbs": not failures,
+        "cases": len(cases),
+        "failures": failures[:5],
+        "failed_cases": len(failures),
     }
-    return Evaluation(objectives, violation=violation, info=info)
+    return Evaluation(values, violation=violation, info=info)

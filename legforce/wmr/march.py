@@ -41,7 +41,13 @@ import numpy as np
 
 from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
-from legforce.wmr.contact_statics import ContactForces, climbing_contact, solve_contact_forces
+from legforce.wmr.contact_statics import (
+    ContactForces,
+    climbing_contact,
+    equilibrium_defect,
+    solve_contact_forces,
+    solve_linear,
+)
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.faces import Face, StairFaces
 from legforce.wmr.linkage import POINTS, Linkage
@@ -60,7 +66,7 @@ log = logging.getLogger(__name__)
 #: regula-falsi bracket on the progress variable at events [m]
 EVENT_TOL_M = 1e-9
 #: march step of the progress variable [m]
-STEP_M = 0.008
+STEP_M = 0.015
 #: Newton tolerance on the constraint residuals [m, rad]
 NEWTON_TOL = 1e-13
 #: the wheel-1 start distance before the first riser [m]
@@ -80,7 +86,7 @@ _AXLE = {1: 0, 2: 1, 3: 2}  # rows of A, B, C in POINTS
 _G, _R, _R3 = POINTS.index("G"), POINTS.index("R"), POINTS.index("R3")
 
 
-class MarchFailure(Exception):
+class MarchFailureError(Exception):
     """Raised inside the march when the robot cannot go on (carries the failure event)."""
 
     def __init__(self, event: ClimbEvent) -> None:
@@ -131,6 +137,7 @@ class ClimbSample:
     forces: ContactForces
     label: str
     min_clearance_m: float
+    gaps_m: np.ndarray = field(repr=False, default=None)  # (3, n_faces) every wheel's gaps
 
     @property
     def pin_angle(self) -> float:
@@ -228,10 +235,10 @@ def state_label(contact_set: ContactSet, steps: int) -> str:
     w3 = where.get(3)
     if w3 is None:
         return "-"
-    base = w3.index if w3.kind != "tread" else w3.index
-    if w3.kind == "tread" and all(f.kind == "tread" and f.index == base for f in where.values()):
-        if len(where) == 3:
-            return "11" if base > 0 else "0"  # all on one tread: the approach or the landing
+    base = w3.index
+    on_one_tread = all(f.kind == "tread" and f.index == base for f in where.values())
+    if len(where) == 3 and on_one_tread:
+        return "11" if base > 0 else "0"  # all on one tread: after a step, or the approach
     code = {}
     for wheel in (1, 2, 3):
         face = where.get(wheel)
@@ -275,10 +282,13 @@ class _Marcher:
         #: scale of the configuration variables in the arclength [m per unit]: angles by the
         #: wheelbase L11, so that the progress is a length
         self.metric = np.array([1.0, 1.0, *(4 * [design.L[11]])])
+        #: the thrust fraction of the last accepted pose: the force branch to follow
+        self.thrust_hint = 1.0
 
     # -- constraints ------------------------------------------------------------------------
-    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None):
-        """Residuals and Jacobian rows of the closure, the set's constraints."""
+    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None, hanging=True):
+        """Residuals and Jacobian rows of the closure, the set's constraints (and, for a
+        two-support set with ``hanging``, its equilibrium condition)."""
         lk, faces = self.linkage, self.faces
         pts = lk.points(q) if pts is None else pts
         jac = lk.jacobian(q) if jac is None else jac
@@ -291,7 +301,32 @@ class _Marcher:
         if cset.stop:
             res.append(q[2] - q[5] - self.design.theta_max)
             rows.append(np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0]))
+        if (
+            hanging and cset.size == 2
+        ):  # the linkage hangs: its configuration is that of equilibrium
+            value, gradient = self._hanging_row(q, cset, pts)
+            res.append(value)
+            rows.append(gradient)
         return res, rows, pts, jac
+
+    def _hanging_row(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray):
+        """The equilibrium defect of a two-support set (:func:`equilibrium_defect`) and its
+        gradient in ``q`` (forward differences)."""
+        value, w = self._defect(q, cset, pts, None)
+        gradient = np.empty(6)
+        for i, h in enumerate(1e-7 / self.metric):
+            shifted = q.copy()
+            shifted[i] += h
+            gradient[i] = (self._defect(shifted, cset, None, w)[0] - value) / h
+        return value, gradient
+
+    def _defect(self, q, cset, pts, reference):
+        pts = self.linkage.points(q) if pts is None else pts
+        normals = np.array(
+            [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
+        ).reshape(-1, 2)
+        wheels = tuple(c.wheel for c in cset.contacts)
+        return equilibrium_defect(self.design, pts, wheels, normals, cset.stop, self.mu, reference)
 
     def _solve(self, q0: np.ndarray, cset: ContactSet, extra) -> np.ndarray | None:
         """Newton on the closure, the set's constraints and ``extra(q, pts, jac) -> (r, row)``
@@ -308,7 +343,7 @@ class _Marcher:
             if np.max(np.abs(residual)) < NEWTON_TOL:
                 return q
             try:
-                step = np.linalg.solve(np.asarray(rows), -residual)
+                step = solve_linear(np.asarray(rows), -residual)
             except np.linalg.LinAlgError:
                 return None
             q = q + step
@@ -352,6 +387,21 @@ class _Marcher:
             sign = self._drive(pts, jac, cset, tangent)
         return -tangent if sign < 0 else tangent
 
+    def _local_tangent(self, sample: ClimbSample, previous: np.ndarray) -> np.ndarray | None:
+        """The set's tangent at ``sample``, oriented along ``previous`` (one 6 x 6 solve)."""
+        _, rows, _, _ = self._rows(sample.q, sample.contact_set)
+        if len(rows) != 5:
+            return None
+        rows.append(self.metric**2 * previous)
+        rhs = np.zeros(6)
+        rhs[-1] = 1.0
+        try:
+            tangent = solve_linear(np.asarray(rows), rhs)
+        except np.linalg.LinAlgError:
+            return None
+        norm = float(np.sqrt(np.sum((self.metric * tangent) ** 2)))
+        return tangent / norm if np.isfinite(norm) and norm > 0 else None
+
     def _drive(self, pts, jac, cset: ContactSet, tangent: np.ndarray) -> float:
         """Rate at which the robot advances along ``tangent``: the climbing wheel's axle speed
         along its face's tangent (up a riser, over a nosing), else the mean axle speed in x."""
@@ -369,14 +419,14 @@ class _Marcher:
             [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
         ).reshape(-1, 2)
         wheels = tuple(c.wheel for c in cset.contacts)
-        return solve_contact_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
+        return solve_contact_forces(
+            self.design, pts, wheels, normals, cset.stop, self.mu, self.thrust_hint
+        )
 
     def _sample(self, s: float, q: np.ndarray, cset: ContactSet) -> ClimbSample:
         pts = self.linkage.points(q)
         forces = self._forces(q, cset, pts)
-        clearance = min(
-            self._clearance(pts, wheel, cset) for wheel in (1, 2, 3)
-        )
+        gaps = np.array([self.faces.gaps(pts[_AXLE[w]]) for w in (1, 2, 3)])
         return ClimbSample(
             float(s),
             cset,
@@ -384,8 +434,16 @@ class _Marcher:
             pts,
             forces,
             state_label(cset, self.profile.steps),
-            clearance,
+            self._clearance_of(gaps, cset),
+            gaps,
         )
+
+    def _clearance_of(self, gaps: np.ndarray, cset: ContactSet) -> float:
+        """Smallest gap of any wheel to any face it is not in contact with [m]."""
+        free = gaps.copy()
+        for contact in cset.contacts:
+            free[contact.wheel - 1, self.faces.slot(contact.face)] = np.inf
+        return float(np.min(free))
 
     def _clearance(self, pts: np.ndarray, wheel: int, cset: ContactSet) -> float:
         """Smallest gap of ``wheel`` to any face it is not in contact with [m]."""
@@ -400,18 +458,18 @@ class _Marcher:
         """Event functions at a sample: (kind, value, what); an event fires when value < 0."""
         out: list[tuple[str, float, object]] = []
         if tangent is not None:
-            q = sample.q
-            local = self._tangent(q, sample.contact_set, tangent)
+            local = self._local_tangent(sample, tangent)
             if local is not None:
-                jac = self.linkage.jacobian(q)
-                out.append(("reverse", self._drive(sample.points, jac, sample.contact_set, local),
-                            None))
+                jac = self.linkage.jacobian(sample.q)
+                out.append(
+                    ("reverse", self._drive(sample.points, jac, sample.contact_set, local), None)
+                )
         cset, pts, f = sample.contact_set, sample.points, sample.forces
         for i, contact in enumerate(cset.contacts):
             axle = pts[_AXLE[contact.wheel]]
             out.append(("handover", self.faces.extent(contact.face, axle), contact))
             out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
-        out.extend(self._contact_events(pts, cset))
+        out.extend(self._contact_events(sample.gaps_m, cset))
         if cset.stop:
             out.append(("stop-release", -f.stop_moment_Nm + self.force_zero, None))
         else:
@@ -420,12 +478,12 @@ class _Marcher:
             out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
         return out
 
-    def _contact_events(self, pts: np.ndarray, cset: ContactSet):
+    def _contact_events(self, all_gaps: np.ndarray, cset: ContactSet):
         """The gap of every wheel to every face it does not touch (the nearest per wheel, and
         every one already below zero)."""
         out = []
         for wheel in (1, 2, 3):
-            gaps = self.faces.gaps(pts[_AXLE[wheel]])
+            gaps = all_gaps[wheel - 1].copy()
             for contact in cset.contacts:
                 if contact.wheel != wheel:
                     continue
@@ -440,7 +498,7 @@ class _Marcher:
 
     def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
         if kind == "contact":
-            gap = self.faces.gaps(sample.points[_AXLE[what.wheel]])[self.faces.slot(what.face)]
+            gap = sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)]
             return float(gap) if np.isfinite(gap) else -1.0
         for k, value, w in self._events(sample, tangent):
             if k == kind and w == what:
@@ -456,7 +514,7 @@ class _Marcher:
         q, cset = self._start()
         u = 0.0
         sample = self._sample(u, q, cset)
-        self.climb.samples.append(sample)
+        self._accept(sample)
         u_end = self._u_end()
         events_left = MAX_EVENTS_PER_STEP * self.profile.steps
         tangent = None
@@ -466,19 +524,19 @@ class _Marcher:
                     self.climb.climbs = True
                     break
                 if u > u_end:
-                    raise MarchFailure(
+                    raise MarchFailureError(
                         self._failure("stuck", u, None, None, cset, "travel limit reached")
                     )
                 u, q, cset, sample, tangent, evented = self._advance(u, q, cset, tangent)
                 if evented:
                     events_left -= 1
                     if events_left <= 0:
-                        raise MarchFailure(
+                        raise MarchFailureError(
                             self._failure(
                                 "stuck", u, None, None, cset, "too many contact changes (cycling)"
                             )
                         )
-        except MarchFailure as failure:
+        except MarchFailureError as failure:
             self.climb.events.append(failure.event)
         self.climb.periodic_from_step = _periodic_from(self.climb, self.profile)
         return self.climb
@@ -490,9 +548,7 @@ class _Marcher:
     def _arrived(self, sample: ClimbSample) -> bool:
         top = self.profile.steps
         contacts = sample.contact_set.contacts
-        return len(contacts) == 3 and all(
-            c.face == Face("tread", top) for c in contacts
-        )
+        return len(contacts) == 3 and all(c.face == Face("tread", top) for c in contacts)
 
     def _start(self) -> tuple[np.ndarray, ContactSet]:
         """The rest pose on the floor, wheel 1 :data:`APPROACH_M` before the first riser."""
@@ -523,7 +579,7 @@ class _Marcher:
         follows. Returns ``(u, q, set, sample, tangent, evented)``."""
         tangent = self._tangent(q, cset, previous)
         if tangent is None:
-            raise MarchFailure(
+            raise MarchFailureError(
                 self._failure("stuck", u, None, None, cset, "the linkage locks (a dead point)")
             )
         ds = STEP_M
@@ -533,7 +589,7 @@ class _Marcher:
                 break
             ds /= 2
             if ds < 1e-7:
-                raise MarchFailure(
+                raise MarchFailureError(
                     self._failure(
                         "stuck", u, None, None, cset, "the linkage cannot follow the motion"
                     )
@@ -541,13 +597,13 @@ class _Marcher:
         new = self._sample(u + ds, q_new, cset)
         fired = self._first_event(new, tangent)
         if fired is None:
-            self.climb.samples.append(new)
+            self._accept(new)
             return u + ds, q_new, cset, new, tangent, False
         delta, q_event, ev_sample, (kind, what) = self._locate(u, q, tangent, ds, q_new, cset)
-        self.climb.samples.append(ev_sample)
+        self._accept(ev_sample)
         cset2, q2 = self._transition(u + delta, q_event, cset, kind, what, ev_sample)
         sample2 = self._sample(u + delta, q2, cset2)
-        self.climb.samples.append(sample2)
+        self._accept(sample2)
         return u + delta, q2, cset2, sample2, None, True
 
     def _locate(self, u0, q0, tangent, ds, q1, cset):
@@ -564,17 +620,12 @@ class _Marcher:
             if lo[2] < 0:  # already fired at the start (a set entered on its boundary)
                 best = ((0.0, q0, start), (kind, what))
                 break
-            side = 0
+            f_lo, f_hi, last = lo[2], hi[2], 0
             while hi[0] - lo[0] > EVENT_TOL_M:
-                f_lo, f_hi = lo[2], hi[2]
-                if side == 1:
-                    f_lo *= 0.5
-                elif side == -1:
-                    f_hi *= 0.5
                 mid = lo[0] + (hi[0] - lo[0]) * f_lo / (f_lo - f_hi)
-                if not np.isfinite(mid) or hi[0] - lo[0] < 50 * EVENT_TOL_M:
+                if not np.isfinite(mid):
                     mid = 0.5 * (lo[0] + hi[0])
-                mid = min(max(mid, lo[0] + 0.25 * EVENT_TOL_M), hi[0] - 0.25 * EVENT_TOL_M)
+                mid = min(max(mid, lo[0] + 0.4 * EVENT_TOL_M), hi[0] - 0.4 * EVENT_TOL_M)
                 weight = (mid - lo[0]) / (hi[0] - lo[0])
                 guess = lo[1] + weight * (hi[1] - lo[1])
                 q_mid = self._solve(guess, cset, self._arc(q0, tangent, mid))
@@ -582,14 +633,24 @@ class _Marcher:
                     break
                 value = self._event_value(self._sample(u0 + mid, q_mid, cset), kind, what, tangent)
                 if value < 0:
-                    hi, side = (mid, q_mid, value), -1
+                    hi, f_hi = (mid, q_mid, value), value
+                    if last == -1:
+                        f_lo *= 0.5  # Illinois: the kept end's value halved
+                    last = -1
                 else:
-                    lo, side = (mid, q_mid, value), 1
+                    lo, f_lo = (mid, q_mid, value), value
+                    if last == 1:
+                        f_hi *= 0.5
+                    last = 1
             if best is None or lo[0] < best[0][0]:
                 best = ((lo[0], lo[1], None), (kind, what))
         (delta, q_event, sample), event = best
         sample = sample or self._sample(u0 + delta, q_event, cset)
         return delta, q_event, sample, event
+
+    def _accept(self, sample: ClimbSample) -> None:
+        self.climb.samples.append(sample)
+        self.thrust_hint = sample.forces.thrust if sample.forces.climber is not None else 1.0
 
     def _failure(self, kind, s, wheel, face, cset, detail) -> ClimbEvent:
         return ClimbEvent(kind, float(s), wheel, face, str(cset), "-", detail, failure=True)
@@ -598,7 +659,7 @@ class _Marcher:
     def _transition(self, s, q, cset, kind, what, sample):
         if kind == "slip":
             contact = what
-            raise MarchFailure(
+            raise MarchFailureError(
                 self._failure(
                     "slip",
                     s,
@@ -611,9 +672,13 @@ class _Marcher:
                 )
             )
         if kind == "reverse":
-            raise MarchFailure(
+            raise MarchFailureError(
                 self._failure(
-                    "stuck", s, None, None, cset,
+                    "stuck",
+                    s,
+                    None,
+                    None,
+                    cset,
                     f"the motion of state {sample.label} turns back (the climbing wheel would "
                     "have to go down): the robot sticks",
                 )
@@ -623,7 +688,7 @@ class _Marcher:
             axle = sample.points[_AXLE[contact.wheel]]
             nxt = self.faces.neighbour(contact.face, axle)
             if nxt is None:
-                raise MarchFailure(
+                raise MarchFailureError(
                     self._failure(
                         "stuck", s, contact.wheel, contact.face, cset, "contact leaves the stair"
                     )
@@ -644,17 +709,27 @@ class _Marcher:
             contact = what
             rest = ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
             self._event(
-                "lift-off", s, contact.wheel, contact.face, cset, rest,
+                "lift-off",
+                s,
+                contact.wheel,
+                contact.face,
+                cset,
+                rest,
                 f"wheel {contact.wheel}'s normal force on {contact.face} falls to 0 N",
             )
-            return self._drop(s, q, rest)
+            return self._release(s, q, cset, rest, contact)
         if kind == "stop-release":
             rest = ContactSet(cset.contacts, False)
             self._event(
-                "stop-release", s, None, None, cset, rest,
+                "stop-release",
+                s,
+                None,
+                None,
+                cset,
+                rest,
                 "the stop's moment would pull: the pin leaves its stop",
             )
-            return self._drop(s, q, rest)
+            return self._release(s, q, cset, rest, None)
         raise AssertionError(kind)
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
@@ -690,7 +765,7 @@ class _Marcher:
         if not candidates:
             if active.size <= 2:
                 return self._drop(s, q, active)
-            raise MarchFailure(
+            raise MarchFailureError(
                 self._failure(
                     "jam",
                     s,
@@ -703,12 +778,21 @@ class _Marcher:
             )
         candidates.sort(key=lambda c: -c[0])
         chosen = candidates[0][1]
-        note = f" ({len(candidates)} admissible sets; the one with the largest smallest " \
-            "normal force taken)" if len(candidates) > 1 else ""
+        note = (
+            f" ({len(candidates)} admissible sets; the one with the largest smallest "
+            "normal force taken)"
+            if len(candidates) > 1
+            else ""
+        )
         kind = "contact" if new_contact else "stop-engage"
         self._event(
-            kind, s, new_contact.wheel if new_contact else None,
-            new_contact.face if new_contact else None, before, chosen, why + note,
+            kind,
+            s,
+            new_contact.wheel if new_contact else None,
+            new_contact.face if new_contact else None,
+            before,
+            chosen,
+            why + note,
         )
         return chosen, q
 
@@ -734,98 +818,153 @@ class _Marcher:
             axle = pts[_AXLE[contact.wheel]]
             rate = self.faces.normal(contact.face, axle) @ jac[_AXLE[contact.wheel]] @ tangent
             if rate < -1e-9:
-                return None, f"{keep}: moving forward would push wheel {contact.wheel} into {contact.face}"
+                return (
+                    None,
+                    f"{keep}: moving forward would push wheel {contact.wheel} into {contact.face}",
+                )
         if active.stop and not keep.stop and tangent[2] - tangent[5] > 1e-9:
             return None, f"{keep}: moving forward would turn the pin past its stop"
         if forces.climber is not None and forces.margin_N < -self.force_zero:
             return -1e9 + float(forces.margin_N), "slips"
         return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), ""
 
+    def _release(self, s, q, before: ContactSet, rest: ContactSet, lost: Contact | None):
+        """After a lift-off (``lost``) or a stop release (``lost`` None): the lost constraint
+        carried zero, so the remaining ones balance the loads. With two left the linkage hangs
+        on them (the march goes on with their equilibrium condition) when that motion moves
+        the lost constraint away (the wheel rises off its face, the pin turns off its stop);
+        otherwise it swings under gravity onto the next constraint (:meth:`_drop`)."""
+        if rest.size != 2:
+            return self._drop(s, q, rest)
+        tangent = self._tangent(q, rest)
+        if tangent is not None:
+            pts = self.linkage.points(q)
+            jac = self.linkage.jacobian(q)
+            if lost is not None:
+                axle = pts[_AXLE[lost.wheel]]
+                rate = self.faces.normal(lost.face, axle) @ jac[_AXLE[lost.wheel]] @ tangent
+            else:
+                rate = -(tangent[2] - tangent[5])
+            if rate > 0:
+                return rest, q
+        return self._drop(s, q, rest)
+
     def _drop(self, s, q, rest: ContactSet):
-        """Two constraints left: swing the pin under gravity at fixed ``s`` onto the next one."""
+        """Two constraints left: at a lift-off or a stop release the forces of the two
+        supports balance the loads (the lost one carried zero). Where the weight's potential
+        along the pin's swing (at fixed ``x_G``) is at a minimum the linkage *hangs*: the march
+        goes on with the two supports and the equilibrium condition. Otherwise it swings down,
+        at fixed ``x_G``, onto the next constraint (a drop)."""
         if rest.size >= 3:
             return rest, q
         if rest.size < 2:
-            raise MarchFailure(
+            raise MarchFailureError(
                 self._failure("falls", s, None, None, rest, "fewer than two supports left")
             )
+        x_g = float(self.linkage.points(q)[_G, 0])
         phi = float(q[2] - q[5])
-        direction = self._downhill(q, rest, s, phi)
+        direction = self._swing_direction(q, rest, x_g, phi)
         if direction == 0:
-            raise MarchFailure(
-                self._failure("stuck", s, None, None, rest,
-                              "the linkage hangs in equilibrium on two supports (not modelled)")
+            self._event(
+                "hang",
+                s,
+                None,
+                None,
+                rest,
+                rest,
+                "the linkage hangs on two supports (its weight at a minimum)",
             )
+            return rest, q
         q_prev, phi_prev = q, phi
         start = self.linkage.points(q)
         while True:
             phi_next = phi_prev + direction * SWING_STEP_RAD
             if direction > 0:
                 phi_next = min(phi_next, self.design.theta_max)
-            q_next = self._swing(q_prev, rest, s, phi_next)
+            q_next = self._solve_two(q_prev, rest, x_g, phi_next)
             if q_next is None or phi_next < SWING_LIMIT_RAD:
-                raise MarchFailure(
-                    self._failure("falls", s, None, None, rest,
-                                  "the linkage swings without meeting a support")
+                raise MarchFailureError(
+                    self._failure(
+                        "falls", s, None, None, rest, "the linkage swings without meeting a support"
+                    )
                 )
-            hit = self._swing_hit(q_next, rest, phi_next)
-            if hit is not None:
-                q_hit = self._swing_locate(q_prev, phi_prev, q_next, phi_next, rest, s)
+            if self._swing_hit(q_next, rest, phi_next) is not None:
+                q_hit = self._swing_locate(q_prev, phi_prev, q_next, phi_next, rest, x_g)
                 pts = self.linkage.points(q_hit)
                 active = self._active(q_hit, pts, rest)
                 drop = float(np.max(np.abs(pts[:3, 1] - start[:3, 1])))
+                swing = abs(float(q_hit[2] - q_hit[5]) - phi)
                 chosen, q_out = self._resolve(
-                    s, q_hit, rest, active,
-                    f"the linkage swings {np.degrees(abs(phi_next - phi)):.2f} deg at the pin "
-                    f"(axles move up to {1e3 * drop:.2f} mm; the impact is not modelled)",
+                    s,
+                    q_hit,
+                    rest,
+                    active,
+                    f"the linkage swings {np.degrees(swing):.2f} deg at the pin (axles move up "
+                    f"to {1e3 * drop:.2f} mm; the impact is not modelled)",
                     None,
                 )
                 self.climb.events[-1] = _as_drop(self.climb.events[-1])
                 return chosen, q_out
-            if direction != self._downhill(q_next, rest, s, phi_next):
-                raise MarchFailure(
-                    self._failure("stuck", s, None, None, rest,
-                                  "the linkage hangs in equilibrium on two supports "
-                                  "(not modelled)")
-                )
+            if self._swing_direction(q_next, rest, x_g, phi_next) == -direction:
+                # passed a minimum of the potential before meeting a support: it hangs there
+                return self._settle(s, q_next, rest, x_g, phi_next, direction)
             q_prev, phi_prev = q_next, phi_next
 
-    def _swing(self, q0, rest, s, phi):
-        def extra(q, pts, jac):
-            return q[2] - q[5] - phi, np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0])
+    def _settle(self, s, q, rest, x_g, phi, direction):
+        """The minimum of the potential along the swing (bisection on its slope); the linkage
+        hangs there."""
+        lo, hi = phi - direction * SWING_STEP_RAD, phi
+        q_best = q
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            q_mid = self._solve_two(q_best, rest, x_g, mid)
+            if q_mid is None:
+                break
+            q_best = q_mid
+            if self._swing_direction(q_mid, rest, x_g, mid) == direction:
+                lo = mid
+            else:
+                hi = mid
+        self._event(
+            "drop",
+            s,
+            None,
+            None,
+            rest,
+            rest,
+            "the linkage swings to where it hangs on two supports",
+        )
+        return rest, q_best
 
-        cset = rest
-        # the progress equation as a fifth constraint: append it through a wrapper set
-        def both(q, pts, jac):
-            return extra(q, pts, jac)
-
-        return self._solve_two(q0, cset, s, phi)
-
-    def _solve_two(self, q0, rest: ContactSet, s: float, phi: float):
+    def _solve_two(self, q0, rest: ContactSet, x_g: float, phi: float):
+        """The pose with the two supports, ``x_G`` and the pin angle ``phi`` given."""
         q = np.array(q0, dtype=float)
         for _ in range(30):
-            res, rows, pts, jac = self._rows(q, rest)
-            res += [pts[_G, 0] - s, q[2] - q[5] - phi]
+            res, rows, pts, jac = self._rows(q, rest, hanging=False)
+            res += [pts[_G, 0] - x_g, q[2] - q[5] - phi]
             rows += [jac[_G, 0], np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0])]
             residual = np.asarray(res)
             if np.max(np.abs(residual)) < NEWTON_TOL:
                 return q
             try:
-                q = q + np.linalg.solve(np.asarray(rows), -residual)
+                q = q + solve_linear(np.asarray(rows), -residual)
             except np.linalg.LinAlgError:
                 return None
         return None
 
-    def _downhill(self, q, rest, s, phi) -> int:
-        """+1 / -1: the pin-angle direction in which the weight falls; 0 if flat."""
-        h = 1e-6
-        qa, qb = self._solve_two(q, rest, s, phi - h), self._solve_two(q, rest, s, phi + h)
-        if qa is None or qb is None:
+    def _swing_direction(self, q, rest, x_g, phi) -> int:
+        """+1 / -1: the pin-angle direction in which the weight's potential falls (at fixed
+        ``x_G``, the two supports held); 0 at a minimum (the linkage hangs)."""
+        h = 1e-5
+        u0 = self._potential(q)
+        qa = self._solve_two(q, rest, x_g, phi - h)
+        qb = self._solve_two(q, rest, x_g, phi + h)
+        ua = np.inf if qa is None or phi - h < SWING_LIMIT_RAD else self._potential(qa)
+        ub = np.inf if qb is None or phi + h > self.design.theta_max else self._potential(qb)
+        tol = 1e-12 * self.design.half_weight
+        if ua >= u0 - tol and ub >= u0 - tol:
             return 0
-        slope = (self._potential(qb) - self._potential(qa)) / (2 * h)
-        if abs(slope) < 1e-9 * self.design.half_weight:
-            return 0
-        return -1 if slope > 0 else 1
+        return 1 if ub < ua else -1
 
     def _potential(self, q) -> float:
         d = self.design
@@ -843,25 +982,33 @@ class _Marcher:
                 return wheel
         return None
 
-    def _swing_locate(self, q0, phi0, q1, phi1, rest, s):
+    def _swing_locate(self, q0, phi0, q1, phi1, rest, x_g):
         lo_q, lo_phi, hi_q, hi_phi = q0, phi0, q1, phi1
         if self._swing_hit(q1, rest, phi1) == "stop":
             return q1
         while abs(hi_phi - lo_phi) > 1e-11:
             mid = 0.5 * (lo_phi + hi_phi)
-            q_mid = self._solve_two(lo_q, rest, s, mid)
+            q_mid = self._solve_two(lo_q, rest, x_g, mid)
             if q_mid is None:
                 break
             if self._swing_hit(q_mid, rest, mid) is None:
                 lo_q, lo_phi = q_mid, mid
             else:
-                hi_q, hi_phi = q_mid, mid
+                hi_phi = mid
         return lo_q
 
 
 def _as_drop(event: ClimbEvent) -> ClimbEvent:
-    return ClimbEvent("drop", event.progress_m, event.wheel, event.face, event.before,
-                      event.after, event.detail, event.failure)
+    return ClimbEvent(
+        "drop",
+        event.progress_m,
+        event.wheel,
+        event.face,
+        event.before,
+        event.after,
+        event.detail,
+        event.failure,
+    )
 
 
 def _adjacent(a: Face, b: Face) -> bool:
@@ -893,35 +1040,40 @@ def _same_branch(q0: np.ndarray, q1: np.ndarray) -> bool:
 
 
 def _periodic_from(climb: Climb, profile: StairProfile) -> int | None:
-    """The first step from which the sequence of contact changes repeats step after step."""
+    """The first step ``k`` (0-based) whose contact changes repeat on step ``k + 1``: the same
+    kinds, wheels and faces one step up, at the same progress after the step's first change
+    (to 1e-6 m), and the same normal forces after each change (to 1e-6 of the half weight)."""
     if profile.steps < 2 or not climb.climbs:
         return None
-    per_step: dict[int, list[tuple[str, float]]] = {}
-    t = profile.tread_length_m
+    groups: dict[int, list[ClimbEvent]] = {}
     for event in climb.events:
-        if event.face is None:
+        step = _event_step(event)
+        if step is not None:
+            groups.setdefault(step, []).append(event)
+    for a in range(profile.steps - 1):
+        ea, eb = groups.get(a, []), groups.get(a + 1, [])
+        if not ea or len(ea) != len(eb):
             continue
-        step = _event_step(event, profile)
-        if step is None:
-            continue
-        shifted = event.progress_m - step * t
-        per_step.setdefault(step, []).append((event.kind + str(event.wheel) + event.face.kind,
-                                              shifted))
-    steps = sorted(per_step)
-    for a, b in itertools.pairwise(steps):
-        ea, eb = per_step[a], per_step[b]
-        if len(ea) == len(eb) and all(
-            x[0] == y[0] and abs(x[1] - y[1]) < 1e-6 for x, y in zip(ea, eb, strict=True)
-        ):
+        same = all(
+            x.kind == y.kind
+            and x.wheel == y.wheel
+            and x.face.kind == y.face.kind
+            and y.face.index == x.face.index + 1
+            and abs((x.progress_m - ea[0].progress_m) - (y.progress_m - eb[0].progress_m)) < 1e-6
+            for x, y in zip(ea, eb, strict=True)
+        )
+        if same:
             return a
     return None
 
 
-def _event_step(event: ClimbEvent, profile: StairProfile) -> int | None:
+def _event_step(event: ClimbEvent) -> int | None:
+    """The step an event belongs to: riser and nosing ``k`` and tread ``k + 1`` to step ``k``."""
     face = event.face
-    if face is None:
+    if face is None or event.failure:
         return None
-    return face.index - (1 if face.kind == "tread" else 0) if face.index >= 0 else None
+    step = face.index - 1 if face.kind == "tread" else face.index
+    return step if step >= 0 else None
 
 
 def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> Climb:
