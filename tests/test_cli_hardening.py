@@ -452,14 +452,12 @@ def fake_climb(monkeypatch):
     class Result:
         def __init__(self, climbs: bool) -> None:
             self.climbs = climbs
+            self.failure = None
 
-        def to_dict(self) -> dict:
-            return {"climbs": self.climbs}
-
-    def climb(design, profile):
+    def march(design, profile, mu=None):
         return Result(profile.riser_height_m < 2.5 * design.R)
 
-    monkeypatch.setattr(climb_module, "climb", climb)
+    monkeypatch.setattr(climb_module, "march", march)
 
 
 def test_max_step_reports_progress_to_the_end(fake_climb):
@@ -469,11 +467,11 @@ def test_max_step_reports_progress_to_the_end(fake_climb):
 
     design, profile = load_wmr("stair_wmr"), load_terrain("stairs").profile
     calls: list[tuple[int, int]] = []
-    height, _ = max_step(design, profile, progress=lambda d, t: calls.append((d, t)))
-    assert abs(height - 2.5 * design.R) <= 1e-3  # the bisection's tolerance [m]
+    found = max_step(design, profile, progress=lambda d, t: calls.append((d, t)))
+    assert abs(found.height_m - 2.5 * design.R) <= 1e-4  # the bisection's tolerance [m]
     dones = [d for d, _ in calls]
     assert dones == sorted(dones) and all(d < t for d, t in calls[:-1])
-    assert calls[-1][0] == calls[-1][1] == len(calls) - 1  # the last call: the climbs made
+    assert calls[-1][0] == calls[-1][1]  # the last call: done
 
 
 def test_max_step_prints_progress_lines_off_a_terminal(capsys, monkeypatch, fake_climb):
@@ -481,11 +479,11 @@ def test_max_step_prints_progress_lines_off_a_terminal(capsys, monkeypatch, fake
 
     monkeypatch.setattr(progress, "PROGRESS_INTERVAL_S", 0.0)
     code, out, err = run_cli(capsys, "wmr", "max-step", "stair_wmr", "--stair", "stairs")
-    assert code == 0 and "largest riser climbed" in out
+    assert code == 0 and "climbs every riser up to" in out
     lines = err.splitlines()
     assert lines and all(line.startswith("legforce wmr max-step: ") for line in lines)
     done, total = lines[-1].split(": ")[1].split()[0].split("/")
-    assert done == total == str(len(lines) - 1)  # one line a climb, and the final one
+    assert done == total  # the final line says it is done
 
 
 def test_optimize_and_gait_wire_the_progress_lines(capsys, monkeypatch, tmp_path):

@@ -290,7 +290,9 @@ def test_cli_gait_passes_robot_terrain_and_gait_to_the_plots(tmp_path, capsys, m
 
 
 def test_wmr_figures_have_units_titles_and_keys_outside(wmr_design, stair_profile):
-    from legforce.wmr.climb import climb
+    from dataclasses import replace
+
+    from legforce.wmr.climb import climb, climb_poses
     from legforce.wmr.kinematics import STATES
     from legforce.wmr.kinetics import sweep_forces
     from legforce.wmr.plots import forces_figure, pareto_figure, pose_strip_figure
@@ -306,7 +308,9 @@ def test_wmr_figures_have_units_titles_and_keys_outside(wmr_design, stair_profil
     assert_units(fig)
     assert wmr_design.name in heading(fig)
     assert_legends_outside(fig)
-    fig = pose_strip_figure(wmr_design, stair_profile, climb(wmr_design, stair_profile).scans)
+    one_step = replace(stair_profile, steps=1)
+    poses = climb_poses(climb(wmr_design, one_step, 0.7))
+    fig = pose_strip_figure(wmr_design, one_step, poses)
     assert_units(fig)
     assert wmr_design.name in heading(fig) and "riser" in heading(fig)
     assert_legends_outside(fig)

@@ -1,4 +1,4 @@
-"""The whole climb, its checks and objectives, and the largest climbable riser."""
+"""The climb (the quasi-static march) as users reach it: objectives, the largest riser, the CLI."""
 
 from __future__ import annotations
 
@@ -9,122 +9,130 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from legforce.wmr.climb import CLIMB_SEQUENCE, climb, max_step, scan_state
+from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr.climb import OBJECTIVE_STATES, climb, climb_to_dict, max_step, objectives
 from legforce.wmr.design import load_wmr
-from legforce.wmr.kinematics import STATES
+
+#: a design found by legforce's random search of the march (seeded, 2026-12-18) that climbs the
+#: 150/260 mm step at mu 0.7; a test fixture, not a shipped design
+CLIMBER = {
+    "L1": 0.10156774866420377,
+    "L2": 0.28679771129687254,
+    "L3": 0.07636237901233757,
+    "L4": 0.2599481220267199,
+    "L5": 0.026015465051114933,
+    "L6": 0.09624377678965895,
+    "L7": 0.2348964167318618,
+    "L8": 0.0755779976771093,
+    "L9": 0.0019382405263884983,
+    "L10": 0.046371097072428855,
+    "L11": 0.5202548322026455,
+    "L12": 0.21902216620332718,
+    "theta_max": 0.7693526592280588,
+}
 
 
-def test_objective_of1_is_the_state1_margin_at_theta1_0(wmr_design, stair_profile):
-    result = climb(wmr_design, stair_profile)
-    first = scan_state(wmr_design, stair_profile, STATES["1"], np.array([0.0])).forces[0]
-    assert result.objectives[0] == pytest.approx(
-        wmr_design.mu * first.contact[1][1] - first.contact[1][0], abs=1e-12
-    )
-    assert [s.state for s in result.scans] == list(CLIMB_SEQUENCE)
+@pytest.fixture(scope="module")
+def climber():
+    return load_wmr("stair_wmr_optimized").replace(**CLIMBER)
 
 
-def test_baseline_fails_where_its_margin_is_negative(wmr_design, stair_profile):
-    """The baseline's state-1 margin at theta1 = 0 is slightly negative (as seed-math 1.9 finds
-    for its own numbers): the climb must report exactly that failure first."""
-    result = climb(wmr_design, stair_profile)
-    assert not result.climbs
-    assert result.objectives[0] < 0
-    assert result.first_failure.startswith("state 1 at theta1 = 0.00 deg: friction margin")
+@pytest.fixture(scope="module")
+def one_step(stair_profile):
+    return replace(stair_profile, steps=1)
 
 
-def test_lower_pin_q_passes_state_1(wmr_design, stair_profile):
-    """Moving Q down (L3 0.12 -> 0.095 m) makes OF1 positive: state 1 then holds throughout."""
-    better = wmr_design.replace(L3=0.095)
-    scan = scan_state(better, stair_profile, STATES["1"], np.arange(0.0, 40.0, 2.0))
-    assert scan.reached and not scan.failures
-    assert scan.forces[0].margin > 0
+def test_baseline_slips_at_the_riser_as_the_seed_predicts(wmr_design, one_step):
+    """The baseline's state-1 margin (OF1, eq. 50) is negative at mu 0.6: wheel 1 slips at the
+    first riser, and the failure names the wheel and the face."""
+    result = climb(wmr_design, one_step, 0.6)
+    failure = result.failure
+    assert not result.climbs and failure is not None
+    assert (failure.kind, failure.wheel, str(failure.face)) == ("slip", 1, "riser 0")
+    assert objectives(result)["OF1"] < 0
 
 
-def test_pin_limit_is_checked(wmr_design, stair_profile):
-    tight = replace(wmr_design, theta_max=np.radians(5.0))
-    scan = scan_state(
-        tight.replace(L3=0.095), stair_profile, STATES["1"], np.arange(0.0, 40.0, 2.0)
-    )
-    assert any("exceeds theta_max = 5.00 deg (sticking)" in f for f in scan.failures)
-    assert len(scan.failure_kinds) == len(scan.failures) and "sticking" in scan.failure_kinds
+def test_a_climbing_design_passes_every_dominant_state(climber, one_step):
+    result = climb(climber, one_step, 0.7)
+    assert result.climbs and result.failure is None
+    labels = {s.label for s in result.samples}
+    assert {"1", "3-2", "10"} <= labels
+    of = objectives(result)
+    for name, (states, _) in OBJECTIVE_STATES.items():
+        margins = [s.forces.margin_N for s in result.samples if s.label in states and s.climber]
+        assert of[name] == (min(margins) if margins else np.inf)
+    assert all(v >= 0 for v in of.values())
 
 
-def test_max_step_bisection_finds_the_limit(wmr_design, stair_profile, monkeypatch):
-    """The bisection against a climb that succeeds below a known riser height (0.123 m)."""
+def test_a_flight_on_long_treads_repeats_from_the_first_step(climber):
+    """Treads longer than the wheelbase: the robot meets each riser in the same pose."""
+    result = climb(climber, StairProfile(0.15, 0.7, 3, 0.8, 0.005), 0.7)
+    assert result.climbs and result.periodic_from_step == 0
+
+
+def test_max_step_scans_then_bisects_and_reports_a_gap(wmr_design, one_step, monkeypatch):
+    """Against a fake climb that succeeds below 0.123 m and again in 0.15-0.16 m."""
     import legforce.wmr.climb as climb_module
 
     class Fake:
         def __init__(self, height):
-            self.climbs = height < 0.123
+            self.climbs = height < 0.123 or 0.15 < height < 0.16
+            self.failure = None
 
-    monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(p.riser_height_m))
-    height, result = max_step(wmr_design, stair_profile, tol_m=1e-4)
-    assert height == pytest.approx(0.123, abs=1e-4) and result.climbs
-    monkeypatch.setattr(climb_module, "climb", lambda d, p: Fake(10.0))
-    assert max_step(wmr_design, stair_profile) == (0.0, None)
-
-
-def test_max_step_of_the_baseline_is_zero(wmr_design, stair_profile):
-    """The baseline slides back in state 1 at any riser: it climbs nothing (honest result)."""
-    assert max_step(wmr_design, stair_profile, tol_m=1e-2) == (0.0, None)
+    monkeypatch.setattr(climb_module, "march", lambda d, p, mu=None: Fake(p.riser_height_m))
+    found = max_step(wmr_design, one_step)
+    assert found.height_m == pytest.approx(0.123, abs=1e-4)
+    assert found.first_failure_m is not None and found.first_failure_m > found.height_m
+    assert found.climbs_again_m and all(0.15 < h < 0.16 for h in found.climbs_again_m)
 
 
-def test_cli_climb_json_and_exit_code(capsys):
-    code, out, err = run_cli(capsys, "wmr", "climb", "stair_wmr", "--stair", "stairs", "--json")
+def test_climb_json_carries_what_an_independent_check_needs(climber, one_step):
+    doc = json.loads(json.dumps(climb_to_dict(climb(climber, one_step, 0.7))))
+    assert doc["climbs"] and doc["failure"] is None
+    assert doc["units"]["angles"] == "rad" and "theta_max_rad" in doc
+    sample = doc["samples"][len(doc["samples"]) // 2]
+    assert {"G_m", "P_m", "x_C_m", "theta1_rad", "stop_moment_Nm", "pins_N"} <= set(sample)
+    for contact in sample["contacts"]:
+        assert {"wheel", "face", "face_index", "friction_law", "normal_N", "friction_N"} <= set(
+            contact
+        )
+    assert set(doc["objectives_N"]) == {"OF1", "OF2", "OF3", "OF4"}
+    assert doc["objective_wheels"] == {"OF1": 1, "OF2": 2, "OF3": 3, "OF4": 3}
+
+
+def test_cli_climb_exit_codes_table_units_and_json(capsys):
+    code, out, err = run_cli(
+        capsys, "wmr", "climb", "stair_wmr", "--stair", "stairs", "--steps", "1"
+    )
+    assert code == 1 and "FAILS (slip)" in out and "[m]" in out, err
+    assert "mu 0.6" in out  # the stair file's mu
+    code, out, err = run_cli(
+        capsys, "wmr", "climb", "stair_wmr", "--stair", "stairs", "--steps", "1", "--json"
+    )
     doc = json.loads(out)
-    assert code == (0 if doc["climbs"] else 1), err
-    assert doc["riser_over_R"] == pytest.approx(3.0)
-    assert set(doc["objectives"]) == {"OF1", "OF2", "OF3", "OF4"}
-    assert [s["state"] for s in doc["states"]] == list(CLIMB_SEQUENCE)
+    assert code == 1 and doc["climbs"] is False and doc["mu"] == 0.6
+    assert doc["objectives_N"]["OF2"] is None  # a state not reached is null, never -inf
 
 
 @pytest.mark.parametrize(
-    ("design_name", "state"),
-    [("stair_wmr", s) for s in ("1", "3-1", "3-2", "7", "10")]
-    + [("stair_wmr_optimized", s) for s in ("1", "3-1", "3-2", "4", "7", "10")],
-)  # the baseline is too short to straddle the first riser in state 4
-def test_every_state_is_in_whole_robot_equilibrium(stair_profile, design_name, state):
-    """Sum of all external forces and moments (pins cancel) vanishes in every configuration, and
-    every body is in equilibrium; a state either occurs or says why not (3-1 of the baseline)."""
-    design = load_wmr(design_name)
-    scan = scan_state(design, stair_profile, STATES[state])
-    if state == "3-1" and design_name == "stair_wmr":
-        assert not scan.reached and "never reaches its limit" in scan.skipped
-        return
-    assert scan.reached
-    for result in scan.forces:
-        scale = max(design.half_weight, max(abs(v) for v in result.solution.values.values()))
-        assert np.max(np.abs(result.solution.system_residual)) <= 1e-12 * scale
-        bodies = np.concatenate(list(result.solution.body_residuals.values()))
-        assert np.max(np.abs(bodies)) <= 1e-12 * scale
+    ("argv", "message"),
+    [
+        (["--steps", "0"], "--steps"),
+        (["--mu", "-1"], "--mu"),
+    ],
+)
+def test_cli_climb_bad_input_is_one_line(capsys, argv, message):
+    code, _, err = run_cli(capsys, "wmr", "climb", "stair_wmr", "--stair", "stairs", *argv)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert "Traceback" not in err
 
 
-def test_optimized_design_climbs_three_wheel_radii(stair_profile):
-    """The shipped optimised wmr_design: the whole climb of the 150 mm riser (3 R) succeeds, every
-    margin is positive, and max-step reaches at least 3 R (the paper's prototype result)."""
-    optimized = load_wmr("stair_wmr_optimized")
-    result = climb(optimized, stair_profile)
-    assert result.climbs, result.first_failure
-    scans = {scan.state: scan for scan in result.scans}
-    assert scans["3-1"].reached and scans["3-1"].min_margin > 0  # the pin-limit pose holds
-    assert stair_profile.riser_height_m / optimized.R == pytest.approx(3.0)
-    assert min(result.objectives) > 0
-    # the figures quoted in robots/stair_wmr_optimized.yaml and the README
-    assert result.objectives == pytest.approx((9.932, 2.332, 16.274, 41.823), abs=5e-3)
-    height, best = max_step(optimized, stair_profile, tol_m=2e-3)
-    assert height / optimized.R >= 3.0 - 1e-9 and best.climbs
-
-
-def test_optimized_verdict_holds_on_a_finer_scan_grid(stair_profile):
-    """The climb samples each state every 2 degrees; on a 0.5-degree grid every state of the
-    optimised design still holds (no negative margin or normal force between the samples), with
-    smallest margins within a few newtons of the 2-degree ones."""
-    optimized = load_wmr("stair_wmr_optimized")
-    coarse = {s.state: s for s in climb(optimized, stair_profile).scans}
-    for state in ("1", "3-2", "7", "10"):
-        grid = np.arange(0.0 if state == "1" else -60.0, 90.0001, 0.5)
-        fine = scan_state(optimized, stair_profile, STATES[state], grid)
-        assert fine.reached and not fine.failures, fine.failures
-        assert len(fine.forces) >= len(coarse[state].forces)
-        assert fine.min_margin <= coarse[state].min_margin + 1e-9
-        assert fine.min_margin == pytest.approx(coarse[state].min_margin, abs=3.0)
+def test_cli_climb_refuses_a_stair_the_wheels_cannot_meet(capsys, tmp_path):
+    low = tmp_path / "low.yaml"
+    low.write_text(
+        "kind: stairs\nriser_height: 0.04\ntread_length: 0.26\nsteps: 2\nstart: 0.8\n"
+        "nosing_radius: 0.005\n"
+    )
+    code, _, err = run_cli(capsys, "wmr", "climb", "stair_wmr", "--stair", str(low))
+    assert code == 2 and "not higher than the wheel radius" in err
+    assert len(err.strip().splitlines()) == 1

@@ -88,21 +88,22 @@ def test_eq_23_link_angle_at_the_step_edge(wmr_design, stair_profile):
 
 def test_no_configuration_on_the_other_assembly_branch(stair_profile):
     """Newton can land on the four-bar's other branch (R across the line QS), which the linkage
-    cannot reach without passing through a dead centre; every pose a climb keeps is on the rest
-    pose's branch (without the check, state 7 of the optimised design on 0.21 m and 0.25 m
-    risers contained such poses)."""
+    cannot reach without passing through a dead centre; every pose the climb's march keeps is on
+    the rest pose's branch."""
     from dataclasses import replace
 
-    from legforce.wmr.climb import climb
     from legforce.wmr.design import load_wmr
     from legforce.wmr.kinematics import _branch, _pose, rest_guess
+    from legforce.wmr.linkage import Linkage
+    from legforce.wmr.march import march
 
-    design = load_wmr("stair_wmr_optimized")
+    design = load_wmr("stair_wmr_optimized").replace(theta_max=np.radians(40.0))
+    linkage = Linkage(design)
     rest = _branch(_pose(rest_guess(design, stair_profile), design))
     kept = 0
-    for height in (0.15, 0.21, 0.25):
-        for scan in climb(design, replace(stair_profile, riser_height_m=height)).scans:
-            for result in scan.forces:
-                assert _branch(result.pose) == rest
-                kept += 1
+    for height in (0.10, 0.15, 0.21):
+        profile = replace(stair_profile, riser_height_m=height, steps=1)
+        for sample in march(design, profile, 0.7).samples:
+            assert _branch(linkage.pose(sample.q)) == rest
+            kept += 1
     assert kept > 20

@@ -91,16 +91,6 @@ def test_cli_gives_one_row(capsys):
     assert row["F_W1"] == pytest.approx(0.7 * row["N_W1"], rel=1e-12)
 
 
-def test_state_that_does_not_occur_is_skipped_not_failed(wmr_design, stair_profile):
-    """The baseline's state-3 family never reaches its pin limit: 3-1 does not occur, which is
-    neither reached nor a failure."""
-    from legforce.wmr.climb import scan_state
-
-    scan = scan_state(wmr_design, stair_profile, STATE)
-    assert not scan.reached and not scan.failures and scan.passed
-    assert "the pin never reaches its limit" in scan.skipped
-
-
 @pytest.mark.parametrize("mu", [0.6, 0.7])
 def test_stop_moment_range_ends_where_a_check_becomes_active(optimized, stair_profile, mu):
     """The state holds (margin and normal forces >= 0) for the stop moments of the range, each

@@ -236,16 +236,17 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     import yaml
 
     from legforce.io import to_json, write_atomic
-    from legforce.wmr.climb import climb
+    from legforce.wmr.climb import climb, climb_poses, climb_to_dict
     from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
     from legforce.wmr.optimize import optimize
     from legforce.wmr.plots import plot_pareto, plot_pose_strip
 
     _check_optimize_counts(args)
     guard_folder(args.output, OPTIMIZE_FILES, args.robot, args.stair)
-    base, profile, _ = _wmr_inputs(args)
+    base, profile, mu = _wmr_inputs(args)
     folder = Path(args.output)
-    evaluate = functools.partial(evaluate_design, base=base, profile=profile)
+    cases = _robust_cases_arg(args, base)
+    evaluate = functools.partial(evaluate_design, base=base, cases=cases)
     executor = None
     if args.workers is not None:
         from concurrent.futures import ProcessPoolExecutor
@@ -262,7 +263,10 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             executor=executor,
             progress=cli_progress("legforce wmr optimize", "designs"),
             initial_samples=args.initial,
-            start_design={f"L{k}": base.L[k] for k in range(1, 13)},
+            start_design={
+                **{f"L{k}": base.L[k] for k in range(1, 13)},
+                "theta_max": float(np.degrees(base.theta_max)),
+            },
             aspiration=(0.0, 0.0, 0.0, 0.0),  # margins below 0 N: the robot slides back
         )
     finally:
@@ -282,12 +286,12 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
         "pareto": pareto,
     }
     if result.compromise is not None:
-        best = design_from(result.compromise.x, base, profile)
-        check = climb(best, profile)
+        best = design_from(result.compromise.x, base)
+        check = climb(best, profile, mu)
         doc["compromise"] = {
             "x": result.compromise.x,
             "theta_max_deg": float(np.degrees(best.theta_max)),
-            "climb": check.to_dict(),
+            "climb": climb_to_dict(check, samples=False),
         }
         spec = {
             "kind": "stair_wmr",
@@ -303,7 +307,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             "mu": best.mu,
         }
         write_atomic(folder / "compromise.yaml", yaml.safe_dump(spec, sort_keys=False))
-        plot_pose_strip(best, profile, check.scans, folder / "compromise_climb.png")
+        plot_pose_strip(best, profile, climb_poses(check), folder / "compromise_climb.png")
     write_atomic(folder / "pareto.json", to_json(doc))
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
@@ -325,6 +329,93 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
         + f" the {profile.riser_height_m:.3f} m riser; wrote {folder}\n"
     )
     return 0
+
+
+def _float_list(text: str, option: str, low: float, high: float) -> tuple[float, ...]:
+    """A comma-separated list of numbers in [low, high]."""
+    try:
+        values = tuple(float(v) for v in text.split(","))
+    except ValueError:
+        raise UsageError(f"{option}: expected comma-separated numbers, got {text!r}") from None
+    if not values or len(values) > 20 or not all(low <= v <= high for v in values):
+        raise UsageError(f"{option}: expected 1 to 20 numbers in [{low:g}, {high:g}], got {text!r}")
+    return values
+
+
+def _robust_cases_arg(args: argparse.Namespace, design):
+    """The stairs of ``--risers`` (in R), ``--treads`` [m], ``--mus`` and ``--flight-steps``."""
+    from legforce.wmr.climb import robust_cases
+
+    risers = _float_list(args.risers, "--risers", 1.05, 6.0)
+    treads = _float_list(args.treads, "--treads", 0.1, 1.0)
+    mus = _float_list(args.mus, "--mus", 0.05, 2.0)
+    return robust_cases(design.R, risers, treads, mus, steps=args.flight_steps)
+
+
+def _add_robust_set_options(p, risers: str, treads: str, mus: str, steps: int) -> None:
+    p.add_argument(
+        "--risers", default=risers, help="riser heights of the stair set, in wheel radii R"
+    )
+    p.add_argument("--treads", default=treads, help="tread lengths of the stair set [m]")
+    p.add_argument("--mus", default=mus, help="friction coefficients of the stair set")
+    p.add_argument(
+        "--flight-steps",
+        type=bounded_int(1, 10),
+        default=steps,
+        help="steps of each flight of the set",
+    )
+
+
+def _cmd_wmr_robust(args: argparse.Namespace) -> int:
+    from legforce.io import to_json
+    from legforce.wmr.climb import objectives
+    from legforce.wmr.design import load_wmr
+    from legforce.wmr.march import march
+
+    guard_output(args.output, args.robot)
+    design = load_wmr(args.robot)
+    cases = _robust_cases_arg(args, design)
+    progress = cli_progress("legforce wmr robust", "stairs")
+    rows = []
+    for i, case in enumerate(cases):
+        progress(i, len(cases))
+        result = march(design, case.profile(), case.mu)
+        failure = result.failure
+        rows.append(
+            {
+                "riser_m": case.riser_m,
+                "tread_m": case.tread_m,
+                "mu": case.mu,
+                "steps": case.steps,
+                "climbs": result.climbs,
+                "periodic_from_step": result.periodic_from_step,
+                "failure": None if failure is None else f"{failure.kind}: {failure.detail}",
+                "objectives_N": {
+                    k: (v if np.isfinite(v) else None) for k, v in objectives(result).items()
+                },
+            }
+        )
+    progress(len(cases), len(cases))
+    climbed = sum(r["climbs"] for r in rows)
+    if args.json or args.output:
+        emit(to_json({"design": design.name, "climbed": climbed, "stairs": rows}), args.output)
+    else:
+        lines = [
+            f"design {design.name}: climbs {climbed} of {len(rows)} stairs",
+            f"  {'riser [mm]':>10} {'tread [mm]':>10} {'mu [-]':>6} {'steps':>5}  "
+            f"{'OF1 [N]':>8} {'OF2 [N]':>8} {'OF3 [N]':>8} {'OF4 [N]':>8}  verdict",
+        ]
+        for r in rows:
+            of = " ".join(
+                f"{v:>8.2f}" if v is not None else f"{'-':>8}" for v in r["objectives_N"].values()
+            )
+            verdict = "climbs" if r["climbs"] else f"FAILS {r['failure']}"
+            lines.append(
+                f"  {1e3 * r['riser_m']:>10.1f} {1e3 * r['tread_m']:>10.0f} {r['mu']:>6.2f} "
+                f"{r['steps']:>5}  {of}  {verdict}"
+            )
+        sys.stdout.write("\n".join(lines) + "\n")
+    return 0 if climbed == len(rows) else 1
 
 
 def _check_optimize_counts(args: argparse.Namespace) -> None:
@@ -405,10 +496,13 @@ def add_parsers(sub) -> None:
     p = wmr_sub.add_parser(
         "optimize",
         help="multi-objective optimisation of the linkage (Pareto front of OF1..OF4)",
-        description="Optimise L1..L12 of the design for the stair: maximise OF1..OF4 under the "
-        "assembly and pin-limit constraints (theta_max from eq. 23). Evaluates --initial + 1 + "
-        f"weights x population x (generations + 1) designs, at most {MAX_EVALUATIONS}.",
+        description="Optimise L1..L12 and theta_max of the design over a set of stairs: "
+        "maximise the worst-case OF1..OF4 under the constraint that the robot climbs every "
+        "flight of the set (--risers x --treads x --mus, --flight-steps steps each; --stair "
+        "is the stair the compromise is shown on). Evaluates --initial + 1 + weights x "
+        f"population x (generations + 1) designs, at most {MAX_EVALUATIONS}.",
     )
+    _add_robust_set_options(p, "2,2.5,3", "0.22,0.30", "0.6", 3)
     p.add_argument("robot", help="base stair-WMR design: shipped name or YAML path")
     p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
     p.add_argument(
@@ -450,3 +544,13 @@ def add_parsers(sub) -> None:
         help=f"processes, 1..{MAX_WORKERS} (default: a process pool of all cores)",
     )
     p.set_defaults(func=_cmd_wmr_optimize)
+
+    text = (
+        "climb every flight of a set of stairs (the robust set: risers 2-3 R, treads "
+        "0.22-0.30 m, mu 0.6-0.8 by default); exit 1 unless every one is climbed"
+    )
+    p = wmr_sub.add_parser("robust", help=text, description=text)
+    p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
+    _add_robust_set_options(p, "2,2.25,2.5,2.75,3", "0.22,0.26,0.30", "0.6,0.7,0.8", 3)
+    add_json_output(p)
+    p.set_defaults(func=_cmd_wmr_robust)

@@ -15,8 +15,9 @@ tangent (up the face) than it has and slips back. When the full thrust would nee
 model no longer holds; legforce then lets the climber roll free (``F = 0``) and finds the
 fraction ``thrust`` in [-1, 1] of their Coulomb limit at which the other wheels push
 (:attr:`ContactForces.thrust`; continuous with the seed's model at ``F = 0``, thrust 1) [I].
-With no contact opposing the motion (all on treads) nothing resists the robot (the seed's "automatically surmountable" states): the frictions are zero and the system is
-solved in least squares (one equation, the whole robot's horizontal balance, is then 0 = 0). The
+With no contact opposing the motion (all on treads) nothing resists the robot (the seed's
+"automatically surmountable" states): the frictions are zero and the system is solved in least
+squares (one equation, the whole robot's horizontal balance, is then 0 = 0). The
 stop of the limited pin P, when engaged, puts an unknown moment ``M`` on link 1 and ``-M`` on the
 body; it can only push link 1 back from the limit, ``M <= 0`` (clockwise).
 

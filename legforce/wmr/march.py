@@ -983,7 +983,7 @@ class _Marcher:
         return None
 
     def _swing_locate(self, q0, phi0, q1, phi1, rest, x_g):
-        lo_q, lo_phi, hi_q, hi_phi = q0, phi0, q1, phi1
+        lo_q, lo_phi, hi_phi = q0, phi0, phi1
         if self._swing_hit(q1, rest, phi1) == "stop":
             return q1
         while abs(hi_phi - lo_phi) > 1e-11:

@@ -102,43 +102,48 @@ def pareto_figure(objectives: np.ndarray, compromise: np.ndarray | None, title: 
     return fig
 
 
-def plot_pose_strip(design: WmrDesign, profile, scans, path: str | Path) -> None:
-    """A strip of poses over the climb: a few configurations of every state on the stair."""
-    save_figure_atomic(pose_strip_figure(design, profile, scans), path)
+def plot_pose_strip(design: WmrDesign, profile, poses, path: str | Path) -> None:
+    """A strip of poses over the climb (``(label, WmrPose)`` pairs, e.g.
+    :func:`legforce.wmr.climb.climb_poses`) on the stair."""
+    save_figure_atomic(pose_strip_figure(design, profile, poses), path)
 
 
-def pose_strip_figure(design: WmrDesign, profile, scans):
+def pose_strip_figure(design: WmrDesign, profile, poses):
     """The figure of :func:`plot_pose_strip` (the caller saves or closes it)."""
     from legforce.plotting import legend_outside, pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(11, 4), layout="constrained")
-    s = np.linspace(profile.riser_s(0) - 0.7, profile.riser_s(0) + 0.6, 400)
+    end = profile.riser_s(profile.steps - 1) + profile.tread_length_m
+    s = np.linspace(profile.riser_s(0) - 0.7, end + 0.3, 600)
     ax.plot(s, [profile.surface_height(v) for v in s], color="0.3", lw=1.5, label="stair")
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    for n, scan in enumerate(scans):
-        chosen = scan.forces[:: max(1, len(scan.forces) // 3)] if scan.forces else ()
-        for k, result in enumerate(chosen):
-            pose, colour = result.pose, colours[n % len(colours)]
-            label = f"state {scan.state}" if k == 0 else None
-            for a, b in (
-                ("A", "B"),
-                ("B", "P"),
-                ("P", "A"),
-                ("P", "Q"),
-                ("Q", "C"),
-                ("Q", "R"),
-                ("C", "R"),
-                ("R", "S"),
-                ("S", "P"),
-                ("S", "G"),
-                ("G", "P"),
-            ):
-                pa, pb = getattr(pose, a), getattr(pose, b)
-                ax.plot([pa[0], pb[0]], [pa[1], pb[1]], color=colour, lw=1, alpha=0.8, label=label)
-                label = None
-            for axle in (pose.A, pose.B, pose.C):
-                ax.add_patch(plt.Circle(tuple(axle), design.R, fill=False, color=colour, lw=0.8))
+    seen: dict[str, str] = {}
+    for name, pose in poses:
+        if name not in seen:
+            seen[name] = colours[len(seen) % len(colours)]
+            label = name
+        else:
+            label = None
+        colour = seen[name]
+        for a, b in (
+            ("A", "B"),
+            ("B", "P"),
+            ("P", "A"),
+            ("P", "Q"),
+            ("Q", "C"),
+            ("Q", "R"),
+            ("C", "R"),
+            ("R", "S"),
+            ("S", "P"),
+            ("S", "G"),
+            ("G", "P"),
+        ):
+            pa, pb = getattr(pose, a), getattr(pose, b)
+            ax.plot([pa[0], pb[0]], [pa[1], pb[1]], color=colour, lw=1, alpha=0.8, label=label)
+            label = None
+        for axle in (pose.A, pose.B, pose.C):
+            ax.add_patch(plt.Circle(tuple(axle), design.R, fill=False, color=colour, lw=0.8))
     ax.set_aspect("equal")
     ax.set_xlabel("distance along the stair [m]")
     ax.set_ylabel("height [m]")
