@@ -207,7 +207,7 @@ def climb_to_dict(result: Climb, samples: bool = True) -> dict[str, object]:
         "objectives_N": {k: (None if not np.isfinite(v) else v) for k, v in of.items()},
         "objective_wheels": {k: wheel for k, (_, wheel) in OBJECTIVE_STATES.items()},
         "units": {
-            "progress_m": "m, arclength of the configuration path (angles scaled by L11)",
+            "progress_m": "m, travel of the body's centre of gravity G in x from the start pose",
             "forces": "N",
             "moments": "N m",
             "angles": "rad",

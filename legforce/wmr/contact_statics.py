@@ -205,6 +205,10 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
     some thrust values, where ``F`` changes sign through infinity); ``-1`` (the wheels brake
     at their limit) when no root exists. Newton's method refines the root."""
     fc = assembly.friction_column
+    if hint < 1.0:  # follow the branch by Newton's method from the previous thrust
+        followed = _thrust_follow(assembly, hint)
+        if followed is not None:
+            return followed
     values = []
     for lam in _THRUST_GRID:
         try:
@@ -234,6 +238,33 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
         return (1.0, assembly.solve(1.0)) if values[0] >= 0 else (-1.0, assembly.solve(-1.0))
     _, a = min(roots)
     return _thrust_newton(assembly, float(_THRUST_GRID[a + 1]), float(_THRUST_GRID[a]), 1.0)
+
+
+def _thrust_follow(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray] | None:
+    """Newton's method on ``F(thrust) = 0`` from ``hint``, in steps of at most 0.1; ``None``
+    when it leaves [-1, 1] or does not settle (then the grid scan decides)."""
+    fc = assembly.friction_column
+    x = hint
+    for _ in range(12):
+        mat = assembly.matrix(x)
+        try:
+            solution = solve_linear(mat, assembly.rhs)
+            slope = -float(solve_linear(mat, assembly.thrust @ solution)[fc])
+        except np.linalg.LinAlgError:
+            return None
+        fx = float(solution[fc])
+        if abs(fx) <= 1e-11 * (1.0 + float(np.max(np.abs(solution)))):
+            return x, solution
+        if slope == 0 or not np.isfinite(slope):
+            return None
+        step = float(np.clip(-fx / slope, -0.1, 0.1))
+        x = x + step
+        if x >= 1.0:  # the seed's full thrust suffices again
+            solution = assembly.solve(1.0)
+            return (1.0, solution) if solution[fc] >= 0 else None
+        if x < -1.0:
+            return None
+    return None
 
 
 def _monotone_segment(values: np.ndarray) -> bool:

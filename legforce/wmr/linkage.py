@@ -45,17 +45,28 @@ class Linkage:
         }
         self._v = np.array([chains[name] for name in POINTS])  # (9, 4, 2)
         self._v_perp = np.stack((-self._v[..., 1], self._v[..., 0]), axis=-1)
+        self._last_points: tuple[bytes, np.ndarray] | None = None
+        self._last_jacobian: tuple[bytes, np.ndarray] | None = None
 
     def points(self, q: np.ndarray) -> np.ndarray:
-        """(9, 2) points [m] in the order of :data:`POINTS`."""
+        """(9, 2) points [m] in the order of :data:`POINTS` (the last ``q``'s are cached; do not
+        modify the returned array)."""
+        key = q.tobytes()
+        if self._last_points is not None and self._last_points[0] == key:
+            return self._last_points[1]
         c, s = np.cos(q[2:]), np.sin(q[2:])
         v = self._v
-        x = q[0] + v[:, :, 0] @ c - v[:, :, 1] @ s
-        y = q[1] + v[:, :, 0] @ s + v[:, :, 1] @ c
-        return np.stack((x, y), axis=1)
+        out = np.empty((len(POINTS), 2))
+        out[:, 0] = q[0] + v[:, :, 0] @ c - v[:, :, 1] @ s
+        out[:, 1] = q[1] + v[:, :, 0] @ s + v[:, :, 1] @ c
+        self._last_points = (key, out)
+        return out
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
-        """(9, 2, 6) ``d point / d q``."""
+        """(9, 2, 6) ``d point / d q`` (cached like :meth:`points`)."""
+        key = q.tobytes()
+        if self._last_jacobian is not None and self._last_jacobian[0] == key:
+            return self._last_jacobian[1]
         c, s = np.cos(q[2:]), np.sin(q[2:])
         w = self._v_perp
         jac = np.zeros((len(POINTS), 2, 6))
@@ -63,6 +74,7 @@ class Linkage:
         jac[:, 1, 1] = 1.0
         jac[:, 0, 2:] = w[:, :, 0] * c - w[:, :, 1] * s
         jac[:, 1, 2:] = w[:, :, 0] * s + w[:, :, 1] * c
+        self._last_jacobian = (key, jac)
         return jac
 
     def pose(self, q: np.ndarray) -> WmrPose:

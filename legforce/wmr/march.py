@@ -4,8 +4,13 @@ The robot (seed 000's passive four-bar, :mod:`legforce.wmr.design`) has four deg
 in the plane: ``q = (x_C, y_C, theta1, theta2, theta3, theta_b)`` less the two loop-closure
 equations. A *contact set* holds three constraints: wheel-face contacts (:mod:`legforce.wmr.faces`:
 treads, risers, nosing arcs) and, possibly, the pin stop ``theta1 - theta_b = theta_max``. The
-robot then has one degree of freedom, and the march drives it forward by the **progress
-variable** ``s = x_G``, the horizontal travel of the body's centre of gravity [m]. At every step
+robot then has one degree of freedom, and the march follows that motion forward by
+pseudo-arclength continuation (steps of :data:`STEP_M` along the configuration path, angles
+scaled by the wheelbase L11; forward is the direction in which the climbing wheel goes up its
+face, or, with nothing to climb, the axles go forward). Every pose is reported with the
+**progress variable** ``x_G - x_G(start)``, the horizontal travel of the body's centre of
+gravity [m], a function of the pose alone (so event positions do not depend on the step). At
+every step
 the quasi-static forces of the set are solved (:mod:`legforce.wmr.contact_statics`) and the
 march watches, with continuous event functions:
 
@@ -21,7 +26,7 @@ march watches, with continuous event functions:
   sticking of the seed's Fig. 3).
 
 Events are located by regula falsi (Illinois) on the event function to :data:`EVENT_TOL_M` of
-``s``, keeping the side before the event, so that no reported pose penetrates a face. At an
+the arclength, keeping the side before the event, so that no reported pose penetrates a face. At an
 event the next set is chosen from the physics: among the subsets of the geometrically active
 constraints that leave one degree of freedom, the admissible ones carry the loads with every
 normal force >= 0 and the stop moment <= 0, and their forward motion separates every dropped
@@ -66,7 +71,7 @@ log = logging.getLogger(__name__)
 #: regula-falsi bracket on the progress variable at events [m]
 EVENT_TOL_M = 1e-9
 #: march step of the progress variable [m]
-STEP_M = 0.015
+STEP_M = 0.025
 #: Newton tolerance on the constraint residuals [m, rad]
 NEWTON_TOL = 1e-13
 #: the wheel-1 start distance before the first riser [m]
@@ -125,8 +130,10 @@ class ContactSet:
 class ClimbSample:
     """One pose of the march: the set, the configuration and every force.
 
-    ``progress_m`` is ``s = x_G``; ``q`` the configuration (``x_C, y_C`` [m], four angles
-    [rad]); ``forces`` the set's :class:`~legforce.wmr.contact_statics.ContactForces` (contact
+    ``progress_m`` is the travel of the body's centre of gravity G in x from the start pose
+    [m] (a function of the pose alone); ``arclength_m`` the march's own progress along the
+    configuration path (pseudo-arclength, angles scaled by L11); ``q`` the configuration
+    (``x_C, y_C`` [m], four angles [rad]); ``forces`` the set's :class:`~legforce.wmr.contact_statics.ContactForces` (contact
     order of ``contact_set.contacts``); ``label`` the seed's state (:func:`state_label`).
     """
 
@@ -138,6 +145,7 @@ class ClimbSample:
     label: str
     min_clearance_m: float
     gaps_m: np.ndarray = field(repr=False, default=None)  # (3, n_faces) every wheel's gaps
+    arclength_m: float = 0.0
 
     @property
     def pin_angle(self) -> float:
@@ -284,6 +292,8 @@ class _Marcher:
         self.metric = np.array([1.0, 1.0, *(4 * [design.L[11]])])
         #: the thrust fraction of the last accepted pose: the force branch to follow
         self.thrust_hint = 1.0
+        self.x_g0 = 0.0  # x of G in the start pose [m]
+        self.travel = 0.0  # progress of the last accepted pose [m]
 
     # -- constraints ------------------------------------------------------------------------
     def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None, hanging=True):
@@ -337,11 +347,11 @@ class _Marcher:
             r_extra, row_extra = extra(q, pts, jac)
             res.append(r_extra)
             rows.append(row_extra)
-            residual = np.asarray(res)
-            if len(residual) != 6:
+            if len(res) != 6:
                 raise ValueError(f"contact set {cset} does not leave one degree of freedom")
-            if np.max(np.abs(residual)) < NEWTON_TOL:
+            if max(map(abs, res)) < NEWTON_TOL:
                 return q
+            residual = np.asarray(res)
             try:
                 step = solve_linear(np.asarray(rows), -residual)
             except np.linalg.LinAlgError:
@@ -374,9 +384,21 @@ class _Marcher:
         oriented along ``previous`` or, without one, by the driving rule (:meth:`_drive`);
         ``None`` at a dead point (the constraints lose rank)."""
         _, rows, pts, jac = self._rows(q, cset)
-        mat = np.asarray(rows)
-        if mat.shape != (5, 6):
+        if len(rows) != 5:
             return None
+        if previous is not None:  # one solve: the constraints and the previous direction
+            rows.append(self.metric**2 * previous)
+            rhs = np.zeros(6)
+            rhs[-1] = 1.0
+            try:
+                tangent = solve_linear(np.asarray(rows), rhs)
+            except np.linalg.LinAlgError:
+                return None
+            norm = float(np.sqrt(np.sum((self.metric * tangent) ** 2)))
+            if not np.isfinite(norm) or norm == 0 or norm > 1e6:
+                return None
+            return tangent / norm
+        mat = np.asarray(rows)
         _, sigma, vt = np.linalg.svd(mat / self.metric)
         if sigma[-1] < 1e-9 * sigma[0]:
             return None
@@ -428,7 +450,7 @@ class _Marcher:
         forces = self._forces(q, cset, pts)
         gaps = np.array([self.faces.gaps(pts[_AXLE[w]]) for w in (1, 2, 3)])
         return ClimbSample(
-            float(s),
+            float(pts[_G, 0] - self.x_g0),
             cset,
             q.copy(),
             pts,
@@ -436,6 +458,7 @@ class _Marcher:
             state_label(cset, self.profile.steps),
             self._clearance_of(gaps, cset),
             gaps,
+            float(s),
         )
 
     def _clearance_of(self, gaps: np.ndarray, cset: ContactSet) -> float:
@@ -512,6 +535,7 @@ class _Marcher:
     # -- the march loop ---------------------------------------------------------------------
     def run(self) -> Climb:
         q, cset = self._start()
+        self.x_g0 = float(self.linkage.points(q)[_G, 0])
         u = 0.0
         sample = self._sample(u, q, cset)
         self._accept(sample)
@@ -650,10 +674,12 @@ class _Marcher:
 
     def _accept(self, sample: ClimbSample) -> None:
         self.climb.samples.append(sample)
+        self.travel = sample.progress_m
         self.thrust_hint = sample.forces.thrust if sample.forces.climber is not None else 1.0
 
     def _failure(self, kind, s, wheel, face, cset, detail) -> ClimbEvent:
-        return ClimbEvent(kind, float(s), wheel, face, str(cset), "-", detail, failure=True)
+        """A failure event at the last accepted pose (``s``, the arclength, is not reported)."""
+        return ClimbEvent(kind, self.travel, wheel, face, str(cset), "-", detail, failure=True)
 
     # -- transitions ------------------------------------------------------------------------
     def _transition(self, s, q, cset, kind, what, sample):
@@ -734,7 +760,7 @@ class _Marcher:
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
         self.climb.events.append(
-            ClimbEvent(kind, float(s), wheel, face, str(before), str(after), detail)
+            ClimbEvent(kind, self.travel, wheel, face, str(before), str(after), detail)
         )
 
     def _active(self, q: np.ndarray, pts: np.ndarray, base: ContactSet) -> ContactSet:

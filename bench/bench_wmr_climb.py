@@ -1,0 +1,79 @@
+"""Benchmark: one quasi-static climb of the stair WMR (figures, not assertions).
+
+Times :func:`legforce.wmr.march.march` (the whole climb: contact changes located, every pose's
+forces) of a design that climbs, on one step and on a 3-step flight of the 150/260 mm stair,
+and of the shipped designs, as the median and best of several runs, in wall time and in this
+process's CPU time, with the load average before and after (the machine may be shared). Also
+the number of poses and events per climb and the per-pose cost.
+
+Run: ``python bench/bench_wmr_climb.py [--rounds N]``; writes ``bench/results/wmr_climb.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import time
+from pathlib import Path
+
+from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr.design import load_wmr
+from legforce.wmr.march import march
+
+RESULTS = Path(__file__).with_name("results") / "wmr_climb.json"
+
+
+def _time(fn, rounds: int) -> dict[str, float]:
+    wall, cpu = [], []
+    for _ in range(rounds):
+        t0, c0 = time.perf_counter(), time.process_time()
+        fn()
+        wall.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    return {
+        "wall_median_ms": 1e3 * statistics.median(wall),
+        "wall_best_ms": 1e3 * min(wall),
+        "cpu_median_ms": 1e3 * statistics.median(cpu),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=5)
+    args = parser.parse_args()
+    cases = {}
+    load_before = os.getloadavg()
+    for name in ("stair_wmr_optimized", "stair_wmr"):
+        design = load_wmr(name)
+        for steps in (1, 3):
+            profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
+            result = march(design, profile, 0.6)
+            figures = _time(lambda d=design, p=profile: march(d, p, 0.6), args.rounds)
+            figures.update(
+                climbs=result.climbs,
+                poses=len(result.samples),
+                events=len(result.events),
+                per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
+            )
+            cases[f"{name} 150/260 mm x {steps}, mu 0.6"] = figures
+    doc = {
+        "cores": os.cpu_count(),
+        "load_before": load_before,
+        "load_after": os.getloadavg(),
+        "rounds": args.rounds,
+        "cases": cases,
+    }
+    RESULTS.parent.mkdir(exist_ok=True)
+    RESULTS.write_text(json.dumps(doc, indent=2) + "\n")
+    for key, value in cases.items():
+        print(
+            f"{key}: {value['wall_median_ms']:.1f} ms wall (best {value['wall_best_ms']:.1f}), "
+            f"{value['cpu_median_ms']:.1f} ms CPU, {value['poses']} poses, "
+            f"climbs {value['climbs']}"
+        )
+
+
+if __name__ == "__main__":
+    main()
