@@ -133,8 +133,9 @@ class ClimbSample:
     ``progress_m`` is the travel of the body's centre of gravity G in x from the start pose
     [m] (a function of the pose alone); ``arclength_m`` the march's own progress along the
     configuration path (pseudo-arclength, angles scaled by L11); ``q`` the configuration
-    (``x_C, y_C`` [m], four angles [rad]); ``forces`` the set's :class:`~legforce.wmr.contact_statics.ContactForces` (contact
-    order of ``contact_set.contacts``); ``label`` the seed's state (:func:`state_label`).
+    (``x_C, y_C`` [m], four angles [rad]); ``forces`` the set's
+    :class:`~legforce.wmr.contact_statics.ContactForces` (contact order of
+    ``contact_set.contacts``); ``label`` the seed's state (:func:`state_label`).
     """
 
     progress_m: float
