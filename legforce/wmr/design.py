@@ -76,6 +76,11 @@ class WmrSpec(Strict):
             raise ValueError(
                 f"L12 = {self.L12} must be smaller than the wheelbase L11 = {self.L11}"
             )
+        if self.L12 < 2 * self.R:
+            raise ValueError(
+                f"L12 = {self.L12} m is less than the wheel diameter 2 R = {2 * self.R} m: "
+                "wheels 1 and 2 would overlap"
+            )
         if self.theta_max <= 0:
             raise ValueError(f"theta_max must be positive, got {self.theta_max} deg")
         return self

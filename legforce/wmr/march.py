@@ -22,6 +22,8 @@ march watches, with continuous event functions:
   moment would take the pulling sign (a one-sided stop only pushes, ``M <= 0``);
 * slip: the climbing wheel's margin ``mu N - F`` would turn negative (the seed's eq. (22)):
   the climbing wheel spins and the robot stalls (a failure);
+* wheels 2 and 3 (on different links) coming closer than ``2 R``: the linkage folds onto
+  itself (a failure, ``collision``);
 * the motion folding back (``s`` cannot increase along the set's motion: the robot is stuck, the
   sticking of the seed's Fig. 3).
 
@@ -172,7 +174,7 @@ class ClimbEvent:
 
     ``kind``: ``contact`` (a wheel meets a face), ``handover`` (a contact moves onto the next
     feature), ``lift-off``, ``stop-engage``, ``stop-release``, ``drop`` (the linkage swings onto
-    a new constraint), or a failure: ``slip``, ``jam``, ``stuck``, ``falls``, ``limit``.
+    a new constraint), or a failure: ``slip``, ``jam``, ``stuck``, ``falls``, ``collision``.
     """
 
     kind: str
@@ -494,6 +496,8 @@ class _Marcher:
             out.append(("handover", self.faces.extent(contact.face, axle), contact))
             out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
         out.extend(self._contact_events(sample.gaps_m, cset))
+        bc = pts[1] - pts[2]  # wheels 2 (on link 1) and 3 (on link 2) must not overlap
+        out.append(("collision", float(np.hypot(bc[0], bc[1])) - 2 * self.design.R, None))
         if cset.stop:
             out.append(("stop-release", -f.stop_moment_Nm + self.force_zero, None))
         else:
@@ -584,7 +588,12 @@ class _Marcher:
         floor = Face("tread", 0)
         cset = ContactSet(tuple(Contact(w, floor) for w in (1, 2, 3)), False)
         if d.theta_max <= 0:
-            raise InputError("theta_max must be positive")
+            raise InputError(f"design {d.name}: theta_max must be positive")
+        if L[12] < 2 * R:
+            raise InputError(
+                f"design {d.name}: L12 = {L[12]:.4g} m is less than the wheel diameter "
+                f"{2 * R:.4g} m: wheels 1 and 2 would overlap"
+            )
         solved = self._solve(q, cset, self._progress(float(self.linkage.points(q)[_G, 0])))
         if solved is None:
             raise InputError(
@@ -696,6 +705,18 @@ class _Marcher:
                     f"wheel {contact.wheel} on {contact.face} needs more friction than "
                     f"mu N along the face: its margin mu N - F falls below 0 N (state "
                     f"{sample.label})",
+                )
+            )
+        if kind == "collision":
+            raise MarchFailureError(
+                self._failure(
+                    "collision",
+                    s,
+                    2,
+                    None,
+                    cset,
+                    "wheels 2 and 3 would overlap (their axles come closer than 2 R): the "
+                    "linkage folds onto itself",
                 )
             )
         if kind == "reverse":
