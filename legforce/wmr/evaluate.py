@@ -94,13 +94,24 @@ def _unfinished(result, case: StairCase) -> float:
     return float(np.clip(1.0 - done, 0.0, 1.0))
 
 
-def evaluate_design(x: dict[str, float], base: WmrDesign, cases: Sequence[StairCase]) -> Evaluation:
+def evaluate_design(
+    x: dict[str, float],
+    base: WmrDesign,
+    cases: Sequence[StairCase],
+    stop_at_first_failure: bool = False,
+) -> Evaluation:
     """Worst-case objectives OF1..OF4 [N] over ``cases`` and the constraint violation of the
-    design ``x`` (picklable with :func:`functools.partial` for a process pool)."""
+    design ``x`` (picklable with :func:`functools.partial` for a process pool). With
+    ``stop_at_first_failure`` the cases after the first failed one are not climbed and count
+    as failed (a cheaper screen for a search; the violation still orders designs by how far
+    they got)."""
     design = design_from(x, base)
     worst = dict.fromkeys(("OF1", "OF2", "OF3", "OF4"), UNCONSTRAINED_MARGIN_N)
     violation, failures = 0.0, []
-    for case in cases:
+    for n, case in enumerate(cases):
+        if failures and stop_at_first_failure:
+            violation += 2.0 * (len(cases) - n)
+            break
         try:
             result = march(design, case.profile(), case.mu)
         except InputError as exc:
