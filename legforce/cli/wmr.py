@@ -484,7 +484,7 @@ def add_parsers(sub) -> None:
         p.add_argument(
             "--mu", type=FINITE, help="friction coefficient > 0 (default: the stair file's mu)"
         )
-        if name == "climb":
+        if name in ("climb", "max-step"):
             p.add_argument(
                 "--steps",
                 type=bounded_int(1, 50),
