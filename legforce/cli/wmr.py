@@ -25,6 +25,7 @@ from legforce.cli.common import (
     load_terrain_arg,
 )
 from legforce.constants import DE_MIN_POPULATION as MIN_POPULATION
+from legforce.errors import AnalysisError
 from legforce.progress import cli_progress
 
 #: Files ``wmr optimize`` writes into its folder.
@@ -201,20 +202,17 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     from legforce.io import to_json, write_atomic
     from legforce.wmr.climb import climb
     from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
+    from legforce.wmr.executors import make_executor
     from legforce.wmr.optimize import optimize
     from legforce.wmr.plots import plot_pareto, plot_pose_strip
 
     _check_optimize_counts(args)
+    kind = _executor_kind(args)
     guard_folder(args.output, OPTIMIZE_FILES, args.robot, args.stair)
     base, profile = _wmr_inputs(args)
     folder = Path(args.output)
     evaluate = functools.partial(evaluate_design, base=base, profile=profile)
-    executor = None
-    if args.workers is not None:
-        from concurrent.futures import ProcessPoolExecutor
-
-        executor = ProcessPoolExecutor(max_workers=args.workers)
-    try:
+    with make_executor(kind, args.scheduler, args.workers) as executor:
         result = optimize(
             evaluate,
             default_bounds(base, args.spread),
@@ -228,9 +226,6 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             start_design={f"L{k}": base.L[k] for k in range(1, 13)},
             aspiration=(0.0, 0.0, 0.0, 0.0),  # margins below 0 N: the robot slides back
         )
-    finally:
-        if executor is not None:
-            executor.shutdown()
     names = ("OF1", "OF2", "OF3", "OF4")
     pareto = [
         {"x": p.x, "objectives": dict(zip(names, p.objectives, strict=True)), "info": p.info}
@@ -242,8 +237,14 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
         "seed": result.seed,
         "evaluations": result.evaluations,
         "wall_time_s": result.wall_time_s,
+        "executor": kind,
+        "feasible": result.feasible_count,
         "pareto": pareto,
     }
+    hint = None
+    if not result.pareto:
+        hint = _infeasible_hint(args, result.evaluations)
+        doc["hint"] = hint
     if result.compromise is not None:
         best = design_from(result.compromise.x, base, profile)
         check = climb(best, profile)
@@ -287,7 +288,36 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
         + (("climbs" if climbs else "does not climb") if result.compromise else "none")
         + f" the {profile.riser_height_m:.3f} m riser; wrote {folder}\n"
     )
+    if hint is not None:
+        raise AnalysisError(hint)
     return 0
+
+
+def _executor_kind(args: argparse.Namespace) -> str:
+    """``--executor``, or ``dask`` when only ``--scheduler`` is given; refuses a scheduler for
+    the process pool and ``--workers`` with a scheduler."""
+    kind = args.executor or ("dask" if args.scheduler is not None else "process")
+    if args.scheduler is not None and kind != "dask":
+        raise UsageError(
+            f"--scheduler {args.scheduler}: a Dask scheduler needs --executor dask, not {kind}"
+        )
+    if args.scheduler is not None and args.workers is not None:
+        raise UsageError(
+            f"--workers {args.workers} with --scheduler {args.scheduler}: the scheduler's "
+            "cluster has its own workers; give one or the other"
+        )
+    return kind
+
+
+def _infeasible_hint(args: argparse.Namespace, evaluations: int) -> str:
+    """What to try when no evaluated design is feasible (one line)."""
+    return (
+        f"no feasible design among the {evaluations} evaluated (Pareto front empty, no "
+        f"compromise): try a larger budget (--population {args.population}, --generations "
+        f"{args.generations}), another --seed (was {args.seed}), a start design closer to "
+        f"feasibility (e.g. robots/stair_wmr_optimized.yaml) or a wider --spread (was "
+        f"{args.spread:g})"
+    )
 
 
 def _check_optimize_counts(args: argparse.Namespace) -> None:
@@ -393,6 +423,20 @@ def add_parsers(sub) -> None:
     p.add_argument(
         "--workers",
         type=bounded_int(1, MAX_WORKERS),
-        help=f"processes, 1..{MAX_WORKERS} (default: a process pool of all cores)",
+        help=f"processes, 1..{MAX_WORKERS} (default: a process pool of all cores; a Dask "
+        "LocalCluster of 2)",
+    )
+    p.add_argument(
+        "--executor",
+        choices=("process", "dask"),
+        help="evaluate the designs in a local process pool or on Dask (dask.distributed; "
+        "without --scheduler, a LocalCluster of --workers processes) (default: process, dask "
+        "with --scheduler)",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="address of a running Dask scheduler, e.g. tcp://host:8786 (implies --executor "
+        "dask; its workers need legforce installed) (default: none)",
     )
     p.set_defaults(func=_cmd_wmr_optimize)
