@@ -58,3 +58,33 @@ def test_optimize_writes_a_pareto_front_and_is_reproducible(tmp_path, capsys):
         capsys, "wmr", "climb", str(first / "compromise.yaml"), "--stair", "stairs", "--json"
     )
     assert json.loads(out)["climbs"] == doc["compromise"]["climb"]["climbs"]
+
+
+def never_feasible(x: dict[str, float], base, profile):
+    """Stands in for evaluate_design: every design breaks a constraint (no climb is run)."""
+    from legforce.wmr.optimize import Evaluation
+
+    return Evaluation((float("nan"),) * 4, violation=1.0 + abs(x["L1"]))
+
+
+def test_no_feasible_design_exits_1_and_says_what_to_try(tmp_path, capsys, monkeypatch):
+    import legforce.wmr.evaluate
+
+    monkeypatch.setattr(legforce.wmr.evaluate, "evaluate_design", never_feasible)
+    folder = tmp_path / "none"
+    argv = ["wmr", "optimize", "stair_wmr", "--stair", "stairs", "-o", str(folder)]
+    budget = ["--weights", "1", "--population", "5", "--generations", "1", "--initial", "2"]
+    code, out, err = run_cli(capsys, *argv, *budget, "--seed", "4", "--workers", "1")
+    assert code == 1, err
+    assert "13 designs evaluated" in out and "Pareto front 0 designs" in out
+    hints = [line for line in err.splitlines() if "no feasible design" in line]
+    assert hints == [
+        "legforce wmr optimize: no feasible design among the 13 evaluated (Pareto front empty, "
+        "no compromise): try a larger budget (--population 5, --generations 1), another --seed "
+        "(was 4), a start design closer to feasibility (e.g. robots/stair_wmr_optimized.yaml) "
+        "or a wider --spread (was 0.35)"
+    ]
+    doc = json.loads((folder / "pareto.json").read_text())
+    assert doc["feasible"] == 0 and doc["pareto"] == [] and "compromise" not in doc
+    assert hints[0].endswith(doc["hint"]) and doc["executor"] == "process"
+    assert {p.name for p in folder.iterdir()} == {"pareto.json", "pareto.csv"}

@@ -26,7 +26,8 @@ Method
 
 Populations are evaluated through a :class:`concurrent.futures.Executor` (DE's ``workers=``
 receives a map-like callable built on ``executor.map``), so a process pool, or a Dask or Ray
-executor, spreads the evaluations. The workers return whole :class:`Evaluation` objects; the
+executor, spreads the evaluations (:func:`legforce.wmr.executors.make_executor` makes a process
+pool or a dask.distributed one). The workers return whole :class:`Evaluation` objects; the
 map-like callable archives them and hands DE the energies, so DE runs with
 ``updating="deferred"`` and ``polish=False`` (the only paths on which SciPy calls the objective
 through ``workers``; a gradient polish of a penalised max-function would not help anyway).
@@ -369,8 +370,10 @@ def optimize(
     seed
         Seed of every random choice (Latin hypercubes and DE).
     executor
-        Evaluates the populations through ``executor.map``. Default: a
-        :class:`~concurrent.futures.ProcessPoolExecutor` created and shut down here.
+        Evaluates the populations through ``executor.map``, which must keep the order of its
+        inputs (every :class:`concurrent.futures.Executor` does; Dask's ``client.get_executor()``
+        too). Default: a :class:`~concurrent.futures.ProcessPoolExecutor` created and shut down
+        here. See :func:`legforce.wmr.executors.make_executor`.
     progress
         ``progress(done, total)`` after each batch of evaluations; see
         :func:`legforce.progress.terminal_progress`.
