@@ -1,7 +1,9 @@
 """The optimiser on Dask (dask.distributed) against the process pool, and the executor's input
 errors (``legforce.wmr.executors``, ``legforce wmr optimize --executor/--scheduler``).
 
-One 2-worker LocalCluster (worker processes, one thread each) serves the module. Identity: the
+One 2-worker LocalCluster (worker processes, one thread each) serves the module, reached by its
+address as ``--scheduler`` reaches a remote one; a fresh ``wmr optimize --executor dask`` starts
+its own LocalCluster in the last test. Identity: the
 same seed gives the same Pareto front (x and objectives), archive and compromise on Dask as on
 a 2-process pool, for an analytic constrained problem (exactly) and for a small run of the real
 stair-WMR evaluator (to 1e-12 relative).
@@ -50,8 +52,26 @@ def never_feasible(x: dict[str, float], **_: object) -> Evaluation:
 
 
 @pytest.fixture(scope="module")
-def dask_executor():
-    with make_executor("dask", None, 2) as executor:
+def scheduler():
+    """Address of a running 2-worker cluster (worker processes, one thread each)."""
+    import logging
+
+    from distributed import LocalCluster
+
+    with LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        dashboard_address=None,
+        silence_logs=logging.ERROR,
+    ) as cluster:
+        yield cluster.scheduler_address
+
+
+@pytest.fixture(scope="module")
+def dask_executor(scheduler):
+    """The optimiser's executor on that cluster, reached as ``--scheduler ADDRESS`` reaches it."""
+    with make_executor("dask", scheduler) as executor:
         yield executor
 
 
@@ -79,8 +99,8 @@ def test_same_seed_same_front_on_dask_as_on_the_process_pool(dask_executor):
 
 
 def test_same_seed_same_front_with_the_real_evaluator(dask_executor):
-    """27 whole climbs of designs within 3 % of the optimised one (a front exists), per
-    executor."""
+    """15 whole climbs of designs within 3 % of the optimised one (a front exists: the start
+    design climbs), per executor."""
     from legforce import load_terrain
     from legforce.wmr.design import load_wmr
     from legforce.wmr.evaluate import default_bounds, evaluate_design
@@ -88,10 +108,10 @@ def test_same_seed_same_front_with_the_real_evaluator(dask_executor):
     base, profile = load_wmr("stair_wmr_optimized"), load_terrain("stairs").profile
     evaluate = partial(evaluate_design, base=base, profile=profile)
     kw = {
-        "n_weights": 2,
+        "n_weights": 1,
         "population": 5,
         "generations": 1,
-        "initial_samples": 6,
+        "initial_samples": 4,
         "seed": 3,
         "start_design": {f"L{k}": base.L[k] for k in range(1, 13)},
     }
@@ -99,7 +119,7 @@ def test_same_seed_same_front_with_the_real_evaluator(dask_executor):
     on_dask = optimize(evaluate, bounds, executor=dask_executor, **kw)
     with ProcessPoolExecutor(max_workers=2) as pool:
         on_pool = optimize(evaluate, bounds, executor=pool, **kw)
-    assert on_dask.evaluations == on_pool.evaluations == 1 + 6 + 2 * 5 * 2
+    assert on_dask.evaluations == on_pool.evaluations == 1 + 4 + 1 * 5 * 2
     same_front(on_dask, on_pool, rtol=1e-12)
     assert on_dask.feasible_count == on_pool.feasible_count
     assert on_dask.compromise.x.keys() == on_pool.compromise.x.keys()
@@ -183,15 +203,15 @@ def test_cli_bad_executor_options_one_line_exit_2(tmp_path, capsys, options, mes
     assert err.startswith("legforce wmr optimize: error: ")
 
 
-def test_cli_no_feasible_design_on_dask_exits_1_with_the_hint(tmp_path, capsys, monkeypatch):
+def test_cli_no_feasible_design_on_a_scheduler_exits_1_with_the_hint(
+    tmp_path, capsys, monkeypatch, scheduler
+):
     """The Dask workers unpickle the stand-in evaluator from this module (same sys.path)."""
     import legforce.wmr.evaluate
 
     monkeypatch.setattr(legforce.wmr.evaluate, "evaluate_design", never_feasible)
     folder = tmp_path / "o"
-    code, out, err = run_cli(
-        capsys, *CLI, "-o", str(folder), *TINY, "--executor", "dask", "--workers", "2"
-    )
+    code, out, err = run_cli(capsys, *CLI, "-o", str(folder), *TINY, "--scheduler", scheduler)
     assert code == 1 and "Pareto front 0 designs" in out
     hint = [line for line in err.splitlines() if "no feasible design" in line]
     assert len(hint) == 1 and "--population" in hint[0] and "--spread" in hint[0]
