@@ -80,9 +80,9 @@ def test_no_feasible_design_exits_1_and_says_what_to_try(tmp_path, capsys, monke
     hints = [line for line in err.splitlines() if "no feasible design" in line]
     assert hints == [
         "legforce wmr optimize: no feasible design among the 13 evaluated (Pareto front empty, "
-        "no compromise): try a larger budget (--population 5, --generations 1), another --seed "
-        "(was 4), a start design closer to feasibility (e.g. robots/stair_wmr_optimized.yaml) "
-        "or a wider --spread (was 0.35)"
+        "no compromise): try a larger budget (--population, --generations; now 5 and 1), "
+        "another --seed (now 4), a start design closer to feasibility (e.g. "
+        "robots/stair_wmr_optimized.yaml) or a wider --spread (now 0.35)"
     ]
     doc = json.loads((folder / "pareto.json").read_text())
     assert doc["feasible"] == 0 and doc["pareto"] == [] and "compromise" not in doc

@@ -313,9 +313,9 @@ def _infeasible_hint(args: argparse.Namespace, evaluations: int) -> str:
     """What to try when no evaluated design is feasible (one line)."""
     return (
         f"no feasible design among the {evaluations} evaluated (Pareto front empty, no "
-        f"compromise): try a larger budget (--population {args.population}, --generations "
-        f"{args.generations}), another --seed (was {args.seed}), a start design closer to "
-        f"feasibility (e.g. robots/stair_wmr_optimized.yaml) or a wider --spread (was "
+        f"compromise): try a larger budget (--population, --generations; now {args.population} "
+        f"and {args.generations}), another --seed (now {args.seed}), a start design closer to "
+        f"feasibility (e.g. robots/stair_wmr_optimized.yaml) or a wider --spread (now "
         f"{args.spread:g})"
     )
 
