@@ -136,3 +136,12 @@ def test_cli_climb_refuses_a_stair_the_wheels_cannot_meet(capsys, tmp_path):
     code, _, err = run_cli(capsys, "wmr", "climb", "stair_wmr", "--stair", str(low))
     assert code == 2 and "not higher than the wheel radius" in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_a_failed_flight_still_writes_finite_json(climber, stair_profile):
+    """A jammed 5-step climb: every number finite (no inf clearance, no -inf objective)."""
+    from legforce.io import to_json
+
+    result = climb(climber, stair_profile, 0.6)
+    assert not result.climbs
+    json.loads(to_json(climb_to_dict(result)))

@@ -4,8 +4,26 @@ from __future__ import annotations
 
 import json
 
+from pathlib import Path
+
 import numpy as np
 from helpers import run_cli
+
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
+
+
+def climber_yaml(tmp_path):
+    """The test fixture design of tests/test_wmr_climb.py (climbs the 150/260 mm step at mu
+    0.7) as a design file."""
+    import yaml
+    from test_wmr_climb import CLIMBER
+
+    spec = yaml.safe_load((ROBOTS / "stair_wmr_optimized.yaml").read_text())
+    spec.update({k: v for k, v in CLIMBER.items() if k != "theta_max"})
+    spec.update(name="climber", theta_max=float(np.degrees(CLIMBER["theta_max"])))
+    path = tmp_path / "climber.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    return path
 
 
 def run(tmp_path, capsys, name, seed):
@@ -13,9 +31,17 @@ def run(tmp_path, capsys, name, seed):
     argv = [
         "wmr",
         "optimize",
-        "stair_wmr_optimized",
+        str(climber_yaml(tmp_path)),
         "--spread",
         "0.03",
+        "--risers",
+        "3",
+        "--treads",
+        "0.26",
+        "--mus",
+        "0.7",
+        "--flight-steps",
+        "1",
         "--stair",
         "stairs",
         "-o",
@@ -55,12 +81,18 @@ def test_optimize_writes_a_pareto_front_and_is_reproducible(tmp_path, capsys):
     assert "compromise" in doc  # a front exists, so a compromise does
     assert (first / "compromise.yaml").is_file() and (first / "compromise_climb.png").is_file()
     _, out, _ = run_cli(
-        capsys, "wmr", "climb", str(first / "compromise.yaml"), "--stair", "stairs", "--json"
+        capsys,
+        "wmr",
+        "climb",
+        str(first / "compromise.yaml"),
+        "--stair",
+        "stairs",
+        "--json",
     )
     assert json.loads(out)["climbs"] == doc["compromise"]["climb"]["climbs"]
 
 
-def never_feasible(x: dict[str, float], base, profile):
+def never_feasible(x: dict[str, float], base, cases):
     """Stands in for evaluate_design: every design breaks a constraint (no climb is run)."""
     from legforce.wmr.optimize import Evaluation
 

@@ -167,7 +167,10 @@ def _sample_dict(sample) -> dict[str, object]:
         "P_m": [float(pts[3, 0]), float(pts[3, 1])],
         "pins_N": {k: [float(v) for v in sample.forces.pins_N[i]] for i, k in enumerate("PQRS")},
         "residual_N": sample.forces.residual_N,
-        "min_clearance_m": sample.min_clearance_m,
+        # the smallest gap to a face not touched; None when no face is within a wheel's reach
+        "min_clearance_m": (
+            sample.min_clearance_m if np.isfinite(sample.min_clearance_m) else None
+        ),
     }
 
 
