@@ -1,4 +1,4 @@
-"""``wmr forces|climb|max-step|optimize``: the stair-climbing wheeled robot of seed 000."""
+"""``wmr forces|climb|max-step|optimize|simulate``: the stair-climbing wheeled robot of seed 000."""
 
 from __future__ import annotations
 
@@ -290,6 +290,38 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
+    from legforce.wmr.simulate import compare, import_mujoco, simulate, state1_reference
+
+    import_mujoco()  # one line naming the extra when mujoco is missing (exit 2)
+    from legforce.wmr.sim_outputs import SIMULATE_FILES, write_outputs
+
+    guard_folder(args.output, SIMULATE_FILES, args.robot, args.stair)
+    design, profile = _wmr_inputs(args)
+    if args.steps is not None and args.steps > profile.steps:
+        raise UsageError(
+            f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps"
+        )
+    result = simulate(design, profile, steps=args.steps, duration_s=args.duration)
+    comparison = compare(result, state1_reference(design, profile))
+    write_outputs(result, comparison, design, profile, args.output, animate=not args.no_animation)
+    outcome = result.outcome
+    worst = comparison["worst_rel_error"]
+    sys.stdout.write(
+        f"design {design.name} (MuJoCo, {result.samples[-1].t_s:.1f} s simulated): "
+        f"{'climbs' if result.climbs else outcome['result']} {result.steps} steps; "
+        f"wheel {outcome['wheel']} at x = {outcome['x_m']:.3f} m on {outcome['face']}; "
+        + (
+            f"state-1 normal forces within {100 * worst:.1f} % of legforce "
+            f"({comparison['compared']} slow samples)"
+            if worst is not None
+            else "no slow state-1 samples to compare"
+        )
+        + f"; wrote {args.output}\n"
+    )
+    return 0 if result.climbs else 1
+
+
 def _check_optimize_counts(args: argparse.Namespace) -> None:
     """Refuse, before any work, an optimisation of more than ``MAX_EVALUATIONS`` designs."""
     from legforce.wmr.evaluate import DESIGN_VARIABLES
@@ -312,7 +344,8 @@ def add_parsers(sub) -> None:
         "wmr",
         help="the stair-climbing wheeled robot of seed 000",
         description="The stair-climbing wheeled robot of seed 000 (kind stair_wmr): forces of "
-        "a climbing state, a whole climb, the largest riser, and the linkage optimisation.",
+        "a climbing state, a whole climb, the largest riser, the linkage optimisation, and a "
+        "dynamic check in MuJoCo.",
     )
     wmr_sub = wmr.add_subparsers(dest="wmr_command", metavar="WMR_COMMAND", parser_class=Parser)
     wmr_sub.required = True
@@ -396,3 +429,36 @@ def add_parsers(sub) -> None:
         help=f"processes, 1..{MAX_WORKERS} (default: a process pool of all cores)",
     )
     p.set_defaults(func=_cmd_wmr_optimize)
+
+    p = wmr_sub.add_parser(
+        "simulate",
+        help="dynamic check in MuJoCo: drive one side up the stair, compare with the quasi-static "
+        "forces",
+        description="Planar MuJoCo model of one side (needs pip install \"legforce[sim]\"): the "
+        "wheels driven at a 3 cm/s rim speed up the stair; reports whether it climbs, where it "
+        "stalls, and how its state-1 normal forces compare with legforce's quasi-static ones. "
+        "Exit 1 when it does not climb.",
+    )
+    p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
+    p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
+    p.add_argument(
+        "--steps",
+        type=bounded_int(1, 1000),
+        help="climbs when wheel 3 reaches tread N (default: the top landing)",
+    )
+    p.add_argument("--mu", type=FINITE, help="friction coefficient > 0 (default: the design's)")
+    p.add_argument(
+        "--duration",
+        type=finite_float(0.0, 3600.0),
+        help="time limit [s], in (0, 3600) (default: 1.5 x the path at the rim speed + 10 s)",
+    )
+    p.add_argument(
+        "--no-animation", action="store_true", help="skip the animation (GIF or PNG frames)"
+    )
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="folder for simulate.json, contacts.csv, contacts.png, poses.png, animation.gif",
+    )
+    p.set_defaults(func=_cmd_wmr_simulate)
