@@ -299,9 +299,7 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
     guard_folder(args.output, SIMULATE_FILES, args.robot, args.stair)
     design, profile = _wmr_inputs(args)
     if args.steps is not None and args.steps > profile.steps:
-        raise UsageError(
-            f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps"
-        )
+        raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
     result = simulate(design, profile, steps=args.steps, duration_s=args.duration)
     comparison = compare(result, state1_reference(design, profile))
     write_outputs(result, comparison, design, profile, args.output, animate=not args.no_animation)
@@ -434,7 +432,7 @@ def add_parsers(sub) -> None:
         "simulate",
         help="dynamic check in MuJoCo: drive one side up the stair, compare with the quasi-static "
         "forces",
-        description="Planar MuJoCo model of one side (needs pip install \"legforce[sim]\"): the "
+        description='Planar MuJoCo model of one side (needs pip install "legforce[sim]"): the '
         "wheels driven at a 3 cm/s rim speed up the stair; reports whether it climbs, where it "
         "stalls, and how its state-1 normal forces compare with legforce's quasi-static ones. "
         "Exit 1 when it does not climb.",

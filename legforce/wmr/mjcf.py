@@ -69,8 +69,9 @@ CONTACT_SOLREF = (0.1, 1.0)
 #: ratio of frictional to normal constraint impedance (elliptic cones; MuJoCo's default)
 IMPRATIO = 1.0
 CONTACT_SOLIMP = (0.95, 0.99, 0.001)
-#: the equality (four-bar closure) and the joint limits, stiffer than the contacts
-EQUALITY_SOLREF = (0.002, 1.0)
+#: the equality (four-bar closure; 0.001 s = 2 timesteps, the stiffest MuJoCo keeps stable) and
+#: the joint limits, stiffer than the contacts
+EQUALITY_SOLREF = (0.001, 1.0)
 LIMIT_SOLREF = (0.004, 1.0)
 #: velocity-actuator gain [N m s/rad]: 1 N m of drive torque costs 0.005 rad/s of speed
 ACTUATOR_KV = 200.0

@@ -104,9 +104,7 @@ def _contacts_figure(result: SimulationResult, comparison: dict[str, object]):
 
     plt = pyplot()
     t = result.times()
-    fig, (n_ax, f_ax, p_ax) = plt.subplots(
-        3, 1, figsize=(11, 8), sharex=True, layout="constrained"
-    )
+    fig, (n_ax, f_ax, p_ax) = plt.subplots(3, 1, figsize=(11, 8), sharex=True, layout="constrained")
     for wheel in WHEELS:
         n_ax.plot(t, [s.normal(wheel) for s in result.samples], lw=0.8, label=f"N_W{wheel}")
         f_ax.plot(
@@ -155,9 +153,7 @@ def _draw_stair(ax, profile: StairProfile, x_from: float, x_to: float) -> None:
 def _draw_pose(ax, plt, sample, radius: float, colour, label=None) -> None:
     pts = sample.points
     for a, b in _SEGMENTS:
-        ax.plot(
-            [pts[a][0], pts[b][0]], [pts[a][1], pts[b][1]], color=colour, lw=1, label=label
-        )
+        ax.plot([pts[a][0], pts[b][0]], [pts[a][1], pts[b][1]], color=colour, lw=1, label=label)
         label = None
     for axle in ("A", "B", "C"):
         ax.add_patch(plt.Circle(pts[axle], radius, fill=False, color=colour, lw=0.8))

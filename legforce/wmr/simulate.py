@@ -198,9 +198,7 @@ class _Reader:
         name2id = mujoco.mj_name2id
         obj = mujoco.mjtObj
         self.stair = _geom_faces(model, mujoco, layout.stair_geoms)
-        self.wheel_geom = {
-            name2id(model, obj.mjOBJ_GEOM, f"wheel{k}_tyre"): k for k in WHEELS
-        }
+        self.wheel_geom = {name2id(model, obj.mjOBJ_GEOM, f"wheel{k}_tyre"): k for k in WHEELS}
         self.wheel_body = {k: name2id(model, obj.mjOBJ_BODY, f"wheel{k}") for k in WHEELS}
         self.site = {
             n: name2id(model, obj.mjOBJ_SITE, s)
@@ -292,9 +290,13 @@ class _Reader:
         pin = float(data.qpos[self.qadr["pin_P"]])
         theta1 = theta_b + pin
         theta2 = theta1 + float(data.qpos[self.qadr["pin_Q"]])
-        points = {n: (float(data.site_xpos[i][0]), float(data.site_xpos[i][2])) for n, i in
-                  self.site.items()}
-        closure = float(np.linalg.norm(data.site_xpos[self.site["S"]] - data.site_xpos[self.s_body]))
+        points = {
+            n: (float(data.site_xpos[i][0]), float(data.site_xpos[i][2]))
+            for n, i in self.site.items()
+        }
+        closure = float(
+            np.linalg.norm(data.site_xpos[self.site["S"]] - data.site_xpos[self.s_body])
+        )
         return Sample(
             float(data.time),
             theta_b,
@@ -406,8 +408,12 @@ def simulate(
         float(duration_s),
         steps,
         wall,
-        {**layout.choices, "link_mass_kg": layout.link_mass_kg, "sample_dt_s": sample_dt_s,
-         "settle_s": SETTLE_S},
+        {
+            **layout.choices,
+            "link_mass_kg": layout.link_mass_kg,
+            "sample_dt_s": sample_dt_s,
+            "settle_s": SETTLE_S,
+        },
         xml,
         np.array(qpos),
     )
@@ -429,9 +435,7 @@ class _Goal:
         if x_c >= self.x_goal and z_c >= self.z_goal:
             return _outcome("climbs", sample, "wheel 3 reached the goal tread", wheel=3)
         if abs(np.degrees(sample.theta_b)) > FLIP_PITCH_DEG:
-            return _outcome(
-                "flips", sample, f"body pitch {np.degrees(sample.theta_b):.1f} deg"
-            )
+            return _outcome("flips", sample, f"body pitch {np.degrees(sample.theta_b):.1f} deg")
         if sample.closure_m > FOLD_RESIDUAL_M:
             return _outcome(
                 "folds", sample, f"four-bar closure residual {sample.closure_m * 1000:.1f} mm"
@@ -464,6 +468,8 @@ def _outcome(result: str, sample: Sample, detail: str, wheel: int | None = None)
     else:
         face = ", ".join(sample.faces(wheel)) or "no contact"
     axle = sample.points[{1: "A", 2: "B", 3: "C"}[wheel]]
+    lifted = [w for w in WHEELS if not sample.contacts.get(w)]
+    pin_deg = float(np.degrees(sample.pin))
     return {
         "result": result,
         "t_s": sample.t_s,
@@ -472,6 +478,9 @@ def _outcome(result: str, sample: Sample, detail: str, wheel: int | None = None)
         "wheel": wheel,
         "face": face,
         "detail": detail,
+        "pin_deg": pin_deg,
+        "theta_b_deg": float(np.degrees(sample.theta_b)),
+        "wheels_off_the_stair": lifted,
     }
 
 
@@ -612,8 +621,14 @@ def compare(
         for _, sample, expected in rows:
             if wheel in expected and expected[wheel] > 0:
                 simulated = sample.normal(wheel)
-                errors.append((abs(simulated - expected[wheel]) / expected[wheel], simulated,
-                               expected[wheel], sample.t_s))
+                errors.append(
+                    (
+                        abs(simulated - expected[wheel]) / expected[wheel],
+                        simulated,
+                        expected[wheel],
+                        sample.t_s,
+                    )
+                )
         if not errors:
             continue
         values = np.array([e[0] for e in errors])
