@@ -129,7 +129,7 @@ def test_cli_writes_its_files(tmp_path, capsys):
     assert out.count("\n") == 1 and "timeout" in out
     doc = json.loads((folder / "simulate.json").read_text())
     assert doc["outcome"]["result"] == "timeout" and doc["climbs"] is False
-    assert doc["rim_speed_m_s"] == pytest.approx(0.03)
+    assert doc["rim_speed_m_s"] == pytest.approx(0.02)
     assert "units" in doc and doc["timestep_s"] > 0
     assert {p.name for p in folder.iterdir()} == {
         "simulate.json",
@@ -154,7 +154,7 @@ def test_cli_bad_input_exits_2(tmp_path, capsys, args, needle):
     code, out, err = run_cli(
         capsys, "wmr", "simulate", "stair_wmr", *args, "-o", str(tmp_path / "x")
     )
-    assert code == 2
+    assert code == 2 and out == ""
     assert needle in err and err.count("\n") == 1 and "Traceback" not in err
     assert not (tmp_path / "x").exists()
 

@@ -433,7 +433,7 @@ def add_parsers(sub) -> None:
         help="dynamic check in MuJoCo: drive one side up the stair, compare with the quasi-static "
         "forces",
         description='Planar MuJoCo model of one side (needs pip install "legforce[sim]"): the '
-        "wheels driven at a 3 cm/s rim speed up the stair; reports whether it climbs, where it "
+        "wheels driven at a 2 cm/s rim speed up the stair; reports whether it climbs, where it "
         "stalls, and how its state-1 normal forces compare with legforce's quasi-static ones. "
         "Exit 1 when it does not climb.",
     )

@@ -44,9 +44,10 @@ __all__ = [
     "mjcf_layout",
 ]
 
-#: rim speed of the driven wheels [m/s]: 3 cm/s, slow enough that inertial loads stay below
-#: 1 % of the weight (the quasi-static regime), fast enough for a flight in about a minute
-DEFAULT_RIM_SPEED_M_S = 0.03
+#: rim speed of the driven wheels [m/s]: 2 cm/s (the robot advances at 2 cm/s on the floor).
+#: At 2 cm/s the state-1 phase of the optimised design stays slow (inertial loads <= 1 % of the
+#: weight) from theta1 = 10 to 30 deg; at 3 cm/s only parts of it do, at 5 cm/s none
+DEFAULT_RIM_SPEED_M_S = 0.02
 #: mass of each of links 1, 2 and 3 [kg]: the quasi-static model takes the links as massless
 #: (all mass in the wheels and at G); 5 g each is 0.3 % of one side's mass (3 links: 0.1 N of
 #: 53 N weight for the baseline), small enough not to bias the 5 % comparison, large enough to
@@ -58,8 +59,9 @@ LINK_MASS_KG = 0.005
 PIN_LOWER_DEG = -45.0
 #: gap between wheel 1's rim and the first riser at the start [m]
 START_GAP_M = 0.005
-#: simulation timestep [s]
-TIMESTEP_S = 0.0005
+#: simulation timestep [s]: 0.25 ms; at 0.5 ms the state-1 phase settles later and wheel 1
+#: creeps up the riser (1-3 mm/s) instead of rolling
+TIMESTEP_S = 0.00025
 #: contact softness: solref (time constant [s], damping ratio) and solimp of every contact. A
 #: soft tyre: 0.1 s (MuJoCo's default is 0.02 s). With 0.02 s or stiffer, the linkage pushed
 #: against the riser by the sliding rear wheels falls into a self-excited chatter (about 28 Hz,
@@ -69,7 +71,7 @@ CONTACT_SOLREF = (0.1, 1.0)
 #: ratio of frictional to normal constraint impedance (elliptic cones; MuJoCo's default)
 IMPRATIO = 1.0
 CONTACT_SOLIMP = (0.95, 0.99, 0.001)
-#: the equality (four-bar closure; 0.001 s = 2 timesteps, the stiffest MuJoCo keeps stable) and
+#: the equality (four-bar closure; 0.001 s = 4 timesteps; MuJoCo needs at least 2) and
 #: the joint limits, stiffer than the contacts
 EQUALITY_SOLREF = (0.001, 1.0)
 LIMIT_SOLREF = (0.004, 1.0)
@@ -183,7 +185,7 @@ def _wheel(name: str, centre: np.ndarray, radius: float, mass: float, mu: float)
 
 def _stair_geoms(profile: StairProfile, mu: float) -> tuple[list[str], list[StairGeom]]:
     """MJCF geoms of the stair (world body) and their faces."""
-    h, t, r = profile.riser_height_m, profile.tread_length_m, profile.nosing_radius_m
+    h, r = profile.riser_height_m, profile.nosing_radius_m
     w = STAIR_HALF_WIDTH_M
     common = f'friction="{mu:.9g} 0 0" contype="0" conaffinity="1" condim="3"'
     xml = [
@@ -217,7 +219,6 @@ def _stair_geoms(profile: StairProfile, mu: float) -> tuple[list[str], list[Stai
                 f'fromto="{_v(nose, -w)} {_v(nose, w)}" {common} rgba="0.6 0.5 0.35 1"/>'
             )
             faces.append(StairGeom(f"nosing{k}", "nosing", k))
-    del t
     return xml, faces
 
 
@@ -296,7 +297,7 @@ def build_mjcf(
         The robot and the stair (``s`` of the profile is the model's ``x``).
     wheel_speed_rad_s
         Target speed of the three wheels' velocity actuators [rad/s]; default: a rim speed of
-        :data:`DEFAULT_RIM_SPEED_M_S` (3 cm/s, 0.6 rad/s for R = 50 mm).
+        :data:`DEFAULT_RIM_SPEED_M_S` (2 cm/s, 0.4 rad/s for R = 50 mm).
     mu
         Friction coefficient of every wheel-stair contact (default: the design's).
     timestep_s

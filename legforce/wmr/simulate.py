@@ -63,6 +63,8 @@ SLOW_RATIO = 0.01
 SLOW_WINDOW_S = 0.1
 #: a wheel contact slides when its slip speed exceeds this [m/s]
 SLIP_SPEED_M_S = 0.002
+#: a sliding wheel is at its Coulomb limit when its friction is at least this fraction of mu N
+COULOMB_FRACTION = 0.98
 #: sampling interval [s]
 SAMPLE_DT_S = 0.01
 #: time to settle on the floor with the wheels held before the drive starts [s]
@@ -346,7 +348,7 @@ def simulate(
     duration_s
         Time limit [s] (default: :func:`default_duration_s`).
     wheel_speed_rad_s
-        Wheel speed [rad/s] (default: a 3 cm/s rim speed).
+        Wheel speed [rad/s] (default: a 2 cm/s rim speed).
     timestep_s, sample_dt_s
         MuJoCo's step and the sampling interval [s].
     drive
@@ -492,14 +494,17 @@ Reference = Callable[[Sample], "dict[int, float] | None"]
 def state1_reference(design: WmrDesign, profile: StairProfile, mu: float | None = None):
     """Quasi-static normal forces of state 1 (``state_forces`` at the sample's ``theta1``).
 
-    The sample must show state 1's contact set: wheel 1 on riser 0 alone, wheels 2 and 3 on
-    tread 0 alone, with wheels 2 and 3 sliding forward-driven (friction at its limit, as state 1
-    takes them) and ``theta1 >= 0``; otherwise ``None``.
+    The sample must show state 1's contact set and friction laws: wheel 1 on riser 0 alone,
+    wheels 2 and 3 on tread 0 alone, sliding forward-driven (rim running backwards faster than
+    :data:`SLIP_SPEED_M_S`) with their friction at the Coulomb limit (at least
+    :data:`COULOMB_FRACTION` of ``mu N``), and ``theta1`` in state 1's domain; otherwise
+    ``None``. ``mu`` must be the simulation's friction coefficient (default: the design's).
     """
     from legforce.wmr.kinematics import STATES, solve_configuration
     from legforce.wmr.kinetics import state_forces
 
     design = design if mu is None else design.replace(mu=mu)
+    friction = design.mu
     state = STATES["1"]
     guess: list[np.ndarray | None] = [None]
 
@@ -507,8 +512,12 @@ def state1_reference(design: WmrDesign, profile: StairProfile, mu: float | None 
         expected = {1: ("riser 0",), 2: ("tread 0",), 3: ("tread 0",)}
         if any(sample.faces(w) != expected[w] for w in WHEELS) or sample.theta1 < 0:
             return None
-        if any(sample.contacts[w][0].slip_m_s > -SLIP_SPEED_M_S for w in (2, 3)):
-            return None  # not sliding with the rim running backwards: no Coulomb limit
+        for wheel in (2, 3):  # state 1 takes them sliding, driven: F = mu N, forward
+            contact = sample.contacts[wheel][0]
+            if contact.slip_m_s > -SLIP_SPEED_M_S:
+                return None  # the rim does not run backwards over the floor
+            if contact.friction_N < COULOMB_FRACTION * friction * contact.normal_N:
+                return None  # a momentary stick: friction below its limit
         try:
             pose = solve_configuration(design, profile, state, sample.theta1, guess[0])
         except InputError:
