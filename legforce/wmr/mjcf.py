@@ -77,9 +77,10 @@ EQUALITY_SOLREF = (0.001, 1.0)
 LIMIT_SOLREF = (0.004, 1.0)
 #: velocity-actuator gain [N m s/rad]: 1 N m of drive torque costs 0.005 rad/s of speed
 ACTUATOR_KV = 200.0
-#: wheel width (along y) [m], and the stair's half width [m]
+#: wheel width (along y) [m], and the stair's half width [m] (narrow, so that a side view sees
+#: the robot through the translucent stair)
 WHEEL_WIDTH_M = 0.03
-STAIR_HALF_WIDTH_M = 0.5
+STAIR_HALF_WIDTH_M = 0.06
 #: length of the top landing's box beyond the last riser [m]
 LANDING_M = 3.0
 
@@ -202,7 +203,7 @@ def _stair_geoms(profile: StairProfile, mu: float) -> tuple[list[str], list[Stai
         size = (max((s_end - x0) / 2, 1e-6), w, top / 2)
         xml.append(
             f'<geom name="{name}" type="box" pos="{_v(centre)}" size="{_triple(size)}" '
-            f'{common} rgba="0.7 0.6 0.45 1"/>'
+            f'{common} rgba="0.7 0.6 0.45 0.45"/>'
         )
         faces.append(StairGeom(name, "box", k, front_riser=r == 0.0))
         if r > 0.0:
@@ -210,13 +211,13 @@ def _stair_geoms(profile: StairProfile, mu: float) -> tuple[list[str], list[Stai
             centre = np.array([s_k + r / 2, riser_top / 2])
             xml.append(
                 f'<geom name="riser{k}" type="box" pos="{_v(centre)}" '
-                f'size="{_triple((r / 2, w, riser_top / 2))}" {common} rgba="0.7 0.6 0.45 1"/>'
+                f'size="{_triple((r / 2, w, riser_top / 2))}" {common} rgba="0.7 0.6 0.45 0.45"/>'
             )
             faces.append(StairGeom(f"riser{k}", "riser", k))
             nose = profile.nosing_center(k)
             xml.append(
                 f'<geom name="nosing{k}" type="cylinder" size="{r:.9g}" '
-                f'fromto="{_v(nose, -w)} {_v(nose, w)}" {common} rgba="0.6 0.5 0.35 1"/>'
+                f'fromto="{_v(nose, -w)} {_v(nose, w)}" {common} rgba="0.6 0.5 0.35 0.6"/>'
             )
             faces.append(StairGeom(f"nosing{k}", "nosing", k))
     return xml, faces

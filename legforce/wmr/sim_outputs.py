@@ -32,7 +32,7 @@ SIMULATE_FILES = (
 )
 _FACES = ("tread", "riser", "nosing")
 #: animation frames at most
-MAX_FRAMES = 60
+MAX_FRAMES = 40
 
 
 def report(result: SimulationResult, comparison: dict[str, object], animation: str) -> dict:
@@ -205,7 +205,8 @@ def _render_gif(result: SimulationResult, path: Path) -> bool:
         return False
     picks = np.unique(np.linspace(0, len(result.samples) - 1, MAX_FRAMES).round().astype(int))
     camera = mujoco.MjvCamera()
-    camera.azimuth, camera.elevation, camera.distance = 90.0, -5.0, 1.3
+    camera.azimuth, camera.elevation, camera.distance = 90.0, 0.0, 1.3
+    camera.orthographic = 1  # a side view: the stair's profile undistorted
     frames = []
     try:
         for k in picks:

@@ -192,6 +192,29 @@ def _face_of(geom: StairGeom, normal_xz: np.ndarray) -> tuple[str, int]:
     return "nosing", geom.index  # a sharp edge, or the hidden corner of a riser's box
 
 
+@dataclass
+class _PairSum:
+    """The contact points of one wheel on one face, summed."""
+
+    normal_N: float = 0.0
+    force_N: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    rim_m_s: list[np.ndarray] = field(default_factory=list)
+    normals: list[np.ndarray] = field(default_factory=list)
+
+    def reading(self, face: str, index: int) -> ContactReading:
+        normal_xz = np.mean(self.normals, axis=0)
+        normal_xz /= np.linalg.norm(normal_xz)
+        tangent = np.array([normal_xz[1], 0.0, -normal_xz[0]])  # the normal turned clockwise
+        return ContactReading(
+            face,
+            index,
+            self.normal_N,
+            float(self.force_N @ tangent),
+            float(np.mean(self.rim_m_s, axis=0) @ tangent),
+            (float(normal_xz[0]), float(normal_xz[1])),
+        )
+
+
 class _Reader:
     """Reads a sample from the MuJoCo data."""
 
@@ -225,9 +248,10 @@ class _Reader:
         self.g = float(-model.opt.gravity[2])
 
     def contacts(self) -> dict[int, tuple[ContactReading, ...]]:
+        """Every wheel's contacts, the contact points of one wheel and one face summed."""
         mj, model, data = self.mj, self.model, self.data
         force6 = np.zeros(6)
-        sums: dict[tuple[int, str, int], list] = {}
+        pairs: dict[tuple[int, str, int], _PairSum] = {}
         for i in range(data.ncon):
             contact = data.contact[i]
             g1, g2 = int(contact.geom1), int(contact.geom2)
@@ -238,33 +262,18 @@ class _Reader:
             else:
                 continue
             mj.mj_contactForce(model, data, i, force6)
-            frame = contact.frame.reshape(3, 3)
-            on_wheel = sign * frame.T @ force6[:3]  # geom1 acts on geom2 along +normal
-            normal = sign * frame[0]
+            frame = contact.frame.reshape(3, 3)  # rows: normal (geom1 -> geom2), tangents
+            normal = sign * frame[0]  # outward from the stair
             normal_xz = np.array([normal[0], normal[2]])
             face, index = _face_of(stair_geom, normal_xz)
-            rim = self._rim_velocity(wheel, np.asarray(contact.pos))
-            entry = sums.setdefault((wheel, face, index), [0.0, np.zeros(3), np.zeros(3), 0])
-            entry[0] += float(force6[0])
-            entry[1] += on_wheel
-            entry[2] += rim
-            entry[3] += 1
-            entry.append(normal_xz)
+            pair = pairs.setdefault((wheel, face, index), _PairSum())
+            pair.normal_N += float(force6[0])
+            pair.force_N += sign * frame.T @ force6[:3]  # geom1 pushes geom2 along +normal
+            pair.rim_m_s.append(self._rim_velocity(wheel, np.asarray(contact.pos)))
+            pair.normals.append(normal_xz)
         out: dict[int, list[ContactReading]] = {}
-        for (wheel, face, index), (normal_N, force, rim, count, *normals) in sums.items():
-            n_xz = np.mean(normals, axis=0)
-            n_xz /= np.linalg.norm(n_xz)
-            tangent = np.array([n_xz[1], 0.0, -n_xz[0]])
-            out.setdefault(wheel, []).append(
-                ContactReading(
-                    face,
-                    index,
-                    normal_N,
-                    float(force @ tangent),
-                    float((rim / count) @ tangent),
-                    (float(n_xz[0]), float(n_xz[1])),
-                )
-            )
+        for (wheel, face, index), pair in pairs.items():
+            out.setdefault(wheel, []).append(pair.reading(face, index))
         return {k: tuple(v) for k, v in sorted(out.items())}
 
     def _rim_velocity(self, wheel: int, point: np.ndarray) -> np.ndarray:
