@@ -13,7 +13,7 @@ mujoco = pytest.importorskip("mujoco", reason='the MuJoCo check needs pip instal
 
 from legforce.terrain.load import load_terrain  # noqa: E402
 from legforce.wmr.design import load_wmr  # noqa: E402
-from legforce.wmr.mjcf import PIN_LOWER_DEG, build_mjcf  # noqa: E402
+from legforce.wmr.mjcf import LINK_MASS_KG, PIN_LOWER_DEG, build_mjcf  # noqa: E402
 from legforce.wmr.simulate import (  # noqa: E402
     _Goal,
     compare,
@@ -50,7 +50,7 @@ def test_mjcf_loads_as_a_planar_model(optimized, stair):
     np.testing.assert_allclose(np.abs(model.jnt_axis[hinges]), [[0.0, 1.0, 0.0]] * 7)
     # masses of the quasi-static model: M_b / 2 at G, M_W1 twice, M_W2, and three light links
     expected = optimized.M_b / 2 + 2 * optimized.M_W1 + optimized.M_W2
-    assert model.body_mass.sum() == pytest.approx(expected + 3 * 0.005, rel=1e-12)
+    assert model.body_mass.sum() == pytest.approx(expected + 3 * LINK_MASS_KG, rel=1e-12)
 
 
 def test_four_bar_closure_and_pin_range_hold(state1_run, optimized):
@@ -83,11 +83,14 @@ def test_standing_robot_carries_the_static_forces(optimized, stair):
     """Wheels held, on the floor: the normal forces of the frictionless equilibrium, to 2 %."""
     standing = simulate(optimized, stair, steps=1, duration_s=1.0, drive=False)
     assert standing.outcome["result"] == "timeout"
-    result = compare(standing, flat_reference(optimized, stair))
+    # settled: inertial loads below 0.1 % of the weight (the soft contacts settle in ~0.3 s)
+    result = compare(standing, flat_reference(optimized, stair), slow_ratio=1e-3)
     assert result["compared"] >= 50
     assert result["worst_rel_error"] < 0.02, result["wheels"]
-    weight = sum(standing.samples[-1].normal(w) for w in (1, 2, 3))
-    assert weight == pytest.approx(optimized.half_weight, rel=0.01)  # links: 0.3 % more
+    # the floor carries the whole weight: the quasi-static model's and the three light links'
+    carried = sum(standing.samples[-1].normal(w) for w in (1, 2, 3))
+    links = 3 * LINK_MASS_KG * optimized.g
+    assert carried == pytest.approx(optimized.half_weight + links, rel=1e-4)
 
 
 def test_compare_takes_any_reference(state1_run):
@@ -126,7 +129,7 @@ def test_cli_writes_its_files(tmp_path, capsys):
         str(folder),
     )
     assert code == 1, err  # 2.5 s is too short to climb: "does not climb" is exit 1
-    assert out.count("\n") == 1 and "timeout" in out
+    assert out.count("\n") == 1 and "does not climb: timeout" in out
     doc = json.loads((folder / "simulate.json").read_text())
     assert doc["outcome"]["result"] == "timeout" and doc["climbs"] is False
     assert doc["rim_speed_m_s"] == pytest.approx(0.02)

@@ -301,21 +301,31 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps > profile.steps:
         raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
     result = simulate(design, profile, steps=args.steps, duration_s=args.duration)
-    comparison = compare(result, state1_reference(design, profile))
+    comparison = compare(
+        result,
+        state1_reference(design, profile),
+        name="legforce.wmr.kinetics.state_forces, state 1, at the simulated theta1",
+    )
     write_outputs(result, comparison, design, profile, args.output, animate=not args.no_animation)
     outcome = result.outcome
     worst = comparison["worst_rel_error"]
-    sys.stdout.write(
-        f"design {design.name} (MuJoCo, {result.samples[-1].t_s:.1f} s simulated): "
-        f"{'climbs' if result.climbs else outcome['result']} {result.steps} steps; "
-        f"wheel {outcome['wheel']} at x = {outcome['x_m']:.3f} m on {outcome['face']}; "
-        + (
-            f"state-1 normal forces within {100 * worst:.1f} % of legforce "
-            f"({comparison['compared']} slow samples)"
-            if worst is not None
-            else "no slow state-1 samples to compare"
+    if result.climbs:
+        verdict = f"climbs in {outcome['t_s']:.1f} s"
+    else:
+        verdict = (
+            f"does not climb: {outcome['result']} at {outcome['t_s']:.1f} s, wheel "
+            f"{outcome['wheel']} at x = {outcome['x_m']:.3f} m on {outcome['face']}, pin P "
+            f"{outcome['pin_deg']:.1f} deg (limit {np.degrees(design.theta_max):.1f})"
         )
-        + f"; wrote {args.output}\n"
+    agreement = (
+        f"state-1 normal forces within {100 * worst:.1f} % of the quasi-static ones "
+        f"({comparison['compared']} slow samples)"
+        if worst is not None
+        else "no slow state-1 samples to compare"
+    )
+    sys.stdout.write(
+        f"design {design.name}, {result.steps} steps (MuJoCo): {verdict}; {agreement}; "
+        f"wrote {args.output}\n"
     )
     return 0 if result.climbs else 1
 
