@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from legforce.io import save_figure_atomic, to_json, write_atomic
+from legforce.io import OutputError, save_figure_atomic, to_json, write_atomic
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.simulate import WHEELS, SimulationResult, import_mujoco
@@ -221,8 +221,12 @@ def _render_gif(result: SimulationResult, path: Path) -> bool:
     buffer = io.BytesIO()
     frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=150)
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(buffer.getvalue())
-    os.replace(tmp, path)
+    try:  # atomic: a temporary file beside it, then rename
+        tmp.write_bytes(buffer.getvalue())
+        os.replace(tmp, path)
+    except OSError as error:
+        tmp.unlink(missing_ok=True)
+        raise OutputError(path, error) from error
     return True
 
 
