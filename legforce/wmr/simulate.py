@@ -17,8 +17,11 @@ still moving.
 
 "Slow" (for the comparison): the inertial load ratio ``sum_i m_i |a_i| / (g sum_i m_i)`` over all
 bodies (``a_i`` the acceleration of body i's centre of mass, from ``mj_rnePostConstraint``) is at
-most ``slow_ratio`` (default :data:`SLOW_RATIO`, 1 %): the d'Alembert forces the quasi-static
-model leaves out are then at most 1 % of the weight.
+most ``slow_ratio`` (default :data:`SLOW_RATIO`, 1 %) at every sample within
+:data:`SLOW_WINDOW_S` (0.1 s) either side: the d'Alembert forces the quasi-static model leaves
+out are then at most 1 % of the weight, and not only at an instant between two jolts. A
+reference (:func:`state1_reference`, :func:`flat_reference`, or any callable) then decides
+whether the sample's contact set and friction laws have a quasi-static counterpart.
 """
 
 from __future__ import annotations
@@ -408,6 +411,13 @@ def simulate(
         outcome = _outcome("timeout", samples[-1], f"time limit {duration_s:g} s reached")
     wall = time.perf_counter() - started
     log.info("simulated %.1f s in %.2f s: %s", samples[-1].t_s, wall, outcome["result"])
+    warnings = {
+        mujoco.mjtWarning(k).name: int(w.number)
+        for k, w in enumerate(data.warning)
+        if w.number > 0
+    }
+    if warnings:
+        log.warning("MuJoCo warned during the run: %s", warnings)
     return SimulationResult(
         design.name,
         samples,
@@ -424,6 +434,7 @@ def simulate(
             "link_mass_kg": layout.link_mass_kg,
             "sample_dt_s": sample_dt_s,
             "settle_s": SETTLE_S,
+            "mujoco_warnings": warnings,
         },
         xml,
         np.array(qpos),
