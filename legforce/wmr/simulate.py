@@ -412,9 +412,7 @@ def simulate(
     wall = time.perf_counter() - started
     log.info("simulated %.1f s in %.2f s: %s", samples[-1].t_s, wall, outcome["result"])
     warnings = {
-        mujoco.mjtWarning(k).name: int(w.number)
-        for k, w in enumerate(data.warning)
-        if w.number > 0
+        mujoco.mjtWarning(k).name: int(w.number) for k, w in enumerate(data.warning) if w.number > 0
     }
     if warnings:
         log.warning("MuJoCo warned during the run: %s", warnings)
