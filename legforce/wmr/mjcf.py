@@ -192,6 +192,13 @@ def _stair_geoms(profile: StairProfile, mu: float) -> tuple[list[str], list[Stai
     xml = [
         f'<geom name="floor" type="plane" size="0 0 0.05" {common} rgba="0.8 0.8 0.75 1"/>',
     ]
+    floor_end = profile.riser_s(0)  # a visual slab under the floor: the plane is edge-on in a
+    slab = np.array([floor_end - LANDING_M / 2, -0.01])  # side view (no contact, no mass)
+    xml.append(
+        f'<geom name="floor_slab" type="box" pos="{_v(slab)}" '
+        f'size="{_triple((LANDING_M / 2, w, 0.01))}" contype="0" conaffinity="0" '
+        'rgba="0.55 0.55 0.5 1"/>'
+    )
     faces = [StairGeom("floor", "plane", 0)]
     for k in range(profile.steps):
         s_k = profile.riser_s(k)
