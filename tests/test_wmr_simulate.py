@@ -109,6 +109,18 @@ def test_goal_says_climbs_when_wheel_3_is_on_the_goal_tread(state1_run, optimize
     on_top = dict(sample.points, C=(stair.riser_s(1) + 0.1, 2 * stair.riser_height_m + 0.05))
     verdict = goal.check([dataclasses.replace(sample, points=on_top)], drive=True)
     assert verdict["result"] == "climbs" and verdict["wheel"] == 3
+    tipped = dataclasses.replace(sample, theta_b=np.radians(61.0))
+    assert _Goal(optimized, stair, 2).check([tipped], drive=True)["result"] == "flips"
+
+
+def test_goal_says_stalls_after_six_seconds_without_progress(state1_run, optimized, stair):
+    import dataclasses
+
+    goal, sample = _Goal(optimized, stair, 1), state1_run.samples[-1]
+    still = [dataclasses.replace(sample, t_s=t) for t in np.round(np.arange(0.0, 6.65, 0.1), 6)]
+    verdicts = [goal.check(still[: k + 1], drive=True) for k in range(len(still))]
+    assert all(v is None for v in verdicts[:-1])  # more than 6 s after the drive starts (0.5 s)
+    assert verdicts[-1]["result"] == "stalls" and verdicts[-1]["wheel"] == 1
 
 
 def test_cli_writes_its_files(tmp_path, capsys):
