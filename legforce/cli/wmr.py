@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -125,9 +126,7 @@ def _wmr_inputs(args: argparse.Namespace):
             f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
         )
     steps = getattr(args, "steps", None)
-    if steps is not None:
-        from dataclasses import replace
-
+    if steps is not None and getattr(args, "func", None) is not _cmd_wmr_simulate:
         profile = replace(profile, steps=steps)
     mu = args.mu if getattr(args, "mu", None) is not None else float(surface.friction.default)
     return design, profile, mu
@@ -449,19 +448,31 @@ def _infeasible_hint(args: argparse.Namespace, evaluations: int) -> str:
 
 
 def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
-    from legforce.wmr.simulate import compare, import_mujoco, simulate, state1_reference
+    from legforce.wmr.simulate import (
+        compare,
+        import_mujoco,
+        march_reference,
+        simulate,
+        state1_reference,
+    )
 
     import_mujoco()  # one line naming the extra when mujoco is missing (exit 2)
     from legforce.wmr.sim_outputs import SIMULATE_FILES, write_outputs
 
     guard_folder(args.output, SIMULATE_FILES, args.robot, args.stair)
-    design, profile = _wmr_inputs(args)
+    design, profile, mu = _wmr_inputs(args)
     if args.steps is not None and args.steps > profile.steps:
         raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
-    result = simulate(design, profile, steps=args.steps, duration_s=args.duration)
+    result = simulate(design, profile, steps=args.steps, mu=mu, duration_s=args.duration)
+    flight = replace(profile, steps=result.steps)
     comparison = compare(
         result,
-        state1_reference(design, profile),
+        march_reference(design, flight, mu),
+        name="legforce.wmr.march (the quasi-static climb), same contact set, at the simulated x_G",
+    )
+    comparison["state1"] = compare(
+        result,
+        state1_reference(design.replace(mu=mu), profile),
         name="legforce.wmr.kinetics.state_forces, state 1, at the simulated theta1",
     )
     write_outputs(result, comparison, design, profile, args.output, animate=not args.no_animation)
@@ -476,14 +487,14 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
             f"{outcome['pin_deg']:.1f} deg (limit {np.degrees(design.theta_max):.1f})"
         )
     agreement = (
-        f"state-1 normal forces within {100 * worst:.1f} % of the quasi-static ones "
+        f"normal forces within {100 * worst:.1f} % of the quasi-static climb's "
         f"({comparison['compared']} slow samples)"
         if worst is not None
-        else "no slow state-1 samples to compare"
+        else "no slow samples with a quasi-static counterpart to compare"
     )
     sys.stdout.write(
-        f"design {design.name}, {result.steps} steps (MuJoCo): {verdict}; {agreement}; "
-        f"wrote {args.output}\n"
+        f"design {design.name}, {result.steps} steps, mu {mu:g} (MuJoCo): {verdict}; "
+        f"{agreement}; wrote {args.output}\n"
     )
     return 0 if result.climbs else 1
 

@@ -10,11 +10,13 @@ driven-wheel model (eqs. 14, 22, 24): the *climbing* contact, the one whose norm
 forward motion most (the most negative ``n_x``: a riser, else a nosing), has an unknown friction
 ``F``; every other driven wheel pushes at its Coulomb limit ``F = mu N``. The climbing margin is
 the seed's ``mu N - F`` (eq. 22): below zero the climbing wheel needs more friction along its
-tangent (up the face) than it has and slips back. When the full thrust would need the climber to
-*brake* (``F < 0``: near the top of a nosing, or with the weight already helping), the seed's
-model no longer holds; legforce then lets the climber roll free (``F = 0``) and finds the
-fraction ``thrust`` in [-1, 1] of their Coulomb limit at which the other wheels push
-(:attr:`ContactForces.thrust`; continuous with the seed's model at ``F = 0``, thrust 1) [I].
+tangent (up the face) than it has and slips back. The climber's friction may also be negative
+(it brakes: the full thrust of the others is more than the climb needs; the seed's Fig. 7 shows
+F_W1 falling below zero in state 1, and a MuJoCo simulation with all wheels driven at one speed
+agrees). Only when braking would exceed its limit (``F < -mu N``) does the seed's model fail;
+legforce then holds the climber at ``F = -mu N`` and finds the fraction ``thrust`` in [-1, 1]
+of their Coulomb limit at which the other wheels push (:attr:`ContactForces.thrust`; continuous
+with the seed's model, thrust 1, at ``F = -mu N``) [I].
 With no contact opposing the motion (all on treads) nothing resists the robot (the seed's
 "automatically surmountable" states): the frictions are zero and the system is solved in least
 squares (one equation, the whole robot's horizontal balance, is then 0 = 0). The
@@ -127,7 +129,7 @@ class _Assembly:
         pts = points.tolist()
         A, B, C, P, Q, Rp, S, G = pts[:8]
         k = len(wheels)
-        self.k, self.stop = k, stop
+        self.k, self.stop, self.mu = k, stop, mu
         self.climber = climbing_contact(normals)
         self.rolling = self.climber is None
         columns = 8 + k + (0 if self.rolling else 1) + (1 if stop else 0)
@@ -180,6 +182,16 @@ class _Assembly:
             rhs[row + 2] += (at[0] - about[body][0]) * mass * g
         self.base, self.thrust, self.rhs = base, thrust, rhs
 
+    def brake(self, solution: np.ndarray) -> float:
+        """``F + mu N`` of the climber [N]: below zero its friction would have to brake the
+        robot harder than its Coulomb limit allows."""
+        return float(solution[self.friction_column] + self.mu * solution[8 + self.climber])
+
+    def brake_rate(self, matrix: np.ndarray, solution: np.ndarray) -> float:
+        """``d(F + mu N)/d thrust`` at ``solution`` (``-w^T M^-1 B x``)."""
+        y = solve_linear(matrix, self.thrust @ solution)
+        return -float(y[self.friction_column] + self.mu * y[8 + self.climber])
+
     def matrix(self, thrust: float) -> np.ndarray:
         return self.base + thrust * self.thrust
 
@@ -199,12 +211,13 @@ _THRUST_GRID = np.linspace(1.0, -1.0, 33)
 
 def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]:
     """The thrust fraction on the branch continuous with ``hint`` (the previous pose's):
-    the seed's full thrust 1 while the climber needs friction up its face there (``F >= 0``)
-    and ``F`` stays finite between ``hint`` and 1; else the root of ``F(thrust) = 0`` nearest
+    the seed's full thrust 1 while the climber's friction is within its braking limit there
+    (``F + mu N >= 0``)
+    and ``F + mu N`` stays finite between ``hint`` and 1; else the root of ``F + mu N = 0``
+    (the climber braking at its limit; :meth:`_Assembly.brake`) nearest
     to ``hint`` in a pole-free bracket of the grid (the equilibrium matrix turns singular at
     some thrust values, where ``F`` changes sign through infinity); ``-1`` (the wheels brake
     at their limit) when no root exists. Newton's method refines the root."""
-    fc = assembly.friction_column
     if hint < 1.0:  # follow the branch by Newton's method from the previous thrust
         followed = _thrust_follow(assembly, hint)
         if followed is not None:
@@ -212,7 +225,7 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
     values = []
     for lam in _THRUST_GRID:
         try:
-            values.append(float(assembly.solve(float(lam))[fc]))
+            values.append(assembly.brake(assembly.solve(float(lam))))
         except np.linalg.LinAlgError:
             values.append(np.nan)
     values = np.array(values)
@@ -225,7 +238,7 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
             continue
         la, lb = _THRUST_GRID[a], _THRUST_GRID[a + 1]
         try:
-            mid = float(assembly.solve(0.5 * (la + lb))[fc])
+            mid = assembly.brake(assembly.solve(0.5 * (la + lb)))
         except np.linalg.LinAlgError:
             continue
         if min(fa, fb) <= mid <= max(fa, fb):  # a root, not a pole
@@ -241,18 +254,17 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
 
 
 def _thrust_follow(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray] | None:
-    """Newton's method on ``F(thrust) = 0`` from ``hint``, in steps of at most 0.1; ``None``
+    """Newton's method on ``F + mu N = 0`` from ``hint``, in steps of at most 0.1; ``None``
     when it leaves [-1, 1] or does not settle (then the grid scan decides)."""
-    fc = assembly.friction_column
     x = hint
     for _ in range(12):
         mat = assembly.matrix(x)
         try:
             solution = solve_linear(mat, assembly.rhs)
-            slope = -float(solve_linear(mat, assembly.thrust @ solution)[fc])
+            slope = assembly.brake_rate(mat, solution)
         except np.linalg.LinAlgError:
             return None
-        fx = float(solution[fc])
+        fx = assembly.brake(solution)
         if abs(fx) <= 1e-11 * (1.0 + float(np.max(np.abs(solution)))):
             return x, solution
         if slope == 0 or not np.isfinite(slope):
@@ -261,7 +273,7 @@ def _thrust_follow(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
         x = x + step
         if x >= 1.0:  # the seed's full thrust suffices again
             solution = assembly.solve(1.0)
-            return (1.0, solution) if solution[fc] >= 0 else None
+            return (1.0, solution) if assembly.brake(solution) >= 0 else None
         if x < -1.0:
             return None
     return None
@@ -275,19 +287,18 @@ def _monotone_segment(values: np.ndarray) -> bool:
 
 
 def _thrust_newton(assembly: _Assembly, lo: float, hi: float, f_full: float):
-    fc = assembly.friction_column
     x = 0.5 * (lo + hi)
     for _ in range(50):
         mat = assembly.matrix(x)
         solution = solve_linear(mat, assembly.rhs)
-        fx = float(solution[fc])
+        fx = assembly.brake(solution)
         if fx < 0:
             hi = x
         else:
             lo = x
         if abs(fx) <= 1e-11 * (1.0 + abs(f_full)) or hi - lo < 1e-15:
             return x, solution
-        slope = -float(solve_linear(mat, assembly.thrust @ solution)[fc])
+        slope = assembly.brake_rate(mat, solution)
         step = x - fx / slope if slope != 0 else 0.5 * (lo + hi)
         x = step if lo < step < hi else 0.5 * (lo + hi)
     return x, solution
@@ -354,7 +365,7 @@ def solve_contact_forces(
             if assembly.rolling:
                 raise
     if not assembly.rolling and (
-        solution is None or solution[assembly.friction_column] < 0 or thrust_hint < 1.0
+        solution is None or assembly.brake(solution) < 0 or thrust_hint < 1.0
     ):
         thrust, solution = _thrust_branch(assembly, thrust_hint)
     residual = float(np.max(np.abs(assembly.matrix(thrust) @ solution - assembly.rhs)))

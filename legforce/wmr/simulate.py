@@ -549,6 +549,60 @@ def state1_reference(design: WmrDesign, profile: StairProfile, mu: float | None 
     return reference
 
 
+def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
+    """Quasi-static normal forces of the climb's march (:func:`legforce.wmr.march.march`) at
+    the simulated pose: among the march's poses with the same contact set (each wheel on the
+    same faces), the nearest in configuration (``x_C, y_C`` and the angles ``theta1, theta2,
+    theta_b`` scaled by the wheelbase L11), interpolated towards its neighbour along the march;
+    ``None`` when the nearest is more than 5 mm away, or when a wheel the march drives at its
+    Coulomb limit (``thrust`` 1) does not push at it in the simulation (the quasi-static
+    friction law does not hold there)."""
+    from legforce.wmr.march import march
+
+    climb = march(design, profile, mu)
+    scale = np.array([1.0, 1.0, *(3 * [design.L[11]])])
+    by_set: dict[tuple, list[object]] = {}
+    for q_sample in climb.samples:
+        key = tuple(
+            tuple(str(c.face) for c in q_sample.contact_set.contacts if c.wheel == w)
+            for w in WHEELS
+        )
+        by_set.setdefault(key, []).append(q_sample)
+
+    def pose(q: np.ndarray) -> np.ndarray:
+        return scale * np.array([q[0], q[1], q[2], q[3], q[5]])
+
+    def reference(sample: Sample) -> dict[int, float] | None:
+        rows = by_set.get(tuple(sample.faces(w) for w in WHEELS))
+        if not rows:
+            return None
+        c = sample.points["C"]
+        here = scale * np.array([c[0], c[1], sample.theta1, sample.theta2, sample.theta_b])
+        poses = np.array([pose(r.q) for r in rows])
+        distance = np.linalg.norm(poses - here, axis=1)
+        i = int(np.argmin(distance))
+        if distance[i] > 0.005:
+            return None
+        ref = rows[i]
+        for contact in ref.contact_set.contacts:  # the march's Coulomb wheels must push at it
+            if ref.climber is not None and contact != ref.climber and ref.forces.thrust >= 1.0:
+                reading = sample.contacts[contact.wheel][0]
+                if reading.friction_N < COULOMB_FRACTION * mu * reading.normal_N:
+                    return None
+        best = {w: ref.normal(w) for w in WHEELS}
+        for j in (i - 1, i + 1):  # interpolate on the segment towards a neighbour
+            if not 0 <= j < len(rows):
+                continue
+            seg = poses[j] - poses[i]
+            length2 = float(seg @ seg)
+            t = float((here - poses[i]) @ seg / length2) if length2 > 0 else 0.0
+            if 0.0 < t <= 1.0:
+                return {w: (1 - t) * best[w] + t * rows[j].normal(w) for w in WHEELS}
+        return best
+
+    return reference
+
+
 def flat_reference(design: WmrDesign, profile: StairProfile):
     """Static normal forces of the robot standing in its rest pose on the floor (frictionless
     equilibrium of the linkage; it exists: with the three wheels on the floor the linkage keeps
