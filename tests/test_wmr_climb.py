@@ -13,22 +13,22 @@ from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import OBJECTIVE_STATES, climb, climb_to_dict, max_step, objectives
 from legforce.wmr.design import load_wmr
 
-#: a design found by legforce's random search of the march (seeded, 2026-12-18) that climbs the
-#: 150/260 mm step at mu 0.7; a test fixture, not a shipped design
+#: a design found by a seeded random search of the march (2026-12-18, /work search seed 21)
+#: that climbs single 150/260 mm steps at mu 0.6 to 0.8; a test fixture, not a shipped design
 CLIMBER = {
-    "L1": 0.10156774866420377,
-    "L2": 0.28679771129687254,
-    "L3": 0.07636237901233757,
-    "L4": 0.2599481220267199,
-    "L5": 0.026015465051114933,
-    "L6": 0.09624377678965895,
-    "L7": 0.2348964167318618,
-    "L8": 0.0755779976771093,
-    "L9": 0.0019382405263884983,
-    "L10": 0.046371097072428855,
-    "L11": 0.5202548322026455,
-    "L12": 0.21902216620332718,
-    "theta_max": 0.7693526592280588,
+    "L1": 0.04493423970234403,
+    "L2": 0.18371587216254193,
+    "L3": 0.08827823857730842,
+    "L4": 0.401550644373686,
+    "L5": 0.0447142719229371,
+    "L6": 0.11285191080014798,
+    "L7": 0.1459811858206903,
+    "L8": 0.24905722445923834,
+    "L9": 0.002299346975651456,
+    "L10": 0.13792529812957777,
+    "L11": 0.40669577228411324,
+    "L12": 0.2318838590652159,
+    "theta_max": 1.1309183790946808,
 }
 
 

@@ -567,6 +567,18 @@ class _Marcher:
                         )
         except MarchFailureError as failure:
             self.climb.events.append(failure.event)
+        except np.linalg.LinAlgError:
+            self.climb.events.append(
+                self._failure(
+                    "stuck",
+                    0.0,
+                    None,
+                    None,
+                    cset,
+                    "the contact set's equilibrium turns singular (its supports cannot carry "
+                    "the loads in this pose)",
+                )
+            )
         self.climb.periodic_from_step = _periodic_from(self.climb, self.profile)
         return self.climb
 
