@@ -289,6 +289,8 @@ class _Marcher:
         self.linkage = Linkage(design)
         self.faces = StairFaces(profile, design.R)
         self.force_zero = FORCE_ZERO_REL * design.half_weight
+        #: a stop moment within this counts as zero [N m]: the force scale times the wheelbase
+        self.moment_zero = self.force_zero * design.L[11]
         self.climb = Climb(design, profile, mu)
         #: scale of the configuration variables in the arclength [m per unit]: angles by the
         #: wheelbase L11, so that the progress is a length
@@ -499,7 +501,7 @@ class _Marcher:
         bc = pts[1] - pts[2]  # wheels 2 (on link 1) and 3 (on link 2) must not overlap
         out.append(("collision", float(np.hypot(bc[0], bc[1])) - 2 * self.design.R, None))
         if cset.stop:
-            out.append(("stop-release", -f.stop_moment_Nm + self.force_zero, None))
+            out.append(("stop-release", -f.stop_moment_Nm + self.moment_zero, None))
         else:
             out.append(("stop-engage", self.design.theta_max - sample.pin_angle, None))
         if f.climber is not None:
@@ -868,7 +870,7 @@ class _Marcher:
             return None, (
                 f"{keep}: {keep.contacts[worst]} would pull ({forces.normal_N[worst]:.3g} N)"
             )
-        if keep.stop and forces.stop_moment_Nm > self.force_zero:
+        if keep.stop and forces.stop_moment_Nm > self.moment_zero:
             return None, f"{keep}: the stop would pull ({forces.stop_moment_Nm:.3g} N m)"
         tangent = self._tangent(q, keep)
         if tangent is None:
