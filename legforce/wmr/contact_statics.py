@@ -64,6 +64,8 @@ def _pin_force_rows() -> np.ndarray:
 
 
 _PIN_FORCE_ROWS = _pin_force_rows()
+#: the equilibrium rows without the body's Fx (row 9)
+_WITHOUT_BODY_FX = np.array([r for r in range(12) if r != 9])
 
 
 @dataclass(frozen=True)
@@ -197,6 +199,10 @@ class _Assembly:
 
     def solve(self, thrust: float) -> np.ndarray:
         mat = self.matrix(thrust)
+        if self.rolling and self.columns == 11:
+            # nothing horizontal acts on the robot: the body's Fx row is the negative sum of
+            # the others' (the whole robot's 0 = 0); the other eleven rows are square
+            return solve_linear(mat[_WITHOUT_BODY_FX], self.rhs[_WITHOUT_BODY_FX])
         if self.rolling or self.columns < 12:
             solution, *_ = np.linalg.lstsq(mat, self.rhs, rcond=None)
             if np.linalg.matrix_rank(mat) < self.columns:

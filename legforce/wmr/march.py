@@ -299,6 +299,7 @@ class _Marcher:
         self.thrust_hint = 1.0
         self.x_g0 = 0.0  # x of G in the start pose [m]
         self.travel = 0.0  # progress of the last accepted pose [m]
+        self._mask_cache: dict[ContactSet, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- constraints ------------------------------------------------------------------------
     def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None, hanging=True):
@@ -468,10 +469,7 @@ class _Marcher:
 
     def _clearance_of(self, gaps: np.ndarray, cset: ContactSet) -> float:
         """Smallest gap of any wheel to any face it is not in contact with [m]."""
-        free = gaps.copy()
-        for contact in cset.contacts:
-            free[contact.wheel - 1, self.faces.slot(contact.face)] = np.inf
-        return float(np.min(free))
+        return float(np.min(np.where(self._masks(cset)[0], np.inf, gaps)))
 
     def _clearance(self, pts: np.ndarray, wheel: int, cset: ContactSet) -> float:
         """Smallest gap of ``wheel`` to any face it is not in contact with [m]."""
@@ -508,22 +506,34 @@ class _Marcher:
             out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
         return out
 
+    def _masks(self, cset: ContactSet) -> tuple[np.ndarray, np.ndarray]:
+        """(3, n_faces) boolean masks of ``cset``: the faces each wheel touches, and those
+        plus their smooth joins (reached by a handover, not by a new contact). Cached."""
+        cached = self._mask_cache.get(cset)
+        if cached is None:
+            touched = np.zeros((3, len(self.faces.faces)), dtype=bool)
+            joined = touched.copy()
+            for contact in cset.contacts:
+                touched[contact.wheel - 1, self.faces.slot(contact.face)] = True
+                joined[contact.wheel - 1, self.faces.slot(contact.face)] = True
+                for face in self.faces.adjacent(contact.face):
+                    joined[contact.wheel - 1, self.faces.slot(face)] = True
+            cached = self._mask_cache[cset] = (touched, joined)
+        return cached
+
     def _contact_events(self, all_gaps: np.ndarray, cset: ContactSet):
         """The gap of every wheel to every face it does not touch (the nearest per wheel, and
         every one already below zero)."""
         out = []
-        for wheel in (1, 2, 3):
-            gaps = all_gaps[wheel - 1].copy()
-            for contact in cset.contacts:
-                if contact.wheel != wheel:
-                    continue
-                gaps[self.faces.slot(contact.face)] = np.inf
-                for face in self.faces.adjacent(contact.face):
-                    # a smooth join: the active contact's handover reaches it
-                    gaps[self.faces.slot(face)] = np.inf
-            for j in np.flatnonzero(gaps < 0.0) if np.min(gaps) < 0 else [int(np.argmin(gaps))]:
-                if np.isfinite(gaps[j]):
-                    out.append(("contact", float(gaps[j]), Contact(wheel, self.faces.faces[j])))
+        gaps = np.where(self._masks(cset)[1], np.inf, all_gaps)
+        for w in range(3):
+            row = gaps[w]
+            j_min = int(np.argmin(row))
+            if not np.isfinite(row[j_min]):
+                continue
+            picks = np.flatnonzero(row < 0.0) if row[j_min] < 0 else (j_min,)
+            for j in picks:
+                out.append(("contact", float(row[j]), Contact(w + 1, self.faces.faces[j])))
         return out
 
     def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
