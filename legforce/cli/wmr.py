@@ -464,10 +464,9 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
     if args.steps is not None and args.steps > profile.steps:
         raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
     result = simulate(design, profile, steps=args.steps, mu=mu, duration_s=args.duration)
-    flight = replace(profile, steps=result.steps)
     comparison = compare(
         result,
-        march_reference(design, flight, mu),
+        march_reference(design, profile, mu),  # the same stair as the MJCF's
         name="legforce.wmr.march (the quasi-static climb), same contact set, at the simulated x_G",
     )
     comparison["state1"] = compare(

@@ -68,6 +68,8 @@ SLOW_WINDOW_S = 0.1
 SLIP_SPEED_M_S = 0.002
 #: a sliding wheel is at its Coulomb limit when its friction is at least this fraction of mu N
 COULOMB_FRACTION = 0.98
+#: a wheel rolls free (the march's law with nothing to climb) below this fraction of mu N
+ROLLING_FRACTION = 0.1
 #: sampling interval [s]
 SAMPLE_DT_S = 0.01
 #: time to settle on the floor with the wheels held before the drive starts [s]
@@ -554,9 +556,12 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
     the simulated pose: among the march's poses with the same contact set (each wheel on the
     same faces), the nearest in configuration (``x_C, y_C`` and the angles ``theta1, theta2,
     theta_b`` scaled by the wheelbase L11), interpolated towards its neighbour along the march;
-    ``None`` when the nearest is more than 5 mm away, or when a wheel the march drives at its
-    Coulomb limit (``thrust`` 1) does not push at it in the simulation (the quasi-static
-    friction law does not hold there)."""
+    ``None`` when the nearest is more than 5 mm away, once the simulation has reached the pose
+    where the march fails (what follows has no quasi-static counterpart), when a wheel the march drives at its
+    Coulomb limit (``thrust`` 1) does not push at it in the simulation, or when the climbing
+    wheel spins at its limit there, or when, with nothing to climb in the march, a wheel pulls
+    more than :data:`ROLLING_FRACTION` of ``mu N`` (the quasi-static friction laws do not
+    hold)."""
     from legforce.wmr.march import march
 
     climb = march(design, profile, mu)
@@ -572,7 +577,15 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
     def pose(q: np.ndarray) -> np.ndarray:
         return scale * np.array([q[0], q[1], q[2], q[3], q[5]])
 
+    # where the march fails (x of G): the simulation's history after it has no counterpart
+    end_x = None if climb.climbs else float(climb.samples[-1].points[7, 0])
+    passed = [False]
+
     def reference(sample: Sample) -> dict[int, float] | None:
+        if end_x is not None and sample.points["G"][0] >= end_x - 1e-3:
+            passed[0] = True
+        if passed[0]:
+            return None
         rows = by_set.get(tuple(sample.faces(w) for w in WHEELS))
         if not rows:
             return None
@@ -584,9 +597,16 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
         if distance[i] > 0.005:
             return None
         ref = rows[i]
-        for contact in ref.contact_set.contacts:  # the march's Coulomb wheels must push at it
-            if ref.climber is not None and contact != ref.climber and ref.forces.thrust >= 1.0:
-                reading = sample.contacts[contact.wheel][0]
+        for contact in ref.contact_set.contacts:
+            reading = sample.contacts[contact.wheel][0]
+            if ref.climber is None:  # nothing resists in the march: the wheels roll free
+                if abs(reading.friction_N) > ROLLING_FRACTION * mu * reading.normal_N:
+                    return None
+            elif contact == ref.climber:  # the climbing wheel must grip, not spin
+                if abs(reading.friction_N) >= COULOMB_FRACTION * mu * reading.normal_N:
+                    return None
+            elif ref.climber is not None and ref.forces.thrust >= 1.0:
+                # the march's Coulomb wheels must push at their limit
                 if reading.friction_N < COULOMB_FRACTION * mu * reading.normal_N:
                     return None
         best = {w: ref.normal(w) for w in WHEELS}
