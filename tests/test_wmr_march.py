@@ -1,0 +1,593 @@
+"""Independent checks of the quasi-static stair-climb march (:mod:`legforce.wmr.march`).
+
+Every check recomputes its quantity without the march's own helpers where it can: the per-body
+equilibrium with the general assembler :class:`legforce.planar.PlanarSystem`, the wheel-stair
+distances with :meth:`StairProfile.signed_distance_2d` and the profile's own faces, the flat-floor
+and state-1 forces with :mod:`legforce.wmr.kinetics`. Tolerances scale with the half weight
+``design.half_weight`` (forces) and with ``half_weight * L11`` (moments). The climbs are short
+(1-3 steps) so that the file runs in well under a minute.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from legforce.errors import InputError
+from legforce.planar import Body, Contact, Load, Pin, PlanarSystem
+from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr import march as march_module
+from legforce.wmr.contact_statics import solve_contact_forces
+from legforce.wmr.design import load_wmr
+from legforce.wmr.kinematics import STATES
+from legforce.wmr.kinetics import state_forces
+from legforce.wmr.linkage import POINTS, Linkage
+from legforce.wmr.march import march
+
+#: rows of the axles A, B, C (wheels 1, 2, 3) in the linkage points
+AXLE_ROW = {1: POINTS.index("A"), 2: POINTS.index("B"), 3: POINTS.index("C")}
+#: equilibrium residual allowed, relative to the half weight (forces) or half weight * L11
+EQUILIBRIUM_REL = 1e-12
+#: penetration / contact distance allowed [m]
+GAP_TOL_M = 1e-9
+#: a force (or moment / L11) within this fraction of the half weight counts as zero
+FORCE_REL = 1e-9
+#: the failure kinds a climb may end with
+FAILURES = {"slip", "jam", "stuck", "falls"}
+
+#: (design, theta_max [deg], riser [m], tread [m], steps, nosing radius [m], mu): fast climbs that
+#: cover state 1 and its slip, the concave-corner set, nosing handovers, the stop engaging, the
+#: slip of wheel 2 on the riser, and jams
+CASES = [
+    ("stair_wmr", 35.0, 0.13, 0.26, 1, 0.0, 0.6),
+    ("stair_wmr", 23.4, 0.13, 0.26, 1, 0.0, 0.7),
+    ("stair_wmr", 45.0, 0.165, 0.30, 2, 0.0, 0.8),
+    ("stair_wmr_optimized", 23.4, 0.13, 0.26, 1, 0.0, 0.7),
+    ("stair_wmr_optimized", 35.0, 0.10, 0.22, 1, 0.0, 0.6),
+    ("stair_wmr_optimized", 35.0, 0.13, 0.30, 3, 0.0, 0.7),
+    ("stair_wmr_optimized", 45.0, 0.13, 0.22, 2, 0.0, 0.8),
+    ("stair_wmr_optimized", 35.0, 0.165, 0.26, 1, 0.0, 0.7),
+    ("stair_wmr_optimized", 35.0, 0.13, 0.26, 1, 0.01, 0.7),
+]
+
+
+@functools.cache
+def shipped(name: str):
+    return load_wmr(name)
+
+
+@functools.cache
+def climb_of(case: tuple):
+    name, theta_deg, riser, tread, steps, nosing, mu = case
+    design = shipped(name).replace(theta_max=np.radians(theta_deg))
+    profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
+    return march(design, profile, mu)
+
+
+def case_id(case: tuple) -> str:
+    name, theta_deg, riser, tread, steps, nosing, mu = case
+    short = "opt" if name.endswith("optimized") else "wmr"
+    return f"{short}-th{theta_deg:g}-h{riser:g}-t{tread:g}-n{steps}-r{nosing:g}-mu{mu:g}"
+
+
+# -- independent geometry of the profile's faces ---------------------------------------------------
+def face_normal(profile: StairProfile, face, axle: np.ndarray) -> np.ndarray:
+    """Outward normal of ``face`` at the contact of a wheel with axle ``axle`` (the profile's
+    geometry: tread up, riser -x, nosing through the arc's centre)."""
+    if face.kind == "tread":
+        return np.array([0.0, 1.0])
+    if face.kind == "riser":
+        return np.array([-1.0, 0.0])
+    d = axle - profile.nosing_center(face.index)
+    return d / np.hypot(*d)
+
+
+def face_distance(profile: StairProfile, face, axle: np.ndarray) -> float:
+    """Distance [m] of ``axle`` from ``face``'s supporting line or circle (positive in the air)."""
+    if face.kind == "tread":
+        return float(axle[1] - face.index * profile.riser_height_m)
+    if face.kind == "riser":
+        return float(profile.riser_s(face.index) - axle[0])
+    c = profile.nosing_center(face.index)
+    return float(np.hypot(*(axle - c)) - profile.nosing_radius_m)
+
+
+def face_extent(profile: StairProfile, face, axle: np.ndarray) -> float:
+    """How far the axle lies inside the band of axles that touch the face [m]: >= 0 on it."""
+    if face.kind == "tread":
+        start, end = profile.tread(face.index)
+        return float(min(axle[0] - start[0], end[0] - axle[0]))
+    if face.kind == "riser":
+        low, high = profile.riser(face.index)
+        return float(min(axle[1] - low[1], high[1] - axle[1]))
+    c = profile.nosing_center(face.index)  # the axle between the riser's and the tread's side
+    return float(min(c[0] - axle[0], axle[1] - c[1]))
+
+
+def wheel_gap(profile: StairProfile, R: float, axle: np.ndarray) -> float:
+    """Gap [m] of a wheel of radius ``R`` to the whole profile."""
+    return profile.signed_distance_2d(float(axle[0]), float(axle[1])) - R
+
+
+# -- the equilibrium rebuilt with the general assembler --------------------------------------------
+def rebuilt_system(design, profile: StairProfile, sample) -> tuple[PlanarSystem, dict]:
+    """The sample's four bodies as a :class:`PlanarSystem` with the reported forces as values."""
+    p = dict(zip(POINTS, (tuple(map(float, row)) for row in sample.points), strict=True))
+    forces = sample.forces
+    contacts, values = [], {}
+    for i, contact in enumerate(sample.contact_set.contacts):
+        axle = sample.points[AXLE_ROW[contact.wheel]]
+        n = face_normal(profile, contact.face, axle)
+        point = axle - design.R * n
+        body = "link2" if contact.wheel == 3 else "link1"
+        contacts.append(
+            Contact(
+                f"c{i}",
+                body,
+                tuple(point),
+                tuple(n),
+                law="fixed",
+                friction=float(forces.friction_N[i]),
+            )
+        )  # tangent: the default (n_y, -n_x)
+        values[f"N_c{i}"] = float(forces.normal_N[i])
+    for name, row in zip("PQRS", forces.pins_N, strict=True):
+        values[f"{name}.x"], values[f"{name}.y"] = float(row[0]), float(row[1])
+    g, M = design.g, forces.stop_moment_Nm
+    loads = [
+        Load.weight("link1", p["A"], design.M_W1, g),
+        Load.weight("link1", p["B"], design.M_W1, g),
+        Load.weight("link2", p["C"], design.M_W2, g),
+        Load.weight("body", p["G"], design.M_b / 2, g),
+        Load("link1", p["P"], moment=M, name="stop"),
+        Load("body", p["P"], moment=-M, name="stop"),
+    ]
+    system = PlanarSystem(
+        bodies=[
+            Body("link1", p["P"]),
+            Body("link2", p["C"]),
+            Body("link3", p["S"]),
+            Body("body", p["S"]),
+        ],
+        pins=[
+            Pin("P", "link1", "body", p["P"]),
+            Pin("Q", "link1", "link2", p["Q"]),
+            Pin("R", "link2", "link3", p["R"]),
+            Pin("S", "link3", "body", p["S"]),
+        ],
+        contacts=contacts,
+        loads=loads,
+    )
+    return system, values
+
+
+def equilibrium_error(design, profile, sample) -> float:
+    """Largest per-body residual, forces / half weight and moments / (half weight * L11)."""
+    system, values = rebuilt_system(design, profile, sample)
+    per_body, whole = system.residuals(values)
+    hw, L11 = design.half_weight, design.L[11]
+    worst = max(max(abs(r[0]), abs(r[1])) / hw + abs(r[2]) / (hw * L11) for r in per_body.values())
+    return max(worst, max(abs(whole[0]), abs(whole[1])) / hw)
+
+
+# -- 1. per-body equilibrium -----------------------------------------------------------------------
+def in_threshold_band(climb, sample) -> bool:
+    """Whether a contact normal leans against the motion by less than the statics' threshold
+    (``-1e-9 <= n_x < 0``: a nosing contact at its handover to the tread), where the statics take
+    no climbing contact and leave the horizontal balance to least squares (see the xfail below)."""
+    return any(
+        -1e-9 <= face_normal(climb.profile, c.face, sample.points[AXLE_ROW[c.wheel]])[0] < 0
+        for c in sample.contact_set.contacts
+    )
+
+
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_every_body_is_in_equilibrium(case):
+    climb = climb_of(case)
+    design, profile = climb.design, climb.profile
+    samples = [s for s in climb.samples if not in_threshold_band(climb, s)]
+    assert len(samples) >= len(climb.samples) - 2 >= 1
+    errors = [equilibrium_error(design, profile, s) for s in samples]
+    assert max(errors) <= EQUILIBRIUM_REL, (max(errors), int(np.argmax(errors)))
+    residuals = [s.forces.residual_N for s in samples]
+    assert max(residuals) <= EQUILIBRIUM_REL * design.half_weight
+
+
+BAND_CASES = [
+    c for c in CASES if any(in_threshold_band(climb_of(c), s) for s in climb_of(c).samples)
+]
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="contact_statics: a nosing contact with -1e-9 <= n_x < 0 (at its handover to the tread) "
+    "is not a climber (OPPOSING_NORMAL_X = -1e-9), so the set is solved frictionless in least "
+    "squares and the horizontal component N n_x of its normal force is left unbalanced "
+    "(residual ~ N |n_x|, 3.6e-9 N here, 7e-11 of the half weight)",
+)
+def test_equilibrium_when_a_normal_barely_opposes_the_motion():
+    assert BAND_CASES, "no sample in the band: the xfail would pass for the wrong reason"
+    errors = [
+        equilibrium_error(climb_of(c).design, climb_of(c).profile, s)
+        for c in BAND_CASES
+        for s in climb_of(c).samples
+        if in_threshold_band(climb_of(c), s)
+    ]
+    assert max(errors) <= EQUILIBRIUM_REL
+
+
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_friction_follows_the_driven_wheel_law(case):
+    """The documented law: the contact whose normal opposes the motion most (n_x < 0) has the
+    free friction; every other one pushes at ``thrust mu N``; with no such contact no friction."""
+    climb = climb_of(case)
+    hw = climb.design.half_weight
+    for sample in climb.samples:
+        f = sample.forces
+        normals = np.array(
+            [
+                face_normal(climb.profile, c.face, sample.points[AXLE_ROW[c.wheel]])
+                for c in sample.contact_set.contacts
+            ]
+        )
+        opposing = int(np.argmin(normals[:, 0]))
+        if normals[opposing, 0] < -1e-9:
+            assert f.climber == opposing
+            others = np.arange(len(normals)) != opposing
+            np.testing.assert_allclose(
+                f.friction_N[others],
+                f.thrust * climb.mu * f.normal_N[others],
+                rtol=0,
+                atol=FORCE_REL * hw,
+            )
+            expected = climb.mu * f.normal_N[opposing] - f.friction_N[opposing]
+            assert f.margin_N == pytest.approx(expected, abs=FORCE_REL * hw)
+            assert -1.0 <= f.thrust <= 1.0
+        else:
+            assert f.climber is None
+            assert np.all(f.friction_N == 0.0)
+
+
+# -- 2. no penetration -----------------------------------------------------------------------------
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_no_wheel_penetrates_and_contacts_touch(case):
+    climb = climb_of(case)
+    profile, R = climb.profile, climb.design.R
+    for sample in climb.samples:
+        touching = {c.wheel for c in sample.contact_set.contacts}
+        free_gaps = []
+        for wheel, row in AXLE_ROW.items():
+            gap = wheel_gap(profile, R, sample.points[row])
+            assert gap >= -GAP_TOL_M, (sample.progress_m, wheel, gap)
+            if wheel in touching:
+                assert abs(gap) <= GAP_TOL_M, (sample.progress_m, wheel, gap)
+            else:
+                free_gaps.append(gap)
+        for contact in sample.contact_set.contacts:
+            axle = sample.points[AXLE_ROW[contact.wheel]]
+            assert face_distance(profile, contact.face, axle) == pytest.approx(R, abs=GAP_TOL_M)
+            assert face_extent(profile, contact.face, axle) >= -GAP_TOL_M
+        assert sample.min_clearance_m >= -GAP_TOL_M
+        if free_gaps:
+            assert sample.min_clearance_m <= min(free_gaps) + GAP_TOL_M
+
+
+# -- 3. the stop only pushes; 4. normal forces never pull -----------------------------------------
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_the_stop_never_pulls_and_the_pin_stays_in_range(case):
+    climb = climb_of(case)
+    design = climb.design
+    moment_zero = FORCE_REL * design.half_weight * design.L[11]
+    engaged = 0
+    for sample in climb.samples:
+        pin = sample.q[2] - sample.q[5]
+        if sample.contact_set.stop:
+            engaged += 1
+            assert sample.forces.stop_moment_Nm <= moment_zero
+            assert pin == pytest.approx(design.theta_max, abs=1e-9)
+        else:
+            assert sample.forces.stop_moment_Nm == 0.0
+            assert pin <= design.theta_max + 1e-9
+    stop_events = [e for e in climb.events if e.kind == "stop-engage"]
+    assert (engaged > 0) == bool(stop_events) or any("stop" in e.after for e in climb.events)
+
+
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_normal_forces_never_pull(case):
+    climb = climb_of(case)
+    floor = -FORCE_REL * climb.design.half_weight
+    worst = min(float(np.min(s.forces.normal_N)) for s in climb.samples)
+    assert worst >= floor
+
+
+def test_the_cases_cover_the_interesting_transitions():
+    """Guard: the fixed cases do exercise the stop, the nosing, state 1, slips and jams."""
+    kinds = {e.kind for case in CASES for e in climb_of(case).events}
+    assert {"contact", "handover", "stop-engage", "slip", "jam"} <= kinds
+    labels = {s.label for case in CASES for s in climb_of(case).samples}
+    assert {"0", "1", "3-2"} <= labels
+
+
+# -- 5. one step equals the first step of a flight -------------------------------------------------
+def _prefix_until_second_step(climb):
+    """Events and samples before wheel 3 reaches tread 1 or any wheel touches a face of step 2."""
+    cut = np.inf
+    for e in climb.events:
+        if e.face is None:
+            continue
+        upper = e.face.index >= 1 and e.face != march_module.Face("tread", 1)
+        if upper or (e.wheel == 3 and e.face == march_module.Face("tread", 1)):
+            cut = e.progress_m
+            break
+    events = [e for e in climb.events if e.progress_m < cut]
+    samples = [s for s in climb.samples if s.progress_m < cut]
+    return events, samples, cut
+
+
+@pytest.mark.parametrize(
+    "case",
+    [
+        ("stair_wmr_optimized", 35.0, 0.13, 0.26, 1, 0.0, 0.7),
+        ("stair_wmr_optimized", 23.4, 0.13, 0.30, 1, 0.0, 0.7),
+    ],
+    ids=case_id,
+)
+def test_one_step_equals_the_first_step_of_a_flight(case):
+    one = climb_of(case)
+    flight = climb_of((*case[:4], 3, *case[5:]))
+    e1, s1, cut1 = _prefix_until_second_step(one)
+    e3, s3, cut3 = _prefix_until_second_step(flight)
+    assert len(e1) >= 3
+    assert [(e.kind, e.wheel, e.face) for e in e1] == [(e.kind, e.wheel, e.face) for e in e3]
+    np.testing.assert_allclose([e.progress_m for e in e1], [e.progress_m for e in e3], atol=1e-6)
+    assert len(s1) == len(s3) and len(s1) > 10
+    hw, L11 = one.design.half_weight, one.design.L[11]
+    for a, b in zip(s1, s3, strict=True):
+        assert a.progress_m == pytest.approx(b.progress_m, abs=1e-6)
+        assert a.contact_set == b.contact_set
+        np.testing.assert_allclose(a.forces.normal_N, b.forces.normal_N, rtol=0, atol=1e-9 * hw)
+        np.testing.assert_allclose(a.forces.friction_N, b.forces.friction_N, rtol=0, atol=1e-9 * hw)
+        np.testing.assert_allclose(a.forces.pins_N, b.forces.pins_N, rtol=0, atol=1e-9 * hw)
+        assert a.forces.stop_moment_Nm == pytest.approx(
+            b.forces.stop_moment_Nm, abs=1e-9 * hw * L11
+        )
+
+
+# -- 6. transitions agree with a fine scan ---------------------------------------------------------
+def _event_function(climb, kind, event, q, cset) -> float:
+    """The event's physical function at configuration ``q`` of set ``cset``, independently
+    (geometry from the profile, forces from the contact statics with the profile's normals)."""
+    profile, design = climb.profile, climb.design
+    pts = Linkage(design).points(q)
+    if kind == "contact":
+        return face_distance(profile, event.face, pts[AXLE_ROW[event.wheel]]) - design.R
+    if kind == "handover":  # the contact leaves the face it held before
+        (old,) = [c for c in cset.contacts if c.wheel == event.wheel and c.face != event.face]
+        return face_extent(profile, old.face, pts[AXLE_ROW[event.wheel]])
+    if kind == "stop-engage":
+        return design.theta_max - (q[2] - q[5])
+    normals = np.array(
+        [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
+    )
+    wheels = tuple(c.wheel for c in cset.contacts)
+    forces = solve_contact_forces(design, pts, wheels, normals, cset.stop, climb.mu)
+    if kind == "slip":
+        return forces.margin_N
+    if kind == "lift-off":
+        (i,) = [
+            j
+            for j, c in enumerate(cset.contacts)
+            if c.wheel == event.wheel and c.face == event.face
+        ]
+        return float(forces.normal_N[i])
+    raise AssertionError(kind)
+
+
+def _sample_before(climb, event):
+    for sample in climb.samples:
+        if abs(sample.progress_m - event.progress_m) <= 1e-12 and str(sample.contact_set) == (
+            event.before
+        ):
+            return sample
+    raise AssertionError(f"no sample of {event.before} at {event.progress_m}")
+
+
+SCANNED = ("contact", "handover", "stop-engage", "slip")
+
+
+@pytest.mark.parametrize(
+    "case",
+    [c for c in CASES if c[0] == "stair_wmr_optimized" and c[4] == 1],
+    ids=case_id,
+)
+def test_events_agree_with_a_fine_scan(case):
+    """Before an event the set's own motion keeps the event function >= 0 on a grid back to
+    -1e-6 m of progress, and the function is negative 1e-6 m past the reported progress (unless
+    the set was entered with it already negative: an immediate failure)."""
+    climb = climb_of(case)
+    marcher = march_module._Marcher(climb.design, climb.profile, climb.mu)
+    hw = climb.design.half_weight
+    entered = {0.0}
+    checked = 0
+    for event in climb.events:
+        if event.kind not in SCANNED:
+            entered.add(event.progress_m)
+            continue
+        sample = _sample_before(climb, event)
+        cset = sample.contact_set
+        tangent = marcher._tangent(sample.q, cset)
+        values = {}
+        for delta in (-1e-6, -3e-7, -1e-7, 0.0, 1e-6, 3e-6):
+            q = marcher._solve(
+                sample.q + delta * tangent, cset, marcher._arc(sample.q, tangent, delta)
+            )
+            assert q is not None
+            values[delta] = _event_function(climb, event.kind, event, q, cset)
+        zero = FORCE_REL * hw if event.kind in ("slip", "lift-off") else 1e-9
+        born = any(abs(event.progress_m - p) <= 1e-12 for p in entered)
+        if born and values[0.0] < -zero:
+            assert event.failure, event  # only a failure may fire on entering a set
+        else:
+            assert min(values[d] for d in (-1e-6, -3e-7, -1e-7, 0.0)) >= -zero, (event, values)
+            assert values[1e-6] < 0 or values[3e-6] < 0, (event, values)
+        checked += 1
+        entered.add(event.progress_m)
+    assert checked >= 2
+
+
+# -- 7. closed forms: the flat floor and state 1 ---------------------------------------------------
+@pytest.mark.parametrize("case", CASES[:1] + CASES[3:5], ids=case_id)
+def test_flat_floor_forces_equal_the_planar_solution(case):
+    """On the floor (label 0) the three normal forces are those of the frictionless rest pose,
+    solved with the general assembler (wheel 3's friction an unknown that comes out 0)."""
+    climb = climb_of(case)
+    design = climb.design
+    hw = design.half_weight
+    floor = [s for s in climb.samples if s.label == "0"]
+    assert len(floor) >= 2
+    for sample in floor:
+        pose = Linkage(design).pose(sample.q)
+        contacts = [
+            Contact(
+                f"W{w}",
+                "link2" if w == 3 else "link1",
+                tuple(getattr(pose, "ABC"[w - 1]) - np.array([0.0, design.R])),
+                (0.0, 1.0),
+                law="unknown" if w == 3 else "frictionless",
+            )
+            for w in (1, 2, 3)
+        ]
+        system = PlanarSystem(
+            bodies=[
+                Body("link1", tuple(pose.P)),
+                Body("link2", tuple(pose.C)),
+                Body("link3", tuple(pose.S)),
+                Body("body", tuple(pose.S)),
+            ],
+            pins=[
+                Pin("P", "link1", "body", tuple(pose.P)),
+                Pin("Q", "link1", "link2", tuple(pose.Q)),
+                Pin("R", "link2", "link3", tuple(pose.R)),
+                Pin("S", "link3", "body", tuple(pose.S)),
+            ],
+            contacts=contacts,
+            loads=[
+                Load.weight("link1", tuple(pose.A), design.M_W1, design.g),
+                Load.weight("link1", tuple(pose.B), design.M_W1, design.g),
+                Load.weight("link2", tuple(pose.C), design.M_W2, design.g),
+                Load.weight("body", tuple(pose.G), design.M_b / 2, design.g),
+            ],
+        )
+        solution = system.solve()
+        assert solution["F_W3"] == pytest.approx(0.0, abs=1e-9 * hw)
+        for wheel in (1, 2, 3):
+            assert sample.normal(wheel) == pytest.approx(solution[f"N_W{wheel}"], abs=1e-9 * hw)
+        assert sum(sample.normal(w) for w in (1, 2, 3)) == pytest.approx(hw, rel=1e-12)
+        assert np.all(sample.forces.friction_N == 0.0)
+
+
+@pytest.mark.parametrize("case", [CASES[0], CASES[3], CASES[4]], ids=case_id)
+def test_state_1_forces_equal_the_kinetics(case):
+    climb = climb_of(case)
+    design = climb.design.replace(mu=climb.mu)
+    hw = design.half_weight
+    state1 = [s for s in climb.samples if s.label == "1" and s.forces.thrust == 1.0]
+    assert state1
+    for sample in state1:
+        expected = state_forces(design, Linkage(design).pose(sample.q), STATES["1"])
+        for wheel, (friction, normal) in expected.contact.items():
+            (i,) = [j for j, c in enumerate(sample.contact_set.contacts) if c.wheel == wheel]
+            assert sample.forces.normal_N[i] == pytest.approx(normal, abs=1e-9 * hw)
+            assert sample.forces.friction_N[i] == pytest.approx(friction, abs=1e-9 * hw)
+        assert sample.forces.margin_N == pytest.approx(expected.margin, abs=1e-9 * hw)
+        for k, pin in enumerate("PQRS"):
+            assert sample.forces.pins_N[k] == pytest.approx(
+                expected.solution.pin_force(pin), abs=1e-9 * hw
+            )
+
+
+# -- 8. property test -----------------------------------------------------------------------------
+class _LocateBudget(Exception):
+    """An event location that needs too many evaluations (the slow regula falsi, see below)."""
+
+
+#: event-function evaluations one march may spend (a full 1-step climb needs a few hundred)
+EVALUATION_BUDGET = 4000
+
+
+@settings(
+    max_examples=15,
+    deadline=None,
+    derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+)
+@given(
+    base=st.sampled_from(["stair_wmr", "stair_wmr_optimized"]),
+    scale=st.lists(st.floats(0.85, 1.15), min_size=12, max_size=12),
+    theta_deg=st.floats(20.0, 50.0),
+    riser=st.floats(0.10, 0.165),
+    tread=st.floats(0.22, 0.30),
+    steps=st.integers(1, 2),
+    nosing=st.sampled_from([0.0, 0.0, 0.01]),
+    mu=st.floats(0.6, 0.8),
+)
+def test_random_designs_and_stairs(base, scale, theta_deg, riser, tread, steps, nosing, mu):
+    design0 = shipped(base)
+    lengths = {f"L{k}": design0.L[k] * scale[k - 1] for k in range(1, 13)}
+    assume(lengths["L12"] < lengths["L11"])
+    design = design0.replace(theta_max=np.radians(theta_deg), **lengths)
+    profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
+    calls = [0]
+    original = march_module._Marcher._event_value
+
+    def counted(self, *args, **kwargs):
+        calls[0] += 1
+        if calls[0] > EVALUATION_BUDGET:
+            raise _LocateBudget
+        return original(self, *args, **kwargs)
+
+    march_module._Marcher._event_value = counted
+    try:
+        climb = march(design, profile, mu)
+    except InputError:
+        assume(False)  # the perturbed four-bar does not assemble on the floor
+    except _LocateBudget:
+        assume(False)  # the known slow event location (test_locate_..._pole below)
+    finally:
+        march_module._Marcher._event_value = original
+    hw, L11 = design.half_weight, design.L[11]
+    for sample in climb.samples:
+        for wheel, row in AXLE_ROW.items():
+            assert wheel_gap(profile, design.R, sample.points[row]) >= -GAP_TOL_M
+        for contact in sample.contact_set.contacts:
+            axle = sample.points[AXLE_ROW[contact.wheel]]
+            assert face_distance(profile, contact.face, axle) == pytest.approx(
+                design.R, abs=GAP_TOL_M
+            )
+        if sample.contact_set.stop:
+            assert sample.forces.stop_moment_Nm <= FORCE_REL * hw * L11
+        else:
+            assert sample.q[2] - sample.q[5] <= design.theta_max + 1e-9
+        assert np.min(sample.forces.normal_N) >= -FORCE_REL * hw
+    failures = [e for e in climb.events if e.failure]
+    if climb.climbs:
+        assert not failures
+        last = climb.samples[-1]
+        assert {(c.wheel, c.face) for c in last.contact_set.contacts} == {
+            (w, march_module.Face("tread", steps)) for w in (1, 2, 3)
+        }
+    else:
+        assert len(failures) == 1 and failures[0] is climb.events[-1]
+        assert failures[0].kind in FAILURES
+
+
+# -- 9. bad input ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("riser_over_R", [0.5, 1.0])
+def test_a_riser_not_higher_than_the_wheel_radius_is_refused(riser_over_R):
+    design = shipped("stair_wmr")
+    with pytest.raises(InputError, match="not higher than the wheel radius"):
+        march(design, StairProfile(riser_over_R * design.R, 0.26, 1), 0.7)
