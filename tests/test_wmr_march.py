@@ -15,6 +15,7 @@ import functools
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import event as note_outcome
 from hypothesis import strategies as st
 
 from legforce.errors import InputError
@@ -339,8 +340,8 @@ def _prefix_until_second_step(climb):
 def test_one_step_equals_the_first_step_of_a_flight(case):
     one = climb_of(case)
     flight = climb_of((*case[:4], 3, *case[5:]))
-    e1, s1, cut1 = _prefix_until_second_step(one)
-    e3, s3, cut3 = _prefix_until_second_step(flight)
+    e1, s1, _ = _prefix_until_second_step(one)
+    e3, s3, _ = _prefix_until_second_step(flight)
     assert len(e1) >= 3
     assert [(e.kind, e.wheel, e.face) for e in e1] == [(e.kind, e.wheel, e.face) for e in e3]
     np.testing.assert_allclose([e.progress_m for e in e1], [e.progress_m for e in e3], atol=1e-6)
@@ -515,8 +516,8 @@ class _LocateBudget(Exception):
     """An event location that needs too many evaluations (the slow regula falsi, see below)."""
 
 
-#: event-function evaluations one march may spend (a full 1-step climb needs a few hundred)
-EVALUATION_BUDGET = 4000
+#: event-function evaluations one march may spend (the fixed cases need at most ~150)
+EVALUATION_BUDGET = 1000
 
 
 @settings(
@@ -554,14 +555,16 @@ def test_random_designs_and_stairs(base, scale, theta_deg, riser, tread, steps, 
     try:
         climb = march(design, profile, mu)
     except InputError:
-        assume(False)  # the perturbed four-bar does not assemble on the floor
+        note_outcome("rejected: the four-bar does not assemble")
+        assume(False)
     except _LocateBudget:
-        assume(False)  # the known slow event location (test_locate_..._pole below)
+        note_outcome("rejected: event location over budget (the xfail below)")
+        assume(False)
     finally:
         march_module._Marcher._event_value = original
     hw, L11 = design.half_weight, design.L[11]
     for sample in climb.samples:
-        for wheel, row in AXLE_ROW.items():
+        for row in AXLE_ROW.values():
             assert wheel_gap(profile, design.R, sample.points[row]) >= -GAP_TOL_M
         for contact in sample.contact_set.contacts:
             axle = sample.points[AXLE_ROW[contact.wheel]]
@@ -574,6 +577,7 @@ def test_random_designs_and_stairs(base, scale, theta_deg, riser, tread, steps, 
             assert sample.q[2] - sample.q[5] <= design.theta_max + 1e-9
         assert np.min(sample.forces.normal_N) >= -FORCE_REL * hw
     failures = [e for e in climb.events if e.failure]
+    note_outcome("climbs" if climb.climbs else f"fails: {failures[-1].kind if failures else '?'}")
     if climb.climbs:
         assert not failures
         last = climb.samples[-1]
@@ -591,3 +595,96 @@ def test_a_riser_not_higher_than_the_wheel_radius_is_refused(riser_over_R):
     design = shipped("stair_wmr")
     with pytest.raises(InputError, match="not higher than the wheel radius"):
         march(design, StairProfile(riser_over_R * design.R, 0.26, 1), 0.7)
+
+
+# -- the progress variable -------------------------------------------------------------------------
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_progress_never_decreases(case):
+    progress = [s.progress_m for s in climb_of(case).samples]
+    assert progress[0] == 0.0
+    assert np.all(np.diff(progress) >= 0.0)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="march: ClimbSample.progress_m is documented as s = x_G (the horizontal travel of the "
+    "body's centre of gravity) but is the march's scaled pseudo-arclength u (angles weighted by "
+    "L11): in state 1 x_G moves 12 mm while progress_m runs 190 mm",
+)
+def test_progress_is_the_travel_of_the_centre_of_gravity():
+    climb = climb_of(CASES[3])
+    g = POINTS.index("G")
+    x0 = climb.samples[0].points[g, 0]
+    travel = np.array([s.points[g, 0] - x0 for s in climb.samples])
+    progress = np.array([s.progress_m for s in climb.samples])
+    np.testing.assert_allclose(progress, travel, rtol=0, atol=1e-9)
+
+
+# -- a singularity of the full-thrust statics (optimized robot, theta_max 23.4 deg, mu 0.8) -------
+#: wheel 2 on the nosing, wheel 1 on tread 1, wheel 3 on the floor: the full-Coulomb-thrust
+#: matrix turns singular at progress ~0.8562624 m while the partial-thrust solution stays finite
+SINGULAR_CASE = ("stair_wmr_optimized", 23.4, 0.13, 0.26, 1, 0.0, 0.8)
+
+
+@functools.cache
+def budgeted_run(case: tuple):
+    """The march of ``case`` with at most :data:`EVALUATION_BUDGET` event-function evaluations;
+    returns (the marcher, whether it finished within the budget)."""
+    name, theta_deg, riser, tread, steps, nosing, mu = case
+    design = shipped(name).replace(theta_max=np.radians(theta_deg))
+    profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
+    marcher = march_module._Marcher(design, profile, mu)
+    calls = [0]
+    original = marcher._event_value
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        if calls[0] > EVALUATION_BUDGET:
+            raise _LocateBudget
+        return original(*args, **kwargs)
+
+    marcher._event_value = counted
+    try:
+        marcher.run()
+    except _LocateBudget:
+        return marcher, False
+    return marcher, True
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="march._locate: across a jump of the event function (here a normal force going from "
+    "+19 N to -1e10 N within 1e-9 m) the regula falsi clamps each new point to lo + "
+    "0.25 EVENT_TOL_M and its Illinois halving is not cumulative, so it creeps: ~44,000 "
+    "event-function evaluations and 120-180 s for this one climb (1 step)",
+)
+def test_event_location_needs_few_evaluations():
+    _, finished = budgeted_run(SINGULAR_CASE)
+    assert finished
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="contact_statics.solve_contact_forces picks the partial thrust only while the climber's "
+    "friction at full thrust F(1) is < 0; F(1) passes from -inf to +inf through a singularity of "
+    "the full-thrust matrix, so the forces jump from the finite partial-thrust solution (N ~ 19, "
+    "15.5, 24.5 N, thrust 0.355) to the full-thrust one (N ~ -5e5 N); the march then reports "
+    "this jump as a lift-off of wheel 1 or 3 or a slip of wheel 2, depending on EVENT_TOL_M",
+)
+def test_forces_are_continuous_along_a_contact_set():
+    marcher, _ = budgeted_run(SINGULAR_CASE)
+    climb = marcher.climb
+    (handover,) = [e for e in climb.events if e.kind == "handover" and e.wheel == 2]
+    start = [s for s in climb.samples if str(s.contact_set) == handover.after][-1]
+    cset = start.contact_set
+    hw = climb.design.half_weight
+    tangent = marcher._tangent(start.q, cset)
+    previous = start.forces.normal_N
+    jumps = []
+    for delta in np.arange(1, 801) * 1e-5:  # one march step past the last stored sample
+        q = marcher._solve(start.q + delta * tangent, cset, marcher._arc(start.q, tangent, delta))
+        assert q is not None
+        forces = marcher._forces(q, cset, marcher.linkage.points(q))
+        jumps.append(float(np.max(np.abs(forces.normal_N - previous))))
+        previous = forces.normal_N
+    assert max(jumps) <= 0.01 * hw
