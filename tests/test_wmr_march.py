@@ -293,8 +293,13 @@ def test_the_stop_never_pulls_and_the_pin_stays_in_range(case):
         else:
             assert sample.forces.stop_moment_Nm == 0.0
             assert pin <= design.theta_max + 1e-9
-    stop_events = [e for e in climb.events if e.kind == "stop-engage"]
-    assert (engaged > 0) == bool(stop_events) or any("stop" in e.after for e in climb.events)
+    # the stop is engaged exactly from an event that engages it (its set names "stop")
+    engaging = [e.progress_m for e in climb.events if e.after.endswith("stop}")]
+    first = next((s.progress_m for s in climb.samples if s.contact_set.stop), None)
+    assert (first is None) == (not engaging) or (first is None and climb.events[-1].failure)
+    if first is not None:
+        assert first == pytest.approx(engaging[0], abs=1e-12)
+    assert engaged == sum(s.contact_set.stop for s in climb.samples)
 
 
 @pytest.mark.parametrize("case", CASES, ids=case_id)
@@ -303,6 +308,28 @@ def test_normal_forces_never_pull(case):
     floor = -FORCE_REL * climb.design.half_weight
     worst = min(float(np.min(s.forces.normal_N)) for s in climb.samples)
     assert worst >= floor
+
+
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_events_link_the_samples(case):
+    """Each event's ``before`` set is that of a sample at its progress and its ``after`` set
+    that of a later sample there; a failure ends the climb at the last sample, whose constraints
+    its ``before`` lists (a jam lists every active one, the new contact too)."""
+    climb = climb_of(case)
+    for event in climb.events:
+        at = [s for s in climb.samples if abs(s.progress_m - event.progress_m) <= 1e-12]
+        names = [str(s.contact_set) for s in at]
+        if event.failure:
+            last = climb.samples[-1]
+            assert last.progress_m == pytest.approx(event.progress_m, abs=1e-12)
+            held = [str(c) for c in last.contact_set.contacts]
+            held += ["stop"] if last.contact_set.stop else []
+            assert all(item in event.before[1:-1].split(", ") for item in held), (event, held)
+            continue
+        assert event.before in names, (event, names)
+        assert event.after in names[names.index(event.before) :], (event, names)
+    assert [e.failure for e in climb.events].count(True) == (0 if climb.climbs else 1)
+    assert climb.climbs or climb.events[-1].failure
 
 
 def test_the_cases_cover_the_interesting_transitions():
@@ -688,3 +715,46 @@ def test_forces_are_continuous_along_a_contact_set():
         jumps.append(float(np.max(np.abs(forces.normal_N - previous))))
         previous = forces.normal_N
     assert max(jumps) <= 0.01 * hw
+
+
+def measured_figures() -> dict[str, float]:
+    """The figures of the fixed cases (``python tests/test_wmr_march.py`` prints them)."""
+    out = {"climbs": len(CASES), "samples": 0}
+    eq, band, res, gaps, touch, clear, normal, stop = ([] for _ in range(8))
+    for case in CASES:
+        climb = climb_of(case)
+        hw, L11 = climb.design.half_weight, climb.design.L[11]
+        for sample in climb.samples:
+            out["samples"] += 1
+            error = equilibrium_error(climb.design, climb.profile, sample)
+            if in_threshold_band(climb, sample):
+                band.append(error)
+            else:
+                eq.append(error)
+                res.append(sample.forces.residual_N / hw)
+            touching = {c.wheel for c in sample.contact_set.contacts}
+            for wheel, row in AXLE_ROW.items():
+                gap = wheel_gap(climb.profile, climb.design.R, sample.points[row])
+                gaps.append(gap)
+                if wheel in touching:
+                    touch.append(abs(gap))
+            clear.append(sample.min_clearance_m)
+            normal.append(float(np.min(sample.forces.normal_N)) / hw)
+            if sample.contact_set.stop:
+                stop.append(sample.forces.stop_moment_Nm / (hw * L11))
+    out.update(
+        max_equilibrium_rel=max(eq),
+        max_equilibrium_rel_in_nx_band=max(band, default=0.0),
+        max_residual_rel=max(res),
+        min_gap_m=min(gaps),
+        max_touching_gap_m=max(touch),
+        min_clearance_m=min(clear),
+        min_normal_rel=min(normal),
+        max_stop_moment_rel=max(stop, default=float("nan")),
+    )
+    return out
+
+
+if __name__ == "__main__":
+    for key, value in measured_figures().items():
+        print(f"{key}: {value:.3g}")
