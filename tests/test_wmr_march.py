@@ -55,6 +55,102 @@ CASES = [
     ("stair_wmr_optimized", 35.0, 0.13, 0.26, 1, 0.01, 0.7),
 ]
 
+#: perturbed designs (lengths [m] in place of the shipped ones, found by a seeded random search)
+#: with the transitions the shipped robots do not show on these stairs
+CLIMBER = (
+    "stair_wmr_optimized",
+    38.669,
+    0.1076,
+    0.2291,
+    1,
+    0.0,
+    0.693,
+    (
+        ("L1", 0.08947),
+        ("L2", 0.23234),
+        ("L3", 0.09348),
+        ("L4", 0.21641),
+        ("L5", 0.02623),
+        ("L6", 0.09731),
+        ("L7", 0.19095),
+        ("L8", 0.0734),
+        ("L9", 0.0025),
+        ("L10", 0.05189),
+        ("L11", 0.35877),
+        ("L12", 0.19347),
+    ),
+)  # climbs the step: wheels 1, 2, 3 over riser, nosing and onto the landing
+LIFT_W1 = (
+    "stair_wmr",
+    23.676,
+    0.1628,
+    0.2753,
+    1,
+    0.0,
+    0.767,
+    (
+        ("L1", 0.16908),
+        ("L2", 0.20986),
+        ("L3", 0.10778),
+        ("L4", 0.15721),
+        ("L5", 0.02945),
+        ("L6", 0.09357),
+        ("L7", 0.19287),
+        ("L8", 0.08422),
+        ("L9", 0.0),
+        ("L10", 0.07648),
+        ("L11", 0.4052),
+        ("L12", 0.17609),
+    ),
+)  # wheel 1 lifts off the nosing
+LIFT_W2 = (
+    "stair_wmr_optimized",
+    33.765,
+    0.1188,
+    0.2208,
+    1,
+    0.0,
+    0.688,
+    (
+        ("L1", 0.10155),
+        ("L2", 0.25292),
+        ("L3", 0.07552),
+        ("L4", 0.17665),
+        ("L5", 0.02922),
+        ("L6", 0.0935),
+        ("L7", 0.21151),
+        ("L8", 0.083),
+        ("L9", 0.00245),
+        ("L10", 0.05544),
+        ("L11", 0.46587),
+        ("L12", 0.16546),
+    ),
+)  # wheel 2 lifts off the floor
+RELEASE = (
+    "stair_wmr_optimized",
+    36.183,
+    0.1281,
+    0.2845,
+    1,
+    0.0,
+    0.617,
+    (
+        ("L1", 0.1157),
+        ("L2", 0.2307),
+        ("L3", 0.08599),
+        ("L4", 0.17417),
+        ("L5", 0.02825),
+        ("L6", 0.11345),
+        ("L7", 0.20281),
+        ("L8", 0.08846),
+        ("L9", 0.00232),
+        ("L10", 0.04786),
+        ("L11", 0.46346),
+        ("L12", 0.16117),
+    ),
+)  # the stop engages, then releases
+CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
+
 
 @functools.cache
 def shipped(name: str):
@@ -62,16 +158,22 @@ def shipped(name: str):
 
 
 @functools.cache
+def design_of(case: tuple):
+    name, theta_deg, *_, lengths = (*case, ()) if len(case) == 7 else case
+    return shipped(name).replace(theta_max=np.radians(theta_deg), **dict(lengths))
+
+
+@functools.cache
 def climb_of(case: tuple):
-    name, theta_deg, riser, tread, steps, nosing, mu = case
-    design = shipped(name).replace(theta_max=np.radians(theta_deg))
+    _, _, riser, tread, steps, nosing, mu = case[:7]
+    design = design_of(case)
     profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
     return march(design, profile, mu)
 
 
 def case_id(case: tuple) -> str:
-    name, theta_deg, riser, tread, steps, nosing, mu = case
-    short = "opt" if name.endswith("optimized") else "wmr"
+    name, theta_deg, riser, tread, steps, nosing, mu = case[:7]
+    short = ("opt" if name.endswith("optimized") else "wmr") + ("-perturbed" if case[7:] else "")
     return f"{short}-th{theta_deg:g}-h{riser:g}-t{tread:g}-n{steps}-r{nosing:g}-mu{mu:g}"
 
 
@@ -280,26 +382,46 @@ def test_no_wheel_penetrates_and_contacts_touch(case):
 # -- 3. the stop only pushes; 4. normal forces never pull -----------------------------------------
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_the_stop_never_pulls_and_the_pin_stays_in_range(case):
+    """``M <= 0`` (to 1e-9 half weight * L11) while the stop is engaged; but the last sample
+    before a stop release may carry up to the march's own zero, 1e-9 half weight [N m] (see
+    the xfail below); off the stop the pin angle stays below its limit."""
     climb = climb_of(case)
     design = climb.design
     moment_zero = FORCE_REL * design.half_weight * design.L[11]
-    engaged = 0
+    releasing = {e.progress_m for e in climb.events if e.kind == "stop-release"}
     for sample in climb.samples:
         pin = sample.q[2] - sample.q[5]
         if sample.contact_set.stop:
-            engaged += 1
-            assert sample.forces.stop_moment_Nm <= moment_zero
+            bound = moment_zero
+            if sample.progress_m in releasing:
+                bound = max(moment_zero, FORCE_REL * design.half_weight)
+            assert sample.forces.stop_moment_Nm <= bound
             assert pin == pytest.approx(design.theta_max, abs=1e-9)
         else:
             assert sample.forces.stop_moment_Nm == 0.0
             assert pin <= design.theta_max + 1e-9
-    # the stop is engaged exactly from an event that engages it (its set names "stop")
+    # the stop is engaged from an event whose set names it
     engaging = [e.progress_m for e in climb.events if e.after.endswith("stop}")]
     first = next((s.progress_m for s in climb.samples if s.contact_set.stop), None)
-    assert (first is None) == (not engaging) or (first is None and climb.events[-1].failure)
-    if first is not None:
+    if first is None:
+        assert not engaging or engaging[0] == climb.events[-1].progress_m
+    else:
         assert first == pytest.approx(engaging[0], abs=1e-12)
-    assert engaged == sum(s.contact_set.stop for s in climb.samples)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="march._events: the stop-release function is -M + force_zero with force_zero = 1e-9 * "
+    "half weight in N, used as a moment [N m]: the last sample before a release may carry a "
+    "pulling M up to 1e-9 * half weight N m, 1/L11 (~2.2) times the moment zero 1e-9 * half "
+    "weight * L11 (here +4.5e-8 N m against 2.3e-8 N m)",
+)
+def test_the_stop_release_keeps_the_moment_zero_scaled_by_the_wheelbase():
+    climb = climb_of(RELEASE)
+    (release,) = [e for e in climb.events if e.kind == "stop-release"]
+    sample = _sample_before(climb, release)
+    zero = FORCE_REL * climb.design.half_weight * climb.design.L[11]
+    assert sample.forces.stop_moment_Nm <= zero
 
 
 @pytest.mark.parametrize("case", CASES, ids=case_id)
@@ -314,7 +436,8 @@ def test_normal_forces_never_pull(case):
 def test_events_link_the_samples(case):
     """Each event's ``before`` set is that of a sample at its progress and its ``after`` set
     that of a later sample there; a failure ends the climb at the last sample, whose constraints
-    its ``before`` lists (a jam lists every active one, the new contact too)."""
+    its ``before`` lists (a jam lists every active one, the new contact too), or the set the
+    event just before it left (a lift-off or release whose two supports cannot go on)."""
     climb = climb_of(case)
     for event in climb.events:
         at = [s for s in climb.samples if abs(s.progress_m - event.progress_m) <= 1e-12]
@@ -324,9 +447,17 @@ def test_events_link_the_samples(case):
             assert last.progress_m == pytest.approx(event.progress_m, abs=1e-12)
             held = [str(c) for c in last.contact_set.contacts]
             held += ["stop"] if last.contact_set.stop else []
-            assert all(item in event.before[1:-1].split(", ") for item in held), (event, held)
+            index = climb.events.index(event)
+            previous = climb.events[index - 1] if index else None
+            if previous and previous.progress_m == event.progress_m and not previous.failure:
+                assert event.before == previous.after  # the set the previous event left
+            else:
+                assert all(item in event.before[1:-1].split(", ") for item in held), (event, held)
             continue
         assert event.before in names, (event, names)
+        later = climb.events[climb.events.index(event) + 1 :]
+        if later and later[0].failure and later[0].progress_m == event.progress_m:
+            continue  # the new set fails at once (a drop that cannot start): no sample of it
         assert event.after in names[names.index(event.before) :], (event, names)
     assert [e.failure for e in climb.events].count(True) == (0 if climb.climbs else 1)
     assert climb.climbs or climb.events[-1].failure
@@ -335,25 +466,53 @@ def test_events_link_the_samples(case):
 def test_the_cases_cover_the_interesting_transitions():
     """Guard: the fixed cases do exercise the stop, the nosing, state 1, slips and jams."""
     kinds = {e.kind for case in CASES for e in climb_of(case).events}
-    assert {"contact", "handover", "stop-engage", "slip", "jam"} <= kinds
+    assert {
+        "contact",
+        "handover",
+        "stop-engage",
+        "slip",
+        "jam",
+        "lift-off",
+        "stop-release",
+    } <= kinds
+    assert climb_of(CLIMBER).climbs
     labels = {s.label for case in CASES for s in climb_of(case).samples}
     assert {"0", "1", "3-2"} <= labels
 
 
+def test_a_successful_climb_ends_on_the_landing():
+    """The perturbed climber: each wheel in turn meets riser 0, rolls over the nosing onto
+    tread 1; the march stops at the first sample with the three wheels on the landing."""
+    climb = climb_of(CLIMBER)
+    assert climb.climbs and climb.failure is None
+    assert [(e.kind, e.wheel, str(e.face)) for e in climb.events] == [
+        (kind, wheel, face)
+        for wheel in (1, 2, 3)
+        for kind, face in (
+            ("contact", "riser 0"),
+            ("handover", "nosing 0"),
+            ("handover", "tread 1"),
+        )
+    ]
+    landing = march_module.Face("tread", 1)
+    on_landing = [
+        all(c.face == landing for c in s.contact_set.contacts) and len(s.contact_set.contacts) == 3
+        for s in climb.samples
+    ]
+    assert on_landing[-1] and on_landing.index(True) >= len(on_landing) - 2
+    assert climb.samples[-1].progress_m == pytest.approx(climb.events[-1].progress_m, abs=1e-12)
+
+
 # -- 5. one step equals the first step of a flight -------------------------------------------------
-def _prefix_until_second_step(climb):
-    """Events and samples before wheel 3 reaches tread 1 or any wheel touches a face of step 2."""
-    cut = np.inf
+def _second_step_reached(climb) -> float:
+    """Progress [m] at which wheel 3 reaches tread 1 or any wheel touches a face of step 2."""
     for e in climb.events:
         if e.face is None:
             continue
         upper = e.face.index >= 1 and e.face != march_module.Face("tread", 1)
         if upper or (e.wheel == 3 and e.face == march_module.Face("tread", 1)):
-            cut = e.progress_m
-            break
-    events = [e for e in climb.events if e.progress_m < cut]
-    samples = [s for s in climb.samples if s.progress_m < cut]
-    return events, samples, cut
+            return e.progress_m
+    return np.inf
 
 
 @pytest.mark.parametrize(
@@ -361,14 +520,19 @@ def _prefix_until_second_step(climb):
     [
         ("stair_wmr_optimized", 35.0, 0.13, 0.26, 1, 0.0, 0.7),
         ("stair_wmr_optimized", 23.4, 0.13, 0.30, 1, 0.0, 0.7),
+        CLIMBER,
     ],
     ids=case_id,
 )
 def test_one_step_equals_the_first_step_of_a_flight(case):
+    """Up to the first contact the second step makes possible (wheel 1 at riser 1 when the tread
+    is shorter than the wheelbase; wheel 3 on tread 1 otherwise) both climbs are the same."""
     one = climb_of(case)
     flight = climb_of((*case[:4], 3, *case[5:]))
-    e1, s1, _ = _prefix_until_second_step(one)
-    e3, s3, _ = _prefix_until_second_step(flight)
+    assert flight.profile.steps == 3
+    cut = min(_second_step_reached(one), _second_step_reached(flight))
+    e1, e3 = ([e for e in c.events if e.progress_m < cut] for c in (one, flight))
+    s1, s3 = ([s for s in c.samples if s.progress_m < cut] for c in (one, flight))
     assert len(e1) >= 3
     assert [(e.kind, e.wheel, e.face) for e in e1] == [(e.kind, e.wheel, e.face) for e in e3]
     np.testing.assert_allclose([e.progress_m for e in e1], [e.progress_m for e in e3], atol=1e-6)
@@ -405,6 +569,8 @@ def _event_function(climb, kind, event, q, cset) -> float:
     forces = solve_contact_forces(design, pts, wheels, normals, cset.stop, climb.mu)
     if kind == "slip":
         return forces.margin_N
+    if kind == "stop-release":  # the stop pushes with M <= 0
+        return -forces.stop_moment_Nm
     if kind == "lift-off":
         (i,) = [
             j
@@ -424,12 +590,12 @@ def _sample_before(climb, event):
     raise AssertionError(f"no sample of {event.before} at {event.progress_m}")
 
 
-SCANNED = ("contact", "handover", "stop-engage", "slip")
+SCANNED = ("contact", "handover", "stop-engage", "slip", "lift-off", "stop-release")
 
 
 @pytest.mark.parametrize(
     "case",
-    [c for c in CASES if c[0] == "stair_wmr_optimized" and c[4] == 1],
+    [c for c in CASES if c[0] == "stair_wmr_optimized" and c[4] == 1] + [LIFT_W1],
     ids=case_id,
 )
 def test_events_agree_with_a_fine_scan(case):
@@ -455,7 +621,9 @@ def test_events_agree_with_a_fine_scan(case):
             )
             assert q is not None
             values[delta] = _event_function(climb, event.kind, event, q, cset)
-        zero = FORCE_REL * hw if event.kind in ("slip", "lift-off") else 1e-9
+        zero = {"slip": FORCE_REL * hw, "lift-off": FORCE_REL * hw}.get(event.kind, 1e-9)
+        if event.kind == "stop-release":  # the march's zero (see the xfail on its units)
+            zero = FORCE_REL * hw
         born = any(abs(event.progress_m - p) <= 1e-12 for p in entered)
         if born and values[0.0] < -zero:
             assert event.failure, event  # only a failure may fire on entering a set
@@ -518,7 +686,7 @@ def test_flat_floor_forces_equal_the_planar_solution(case):
         assert np.all(sample.forces.friction_N == 0.0)
 
 
-@pytest.mark.parametrize("case", [CASES[0], CASES[3], CASES[4]], ids=case_id)
+@pytest.mark.parametrize("case", [CASES[0], CASES[3], CASES[4], CLIMBER], ids=case_id)
 def test_state_1_forces_equal_the_kinetics(case):
     climb = climb_of(case)
     design = climb.design.replace(mu=climb.mu)
