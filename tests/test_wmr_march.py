@@ -55,100 +55,32 @@ CASES = [
     ("stair_wmr_optimized", 35.0, 0.13, 0.26, 1, 0.01, 0.7),
 ]
 
+
+def lengths(*values: float) -> tuple[tuple[str, float], ...]:
+    """``L1 .. L12`` [m] as a hashable override of a design's lengths."""
+    return tuple((f"L{k}", v) for k, v in enumerate(values, start=1))
+
+
 #: perturbed designs (lengths [m] in place of the shipped ones, found by a seeded random search)
 #: with the transitions the shipped robots do not show on these stairs
-CLIMBER = (
-    "stair_wmr_optimized",
-    38.669,
-    0.1076,
-    0.2291,
-    1,
-    0.0,
-    0.693,
-    (
-        ("L1", 0.08947),
-        ("L2", 0.23234),
-        ("L3", 0.09348),
-        ("L4", 0.21641),
-        ("L5", 0.02623),
-        ("L6", 0.09731),
-        ("L7", 0.19095),
-        ("L8", 0.0734),
-        ("L9", 0.0025),
-        ("L10", 0.05189),
-        ("L11", 0.35877),
-        ("L12", 0.19347),
-    ),
-)  # climbs the step: wheels 1, 2, 3 over riser, nosing and onto the landing
-LIFT_W1 = (
-    "stair_wmr",
-    23.676,
-    0.1628,
-    0.2753,
-    1,
-    0.0,
-    0.767,
-    (
-        ("L1", 0.16908),
-        ("L2", 0.20986),
-        ("L3", 0.10778),
-        ("L4", 0.15721),
-        ("L5", 0.02945),
-        ("L6", 0.09357),
-        ("L7", 0.19287),
-        ("L8", 0.08422),
-        ("L9", 0.0),
-        ("L10", 0.07648),
-        ("L11", 0.4052),
-        ("L12", 0.17609),
-    ),
-)  # wheel 1 lifts off the nosing
-LIFT_W2 = (
-    "stair_wmr_optimized",
-    33.765,
-    0.1188,
-    0.2208,
-    1,
-    0.0,
-    0.688,
-    (
-        ("L1", 0.10155),
-        ("L2", 0.25292),
-        ("L3", 0.07552),
-        ("L4", 0.17665),
-        ("L5", 0.02922),
-        ("L6", 0.0935),
-        ("L7", 0.21151),
-        ("L8", 0.083),
-        ("L9", 0.00245),
-        ("L10", 0.05544),
-        ("L11", 0.46587),
-        ("L12", 0.16546),
-    ),
-)  # wheel 2 lifts off the floor
-RELEASE = (
-    "stair_wmr_optimized",
-    36.183,
-    0.1281,
-    0.2845,
-    1,
-    0.0,
-    0.617,
-    (
-        ("L1", 0.1157),
-        ("L2", 0.2307),
-        ("L3", 0.08599),
-        ("L4", 0.17417),
-        ("L5", 0.02825),
-        ("L6", 0.11345),
-        ("L7", 0.20281),
-        ("L8", 0.08846),
-        ("L9", 0.00232),
-        ("L10", 0.04786),
-        ("L11", 0.46346),
-        ("L12", 0.16117),
-    ),
-)  # the stop engages, then releases
+# fmt: off
+#: climbs the step: wheels 1, 2, 3 over riser, nosing and onto the landing
+CLIMBER = ("stair_wmr_optimized", 38.669, 0.1076, 0.2291, 1, 0.0, 0.693,
+    lengths(0.08947, 0.23234, 0.09348, 0.21641, 0.02623, 0.09731,
+            0.19095, 0.0734, 0.0025, 0.05189, 0.35877, 0.19347))
+#: wheel 1 lifts off the nosing
+LIFT_W1 = ("stair_wmr", 23.676, 0.1628, 0.2753, 1, 0.0, 0.767,
+    lengths(0.16908, 0.20986, 0.10778, 0.15721, 0.02945, 0.09357,
+            0.19287, 0.08422, 0.0, 0.07648, 0.4052, 0.17609))
+#: wheel 2 lifts off the floor
+LIFT_W2 = ("stair_wmr_optimized", 33.765, 0.1188, 0.2208, 1, 0.0, 0.688,
+    lengths(0.10155, 0.25292, 0.07552, 0.17665, 0.02922, 0.0935,
+            0.21151, 0.083, 0.00245, 0.05544, 0.46587, 0.16546))
+#: the stop engages, then releases
+RELEASE = ("stair_wmr_optimized", 36.183, 0.1281, 0.2845, 1, 0.0, 0.617,
+    lengths(0.1157, 0.2307, 0.08599, 0.17417, 0.02825, 0.11345,
+            0.20281, 0.08846, 0.00232, 0.04786, 0.46346, 0.16117))
+# fmt: on
 CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
 
 
