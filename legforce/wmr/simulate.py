@@ -556,12 +556,11 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
     the simulated pose: among the march's poses with the same contact set (each wheel on the
     same faces), the nearest in configuration (``x_C, y_C`` and the angles ``theta1, theta2,
     theta_b`` scaled by the wheelbase L11), interpolated towards its neighbour along the march;
-    ``None`` when the nearest is more than 5 mm away, once the simulation has reached the pose
-    where the march fails (what follows has no quasi-static counterpart), when a wheel the march drives at its
-    Coulomb limit (``thrust`` 1) does not push at it in the simulation, or when the climbing
-    wheel spins at its limit there, or when, with nothing to climb in the march, a wheel pulls
-    more than :data:`ROLLING_FRACTION` of ``mu N`` (the quasi-static friction laws do not
-    hold)."""
+    ``None`` when the nearest is more than 5 mm away; once the simulation has reached the pose
+    where the march fails (what follows has no quasi-static counterpart); and where the march's
+    friction laws do not hold in the simulation: a wheel the march drives at its Coulomb limit
+    (``thrust`` 1) not pushing at it, the climbing wheel spinning at its limit, or, with nothing
+    to climb in the march, a wheel pulling more than :data:`ROLLING_FRACTION` of ``mu N``."""
     from legforce.wmr.march import march
 
     climb = march(design, profile, mu)
@@ -598,17 +597,8 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
             return None
         ref = rows[i]
         for contact in ref.contact_set.contacts:
-            reading = sample.contacts[contact.wheel][0]
-            if ref.climber is None:  # nothing resists in the march: the wheels roll free
-                if abs(reading.friction_N) > ROLLING_FRACTION * mu * reading.normal_N:
-                    return None
-            elif contact == ref.climber:  # the climbing wheel must grip, not spin
-                if abs(reading.friction_N) >= COULOMB_FRACTION * mu * reading.normal_N:
-                    return None
-            elif ref.climber is not None and ref.forces.thrust >= 1.0:
-                # the march's Coulomb wheels must push at their limit
-                if reading.friction_N < COULOMB_FRACTION * mu * reading.normal_N:
-                    return None
+            if not _law_holds(ref, contact, sample.contacts[contact.wheel][0], mu):
+                return None
         best = {w: ref.normal(w) for w in WHEELS}
         for j in (i - 1, i + 1):  # interpolate on the segment towards a neighbour
             if not 0 <= j < len(rows):
@@ -621,6 +611,19 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
         return best
 
     return reference
+
+
+def _law_holds(ref, contact, reading: ContactReading, mu: float) -> bool:
+    """Whether the simulated contact obeys the march's friction law for it (see
+    :func:`march_reference`)."""
+    limit = mu * reading.normal_N
+    if ref.climber is None:  # nothing resists in the march: the wheels roll free
+        return abs(reading.friction_N) <= ROLLING_FRACTION * limit
+    if contact == ref.climber:  # the climbing wheel must grip, not spin
+        return abs(reading.friction_N) < COULOMB_FRACTION * limit
+    if ref.forces.thrust >= 1.0:  # the march's Coulomb wheels must push at their limit
+        return reading.friction_N >= COULOMB_FRACTION * limit
+    return True
 
 
 def flat_reference(design: WmrDesign, profile: StairProfile):
