@@ -108,7 +108,11 @@ class ContactForces:
 
 def solve_linear(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
     """``matrix^-1 rhs`` by LAPACK's ``gesv`` (a third of ``numpy.linalg.solve``'s overhead on
-    these small systems); raises ``numpy.linalg.LinAlgError`` when singular."""
+    these small systems; least squares for a tall matrix); raises
+    ``numpy.linalg.LinAlgError`` when singular."""
+    if matrix.shape[0] != matrix.shape[1]:  # a two-support set: least squares
+        solution, *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
+        return solution
     _, _, solution, info = lapack.dgesv(matrix, rhs)
     if info != 0 or not np.all(np.isfinite(solution)):
         raise np.linalg.LinAlgError("singular matrix")
@@ -370,7 +374,10 @@ def solve_contact_forces(
         except np.linalg.LinAlgError:
             if assembly.rolling:
                 raise
-    if not assembly.rolling and (
+    hanging = assembly.columns < 12  # two supports: the defect (equilibrium) is at thrust 1
+    if hanging and solution is None:
+        solution = assembly.solve(thrust)
+    if not (assembly.rolling or hanging) and (
         solution is None or assembly.brake(solution) < 0 or thrust_hint < 1.0
     ):
         thrust, solution = _thrust_branch(assembly, thrust_hint)

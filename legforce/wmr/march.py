@@ -33,9 +33,11 @@ event the next set is chosen from the physics: among the subsets of the geometri
 constraints that leave one degree of freedom, the admissible ones carry the loads with every
 normal force >= 0 and the stop moment <= 0, and their forward motion separates every dropped
 constraint (its gap grows, or the pin leaves its stop). None admissible: the robot **jams**. With
-only two constraints left (after a lift-off or a stop release) the linkage swings under gravity
-at fixed ``s`` onto the next constraint (a *drop*, reported with its height; the impact is not
-modelled). The seed's states 1-11 are labels of the sets found (:func:`state_label`).
+only two constraints left (after a lift-off or a stop release, where the lost one carried zero)
+the linkage *hangs* on them: the march goes on with their equilibrium condition in place of the
+third constraint, when that motion moves the lost constraint away. Otherwise the linkage would
+swing or fall, a dynamic event the march does not follow: the climb ends as a ``drop``
+failure. The seed's states 1-11 are labels of the sets found (:func:`state_label`).
 """
 
 from __future__ import annotations
@@ -70,8 +72,8 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-#: regula-falsi bracket on the progress variable at events [m]
-EVENT_TOL_M = 1e-9
+#: regula-falsi bracket on the march's arclength at events [m]
+EVENT_TOL_M = 1e-11
 #: march step of the progress variable [m]
 STEP_M = 0.025
 #: Newton tolerance on the constraint residuals [m, rad]
@@ -82,10 +84,6 @@ APPROACH_M = 0.01
 ACTIVE_GAP_M = 1e-9
 #: a normal force or stop moment within this fraction of the half weight counts as zero
 FORCE_ZERO_REL = 1e-9
-#: swing step of the pin angle while the linkage drops [rad]
-SWING_STEP_RAD = np.radians(0.5)
-#: lowest pin angle ``theta1 - theta_b`` searched in a drop [rad]
-SWING_LIMIT_RAD = np.radians(-120.0)
 #: at most this many events per step of the stair (a guard against cycling)
 MAX_EVENTS_PER_STEP = 80
 
@@ -173,8 +171,8 @@ class ClimbEvent:
     """A change of the contact set, or the failure that ends the climb.
 
     ``kind``: ``contact`` (a wheel meets a face), ``handover`` (a contact moves onto the next
-    feature), ``lift-off``, ``stop-engage``, ``stop-release``, ``drop`` (the linkage swings onto
-    a new constraint), or a failure: ``slip``, ``jam``, ``stuck``, ``falls``, ``collision``.
+    feature), ``lift-off``, ``stop-engage``, ``stop-release``, or a failure: ``slip``, ``jam``,
+    ``stuck``, ``drop`` (the linkage would swing or fall), ``collision``.
     """
 
     kind: str
@@ -660,7 +658,20 @@ class _Marcher:
         delta, q_event, ev_sample, (kind, what) = self._locate(u, q, tangent, ds, q_new, cset)
         self._accept(ev_sample)
         cset2, q2 = self._transition(u + delta, q_event, cset, kind, what, ev_sample)
+        self.thrust_hint = 1.0  # a new set starts on the seed's full-thrust branch
         sample2 = self._sample(u + delta, q2, cset2)
+        for _ in range(4):  # the new set may break a force condition at once (a handover
+            # from a nosing arc to a tread changes the friction law): resolve it here, so
+            # that no reported pose has a pulling support or stop
+            broken = [
+                (k, w)
+                for k, v, w in self._events(sample2)
+                if v < 0 and k in ("lift-off", "stop-release", "slip")
+            ]
+            if not broken:
+                break
+            cset2, q2 = self._transition(u + delta, q2, cset2, *broken[0], sample2)
+            sample2 = self._sample(u + delta, q2, cset2)
         self._accept(sample2)
         return u + delta, q2, cset2, sample2, None, True
 
@@ -905,9 +916,12 @@ class _Marcher:
         carried zero, so the remaining ones balance the loads. With two left the linkage hangs
         on them (the march goes on with their equilibrium condition) when that motion moves
         the lost constraint away (the wheel rises off its face, the pin turns off its stop);
-        otherwise it swings under gravity onto the next constraint (:meth:`_drop`)."""
+        otherwise the climb ends (:meth:`_drop`)."""
         if rest.size != 2:
             return self._drop(s, q, rest)
+        defect, _ = self._defect(q, rest, None, None)
+        if abs(defect) > 1e-9:  # lost with a force on it (a set that broke at once): no
+            return self._drop(s, q, rest)  # no equilibrium on the two left
         tangent = self._tangent(q, rest)
         if tangent is not None:
             pts = self.linkage.points(q)
@@ -922,165 +936,22 @@ class _Marcher:
         return self._drop(s, q, rest)
 
     def _drop(self, s, q, rest: ContactSet):
-        """Two constraints left: at a lift-off or a stop release the forces of the two
-        supports balance the loads (the lost one carried zero). Where the weight's potential
-        along the pin's swing (at fixed ``x_G``) is at a minimum the linkage *hangs*: the march
-        goes on with the two supports and the equilibrium condition. Otherwise it swings down,
-        at fixed ``x_G``, onto the next constraint (a drop)."""
-        if rest.size >= 3:
-            return rest, q
-        if rest.size < 2:
-            raise MarchFailureError(
-                self._failure("falls", s, None, None, rest, "fewer than two supports left")
-            )
-        x_g = float(self.linkage.points(q)[_G, 0])
-        phi = float(q[2] - q[5])
-        direction = self._swing_direction(q, rest, x_g, phi)
-        if direction == 0:
-            self._event(
-                "hang",
+        """The remaining constraints cannot hold the robot in equilibrium while it moves on (a
+        support or the stop was lost with the linkage free to swing): the linkage would swing
+        or fall, a dynamic event the quasi-static march does not follow. The climb ends here
+        as a failure (``drop``); ``legforce wmr simulate`` follows such motions."""
+        raise MarchFailureError(
+            self._failure(
+                "drop",
                 s,
                 None,
                 None,
                 rest,
-                rest,
-                "the linkage hangs on two supports (its weight at a minimum)",
+                f"only {rest} hold the robot and they cannot balance it as it moves on: the "
+                "linkage would swing or fall (a dynamic event the quasi-static climb does "
+                "not follow; see legforce wmr simulate)",
             )
-            return rest, q
-        q_prev, phi_prev = q, phi
-        start = self.linkage.points(q)
-        while True:
-            phi_next = phi_prev + direction * SWING_STEP_RAD
-            if direction > 0:
-                phi_next = min(phi_next, self.design.theta_max)
-            q_next = self._solve_two(q_prev, rest, x_g, phi_next)
-            if q_next is None or phi_next < SWING_LIMIT_RAD:
-                raise MarchFailureError(
-                    self._failure(
-                        "falls", s, None, None, rest, "the linkage swings without meeting a support"
-                    )
-                )
-            if self._swing_hit(q_next, rest, phi_next) is not None:
-                q_hit = self._swing_locate(q_prev, phi_prev, q_next, phi_next, rest, x_g)
-                pts = self.linkage.points(q_hit)
-                active = self._active(q_hit, pts, rest)
-                drop = float(np.max(np.abs(pts[:3, 1] - start[:3, 1])))
-                swing = abs(float(q_hit[2] - q_hit[5]) - phi)
-                chosen, q_out = self._resolve(
-                    s,
-                    q_hit,
-                    rest,
-                    active,
-                    f"the linkage swings {np.degrees(swing):.2f} deg at the pin (axles move up "
-                    f"to {1e3 * drop:.2f} mm; the impact is not modelled)",
-                    None,
-                )
-                self.climb.events[-1] = _as_drop(self.climb.events[-1])
-                return chosen, q_out
-            if self._swing_direction(q_next, rest, x_g, phi_next) == -direction:
-                # passed a minimum of the potential before meeting a support: it hangs there
-                return self._settle(s, q_next, rest, x_g, phi_next, direction)
-            q_prev, phi_prev = q_next, phi_next
-
-    def _settle(self, s, q, rest, x_g, phi, direction):
-        """The minimum of the potential along the swing (bisection on its slope); the linkage
-        hangs there."""
-        lo, hi = phi - direction * SWING_STEP_RAD, phi
-        q_best = q
-        for _ in range(40):
-            mid = 0.5 * (lo + hi)
-            q_mid = self._solve_two(q_best, rest, x_g, mid)
-            if q_mid is None:
-                break
-            q_best = q_mid
-            if self._swing_direction(q_mid, rest, x_g, mid) == direction:
-                lo = mid
-            else:
-                hi = mid
-        self._event(
-            "drop",
-            s,
-            None,
-            None,
-            rest,
-            rest,
-            "the linkage swings to where it hangs on two supports",
         )
-        return rest, q_best
-
-    def _solve_two(self, q0, rest: ContactSet, x_g: float, phi: float):
-        """The pose with the two supports, ``x_G`` and the pin angle ``phi`` given."""
-        q = np.array(q0, dtype=float)
-        for _ in range(30):
-            res, rows, pts, jac = self._rows(q, rest, hanging=False)
-            res += [pts[_G, 0] - x_g, q[2] - q[5] - phi]
-            rows += [jac[_G, 0], np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0])]
-            residual = np.asarray(res)
-            if np.max(np.abs(residual)) < NEWTON_TOL:
-                return q
-            try:
-                q = q + solve_linear(np.asarray(rows), -residual)
-            except np.linalg.LinAlgError:
-                return None
-        return None
-
-    def _swing_direction(self, q, rest, x_g, phi) -> int:
-        """+1 / -1: the pin-angle direction in which the weight's potential falls (at fixed
-        ``x_G``, the two supports held); 0 at a minimum (the linkage hangs)."""
-        h = 1e-5
-        u0 = self._potential(q)
-        qa = self._solve_two(q, rest, x_g, phi - h)
-        qb = self._solve_two(q, rest, x_g, phi + h)
-        ua = np.inf if qa is None or phi - h < SWING_LIMIT_RAD else self._potential(qa)
-        ub = np.inf if qb is None or phi + h > self.design.theta_max else self._potential(qb)
-        tol = 1e-12 * self.design.half_weight
-        if ua >= u0 - tol and ub >= u0 - tol:
-            return 0
-        return 1 if ub < ua else -1
-
-    def _potential(self, q) -> float:
-        d = self.design
-        pts = self.linkage.points(q)
-        return d.g * (
-            d.M_W1 * (pts[0, 1] + pts[1, 1]) + d.M_W2 * pts[2, 1] + d.M_b / 2 * pts[_G, 1]
-        )
-
-    def _swing_hit(self, q, rest, phi):
-        pts = self.linkage.points(q)
-        if phi >= self.design.theta_max - 1e-12:
-            return "stop"
-        for wheel in (1, 2, 3):
-            if self._clearance(pts, wheel, rest) < 0:
-                return wheel
-        return None
-
-    def _swing_locate(self, q0, phi0, q1, phi1, rest, x_g):
-        lo_q, lo_phi, hi_phi = q0, phi0, phi1
-        if self._swing_hit(q1, rest, phi1) == "stop":
-            return q1
-        while abs(hi_phi - lo_phi) > 1e-11:
-            mid = 0.5 * (lo_phi + hi_phi)
-            q_mid = self._solve_two(lo_q, rest, x_g, mid)
-            if q_mid is None:
-                break
-            if self._swing_hit(q_mid, rest, mid) is None:
-                lo_q, lo_phi = q_mid, mid
-            else:
-                hi_phi = mid
-        return lo_q
-
-
-def _as_drop(event: ClimbEvent) -> ClimbEvent:
-    return ClimbEvent(
-        "drop",
-        event.progress_m,
-        event.wheel,
-        event.face,
-        event.before,
-        event.after,
-        event.detail,
-        event.failure,
-    )
 
 
 def _adjacent(a: Face, b: Face) -> bool:
@@ -1098,12 +969,11 @@ def _add(cset: ContactSet, contact: Contact) -> ContactSet:
 
 
 def _subsets(active: ContactSet, size: int):
+    """The sets of exactly ``size`` of the active constraints (none when fewer are active; a
+    wheel on two faces, in a concave corner, is allowed)."""
     items: list[object] = list(active.contacts) + (["stop"] if active.stop else [])
-    for keep in itertools.combinations(items, min(size, len(items))):
+    for keep in itertools.combinations(items, size):
         contacts = tuple(sorted(c for c in keep if c != "stop"))
-        if len({c.wheel for c in contacts}) < len(contacts) and len(contacts) > 0:
-            # one wheel on two faces (a concave corner) is allowed
-            pass
         yield ContactSet(contacts, "stop" in keep)
 
 
