@@ -755,18 +755,14 @@ def test_event_location_needs_few_evaluations():
 def measured_figures() -> dict[str, float]:
     """The figures of the fixed cases (``python tests/test_wmr_march.py`` prints them)."""
     out = {"climbs": len(CASES), "samples": 0}
-    eq, band, res, gaps, touch, clear, normal, stop = ([] for _ in range(8))
+    eq, res, gaps, touch, clear, normal, stop = ([] for _ in range(7))
     for case in CASES:
         climb = climb_of(case)
         hw, L11 = climb.design.half_weight, climb.design.L[11]
         for sample in climb.samples:
             out["samples"] += 1
-            error = equilibrium_error(climb.design, climb.profile, sample)
-            if in_threshold_band(climb, sample):
-                band.append(error)
-            else:
-                eq.append(error)
-                res.append(sample.forces.residual_N / hw)
+            eq.append(equilibrium_error(climb.design, climb.profile, sample))
+            res.append(sample.forces.residual_N / hw)
             touching = {c.wheel for c in sample.contact_set.contacts}
             for wheel, row in AXLE_ROW.items():
                 gap = wheel_gap(climb.profile, climb.design.R, sample.points[row])
@@ -779,7 +775,6 @@ def measured_figures() -> dict[str, float]:
                 stop.append(sample.forces.stop_moment_Nm / (hw * L11))
     out.update(
         max_equilibrium_rel=max(eq),
-        max_equilibrium_rel_in_nx_band=max(band, default=0.0),
         max_residual_rel=max(res),
         min_gap_m=min(gaps),
         max_touching_gap_m=max(touch),

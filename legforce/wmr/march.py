@@ -666,7 +666,7 @@ class _Marcher:
             broken = [
                 (k, w)
                 for k, v, w in self._events(sample2)
-                if v < 0 and k in ("lift-off", "stop-release", "slip")
+                if v < 0 and k in ("lift-off", "stop-release")
             ]
             if not broken:
                 break
