@@ -1,43 +1,43 @@
-# Optimised stair-WMR linkage (seed 000), found by legforce's multi-objective optimisation of
-# L1..L12 for the 150 mm / 260 mm test stair; R, masses and mu are the baseline's
-# (robots/stair_wmr.yaml) and theta_max follows from eq. (23) for the 150 mm riser.
+# Stair-WMR linkage (seed 000) found by legforce, for the quasi-static climb of legforce/wmr/march.py.
+# R, masses and mu are the baseline's (robots/stair_wmr.yaml).
 #
-# PROVENANCE. Not the paper's numbers (it prints none). Found in three stages on 2026-12-13:
-#   1. legforce wmr optimize stair_wmr --stair stairs -o opt2 --weights 4 --population 10
-#      --generations 8 --seed 1   (480 designs, 127 s on 2 cores, with an earlier evaluator);
-#      its Pareto design with the largest smallest margin became the base of
-#   2. legforce wmr optimize BASE.yaml --stair stairs -o opt5 --weights 5 --population 12
-#      --generations 10 --spread 0.12 --seed 5   (780 designs, 218 s); its compromise was this
-#      file at commit f7b5e22. That design turned out to slide back in state 3-1 (margin -0.004 N)
-#      once state 3-1 was modelled, so it became the base of
-#   3. legforce wmr optimize robots/stair_wmr_optimized.yaml (at commit f7b5e22) --stair stairs
-#      -o opt7 --weights 5 --population 12 --generations 10 --spread 0.12 --seed 6
-#      (781 designs, 455 s on 2 cores while other jobs ran; OF2 includes state 3-1, and the
-#      compromise is chosen among the designs whose four margins are >= 0). This file is that
-#      compromise, full precision.
-# The run reported OF1..OF4 = 9.93, 2.33, 15.80, 43.81 N. Since then the climb's domain check
-# keeps wheel contacts off the nosing arcs and places each state's domain ends between grid
-# points; with that, tests/test_wmr_climb.py verifies: the whole climb of the 150 mm riser (3 R)
-# succeeds with OF1..OF4 = 9.93, 2.33, 16.27, 41.82 N, and legforce wmr max-step gives 3.00 R.
+# PROVENANCE. Not the paper's numbers (it prints none). Found on 2026-12-18 by a seeded random
+# search (numpy default_rng(21), 300 designs drawn uniformly in L1..L12 and theta_max bounds
+# around the previous optimised design) for designs that climb one 150 / 260 mm step at mu 0.7 in
+# the march; of the six found, this one climbs the most stairs of the robust set. It replaced the
+# previous file (three runs of `legforce wmr optimize` with the state-driven climb), which the
+# march and MuJoCo both show stalling with wheel 1 over the first nosing and the pin at its stop
+# (eq. 23's theta_max), and which climbs none of the robust set.
+#
+# What it does (legforce wmr robust / climb / max-step / simulate, see README "stair-climbing"):
+#   * single steps (--flight-steps 1): 33 of the 45 stairs of the robust set (risers 2-3 R,
+#     treads 0.22-0.30 m, mu 0.6-0.8): every stair at mu 0.7 and 0.8, none at mu 0.6 (wheel 2
+#     slips up the riser in state 3-2);
+#   * flights of three steps: 2 of 45 (the 100 mm risers on 260 and 300 mm treads at mu 0.7);
+#     on the others wheel 1 meets the next riser while wheel 2 is still on the nosing below
+#     (its wheelbase, 0.41 m, exceeds the treads) and the robot jams;
+#   * max-step on 260 mm treads at mu 0.7: every riser up to 182.6 mm = 3.65 R;
+#   * MuJoCo (wmr simulate, 150 / 260 mm, one step, mu 0.7): climbs.
+# It is NOT a design that climbs the whole robust set; none was found (see the README).
 kind: stair_wmr
 name: stair_wmr_optimized
-description: 'Optimised linkage: climbs the 150 mm test riser (3 wheel radii).'
-provenance: legforce wmr optimize, three stages (see the comment at the top of this
-  file); not the paper's numbers.
-L1: 0.10301302635861218
-L2: 0.26465088817188803
-L3: 0.0820739679044293
-L4: 0.20112606722110082
-L5: 0.027570634576624436
-L6: 0.10938168472387068
-L7: 0.19766790201177423
-L8: 0.0771193133884767
-L9: 0.002243515528105303
-L10: 0.05318429118786356
-L11: 0.4102006696824286
-L12: 0.1715074036854772
+description: 'Searched linkage: climbs single 100-150 mm steps at mu >= 0.7; no flight of the test stair.'
+provenance: seeded random search of legforce's quasi-static march (see the comment at the top of
+  this file); not the paper's numbers.
+L1: 0.04493423970234403
+L2: 0.18371587216254193
+L3: 0.08827823857730842
+L4: 0.401550644373686
+L5: 0.0447142719229371
+L6: 0.11285191080014798
+L7: 0.1459811858206903
+L8: 0.24905722445923834
+L9: 0.002299346975651456
+L10: 0.13792529812957777
+L11: 0.40669577228411324
+L12: 0.2318838590652159
 R: 0.05
-theta_max: 23.38119452398591
+theta_max: 64.79685009590128
 M_b: 6.0
 M_W1: 0.8
 M_W2: 0.8

@@ -56,3 +56,8 @@ def load_terrain_tool():
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module
+
+
+#: the stair-WMR design shipped as robots/stair_wmr_optimized.yaml until 2026-12-18 (a test
+#: fixture: its presupposed states are known)
+STATE_DRIVEN_WMR = str(ROOT / "tests" / "data" / "stair_wmr_state_driven.yaml")

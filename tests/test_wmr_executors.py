@@ -19,7 +19,7 @@ from functools import partial
 
 import numpy as np
 import pytest
-from helpers import run_cli, run_installed
+from helpers import STATE_DRIVEN_WMR, run_cli, run_installed
 
 pytest.importorskip("distributed", reason="dask.distributed not installed (legforce[dask])")
 
@@ -105,7 +105,7 @@ def test_same_seed_same_front_with_the_real_evaluator(dask_executor):
     from legforce.wmr.design import load_wmr
     from legforce.wmr.evaluate import default_bounds, evaluate_design
 
-    base, profile = load_wmr("stair_wmr_optimized"), load_terrain("stairs").profile
+    base, profile = load_wmr(STATE_DRIVEN_WMR), load_terrain("stairs").profile
     evaluate = partial(evaluate_design, base=base, profile=profile)
     kw = {
         "n_weights": 1,
@@ -174,7 +174,7 @@ def test_dask_not_installed_says_what_to_install(monkeypatch):
         assert isinstance(pool, ProcessPoolExecutor)
 
 
-CLI = ["wmr", "optimize", "stair_wmr_optimized", "--stair", "stairs", "--spread", "0.03"]
+CLI = ["wmr", "optimize", STATE_DRIVEN_WMR, "--stair", "stairs", "--spread", "0.03"]
 TINY = ["--weights", "1", "--population", "5", "--generations", "1", "--initial", "2"]
 
 

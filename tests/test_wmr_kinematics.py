@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import STATE_DRIVEN_WMR
 
 from legforce.wmr.kinematics import STATES, contact_gap, solve_configuration, sweep
 
@@ -97,7 +98,7 @@ def test_no_configuration_on_the_other_assembly_branch(stair_profile):
     from legforce.wmr.linkage import Linkage
     from legforce.wmr.march import march
 
-    design = load_wmr("stair_wmr_optimized").replace(theta_max=np.radians(40.0))
+    design = load_wmr(STATE_DRIVEN_WMR).replace(theta_max=np.radians(40.0))
     linkage = Linkage(design)
     rest = _branch(_pose(rest_guess(design, stair_profile), design))
     kept = 0

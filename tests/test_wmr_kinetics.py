@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run_cli, run_installed, write_yaml
+from helpers import STATE_DRIVEN_WMR, run_cli, run_installed, write_yaml
 from wmr_reference import closed_form, coefficients
 
 from legforce.description import load_yaml
@@ -131,7 +131,7 @@ def test_bad_design_value(tmp_path):
 
 def test_table_of_a_theta2_state_is_by_theta2(capsys):
     """States 7 and 10 progress in theta2: the table's first column is theta2, as in the JSON."""
-    args = ("wmr", "forces", "stair_wmr_optimized", "--stair", "stairs", "--state", "7")
+    args = ("wmr", "forces", STATE_DRIVEN_WMR, "--stair", "stairs", "--state", "7")
     code, out, err = run_cli(capsys, *args, "--theta1", "10:16:3")
     assert code == 0, err
     header, *lines = out.splitlines()[1:]

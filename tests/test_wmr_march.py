@@ -86,7 +86,11 @@ CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
 
 @functools.cache
 def shipped(name: str):
-    return load_wmr(name)
+    """The design of a case: the baseline, or the previously shipped optimised design (a test
+    fixture, tests/data/stair_wmr_state_driven.yaml, whose states are known)."""
+    from helpers import STATE_DRIVEN_WMR
+
+    return load_wmr(STATE_DRIVEN_WMR if name == "stair_wmr_optimized" else name)
 
 
 @functools.cache

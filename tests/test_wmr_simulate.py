@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import STATE_DRIVEN_WMR, run_cli
 
 mujoco = pytest.importorskip("mujoco", reason='the MuJoCo check needs pip install "legforce[sim]"')
 
@@ -30,7 +30,7 @@ def stair():
 
 @pytest.fixture(scope="module")
 def optimized():
-    return load_wmr("stair_wmr_optimized")
+    return load_wmr(STATE_DRIVEN_WMR)
 
 
 @pytest.fixture(scope="module")
@@ -129,7 +129,7 @@ def test_cli_writes_its_files(tmp_path, capsys):
         capsys,
         "wmr",
         "simulate",
-        "stair_wmr_optimized",
+        STATE_DRIVEN_WMR,
         "--stair",
         "stairs",
         "--steps",

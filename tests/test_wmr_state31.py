@@ -12,7 +12,7 @@ import json
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import STATE_DRIVEN_WMR, run_cli
 
 from legforce.wmr.design import load_wmr
 from legforce.wmr.kinematics import (
@@ -28,7 +28,7 @@ STATE = STATES["3-1"]
 
 @pytest.fixture(scope="module")
 def optimized():
-    return load_wmr("stair_wmr_optimized")
+    return load_wmr(STATE_DRIVEN_WMR)
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +82,7 @@ def test_margins_of_3_1_and_3_2_change_sign_together(optimized, stair_profile, m
 
 def test_cli_gives_one_row(capsys):
     code, out, err = run_cli(
-        capsys, "wmr", "forces", "stair_wmr_optimized", "--stair", "stairs", "--state", "3-1",
+        capsys, "wmr", "forces", STATE_DRIVEN_WMR, "--stair", "stairs", "--state", "3-1",
         "--json",
     )  # fmt: skip
     assert code == 0, err

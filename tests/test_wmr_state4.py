@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from helpers import STATE_DRIVEN_WMR
 
 from legforce.wmr.design import load_wmr
 from legforce.wmr.kinematics import STATES, solve_configuration
@@ -35,7 +36,7 @@ def test_long_robot_straddles_the_first_riser(stair_profile):
     """The optimised design is longer than a tread: in state 4 wheel 3 is still on the floor,
     wheel 2 on the first tread, and the equilibrium holds to 1e-12; wheel 3's normal force is
     negative there (it would lift off), which is why state 4 is not in the climb sequence."""
-    design = load_wmr("stair_wmr_optimized")
+    design = load_wmr(STATE_DRIVEN_WMR)
     pose = solve_configuration(design, stair_profile, STATES["4"], 0.0)
     assert pose.C[1] == pytest.approx(design.R, abs=1e-10)
     assert pose.B[1] == pytest.approx(stair_profile.riser_height_m + design.R, abs=1e-10)

@@ -886,6 +886,8 @@ class _Marcher:
             forces = self._forces(q, keep, pts)
         except np.linalg.LinAlgError:
             return None, f"{keep} cannot carry the loads"
+        if not np.all(np.abs(forces.normal_N) < 1e6 * self.design.half_weight):
+            return None, f"{keep} cannot carry the loads (its equilibrium is singular here)"
         if np.any(forces.normal_N < -self.force_zero):
             worst = int(np.argmin(forces.normal_N))
             return None, (
