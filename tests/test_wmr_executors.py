@@ -19,7 +19,7 @@ from functools import partial
 
 import numpy as np
 import pytest
-from helpers import STATE_DRIVEN_WMR, run_cli, run_installed
+from helpers import run_cli, run_installed
 
 pytest.importorskip("distributed", reason="dask.distributed not installed (legforce[dask])")
 
@@ -99,27 +99,31 @@ def test_same_seed_same_front_on_dask_as_on_the_process_pool(dask_executor):
 
 
 def test_same_seed_same_front_with_the_real_evaluator(dask_executor):
-    """15 whole climbs of designs within 3 % of the optimised one (a front exists: the start
-    design climbs), per executor."""
-    from legforce import load_terrain
+    """15 whole climbs of designs within 3 % of the shipped one over one stair (a front exists:
+    the start design climbs it), per executor."""
+    from legforce.wmr.climb import StairCase
     from legforce.wmr.design import load_wmr
     from legforce.wmr.evaluate import default_bounds, evaluate_design
 
-    base, profile = load_wmr(STATE_DRIVEN_WMR), load_terrain("stairs").profile
-    evaluate = partial(evaluate_design, base=base, profile=profile)
+    base = load_wmr("stair_wmr_optimized")
+    evaluate = partial(evaluate_design, base=base, cases=[StairCase(0.15, 0.26, 0.7, 1)])
     kw = {
         "n_weights": 1,
         "population": 5,
         "generations": 1,
         "initial_samples": 4,
         "seed": 3,
-        "start_design": {f"L{k}": base.L[k] for k in range(1, 13)},
+        "start_design": {
+            **{f"L{k}": base.L[k] for k in range(1, 13)},
+            "theta_max": float(np.degrees(base.theta_max)),
+        },
     }
     bounds = default_bounds(base, 0.03)
     on_dask = optimize(evaluate, bounds, executor=dask_executor, **kw)
     with ProcessPoolExecutor(max_workers=2) as pool:
         on_pool = optimize(evaluate, bounds, executor=pool, **kw)
     assert on_dask.evaluations == on_pool.evaluations == 1 + 4 + 1 * 5 * 2
+    assert on_dask.pareto, "the start design climbs the stair: a front exists"
     same_front(on_dask, on_pool, rtol=1e-12)
     assert on_dask.feasible_count == on_pool.feasible_count
     assert on_dask.compromise.x.keys() == on_pool.compromise.x.keys()
@@ -174,7 +178,16 @@ def test_dask_not_installed_says_what_to_install(monkeypatch):
         assert isinstance(pool, ProcessPoolExecutor)
 
 
-CLI = ["wmr", "optimize", STATE_DRIVEN_WMR, "--stair", "stairs", "--spread", "0.03"]
+CLI = [
+    "wmr",
+    "optimize",
+    "stair_wmr_optimized",
+    "--stair",
+    "stairs",
+    "--spread",
+    "0.03",
+    *("--risers", "3", "--treads", "0.26", "--mus", "0.7", "--flight-steps", "1"),
+]
 TINY = ["--weights", "1", "--population", "5", "--generations", "1", "--initial", "2"]
 
 
