@@ -11,17 +11,19 @@
 #
 # What it does (legforce wmr robust / climb / max-step / simulate, see README "stair-climbing"):
 #   * single steps (--flight-steps 1): 33 of the 45 stairs of the robust set (risers 2-3 R,
-#     treads 0.22-0.30 m, mu 0.6-0.8): every stair at mu 0.7 and 0.8, none at mu 0.6 (wheel 2
-#     slips up the riser in state 3-2);
+#     treads 0.22-0.30 m, mu 0.6-0.8): every stair at mu 0.7 and 0.8 and the 150 mm risers at
+#     mu 0.6; at mu 0.6 the 100-137.5 mm risers fail (wheel 2 slips up the riser in state 3-2);
 #   * flights of three steps: 2 of 45 (the 100 mm risers on 260 and 300 mm treads at mu 0.7);
 #     on the others wheel 1 meets the next riser while wheel 2 is still on the nosing below
 #     (its wheelbase, 0.41 m, exceeds the treads) and the robot jams;
 #   * max-step on 260 mm treads at mu 0.7: every riser up to 182.6 mm = 3.65 R;
-#   * MuJoCo (wmr simulate, 150 / 260 mm, one step, mu 0.7): climbs.
+#   * MuJoCo (wmr simulate): climbs one 150 / 260 mm step at mu 0.7, and three-step flights of
+#     the 150 / 260 mm stair (mu 0.6, 94.7 s) and of the 165 / 280 mm stair (101.3 s), where the
+#     quasi-static march jams: the march is conservative against the dynamic model.
 # It is NOT a design that climbs the whole robust set; none was found (see the README).
 kind: stair_wmr
 name: stair_wmr_optimized
-description: 'Searched linkage: climbs single 100-150 mm steps at mu >= 0.7; no flight of the test stair.'
+description: 'Searched linkage: climbs single 100-150 mm steps at mu >= 0.7 (march), flights in MuJoCo.'
 provenance: seeded random search of legforce's quasi-static march (see the comment at the top of
   this file); not the paper's numbers.
 L1: 0.04493423970234403
