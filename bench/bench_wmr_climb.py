@@ -45,19 +45,23 @@ def main() -> None:
     args = parser.parse_args()
     cases = {}
     load_before = os.getloadavg()
-    for name in ("stair_wmr_optimized", "stair_wmr"):
+    for name, mu in (
+        ("stair_wmr_optimized", 0.7),
+        ("stair_wmr_optimized", 0.6),
+        ("stair_wmr", 0.6),
+    ):
         design = load_wmr(name)
         for steps in (1, 3):
             profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
-            result = march(design, profile, 0.6)
-            figures = _time(lambda d=design, p=profile: march(d, p, 0.6), args.rounds)
+            result = march(design, profile, mu)
+            figures = _time(lambda d=design, p=profile, m=mu: march(d, p, m), args.rounds)
             figures.update(
                 climbs=result.climbs,
                 poses=len(result.samples),
                 events=len(result.events),
                 per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
             )
-            cases[f"{name} 150/260 mm x {steps}, mu 0.6"] = figures
+            cases[f"{name} 150/260 mm x {steps}, mu {mu}"] = figures
     doc = {
         "cores": os.cpu_count(),
         "load_before": load_before,
