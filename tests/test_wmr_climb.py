@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ from helpers import run_cli
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import OBJECTIVE_STATES, climb, climb_to_dict, max_step, objectives
 from legforce.wmr.design import load_wmr
+
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 
 #: a design found by a seeded random search of the march (2026-12-18, /work search seed 21)
 #: that climbs single 150/260 mm steps at mu 0.6 to 0.8; a test fixture, not a shipped design
@@ -145,3 +148,17 @@ def test_a_failed_flight_still_writes_finite_json(climber, stair_profile):
     result = climb(climber, stair_profile, 0.6)
     assert not result.climbs
     json.loads(to_json(climb_to_dict(result)))
+
+
+def test_cli_refuses_a_design_whose_wheels_overlap(capsys, tmp_path):
+    """L12 below the wheel diameter: wheels 1 and 2 would overlap. (A design whose four-bar
+    does not close cannot be written: link 3's length is that of the rest pose, eq. 10.)"""
+    import yaml
+
+    spec = yaml.safe_load((ROBOTS / "stair_wmr.yaml").read_text())
+    spec["L12"] = 0.06
+    path = tmp_path / "overlap.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    code, _, err = run_cli(capsys, "wmr", "climb", str(path), "--stair", "stairs")
+    assert code == 2 and "wheels 1 and 2 would overlap" in err and str(path) in err
+    assert len(err.strip().splitlines()) == 1
