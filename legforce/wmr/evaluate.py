@@ -40,7 +40,7 @@ DESIGN_VARIABLES = (*(f"L{k}" for k in range(1, 13)), "theta_max")
 #: the objective value of a dominant state that does not occur on any stair of the set [N]
 UNCONSTRAINED_MARGIN_N = 1000.0
 #: bounds of theta_max [deg]
-THETA_MAX_BOUNDS_DEG = (10.0, 70.0)
+THETA_MAX_BOUNDS_DEG = (10.0, 85.0)
 
 
 def default_bounds(base: WmrDesign, spread: float = 0.35) -> dict[str, tuple[float, float]]:
@@ -54,6 +54,7 @@ def default_bounds(base: WmrDesign, spread: float = 0.35) -> dict[str, tuple[flo
         bounds[name] = (value - span, value + span)
     theta = float(np.degrees(base.theta_max))
     low, high = THETA_MAX_BOUNDS_DEG
+    low, high = min(low, theta), max(high, theta)  # the base design is always inside
     bounds["theta_max"] = (max(low, theta * (1 - spread)), min(high, theta * (1 + spread)))
     return bounds
 

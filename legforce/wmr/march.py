@@ -88,6 +88,8 @@ FORCE_ZERO_REL = 1e-9
 MAX_EVENTS_PER_STEP = 80
 
 _AXLE = {1: 0, 2: 1, 3: 2}  # rows of A, B, C in POINTS
+#: event kinds that end the climb
+_FAILURE_EVENTS = ("slip", "collision", "reverse")
 _G, _R, _R3 = POINTS.index("G"), POINTS.index("R"), POINTS.index("R3")
 
 
@@ -682,6 +684,8 @@ class _Marcher:
         start = self._sample(u0, q0, cset)
         end = self._sample(u0 + ds, q1, cset)
         fired = [(k, w) for k, v, w in self._events(end, tangent) if v < 0]
+        # failures first: a slip at the same pose as a handover is a slip
+        fired.sort(key=lambda e: e[0] not in _FAILURE_EVENTS)
         best = None
         for kind, what in fired:
             lo = (0.0, q0, self._event_value(start, kind, what, tangent))
