@@ -601,7 +601,7 @@ def test_state_1_forces_equal_the_kinetics(case):
     design = climb.design.replace(mu=climb.mu)
     hw = design.half_weight
     state1 = [s for s in climb.samples if s.label == "1" and s.forces.thrust == 1.0]
-    assert state1 or not any(s.label == "1" for s in climb.samples)
+    assert state1
     for sample in state1:
         expected = state_forces(design, Linkage(design).pose(sample.q), STATES["1"])
         for wheel, (friction, normal) in expected.contact.items():

@@ -40,7 +40,6 @@ __all__ = [
     "max_step",
     "objectives",
     "robust_cases",
-    "robust_objectives",
 ]
 
 log = logging.getLogger(__name__)
@@ -101,22 +100,6 @@ def robust_cases(
         for t in treads_m
         for mu in mus
     ]
-
-
-def robust_objectives(
-    design: WmrDesign, cases: Sequence[StairCase]
-) -> tuple[dict[str, float], list[tuple[StairCase, str]]]:
-    """Worst-case OF1..OF4 [N] over ``cases`` and the cases that fail (with why)."""
-    worst = dict.fromkeys(OBJECTIVE_STATES, float("inf"))
-    failures = []
-    for case in cases:
-        result = march(design, case.profile(), case.mu)
-        for name, value in objectives(result).items():
-            worst[name] = min(worst[name], value)
-        if not result.climbs:
-            failure = result.failure
-            failures.append((case, failure.detail if failure else "did not arrive"))
-    return worst, failures
 
 
 # -- reports ------------------------------------------------------------------------------------

@@ -366,21 +366,20 @@ def solve_contact_forces(
     """
     assembly = _Assembly(design, points, wheels, normals, stop, mu)
     k, climber = assembly.k, assembly.climber
-    thrust = 0.0 if assembly.rolling else 1.0
-    solution = None
-    if thrust_hint >= 1.0 or assembly.rolling:
-        try:
-            solution = assembly.solve(thrust)
-        except np.linalg.LinAlgError:
-            if assembly.rolling:
-                raise
-    hanging = assembly.columns < 12  # two supports: the defect (equilibrium) is at thrust 1
-    if hanging and solution is None:
+    if assembly.rolling or assembly.columns < 12:
+        # nothing to climb (no friction), or two supports: their equilibrium condition (the
+        # march's) is that of the seed's full thrust
+        thrust = 0.0 if assembly.rolling else 1.0
         solution = assembly.solve(thrust)
-    if not (assembly.rolling or hanging) and (
-        solution is None or assembly.brake(solution) < 0 or thrust_hint < 1.0
-    ):
-        thrust, solution = _thrust_branch(assembly, thrust_hint)
+    else:
+        thrust, solution = 1.0, None
+        if thrust_hint >= 1.0:
+            try:
+                solution = assembly.solve(1.0)
+            except np.linalg.LinAlgError:
+                solution = None  # singular at full thrust: the branch search decides
+        if solution is None or assembly.brake(solution) < 0 or thrust_hint < 1.0:
+            thrust, solution = _thrust_branch(assembly, thrust_hint)
     residual = float(np.max(np.abs(assembly.matrix(thrust) @ solution - assembly.rhs)))
     normal = solution[8 : 8 + k].copy()
     friction = thrust * mu * normal

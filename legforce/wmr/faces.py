@@ -163,9 +163,3 @@ class StairFaces:
             if self.tread_from[k] - tol <= x <= self.tread_to[k] + tol:
                 out[k] = y - self.tread_y[k] - R
         return out
-
-    def clearance(self, axle: np.ndarray) -> tuple[float, Face]:
-        """The smallest gap of the wheel to any feature [m] and that feature."""
-        gaps = self.gaps(axle)
-        i = int(np.argmin(gaps))
-        return float(gaps[i]), self.faces[i]

@@ -215,7 +215,7 @@ class Climb:
 
 
 # -- labels ----------------------------------------------------------------------------------
-def state_label(contact_set: ContactSet, steps: int) -> str:
+def state_label(contact_set: ContactSet) -> str:
     """The seed's state (Fig. 5) that a contact set corresponds to, relative to the step
     wheel 3 climbs (``"1"``, ``"3-1"`` ...), or ``"-"`` for a set the paper does not show.
 
@@ -274,10 +274,7 @@ def state_label(contact_set: ContactSet, steps: int) -> str:
         ("T1", "air", "N0"): "9",
         ("T1", "T1", "R0"): "10",
     }
-    label = table.get((w1, w2, w3c), "-")
-    if label == "11" and base + 1 > steps:
-        return "-"
-    return label
+    return table.get((w1, w2, w3c), "-")
 
 
 # -- the march ---------------------------------------------------------------------------------
@@ -302,9 +299,9 @@ class _Marcher:
         self._mask_cache: dict[ContactSet, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- constraints ------------------------------------------------------------------------
-    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None, hanging=True):
+    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None):
         """Residuals and Jacobian rows of the closure, the set's constraints (and, for a
-        two-support set with ``hanging``, its equilibrium condition)."""
+        two-support set, its equilibrium condition)."""
         lk, faces = self.linkage, self.faces
         pts = lk.points(q) if pts is None else pts
         jac = lk.jacobian(q) if jac is None else jac
@@ -317,9 +314,7 @@ class _Marcher:
         if cset.stop:
             res.append(q[2] - q[5] - self.design.theta_max)
             rows.append(np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0]))
-        if (
-            hanging and cset.size == 2
-        ):  # the linkage hangs: its configuration is that of equilibrium
+        if cset.size == 2:  # the linkage hangs: its configuration is that of equilibrium
             value, gradient = self._hanging_row(q, cset, pts)
             res.append(value)
             rows.append(gradient)
@@ -404,31 +399,11 @@ class _Marcher:
             if not np.isfinite(norm) or norm == 0 or norm > 1e6:
                 return None
             return tangent / norm
-        mat = np.asarray(rows)
-        _, sigma, vt = np.linalg.svd(mat / self.metric)
+        _, sigma, vt = np.linalg.svd(np.asarray(rows) / self.metric)
         if sigma[-1] < 1e-9 * sigma[0]:
             return None
         tangent = vt[-1] / self.metric
-        if previous is not None:
-            sign = float(self.metric**2 * tangent @ previous)
-        else:
-            sign = self._drive(pts, jac, cset, tangent)
-        return -tangent if sign < 0 else tangent
-
-    def _local_tangent(self, sample: ClimbSample, previous: np.ndarray) -> np.ndarray | None:
-        """The set's tangent at ``sample``, oriented along ``previous`` (one 6 x 6 solve)."""
-        _, rows, _, _ = self._rows(sample.q, sample.contact_set)
-        if len(rows) != 5:
-            return None
-        rows.append(self.metric**2 * previous)
-        rhs = np.zeros(6)
-        rhs[-1] = 1.0
-        try:
-            tangent = solve_linear(np.asarray(rows), rhs)
-        except np.linalg.LinAlgError:
-            return None
-        norm = float(np.sqrt(np.sum((self.metric * tangent) ** 2)))
-        return tangent / norm if np.isfinite(norm) and norm > 0 else None
+        return -tangent if self._drive(pts, jac, cset, tangent) < 0 else tangent
 
     def _drive(self, pts, jac, cset: ContactSet, tangent: np.ndarray) -> float:
         """Rate at which the robot advances along ``tangent``: the climbing wheel's axle speed
@@ -461,7 +436,7 @@ class _Marcher:
             q.copy(),
             pts,
             forces,
-            state_label(cset, self.profile.steps),
+            state_label(cset),
             self._clearance_of(gaps, cset),
             gaps,
             float(s),
@@ -471,20 +446,12 @@ class _Marcher:
         """Smallest gap of any wheel to any face it is not in contact with [m]."""
         return float(np.min(np.where(self._masks(cset)[0], np.inf, gaps)))
 
-    def _clearance(self, pts: np.ndarray, wheel: int, cset: ContactSet) -> float:
-        """Smallest gap of ``wheel`` to any face it is not in contact with [m]."""
-        gaps = self.faces.gaps(pts[_AXLE[wheel]])
-        for contact in cset.contacts:
-            if contact.wheel == wheel:
-                gaps[self.faces.slot(contact.face)] = np.inf
-        return float(np.min(gaps))
-
     # -- event functions --------------------------------------------------------------------
     def _events(self, sample: ClimbSample, tangent=None) -> list[tuple[str, float, object]]:
         """Event functions at a sample: (kind, value, what); an event fires when value < 0."""
         out: list[tuple[str, float, object]] = []
         if tangent is not None:
-            local = self._local_tangent(sample, tangent)
+            local = self._tangent(sample.q, sample.contact_set, tangent)
             if local is not None:
                 jac = self.linkage.jacobian(sample.q)
                 out.append(
@@ -540,7 +507,7 @@ class _Marcher:
         if kind == "contact":
             gap = sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)]
             return float(gap) if np.isfinite(gap) else -1.0
-        for k, value, w in self._events(sample, tangent):
+        for k, value, w in self._events(sample, tangent if kind == "reverse" else None):
             if k == kind and w == what:
                 return float(value)
         return -1.0
@@ -624,12 +591,12 @@ class _Marcher:
                 f"design {d.name}: the four-bar does not assemble in the rest pose on the floor"
             )
         pts = self.linkage.points(solved)
-        for wheel in (1, 2, 3):
-            if self._clearance(pts, wheel, cset) < -ACTIVE_GAP_M:
-                raise InputError(
-                    f"design {d.name}: wheel {wheel} is inside the stair in the start pose "
-                    "(the stair's first riser is too close to the robot's start)"
-                )
+        gaps = np.array([self.faces.gaps(pts[_AXLE[w]]) for w in (1, 2, 3)])
+        if self._clearance_of(gaps, cset) < -ACTIVE_GAP_M:
+            raise InputError(
+                f"design {d.name}: a wheel is inside the stair in the start pose (the stair's "
+                "first riser is too close to the robot's start)"
+            )
         return solved, cset
 
     def _advance(self, u: float, q: np.ndarray, cset: ContactSet, previous):
@@ -804,7 +771,7 @@ class _Marcher:
                 rest,
                 f"wheel {contact.wheel}'s normal force on {contact.face} falls to 0 N",
             )
-            return self._release(s, q, cset, rest, contact)
+            return self._release(s, q, rest, contact)
         if kind == "stop-release":
             rest = ContactSet(cset.contacts, False)
             self._event(
@@ -816,7 +783,7 @@ class _Marcher:
                 rest,
                 "the stop's moment would pull: the pin leaves its stop",
             )
-            return self._release(s, q, cset, rest, None)
+            return self._release(s, q, rest, None)
         raise AssertionError(kind)
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
@@ -917,7 +884,7 @@ class _Marcher:
             return -1e9 + float(forces.margin_N), "slips"
         return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), ""
 
-    def _release(self, s, q, before: ContactSet, rest: ContactSet, lost: Contact | None):
+    def _release(self, s, q, rest: ContactSet, lost: Contact | None):
         """After a lift-off (``lost``) or a stop release (``lost`` None): the lost constraint
         carried zero, so the remaining ones balance the loads. With two left the linkage hangs
         on them (the march goes on with their equilibrium condition) when that motion moves
@@ -958,16 +925,6 @@ class _Marcher:
                 "not follow; see legforce wmr simulate)",
             )
         )
-
-
-def _adjacent(a: Face, b: Face) -> bool:
-    """Whether faces ``a`` and ``b`` meet at a smooth join (riser k - nosing k - tread k+1)."""
-    pairs = {("riser", "nosing", 0), ("nosing", "tread", 1)}
-    for x, y in ((a, b), (b, a)):
-        for kind1, kind2, shift in pairs:
-            if x.kind == kind1 and y.kind == kind2 and y.index == x.index + shift:
-                return True
-    return False
 
 
 def _add(cset: ContactSet, contact: Contact) -> ContactSet:

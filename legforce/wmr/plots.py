@@ -11,6 +11,7 @@ from legforce.io import save_figure_atomic
 from legforce.wmr.design import WmrDesign
 
 __all__ = [
+    "LINK_SEGMENTS",
     "forces_figure",
     "pareto_figure",
     "plot_forces",
@@ -102,6 +103,23 @@ def pareto_figure(objectives: np.ndarray, compromise: np.ndarray | None, title: 
     return fig
 
 
+#: the segments that draw the linkage: link 1 (A, B, P, Q), link 2 (Q, C, R), link 3 (R, S) and
+#: the body (S, P, G)
+LINK_SEGMENTS = (
+    ("A", "B"),
+    ("B", "P"),
+    ("P", "A"),
+    ("P", "Q"),
+    ("Q", "C"),
+    ("Q", "R"),
+    ("C", "R"),
+    ("R", "S"),
+    ("S", "P"),
+    ("S", "G"),
+    ("G", "P"),
+)
+
+
 def plot_pose_strip(design: WmrDesign, profile, poses, path: str | Path) -> None:
     """A strip of poses over the climb (``(label, WmrPose)`` pairs, e.g.
     :func:`legforce.wmr.climb.climb_poses`) on the stair."""
@@ -126,19 +144,7 @@ def pose_strip_figure(design: WmrDesign, profile, poses):
         else:
             label = None
         colour = seen[name]
-        for a, b in (
-            ("A", "B"),
-            ("B", "P"),
-            ("P", "A"),
-            ("P", "Q"),
-            ("Q", "C"),
-            ("Q", "R"),
-            ("C", "R"),
-            ("R", "S"),
-            ("S", "P"),
-            ("S", "G"),
-            ("G", "P"),
-        ):
+        for a, b in LINK_SEGMENTS:
             pa, pb = getattr(pose, a), getattr(pose, b)
             ax.plot([pa[0], pb[0]], [pa[1], pb[1]], color=colour, lw=1, alpha=0.8, label=label)
             label = None

@@ -15,6 +15,7 @@ import numpy as np
 from legforce.io import OutputError, save_figure_atomic, to_json, write_atomic
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
+from legforce.wmr.plots import LINK_SEGMENTS
 from legforce.wmr.simulate import WHEELS, SimulationResult, import_mujoco
 
 __all__ = ["SIMULATE_FILES", "report", "write_outputs"]
@@ -130,21 +131,6 @@ def _contacts_figure(result: SimulationResult, comparison: dict[str, object]):
     return fig
 
 
-_SEGMENTS = (
-    ("A", "B"),
-    ("B", "P"),
-    ("P", "A"),
-    ("P", "Q"),
-    ("Q", "C"),
-    ("Q", "R"),
-    ("C", "R"),
-    ("R", "S"),
-    ("S", "P"),
-    ("S", "G"),
-    ("G", "P"),
-)
-
-
 def _draw_stair(ax, profile: StairProfile, x_from: float, x_to: float) -> None:
     s = np.linspace(x_from, x_to, 800)
     ax.plot(s, [profile.surface_height(v) for v in s], color="0.3", lw=1.5, label="stair")
@@ -152,7 +138,7 @@ def _draw_stair(ax, profile: StairProfile, x_from: float, x_to: float) -> None:
 
 def _draw_pose(ax, plt, sample, radius: float, colour, label=None) -> None:
     pts = sample.points
-    for a, b in _SEGMENTS:
+    for a, b in LINK_SEGMENTS:
         ax.plot([pts[a][0], pts[b][0]], [pts[a][1], pts[b][1]], color=colour, lw=1, label=label)
         label = None
     for axle in ("A", "B", "C"):
