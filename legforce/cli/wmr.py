@@ -108,7 +108,7 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
     return 0
 
 
-def _wmr_inputs(args: argparse.Namespace):
+def _wmr_inputs(args: argparse.Namespace, apply_steps: bool = True):
     """The design, the stair profile and the friction coefficient of the wheels on the stair:
     ``--mu``, else the stair file's ``mu`` (the surface's; the design's own ``mu`` is its
     nominal value for the state tables of ``wmr forces``)."""
@@ -126,7 +126,7 @@ def _wmr_inputs(args: argparse.Namespace):
             f"--stair {args.stair}: terrain {surface.name} is not a stair (kind: stairs)"
         )
     steps = getattr(args, "steps", None)
-    if steps is not None and getattr(args, "func", None) is not _cmd_wmr_simulate:
+    if steps is not None and apply_steps:
         profile = replace(profile, steps=steps)
     mu = args.mu if getattr(args, "mu", None) is not None else float(surface.friction.default)
     return design, profile, mu
@@ -460,7 +460,7 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
     from legforce.wmr.sim_outputs import SIMULATE_FILES, write_outputs
 
     guard_folder(args.output, SIMULATE_FILES, args.robot, args.stair)
-    design, profile, mu = _wmr_inputs(args)
+    design, profile, mu = _wmr_inputs(args, apply_steps=False)  # --steps: the goal tread
     if args.steps is not None and args.steps > profile.steps:
         raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
     result = simulate(design, profile, steps=args.steps, mu=mu, duration_s=args.duration)

@@ -59,6 +59,7 @@ from legforce.wmr.contact_statics import (
 )
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.faces import Face, StairFaces
+from legforce.wmr.kinematics import check_stair
 from legforce.wmr.linkage import POINTS, Linkage
 
 __all__ = [
@@ -1004,9 +1005,5 @@ def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> 
         The robot cannot be placed before the stair (its linkage does not assemble, or the
         stair's riser is not higher than the wheel radius).
     """
-    if profile.riser_height_m <= design.R:
-        raise InputError(
-            f"stair riser {profile.riser_height_m:.4g} m is not higher than the wheel radius "
-            f"{design.R:.4g} m: the wheels cannot meet the riser face"
-        )
+    check_stair(design, profile)
     return _Marcher(design, profile, design.mu if mu is None else float(mu)).run()
