@@ -59,6 +59,7 @@ def main() -> None:
                 climbs=result.climbs,
                 poses=len(result.samples),
                 events=len(result.events),
+                redistributed_poses=sum(s.contact_set.law == "cone" for s in result.samples),
                 per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
             )
             cases[f"{name} 150/260 mm x {steps}, mu {mu}"] = figures
@@ -75,7 +76,7 @@ def main() -> None:
         print(
             f"{key}: {value['wall_median_ms']:.1f} ms wall (best {value['wall_best_ms']:.1f}), "
             f"{value['cpu_median_ms']:.1f} ms CPU, {value['poses']} poses, "
-            f"climbs {value['climbs']}"
+            f"{value['redistributed_poses']} redistributed, climbs {value['climbs']}"
         )
 
 

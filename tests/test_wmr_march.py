@@ -37,8 +37,19 @@ EQUILIBRIUM_REL = 1e-12
 GAP_TOL_M = 1e-9
 #: a force (or moment / L11) within this fraction of the half weight counts as zero
 FORCE_REL = 1e-9
+#: the cone law's margin agrees with an independent LP to this fraction of the half weight
+CONE_REL = 1e-7
 #: the failure kinds a climb may end with
-FAILURES = {"slip", "jam", "stuck", "falls"}
+FAILURES = {"slip", "jam", "stuck", "drop", "collision"}
+
+#: a case ending with this marker is marched with the seed's law only (no redistribution)
+SEED_LAW = "seed-law"
+
+
+def seed_law(case: tuple) -> tuple:
+    """``case`` marched with the seed's friction law everywhere."""
+    return (*case, SEED_LAW)
+
 
 #: (design, theta_max [deg], riser [m], tread [m], steps, nosing radius [m], mu): fast climbs that
 #: cover state 1 and its slip, the concave-corner set, nosing handovers, the stop engaging, the
@@ -82,6 +93,9 @@ RELEASE = ("stair_wmr_optimized", 36.183, 0.1281, 0.2845, 1, 0.0, 0.617,
             0.20281, 0.08846, 0.00232, 0.04786, 0.46346, 0.16117))
 # fmt: on
 CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
+#: the stop release and the drop after it, as the seed's law alone gives them (redistribution
+#: replaces both in these two climbs)
+CASES += [seed_law(LIFT_W2), seed_law(RELEASE)]
 
 
 @functools.cache
@@ -93,23 +107,31 @@ def shipped(name: str):
     return load_wmr(STATE_DRIVEN_WMR if name == "stair_wmr_optimized" else name)
 
 
+def _parts(case: tuple) -> tuple[tuple, tuple, bool]:
+    """(the seven scalars, the length overrides, whether the march may redistribute)."""
+    redistribute = case[-1] != SEED_LAW
+    core = case if redistribute else case[:-1]
+    return core[:7], (core[7] if len(core) > 7 else ()), redistribute
+
+
 @functools.cache
 def design_of(case: tuple):
-    name, theta_deg, *_, lengths = (*case, ()) if len(case) == 7 else case
+    (name, theta_deg, *_), lengths, _ = _parts(case)
     return shipped(name).replace(theta_max=np.radians(theta_deg), **dict(lengths))
 
 
 @functools.cache
 def climb_of(case: tuple):
-    _, _, riser, tread, steps, nosing, mu = case[:7]
+    (_, _, riser, tread, steps, nosing, mu), _, redistribute = _parts(case)
     design = design_of(case)
     profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
-    return march(design, profile, mu)
+    return march(design, profile, mu, redistribute)
 
 
 def case_id(case: tuple) -> str:
-    name, theta_deg, riser, tread, steps, nosing, mu = case[:7]
-    short = ("opt" if name.endswith("optimized") else "wmr") + ("-perturbed" if case[7:] else "")
+    (name, theta_deg, riser, tread, steps, nosing, mu), lengths, redistribute = _parts(case)
+    short = ("opt" if name.endswith("optimized") else "wmr") + ("-perturbed" if lengths else "")
+    short += "" if redistribute else "-seedlaw"
     return f"{short}-th{theta_deg:g}-h{riser:g}-t{tread:g}-n{steps}-r{nosing:g}-mu{mu:g}"
 
 
@@ -153,6 +175,27 @@ def wheel_gap(profile: StairProfile, R: float, axle: np.ndarray) -> float:
 
 
 # -- the equilibrium rebuilt with the general assembler --------------------------------------------
+def four_bodies(p: dict, contacts, loads, stop_couple: bool = False) -> PlanarSystem:
+    """Links 1-3 and the body with pins P, Q, R, S at the points ``p`` (pin P with an unknown
+    couple on link 1 when ``stop_couple``)."""
+    return PlanarSystem(
+        bodies=[
+            Body("link1", p["P"]),
+            Body("link2", p["C"]),
+            Body("link3", p["S"]),
+            Body("body", p["S"]),
+        ],
+        pins=[
+            Pin("P", "link1", "body", p["P"], torque=stop_couple),
+            Pin("Q", "link1", "link2", p["Q"]),
+            Pin("R", "link2", "link3", p["R"]),
+            Pin("S", "link3", "body", p["S"]),
+        ],
+        contacts=contacts,
+        loads=loads,
+    )
+
+
 def rebuilt_system(design, profile: StairProfile, sample) -> tuple[PlanarSystem, dict]:
     """The sample's four bodies as a :class:`PlanarSystem` with the reported forces as values."""
     p = dict(zip(POINTS, (tuple(map(float, row)) for row in sample.points), strict=True))
@@ -185,23 +228,63 @@ def rebuilt_system(design, profile: StairProfile, sample) -> tuple[PlanarSystem,
         Load("link1", p["P"], moment=M, name="stop"),
         Load("body", p["P"], moment=-M, name="stop"),
     ]
-    system = PlanarSystem(
-        bodies=[
-            Body("link1", p["P"]),
-            Body("link2", p["C"]),
-            Body("link3", p["S"]),
-            Body("body", p["S"]),
-        ],
-        pins=[
-            Pin("P", "link1", "body", p["P"]),
-            Pin("Q", "link1", "link2", p["Q"]),
-            Pin("R", "link2", "link3", p["R"]),
-            Pin("S", "link3", "body", p["S"]),
-        ],
-        contacts=contacts,
-        loads=loads,
+    return four_bodies(p, contacts, loads), values
+
+
+def independent_cone_margin(design, profile, mu: float, points: np.ndarray, cset) -> float:
+    """The cone law's ``t*`` [N] rebuilt independently: the four bodies as a
+    :class:`PlanarSystem` with every friction unknown (the stop, when engaged, an unknown couple
+    of pin P on link 1), and ``max t`` over ``N >= t``, ``mu N - |F| >= t``, ``-M / L11 >= t``
+    by scipy's LP."""
+    from scipy.optimize import linprog
+
+    p = dict(zip(POINTS, (tuple(map(float, row)) for row in points), strict=True))
+    contacts = []
+    for i, contact in enumerate(cset.contacts):
+        axle = points[AXLE_ROW[contact.wheel]]
+        n = face_normal(profile, contact.face, axle)
+        body = "link2" if contact.wheel == 3 else "link1"
+        contacts.append(Contact(f"c{i}", body, tuple(axle - design.R * n), tuple(n)))
+    g = design.g
+    loads = [
+        Load.weight("link1", p["A"], design.M_W1, g),
+        Load.weight("link1", p["B"], design.M_W1, g),
+        Load.weight("link2", p["C"], design.M_W2, g),
+        Load.weight("body", p["G"], design.M_b / 2, g),
+    ]
+    system = four_bodies(p, contacts, loads, stop_couple=cset.stop)
+    A, b, unknowns, _ = system.assemble()
+    col = {u: j for j, u in enumerate(unknowns)}
+    n_var = len(unknowns) + 1
+    rows = []
+    for i in range(len(cset.contacts)):
+        for f_sign in (None, 1.0, -1.0):
+            row = np.zeros(n_var)
+            row[-1] = 1.0
+            if f_sign is None:
+                row[col[f"N_c{i}"]] = -1.0
+            else:
+                row[col[f"N_c{i}"]] = -mu
+                row[col[f"F_c{i}"]] = f_sign
+            rows.append(row)
+    if cset.stop:
+        row = np.zeros(n_var)
+        row[-1] = 1.0
+        row[col["P.M"]] = 1.0 / design.L[11]
+        rows.append(row)
+    cost = np.zeros(n_var)
+    cost[-1] = -1.0
+    bound = 10 * design.half_weight
+    result = linprog(
+        cost,
+        A_ub=np.array(rows),
+        b_ub=np.zeros(len(rows)),
+        A_eq=np.hstack([A, np.zeros((len(b), 1))]),
+        b_eq=b,
+        bounds=[(None, None)] * (n_var - 1) + [(-bound, bound)],
     )
-    return system, values
+    assert result.status == 0, result.message
+    return float(result.x[-1])
 
 
 def equilibrium_error(design, profile, sample) -> float:
@@ -238,11 +321,22 @@ def test_a_normal_barely_opposing_the_motion_makes_a_climber():
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_friction_follows_the_driven_wheel_law(case):
     """The documented law: the contact whose normal opposes the motion most (n_x < 0) has the
-    free friction; every other one pushes at ``thrust mu N``; with no such contact no friction."""
+    free friction; every other one pushes at ``thrust mu N``; with no such contact no friction.
+    A redistributed set (the cone law) has every friction inside its cone, and its reported
+    margin ``t*`` is the smallest of the normal forces, the cone margins ``mu N - |F|`` and the
+    stop's ``-M / L11``."""
     climb = climb_of(case)
     hw = climb.design.half_weight
     for sample in climb.samples:
         f = sample.forces
+        if sample.contact_set.law == "cone":
+            assert f.law == "cone"
+            margins = [*f.normal_N, *(climb.mu * f.normal_N - np.abs(f.friction_N))]
+            if sample.contact_set.stop:
+                margins.append(-f.stop_moment_Nm / climb.design.L[11])
+            assert f.cone_margin_N == pytest.approx(min(margins), abs=FORCE_REL * hw)
+            assert f.cone_margin_N >= -FORCE_REL * hw
+            continue
         normals = np.array(
             [
                 face_normal(climb.profile, c.face, sample.points[AXLE_ROW[c.wheel]])
@@ -322,7 +416,7 @@ def test_the_stop_never_pulls_and_the_pin_stays_in_range(case):
 
 
 def test_the_stop_release_keeps_the_moment_zero_scaled_by_the_wheelbase():
-    climb = climb_of(RELEASE)
+    climb = climb_of(seed_law(RELEASE))
     (release,) = [e for e in climb.events if e.kind == "stop-release"]
     sample = _sample_before(climb, release)
     zero = FORCE_REL * climb.design.half_weight * climb.design.L[11]
@@ -373,6 +467,7 @@ def test_the_cases_cover_the_interesting_transitions():
     support the march cannot follow (a drop)."""
     kinds = {e.kind for case in CASES for e in climb_of(case).events}
     assert {"contact", "handover", "stop-engage", "stop-release", "slip", "jam", "drop"} <= kinds
+    assert "redistribute" in kinds
     assert climb_of(CLIMBER).climbs
     labels = {s.label for case in CASES for s in climb_of(case).samples}
     assert {"0", "1", "3-2"} <= labels
@@ -460,6 +555,8 @@ def _event_function(climb, kind, event, q, cset) -> float:
         return face_extent(profile, old.face, pts[AXLE_ROW[event.wheel]])
     if kind == "stop-engage":
         return design.theta_max - (q[2] - q[5])
+    if cset.law == "cone":  # every force condition is the redistributed set's margin
+        return independent_cone_margin(design, profile, climb.mu, pts, cset)
     normals = np.array(
         [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
     )
@@ -533,6 +630,9 @@ def test_events_agree_with_a_fine_scan(case):
         zero = {"slip": FORCE_REL * hw, "lift-off": FORCE_REL * hw}.get(event.kind, 1e-9)
         if event.kind == "stop-release":  # the march's zero (see the xfail on its units)
             zero = FORCE_REL * hw
+        if cset.law == "cone":  # the LP's optimum holds to its own tolerance
+            zero = CONE_REL * hw
+        zero *= 2  # the scan's poses are solved again: the march's threshold, with room
         born = any(abs(event.progress_m - p) <= 1e-12 for p in entered)
         if born and values[0.0] < -zero:
             assert event.failure, event  # only a failure may fire on entering a set
@@ -792,3 +892,57 @@ def measured_figures() -> dict[str, float]:
 if __name__ == "__main__":
     for key, value in measured_figures().items():
         print(f"{key}: {value:.3g}")
+
+
+# -- the cone law (redistributed wheel torques) -------------------------------------------------
+@pytest.mark.parametrize("case", CASES, ids=case_id)
+def test_redistributed_margins_equal_an_independent_programme(case):
+    """Wherever the march redistributes the wheel torques, its margin ``t*`` is the optimum of
+    the same programme built independently on the general assembler; and the march takes the
+    cone law only where the seed's law fails (a support or the stop would pull, or the linkage
+    could not hang), never for the seed's own failure, the climbing wheel's slip."""
+    climb = climb_of(case)
+    hw = climb.design.half_weight
+    cone = [s for s in climb.samples if s.contact_set.law == "cone"]
+    for sample in cone[:: max(1, len(cone) // 8)]:
+        expected = independent_cone_margin(
+            climb.design, climb.profile, climb.mu, sample.points, sample.contact_set
+        )
+        assert sample.forces.cone_margin_N == pytest.approx(expected, abs=CONE_REL * hw)
+    for event in climb.events:
+        if event.kind == "redistribute":
+            assert "slip" not in event.detail
+
+
+def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
+    """The shipped design on a 3-step 150/260 mm flight: with the seed's law alone wheel 2
+    lifts off the first nosing while wheel 1 climbs the second riser, and the linkage cannot
+    hang on the other two (a drop); with the wheel torques redistributed at that same pose it
+    climbs onto the landing. The law is chosen at each change of the contact set: each stretch
+    of redistributed poses begins where the seed's law fails."""
+    design = load_wmr("stair_wmr_optimized")
+    profile = StairProfile(0.15, 0.26, 3, 0.8, 0.005)
+    seed_only = march(design, profile, 0.6, redistribute=False)
+    assert seed_only.failure is not None and seed_only.failure.kind == "drop"
+    full = march(design, profile, 0.6)
+    assert full.climbs
+    (first,) = [e for e in full.events if e.kind == "redistribute"][:1]
+    assert first.progress_m == pytest.approx(seed_only.failure.progress_m, abs=1e-9)
+    hw = design.half_weight
+    starts = [
+        s
+        for previous, s in zip(full.samples, full.samples[1:], strict=False)
+        if s.contact_set.law == "cone" and previous.contact_set != s.contact_set
+    ]
+    assert starts
+    for sample in starts:
+        pts, cset = sample.points, sample.contact_set
+        normals = np.array(
+            [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
+        )
+        wheels = tuple(c.wheel for c in cset.contacts)
+        seed = solve_contact_forces(design, pts, wheels, normals, cset.stop, 0.6)
+        margins = [*seed.normal_N, seed.margin_N]
+        if cset.stop:
+            margins.append(-seed.stop_moment_Nm / design.L[11])
+        assert min(margins) <= 2 * FORCE_REL * hw  # the seed's law fails here

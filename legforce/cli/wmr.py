@@ -162,6 +162,13 @@ def _climb_lines(result) -> list[str]:
             f"  {event.progress_m:>12.6f}  {event.kind:<12} "
             f"{_label_after(result, event):<5} {event.after}"
         )
+    redistributed = [s for s in result.samples if s.contact_set.law == "cone"]
+    if redistributed:
+        lines.append(
+            f"  {len(redistributed)} of {len(result.samples)} poses with the wheel torques "
+            "redistributed inside the friction cones (the seed's law would make a support or "
+            "the stop pull there; --seed-law keeps it)"
+        )
     for name, value in objectives(result).items():
         labels, wheel = OBJECTIVE_STATES[name]
         text = f"{value:.3f} N" if np.isfinite(value) else "state not reached"
@@ -184,7 +191,7 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
 
     guard_output(args.output, args.robot, args.stair)
     design, profile, mu = _wmr_inputs(args)
-    result = climb(design, profile, mu)
+    result = climb(design, profile, mu, redistribute=not args.seed_law)
     if args.json or args.output:
         emit(to_json(climb_to_dict(result)), args.output)
     else:
@@ -570,6 +577,13 @@ def add_parsers(sub) -> None:
                 "--steps",
                 type=bounded_int(1, 50),
                 help="number of steps of the flight (default: the stair file's)",
+            )
+        if name == "climb":
+            p.add_argument(
+                "--seed-law",
+                action="store_true",
+                help="keep the seed's friction law everywhere (no redistribution of the wheel "
+                "torques where it would make a support or the stop pull)",
             )
         add_json_output(p)
         p.set_defaults(func=func)

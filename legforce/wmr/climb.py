@@ -60,9 +60,11 @@ ROBUST_NOSING_M = 0.005
 ROBUST_START_M = 0.8
 
 
-def climb(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> Climb:
+def climb(
+    design: WmrDesign, profile: StairProfile, mu: float | None = None, redistribute: bool = True
+) -> Climb:
     """The quasi-static climb of ``design`` over ``profile`` (see :func:`legforce.wmr.march`)."""
-    return march(design, profile, mu)
+    return march(design, profile, mu, redistribute)
 
 
 def objectives(result: Climb) -> dict[str, float]:
@@ -105,6 +107,8 @@ def robust_cases(
 # -- reports ------------------------------------------------------------------------------------
 def _law(sample, i: int) -> str:
     forces = sample.forces
+    if forces.law == "cone":
+        return "redistributed inside the friction cone (|F| <= mu N; largest smallest margin)"
     if forces.climber is None:
         return "rolling (F = 0: nothing resists)"
     if i == forces.climber:
@@ -138,7 +142,10 @@ def _sample_dict(sample) -> dict[str, object]:
         "stop_moment_Nm": sample.forces.stop_moment_Nm,
         "climbing_wheel": None if climber is None else climber.wheel,
         "margin_N": None if climber is None else sample.forces.margin_N,
-        "thrust": sample.forces.thrust,
+        "friction_law": sample.forces.law,
+        # the seed law's thrust fraction; None where the wheel torques are redistributed
+        "thrust": None if sample.forces.law == "cone" else sample.forces.thrust,
+        "cone_margin_N": (sample.forces.cone_margin_N if sample.forces.law == "cone" else None),
         "x_C_m": float(q[0]),
         "y_C_m": float(q[1]),
         "theta1_rad": float(q[2]),

@@ -23,6 +23,10 @@ squares (one equation, the whole robot's horizontal balance, is then 0 = 0). The
 stop of the limited pin P, when engaged, puts an unknown moment ``M`` on link 1 and ``-M`` on the
 body; it can only push link 1 back from the limit, ``M <= 0`` (clockwise).
 
+Beside the seed's law, :func:`solve_cone_forces` finds the distribution of the wheel torques
+inside the friction cones with the largest smallest margin (a linear programme) [I]; the march
+uses it where the seed's law would make a support or the stop pull (:mod:`legforce.wmr.march`).
+
 Assembled directly as a dense 12-column system for speed; the tests check it against
 :class:`legforce.planar.PlanarSystem` (the general assembler) to 1e-12.
 """
@@ -40,6 +44,7 @@ __all__ = [
     "ContactForces",
     "climbing_contact",
     "equilibrium_defect",
+    "solve_cone_forces",
     "solve_contact_forces",
     "solve_linear",
 ]
@@ -99,6 +104,12 @@ class ContactForces:
     pins_N: np.ndarray
     residual_N: float
     thrust: float = 1.0
+    #: ``"seed"`` (the seed's law, above) or ``"cone"`` (:func:`solve_cone_forces`)
+    law: str = "seed"
+    #: with the cone law: the distribution's smallest margin [N] and what limits it,
+    #: ``("normal" | "friction", contact index)`` or ``("stop", None)``
+    cone_margin_N: float = float("nan")
+    binding: tuple[str, int | None] | None = None
 
     @property
     def overdriven(self) -> bool:
@@ -153,6 +164,8 @@ class _Assembly:
         axles = (None, A, B, C)
         R = design.R
         self.friction_column = 8 + k
+        #: (12, k) the rows of a unit friction along each contact's tangent
+        self.tangents = np.zeros((12, k))
         for j, (wheel, n) in enumerate(zip(wheels, normals.tolist(), strict=True)):
             body = _WHEEL_BODY[wheel]
             row = 3 * body
@@ -162,9 +175,10 @@ class _Assembly:
             base[row, 8 + j] = nx
             base[row + 1, 8 + j] = ny
             base[row + 2, 8 + j] = rx * ny - ry * nx
+            tx, ty = ny, -nx
+            self.tangents[row : row + 3, j] = tx, ty, rx * ty - ry * tx
             if self.rolling:
                 continue
-            tx, ty = ny, -nx
             if j == self.climber:
                 column = self.friction_column
                 base[row, column], base[row + 1, column] = tx, ty
@@ -396,4 +410,102 @@ def solve_contact_forces(
         pins_N=solution[:8].reshape(4, 2).copy(),
         residual_N=residual,
         thrust=float(thrust),
+    )
+
+
+def solve_cone_forces(
+    design: WmrDesign,
+    points: np.ndarray,
+    wheels: tuple[int, ...],
+    normals: np.ndarray,
+    stop: bool,
+    mu: float,
+) -> ContactForces:
+    """Equilibrium with the wheel torques redistributed inside the friction cones [I].
+
+    Every wheel of seed 000's robot has its own motor (the seed's fabrication notes), so the
+    frictions need not follow the seed's law (rear wheels at ``mu N``): any ``F_j`` with
+    ``|F_j| <= mu N_j`` can be commanded. This solves the linear programme
+
+        maximise ``t``  subject to  equilibrium (the 12 rows of the four bodies),
+        ``N_j >= t``, ``mu N_j - |F_j| >= t`` and, with the stop engaged, ``-M / L11 >= t``,
+
+    whose optimum ``t*`` [N] (:attr:`ContactForces.cone_margin_N`) is the distance of the set
+    from losing a contact, slipping or pulling at the stop, over *all* distributions: the set
+    holds quasi-statically exactly when ``t* >= 0``. The distribution returned is the LP's (the
+    one with the largest smallest margin; not unique in general, so its individual forces are
+    a choice, not a prediction). :attr:`ContactForces.binding` names the constraint whose dual
+    is largest: what fails first when ``t*`` falls through zero. ``margin_N`` is the climbing
+    contact's ``mu N - F`` in that distribution. Raises ``numpy.linalg.LinAlgError`` when the
+    programme fails (no equilibrium at all).
+    """
+    from scipy.optimize import linprog
+
+    assembly = _Assembly(design, points, wheels, normals, stop, mu)
+    k = assembly.k
+    blocks = [assembly.base[:, :8], assembly.base[:, 8 : 8 + k], assembly.tangents]
+    if stop:
+        blocks.append(assembly.base[:, -1:])
+    equality = np.hstack(blocks)
+    n_var = equality.shape[1] + 1  # ... and t
+    i_t = n_var - 1
+    rows, kinds = [], []
+    for j in range(k):
+        for kind, f_sign in (("normal", 0.0), ("friction", 1.0), ("friction", -1.0)):
+            row = np.zeros(n_var)
+            row[i_t] = 1.0
+            if kind == "normal":
+                row[8 + j] = -1.0
+            else:
+                row[8 + j] = -mu
+                row[8 + k + j] = f_sign
+            rows.append(row)
+            kinds.append((kind, j))
+    if stop:
+        row = np.zeros(n_var)
+        row[i_t] = 1.0
+        row[i_t - 1] = 1.0 / design.L[11]
+        rows.append(row)
+        kinds.append(("stop", None))
+    scale = 10.0 * design.half_weight
+    cost = np.zeros(n_var)
+    cost[i_t] = -1.0
+    result = linprog(
+        cost,
+        A_ub=np.array(rows),
+        b_ub=np.zeros(len(rows)),
+        A_eq=np.hstack([equality, np.zeros((12, 1))]),
+        b_eq=assembly.rhs,
+        bounds=[(None, None)] * (n_var - 1) + [(-scale, scale)],
+        method="highs",
+    )
+    if result.status != 0:
+        raise np.linalg.LinAlgError(f"the cone programme fails: {result.message}")
+    x = result.x
+    # the LP holds equilibrium to its feasibility tolerance only: the least-norm correction
+    # restores it to rounding (moving the inequalities by as little)
+    correction, *_ = np.linalg.lstsq(equality, assembly.rhs - equality @ x[:-1], rcond=None)
+    x = np.append(x[:-1] + correction, x[-1])
+    duals = -np.asarray(result.ineqlin.marginals)
+    binding = kinds[int(np.argmax(duals))]
+    normal_of = x[8 : 8 + k].copy()
+    friction_of = x[8 + k : 8 + 2 * k].copy()
+    climber = assembly.climber
+    moment = float(x[i_t - 1]) if stop else 0.0
+    solution = x[:-1]
+    residual = float(np.max(np.abs(equality @ solution - assembly.rhs)))
+    return ContactForces(
+        normal_N=normal_of,
+        friction_N=friction_of,
+        climber=climber,
+        margin_N=float("nan")
+        if climber is None
+        else float(mu * normal_of[climber] - friction_of[climber]),
+        stop_moment_Nm=moment,
+        pins_N=x[:8].reshape(4, 2).copy(),
+        residual_N=residual,
+        thrust=float("nan"),
+        law="cone",
+        cone_margin_N=float(x[i_t]),
+        binding=binding,
     )

@@ -38,6 +38,14 @@ the linkage *hangs* on them: the march goes on with their equilibrium condition 
 third constraint, when that motion moves the lost constraint away. Otherwise the linkage would
 swing or fall, a dynamic event the march does not follow: the climb ends as a ``drop``
 failure. The seed's states 1-11 are labels of the sets found (:func:`state_label`).
+
+**Redistribution** [I]: where the seed's friction law would make a support or the stop of a new
+set pull, or would lift a wheel off with the linkage unable to hang (a drop), the set may go on
+with the wheel torques redistributed inside the friction cones (every wheel has its own motor):
+:func:`~legforce.wmr.contact_statics.solve_cone_forces`, whose margin ``t*`` is then the one
+force event (``cone``: the limiting constraint lifts off, releases or slips). The law is chosen
+again at each change of the contact set. The climbing wheel's slip, the seed's own failure, is
+never redistributed away. ``march(..., redistribute=False)`` keeps the seed's law everywhere.
 """
 
 from __future__ import annotations
@@ -54,6 +62,7 @@ from legforce.wmr.contact_statics import (
     ContactForces,
     climbing_contact,
     equilibrium_defect,
+    solve_cone_forces,
     solve_contact_forces,
     solve_linear,
 )
@@ -85,6 +94,9 @@ APPROACH_M = 0.01
 ACTIVE_GAP_M = 1e-9
 #: a normal force or stop moment within this fraction of the half weight counts as zero
 FORCE_ZERO_REL = 1e-9
+#: a set whose climbing wheel's axle moves slower than this along its face per unit of the
+#: march's arclength cannot drive the robot forward (a wheel held in a concave corner) [-]
+DRIVE_MIN = 1e-6
 #: at most this many events per step of the stair (a guard against cycling)
 MAX_EVENTS_PER_STEP = 80
 
@@ -115,10 +127,13 @@ class Contact:
 
 @dataclass(frozen=True)
 class ContactSet:
-    """Active constraints: the contacts (sorted) and whether the pin stop is engaged."""
+    """Active constraints: the contacts (sorted), whether the pin stop is engaged, and the
+    friction law of its forces: ``"seed"`` (:func:`solve_contact_forces`) or ``"cone"`` (the
+    wheel torques redistributed inside the friction cones, :func:`solve_cone_forces`)."""
 
     contacts: tuple[Contact, ...]
     stop: bool
+    law: str = "seed"
 
     @property
     def size(self) -> int:
@@ -126,7 +141,11 @@ class ContactSet:
 
     def __str__(self) -> str:
         parts = [str(c) for c in self.contacts] + (["stop"] if self.stop else [])
+        parts += ["redistributed"] if self.law == "cone" else []
         return "{" + ", ".join(parts) + "}"
+
+    def with_law(self, law: str) -> ContactSet:
+        return ContactSet(self.contacts, self.stop, law)
 
 
 @dataclass(frozen=True)
@@ -174,7 +193,8 @@ class ClimbEvent:
     """A change of the contact set, or the failure that ends the climb.
 
     ``kind``: ``contact`` (a wheel meets a face), ``handover`` (a contact moves onto the next
-    feature), ``lift-off``, ``stop-engage``, ``stop-release``, or a failure: ``slip``, ``jam``,
+    feature), ``lift-off``, ``stop-engage``, ``stop-release``, ``redistribute`` (the wheel
+    torques redistributed inside the friction cones), or a failure: ``slip``, ``jam``,
     ``stuck``, ``drop`` (the linkage would swing or fall), ``collision``.
     """
 
@@ -210,6 +230,7 @@ class Climb:
             s.forces.margin_N
             for s in self.samples
             if np.isfinite(s.forces.margin_N)
+            and s.forces.law == "seed"  # a redistributed margin is a choice, not the seed's
             and (labels is None or s.label.split(" ")[0] in labels)
         ]
         return float(min(values)) if values else float("inf")
@@ -282,8 +303,12 @@ def state_label(contact_set: ContactSet) -> str:
 class _Marcher:
     """State of one march (see the module notes)."""
 
-    def __init__(self, design: WmrDesign, profile: StairProfile, mu: float) -> None:
+    def __init__(
+        self, design: WmrDesign, profile: StairProfile, mu: float, redistribute: bool = True
+    ) -> None:
         self.design, self.profile, self.mu = design, profile, mu
+        #: whether the cone law may take over where the seed's law fails (module notes)
+        self.redistribute = redistribute
         self.linkage = Linkage(design)
         self.faces = StairFaces(profile, design.R)
         self.force_zero = FORCE_ZERO_REL * design.half_weight
@@ -423,9 +448,32 @@ class _Marcher:
             [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
         ).reshape(-1, 2)
         wheels = tuple(c.wheel for c in cset.contacts)
+        if cset.law == "cone":
+            return solve_cone_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
+
         return solve_contact_forces(
             self.design, pts, wheels, normals, cset.stop, self.mu, self.thrust_hint
         )
+
+    def _seed_holds(self, forces: ContactForces, stop: bool) -> bool:
+        """The seed's law gives admissible forces: no support or stop pulls, no slip, and no
+        force of a thousand half weights (near a pole of its equilibrium)."""
+        return not (
+            np.any(np.abs(forces.normal_N) > 1e3 * self.design.half_weight)
+            or np.any(forces.normal_N < -self.force_zero)
+            or (stop and forces.stop_moment_Nm > self.moment_zero)
+            or (forces.climber is not None and forces.margin_N < -self.force_zero)
+        )
+
+    def _cone_holds(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray) -> float:
+        """The cone law's margin ``t*`` [N] of ``cset`` at ``q`` (``-inf`` when it fails, or
+        when the march keeps to the seed's law)."""
+        if cset.size != 3 or not self.redistribute:
+            return -np.inf
+        try:
+            return self._forces(q, cset.with_law("cone"), pts).cone_margin_N
+        except np.linalg.LinAlgError:
+            return -np.inf
 
     def _sample(self, s: float, q: np.ndarray, cset: ContactSet) -> ClimbSample:
         pts = self.linkage.points(q)
@@ -459,18 +507,24 @@ class _Marcher:
                     ("reverse", self._drive(sample.points, jac, sample.contact_set, local), None)
                 )
         cset, pts, f = sample.contact_set, sample.points, sample.forces
+        cone = f.law == "cone"
         for i, contact in enumerate(cset.contacts):
             axle = pts[_AXLE[contact.wheel]]
             out.append(("handover", self.faces.extent(contact.face, axle), contact))
-            out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
+            if not cone:
+                out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
+        if cone:  # one event for every force condition: the best distribution's margin
+            # (fired at t* < 0, not -force_zero: the programme's polish moves the forces by
+            # ~1e-11 N, so a pose at the threshold keeps every normal force above -force_zero)
+            out.append(("cone", f.cone_margin_N, None))
         out.extend(self._contact_events(sample.gaps_m, cset))
         bc = pts[1] - pts[2]  # wheels 2 (on link 1) and 3 (on link 2) must not overlap
         out.append(("collision", float(np.hypot(bc[0], bc[1])) - 2 * self.design.R, None))
-        if cset.stop:
+        if cset.stop and not cone:
             out.append(("stop-release", -f.stop_moment_Nm + self.moment_zero, None))
-        else:
+        elif not cset.stop:
             out.append(("stop-engage", self.design.theta_max - sample.pin_angle, None))
-        if f.climber is not None:
+        if f.climber is not None and not cone:
             out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
         return out
 
@@ -692,7 +746,10 @@ class _Marcher:
     def _accept(self, sample: ClimbSample) -> None:
         self.climb.samples.append(sample)
         self.travel = sample.progress_m
-        self.thrust_hint = sample.forces.thrust if sample.forces.climber is not None else 1.0
+        forces = sample.forces
+        self.thrust_hint = (
+            forces.thrust if forces.climber is not None and forces.law == "seed" else 1.0
+        )
 
     def _failure(self, kind, s, wheel, face, cset, detail) -> ClimbEvent:
         """A failure event at the last accepted pose (``s``, the arclength, is not reported)."""
@@ -700,6 +757,14 @@ class _Marcher:
 
     # -- transitions ------------------------------------------------------------------------
     def _transition(self, s, q, cset, kind, what, sample):
+        if kind == "cone":
+            return self._cone_limit(s, q, cset, sample)
+        if kind == "slip" and sample.normal(what.wheel) <= 1e3 * self.force_zero:
+            kind = "lift-off"  # its forces vanish together: the wheel leaves the face
+        if kind in ("lift-off", "stop-release"):
+            redistributed = self._redistribute_instead(s, q, cset, kind, what, sample)
+            if redistributed is not None:
+                return redistributed, q
         if kind == "slip":
             contact = what
             raise MarchFailureError(
@@ -752,6 +817,10 @@ class _Marcher:
             new = ContactSet(
                 tuple(sorted(moved if c == contact else c for c in cset.contacts)), cset.stop
             )
+            if cset.law == "cone" and not self._seed_holds(
+                self._forces(q, new, sample.points), new.stop
+            ):
+                new = new.with_law("cone")  # the seed's law still fails: stay redistributed
             self._event("handover", s, contact.wheel, nxt, cset, new, f"{contact} -> {moved}")
             return new, q
         if kind == "contact":
@@ -761,19 +830,15 @@ class _Marcher:
             active = ContactSet(cset.contacts, True)
             return self._resolve(s, q, cset, active, "the pin reaches its stop", None)
         if kind == "lift-off":
-            contact = what
-            rest = ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
-            self._event(
-                "lift-off",
-                s,
-                contact.wheel,
-                contact.face,
-                cset,
-                rest,
-                f"wheel {contact.wheel}'s normal force on {contact.face} falls to 0 N",
-            )
-            return self._release(s, q, rest, contact)
+            return self._lose(s, q, cset, what, "")
         if kind == "stop-release":
+            return self._lose(s, q, cset, None, "")
+        raise AssertionError(kind)
+
+    def _lose(self, s, q, cset: ContactSet, contact: Contact | None, why: str):
+        """A lift-off of ``contact`` (or, ``None``, the stop's release; ``why`` qualifies the
+        reason): the event, then the linkage hangs on the rest or drops (:meth:`_release`)."""
+        if contact is None:
             rest = ContactSet(cset.contacts, False)
             self._event(
                 "stop-release",
@@ -782,10 +847,72 @@ class _Marcher:
                 None,
                 cset,
                 rest,
-                "the stop's moment would pull: the pin leaves its stop",
+                f"the stop's moment would pull{why}: the pin leaves its stop",
             )
             return self._release(s, q, rest, None)
-        raise AssertionError(kind)
+        rest = ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
+        self._event(
+            "lift-off",
+            s,
+            contact.wheel,
+            contact.face,
+            cset,
+            rest,
+            f"wheel {contact.wheel}'s normal force on {contact.face} falls to 0 N{why}",
+        )
+        return self._release(s, q, rest, contact)
+
+    def _redistribute_instead(self, s, q, cset, kind, what, sample) -> ContactSet | None:
+        """A seed-law lift-off or stop release after which the linkage could not hang (it
+        would drop): the set redistributed, when the cone law holds it, else ``None``."""
+        if kind == "lift-off":
+            rest = ContactSet(tuple(c for c in cset.contacts if c != what), cset.stop)
+        else:
+            rest = ContactSet(cset.contacts, False)
+        if self._hangs(q, rest, what if kind == "lift-off" else None):
+            return None
+        if self._cone_holds(q, cset, sample.points) <= self.force_zero:
+            return None
+        new = cset.with_law("cone")
+        lost = (
+            f"wheel {what.wheel} would lift off {what.face}"
+            if kind == "lift-off"
+            else ("the pin would leave its stop")
+        )
+        self._event(
+            "redistribute",
+            s,
+            what.wheel if kind == "lift-off" else None,
+            what.face if kind == "lift-off" else None,
+            cset,
+            new,
+            f"{lost} with the seed's law and the linkage could not hang on the rest: the wheel "
+            "torques are redistributed inside the friction cones",
+        )
+        return new
+
+    def _cone_limit(self, s, q, cset: ContactSet, sample: ClimbSample):
+        """The redistributed set's margin falls through zero: what limits it
+        (:attr:`ContactForces.binding`) lifts off (a support), releases (the stop) or slips."""
+        kind, j = sample.forces.binding
+        every = " for every distribution of the wheel torques"
+        if kind == "normal":
+            return self._lose(s, q, cset, cset.contacts[j], every)
+        if kind == "stop":
+            return self._lose(s, q, cset, None, every)
+        contact = cset.contacts[j]
+        raise MarchFailureError(
+            self._failure(
+                "slip",
+                s,
+                contact.wheel,
+                contact.face,
+                cset,
+                f"no distribution of the wheel torques inside the friction cones balances the "
+                f"loads: wheel {contact.wheel} on {contact.face} slips first (state "
+                f"{sample.label})",
+            )
+        )
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
         self.climb.events.append(
@@ -810,9 +937,10 @@ class _Marcher:
         """Choose the set that continues from the active constraints (module notes)."""
         pts = self.linkage.points(q)
         active = self._active(q, pts, active)
+        self.thrust_hint = 1.0  # a new set starts on the seed's full-thrust branch
         candidates, reasons = [], []
         for keep in _subsets(active, 3):
-            verdict, reason = self._admissible(q, pts, active, keep)
+            verdict, keep, reason = self._admissible(q, pts, active, keep)
             if verdict is not None:
                 candidates.append((verdict, keep))
             else:
@@ -851,25 +979,14 @@ class _Marcher:
         )
         return chosen, q
 
-    def _admissible(self, q, pts, active: ContactSet, keep: ContactSet) -> tuple[float | None, str]:
-        """(the smallest normal force [N] of ``keep`` when it may continue, else ``None``; why
-        not)."""
-        try:
-            forces = self._forces(q, keep, pts)
-        except np.linalg.LinAlgError:
-            return None, f"{keep} cannot carry the loads"
-        if not np.all(np.abs(forces.normal_N) < 1e6 * self.design.half_weight):
-            return None, f"{keep} cannot carry the loads (its equilibrium is singular here)"
-        if np.any(forces.normal_N < -self.force_zero):
-            worst = int(np.argmin(forces.normal_N))
-            return None, (
-                f"{keep}: {keep.contacts[worst]} would pull ({forces.normal_N[worst]:.3g} N)"
-            )
-        if keep.stop and forces.stop_moment_Nm > self.moment_zero:
-            return None, f"{keep}: the stop would pull ({forces.stop_moment_Nm:.3g} N m)"
+    def _admissible(self, q, pts, active: ContactSet, keep: ContactSet):
+        """``(score, set, why not)``: the score is the smallest normal force [N] of ``keep``
+        with the seed's law; where that law fails (a support or the stop would pull, or the
+        climber slips) the set may continue redistributed (the cone law, scored below every
+        seed-law set by its margin ``t*``); ``None`` when it cannot continue."""
         tangent = self._tangent(q, keep)
         if tangent is None:
-            return None, f"{keep} cannot move forward"
+            return None, keep, f"{keep} cannot move forward"
         jac = self.linkage.jacobian(q)
         for contact in set(active.contacts) - set(keep.contacts):
             axle = pts[_AXLE[contact.wheel]]
@@ -877,13 +994,40 @@ class _Marcher:
             if rate < -1e-9:
                 return (
                     None,
+                    keep,
                     f"{keep}: moving forward would push wheel {contact.wheel} into {contact.face}",
                 )
         if active.stop and not keep.stop and tangent[2] - tangent[5] > 1e-9:
-            return None, f"{keep}: moving forward would turn the pin past its stop"
+            return None, keep, f"{keep}: moving forward would turn the pin past its stop"
+        if self._drive(pts, jac, keep, tangent) < DRIVE_MIN:
+            return None, keep, f"{keep}: its climbing wheel cannot move along its face"
+        why = self._seed_refusal(q, pts, keep)
+        if not why:
+            forces = self._forces(q, keep, pts)
+            return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), keep, ""
+        if why.endswith(" slips"):  # the seed's failure; taken only when nothing else can go
+            return -1e9 + float(self._forces(q, keep, pts).margin_N), keep, why  # on
+        cone = self._cone_holds(q, keep, pts)
+        if cone > self.force_zero:
+            return -1e6 + cone, keep.with_law("cone"), ""
+        return None, keep, why + " (and no distribution of the wheel torques holds it)"
+
+    def _seed_refusal(self, q, pts, keep: ContactSet) -> str:
+        """Why the seed's law cannot carry ``keep`` here ('' when it can)."""
+        try:
+            forces = self._forces(q, keep, pts)
+        except np.linalg.LinAlgError:
+            return f"{keep} cannot carry the loads"
+        if not np.all(np.abs(forces.normal_N) < 1e6 * self.design.half_weight):
+            return f"{keep} cannot carry the loads (its equilibrium is singular here)"
+        if np.any(forces.normal_N < -self.force_zero):
+            worst = int(np.argmin(forces.normal_N))
+            return f"{keep}: {keep.contacts[worst]} would pull ({forces.normal_N[worst]:.3g} N)"
+        if keep.stop and forces.stop_moment_Nm > self.moment_zero:
+            return f"{keep}: the stop would pull ({forces.stop_moment_Nm:.3g} N m)"
         if forces.climber is not None and forces.margin_N < -self.force_zero:
-            return -1e9 + float(forces.margin_N), "slips"
-        return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), ""
+            return f"{keep}: wheel {keep.contacts[forces.climber].wheel} slips"
+        return ""
 
     def _release(self, s, q, rest: ContactSet, lost: Contact | None):
         """After a lift-off (``lost``) or a stop release (``lost`` None): the lost constraint
@@ -891,23 +1035,28 @@ class _Marcher:
         on them (the march goes on with their equilibrium condition) when that motion moves
         the lost constraint away (the wheel rises off its face, the pin turns off its stop);
         otherwise the climb ends (:meth:`_drop`)."""
+        if self._hangs(q, rest, lost):
+            return rest, q
+        return self._drop(s, q, rest)
+
+    def _hangs(self, q, rest: ContactSet, lost: Contact | None) -> bool:
+        """The linkage can hang on the two constraints ``rest`` (see :meth:`_release`)."""
         if rest.size != 2:
-            return self._drop(s, q, rest)
+            return False
         defect, _ = self._defect(q, rest, None, None)
         if abs(defect) > 1e-9:  # lost with a force on it (a set that broke at once): no
-            return self._drop(s, q, rest)  # no equilibrium on the two left
+            return False  # equilibrium on the two left
         tangent = self._tangent(q, rest)
-        if tangent is not None:
-            pts = self.linkage.points(q)
-            jac = self.linkage.jacobian(q)
-            if lost is not None:
-                axle = pts[_AXLE[lost.wheel]]
-                rate = self.faces.normal(lost.face, axle) @ jac[_AXLE[lost.wheel]] @ tangent
-            else:
-                rate = -(tangent[2] - tangent[5])
-            if rate > 0:
-                return rest, q
-        return self._drop(s, q, rest)
+        if tangent is None:
+            return False
+        pts = self.linkage.points(q)
+        jac = self.linkage.jacobian(q)
+        if lost is not None:
+            axle = pts[_AXLE[lost.wheel]]
+            rate = self.faces.normal(lost.face, axle) @ jac[_AXLE[lost.wheel]] @ tangent
+        else:
+            rate = -(tangent[2] - tangent[5])
+        return bool(rate > 0)
 
     def _drop(self, s, q, rest: ContactSet):
         """The remaining constraints cannot hold the robot in equilibrium while it moves on (a
@@ -982,7 +1131,12 @@ def _event_step(event: ClimbEvent) -> int | None:
     return step if step >= 0 else None
 
 
-def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> Climb:
+def march(
+    design: WmrDesign,
+    profile: StairProfile,
+    mu: float | None = None,
+    redistribute: bool = True,
+) -> Climb:
     """The quasi-static climb of ``design`` over ``profile`` (module notes).
 
     Parameters
@@ -993,6 +1147,10 @@ def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> 
         The stair (any number of steps; the climb ends with the three wheels on the landing).
     mu
         Friction coefficient of the wheels on the stair (default: the design's).
+    redistribute
+        Let the wheel torques be redistributed inside the friction cones where the seed's law
+        would make a support or the stop pull, or leave the linkage unable to hang (module
+        notes); ``False`` keeps the seed's law everywhere (such places then end the climb).
 
     Returns
     -------
@@ -1006,4 +1164,5 @@ def march(design: WmrDesign, profile: StairProfile, mu: float | None = None) -> 
         stair's riser is not higher than the wheel radius).
     """
     check_stair(design, profile)
-    return _Marcher(design, profile, design.mu if mu is None else float(mu)).run()
+    mu = design.mu if mu is None else float(mu)
+    return _Marcher(design, profile, mu, redistribute).run()

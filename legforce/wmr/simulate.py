@@ -560,7 +560,8 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
     where the march fails (what follows has no quasi-static counterpart); and where the march's
     friction laws do not hold in the simulation: a wheel the march drives at its Coulomb limit
     (``thrust`` 1) not pushing at it, the climbing wheel spinning at its limit, or, with nothing
-    to climb in the march, a wheel pulling more than :data:`ROLLING_FRACTION` of ``mu N``."""
+    to climb in the march, a wheel pulling more than :data:`ROLLING_FRACTION` of ``mu N``; and
+    where the march redistributes the wheel torques (its distribution there is one of many)."""
     from legforce.wmr.march import march
 
     climb = march(design, profile, mu)
@@ -617,6 +618,8 @@ def _law_holds(ref, contact, reading: ContactReading, mu: float) -> bool:
     """Whether the simulated contact obeys the march's friction law for it (see
     :func:`march_reference`)."""
     limit = mu * reading.normal_N
+    if ref.forces.law == "cone":  # redistributed: the march's distribution is a choice
+        return False
     if ref.climber is None:  # nothing resists in the march: the wheels roll free
         return abs(reading.friction_N) <= ROLLING_FRACTION * limit
     if contact == ref.climber:  # the climbing wheel must grip, not spin
