@@ -2,9 +2,10 @@
 
 Times :func:`legforce.wmr.march.march` (the whole climb: contact changes located, every pose's
 forces) of a design that climbs, on one step and on a 3-step flight of the 150/260 mm stair,
-and of the shipped designs, as the median and best of several runs, in wall time and in this
-process's CPU time, with the load average before and after (the machine may be shared). Also
-the number of poses and events per climb and the per-pose cost.
+and of the shipped designs (the shipped one also with the drive law), as the median and best
+of several runs, in wall time and in this process's CPU time, with the load average before
+and after (the machine may be shared). Also the number of poses and events per climb and the
+per-pose cost.
 
 Run: ``python bench/bench_wmr_climb.py [--rounds N]``; writes ``bench/results/wmr_climb.json``.
 """
@@ -63,6 +64,20 @@ def main() -> None:
                 per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
             )
             cases[f"{name} 150/260 mm x {steps}, mu {mu}"] = figures
+        if name == "stair_wmr_optimized" and mu == 0.6:  # the drive law, one step
+            profile = StairProfile(0.15, 0.26, 1, 0.8, 0.005)
+            result = march(design, profile, mu, law="drive")
+            figures = _time(
+                lambda d=design, p=profile, m=mu: march(d, p, m, law="drive"), args.rounds
+            )
+            figures.update(
+                climbs=result.climbs,
+                poses=len(result.samples),
+                events=len(result.events),
+                redistributed_poses=0,
+                per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
+            )
+            cases[f"{name} 150/260 mm x 1, mu {mu}, drive law"] = figures
     doc = {
         "cores": os.cpu_count(),
         "load_before": load_before,

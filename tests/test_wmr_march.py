@@ -46,9 +46,18 @@ FAILURES = {"slip", "jam", "stuck", "drop", "collision"}
 SEED_LAW = "seed-law"
 
 
+#: ... with the drive law (wheels at one speed, :mod:`legforce.wmr.drive_law`)
+DRIVE_LAW = "drive-law"
+
+
 def seed_law(case: tuple) -> tuple:
     """``case`` marched with the seed's friction law everywhere."""
     return (*case, SEED_LAW)
+
+
+def drive_law(case: tuple) -> tuple:
+    """``case`` marched with the drive law."""
+    return (*case, DRIVE_LAW)
 
 
 #: (design, theta_max [deg], riser [m], tread [m], steps, nosing radius [m], mu): fast climbs that
@@ -96,42 +105,59 @@ CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
 #: the stop release and the drop after it, as the seed's law alone gives them (redistribution
 #: replaces both in these two climbs)
 CASES += [seed_law(LIFT_W2), seed_law(RELEASE)]
+#: the drive law: the shipped design over a 150 / 260 mm step at mu 0.6 (roll changes and
+#: reversals; it climbs) and a flight (it drops at the second riser), the perturbed climber
+DRIVE_STEP = ("stair_wmr_shipped", 77.53, 0.15, 0.26, 1, 0.005, 0.6)
+CASES += [
+    drive_law(DRIVE_STEP),
+    drive_law(("stair_wmr_shipped", 77.53, 0.15, 0.26, 2, 0.005, 0.6)),
+    drive_law(CLIMBER),
+]
 
 
 @functools.cache
 def shipped(name: str):
-    """The design of a case: the baseline, or the previously shipped optimised design (a test
-    fixture, tests/data/stair_wmr_state_driven.yaml, whose states are known)."""
+    """The design of a case: the baseline, the previously shipped optimised design (a test
+    fixture, tests/data/stair_wmr_state_driven.yaml, whose states are known), or
+    (``stair_wmr_shipped``) robots/stair_wmr_optimized.yaml."""
     from helpers import STATE_DRIVEN_WMR
 
+    if name == "stair_wmr_shipped":
+        return load_wmr("stair_wmr_optimized")
     return load_wmr(STATE_DRIVEN_WMR if name == "stair_wmr_optimized" else name)
 
 
-def _parts(case: tuple) -> tuple[tuple, tuple, bool]:
-    """(the seven scalars, the length overrides, whether the march may redistribute)."""
-    redistribute = case[-1] != SEED_LAW
-    core = case if redistribute else case[:-1]
-    return core[:7], (core[7] if len(core) > 7 else ()), redistribute
+def _parts(case: tuple) -> tuple[tuple, tuple, bool, str]:
+    """(the seven scalars, the length overrides, whether the march may redistribute, the
+    friction law)."""
+    marker = case[-1] if case[-1] in (SEED_LAW, DRIVE_LAW) else None
+    core = case if marker is None else case[:-1]
+    law = "drive" if marker == DRIVE_LAW else "seed"
+    return core[:7], (core[7] if len(core) > 7 else ()), marker != SEED_LAW, law
 
 
 @functools.cache
 def design_of(case: tuple):
-    (name, theta_deg, *_), lengths, _ = _parts(case)
+    (name, theta_deg, *_), lengths, _, _ = _parts(case)
+    if name == "stair_wmr_shipped":  # as shipped (its theta_max too)
+        return shipped(name).replace(**dict(lengths))
     return shipped(name).replace(theta_max=np.radians(theta_deg), **dict(lengths))
 
 
 @functools.cache
 def climb_of(case: tuple):
-    (_, _, riser, tread, steps, nosing, mu), _, redistribute = _parts(case)
+    (_, _, riser, tread, steps, nosing, mu), _, redistribute, law = _parts(case)
     design = design_of(case)
     profile = StairProfile(riser, tread, steps, nosing_radius_m=nosing)
-    return march(design, profile, mu, redistribute)
+    return march(design, profile, mu, redistribute, law)
 
 
 def case_id(case: tuple) -> str:
-    (name, theta_deg, riser, tread, steps, nosing, mu), lengths, redistribute = _parts(case)
-    short = ("opt" if name.endswith("optimized") else "wmr") + ("-perturbed" if lengths else "")
+    (name, theta_deg, riser, tread, steps, nosing, mu), lengths, redistribute, law = _parts(case)
+    short = {"stair_wmr_optimized": "opt", "stair_wmr_shipped": "shipped"}.get(name, "wmr")
+    short += "-perturbed" if lengths else ""
     short += "" if redistribute else "-seedlaw"
+    short += "-drivelaw" if law == "drive" else ""
     return f"{short}-th{theta_deg:g}-h{riser:g}-t{tread:g}-n{steps}-r{nosing:g}-mu{mu:g}"
 
 
@@ -336,6 +362,24 @@ def test_friction_follows_the_driven_wheel_law(case):
                 margins.append(-f.stop_moment_Nm / climb.design.L[11])
             assert f.cone_margin_N == pytest.approx(min(margins), abs=FORCE_REL * hw)
             assert f.cone_margin_N >= -FORCE_REL * hw
+            continue
+        if f.law == "drive":  # the roller inside its cone, every other wheel sliding at mu N
+            r = f.climber
+            if np.max(np.abs(f.speeds - f.speeds[r])) < 1e-6:
+                continue  # every wheel moves with the roller (a pure translation, at the end
+                # of a nosing arc): the roll is shared and the law says nothing (drive_law)
+            assert sample.contact_set.contacts[r].wheel == sample.contact_set.roller
+            assert abs(f.friction_N[r]) <= climb.mu * f.normal_N[r] + 10 * FORCE_REL * hw
+            assert f.margin_N == pytest.approx(
+                climb.mu * f.normal_N[r] - abs(f.friction_N[r]), abs=FORCE_REL * hw
+            )
+            others = np.arange(len(f.normal_N)) != r
+            np.testing.assert_allclose(
+                np.abs(f.friction_N[others]),
+                climb.mu * np.abs(f.normal_N[others]),
+                rtol=0,
+                atol=FORCE_REL * hw,
+            )
             continue
         normals = np.array(
             [
@@ -557,6 +601,15 @@ def _event_function(climb, kind, event, q, cset) -> float:
         return design.theta_max - (q[2] - q[5])
     if cset.law == "cone":  # every force condition is the redistributed set's margin
         return independent_cone_margin(design, profile, climb.mu, pts, cset)
+    if cset.roller is not None:  # the drive law: the march's own forces (their equilibrium
+        # is checked independently in test_every_body_is_in_equilibrium)
+        marcher = march_module._Marcher(design, profile, climb.mu, law="drive")
+        forces = marcher._forces(q, cset, pts)
+        if kind == "slip":
+            return forces.margin_N
+        if kind == "lift-off":
+            (i,) = [j for j, c in enumerate(cset.contacts) if c.wheel == event.wheel]
+            return float(forces.normal_N[i])
     normals = np.array(
         [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
     )
@@ -946,3 +999,82 @@ def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
         if cset.stop:
             margins.append(-seed.stop_moment_Nm / design.L[11])
         assert min(margins) <= 2 * FORCE_REL * hw  # the seed's law fails here
+
+
+# -- the drive law (wheels at one speed) --------------------------------------------------------
+def _rim_travel(climb, sample, contact) -> float:
+    """How far wheel ``contact.wheel``'s rim must turn relative to its link to roll, from the
+    start of the set to ``sample`` [m]: the axle's travel along the face (for a tread or riser:
+    its coordinate along the tangent; for a nosing arc: the arc angle times the radius of the
+    axle's circle) plus R times the link's rotation. Independent of the march's Jacobians."""
+    axle = sample.points[AXLE_ROW[contact.wheel]]
+    link = sample.q[2] if contact.wheel in (1, 2) else sample.q[3]
+    face, profile = contact.face, climb.profile
+    if face.kind == "tread":
+        along = axle[0]
+    elif face.kind == "riser":
+        along = axle[1]
+    else:
+        r_n = profile.nosing_radius_m
+        centre = np.array(
+            [profile.riser_s(face.index) + r_n, (face.index + 1) * profile.riser_height_m - r_n]
+        )
+        d = axle - centre
+        # clockwise from the riser side (-x) over the top: 0 at the riser, pi/2 at the tread
+        along = np.arctan2(d[1], -d[0]) * np.hypot(*d)
+    return float(along + climb.design.R * link)
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if c[-1] == DRIVE_LAW], ids=case_id)
+def test_drive_law_slip_directions_follow_the_motion(case):
+    """Between two poses of one set, each sliding wheel's rim travel (an independent finite
+    difference of the poses) compared with the roller's: a wheel that travels less than the
+    roller is outrun by the common drive and pushes (F = +mu N), one that travels more is
+    dragged and brakes (F = -mu N)."""
+    climb = climb_of(case)
+    checked = 0
+    for a, b in zip(climb.samples, climb.samples[1:], strict=False):
+        if a.contact_set != b.contact_set or b.forces.law != "drive":
+            continue
+        if b.arclength_m - a.arclength_m < 1e-4:
+            continue
+        cset, r = b.contact_set, b.forces.climber
+        travel = {
+            j: _rim_travel(climb, b, c) - _rim_travel(climb, a, c)
+            for j, c in enumerate(cset.contacts)
+        }
+        for j in travel:
+            if j == r or abs(travel[j] - travel[r]) < 1e-3 * abs(travel[r]) + 1e-7:
+                continue  # the roller, or a wheel whose speed crosses the roller's here
+            if abs(b.forces.normal_N[j]) < 1e-6 * climb.design.half_weight:
+                continue  # a wheel lifting off: no friction to compare
+            expected = 1.0 if travel[j] < travel[r] else -1.0
+            assert np.sign(b.forces.friction_N[j]) == expected, (b.progress_m, j, travel)
+            checked += 1
+    assert checked >= 5
+
+
+def test_drive_law_is_the_seed_law_while_the_climber_rolls_fastest():
+    """State 1 of the shipped design: wheel 1 climbs the riser fastest and rolls, wheels 2 and
+    3 are outrun and push at mu N: the seed's law, to rounding."""
+    climb = climb_of(drive_law(DRIVE_STEP))
+    design, profile = climb.design, climb.profile
+    state1 = [s for s in climb.samples if s.label == "1" and s.forces.law == "drive"]
+    assert len(state1) >= 2
+    for sample in state1:
+        assert sample.contact_set.roller == 1
+        pts, cset = sample.points, sample.contact_set
+        normals = np.array(
+            [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
+        )
+        seed = solve_contact_forces(
+            design, pts, tuple(c.wheel for c in cset.contacts), normals, cset.stop, climb.mu
+        )
+        if seed.thrust < 1.0:
+            continue
+        np.testing.assert_allclose(
+            sample.forces.normal_N, seed.normal_N, atol=1e-9 * design.half_weight
+        )
+        np.testing.assert_allclose(
+            sample.forces.friction_N, seed.friction_N, atol=1e-9 * design.half_weight
+        )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 
@@ -181,3 +182,35 @@ def test_cli_without_mujoco_names_the_extra(tmp_path, capsys, monkeypatch):
     )
     assert code == 2
     assert 'pip install "legforce[sim]"' in err and err.count("\n") == 1
+
+
+@pytest.fixture(scope="module")
+def shipped_step_run(stair):
+    """The shipped design over one 150 / 260 mm step at mu 0.6 (MuJoCo climbs it in ~39 s)."""
+    design = load_wmr("stair_wmr_optimized")
+    one = dataclasses.replace(stair, steps=1)
+    return design, one, simulate(design.replace(mu=0.6), one, steps=1)
+
+
+def test_drive_law_march_matches_mujoco_over_the_whole_step(shipped_step_run):
+    """The issue's 5 %: MuJoCo's normal forces against the quasi-static march with the drive
+    law (the simulation's own friction: wheels at one speed) wherever the motion is slow and the
+    laws agree, over the whole step: state 1, wheel 1 over the nosing (where the seed's law is
+    60 % off), wheel 2 up the riser and over its nosing, wheel 3 likewise."""
+    from legforce.wmr.simulate import march_reference
+
+    design, one, result = shipped_step_run
+    assert result.climbs
+    drive = compare(result, march_reference(design, one, 0.6, law="drive"))
+    assert drive["compared"] >= 500
+    assert drive["worst_rel_error"] < 0.05, drive["wheels"]
+    faces = {
+        face
+        for sample in result.samples
+        for w in (1, 2, 3)
+        for face in sample.faces(w)
+        if "nosing" in face
+    }
+    assert faces  # the run does roll over the nosing
+    seed = compare(result, march_reference(design, one, 0.6))
+    assert seed["worst_rel_error"] > 0.2  # the seed's law: the rear thrust it assumes is wrong

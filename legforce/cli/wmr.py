@@ -191,7 +191,7 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
 
     guard_output(args.output, args.robot, args.stair)
     design, profile, mu = _wmr_inputs(args)
-    result = climb(design, profile, mu, redistribute=not args.seed_law)
+    result = climb(design, profile, mu, redistribute=not args.seed_law, law=args.friction_law)
     if args.json or args.output:
         emit(to_json(climb_to_dict(result)), args.output)
     else:
@@ -473,8 +473,14 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
     result = simulate(design, profile, steps=args.steps, mu=mu, duration_s=args.duration)
     comparison = compare(
         result,
-        march_reference(design, profile, mu),  # the same stair as the MJCF's
-        name="legforce.wmr.march (the quasi-static climb), same contact set, at the simulated x_G",
+        march_reference(design, profile, mu, law="drive"),  # the same stair as the MJCF's
+        name="legforce.wmr.march with the drive law (the quasi-static climb, wheels at one "
+        "speed), same contact set, at the simulated pose",
+    )
+    comparison["seed_law"] = compare(
+        result,
+        march_reference(design, profile, mu),
+        name="legforce.wmr.march with the seed's friction law, same contact set",
     )
     comparison["state1"] = compare(
         result,
@@ -493,11 +499,14 @@ def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
             f"{outcome['pin_deg']:.1f} deg (limit {np.degrees(design.theta_max):.1f})"
         )
     agreement = (
-        f"normal forces within {100 * worst:.1f} % of the quasi-static climb's "
-        f"({comparison['compared']} slow samples)"
+        f"normal forces within {100 * worst:.1f} % of the quasi-static climb's with the "
+        f"drive law ({comparison['compared']} slow samples)"
         if worst is not None
         else "no slow samples with a quasi-static counterpart to compare"
     )
+    seed = comparison["seed_law"]["worst_rel_error"]
+    if seed is not None:
+        agreement += f", {100 * seed:.1f} % with the seed's law"
     sys.stdout.write(
         f"design {design.name}, {result.steps} steps, mu {mu:g} (MuJoCo): {verdict}; "
         f"{agreement}; wrote {args.output}\n"
@@ -579,6 +588,13 @@ def add_parsers(sub) -> None:
                 help="number of steps of the flight (default: the stair file's)",
             )
         if name == "climb":
+            p.add_argument(
+                "--friction-law",
+                choices=("seed", "drive"),
+                default="seed",
+                help="seed: the paper's (rear wheels at mu N; the default); drive: wheels "
+                "turning at one speed, each one's friction opposing its slip, one rolling",
+            )
             p.add_argument(
                 "--seed-law",
                 action="store_true",

@@ -61,10 +61,14 @@ ROBUST_START_M = 0.8
 
 
 def climb(
-    design: WmrDesign, profile: StairProfile, mu: float | None = None, redistribute: bool = True
+    design: WmrDesign,
+    profile: StairProfile,
+    mu: float | None = None,
+    redistribute: bool = True,
+    law: str = "seed",
 ) -> Climb:
     """The quasi-static climb of ``design`` over ``profile`` (see :func:`legforce.wmr.march`)."""
-    return march(design, profile, mu, redistribute)
+    return march(design, profile, mu, redistribute, law)
 
 
 def objectives(result: Climb) -> dict[str, float]:
@@ -109,6 +113,12 @@ def _law(sample, i: int) -> str:
     forces = sample.forces
     if forces.law == "cone":
         return "redistributed inside the friction cone (|F| <= mu N; largest smallest margin)"
+    if forces.law == "drive":
+        if i == forces.climber:
+            return "rolling (F from equilibrium, margin mu N - |F|)"
+        if forces.friction_N[i] >= 0:
+            return "sliding, outrun by the drive (F = +mu N)"
+        return "sliding, dragged faster than the drive (F = -mu N)"
     if forces.climber is None:
         return "rolling (F = 0: nothing resists)"
     if i == forces.climber:
@@ -143,6 +153,8 @@ def _sample_dict(sample) -> dict[str, object]:
         "climbing_wheel": None if climber is None else climber.wheel,
         "margin_N": None if climber is None else sample.forces.margin_N,
         "friction_law": sample.forces.law,
+        # the drive law's rolling wheel (None with the seed's law)
+        "rolling_wheel": sample.contact_set.roller,
         # the seed law's thrust fraction; None where the wheel torques are redistributed
         "thrust": None if sample.forces.law == "cone" else sample.forces.thrust,
         "cone_margin_N": (sample.forces.cone_margin_N if sample.forces.law == "cone" else None),

@@ -104,12 +104,15 @@ class ContactForces:
     pins_N: np.ndarray
     residual_N: float
     thrust: float = 1.0
-    #: ``"seed"`` (the seed's law, above) or ``"cone"`` (:func:`solve_cone_forces`)
+    #: ``"seed"`` (the seed's law, above), ``"cone"`` (:func:`solve_cone_forces`) or
+    #: ``"drive"`` (:func:`legforce.wmr.drive_law.solve_drive_forces`)
     law: str = "seed"
     #: with the cone law: the distribution's smallest margin [N] and what limits it,
     #: ``("normal" | "friction", contact index)`` or ``("stop", None)``
     cone_margin_N: float = float("nan")
     binding: tuple[str, int | None] | None = None
+    #: with the drive law (:mod:`legforce.wmr.drive_law`): the contacts' rim speeds ``b_j``
+    speeds: np.ndarray | None = None
 
     @property
     def overdriven(self) -> bool:
@@ -142,13 +145,17 @@ class _Assembly:
     """The equilibrium rows of one contact set in one pose, with the rear wheels' thrust
     scalable: ``matrix(thrust)`` has the non-climbing contacts' columns ``n + thrust mu t``."""
 
-    def __init__(self, design, points, wheels, normals, stop, mu) -> None:
+    def __init__(self, design, points, wheels, normals, stop, mu, free=None) -> None:
         pts = points.tolist()
         A, B, C, P, Q, Rp, S, G = pts[:8]
         k = len(wheels)
         self.k, self.stop, self.mu = k, stop, mu
+        # the contact with the unknown friction: the climbing one, or ``free`` (the drive law's
+        # rolling wheel, :mod:`legforce.wmr.drive_law`)
         self.climber = climbing_contact(normals)
         self.rolling = self.climber is None
+        if free is not None and not self.rolling:
+            self.climber = free
         columns = 8 + k + (0 if self.rolling else 1) + (1 if stop else 0)
         self.columns = columns
         about = (P, C, S, S)
@@ -214,6 +221,12 @@ class _Assembly:
 
     def matrix(self, thrust: float) -> np.ndarray:
         return self.base + thrust * self.thrust
+
+    def signed_matrix(self, signs: np.ndarray) -> np.ndarray:
+        """The non-free contacts at ``F_j = signs[j] mu N_j`` (+1 push, -1 brake)."""
+        column = np.ones(self.columns)
+        column[8 : 8 + self.k] = signs
+        return self.base + self.thrust * column
 
     def solve(self, thrust: float) -> np.ndarray:
         mat = self.matrix(thrust)

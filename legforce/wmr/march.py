@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import itertools
 import logging
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -67,6 +67,7 @@ from legforce.wmr.contact_statics import (
     solve_linear,
 )
 from legforce.wmr.design import WmrDesign
+from legforce.wmr.drive_law import next_rollers, rim_speeds, slip_signs, solve_drive_forces
 from legforce.wmr.faces import Face, StairFaces
 from legforce.wmr.kinematics import check_stair
 from legforce.wmr.linkage import POINTS, Linkage
@@ -97,6 +98,9 @@ FORCE_ZERO_REL = 1e-9
 #: a set whose climbing wheel's axle moves slower than this along its face per unit of the
 #: march's arclength cannot drive the robot forward (a wheel held in a concave corner) [-]
 DRIVE_MIN = 1e-6
+#: the drive law: a wheel's slip reverses when its rim speed passes the roller's by this much
+#: (per unit of the path) [-]
+REVERSAL_TOL = 1e-9
 #: at most this many events per step of the stair (a guard against cycling)
 MAX_EVENTS_PER_STEP = 80
 
@@ -134,6 +138,10 @@ class ContactSet:
     contacts: tuple[Contact, ...]
     stop: bool
     law: str = "seed"
+    #: with the drive law (:mod:`legforce.wmr.drive_law`): the wheel that rolls, and per
+    #: contact the sign of its friction (+1 pushes, -1 brakes, 0 the roller)
+    roller: int | None = None
+    signs: tuple[float, ...] | None = None
 
     @property
     def size(self) -> int:
@@ -142,10 +150,11 @@ class ContactSet:
     def __str__(self) -> str:
         parts = [str(c) for c in self.contacts] + (["stop"] if self.stop else [])
         parts += ["redistributed"] if self.law == "cone" else []
+        parts += [f"W{self.roller} rolls"] if self.roller is not None else []
         return "{" + ", ".join(parts) + "}"
 
     def with_law(self, law: str) -> ContactSet:
-        return ContactSet(self.contacts, self.stop, law)
+        return replace(self, law=law)
 
 
 @dataclass(frozen=True)
@@ -186,6 +195,11 @@ class ClimbSample:
     def climber(self) -> Contact | None:
         i = self.forces.climber
         return None if i is None else self.contact_set.contacts[i]
+
+    @property
+    def climber_index(self) -> int | None:
+        """Index of :attr:`climber` in the set's contacts (the drive law's roller)."""
+        return self.forces.climber
 
 
 @dataclass(frozen=True)
@@ -230,7 +244,7 @@ class Climb:
             s.forces.margin_N
             for s in self.samples
             if np.isfinite(s.forces.margin_N)
-            and s.forces.law == "seed"  # a redistributed margin is a choice, not the seed's
+            and s.forces.law != "cone"  # a redistributed margin is a choice, not a law's
             and (labels is None or s.label.split(" ")[0] in labels)
         ]
         return float(min(values)) if values else float("inf")
@@ -304,11 +318,19 @@ class _Marcher:
     """State of one march (see the module notes)."""
 
     def __init__(
-        self, design: WmrDesign, profile: StairProfile, mu: float, redistribute: bool = True
+        self,
+        design: WmrDesign,
+        profile: StairProfile,
+        mu: float,
+        redistribute: bool = True,
+        law: str = "seed",
     ) -> None:
         self.design, self.profile, self.mu = design, profile, mu
-        #: whether the cone law may take over where the seed's law fails (module notes)
-        self.redistribute = redistribute
+        #: the friction law: ``"seed"`` or ``"drive"`` (:mod:`legforce.wmr.drive_law`)
+        self.law = law
+        #: whether the cone law may take over where the seed's law fails (module notes; not
+        #: with the drive law, which decides the distribution itself)
+        self.redistribute = redistribute and law == "seed"
         self.linkage = Linkage(design)
         self.faces = StairFaces(profile, design.R)
         self.force_zero = FORCE_ZERO_REL * design.half_weight
@@ -450,9 +472,96 @@ class _Marcher:
         wheels = tuple(c.wheel for c in cset.contacts)
         if cset.law == "cone":
             return solve_cone_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
-
+        if self.law == "drive" and cset.size == 3 and climbing_contact(normals) is not None:
+            return self._drive_forces(q, cset, pts, wheels, normals)
         return solve_contact_forces(
             self.design, pts, wheels, normals, cset.stop, self.mu, self.thrust_hint
+        )
+
+    def _speeds(self, q, cset, wheels, normals) -> np.ndarray:
+        """The contacts' rim speeds ``b_j`` along the set's forward motion
+        (:func:`~legforce.wmr.drive_law.rim_speeds`)."""
+        tangent = self._tangent(q, cset.with_law("seed"))
+        if tangent is None:
+            raise np.linalg.LinAlgError("the set cannot move (a dead point)")
+        return rim_speeds(self.design, self.linkage.jacobian(q), wheels, normals, tangent)
+
+    def _drive_forces(self, q, cset, pts, wheels, normals) -> ContactForces:
+        """The drive law with the set's roller and slip signs, or (none yet) the first wheel
+        that can roll, from the fastest (:func:`~legforce.wmr.drive_law.next_rollers`)."""
+        speeds = self._speeds(q, cset, wheels, normals)
+        args = (self.design, pts, wheels, normals, cset.stop, self.mu)
+        if cset.roller in wheels and cset.signs is not None:
+            roller = wheels.index(cset.roller)
+            return solve_drive_forces(*args, np.array(cset.signs), roller, speeds)
+        first = None
+        for j in next_rollers(speeds, None, 0.0):
+            forces = solve_drive_forces(*args, slip_signs(speeds, j), j, speeds)
+            if forces.margin_N >= -self.force_zero:
+                return forces
+            first = first or forces
+        return first
+
+    def _with_roller(self, q: np.ndarray, cset: ContactSet) -> ContactSet:
+        """``cset`` with its roller and slip signs fixed (the drive law; the first wheel that
+        can roll)."""
+        if self.law != "drive" or cset.law == "cone" or cset.size != 3:
+            return cset
+        wheels = tuple(c.wheel for c in cset.contacts)
+        if cset.roller in wheels and cset.signs is not None:
+            return cset
+        forces = self._forces(q, replace(cset, roller=None, signs=None), self.linkage.points(q))
+        if forces.law != "drive":
+            return replace(cset, roller=None, signs=None)
+        signs = slip_signs(forces.speeds, forces.climber)
+        return replace(cset, roller=wheels[forces.climber], signs=tuple(map(float, signs)))
+
+    def _reroll(self, s, q, cset: ContactSet, sample: ClimbSample):
+        """The roller slides: the roll passes to the next wheel that can roll (module notes of
+        :mod:`legforce.wmr.drive_law`), or, none, the robot stalls (a ``slip`` failure)."""
+        pts, forces = sample.points, sample.forces
+        wheels = tuple(c.wheel for c in cset.contacts)
+        normals = np.array([self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts])
+        r = forces.climber
+        speeds = self._speeds(q, cset, wheels, normals)
+        args = (self.design, pts, wheels, normals, cset.stop, self.mu)
+        slid = float(np.sign(forces.friction_N[r]))
+        previous = self.climb.events[-1] if self.climb.events else None
+        back = (
+            previous is not None
+            and previous.kind == "roll-change"
+            and (abs(previous.progress_m - self.travel) <= 1e-9)
+        )
+        for j in [] if back else next_rollers(speeds, r, slid):
+            # the others' slip relative to the new roller; the old one slides the way it slid,
+            # and a wheel as fast as the new roller keeps its direction
+            signs = slip_signs(speeds, j)
+            for i in range(len(wheels)):
+                if i == r:
+                    signs[i] = slid
+                elif i != j and abs(speeds[i] - speeds[j]) <= REVERSAL_TOL:
+                    signs[i] = cset.signs[i]
+            if solve_drive_forces(*args, signs, j, speeds).margin_N >= -10 * self.force_zero:
+                new = replace(cset, roller=wheels[j], signs=tuple(signs))
+                self._event(
+                    "roll-change",
+                    s,
+                    wheels[j],
+                    cset.contacts[j].face,
+                    cset,
+                    new,
+                    f"wheel {wheels[r]} slides (its friction reaches mu N): wheel {wheels[j]} "
+                    "rolls",
+                )
+                return new, q
+        contact = cset.contacts[r]
+        raise self._slip(
+            s,
+            cset,
+            contact,
+            f"wheel {contact.wheel} on {contact.face} slides and no other wheel can roll "
+            f"(each would need more friction than mu N): the robot stalls (state "
+            f"{sample.label})",
         )
 
     def _seed_holds(self, forces: ContactForces, stop: bool) -> bool:
@@ -526,6 +635,13 @@ class _Marcher:
             out.append(("stop-engage", self.design.theta_max - sample.pin_angle, None))
         if f.climber is not None and not cone:
             out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
+        if f.law == "drive" and f.speeds is not None:  # a wheel's slip reverses
+            r = f.climber
+            for j, contact in enumerate(cset.contacts):
+                if j != r:
+                    sign = cset.signs[j]
+                    value = sign * (f.speeds[r] - f.speeds[j]) + REVERSAL_TOL
+                    out.append(("reversal", float(value), contact))
         return out
 
     def _masks(self, cset: ContactSet) -> tuple[np.ndarray, np.ndarray]:
@@ -683,18 +799,19 @@ class _Marcher:
         self._accept(ev_sample)
         cset2, q2 = self._transition(u + delta, q_event, cset, kind, what, ev_sample)
         self.thrust_hint = 1.0  # a new set starts on the seed's full-thrust branch
+        cset2 = self._with_roller(q2, cset2)
         sample2 = self._sample(u + delta, q2, cset2)
         for _ in range(4):  # the new set may break a force condition at once (a handover
             # from a nosing arc to a tread changes the friction law): resolve it here, so
             # that no reported pose has a pulling support or stop
-            broken = [
-                (k, w)
-                for k, v, w in self._events(sample2)
-                if v < 0 and k in ("lift-off", "stop-release")
-            ]
+            chained = ("lift-off", "stop-release") + (
+                ("slip", "reversal") if sample2.forces.law == "drive" else ()
+            )
+            broken = [(k, w) for k, v, w in self._events(sample2) if v < 0 and k in chained]
             if not broken:
                 break
             cset2, q2 = self._transition(u + delta, q2, cset2, *broken[0], sample2)
+            cset2 = self._with_roller(q2, cset2)
             sample2 = self._sample(u + delta, q2, cset2)
         self._accept(sample2)
         return u + delta, q2, cset2, sample2, None, True
@@ -761,6 +878,24 @@ class _Marcher:
             return self._cone_limit(s, q, cset, sample)
         if kind == "slip" and sample.normal(what.wheel) <= 1e3 * self.force_zero:
             kind = "lift-off"  # its forces vanish together: the wheel leaves the face
+        if kind == "slip" and sample.forces.law == "drive":
+            return self._reroll(s, q, cset, sample)
+        if kind == "reversal":
+            j = cset.contacts.index(what)
+            signs = list(cset.signs)
+            signs[j] = -signs[j]
+            new = replace(cset, signs=tuple(signs))
+            way = "is dragged and brakes" if signs[j] < 0 else "is outrun by its drive and pushes"
+            self._event(
+                "reversal",
+                s,
+                what.wheel,
+                what.face,
+                cset,
+                new,
+                f"wheel {what.wheel}'s rim speed crosses the roller's: it now {way}",
+            )
+            return new, q
         if kind in ("lift-off", "stop-release"):
             redistributed = self._redistribute_instead(s, q, cset, kind, what, sample)
             if redistributed is not None:
@@ -814,9 +949,13 @@ class _Marcher:
                     )
                 )
             moved = Contact(contact.wheel, nxt)
-            new = ContactSet(
-                tuple(sorted(moved if c == contact else c for c in cset.contacts)), cset.stop
-            )
+            contacts = tuple(sorted(moved if c == contact else c for c in cset.contacts))
+            signs = None
+            if cset.signs is not None:
+                sign_of = dict(zip(cset.contacts, cset.signs, strict=True))
+                sign_of[moved] = sign_of.pop(contact)
+                signs = tuple(sign_of[c] for c in contacts)
+            new = replace(cset, contacts=contacts, law="seed", signs=signs)
             if cset.law == "cone" and not self._seed_holds(
                 self._forces(q, new, sample.points), new.stop
             ):
@@ -901,17 +1040,19 @@ class _Marcher:
         if kind == "stop":
             return self._lose(s, q, cset, None, every)
         contact = cset.contacts[j]
-        raise MarchFailureError(
-            self._failure(
-                "slip",
-                s,
-                contact.wheel,
-                contact.face,
-                cset,
-                f"no distribution of the wheel torques inside the friction cones balances the "
-                f"loads: wheel {contact.wheel} on {contact.face} slips first (state "
-                f"{sample.label})",
-            )
+        raise self._slip(
+            s,
+            cset,
+            contact,
+            f"no distribution of the wheel torques inside the friction cones balances the "
+            f"loads: wheel {contact.wheel} on {contact.face} slips first (state "
+            f"{sample.label})",
+        )
+
+    def _slip(self, s, cset: ContactSet, contact: Contact, detail: str) -> MarchFailureError:
+        """The ``slip`` failure of ``contact`` (to raise)."""
+        return MarchFailureError(
+            self._failure("slip", s, contact.wheel, contact.face, cset, detail)
         )
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
@@ -967,6 +1108,7 @@ class _Marcher:
             if len(candidates) > 1
             else ""
         )
+        chosen = self._with_roller(q, chosen)
         kind = "contact" if new_contact else "stop-engage"
         self._event(
             kind,
@@ -1136,6 +1278,7 @@ def march(
     profile: StairProfile,
     mu: float | None = None,
     redistribute: bool = True,
+    law: str = "seed",
 ) -> Climb:
     """The quasi-static climb of ``design`` over ``profile`` (module notes).
 
@@ -1151,6 +1294,10 @@ def march(
         Let the wheel torques be redistributed inside the friction cones where the seed's law
         would make a support or the stop pull, or leave the linkage unable to hang (module
         notes); ``False`` keeps the seed's law everywhere (such places then end the climb).
+    law
+        ``"seed"`` (the seed's friction law, module notes) or ``"drive"``: the wheels driven
+        at one speed, each one's friction opposing its own slip, one wheel rolling
+        (:mod:`legforce.wmr.drive_law`; no redistribution).
 
     Returns
     -------
@@ -1165,4 +1312,6 @@ def march(
     """
     check_stair(design, profile)
     mu = design.mu if mu is None else float(mu)
-    return _Marcher(design, profile, mu, redistribute).run()
+    if law not in ("seed", "drive"):
+        raise ValueError(f"law must be 'seed' or 'drive', not {law!r}")
+    return _Marcher(design, profile, mu, redistribute, law).run()

@@ -551,7 +551,7 @@ def state1_reference(design: WmrDesign, profile: StairProfile, mu: float | None 
     return reference
 
 
-def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
+def march_reference(design: WmrDesign, profile: StairProfile, mu: float, law: str = "seed"):
     """Quasi-static normal forces of the climb's march (:func:`legforce.wmr.march.march`) at
     the simulated pose: among the march's poses with the same contact set (each wheel on the
     same faces), the nearest in configuration (``x_C, y_C`` and the angles ``theta1, theta2,
@@ -564,7 +564,7 @@ def march_reference(design: WmrDesign, profile: StairProfile, mu: float):
     where the march redistributes the wheel torques (its distribution there is one of many)."""
     from legforce.wmr.march import march
 
-    climb = march(design, profile, mu)
+    climb = march(design, profile, mu, law=law)
     scale = np.array([1.0, 1.0, *(3 * [design.L[11]])])
     by_set: dict[tuple, list[object]] = {}
     for q_sample in climb.samples:
@@ -620,6 +620,13 @@ def _law_holds(ref, contact, reading: ContactReading, mu: float) -> bool:
     limit = mu * reading.normal_N
     if ref.forces.law == "cone":  # redistributed: the march's distribution is a choice
         return False
+    if ref.forces.law == "drive":  # the roller grips, the others slide the march's way
+        i = ref.contact_set.contacts.index(contact)
+        if i == ref.climber_index:
+            return abs(reading.friction_N) < COULOMB_FRACTION * limit
+        return float(np.sign(ref.forces.friction_N[i])) * reading.friction_N >= (
+            COULOMB_FRACTION * limit
+        )
     if ref.climber is None:  # nothing resists in the march: the wheels roll free
         return abs(reading.friction_N) <= ROLLING_FRACTION * limit
     if contact == ref.climber:  # the climbing wheel must grip, not spin
