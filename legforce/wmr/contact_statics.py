@@ -33,6 +33,7 @@ Assembled directly as a dense 12-column system for speed; the tests check it aga
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -449,62 +450,38 @@ def solve_cone_forces(
     one with the largest smallest margin; not unique in general, so its individual forces are
     a choice, not a prediction). :attr:`ContactForces.binding` names the constraint whose dual
     is largest: what fails first when ``t*`` falls through zero. ``margin_N`` is the climbing
-    contact's ``mu N - F`` in that distribution. Raises ``numpy.linalg.LinAlgError`` when the
-    programme fails (no equilibrium at all).
+    contact's ``mu N - F`` in that distribution. Solved by :func:`_max_min` (the vertices of
+    the reduced programme; the tests check it against scipy's HiGHS on the general assembler).
+    Raises ``numpy.linalg.LinAlgError`` when the programme fails (no equilibrium at all).
     """
-    from scipy.optimize import linprog
-
     assembly = _Assembly(design, points, wheels, normals, stop, mu)
     k = assembly.k
     blocks = [assembly.base[:, :8], assembly.base[:, 8 : 8 + k], assembly.tangents]
     if stop:
         blocks.append(assembly.base[:, -1:])
     equality = np.hstack(blocks)
-    n_var = equality.shape[1] + 1  # ... and t
-    i_t = n_var - 1
-    rows, kinds = [], []
+    n = equality.shape[1]
+    # the margins as rows of the unknowns: N_j, mu N_j - F_j, mu N_j + F_j (, -M / L11)
+    margins, kinds = [], []
     for j in range(k):
-        for kind, f_sign in (("normal", 0.0), ("friction", 1.0), ("friction", -1.0)):
-            row = np.zeros(n_var)
-            row[i_t] = 1.0
-            if kind == "normal":
-                row[8 + j] = -1.0
-            else:
-                row[8 + j] = -mu
-                row[8 + k + j] = f_sign
-            rows.append(row)
+        for kind, f_sign in (("normal", 0.0), ("friction", -1.0), ("friction", 1.0)):
+            row = np.zeros(n)
+            row[8 + j] = 1.0 if kind == "normal" else mu
+            row[8 + k + j] = f_sign
+            margins.append(row)
             kinds.append((kind, j))
     if stop:
-        row = np.zeros(n_var)
-        row[i_t] = 1.0
-        row[i_t - 1] = 1.0 / design.L[11]
-        rows.append(row)
+        row = np.zeros(n)
+        row[n - 1] = -1.0 / design.L[11]
+        margins.append(row)
         kinds.append(("stop", None))
-    scale = 10.0 * design.half_weight
-    cost = np.zeros(n_var)
-    cost[i_t] = -1.0
-    result = linprog(
-        cost,
-        A_ub=np.array(rows),
-        b_ub=np.zeros(len(rows)),
-        A_eq=np.hstack([equality, np.zeros((12, 1))]),
-        b_eq=assembly.rhs,
-        bounds=[(None, None)] * (n_var - 1) + [(-scale, scale)],
-        method="highs",
-    )
-    if result.status != 0:
-        raise np.linalg.LinAlgError(f"the cone programme fails: {result.message}")
-    x = result.x
-    # the LP holds equilibrium to its feasibility tolerance only: the least-norm correction
-    # restores it to rounding (moving the inequalities by as little)
-    correction, *_ = np.linalg.lstsq(equality, assembly.rhs - equality @ x[:-1], rcond=None)
-    x = np.append(x[:-1] + correction, x[-1])
-    duals = -np.asarray(result.ineqlin.marginals)
+    x, t_star, duals = _max_min(equality, assembly.rhs, np.array(margins), 10 * design.half_weight)
     binding = kinds[int(np.argmax(duals))]
+    x = np.append(x, t_star)
     normal_of = x[8 : 8 + k].copy()
     friction_of = x[8 + k : 8 + 2 * k].copy()
     climber = assembly.climber
-    moment = float(x[i_t - 1]) if stop else 0.0
+    moment = float(x[n - 1]) if stop else 0.0
     solution = x[:-1]
     residual = float(np.max(np.abs(equality @ solution - assembly.rhs)))
     return ContactForces(
@@ -519,6 +496,57 @@ def solve_cone_forces(
         residual_N=residual,
         thrust=float("nan"),
         law="cone",
-        cone_margin_N=float(x[i_t]),
+        cone_margin_N=float(t_star),
         binding=binding,
     )
+
+
+_COMBINATIONS: dict[tuple[int, int], np.ndarray] = {}
+
+
+def _max_min(
+    equality: np.ndarray, rhs: np.ndarray, margins: np.ndarray, bound: float
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """``max t`` over ``x`` with ``equality x = rhs`` and ``margins x >= t`` (``t <= bound``):
+    ``(x, t*, duals)``, the duals one per margin row (the largest names what limits ``t*``).
+
+    The equality leaves ``x = x0 + Z z`` with ``z`` of a few dimensions (2, or 3 with the stop),
+    so the programme lives in ``(z, t)``: its optimum is a vertex where ``dim + 1`` of the
+    constraints are active, and all of them are enumerated at once (a batched solve of a few
+    hundred 3x3 or 4x4 systems: far below the overhead of a general LP solver on this size).
+    """
+    x0, *_ = np.linalg.lstsq(equality, rhs, rcond=None)
+    _, sigma, vt = np.linalg.svd(equality)
+    rank = int(np.sum(sigma > 1e-12 * sigma[0]))
+    basis = vt[rank:].T  # (n, m)
+    m = basis.shape[1]
+    a = np.vstack([margins @ basis, np.zeros((1, m))])  # the last row: t <= bound
+    c = np.append(margins @ x0, bound)
+    rows = np.hstack([a, -np.ones((len(c), 1))])  # rows . (z, t) >= -c
+    if m == 0:
+        t_star = float(np.min(c))
+        duals = (c[:-1] == t_star).astype(float)
+        return x0, t_star, duals
+    key = (len(c), m + 1)
+    if key not in _COMBINATIONS:
+        _COMBINATIONS[key] = np.array(list(itertools.combinations(range(len(c)), m + 1)))
+    combos = _COMBINATIONS[key]
+    systems = rows[combos]  # (p, m + 1, m + 1)
+    regular = np.abs(np.linalg.det(systems)) > 1e-12
+    combos, systems = combos[regular], systems[regular]
+    points = np.linalg.solve(systems, -c[combos][..., None])[..., 0]  # (p, m + 1)
+    slack = points @ rows.T + c  # (p, rows)
+    feasible = np.all(slack >= -1e-11 * bound, axis=1)
+    if not np.any(feasible):
+        raise np.linalg.LinAlgError("the cone programme has no vertex")
+    best = int(np.flatnonzero(feasible)[np.argmax(points[feasible, -1])])
+    z, t_star = points[best, :-1], float(points[best, -1])
+    # KKT: sum lambda_i (a_i, -1) = (0, -1) over the active rows, lambda >= 0
+    target = np.zeros(m + 1)
+    target[-1] = -1.0
+    active = systems[best]
+    lam = np.linalg.solve(active.T, target)
+    duals = np.zeros(len(c))
+    duals[combos[best]] = lam
+    x = x0 + basis @ z
+    return x, min(t_star, float(np.min(margins @ x))), duals[:-1]
