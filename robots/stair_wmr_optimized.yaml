@@ -15,16 +15,18 @@
 #   * single steps: all 45 of the robust set (risers 2-3 R, treads 0.22-0.30 m, mu 0.6-0.8),
 #     worst margins OF1 7.58, OF2 2.10, OF4 2.53 N (state 7 does not occur); four designs within
 #     0.5 % of it (and theta_max +-0.5 deg) climb all 45 too;
-#   * flights of three steps in the march: 1 of 45; on the others wheel 1 meets the next riser
-#     while wheel 2 is still on the nosing below (the wheelbase, 0.40 m, exceeds the treads) and
-#     the quasi-static robot jams;
+#   * flights of three steps in the march (with the wheel torques redistributed where the
+#     seed's law would make a support pull or the linkage drop, legforce 2026-12-20): 27 of 45,
+#     every 260 / 300 mm tread but three at the 150 mm riser, none of the 220 mm ones (wheel 2
+#     meets the second riser with wheel 3 still on the first nosing; MuJoCo stalls there too);
 #   * max-step on 260 mm treads (--steps 1): at mu 0.7 every riser up to 167.6 mm = 3.35 R; at
 #     mu 0.6 it fails at 56 mm (wheel 2 slips up a riser this low) and climbs again from 78.5 to
 #     173.5 mm (a gap below the robust set's 2 R = 100 mm);
 #   * MuJoCo (wmr simulate): climbs one 150 / 260 mm step at mu 0.7 (44.8 s) and the three-step
 #     flights of the 150 / 260 mm stair (mu 0.6, 95.5 s) and of the 165 / 280 mm stair (104.5 s),
-#     where the quasi-static march jams: the march is conservative against the dynamic model.
-# It is NOT shown by the march to climb flights of the robust set; see the README.
+#     the first of which the march climbs too (redistributed); its normal forces agree with the
+#     march's drive law to 3.2 % over a whole step (see the README).
+# It is NOT shown by the march to climb the robust set's flights on 220 mm treads; see the README.
 kind: stair_wmr
 name: stair_wmr_optimized
 description: 'Searched linkage: climbs every single step of the robust set (march); flights in MuJoCo.'
