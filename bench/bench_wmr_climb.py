@@ -46,38 +46,30 @@ def main() -> None:
     args = parser.parse_args()
     cases = {}
     load_before = os.getloadavg()
-    for name, mu in (
-        ("stair_wmr_optimized", 0.7),
-        ("stair_wmr_optimized", 0.6),
-        ("stair_wmr", 0.6),
-    ):
+    runs = [
+        (name, mu, steps, "seed")
+        for name, mu in (
+            ("stair_wmr_optimized", 0.7),
+            ("stair_wmr_optimized", 0.6),
+            ("stair_wmr", 0.6),
+        )
+        for steps in (1, 3)
+    ]
+    runs.insert(4, ("stair_wmr_optimized", 0.6, 1, "drive"))  # the drive law, one step
+    for name, mu, steps, law in runs:
         design = load_wmr(name)
-        for steps in (1, 3):
-            profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
-            result = march(design, profile, mu)
-            figures = _time(lambda d=design, p=profile, m=mu: march(d, p, m), args.rounds)
-            figures.update(
-                climbs=result.climbs,
-                poses=len(result.samples),
-                events=len(result.events),
-                redistributed_poses=sum(s.contact_set.law == "cone" for s in result.samples),
-                per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
-            )
-            cases[f"{name} 150/260 mm x {steps}, mu {mu}"] = figures
-        if name == "stair_wmr_optimized" and mu == 0.6:  # the drive law, one step
-            profile = StairProfile(0.15, 0.26, 1, 0.8, 0.005)
-            result = march(design, profile, mu, law="drive")
-            figures = _time(
-                lambda d=design, p=profile, m=mu: march(d, p, m, law="drive"), args.rounds
-            )
-            figures.update(
-                climbs=result.climbs,
-                poses=len(result.samples),
-                events=len(result.events),
-                redistributed_poses=0,
-                per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
-            )
-            cases[f"{name} 150/260 mm x 1, mu {mu}, drive law"] = figures
+        profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
+        result = march(design, profile, mu, law=law)
+        figures = _time(lambda d=design, p=profile, m=mu, w=law: march(d, p, m, law=w), args.rounds)
+        figures.update(
+            climbs=result.climbs,
+            poses=len(result.samples),
+            events=len(result.events),
+            redistributed_poses=sum(s.contact_set.law == "cone" for s in result.samples),
+            per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
+        )
+        label = f"{name} 150/260 mm x {steps}, mu {mu}"
+        cases[label + (", drive law" if law == "drive" else "")] = figures
     doc = {
         "cores": os.cpu_count(),
         "load_before": load_before,

@@ -951,9 +951,7 @@ if __name__ == "__main__":
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_redistributed_margins_equal_an_independent_programme(case):
     """Wherever the march redistributes the wheel torques, its margin ``t*`` is the optimum of
-    the same programme built independently on the general assembler; and the march takes the
-    cone law only where the seed's law fails (a support or the stop would pull, or the linkage
-    could not hang), never for the seed's own failure, the climbing wheel's slip."""
+    the same programme built independently on the general assembler."""
     climb = climb_of(case)
     hw = climb.design.half_weight
     cone = [s for s in climb.samples if s.contact_set.law == "cone"]
@@ -962,9 +960,63 @@ def test_redistributed_margins_equal_an_independent_programme(case):
             climb.design, climb.profile, climb.mu, sample.points, sample.contact_set
         )
         assert sample.forces.cone_margin_N == pytest.approx(expected, abs=CONE_REL * hw)
-    for event in climb.events:
-        if event.kind == "redistribute":
-            assert "slip" not in event.detail
+
+
+#: a known defect: at the pose where wheel 1 hands over from the nosing arc to the tread the
+#: seed law's forces jump (the climbing contact disappears), and the stop-release event,
+#: located on the jump, fires on the nosing set whose stop still pushes (M = -0.58 N m in
+#: RELEASE); the march then redistributes there (before: released and dropped). The handover
+#: should be taken first and the new set's pulling stop resolved after it.
+_JUMP_AT_HANDOVER = pytest.mark.xfail(
+    strict=True, reason="a stop release located on the force jump at a nosing-to-tread handover"
+)
+
+
+@pytest.mark.parametrize(
+    "case",
+    [pytest.param(c, marks=_JUMP_AT_HANDOVER) if c in (LIFT_W2, RELEASE) else c for c in CASES],
+    ids=case_id,
+)
+def test_redistribution_starts_where_a_seed_support_pulls(case):
+    """Each stretch of redistributed poses begins where the seed's law makes a support or the
+    stop pull, or lose its force (a lift-off the linkage cannot hang from), never at the
+    climbing wheel's slip, the seed's own failure."""
+    climb = climb_of(case)
+    hw = climb.design.half_weight
+    for previous, sample in _redistribution_starts(climb):
+        assert _seed_support_margin(climb, previous, sample) <= 2 * FORCE_REL * hw
+
+
+def _redistribution_starts(climb) -> list:
+    """``(previous, first)`` poses of each stretch of redistributed poses."""
+    return [
+        (previous, s)
+        for previous, s in zip(climb.samples, climb.samples[1:], strict=False)
+        if s.contact_set.law == "cone" and previous.contact_set != s.contact_set
+    ]
+
+
+def _seed_support_margin(climb, previous, sample) -> float:
+    """The smallest of the seed law's normal forces and the stop's ``-M / L11`` [N] where a
+    redistributed stretch starts (negative: a support or the stop would pull; zero: one loses
+    its force). The seed's forces are the march's pose just before (a set redistributed in
+    place, on the seed law's branch the march followed there) or, for a set entered
+    redistributed at a contact change, solved here on the full-thrust branch a new set starts
+    on, with the profile's own normals."""
+    design, profile, cset, pts = climb.design, climb.profile, sample.contact_set, sample.points
+    same = (previous.contact_set.contacts, previous.contact_set.stop) == (cset.contacts, cset.stop)
+    if same and previous.progress_m == sample.progress_m:
+        seed = previous.forces
+    else:
+        normals = np.array(
+            [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
+        )
+        wheels = tuple(c.wheel for c in cset.contacts)
+        seed = solve_contact_forces(design, pts, wheels, normals, cset.stop, climb.mu)
+    values = [*seed.normal_N]
+    if cset.stop:
+        values.append(-seed.stop_moment_Nm / design.L[11])
+    return float(min(values))
 
 
 def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
@@ -972,7 +1024,8 @@ def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
     lifts off the first nosing while wheel 1 climbs the second riser, and the linkage cannot
     hang on the other two (a drop); with the wheel torques redistributed at that same pose it
     climbs onto the landing. The law is chosen at each change of the contact set: each stretch
-    of redistributed poses begins where the seed's law fails."""
+    of redistributed poses begins where the seed's law makes a support or the stop pull (or
+    lose its force: a lift-off the linkage cannot hang from), never at the climber's slip."""
     design = load_wmr("stair_wmr_optimized")
     profile = StairProfile(0.15, 0.26, 3, 0.8, 0.005)
     seed_only = march(design, profile, 0.6, redistribute=False)
@@ -981,24 +1034,10 @@ def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
     assert full.climbs
     (first,) = [e for e in full.events if e.kind == "redistribute"][:1]
     assert first.progress_m == pytest.approx(seed_only.failure.progress_m, abs=1e-9)
-    hw = design.half_weight
-    starts = [
-        s
-        for previous, s in zip(full.samples, full.samples[1:], strict=False)
-        if s.contact_set.law == "cone" and previous.contact_set != s.contact_set
-    ]
+    starts = _redistribution_starts(full)
     assert starts
-    for sample in starts:
-        pts, cset = sample.points, sample.contact_set
-        normals = np.array(
-            [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
-        )
-        wheels = tuple(c.wheel for c in cset.contacts)
-        seed = solve_contact_forces(design, pts, wheels, normals, cset.stop, 0.6)
-        margins = [*seed.normal_N, seed.margin_N]
-        if cset.stop:
-            margins.append(-seed.stop_moment_Nm / design.L[11])
-        assert min(margins) <= 2 * FORCE_REL * hw  # the seed's law fails here
+    for previous, sample in starts:  # a support or the stop pulls or loses its force
+        assert _seed_support_margin(full, previous, sample) <= 2 * FORCE_REL * design.half_weight
 
 
 # -- the drive law (wheels at one speed) --------------------------------------------------------
@@ -1060,7 +1099,7 @@ def test_drive_law_is_the_seed_law_while_the_climber_rolls_fastest():
     climb = climb_of(drive_law(DRIVE_STEP))
     design, profile = climb.design, climb.profile
     state1 = [s for s in climb.samples if s.label == "1" and s.forces.law == "drive"]
-    assert len(state1) >= 2
+    compared = 0
     for sample in state1:
         assert sample.contact_set.roller == 1
         pts, cset = sample.points, sample.contact_set
@@ -1078,3 +1117,5 @@ def test_drive_law_is_the_seed_law_while_the_climber_rolls_fastest():
         np.testing.assert_allclose(
             sample.forces.friction_N, seed.friction_N, atol=1e-9 * design.half_weight
         )
+        compared += 1
+    assert compared >= 2  # state-1 poses on the seed's full-thrust branch

@@ -204,13 +204,15 @@ def test_drive_law_march_matches_mujoco_over_the_whole_step(shipped_step_run):
     drive = compare(result, march_reference(design, one, 0.6, law="drive"))
     assert drive["compared"] >= 500
     assert drive["worst_rel_error"] < 0.05, drive["wheels"]
-    faces = {
-        face
+    # the compared phases do include wheel 1 rolling over the first nosing
+    over_nosing = [
+        sample.t_s
         for sample in result.samples
-        for w in (1, 2, 3)
-        for face in sample.faces(w)
-        if "nosing" in face
-    }
-    assert faces  # the run does roll over the nosing
+        if sample.faces(1) == ("nosing 0",) and sample.faces(3) == ("tread 0",)
+    ]
+    assert over_nosing
+    assert any(
+        phase["t_from_s"] <= t <= phase["t_to_s"] for phase in drive["phases"] for t in over_nosing
+    )
     seed = compare(result, march_reference(design, one, 0.6))
     assert seed["worst_rel_error"] > 0.2  # the seed's law: the rear thrust it assumes is wrong

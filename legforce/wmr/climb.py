@@ -60,15 +60,8 @@ ROBUST_NOSING_M = 0.005
 ROBUST_START_M = 0.8
 
 
-def climb(
-    design: WmrDesign,
-    profile: StairProfile,
-    mu: float | None = None,
-    redistribute: bool = True,
-    law: str = "seed",
-) -> Climb:
-    """The quasi-static climb of ``design`` over ``profile`` (see :func:`legforce.wmr.march`)."""
-    return march(design, profile, mu, redistribute, law)
+#: the quasi-static climb of a design over a stair: :func:`legforce.wmr.march.march`
+climb = march
 
 
 def objectives(result: Climb) -> dict[str, float]:

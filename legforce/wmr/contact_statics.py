@@ -229,6 +229,20 @@ class _Assembly:
         column[8 : 8 + self.k] = signs
         return self.base + self.thrust * column
 
+    def result(self, matrix, solution, friction, margin, **extra) -> ContactForces:
+        """The :class:`ContactForces` of a solution of ``matrix x = rhs`` (every law's layout:
+        the pins' forces, the ``k`` normal forces, ..., the stop's moment last)."""
+        return ContactForces(
+            normal_N=solution[8 : 8 + self.k].copy(),
+            friction_N=friction,
+            climber=self.climber,
+            margin_N=margin,
+            stop_moment_Nm=float(solution[-1]) if self.stop else 0.0,
+            pins_N=solution[:8].reshape(4, 2).copy(),
+            residual_N=float(np.max(np.abs(matrix @ solution - self.rhs))),
+            **extra,
+        )
+
     def solve(self, thrust: float) -> np.ndarray:
         mat = self.matrix(thrust)
         if self.rolling and self.columns == 11:
@@ -408,22 +422,14 @@ def solve_contact_forces(
                 solution = None  # singular at full thrust: the branch search decides
         if solution is None or assembly.brake(solution) < 0 or thrust_hint < 1.0:
             thrust, solution = _thrust_branch(assembly, thrust_hint)
-    residual = float(np.max(np.abs(assembly.matrix(thrust) @ solution - assembly.rhs)))
-    normal = solution[8 : 8 + k].copy()
+    normal = solution[8 : 8 + k]
     friction = thrust * mu * normal
     margin = float("nan")
     if not assembly.rolling:
         friction[climber] = solution[assembly.friction_column]
         margin = float(mu * normal[climber] - friction[climber])
-    return ContactForces(
-        normal_N=normal,
-        friction_N=friction,
-        climber=climber,
-        margin_N=margin,
-        stop_moment_Nm=float(solution[-1]) if stop else 0.0,
-        pins_N=solution[:8].reshape(4, 2).copy(),
-        residual_N=residual,
-        thrust=float(thrust),
+    return assembly.result(
+        assembly.matrix(thrust), solution, friction, margin, thrust=float(thrust)
     )
 
 
@@ -476,28 +482,18 @@ def solve_cone_forces(
         margins.append(row)
         kinds.append(("stop", None))
     x, t_star, duals = _max_min(equality, assembly.rhs, np.array(margins), 10 * design.half_weight)
-    binding = kinds[int(np.argmax(duals))]
-    x = np.append(x, t_star)
-    normal_of = x[8 : 8 + k].copy()
-    friction_of = x[8 + k : 8 + 2 * k].copy()
+    friction = x[8 + k : 8 + 2 * k].copy()
     climber = assembly.climber
-    moment = float(x[n - 1]) if stop else 0.0
-    solution = x[:-1]
-    residual = float(np.max(np.abs(equality @ solution - assembly.rhs)))
-    return ContactForces(
-        normal_N=normal_of,
-        friction_N=friction_of,
-        climber=climber,
-        margin_N=float("nan")
-        if climber is None
-        else float(mu * normal_of[climber] - friction_of[climber]),
-        stop_moment_Nm=moment,
-        pins_N=x[:8].reshape(4, 2).copy(),
-        residual_N=residual,
+    margin = float("nan") if climber is None else float(mu * x[8 + climber] - friction[climber])
+    return assembly.result(
+        equality,
+        x,
+        friction,
+        margin,
         thrust=float("nan"),
         law="cone",
-        cone_margin_N=float(t_star),
-        binding=binding,
+        cone_margin_N=t_star,
+        binding=kinds[int(np.argmax(duals))],
     )
 
 

@@ -86,21 +86,10 @@ def solve_drive_forces(
     signs[roller] = 0.0
     matrix = assembly.signed_matrix(signs)
     solution = solve_linear(matrix, assembly.rhs)
-    normal = solution[8 : 8 + assembly.k].copy()
-    friction = signs * mu * normal
+    friction = signs * mu * solution[8 : 8 + assembly.k]
     friction[roller] = solution[assembly.friction_column]
-    return ContactForces(
-        normal_N=normal,
-        friction_N=friction,
-        climber=roller,
-        margin_N=float(mu * normal[roller] - abs(friction[roller])),
-        stop_moment_Nm=float(solution[-1]) if stop else 0.0,
-        pins_N=solution[:8].reshape(4, 2).copy(),
-        residual_N=float(np.max(np.abs(matrix @ solution - assembly.rhs))),
-        thrust=1.0,
-        law="drive",
-        speeds=speeds,
-    )
+    margin = float(mu * solution[8 + roller] - abs(friction[roller]))
+    return assembly.result(matrix, solution, friction, margin, law="drive", speeds=speeds)
 
 
 def next_rollers(speeds: np.ndarray, roller: int | None, friction_sign: float) -> list[int]:

@@ -196,11 +196,6 @@ class ClimbSample:
         i = self.forces.climber
         return None if i is None else self.contact_set.contacts[i]
 
-    @property
-    def climber_index(self) -> int | None:
-        """Index of :attr:`climber` in the set's contacts (the drive law's roller)."""
-        return self.forces.climber
-
 
 @dataclass(frozen=True)
 class ClimbEvent:
@@ -381,11 +376,15 @@ class _Marcher:
 
     def _defect(self, q, cset, pts, reference):
         pts = self.linkage.points(q) if pts is None else pts
+        wheels, normals = self._normals(cset, pts)
+        return equilibrium_defect(self.design, pts, wheels, normals, cset.stop, self.mu, reference)
+
+    def _normals(self, cset: ContactSet, pts: np.ndarray) -> tuple[tuple[int, ...], np.ndarray]:
+        """The set's wheels and its contacts' outward normals ``(k, 2)`` at the points ``pts``."""
         normals = np.array(
             [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
         ).reshape(-1, 2)
-        wheels = tuple(c.wheel for c in cset.contacts)
-        return equilibrium_defect(self.design, pts, wheels, normals, cset.stop, self.mu, reference)
+        return tuple(c.wheel for c in cset.contacts), normals
 
     def _solve(self, q0: np.ndarray, cset: ContactSet, extra) -> np.ndarray | None:
         """Newton on the closure, the set's constraints and ``extra(q, pts, jac) -> (r, row)``
@@ -466,10 +465,7 @@ class _Marcher:
 
     # -- forces and the sample --------------------------------------------------------------
     def _forces(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray) -> ContactForces:
-        normals = np.array(
-            [self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts]
-        ).reshape(-1, 2)
-        wheels = tuple(c.wheel for c in cset.contacts)
+        wheels, normals = self._normals(cset, pts)
         if cset.law == "cone":
             return solve_cone_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
         if self.law == "drive" and cset.size == 3 and climbing_contact(normals) is not None:
@@ -520,8 +516,7 @@ class _Marcher:
         """The roller slides: the roll passes to the next wheel that can roll (module notes of
         :mod:`legforce.wmr.drive_law`), or, none, the robot stalls (a ``slip`` failure)."""
         pts, forces = sample.points, sample.forces
-        wheels = tuple(c.wheel for c in cset.contacts)
-        normals = np.array([self.faces.normal(c.face, pts[_AXLE[c.wheel]]) for c in cset.contacts])
+        wheels, normals = self._normals(cset, pts)
         r = forces.climber
         speeds = self._speeds(q, cset, wheels, normals)
         args = (self.design, pts, wheels, normals, cset.stop, self.mu)
@@ -562,16 +557,6 @@ class _Marcher:
             f"wheel {contact.wheel} on {contact.face} slides and no other wheel can roll "
             f"(each would need more friction than mu N): the robot stalls (state "
             f"{sample.label})",
-        )
-
-    def _seed_holds(self, forces: ContactForces, stop: bool) -> bool:
-        """The seed's law gives admissible forces: no support or stop pulls, no slip, and no
-        force of a thousand half weights (near a pole of its equilibrium)."""
-        return not (
-            np.any(np.abs(forces.normal_N) > 1e3 * self.design.half_weight)
-            or np.any(forces.normal_N < -self.force_zero)
-            or (stop and forces.stop_moment_Nm > self.moment_zero)
-            or (forces.climber is not None and forces.margin_N < -self.force_zero)
         )
 
     def _cone_holds(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray) -> float:
@@ -901,18 +886,12 @@ class _Marcher:
             if redistributed is not None:
                 return redistributed, q
         if kind == "slip":
-            contact = what
-            raise MarchFailureError(
-                self._failure(
-                    "slip",
-                    s,
-                    contact.wheel,
-                    contact.face,
-                    cset,
-                    f"wheel {contact.wheel} on {contact.face} needs more friction than "
-                    f"mu N along the face: its margin mu N - F falls below 0 N (state "
-                    f"{sample.label})",
-                )
+            raise self._slip(
+                s,
+                cset,
+                what,
+                f"wheel {what.wheel} on {what.face} needs more friction than mu N along the "
+                f"face: its margin mu N - F falls below 0 N (state {sample.label})",
             )
         if kind == "collision":
             raise MarchFailureError(
@@ -956,9 +935,7 @@ class _Marcher:
                 sign_of[moved] = sign_of.pop(contact)
                 signs = tuple(sign_of[c] for c in contacts)
             new = replace(cset, contacts=contacts, law="seed", signs=signs)
-            if cset.law == "cone" and not self._seed_holds(
-                self._forces(q, new, sample.points), new.stop
-            ):
+            if cset.law == "cone" and self._seed_refusal(q, sample.points, new)[0]:
                 new = new.with_law("cone")  # the seed's law still fails: stay redistributed
             self._event("handover", s, contact.wheel, nxt, cset, new, f"{contact} -> {moved}")
             return new, q
@@ -977,8 +954,8 @@ class _Marcher:
     def _lose(self, s, q, cset: ContactSet, contact: Contact | None, why: str):
         """A lift-off of ``contact`` (or, ``None``, the stop's release; ``why`` qualifies the
         reason): the event, then the linkage hangs on the rest or drops (:meth:`_release`)."""
+        rest = _without(cset, contact)
         if contact is None:
-            rest = ContactSet(cset.contacts, False)
             self._event(
                 "stop-release",
                 s,
@@ -989,7 +966,6 @@ class _Marcher:
                 f"the stop's moment would pull{why}: the pin leaves its stop",
             )
             return self._release(s, q, rest, None)
-        rest = ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
         self._event(
             "lift-off",
             s,
@@ -1004,28 +980,25 @@ class _Marcher:
     def _redistribute_instead(self, s, q, cset, kind, what, sample) -> ContactSet | None:
         """A seed-law lift-off or stop release after which the linkage could not hang (it
         would drop): the set redistributed, when the cone law holds it, else ``None``."""
-        if kind == "lift-off":
-            rest = ContactSet(tuple(c for c in cset.contacts if c != what), cset.stop)
-        else:
-            rest = ContactSet(cset.contacts, False)
-        if self._hangs(q, rest, what if kind == "lift-off" else None):
+        lost = what if kind == "lift-off" else None
+        if self._hangs(q, _without(cset, lost), lost):
             return None
         if self._cone_holds(q, cset, sample.points) <= self.force_zero:
             return None
         new = cset.with_law("cone")
-        lost = (
-            f"wheel {what.wheel} would lift off {what.face}"
-            if kind == "lift-off"
-            else ("the pin would leave its stop")
-        )
         self._event(
             "redistribute",
             s,
-            what.wheel if kind == "lift-off" else None,
-            what.face if kind == "lift-off" else None,
+            lost.wheel if lost else None,
+            lost.face if lost else None,
             cset,
             new,
-            f"{lost} with the seed's law and the linkage could not hang on the rest: the wheel "
+            (
+                f"wheel {lost.wheel} would lift off {lost.face}"
+                if lost
+                else "the pin would leave its stop"
+            )
+            + " with the seed's law and the linkage could not hang on the rest: the wheel "
             "torques are redistributed inside the friction cones",
         )
         return new
@@ -1143,23 +1116,27 @@ class _Marcher:
             return None, keep, f"{keep}: moving forward would turn the pin past its stop"
         if self._drive(pts, jac, keep, tangent) < DRIVE_MIN:
             return None, keep, f"{keep}: its climbing wheel cannot move along its face"
-        why = self._seed_refusal(q, pts, keep)
+        why, forces = self._seed_refusal(q, pts, keep)
         if not why:
-            forces = self._forces(q, keep, pts)
             return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), keep, ""
         if why.endswith(" slips"):  # the seed's failure; taken only when nothing else can go
-            return -1e9 + float(self._forces(q, keep, pts).margin_N), keep, why  # on
+            return -1e9 + float(forces.margin_N), keep, why  # on
         cone = self._cone_holds(q, keep, pts)
         if cone > self.force_zero:
             return -1e6 + cone, keep.with_law("cone"), ""
         return None, keep, why + " (and no distribution of the wheel torques holds it)"
 
-    def _seed_refusal(self, q, pts, keep: ContactSet) -> str:
-        """Why the seed's law cannot carry ``keep`` here ('' when it can)."""
+    def _seed_refusal(self, q, pts, keep: ContactSet) -> tuple[str, ContactForces | None]:
+        """``(why, forces)``: why the seed's law cannot carry ``keep`` here ('' when it can: a
+        singular equilibrium, forces of a million half weights near a pole, a support or the
+        stop pulling, or the climber slipping) and its forces (``None`` when singular)."""
         try:
             forces = self._forces(q, keep, pts)
         except np.linalg.LinAlgError:
-            return f"{keep} cannot carry the loads"
+            return f"{keep} cannot carry the loads", None
+        return self._refusal_of(keep, forces), forces
+
+    def _refusal_of(self, keep: ContactSet, forces: ContactForces) -> str:
         if not np.all(np.abs(forces.normal_N) < 1e6 * self.design.half_weight):
             return f"{keep} cannot carry the loads (its equilibrium is singular here)"
         if np.any(forces.normal_N < -self.force_zero):
@@ -1217,6 +1194,13 @@ class _Marcher:
                 "not follow; see legforce wmr simulate)",
             )
         )
+
+
+def _without(cset: ContactSet, contact: Contact | None) -> ContactSet:
+    """``cset`` less ``contact`` (a lift-off), or, ``None``, with the stop released."""
+    if contact is None:
+        return ContactSet(cset.contacts, False)
+    return ContactSet(tuple(c for c in cset.contacts if c != contact), cset.stop)
 
 
 def _add(cset: ContactSet, contact: Contact) -> ContactSet:

@@ -622,7 +622,7 @@ def _law_holds(ref, contact, reading: ContactReading, mu: float) -> bool:
         return False
     if ref.forces.law == "drive":  # the roller grips, the others slide the march's way
         i = ref.contact_set.contacts.index(contact)
-        if i == ref.climber_index:
+        if i == ref.forces.climber:
             return abs(reading.friction_N) < COULOMB_FRACTION * limit
         return float(np.sign(ref.forces.friction_N[i])) * reading.friction_N >= (
             COULOMB_FRACTION * limit
