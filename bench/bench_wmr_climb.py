@@ -7,7 +7,14 @@ of several runs, in wall time and in this process's CPU time, with the load aver
 and after (the machine may be shared). Also the number of poses and events per climb and the
 per-pose cost.
 
-Run: ``python bench/bench_wmr_climb.py [--rounds N]``; writes ``bench/results/wmr_climb.json``.
+Also the optimiser's throughput on this machine: ``--designs`` random designs of
+:func:`~legforce.wmr.evaluate.default_bounds` around the shipped design (seeded), each climbed
+by :func:`~legforce.wmr.evaluate.evaluate_design` over 10 single-step stairs of the robust set
+(every climb run: no stop at the first failure), in one process; the CPU time per climb and
+the hours 10,000 designs x 10 stairs would take on two such processes (the issue's sizing).
+
+Run: ``python bench/bench_wmr_climb.py [--rounds N] [--designs N]``; writes
+``bench/results/wmr_climb.json``.
 """
 
 from __future__ import annotations
@@ -19,8 +26,12 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
+
 from legforce.terrain.stair_profile import StairProfile
+from legforce.wmr.climb import robust_cases
 from legforce.wmr.design import load_wmr
+from legforce.wmr.evaluate import default_bounds, evaluate_design
 from legforce.wmr.march import march
 
 RESULTS = Path(__file__).with_name("results") / "wmr_climb.json"
@@ -43,6 +54,7 @@ def _time(fn, rounds: int) -> dict[str, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
+    parser.add_argument("--designs", type=int, default=40)
     args = parser.parse_args()
     cases = {}
     load_before = os.getloadavg()
@@ -70,7 +82,9 @@ def main() -> None:
         )
         label = f"{name} 150/260 mm x {steps}, mu {mu}"
         cases[label + (", drive law" if law == "drive" else "")] = figures
+    throughput = _throughput(args.designs)
     doc = {
+        "throughput": throughput,
         "cores": os.cpu_count(),
         "load_before": load_before,
         "load_after": os.getloadavg(),
@@ -85,6 +99,39 @@ def main() -> None:
             f"{value['cpu_median_ms']:.1f} ms CPU, {value['poses']} poses, "
             f"{value['redistributed_poses']} redistributed, climbs {value['climbs']}"
         )
+
+    t = throughput
+    print(
+        f"throughput: {t['designs']} designs x {t['stairs']} stairs, {t['cpu_per_climb_ms']:.1f} "
+        f"ms CPU a climb ({t['climbed']} of {t['climbs']} climbed); 10,000 x 10 on 2 cores: "
+        f"{t['hours_10k_x_10_on_2_cores']:.2f} h"
+    )
+
+
+def _throughput(designs: int) -> dict:
+    """CPU time of :func:`evaluate_design` over random designs and 10 single steps."""
+    base = load_wmr("stair_wmr_optimized")
+    bounds = default_bounds(base)
+    rng = np.random.default_rng(7)
+    cases = robust_cases(base.R)[::4][:10]  # 10 of the 45 single steps, every riser and mu
+    climbs = climbed = 0
+    c0 = time.process_time()
+    for _ in range(designs):
+        x = {name: float(rng.uniform(*span)) for name, span in bounds.items()}
+        info = evaluate_design(x, base, cases).info
+        climbs += len(cases)
+        climbed += len(cases) - int(info.get("failed_cases", len(cases)))
+    cpu = time.process_time() - c0
+    per_climb = cpu / climbs
+    return {
+        "designs": designs,
+        "stairs": len(cases),
+        "climbs": climbs,
+        "climbed": climbed,
+        "cpu_s": cpu,
+        "cpu_per_climb_ms": 1e3 * per_climb,
+        "hours_10k_x_10_on_2_cores": per_climb * 10_000 * 10 / 2 / 3600,
+    }
 
 
 if __name__ == "__main__":

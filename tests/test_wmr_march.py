@@ -96,15 +96,22 @@ LIFT_W1 = ("stair_wmr", 23.676, 0.1628, 0.2753, 1, 0.0, 0.767,
 LIFT_W2 = ("stair_wmr_optimized", 33.765, 0.1188, 0.2208, 1, 0.0, 0.688,
     lengths(0.10155, 0.25292, 0.07552, 0.17665, 0.02922, 0.0935,
             0.21151, 0.083, 0.00245, 0.05544, 0.46587, 0.16546))
-#: the stop engages, then releases
-RELEASE = ("stair_wmr_optimized", 36.183, 0.1281, 0.2845, 1, 0.0, 0.617,
+#: the stop engages, then releases (wheel 1 on the nosing: LIFT_W2 too): at the nosing's end
+#: the handover to the tread loses the climber, and the new set's stop would pull at once
+HANDOVER_PULL = ("stair_wmr_optimized", 36.183, 0.1281, 0.2845, 1, 0.0, 0.617,
     lengths(0.1157, 0.2307, 0.08599, 0.17417, 0.02825, 0.11345,
             0.20281, 0.08846, 0.00232, 0.04786, 0.46346, 0.16117))
+#: the stop engages and releases on the nosing, its moment crossing zero smoothly; the
+#: linkage then hangs on wheels 1 and 3 until wheel 2 meets the riser (found by a seeded
+#: random search, /tmp/findrel.py of 2026-12-20: seed 5, case 153)
+RELEASE = ("stair_wmr_optimized", 76.309, 0.1579, 0.2269, 1, 0.005, 0.616,
+    lengths(0.09316, 0.24703, 0.07609, 0.21807, 0.02972, 0.11079,
+            0.22146, 0.06974, 0.00195, 0.05637, 0.46905, 0.14782))
 # fmt: on
-CASES += [CLIMBER, LIFT_W1, LIFT_W2, RELEASE]
+CASES += [CLIMBER, LIFT_W1, LIFT_W2, HANDOVER_PULL, RELEASE]
 #: the stop release and the drop after it, as the seed's law alone gives them (redistribution
 #: replaces both in these two climbs)
-CASES += [seed_law(LIFT_W2), seed_law(RELEASE)]
+CASES += [seed_law(LIFT_W2), seed_law(HANDOVER_PULL)]
 #: the drive law: the shipped design over a 150 / 260 mm step at mu 0.6 (roll changes and
 #: reversals; it climbs) and a flight (it drops at the second riser), the perturbed climber
 DRIVE_STEP = ("stair_wmr_shipped", 77.53, 0.15, 0.26, 1, 0.005, 0.6)
@@ -460,11 +467,58 @@ def test_the_stop_never_pulls_and_the_pin_stays_in_range(case):
 
 
 def test_the_stop_release_keeps_the_moment_zero_scaled_by_the_wheelbase():
+    """A smooth release: the set's last pose has the stop moment at zero (within the force
+    scale times the wheelbase), not merely below it."""
     climb = climb_of(seed_law(RELEASE))
     (release,) = [e for e in climb.events if e.kind == "stop-release"]
     sample = _sample_before(climb, release)
     zero = FORCE_REL * climb.design.half_weight * climb.design.L[11]
-    assert sample.forces.stop_moment_Nm <= zero
+    assert -zero <= sample.forces.stop_moment_Nm <= zero
+    engaged = [s.forces.stop_moment_Nm for s in climb.samples if s.contact_set.stop]
+    assert len(engaged) >= 2 and min(engaged) < -1e3 * zero  # it pushed before it released
+
+
+def test_the_hanging_rows_gradient_is_the_defects():
+    """The Newton row of a two-support set: its gradient (the loads' residual of the held
+    forces, :func:`~legforce.wmr.contact_statics.hanging_residual`) agrees with central
+    differences of the defect itself (:func:`~legforce.wmr.contact_statics.equilibrium_defect`,
+    decomposed at every shifted pose) along RELEASE's hanging stretch."""
+    climb = climb_of(RELEASE)
+    marcher = march_module._Marcher(climb.design, climb.profile, climb.mu)
+    hanging = [s for s in climb.samples if s.contact_set.size == 2]
+    assert len(hanging) >= 2
+    for sample in hanging:
+        cset, q = sample.contact_set, sample.q
+        value, gradient = marcher._hanging_row(q, cset, marcher.linkage.points(q))
+        w = marcher._hang_reference[(cset.contacts, cset.stop)]
+        central = np.empty(6)
+        for i, h in enumerate(1e-6 / marcher.metric):
+            up, down = q.copy(), q.copy()
+            up[i] += h
+            down[i] -= h
+            central[i] = (
+                marcher._defect(up, cset, None, w)[0] - marcher._defect(down, cset, None, w)[0]
+            ) / (2 * h)
+        assert abs(value) < 1e-12
+        assert np.abs(gradient - central).max() <= 1e-5 * np.abs(central).max()
+
+
+@pytest.mark.parametrize("case", [LIFT_W2, HANDOVER_PULL], ids=case_id)
+def test_a_handover_where_the_law_jumps_is_taken_first(case):
+    """Where wheel 1 leaves the nosing arc for the tread, the nosing set loses its climber and
+    its forces jump; the handover is the event there (not a stop release located on the jump),
+    and the new set's pulling stop is resolved after it: released by the seed's law (then
+    the linkage drops), redistributed by default."""
+    for marched, follows in ((seed_law(case), "stop-release"), (case, "redistribute")):
+        climb = climb_of(marched)
+        kinds = [e.kind for e in climb.events]
+        at = kinds.index("stop-engage") + 1
+        assert kinds[at : at + 2] == ["handover", follows], kinds
+        handover = climb.events[at]
+        assert (handover.face.kind, handover.face.index) == ("tread", 1)
+        nosing = _sample_before(climb, handover)
+        assert nosing.forces.climber is not None  # the last pose before the jump
+        assert nosing.forces.stop_moment_Nm < 0  # its stop pushes
 
 
 @pytest.mark.parametrize("case", CASES, ids=case_id)
@@ -477,8 +531,9 @@ def test_normal_forces_never_pull(case):
 
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_events_link_the_samples(case):
-    """Each event's ``before`` set is that of a sample at its progress and its ``after`` set
-    that of a later sample there; a failure ends the climb at the last sample, whose constraints
+    """Each event's ``before`` set is that of a sample at its progress (or the set the event
+    just before it entered there, left at once) and its ``after`` set that of a later sample
+    there; a failure ends the climb at the last sample, whose constraints
     its ``before`` lists (a jam lists every active one, the new contact too), or the set the
     event just before it left (a lift-off or release whose two supports cannot go on)."""
     climb = climb_of(case)
@@ -497,11 +552,20 @@ def test_events_link_the_samples(case):
             else:
                 assert all(item in event.before[1:-1].split(", ") for item in held), (event, held)
             continue
-        assert event.before in names, (event, names)
-        later = climb.events[climb.events.index(event) + 1 :]
-        if later and later[0].failure and later[0].progress_m == event.progress_m:
-            continue  # the new set fails at once (a drop that cannot start): no sample of it
-        assert event.after in names[names.index(event.before) :], (event, names)
+        index = climb.events.index(event)
+        previous = climb.events[index - 1] if index else None
+        chained = previous and previous.progress_m == event.progress_m
+        if not (chained and previous.after == event.before):  # else left at once: no sample
+            assert event.before in names, (event, names)
+        later = climb.events[index + 1 :]
+        if (
+            later
+            and later[0].progress_m == event.progress_m
+            and (later[0].failure or later[0].before == event.after)
+        ):
+            continue  # the new set fails or breaks a force condition at once: no sample of it
+        start = names.index(event.before) if event.before in names else 0
+        assert event.after in names[start:], (event, names)
     assert [e.failure for e in climb.events].count(True) == (0 if climb.climbs else 1)
     assert climb.climbs or climb.events[-1].failure
 
@@ -962,19 +1026,9 @@ def test_redistributed_margins_equal_an_independent_programme(case):
         assert sample.forces.cone_margin_N == pytest.approx(expected, abs=CONE_REL * hw)
 
 
-#: a known defect: at the pose where wheel 1 hands over from the nosing arc to the tread the
-#: seed law's forces jump (the climbing contact disappears), and the stop-release event,
-#: located on the jump, fires on the nosing set whose stop still pushes (M = -0.58 N m in
-#: RELEASE); the march then redistributes there (before: released and dropped). The handover
-#: should be taken first and the new set's pulling stop resolved after it.
-_JUMP_AT_HANDOVER = pytest.mark.xfail(
-    strict=True, reason="a stop release located on the force jump at a nosing-to-tread handover"
-)
-
-
 @pytest.mark.parametrize(
     "case",
-    [pytest.param(c, marks=_JUMP_AT_HANDOVER) if c in (LIFT_W2, RELEASE) else c for c in CASES],
+    CASES,
     ids=case_id,
 )
 def test_redistribution_starts_where_a_seed_support_pulls(case):

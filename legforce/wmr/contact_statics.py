@@ -45,6 +45,8 @@ __all__ = [
     "ContactForces",
     "climbing_contact",
     "equilibrium_defect",
+    "hanging_defect",
+    "hanging_residual",
     "solve_cone_forces",
     "solve_contact_forces",
     "solve_linear",
@@ -129,7 +131,7 @@ def solve_linear(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
         solution, *_ = np.linalg.lstsq(matrix, rhs, rcond=None)
         return solution
     _, _, solution, info = lapack.dgesv(matrix, rhs)
-    if info != 0 or not np.all(np.isfinite(solution)):
+    if info != 0 or not np.isfinite(solution).all():
         raise np.linalg.LinAlgError("singular matrix")
     return solution
 
@@ -257,103 +259,156 @@ class _Assembly:
         return solve_linear(mat, self.rhs)
 
 
-#: grid of the thrust fraction scanned for the branch continuous with the previous pose
-_THRUST_GRID = np.linspace(1.0, -1.0, 33)
+#: a thrust root closer than this to a pole of the brake function is the pole's [-]
+_POLE_TOL = 1e-9
+#: |F + mu N| below this relative to the solution's size counts as zero (the root's polish)
+_BRAKE_TOL_REL = 1e-11
 
 
-def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]:
-    """The thrust fraction on the branch continuous with ``hint`` (the previous pose's):
-    the seed's full thrust 1 while the climber's friction is within its braking limit there
-    (``F + mu N >= 0``)
-    and ``F + mu N`` stays finite between ``hint`` and 1; else the root of ``F + mu N = 0``
-    (the climber braking at its limit; :meth:`_Assembly.brake`) nearest
-    to ``hint`` in a pole-free bracket of the grid (the equilibrium matrix turns singular at
-    some thrust values, where ``F`` changes sign through infinity); ``-1`` (the wheels brake
-    at their limit) when no root exists. Newton's method refines the root."""
-    if hint < 1.0:  # follow the branch by Newton's method from the previous thrust
-        followed = _thrust_follow(assembly, hint)
-        if followed is not None:
-            return followed
-    values = []
-    for lam in _THRUST_GRID:
+@dataclass(frozen=True)
+class _BrakeCurve:
+    """``F + mu N`` of the climber (:meth:`_Assembly.brake`) as an exact function of the
+    thrust fraction ``lam``: only the non-climbing contacts' columns of the equilibrium matrix
+    scale with ``lam`` (``M(lam) = M0 + (lam - lam0) T``, ``T`` of rank ``r <= 2``), so by the
+    Woodbury identity ``brake(lam) = P(d) / Q(d)``, ``d = lam - lam0``, with ``Q(d) =
+    det(I + d A)`` and ``P`` polynomials of degree ``<= r`` (``A = E^T M0^-1 T_J``, the
+    ``r x r`` block of the thrust columns ``J``). Its roots and poles (where ``M(lam)`` is
+    singular and ``F`` changes sign through infinity) follow in closed form [I]."""
+
+    lam0: float
+    numerator: np.ndarray  # P's coefficients, highest power first (numpy.roots order)
+    denominator: np.ndarray  # Q's
+
+    def roots(self) -> list[float]:
+        """Real thrust values where ``brake = 0`` (not at a pole), ascending."""
+        poles = _real_roots(self.denominator)
+        return sorted(
+            self.lam0 + d
+            for d in _real_roots(self.numerator)
+            if not any(abs(d - p) <= _POLE_TOL * (1 + abs(d)) for p in poles)
+        )
+
+    def poles(self) -> list[float]:
+        return sorted(self.lam0 + d for d in _real_roots(self.denominator))
+
+    def __call__(self, lam: float) -> float:
+        d = lam - self.lam0
+        return float(np.polyval(self.numerator, d) / np.polyval(self.denominator, d))
+
+
+def _real_roots(coefficients: np.ndarray) -> list[float]:
+    """Real roots of a polynomial of degree <= 2 (highest power first), in closed form;
+    leading coefficients below 1e-14 of the largest are dropped (a degree lost)."""
+    c = [float(v) for v in coefficients]
+    scale = max(abs(v) for v in c)
+    while len(c) > 1 and abs(c[0]) <= 1e-14 * scale:
+        c = c[1:]
+    if len(c) == 1:
+        return []
+    if len(c) == 2:
+        return [-c[1] / c[0]]
+    a, b, cc = c
+    disc = b * b - 4 * a * cc
+    if disc < 0:
+        return []
+    q = -0.5 * (b + np.copysign(disc**0.5, b))  # the stable form (no cancellation)
+    return sorted({q / a, cc / q} if q != 0 else {0.0})
+
+
+def _brake_curve(assembly: _Assembly) -> _BrakeCurve | None:
+    """The :class:`_BrakeCurve` of ``assembly``, expanded about a thrust where the matrix is
+    regular (1, else 0, else -1); ``None`` when it is singular at all three."""
+    columns = [8 + j for j in range(assembly.k) if j != assembly.climber]
+    w = np.zeros(assembly.columns)
+    w[assembly.friction_column] = 1.0
+    w[8 + assembly.climber] = assembly.mu
+    for lam0 in (1.0, 0.0, -1.0):
         try:
-            values.append(assembly.brake(assembly.solve(float(lam))))
-        except np.linalg.LinAlgError:
-            values.append(np.nan)
-    values = np.array(values)
-    start = int(np.argmin(np.abs(_THRUST_GRID - hint)))
-    # walk from the hint towards 1 while F is continuous; the seed's model if F(1) >= 0
-    roots = []
-    for a in range(len(_THRUST_GRID) - 1):
-        fa, fb = values[a], values[a + 1]
-        if not (np.isfinite(fa) and np.isfinite(fb)) or (fa < 0) == (fb < 0):
+            lu, piv, info = lapack.dgetrf(assembly.matrix(lam0))[:3]
+            if info != 0:
+                continue
+            x0 = lapack.dgetrs(lu, piv, assembly.rhs)[0]
+        except ValueError:
             continue
-        la, lb = _THRUST_GRID[a], _THRUST_GRID[a + 1]
-        try:
-            mid = assembly.brake(assembly.solve(0.5 * (la + lb)))
-        except np.linalg.LinAlgError:
+        if not np.isfinite(x0).all():
             continue
-        if min(fa, fb) <= mid <= max(fa, fb):  # a root, not a pole
-            roots.append((abs(0.5 * (la + lb) - hint), a))
-    full_ok = values[0] >= 0 and np.all(np.isfinite(values[: start + 1]))
-    pole_free = full_ok and _monotone_segment(values[: start + 1])
-    if pole_free and (not roots or hint >= 1.0 - 1e-12):
-        return 1.0, assembly.solve(1.0)
-    if not roots:
-        return (1.0, assembly.solve(1.0)) if values[0] >= 0 else (-1.0, assembly.solve(-1.0))
-    _, a = min(roots)
-    return _thrust_newton(assembly, float(_THRUST_GRID[a + 1]), float(_THRUST_GRID[a]), 1.0)
-
-
-def _thrust_follow(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray] | None:
-    """Newton's method on ``F + mu N = 0`` from ``hint``, in steps of at most 0.1; ``None``
-    when it leaves [-1, 1] or does not settle (then the grid scan decides)."""
-    x = hint
-    for _ in range(12):
-        mat = assembly.matrix(x)
-        try:
-            solution = solve_linear(mat, assembly.rhs)
-            slope = assembly.brake_rate(mat, solution)
-        except np.linalg.LinAlgError:
-            return None
-        fx = assembly.brake(solution)
-        if abs(fx) <= 1e-11 * (1.0 + float(np.max(np.abs(solution)))):
-            return x, solution
-        if slope == 0 or not np.isfinite(slope):
-            return None
-        step = float(np.clip(-fx / slope, -0.1, 0.1))
-        x = x + step
-        if x >= 1.0:  # the seed's full thrust suffices again
-            solution = assembly.solve(1.0)
-            return (1.0, solution) if assembly.brake(solution) >= 0 else None
-        if x < -1.0:
-            return None
+        b0 = float(w @ x0)
+        if not columns:
+            return _BrakeCurve(lam0, np.array([b0]), np.array([1.0]))
+        z = lapack.dgetrs(lu, piv, assembly.thrust[:, columns])[0]  # (12, r)
+        g, c, block = w @ z, x0[columns], z[columns, :]
+        if len(columns) == 1:
+            a = float(block[0, 0])
+            numerator = np.array([b0 * a - float(g[0] * c[0]), b0])
+            denominator = np.array([a, 1.0])
+        else:  # r = 2: adj(I + d A) = (1 + d tr A) I - d A
+            tr, det = float(np.trace(block)), float(np.linalg.det(block))
+            gc, gac = float(g @ c), float(g @ block @ c)
+            numerator = np.array([b0 * det - tr * gc + gac, b0 * tr - gc, b0])
+            denominator = np.array([det, tr, 1.0])
+        return _BrakeCurve(lam0, numerator, denominator)
     return None
 
 
-def _monotone_segment(values: np.ndarray) -> bool:
-    """No pole between the grid values: no jump by more than ten times the segment's range
-    of the others (a sign change through infinity shows as a huge jump)."""
-    steps = np.abs(np.diff(values))
-    return bool(len(steps) == 0 or np.max(steps) <= 10 * (np.median(steps) + 1e-9) + 1e-6)
+def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]:
+    """The thrust fraction on the branch continuous with ``hint`` (the previous pose's; 1 for
+    a new set) and its solution.
+
+    From the roots and poles of :class:`_BrakeCurve`, exactly: with ``hint < 1``, the root of
+    ``F + mu N = 0`` nearest to ``hint`` with no pole between them (the climber braking at its
+    limit; the branch followed), or the seed's full thrust 1 if that root has moved past 1
+    and ``F + mu N >= 0`` there. Otherwise (a new set, or the followed root lost): the full
+    thrust while the climber's friction is within its braking limit at 1 and no root lies in
+    [-1, 1] (or the hint is 1); else the root in [-1, 1] nearest to ``hint``; ``-1`` (the
+    wheels brake at their limit) when there is none and the full thrust fails."""
+    curve = _brake_curve(assembly)
+    if curve is None:
+        raise np.linalg.LinAlgError("contact set cannot carry the loads at any thrust")
+    poles = curve.poles()
+    roots = curve.roots()
+    full = _full_thrust(assembly)
+
+    def pole_between(a: float, b: float) -> bool:
+        return any(min(a, b) < p < max(a, b) for p in poles)
+
+    if hint < 1.0:
+        followed = [r for r in roots if not pole_between(hint, r)]
+        if followed:
+            r = min(followed, key=lambda r: abs(r - hint))
+            if -1.0 <= r <= 1.0:
+                return _polish(assembly, r)
+            if r > 1.0 and full is not None and assembly.brake(full) >= 0:
+                return 1.0, full
+    inside = [r for r in roots if -1.0 <= r <= 1.0]
+    full_ok = full is not None and assembly.brake(full) >= 0
+    if full_ok and (not inside or hint >= 1.0) and not pole_between(min(hint, 1.0), 1.0):
+        return 1.0, full
+    if not inside:
+        return (1.0, full) if full_ok else (-1.0, assembly.solve(-1.0))
+    return _polish(assembly, min(inside, key=lambda r: abs(r - hint)))
 
 
-def _thrust_newton(assembly: _Assembly, lo: float, hi: float, f_full: float):
-    x = 0.5 * (lo + hi)
-    for _ in range(50):
-        mat = assembly.matrix(x)
+def _full_thrust(assembly: _Assembly) -> np.ndarray | None:
+    try:
+        return assembly.solve(1.0)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _polish(assembly: _Assembly, lam: float) -> tuple[float, np.ndarray]:
+    """The solution at the root ``lam`` of ``F + mu N``, refined by Newton's method until
+    ``|F + mu N|`` is at rounding level (the closed-form root is already within a few ulps)."""
+    for _ in range(4):
+        mat = assembly.matrix(lam)
         solution = solve_linear(mat, assembly.rhs)
         fx = assembly.brake(solution)
-        if fx < 0:
-            hi = x
-        else:
-            lo = x
-        if abs(fx) <= 1e-11 * (1.0 + abs(f_full)) or hi - lo < 1e-15:
-            return x, solution
+        if abs(fx) <= _BRAKE_TOL_REL * (1.0 + float(np.max(np.abs(solution)))):
+            break
         slope = assembly.brake_rate(mat, solution)
-        step = x - fx / slope if slope != 0 else 0.5 * (lo + hi)
-        x = step if lo < step < hi else 0.5 * (lo + hi)
-    return x, solution
+        if slope == 0 or not np.isfinite(slope):
+            break
+        lam = float(np.clip(lam - fx / slope, -1.0, 1.0))
+    return lam, solution
 
 
 def equilibrium_defect(
@@ -370,10 +425,28 @@ def equilibrium_defect(
     of the equilibrium matrix (zero exactly when some forces balance the loads), with ``w``'s
     sign aligned to ``reference``. Uses the seed's thrust (1) for a set with a climber.
     Returns ``(defect, w)``."""
+    defect, w, _ = hanging_defect(design, points, wheels, normals, stop, mu, reference)
+    return defect, w
+
+
+def hanging_defect(
+    design: WmrDesign,
+    points: np.ndarray,
+    wheels: tuple[int, ...],
+    normals: np.ndarray,
+    stop: bool,
+    mu: float,
+    reference: np.ndarray | None = None,
+) -> tuple[float, np.ndarray, np.ndarray]:
+    """:func:`equilibrium_defect` and the least-squares forces ``x`` (``A x ~ b``): the
+    defect's derivative along a motion is ``w . (db - dA x) / |b|`` less ``defect d|b| / |b|``
+    (from ``w^T A = 0``: the change of ``w`` lies in the range of ``A``), so it needs only
+    the loads' residual :func:`hanging_residual` of the fixed ``x``, no new null vector."""
     assembly = _Assembly(design, points, wheels, normals, stop, mu)
     mat = assembly.matrix(0.0 if assembly.rolling else 1.0)
-    u, sigma, _ = np.linalg.svd(mat, full_matrices=True)
+    u, sigma, vt = np.linalg.svd(mat, full_matrices=True)
     rank = int(np.sum(sigma > 1e-12 * sigma[0]))
+    forces = vt[:rank].T @ ((u[:, :rank].T @ assembly.rhs) / sigma[:rank])
     null = u[:, rank:]
     if assembly.rolling:  # the whole robot's horizontal balance is 0 = 0: project it out
         trivial = np.zeros(12)
@@ -382,13 +455,29 @@ def equilibrium_defect(
         norms = np.linalg.norm(null, axis=0)
         null = null[:, norms > 1e-8]
     if null.shape[1] == 0:
-        return 0.0, np.zeros(12)
+        return 0.0, np.zeros(12), forces
     w = null[:, 0] / np.linalg.norm(null[:, 0])
     flip = float(w @ reference) < 0 if reference is not None else w[int(np.argmax(np.abs(w)))] < 0
     if flip:
         w = -w
     scale = float(np.linalg.norm(assembly.rhs))
-    return float(w @ assembly.rhs) / scale, w
+    return float(w @ assembly.rhs) / scale, w, forces
+
+
+def hanging_residual(
+    design: WmrDesign,
+    points: np.ndarray,
+    wheels: tuple[int, ...],
+    normals: np.ndarray,
+    stop: bool,
+    mu: float,
+    forces: np.ndarray,
+) -> tuple[np.ndarray, float]:
+    """``(b - A x, |b|)``: the equilibrium residual of the fixed forces ``x`` of a hanging
+    set (:func:`hanging_defect`) in the pose ``points``, and the loads' size."""
+    assembly = _Assembly(design, points, wheels, normals, stop, mu)
+    mat = assembly.matrix(0.0 if assembly.rolling else 1.0)
+    return assembly.rhs - mat @ forces, float(np.linalg.norm(assembly.rhs))
 
 
 def solve_contact_forces(

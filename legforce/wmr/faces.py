@@ -14,6 +14,8 @@ Coordinates are those of the profile: ``x`` along the climbing direction [m], ``
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 from typing import Literal
 
@@ -70,6 +72,12 @@ class StairFaces:
             *(Face("nosing", k) for k in range(n)),
         )
         self._slot = {face: i for i, face in enumerate(self.faces)}
+        # the same as Python floats, for :meth:`gap_normal` and :meth:`gaps`
+        self._tread_y = self.tread_y.tolist()
+        self._riser_x = self.riser_x.tolist()
+        self._nosing_centre = self.nosing_centre.tolist()
+        self._tread_from, self._tread_to = self.tread_from.tolist(), self.tread_to.tolist()
+        self._riser_low, self._riser_high = self.riser_low.tolist(), self.riser_high.tolist()
 
     # -- one face --------------------------------------------------------------------------------
     def slot(self, face: Face) -> int:
@@ -96,6 +104,18 @@ class StairFaces:
             return np.array([-1.0, 0.0])
         d = np.asarray(axle, dtype=float) - self.nosing_centre[face.index]
         return d / np.hypot(d[0], d[1])
+
+    def gap_normal(self, face: Face, x: float, y: float) -> tuple[float, float, float]:
+        """:meth:`gap` [m] and :meth:`normal` ``(n_x, n_y)`` of an axle at ``(x, y)`` [m], as
+        floats (the Newton rows' inner loop)."""
+        if face.kind == "tread":
+            return y - self._tread_y[face.index] - self.R, 0.0, 1.0
+        if face.kind == "riser":
+            return self._riser_x[face.index] - x - self.R, -1.0, 0.0
+        cx, cy = self._nosing_centre[face.index]
+        dx, dy = x - cx, y - cy
+        distance = (dx * dx + dy * dy) ** 0.5
+        return distance - self.nosing_radius - self.R, dx / distance, dy / distance
 
     def extent(self, face: Face, axle: np.ndarray) -> float:
         """How far the contact point lies inside ``face``'s extent [m or rad]: >= 0 on the face,
@@ -140,26 +160,35 @@ class StairFaces:
         point of the feature's supporting line or circle is off the feature's extent (then the
         neighbouring feature is the one the wheel would touch), or the feature is farther
         than the wheel's diameter plus a tread (not computed)."""
-        x, y = float(axle[0]), float(axle[1])
-        out = np.full(len(self.faces), np.inf)
+        return np.array(self._gap_list(float(axle[0]), float(axle[1])))
+
+    def gaps_of(self, axles: np.ndarray) -> np.ndarray:
+        """(k, n_faces) :meth:`gaps` of the axles ``(k, 2)`` [m]."""
+        return np.array([self._gap_list(x, y) for x, y in axles.tolist()])
+
+    def _gap_list(self, x: float, y: float) -> list[float]:
+        """:meth:`gaps` as a list, in Python floats (a dozen faces: no numpy call pays)."""
+        out = [math.inf] * len(self.faces)
         n, R, r = self.profile.steps, self.R, self.nosing_radius
         reach = 2 * R + r + 1e-6
+        riser_x = self._riser_x
         # the risers within reach of the axle in x
-        first = int(np.searchsorted(self.riser_x, x - reach))
-        last = int(np.searchsorted(self.riser_x, x + reach))
+        first = bisect.bisect_left(riser_x, x - reach)
+        last = bisect.bisect_left(riser_x, x + reach)
         tol = EXTENT_TOL_M
+        tread_from, tread_to, tread_y = self._tread_from, self._tread_to, self._tread_y
         for k in range(max(first - 1, 0), min(last + 1, n + 1)):  # treads k (ends at riser k)
-            if self.tread_from[k] - tol <= x <= self.tread_to[k] + tol:
-                out[k] = y - self.tread_y[k] - R
+            if tread_from[k] - tol <= x <= tread_to[k] + tol:
+                out[k] = y - tread_y[k] - R
         for k in range(first, min(last, n)):
-            if self.riser_low[k] - tol <= y <= self.riser_high[k] + tol:
-                out[n + 1 + k] = self.riser_x[k] - x - R
-            cx, cy = self.nosing_centre[k]
+            if self._riser_low[k] - tol <= y <= self._riser_high[k] + tol:
+                out[n + 1 + k] = riser_x[k] - x - R
+            cx, cy = self._nosing_centre[k]
             dx, dy = x - cx, y - cy
             if dx <= tol and dy >= -tol:
                 out[2 * n + 1 + k] = (dx * dx + dy * dy) ** 0.5 - r - R
         if first == last:  # between risers: only the tread under the axle
             k = min(first, n)
-            if self.tread_from[k] - tol <= x <= self.tread_to[k] + tol:
-                out[k] = y - self.tread_y[k] - R
+            if tread_from[k] - tol <= x <= tread_to[k] + tol:
+                out[k] = y - tread_y[k] - R
         return out

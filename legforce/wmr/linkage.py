@@ -44,38 +44,36 @@ class Linkage:
             "R3": (-p1, q2, np.array([0.0, design.link3_length]), -d),
         }
         self._v = np.array([chains[name] for name in POINTS])  # (9, 4, 2)
-        self._v_perp = np.stack((-self._v[..., 1], self._v[..., 0]), axis=-1)
-        self._last_points: tuple[bytes, np.ndarray] | None = None
-        self._last_jacobian: tuple[bytes, np.ndarray] | None = None
+        self._v_complex = self._v[:, :, 0] + 1j * self._v[:, :, 1]
+        self._unit = np.array([1.0, -1j])  # z * (1, -i) has real part (x, y)
+        self._jac_template = np.zeros((len(POINTS), 2, 6))
+        self._jac_template[:, 0, 0] = self._jac_template[:, 1, 1] = 1.0
+        self._last: tuple[bytes, tuple[np.ndarray, np.ndarray]] | None = None
 
     def points(self, q: np.ndarray) -> np.ndarray:
         """(9, 2) points [m] in the order of :data:`POINTS` (the last ``q``'s are cached; do not
         modify the returned array)."""
-        key = q.tobytes()
-        if self._last_points is not None and self._last_points[0] == key:
-            return self._last_points[1]
-        c, s = np.cos(q[2:]), np.sin(q[2:])
-        v = self._v
-        out = np.empty((len(POINTS), 2))
-        out[:, 0] = q[0] + v[:, :, 0] @ c - v[:, :, 1] @ s
-        out[:, 1] = q[1] + v[:, :, 0] @ s + v[:, :, 1] @ c
-        self._last_points = (key, out)
-        return out
+        return self._evaluate(q)[0]
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """(9, 2, 6) ``d point / d q`` (cached like :meth:`points`)."""
+        return self._evaluate(q)[1]
+
+    def _evaluate(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The points and their Jacobian at ``q``, from one set of rotated link vectors: a
+        point is ``(x_C, y_C) + sum_i Rot(theta_i) v_i``, so its derivative in ``theta_i`` is
+        ``Rot(theta_i) v_i`` turned by 90 degrees."""
         key = q.tobytes()
-        if self._last_jacobian is not None and self._last_jacobian[0] == key:
-            return self._last_jacobian[1]
-        c, s = np.cos(q[2:]), np.sin(q[2:])
-        w = self._v_perp
-        jac = np.zeros((len(POINTS), 2, 6))
-        jac[:, 0, 0] = 1.0
-        jac[:, 1, 1] = 1.0
-        jac[:, 0, 2:] = w[:, :, 0] * c - w[:, :, 1] * s
-        jac[:, 1, 2:] = w[:, :, 0] * s + w[:, :, 1] * c
-        self._last_jacobian = (key, jac)
-        return jac
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        # the link vectors as complex numbers x + iy: rotating by theta is * exp(i theta)
+        rotated = self._v_complex * np.exp(1j * q[2:])  # (9, 4)
+        pts = (rotated.sum(axis=1)[:, None] * self._unit).real + q[:2]  # (9, 2)
+        jac = self._jac_template.copy()  # d/d(x_C, y_C): the identity
+        jac[:, 0, 2:] = -rotated.imag
+        jac[:, 1, 2:] = rotated.real
+        self._last = (key, (pts, jac))
+        return pts, jac
 
     def pose(self, q: np.ndarray) -> WmrPose:
         """The readable :class:`~legforce.wmr.design.WmrPose` of ``q``."""

@@ -58,10 +58,13 @@ import numpy as np
 
 from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
+from legforce.threads import single_blas_thread
 from legforce.wmr.contact_statics import (
     ContactForces,
     climbing_contact,
     equilibrium_defect,
+    hanging_defect,
+    hanging_residual,
     solve_cone_forces,
     solve_contact_forces,
     solve_linear,
@@ -85,14 +88,29 @@ log = logging.getLogger(__name__)
 
 #: regula-falsi bracket on the march's arclength at events [m]
 EVENT_TOL_M = 1e-11
+#: events located within this of each other are at one pose [m of arclength]
+EVENT_TIE_M = 1e-9
+#: an event function that changes by more than this across a bracket of EVENT_TOL_M jumps
+#: (its set's law changes there) rather than crosses zero [its own unit: N, N m, m or rad;
+#: a smooth crossing changes by its slope times 1e-11, below 1e-8]
+JUMP_MIN = 1e-6
 #: march step of the progress variable [m]
 STEP_M = 0.025
 #: Newton tolerance on the constraint residuals [m, rad]
 NEWTON_TOL = 1e-13
+#: a Newton update smaller than this ends the iteration [m, rad]: Newton converges
+#: quadratically (measured on the march's steps: residual after an update ~0.1 update^2),
+#: so the residual after it is of order 1e-17, far inside NEWTON_TOL
+NEWTON_STEP = 1e-8
+#: Newton gives up after this many iterations without halving its best residual
+NEWTON_STALL = 4
 #: the wheel-1 start distance before the first riser [m]
 APPROACH_M = 0.01
 #: a gap below this counts as a contact (geometric activity) [m]
 ACTIVE_GAP_M = 1e-9
+#: a wheel meets a face when its gap falls below minus this [m]: a rounding-level overlap
+#: (a wheel that has just lifted sits at a gap of +-1e-17 m) is not a new contact
+CONTACT_TOL_M = 1e-12
 #: a normal force or stop moment within this fraction of the half weight counts as zero
 FORCE_ZERO_REL = 1e-9
 #: a set whose climbing wheel's axle moves slower than this along its face per unit of the
@@ -340,38 +358,70 @@ class _Marcher:
         self.x_g0 = 0.0  # x of G in the start pose [m]
         self.travel = 0.0  # progress of the last accepted pose [m]
         self._mask_cache: dict[ContactSet, tuple[np.ndarray, np.ndarray]] = {}
+        self._last_tangent: tuple[tuple, np.ndarray | None] | None = None
+        #: appended to the next event's detail: it was located on a jump (:meth:`_locate`)
+        self._jump_note = ""
+        #: the last left null vector of each two-support set (:meth:`_hanging_row`)
+        self._hang_reference: dict[tuple, np.ndarray] = {}
 
     # -- constraints ------------------------------------------------------------------------
-    def _rows(self, q: np.ndarray, cset: ContactSet, pts=None, jac=None):
-        """Residuals and Jacobian rows of the closure, the set's constraints (and, for a
-        two-support set, its equilibrium condition)."""
+    def _rows(self, q: np.ndarray, cset: ContactSet, spare: int = 0):
+        """Residuals ``(m + spare,)`` and Jacobian rows ``(m + spare, 6)`` of the closure, the
+        set's constraints (and, for a two-support set, its equilibrium condition), with
+        ``spare`` trailing zero rows for the caller's own equation; and the points and their
+        Jacobian at ``q``."""
         lk, faces = self.linkage, self.faces
-        pts = lk.points(q) if pts is None else pts
-        jac = lk.jacobian(q) if jac is None else jac
-        res = [pts[_R, 0] - pts[_R3, 0], pts[_R, 1] - pts[_R3, 1]]
-        rows = [jac[_R, 0] - jac[_R3, 0], jac[_R, 1] - jac[_R3, 1]]
-        for contact in cset.contacts:
-            axle = pts[_AXLE[contact.wheel]]
-            res.append(faces.gap(contact.face, axle))
-            rows.append(faces.normal(contact.face, axle) @ jac[_AXLE[contact.wheel]])
+        pts, jac = lk.points(q), lk.jacobian(q)
+        m = 2 + cset.size + int(cset.size == 2)  # the size counts the contacts and the stop
+        res = np.zeros(m + spare)
+        rows = np.zeros((m + spare, 6))
+        res[:2] = pts[_R] - pts[_R3]
+        rows[:2] = jac[_R] - jac[_R3]
+        k = len(cset.contacts)
+        if k:
+            axles = [_AXLE[c.wheel] for c in cset.contacts]
+            xy = pts.tolist()
+            pairs = zip(cset.contacts, axles, strict=True)
+            values = np.array([faces.gap_normal(c.face, *xy[a]) for c, a in pairs])  # gap, n
+            res[2 : 2 + k] = values[:, 0]
+            rows[2 : 2 + k] = (values[:, None, 1:] @ jac[axles])[:, 0]  # n . d axle / dq
+        i = 2 + k
         if cset.stop:
-            res.append(q[2] - q[5] - self.design.theta_max)
-            rows.append(np.array([0.0, 0.0, 1.0, 0.0, 0.0, -1.0]))
+            res[i] = q[2] - q[5] - self.design.theta_max
+            rows[i, 2], rows[i, 5] = 1.0, -1.0
+            i += 1
         if cset.size == 2:  # the linkage hangs: its configuration is that of equilibrium
-            value, gradient = self._hanging_row(q, cset, pts)
-            res.append(value)
-            rows.append(gradient)
+            res[i], rows[i] = self._hanging_row(q, cset, pts)
         return res, rows, pts, jac
 
     def _hanging_row(self, q: np.ndarray, cset: ContactSet, pts: np.ndarray):
-        """The equilibrium defect of a two-support set (:func:`equilibrium_defect`) and its
-        gradient in ``q`` (forward differences)."""
-        value, w = self._defect(q, cset, pts, None)
+        """The equilibrium defect of a two-support set (:func:`hanging_defect`) and its
+        gradient in ``q``: forward differences of ``w . (b - A x) / |b|`` with the null vector
+        ``w`` and the forces ``x`` of ``q`` held (first order the same as the defect's own,
+        without a decomposition per shifted pose)."""
+        key = (cset.contacts, cset.stop)
+        # the left null vector's sign follows the last one of this set: the defect is then
+        # continuous along the march and between Newton's iterations (by the largest
+        # component alone its sign could flip where two components are near equal)
+        wheels, normals = self._normals(cset, pts)
+        d, mu = self.design, self.mu
+        value, w, forces = hanging_defect(
+            d, pts, wheels, normals, cset.stop, mu, self._hang_reference.get(key)
+        )
+        self._hang_reference[key] = w
         gradient = np.empty(6)
         for i, h in enumerate(1e-7 / self.metric):
             shifted = q.copy()
             shifted[i] += h
-            gradient[i] = (self._defect(shifted, cset, None, w)[0] - value) / h
+            pts_h = self.linkage.points(shifted)
+            wheels, normals = self._normals(cset, pts_h)
+            try:
+                residual, scale = hanging_residual(d, pts_h, wheels, normals, cset.stop, mu, forces)
+                shifted_value = float(w @ residual) / scale
+            except ValueError:  # the shift changes the friction law (a climber appears or
+                # goes: another set of unknowns): the defect itself, decomposed again
+                shifted_value = self._defect(shifted, cset, pts_h, w)[0]
+            gradient[i] = (shifted_value - value) / h
         return value, gradient
 
     def _defect(self, q, cset, pts, reference):
@@ -390,26 +440,34 @@ class _Marcher:
         """Newton on the closure, the set's constraints and ``extra(q, pts, jac) -> (r, row)``
         (the progress equation, an event equation or the pin-angle equation)."""
         q = np.array(q0, dtype=float)
+        best, stalled = np.inf, 0
         for _ in range(30):
-            res, rows, pts, jac = self._rows(q, cset)
-            r_extra, row_extra = extra(q, pts, jac)
-            res.append(r_extra)
-            rows.append(row_extra)
+            res, rows, pts, jac = self._rows(q, cset, spare=1)
             if len(res) != 6:
                 raise ValueError(f"contact set {cset} does not leave one degree of freedom")
-            if max(map(abs, res)) < NEWTON_TOL:
+            res[-1], rows[-1] = extra(q, pts, jac)
+            size = np.abs(res).max()
+            if size < NEWTON_TOL:
                 return q
-            residual = np.asarray(res)
+            # no halving of the best residual in NEWTON_STALL iterations: Newton diverges or
+            # cycles here (the caller shortens its step)
+            stalled = 0 if size < 0.5 * best else stalled + 1
+            best = min(best, size)
+            if stalled >= NEWTON_STALL:
+                return None
             try:
-                step = solve_linear(np.asarray(rows), -residual)
+                step = solve_linear(rows, -res)
             except np.linalg.LinAlgError:
                 return None
             q = q + step
-            if not np.all(np.isfinite(q)) or np.max(np.abs(step[2:])) > 1.0:
+            size = np.abs(step).max()
+            if not np.isfinite(size) or np.abs(step[2:]).max() > 1.0:
                 return None
-        res, _, pts, jac = self._rows(q, cset)
-        res.append(extra(q, pts, jac)[0])
-        return q if np.max(np.abs(res)) < 1e3 * NEWTON_TOL else None
+            if size < NEWTON_STEP:
+                return q
+        res, _, pts, jac = self._rows(q, cset, spare=1)
+        res[-1] = extra(q, pts, jac)[0]
+        return q if np.abs(res).max() < 1e3 * NEWTON_TOL else None
 
     @staticmethod
     def _progress(s: float):
@@ -430,23 +488,32 @@ class _Marcher:
     def _tangent(self, q: np.ndarray, cset: ContactSet, previous: np.ndarray | None = None):
         """Unit tangent ``dq/du`` of the set's motion in the scaled metric (:attr:`metric`),
         oriented along ``previous`` or, without one, by the driving rule (:meth:`_drive`);
-        ``None`` at a dead point (the constraints lose rank)."""
-        _, rows, pts, jac = self._rows(q, cset)
-        if len(rows) != 5:
+        ``None`` at a dead point (the constraints lose rank). The last call's is cached (the
+        reversal check of a step's end pose and the next step ask for the same tangent)."""
+        key = (q.tobytes(), cset, None if previous is None else previous.tobytes())
+        if self._last_tangent is not None and self._last_tangent[0] == key:
+            return self._last_tangent[1]
+        tangent = self._new_tangent(q, cset, previous)
+        self._last_tangent = (key, tangent)
+        return tangent
+
+    def _new_tangent(self, q: np.ndarray, cset: ContactSet, previous: np.ndarray | None):
+        _, rows, pts, jac = self._rows(q, cset, spare=1)
+        if len(rows) != 6:
             return None
         if previous is not None:  # one solve: the constraints and the previous direction
-            rows.append(self.metric**2 * previous)
+            rows[-1] = self.metric**2 * previous
             rhs = np.zeros(6)
             rhs[-1] = 1.0
             try:
-                tangent = solve_linear(np.asarray(rows), rhs)
+                tangent = solve_linear(rows, rhs)
             except np.linalg.LinAlgError:
                 return None
             norm = float(np.sqrt(np.sum((self.metric * tangent) ** 2)))
             if not np.isfinite(norm) or norm == 0 or norm > 1e6:
                 return None
             return tangent / norm
-        _, sigma, vt = np.linalg.svd(np.asarray(rows) / self.metric)
+        _, sigma, vt = np.linalg.svd(rows[:-1] / self.metric)
         if sigma[-1] < 1e-9 * sigma[0]:
             return None
         tangent = vt[-1] / self.metric
@@ -572,7 +639,7 @@ class _Marcher:
     def _sample(self, s: float, q: np.ndarray, cset: ContactSet) -> ClimbSample:
         pts = self.linkage.points(q)
         forces = self._forces(q, cset, pts)
-        gaps = np.array([self.faces.gaps(pts[_AXLE[w]]) for w in (1, 2, 3)])
+        gaps = self.faces.gaps_of(pts[:3])  # wheels 1, 2, 3: axles A, B, C
         return ClimbSample(
             float(pts[_G, 0] - self.x_g0),
             cset,
@@ -645,10 +712,10 @@ class _Marcher:
         return cached
 
     def _contact_events(self, all_gaps: np.ndarray, cset: ContactSet):
-        """The gap of every wheel to every face it does not touch (the nearest per wheel, and
-        every one already below zero)."""
+        """The gap (plus :data:`CONTACT_TOL_M`) of every wheel to every face it does not touch
+        (the nearest per wheel, and every one already below zero)."""
         out = []
-        gaps = np.where(self._masks(cset)[1], np.inf, all_gaps)
+        gaps = np.where(self._masks(cset)[1], np.inf, all_gaps) + CONTACT_TOL_M
         for w in range(3):
             row = gaps[w]
             j_min = int(np.argmin(row))
@@ -662,7 +729,7 @@ class _Marcher:
     def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
         if kind == "contact":
             gap = sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)]
-            return float(gap) if np.isfinite(gap) else -1.0
+            return float(gap) + CONTACT_TOL_M if np.isfinite(gap) else -1.0
         for k, value, w in self._events(sample, tangent if kind == "reverse" else None):
             if k == kind and w == what:
                 return float(value)
@@ -747,7 +814,7 @@ class _Marcher:
                 f"design {d.name}: the four-bar does not assemble in the rest pose on the floor"
             )
         pts = self.linkage.points(solved)
-        gaps = np.array([self.faces.gaps(pts[_AXLE[w]]) for w in (1, 2, 3)])
+        gaps = self.faces.gaps_of(pts[:3])  # wheels 1, 2, 3: axles A, B, C
         if self._clearance_of(gaps, cset) < -ACTIVE_GAP_M:
             raise InputError(
                 f"design {d.name}: a wheel is inside the stair in the start pose (the stair's "
@@ -780,7 +847,7 @@ class _Marcher:
         if fired is None:
             self._accept(new)
             return u + ds, q_new, cset, new, tangent, False
-        delta, q_event, ev_sample, (kind, what) = self._locate(u, q, tangent, ds, q_new, cset)
+        delta, q_event, ev_sample, (kind, what) = self._locate(u, q, tangent, ds, new, cset)
         self._accept(ev_sample)
         cset2, q2 = self._transition(u + delta, q_event, cset, kind, what, ev_sample)
         self.thrust_hint = 1.0  # a new set starts on the seed's full-thrust branch
@@ -801,22 +868,24 @@ class _Marcher:
         self._accept(sample2)
         return u + delta, q2, cset2, sample2, None, True
 
-    def _locate(self, u0, q0, tangent, ds, q1, cset):
-        """The first event inside the step: regula falsi (Illinois) on each fired event's
-        function over the step's arclength, to :data:`EVENT_TOL_M`; returns the last pose
-        before it as ``(delta, q, sample, event)``."""
-        start = self._sample(u0, q0, cset)
-        end = self._sample(u0 + ds, q1, cset)
+    def _locate(self, u0, q0, tangent, ds, end: ClimbSample, cset):
+        """The first event inside the step to the sample ``end``: regula falsi (Illinois) on
+        each fired event's function over the step's arclength, to :data:`EVENT_TOL_M`; returns
+        the last pose before it as ``(delta, q, sample, event)``."""
+        start = self.climb.samples[-1]  # the step's start pose, accepted
+        if start.contact_set != cset or not np.array_equal(start.q, q0):
+            start = self._sample(u0, q0, cset)
+        q1 = end.q
         fired = [(k, w) for k, v, w in self._events(end, tangent) if v < 0]
-        # failures first: a slip at the same pose as a handover is a slip
+        # failures first: a slip crossing zero at the same pose as a handover is a slip
         fired.sort(key=lambda e: e[0] not in _FAILURE_EVENTS)
-        best = None
+        located = []  # (arclength, q, event, jumps): each fired event's last pose before it
         for kind, what in fired:
             lo = (0.0, q0, self._event_value(start, kind, what, tangent))
             hi = (ds, q1, self._event_value(end, kind, what, tangent))
             if lo[2] < 0:  # already fired at the start (a set entered on its boundary)
-                best = ((0.0, q0, start), (kind, what))
-                break
+                return 0.0, q0, start, (kind, what)
+            value_at = self._value_function(kind, what, tangent, cset)
             f_lo, f_hi, last = lo[2], hi[2], 0
             while hi[0] - lo[0] > EVENT_TOL_M:
                 mid = lo[0] + (hi[0] - lo[0]) * f_lo / (f_lo - f_hi)
@@ -828,7 +897,7 @@ class _Marcher:
                 q_mid = self._solve(guess, cset, self._arc(q0, tangent, mid))
                 if q_mid is None:
                     break
-                value = self._event_value(self._sample(u0 + mid, q_mid, cset), kind, what, tangent)
+                value = value_at(u0 + mid, q_mid)
                 if value < 0:
                     hi, f_hi = (mid, q_mid, value), value
                     if last == -1:
@@ -839,11 +908,61 @@ class _Marcher:
                     if last == 1:
                         f_hi *= 0.5
                     last = 1
-            if best is None or lo[0] < best[0][0]:
-                best = ((lo[0], lo[1], None), (kind, what))
-        (delta, q_event, sample), event = best
-        sample = sample or self._sample(u0 + delta, q_event, cset)
+            jumps = hi[0] - lo[0] <= 2 * EVENT_TOL_M and lo[2] - hi[2] > JUMP_MIN
+            located.append((lo[0], lo[1], (kind, what), (lo[2], hi[2]) if jumps else None))
+        delta, q_event, event, jumps = min(located, key=lambda e: e[0])
+        if jumps and event[0] != "handover":
+            # the function jumps rather than crosses zero: the set's own law changes there.
+            # At a handover's pose that is the handover's doing (on a nosing's end the normal
+            # turns vertical and the climber is lost): take the handover, at the last pose
+            # before the jump (the two are within EVENT_TIE_M; the smooth join's faces agree
+            # there to second order); the new set's forces are then checked (the chained
+            # resolution in :meth:`_advance`)
+            at = [e for e in located if e[2][0] == "handover" and e[0] - delta <= EVENT_TIE_M]
+            if at:
+                event = at[0][2]
+            else:  # said in the event's detail: its function did not pass through zero
+                self._jump_note = (
+                    f" (located on a jump of its function, from {jumps[0]:.3g} to "
+                    f"{jumps[1]:.3g}, not through zero: the set's forces or motion are "
+                    "discontinuous here)"
+                )
+        sample = start if delta == 0.0 else self._sample(u0 + delta, q_event, cset)
         return delta, q_event, sample, event
+
+    def _value_function(self, kind: str, what: object, tangent, cset: ContactSet):
+        """``value(s, q)`` of one event's function along the step: from the pose's geometry
+        alone where the event is geometric (no force solve), else from its sample."""
+        faces, lk = self.faces, self.linkage
+        if kind == "contact":
+            slot = faces.slot(what.face)
+
+            def value(s, q):
+                gap = faces.gaps(lk.points(q)[_AXLE[what.wheel]])[slot]
+                return float(gap) + CONTACT_TOL_M if np.isfinite(gap) else -1.0
+
+        elif kind == "handover":
+
+            def value(s, q):
+                return faces.extent(what.face, lk.points(q)[_AXLE[what.wheel]])
+
+        elif kind == "collision":
+
+            def value(s, q):
+                bc = lk.points(q)[1] - lk.points(q)[2]
+                return float(np.hypot(bc[0], bc[1])) - 2 * self.design.R
+
+        elif kind == "stop-engage":
+
+            def value(s, q):
+                return self.design.theta_max - float(q[2] - q[5])
+
+        else:
+
+            def value(s, q):
+                return self._event_value(self._sample(s, q, cset), kind, what, tangent)
+
+        return value
 
     def _accept(self, sample: ClimbSample) -> None:
         self.climb.samples.append(sample)
@@ -855,6 +974,7 @@ class _Marcher:
 
     def _failure(self, kind, s, wheel, face, cset, detail) -> ClimbEvent:
         """A failure event at the last accepted pose (``s``, the arclength, is not reported)."""
+        detail, self._jump_note = detail + self._jump_note, ""
         return ClimbEvent(kind, self.travel, wheel, face, str(cset), "-", detail, failure=True)
 
     # -- transitions ------------------------------------------------------------------------
@@ -1029,6 +1149,7 @@ class _Marcher:
         )
 
     def _event(self, kind, s, wheel, face, before, after, detail) -> None:
+        detail, self._jump_note = detail + self._jump_note, ""
         self.climb.events.append(
             ClimbEvent(kind, self.travel, wheel, face, str(before), str(after), detail)
         )
@@ -1155,7 +1276,11 @@ class _Marcher:
         the lost constraint away (the wheel rises off its face, the pin turns off its stop);
         otherwise the climb ends (:meth:`_drop`)."""
         if self._hangs(q, rest, lost):
-            return rest, q
+            # the lost constraint was released at a threshold (a force or moment of order
+            # 1e-8), not at zero: settle the pose onto the two supports' exact equilibrium,
+            # at the same x of G (it moves by ~1e-10, away from the lost constraint)
+            settled = self._solve(q, rest, self._progress(float(self.linkage.points(q)[_G, 0])))
+            return rest, q if settled is None else settled
         return self._drop(s, q, rest)
 
     def _hangs(self, q, rest: ContactSet, lost: Contact | None) -> bool:
@@ -1257,6 +1382,7 @@ def _event_step(event: ClimbEvent) -> int | None:
     return step if step >= 0 else None
 
 
+@single_blas_thread()
 def march(
     design: WmrDesign,
     profile: StairProfile,
