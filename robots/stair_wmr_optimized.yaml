@@ -19,9 +19,10 @@
 #     seed's law would make a support pull or the linkage drop, legforce 2026-12-20): 27 of 45,
 #     every 260 / 300 mm tread but three at the 150 mm riser, none of the 220 mm ones (wheel 2
 #     meets the second riser with wheel 3 still on the first nosing; MuJoCo stalls there too);
-#   * max-step on 260 mm treads (--steps 1): at mu 0.7 every riser up to 167.6 mm = 3.35 R; at
-#     mu 0.6 it fails at 56 mm (wheel 2 slips up a riser this low) and climbs again from 78.5 to
-#     173.5 mm (a gap below the robust set's 2 R = 100 mm);
+#   * max-step on 260 mm treads (--steps 1, legforce 2026-12-20): at mu 0.7 every riser up to
+#     201.1 mm = 4.02 R (and 206.0-213.5 mm); at mu 0.6 it fails at 56 mm (wheel 2 slips up a
+#     riser this low) and climbs again from 78.5 to 196.0 mm (a gap below the robust set's
+#     2 R = 100 mm);
 #   * MuJoCo (wmr simulate): climbs one 150 / 260 mm step at mu 0.7 (44.8 s) and the three-step
 #     flights of the 150 / 260 mm stair (mu 0.6, 95.5 s) and of the 165 / 280 mm stair (104.5 s),
 #     the first of which the march climbs too (redistributed); its normal forces agree with the
