@@ -88,10 +88,12 @@ def lengths(*values: float) -> tuple[tuple[str, float], ...]:
 CLIMBER = ("stair_wmr_optimized", 38.669, 0.1076, 0.2291, 1, 0.0, 0.693,
     lengths(0.08947, 0.23234, 0.09348, 0.21641, 0.02623, 0.09731,
             0.19095, 0.0734, 0.0025, 0.05189, 0.35877, 0.19347))
-#: wheel 1 lifts off the nosing
-LIFT_W1 = ("stair_wmr", 23.676, 0.1628, 0.2753, 1, 0.0, 0.767,
-    lengths(0.16908, 0.20986, 0.10778, 0.15721, 0.02945, 0.09357,
-            0.19287, 0.08422, 0.0, 0.07648, 0.4052, 0.17609))
+#: wheel 1 lifts off the nosing (found by a seeded random search of 2026-12-20, random.Random(8),
+#: seed's law alone; the earlier fixture slipped on entering state 1, an event the march
+#: missed until a set entered slipping was checked at once)
+LIFT_W1 = ("stair_wmr", 84.519, 0.154, 0.2212, 1, 0.0, 0.766,
+    lengths(0.15308, 0.19344, 0.10685, 0.15946, 0.02978, 0.08436,
+            0.17192, 0.08885, 0.0, 0.07511, 0.38501, 0.15449))
 #: wheel 2 lifts off the floor
 LIFT_W2 = ("stair_wmr_optimized", 33.765, 0.1188, 0.2208, 1, 0.0, 0.688,
     lengths(0.10155, 0.25292, 0.07552, 0.17665, 0.02922, 0.0935,
@@ -476,6 +478,59 @@ def test_the_stop_release_keeps_the_moment_zero_scaled_by_the_wheelbase():
     assert -zero <= sample.forces.stop_moment_Nm <= zero
     engaged = [s.forces.stop_moment_Nm for s in climb.samples if s.contact_set.stop]
     assert len(engaged) >= 2 and min(engaged) < -1e3 * zero  # it pushed before it released
+
+
+#: a flight with two climbing wheels at once (wheel 1 rounding the second nosing while wheel 3
+#: climbs the first riser): a design of the 2026-12-20 search (/work/scratch, seed 1, design 31;
+#: MuJoCo climbs this flight)
+SHARED_CLIMB = ("stair_wmr_optimized", 81.2996, 0.15, 0.26, 3, 0.005, 0.7,
+    lengths(0.05466025, 0.14904249, 0.09427183, 0.27588553, 0.03807648, 0.10776242,
+            0.11899188, 0.18587675, 0.00169191, 0.14257326, 0.36799544, 0.21200317))  # fmt: skip
+
+
+def test_a_slip_with_two_climbing_wheels_is_redistributed():
+    """The seed's law has one climbing wheel (its friction free, the others at mu N); in a set
+    with two normals opposing the motion legforce's pick of the climber is arbitrary, so a
+    slip there is not the seed's failure: the set goes on redistributed (the seed's forces of
+    the pose before it do slip), and the flight is climbed."""
+    climb = climb_of(SHARED_CLIMB)
+    assert climb.climbs
+    shared = [e for e in climb.events if "two climbing wheels" in e.detail]
+    assert len(shared) >= 1 and all(e.kind == "redistribute" for e in shared)
+    design, profile, hw = climb.design, climb.profile, climb.design.half_weight
+    for event in shared:
+        # the first redistributed pose past the event: the seed's law there (solved anew, on
+        # the full-thrust branch) has two opposing normals and makes the event's wheel the
+        # climber, slipping
+        (later,) = [
+            s
+            for s in climb.samples
+            if s.progress_m > event.progress_m + 1e-6 and s.contact_set.law == "cone"
+        ][:1]
+        contacts = later.contact_set.contacts
+        normals = np.array(
+            [face_normal(profile, c.face, later.points[AXLE_ROW[c.wheel]]) for c in contacts]
+        )
+        assert int(np.sum(normals[:, 0] < 0)) >= 2
+        wheels = tuple(c.wheel for c in contacts)
+        seed = solve_contact_forces(
+            design, later.points, wheels, normals, later.contact_set.stop, climb.mu
+        )
+        assert wheels[seed.climber] == event.wheel and seed.margin_N < 0
+        assert later.forces.cone_margin_N > 0  # the cones hold it
+    assert min(s.forces.cone_margin_N for s in climb.samples if s.forces.law == "cone") >= (
+        -CONE_REL * hw
+    )
+
+
+def test_a_set_entered_slipping_fails_there_with_its_forces():
+    """The baseline meets the riser in state 1 already slipping: the climb ends at that pose
+    with a slip, and the pose (its negative margin) is the last sample."""
+    climb = climb_of(CASES[0])
+    assert [e.kind for e in climb.events] == ["contact", "slip"]
+    last = climb.samples[-1]
+    assert last.label == "1" and last.forces.margin_N < 0
+    assert last.progress_m == climb.events[-1].progress_m
 
 
 def test_the_hanging_rows_gradient_is_the_defects():

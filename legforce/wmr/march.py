@@ -60,6 +60,7 @@ from legforce.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.threads import single_blas_thread
 from legforce.wmr.contact_statics import (
+    OPPOSING_NORMAL_X,
     ContactForces,
     climbing_contact,
     equilibrium_defect,
@@ -856,13 +857,18 @@ class _Marcher:
         for _ in range(4):  # the new set may break a force condition at once (a handover
             # from a nosing arc to a tread changes the friction law): resolve it here, so
             # that no reported pose has a pulling support or stop
-            chained = ("lift-off", "stop-release") + (
-                ("slip", "reversal") if sample2.forces.law == "drive" else ()
+            chained = ("lift-off", "stop-release", "slip") + (
+                ("reversal",) if sample2.forces.law == "drive" else ()
             )
             broken = [(k, w) for k, v, w in self._events(sample2) if v < 0 and k in chained]
             if not broken:
                 break
-            cset2, q2 = self._transition(u + delta, q2, cset2, *broken[0], sample2)
+            try:
+                cset2, q2 = self._transition(u + delta, q2, cset2, *broken[0], sample2)
+            except MarchFailureError:
+                if broken[0][0] == "slip":  # the set's forces at its failure are reported
+                    self._accept(sample2)
+                raise
             cset2 = self._with_roller(q2, cset2)
             sample2 = self._sample(u + delta, q2, cset2)
         self._accept(sample2)
@@ -1006,6 +1012,9 @@ class _Marcher:
             if redistributed is not None:
                 return redistributed, q
         if kind == "slip":
+            redistributed = self._redistribute_shared_climb(s, q, cset, what, sample)
+            if redistributed is not None:
+                return redistributed, q
             raise self._slip(
                 s,
                 cset,
@@ -1122,6 +1131,36 @@ class _Marcher:
             "torques are redistributed inside the friction cones",
         )
         return new
+
+    def _redistribute_shared_climb(self, s, q, cset, what, sample) -> ContactSet | None:
+        """A seed-law slip in a set with two climbing contacts (two normals opposing the
+        motion: wheel 1 at the next riser with wheel 3 at the first): the seed's law has one
+        climbing wheel with its friction free and the others at ``mu N`` (its states never
+        have two), and which of the two is the climber is legforce's choice (the more opposing
+        normal), so its slip is not the seed's failure here. The set goes on redistributed
+        when the cone law holds it, else ``None`` (the slip stands)."""
+        if not self._shares_climb(cset, sample.points):
+            return None
+        if self._cone_holds(q, cset, sample.points) <= self.force_zero:
+            return None
+        new = cset.with_law("cone")
+        self._event(
+            "redistribute",
+            s,
+            what.wheel,
+            what.face,
+            cset,
+            new,
+            f"wheel {what.wheel} would slip on {what.face} with the seed's law, whose single "
+            "climbing wheel this set of two climbing wheels does not have: the wheel torques "
+            "are redistributed inside the friction cones",
+        )
+        return new
+
+    def _shares_climb(self, cset: ContactSet, pts: np.ndarray) -> bool:
+        """Two or more of the set's contacts oppose the motion (normals with ``n_x < 0``)."""
+        _, normals = self._normals(cset, pts)
+        return int(np.sum(normals[:, 0] < OPPOSING_NORMAL_X)) >= 2
 
     def _cone_limit(self, s, q, cset: ContactSet, sample: ClimbSample):
         """The redistributed set's margin falls through zero: what limits it
@@ -1240,8 +1279,14 @@ class _Marcher:
         why, forces = self._seed_refusal(q, pts, keep)
         if not why:
             return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), keep, ""
-        if why.endswith(" slips"):  # the seed's failure; taken only when nothing else can go
-            return -1e9 + float(forces.margin_N), keep, why  # on
+        if why.endswith(" slips"):  # the seed's failure, taken only when nothing else can go
+            # on (it then fails at once); with two climbing wheels the seed's law does not
+            # apply (:meth:`_redistribute_shared_climb`): redistributed if the cones hold it
+            if self._shares_climb(keep, pts):
+                cone = self._cone_holds(q, keep, pts)
+                if cone > self.force_zero:
+                    return -1e6 + cone, keep.with_law("cone"), ""
+            return -1e9 + float(forces.margin_N), keep, why
         cone = self._cone_holds(q, keep, pts)
         if cone > self.force_zero:
             return -1e6 + cone, keep.with_law("cone"), ""
