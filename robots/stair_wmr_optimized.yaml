@@ -1,52 +1,45 @@
 # Stair-WMR linkage (seed 000) found by legforce, for the quasi-static climb of legforce/wmr/march.py.
 # R, masses and mu are the baseline's (robots/stair_wmr.yaml).
 #
-# PROVENANCE. Not the paper's numbers (it prints none). Found on 2026-12-18 in two searches of the
-# march: (1) a seeded random search (numpy default_rng(21), 300 designs drawn uniformly in bounds
-# of L1..L12 and theta_max around the previous optimised design) for designs that climb one
-# 150 / 260 mm step at mu 0.7; (2) a local random search around the best of those (default_rng
-# 41 and 42, 800 designs, each variable times 1 + U(-0.2, 0.2)) screened on the eight single
-# steps 100-137.5 mm x 220 / 300 mm at mu 0.6, then the 39 that climbed all eight evaluated on the
-# 45 single steps of the robust set; this is the one with the largest smallest margin. It
-# replaced the state-driven optimiser's design (tests/data/stair_wmr_state_driven.yaml), which
-# the march and MuJoCo both show stalling over the first nosing.
+# PROVENANCE. Not the paper's numbers (it prints none). Found on 2026-12-20 by seeded searches of
+# the march with MuJoCo in the loop (scripts kept outside the repository; the steps are these):
+# (1) a random search (numpy default_rng(11)) around the previous shipped design, each length
+# times U(0.8, 1.2), theta_max U(60, 85) deg, wheels 2 and 3 at most 0.17 m apart on the floor,
+# screened on the robust set's 15 three-step flights on 220 mm treads; (2) perturbations of its
+# best (default_rng(1), lengths times 1 + U(-s, s), s in 0.02-0.1) kept when the march climbs all
+# 15 of those flights and all 45 single steps, then simulated in MuJoCo (wmr simulate's model)
+# up the 3-step flights 165 / 280 mm and 150 / 260 mm at mu 0.6 and 150 / 220 mm at mu 0.7;
+# (3) a hill-climb (default_rng(3), s in 0.01-0.08) on the number of the 45 flights climbed,
+# every step kept only if MuJoCo climbs the three flights: 40 -> 45 flights in 50 designs.
+# It replaced the design of 2026-12-18 (kept as tests/data/stair_wmr_2026_12_18.yaml), which
+# the march showed climbing 29 of the 45 flights and none on 220 mm treads.
 #
 # What it does (legforce wmr robust / climb / max-step / simulate, see README "stair-climbing"):
-#   * single steps: all 45 of the robust set (risers 2-3 R, treads 0.22-0.30 m, mu 0.6-0.8),
-#     worst margins OF1 7.58, OF2 2.10, OF4 2.53 N (state 7 does not occur); four designs within
-#     0.5 % of it (and theta_max +-0.5 deg) climb all 45 too;
-#   * flights of three steps in the march (with the wheel torques redistributed where the
-#     seed's law would make a support pull or the linkage drop, legforce 2026-12-20): 27 of 45,
-#     every 260 / 300 mm tread but three at the 150 mm riser, none of the 220 mm ones (wheel 2
-#     meets the second riser with wheel 3 still on the first nosing; MuJoCo stalls there too);
-#   * max-step on 260 mm treads (--steps 1, legforce 2026-12-20): at mu 0.7 every riser up to
-#     201.1 mm = 4.02 R (and 206.0-213.5 mm); at mu 0.6 it fails at 56 mm (wheel 2 slips up a
-#     riser this low) and climbs again from 78.5 to 196.0 mm (a gap below the robust set's
-#     2 R = 100 mm);
-#   * MuJoCo (wmr simulate): climbs one 150 / 260 mm step at mu 0.7 (44.8 s) and the three-step
-#     flights of the 150 / 260 mm stair (mu 0.6, 95.5 s) and of the 165 / 280 mm stair (104.5 s),
-#     the first of which the march climbs too (redistributed); its normal forces agree with the
-#     march's drive law to 3.2 % over a whole step (see the README).
-# It is NOT shown by the march to climb the robust set's flights on 220 mm treads; see the README.
+#   * the march: all 45 single steps and all 45 three-step flights of the robust set (risers
+#     2-3 R, treads 0.22-0.30 m, mu 0.6-0.8); eight designs within 0.5 % of its lengths and
+#     0.5 deg of its theta_max (seeded, default_rng(5)) climb all 90 too;
+#   * MuJoCo (wmr simulate): climbs the three 3-step flights above (see the README for times);
+#   * theta_max 84.65 deg is near the search's bound of 85 deg: eq. (23)'s value for one riser
+#     is a bound, not a target (a larger theta_max lets link 1 fold further before the stop).
 kind: stair_wmr
 name: stair_wmr_optimized
-description: 'Searched linkage: climbs every single step of the robust set (march); flights in MuJoCo.'
+description: 'Searched linkage: climbs every step and three-step flight of the robust set (march) and the test flights in MuJoCo.'
 provenance: seeded random search of legforce's quasi-static march (see the comment at the top of
   this file); not the paper's numbers.
-L1: 0.05202107512110796
-L2: 0.1673139606742355
-L3: 0.09387272809539947
-L4: 0.33536927545954565
-L5: 0.044248066867354
-L6: 0.1000920523006021
-L7: 0.12044985175187344
-L8: 0.19961692544799572
-L9: 0.002138164699230998
-L10: 0.14286471170685833
-L11: 0.3994127209493517
-L12: 0.2134972590474143
+L1: 0.05640000764301364
+L2: 0.14367120717875972
+L3: 0.0859260056405604
+L4: 0.28527265989224393
+L5: 0.038528252711188905
+L6: 0.10340148441272522
+L7: 0.10690764656995703
+L8: 0.19308241539410384
+L9: 0.0017643120338602936
+L10: 0.14950372138433488
+L11: 0.367004274932154
+L12: 0.21406086046335582
 R: 0.05
-theta_max: 77.5281360004256
+theta_max: 84.6548165999148
 M_b: 6.0
 M_W1: 0.8
 M_W2: 0.8

@@ -61,3 +61,6 @@ def load_terrain_tool():
 #: the stair-WMR design shipped as robots/stair_wmr_optimized.yaml until 2026-12-18 (a test
 #: fixture: its presupposed states are known)
 STATE_DRIVEN_WMR = str(ROOT / "tests" / "data" / "stair_wmr_state_driven.yaml")
+#: the design shipped as robots/stair_wmr_optimized.yaml from 2026-12-18 to 2026-12-20 (its
+#: file header gives its provenance): the drive law's agreement with MuJoCo was measured on it
+WMR_2026_12_18 = str(ROOT / "tests" / "data" / "stair_wmr_2026_12_18.yaml")

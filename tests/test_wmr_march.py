@@ -114,25 +114,29 @@ CASES += [CLIMBER, LIFT_W1, LIFT_W2, HANDOVER_PULL, RELEASE]
 #: the stop release and the drop after it, as the seed's law alone gives them (redistribution
 #: replaces both in these two climbs)
 CASES += [seed_law(LIFT_W2), seed_law(HANDOVER_PULL)]
-#: the drive law: the shipped design over a 150 / 260 mm step at mu 0.6 (roll changes and
-#: reversals; it climbs) and a flight (it drops at the second riser), the perturbed climber
-DRIVE_STEP = ("stair_wmr_shipped", 77.53, 0.15, 0.26, 1, 0.005, 0.6)
+#: the drive law: the design shipped until 2026-12-20 over a 150 / 260 mm step at mu 0.6 (roll
+#: changes and reversals; it climbs) and a flight (it drops at the second riser), the perturbed
+#: climber
+DRIVE_STEP = ("stair_wmr_2026_12_18", 77.53, 0.15, 0.26, 1, 0.005, 0.6)
 CASES += [
     drive_law(DRIVE_STEP),
-    drive_law(("stair_wmr_shipped", 77.53, 0.15, 0.26, 2, 0.005, 0.6)),
+    drive_law(("stair_wmr_2026_12_18", 77.53, 0.15, 0.26, 2, 0.005, 0.6)),
     drive_law(CLIMBER),
 ]
 
 
 @functools.cache
 def shipped(name: str):
-    """The design of a case: the baseline, the previously shipped optimised design (a test
-    fixture, tests/data/stair_wmr_state_driven.yaml, whose states are known), or
-    (``stair_wmr_shipped``) robots/stair_wmr_optimized.yaml."""
-    from helpers import STATE_DRIVEN_WMR
+    """The design of a case: the baseline, the state-driven optimiser's design (a test
+    fixture, tests/data/stair_wmr_state_driven.yaml, whose states are known), the design
+    shipped from 2026-12-18 to 2026-12-20 (``stair_wmr_2026_12_18``, a fixture: the drive
+    law's cases were found on it), or (``stair_wmr_shipped``) robots/stair_wmr_optimized.yaml."""
+    from helpers import STATE_DRIVEN_WMR, WMR_2026_12_18
 
     if name == "stair_wmr_shipped":
         return load_wmr("stair_wmr_optimized")
+    if name == "stair_wmr_2026_12_18":
+        return load_wmr(WMR_2026_12_18)
     return load_wmr(STATE_DRIVEN_WMR if name == "stair_wmr_optimized" else name)
 
 
@@ -148,7 +152,7 @@ def _parts(case: tuple) -> tuple[tuple, tuple, bool, str]:
 @functools.cache
 def design_of(case: tuple):
     (name, theta_deg, *_), lengths, _, _ = _parts(case)
-    if name == "stair_wmr_shipped":  # as shipped (its theta_max too)
+    if name in ("stair_wmr_shipped", "stair_wmr_2026_12_18"):  # as shipped (its theta_max too)
         return shipped(name).replace(**dict(lengths))
     return shipped(name).replace(theta_max=np.radians(theta_deg), **dict(lengths))
 
@@ -163,7 +167,11 @@ def climb_of(case: tuple):
 
 def case_id(case: tuple) -> str:
     (name, theta_deg, riser, tread, steps, nosing, mu), lengths, redistribute, law = _parts(case)
-    short = {"stair_wmr_optimized": "opt", "stair_wmr_shipped": "shipped"}.get(name, "wmr")
+    short = {
+        "stair_wmr_optimized": "opt",
+        "stair_wmr_shipped": "shipped",
+        "stair_wmr_2026_12_18": "dec18",
+    }.get(name, "wmr")
     short += "-perturbed" if lengths else ""
     short += "" if redistribute else "-seedlaw"
     short += "-drivelaw" if law == "drive" else ""
@@ -1134,7 +1142,8 @@ def test_a_flight_the_seed_law_drops_is_climbed_redistributed():
     hang on the other two (a drop); with the wheel torques redistributed at that same pose it
     climbs onto the landing. The law is chosen at each change of the contact set: each stretch
     of redistributed poses begins where the seed's law makes a support or the stop pull (or
-    lose its force: a lift-off the linkage cannot hang from), never at the climber's slip."""
+    lose its force: a lift-off the linkage cannot hang from), never at the climber's slip (on
+    this flight no set has two climbing wheels, where a slip may be redistributed too)."""
     design = load_wmr("stair_wmr_optimized")
     profile = StairProfile(0.15, 0.26, 3, 0.8, 0.005)
     seed_only = march(design, profile, 0.6, redistribute=False)

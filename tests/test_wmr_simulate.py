@@ -8,7 +8,7 @@ import sys
 
 import numpy as np
 import pytest
-from helpers import STATE_DRIVEN_WMR, run_cli
+from helpers import STATE_DRIVEN_WMR, WMR_2026_12_18, run_cli
 
 mujoco = pytest.importorskip("mujoco", reason='the MuJoCo check needs pip install "legforce[sim]"')
 
@@ -186,8 +186,10 @@ def test_cli_without_mujoco_names_the_extra(tmp_path, capsys, monkeypatch):
 
 @pytest.fixture(scope="module")
 def shipped_step_run(stair):
-    """The shipped design over one 150 / 260 mm step at mu 0.6 (MuJoCo climbs it in ~39 s)."""
-    design = load_wmr("stair_wmr_optimized")
+    """The design shipped until 2026-12-20 (tests/data/stair_wmr_2026_12_18.yaml) over one
+    150 / 260 mm step at mu 0.6 (MuJoCo climbs it in ~39 s; so does the drive-law march, which
+    the present design's drops on the first tread: see the README)."""
+    design = load_wmr(WMR_2026_12_18)
     one = dataclasses.replace(stair, steps=1)
     return design, one, simulate(design.replace(mu=0.6), one, steps=1)
 
