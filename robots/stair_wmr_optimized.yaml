@@ -2,7 +2,8 @@
 # R, masses and mu are the baseline's (robots/stair_wmr.yaml).
 #
 # PROVENANCE. Not the paper's numbers (it prints none). Found on 2026-12-20 by seeded searches of
-# the march with MuJoCo in the loop (scripts kept outside the repository; the steps are these):
+# the march with MuJoCo in the loop; the last stage is tools/search_stair_wmr.py (--seed 3), the
+# first two were one-off scripts, described here:
 # (1) a random search (numpy default_rng(11)) around the previous shipped design, each length
 # times U(0.8, 1.2), theta_max U(60, 85) deg, wheels 2 and 3 at most 0.17 m apart on the floor,
 # screened on the robust set's 15 three-step flights on 220 mm treads; (2) perturbations of its

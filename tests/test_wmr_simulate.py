@@ -13,12 +13,14 @@ from helpers import STATE_DRIVEN_WMR, WMR_2026_12_18, run_cli
 mujoco = pytest.importorskip("mujoco", reason='the MuJoCo check needs pip install "legforce[sim]"')
 
 from legforce.terrain.load import load_terrain  # noqa: E402
+from legforce.terrain.stair_profile import StairProfile  # noqa: E402
 from legforce.wmr.design import load_wmr  # noqa: E402
 from legforce.wmr.mjcf import LINK_MASS_KG, PIN_LOWER_DEG, build_mjcf  # noqa: E402
 from legforce.wmr.simulate import (  # noqa: E402
     _Goal,
     compare,
     flat_reference,
+    march_reference,
     simulate,
     state1_reference,
 )
@@ -218,3 +220,17 @@ def test_drive_law_march_matches_mujoco_over_the_whole_step(shipped_step_run):
     )
     seed = compare(result, march_reference(design, one, 0.6))
     assert seed["worst_rel_error"] > 0.2  # the seed's law: the rear thrust it assumes is wrong
+
+
+def test_the_shipped_design_climbs_in_mujoco_and_the_drive_law_matches_it():
+    """robots/stair_wmr_optimized.yaml over one 150 / 260 mm step at mu 0.6: MuJoCo climbs it,
+    and its normal forces agree with the drive-law march within 5 % over the compared slow
+    samples (the drive-law march ends on the first tread, where wheel 2 lifts off: the samples
+    up to there, state 1 and wheel 1 over the nosing included)."""
+    design = load_wmr("stair_wmr_optimized")
+    one = StairProfile(0.15, 0.26, 1, 0.8, 0.005)
+    result = simulate(design.replace(mu=0.6), one, steps=1)
+    assert result.climbs
+    drive = compare(result, march_reference(design, one, 0.6, law="drive"))
+    assert drive["compared"] >= 400
+    assert drive["worst_rel_error"] < 0.05, drive["wheels"]

@@ -50,6 +50,7 @@ never redistributed away. ``march(..., redistribute=False)`` keeps the seed's la
 
 from __future__ import annotations
 
+import functools
 import itertools
 import logging
 from dataclasses import dataclass, field, replace
@@ -647,7 +648,7 @@ class _Marcher:
             q.copy(),
             pts,
             forces,
-            state_label(cset),
+            _label_of(cset),
             self._clearance_of(gaps, cset),
             gaps,
             float(s),
@@ -1364,6 +1365,10 @@ class _Marcher:
                 "not follow; see legforce wmr simulate)",
             )
         )
+
+
+#: :func:`state_label`, cached (a pure function of the set, asked for at every pose)
+_label_of = functools.lru_cache(maxsize=1024)(state_label)
 
 
 def _without(cset: ContactSet, contact: Contact | None) -> ContactSet:
