@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from legforce.beams.internal import internal_forces
 from legforce.errors import LegforceError
 from legforce.forces import METHODS, FootForce, ForceSolution, solve
 from legforce.io import save_figure_atomic, to_json, write_atomic
@@ -50,9 +51,14 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
         "residual": placement.residual_m,
     }
     try:
-        doc["structure"] = build_structure(placement).to_dict()
+        structure = build_structure(placement)
     except LegforceError as exc:
         doc["structure"] = {"unavailable": str(exc)}
+        doc["internal"] = {"unavailable": str(exc)}
+        return doc
+    doc["structure"] = structure.to_dict()
+    forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
+    doc["internal"] = internal_forces(structure, forces).to_dict()
     return doc
 
 

@@ -27,6 +27,8 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
+from legforce.beams.materials import Material
+from legforce.beams.sections import Section
 from legforce.errors import InputError
 from legforce.modules import CompliantJoint, compliant_joints, foot_joint_columns, foot_modules
 from legforce.placement import Placement
@@ -73,6 +75,9 @@ class Segment:
         Bending and torsional stiffnesses [N m^2].
     EA
         Axial stiffness [N], ``None`` for axially rigid.
+    section, material
+        The section by shape and its material (:mod:`legforce.beams`), when the description
+        gives them (stresses need both), else ``None``.
     """
 
     name: str
@@ -83,6 +88,8 @@ class Segment:
     EI_z: float
     GI_x: float
     EA: float | None
+    section: Section | None = None
+    material: Material | None = None
 
     @cached_property
     def length(self) -> float:
@@ -104,6 +111,8 @@ class Segment:
             "GI_x": self.GI_x,
             "EA": self.EA,
             "y_axis": self.y_axis.tolist(),
+            **({"section": self.section.to_dict()} if self.section is not None else {}),
+            **({"material": self.material.to_dict()} if self.material is not None else {}),
         }
 
 
@@ -315,6 +324,7 @@ def build_structure(
                     EI_z=float(stiff["EI_z"]),
                     GI_x=float(stiff["GI_x"]),
                     EA=None if stiff["EA"] is None else float(stiff["EA"]),
+                    **_shape_of(section),
                 )
             )
         springs = terrain.get(foot.name) if isinstance(terrain, dict) else terrain
@@ -338,6 +348,15 @@ def build_structure(
         modules=tuple(m.name for m in robot.spec.modules),  # type: ignore[union-attr]
         foot_joint_columns=foot_joint_columns(robot, placement.q, feet, joints),
     )
+
+
+def _shape_of(section: object) -> dict[str, object]:
+    """The section by shape and material of a description's segment (empty without them: the
+    sections of URDF legs and stiffness-only segments)."""
+    shaped = getattr(section, "beam_section", None)
+    if shaped is None or section.section is None:  # type: ignore[attr-defined]
+        return {}
+    return {"section": shaped(), "material": section.beam_material()}  # type: ignore[attr-defined]
 
 
 def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:

@@ -540,7 +540,9 @@ def solve_stance(structure: dict, load: dict) -> dict:
     Returns
     -------
     dict
-        ``{"reactions": {foot: [Rx, Ry, Rz]}, "residual": float,
+        ``{"reactions": {foot: [Rx, Ry, Rz]}, "residual": float, "member_end_forces": {foot:
+        [12 numbers per segment, hip to foot: the forces then moments nodes i and j exert on
+        it, world axes]},
         "platform_displacement": [ux, uy, uz, theta_x, theta_y, theta_z],
         "spring_rotations": {spring name: rad}}``; reactions are the forces of the ground on the
         robot; the displacement is the first module's.
@@ -568,6 +570,7 @@ def solve_stance(structure: dict, load: dict) -> dict:
     rigid: dict[int, int] = {}
     fixed: dict[int, list[int]] = {}
     feet: dict[str, int] = {}
+    leg_elements: dict[str, list[int]] = {}
     for leg_no, leg in enumerate(legs):
         name = str(leg["foot"])
         if name in feet:
@@ -593,6 +596,7 @@ def solve_stance(structure: dict, load: dict) -> dict:
             if "EA" not in seg:
                 raise ValueError(f"{where}.EA missing (give null for an axially rigid segment)")
             ea = seg["EA"]
+            leg_elements.setdefault(name, []).append(len(elements))
             elements.append(
                 Beam(
                     i=i,
@@ -630,4 +634,8 @@ def solve_stance(structure: dict, load: dict) -> dict:
         "residual": residual,
         "platform_displacement": sol.displacements[0].tolist(),
         "spring_rotations": dict(zip(ordered, sol.spring_rotations.tolist(), strict=True)),
+        "member_end_forces": {
+            name: [sol.end_forces[e].tolist() for e in indices]
+            for name, indices in leg_elements.items()
+        },
     }

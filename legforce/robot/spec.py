@@ -127,10 +127,23 @@ class InertiaSpec(Strict):
 class SectionSpec(Strict):
     """Beam section of a leg segment (Euler-Bernoulli), for the flexibility method.
 
-    Give either the material and geometry ``E, G, I_y, I_z, J`` (optionally ``A``) or the
-    stiffnesses ``EI_y, EI_z, GI_x`` directly (optionally ``EA``). Local axes (architecture.md):
-    x from proximal to distal joint, y the joint axis made perpendicular to x, z = x cross y.
+    Give the ``section`` by shape (``{shape: tube, outer_diameter, wall}``, ``rect_tube {b, h,
+    wall}``, ``round {d}``, ``rect {b, h}``, or ``direct {A, I_y, I_z, J, c_y, c_z}``; see
+    :mod:`legforce.beams.sections`) with a ``material`` (a shipped name or ``{E, G, density,
+    allowable}``): stiffnesses, axial stiffness and stresses follow. Or, without stresses, the
+    material and geometry ``E, G, I_y, I_z, J`` (optionally ``A``) or the stiffnesses ``EI_y,
+    EI_z, GI_x`` directly (optionally ``EA``). Local axes (architecture.md): x from proximal to
+    distal joint, y the joint axis made perpendicular to x, z = x cross y.
     """
+
+    section: dict[str, float | str] | None = pydantic.Field(
+        None, description="the section by shape [m] (needs material)"
+    )
+    material: str | dict[str, float | str] | None = pydantic.Field(
+        None,
+        description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
+        "[Pa], source} (needs section)",
+    )
 
     E: Modulus | None = pydantic.Field(None, description="Young's modulus [Pa]")
     G: Modulus | None = pydantic.Field(None, description="shear modulus [Pa]")
@@ -145,6 +158,8 @@ class SectionSpec(Strict):
 
     @pydantic.model_validator(mode="after")
     def _one_complete_set(self) -> SectionSpec:
+        if self.section is not None or self.material is not None:
+            return self._shaped()
         material = {k: getattr(self, k) for k in ("E", "G", "I_y", "I_z", "J")}
         direct = {k: getattr(self, k) for k in ("EI_y", "EI_z", "GI_x")}
         has_material = any(v is not None for v in material.values())
@@ -168,8 +183,58 @@ class SectionSpec(Strict):
                 )
         return self
 
+    def _shaped(self) -> SectionSpec:
+        """A section by shape with its material: nothing else may be given."""
+        others = [
+            k
+            for k in ("E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x", "EA")
+            if getattr(self, k) is not None
+        ]
+        if others:
+            raise ValueError(f"give either section and material or {', '.join(others)}, not both")
+        if self.section is None or self.material is None:
+            raise ValueError("section and material go together (a section needs E and G)")
+        from legforce.errors import InputError
+
+        try:
+            self.beam_section()
+            self.beam_material()
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        for key, value in self.stiffness().items():
+            if value is not None and not STIFFNESS_MIN <= value <= STIFFNESS_MAX:
+                raise ValueError(
+                    f"effective {key} = {value:.6g} (from the section and material) is outside "
+                    f"[{STIFFNESS_MIN:g}, {STIFFNESS_MAX:g}] (SI units)"
+                )
+        return self
+
+    def beam_section(self):
+        """The :class:`~legforce.beams.sections.Section` (``None`` without a shape)."""
+        from legforce.beams.sections import section_from_shape
+
+        return None if self.section is None else section_from_shape(self.section)
+
+    def beam_material(self):
+        """The :class:`~legforce.beams.materials.Material` (``None`` without one)."""
+        from legforce.beams.materials import inline_material, material
+
+        if self.material is None:
+            return None
+        if isinstance(self.material, str):
+            return material(self.material)
+        return inline_material(self.material)
+
     def stiffness(self) -> dict[str, float | None]:
         """Effective ``EI_y, EI_z, GI_x`` [N m^2] and ``EA`` [N] (``None`` if not given)."""
+        if self.section is not None:
+            sec, mat = self.beam_section(), self.beam_material()
+            return {
+                "EI_y": mat.E_Pa * sec.I_y_m4,
+                "EI_z": mat.E_Pa * sec.I_z_m4,
+                "GI_x": mat.G_Pa * sec.J_m4,
+                "EA": mat.E_Pa * sec.A_m2,
+            }
         if self.E is not None:
             assert self.G and self.I_y and self.I_z and self.J
             return {
