@@ -374,6 +374,8 @@ def solve_options(args: argparse.Namespace) -> dict[str, object]:
         raise UsageError("--load-module: give the load with --load FX,FY,FZ@X,Y,Z")
     if args.load is not None:
         options["load"] = dataclasses.replace(parse_load(args.load), module=args.load_module)
+    if args.foothold_error:
+        options["foothold_errors"] = _foothold_errors(args.foothold_error)
     if args.terrain_stiffness is not None:
         k_n, k_t = floats(args.terrain_stiffness, 2, "--terrain-stiffness")
         try:
@@ -381,6 +383,19 @@ def solve_options(args: argparse.Namespace) -> dict[str, object]:
         except InputError as e:  # the library's rule, named after the option
             raise UsageError(f"--terrain-stiffness: {e}") from e
     return options
+
+
+def _foothold_errors(values: list[str]) -> dict[str, tuple[float, ...]]:
+    """``--foothold-error FOOT=T1,T2,N`` (repeatable) as foot -> (3,) [m]."""
+    errors: dict[str, tuple[float, ...]] = {}
+    for value in values:
+        foot, sep, numbers = value.partition("=")
+        if not sep or not foot:
+            raise UsageError(f"--foothold-error {value!r}: expected FOOT=T1,T2,N [m]")
+        if foot in errors:
+            raise UsageError(f"--foothold-error: foot {foot} given twice")
+        errors[foot] = floats(numbers, 3, f"--foothold-error {foot}")
+    return errors
 
 
 def add_json_output(parser: argparse.ArgumentParser, what: str = "JSON") -> None:
@@ -469,5 +484,13 @@ def forces_parent() -> argparse.ArgumentParser:
         "--terrain-stiffness",
         metavar="KN,KT",
         help="terrain springs at every contact, normal and tangential [N/m] (default: rigid)",
+    )
+    forces.add_argument(
+        "--foothold-error",
+        metavar="FOOT=T1,T2,N",
+        action="append",
+        default=[],
+        help="displacement of a foot's foothold in its contact frame [m] (repeatable; "
+        "LF=0,0,-0.002: LF stands 2 mm low); the elastic methods only",
     )
     return forces

@@ -77,6 +77,13 @@ def _solution_table(placement, solution) -> str:
             f"{f.name:<6} {f.force[0]:>9.3f} {f.force[1]:>9.3f} {f.force[2]:>9.3f} {f.N:>9.3f} "
             f"{f.T:>8.3f} {f.mu:>5.2f} {use:>7} {f.status}"
         )
+    errors = solution.diagnostics.get("foothold_errors_m", {})
+    if errors:  # then also how sensitive the stance is to them (the matrix is in --json)
+        listed = ", ".join(f"{name} {_vector(v)}" for name, v in errors.items())
+        lines += ["", f"foothold errors (t1, t2, n) [m]: {listed}"]
+        sensitivity = solution.diagnostics.get("sensitivity_N_per_mm")
+        if sensitivity is not None and np.any(sensitivity):
+            lines.append(_largest_sensitivity([f.name for f in solution.feet], sensitivity))
     rotations = solution.diagnostics.get("joint_rotations_rad", {})
     if rotations:  # compliant inter-module joints
         lines += ["", f"{'spring':<8} {'k [N m/rad]':>12} {'rotation [mrad]':>16} {'M [N m]':>9}"]
@@ -84,6 +91,17 @@ def _solution_table(placement, solution) -> str:
             k = placement.robot.joint_stiffness[name]
             lines.append(f"{name:<8} {k:>12.4g} {1e3 * phi:>16.4f} {k * phi:>9.4f}")
     return "\n".join(lines) + "\n"
+
+
+def _largest_sensitivity(feet: list[str], sensitivity) -> str:
+    """The largest entry of ``dN_i / dh_j`` [N/mm], named."""
+    matrix = np.asarray(sensitivity, dtype=float)
+    i, j = np.unravel_index(int(np.argmax(np.abs(matrix))), matrix.shape)
+    return (
+        f"largest normal-force sensitivity: {feet[i]} changes by {matrix[i, j]:+.3f} N per mm "
+        f"{feet[j]} stands low (dN_i/dh_j, the matrix in --json: diagnostics."
+        "sensitivity_N_per_mm)"
+    )
 
 
 def _vector(v) -> str:

@@ -324,13 +324,32 @@ def _spring_terms(
     return moments, (moments / stiffness[:, None]).T @ moments
 
 
+def _sensitivity(unit_cases: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """(n, n) ``dN_i / dh_j`` [N/mm]: foot i's normal force per millimetre foot j stands low."""
+    n = unit_cases.shape[0] // 3
+    if delta.shape[0] == 0:
+        return np.zeros((n, n))
+    normal = unit_cases[2::3]  # (n, r) the normal components of the unit cases
+    return -1e-3 * normal @ np.linalg.solve(delta, normal.T)
+
+
 def solve_flexibility(
     contacts: ContactSet,
     load: StanceLoad,
     structure: StanceStructure,
     redundants: Sequence[str] | None = None,
+    imposed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Foot forces (n, 3) world [N] by the flexibility method, and diagnostics.
+
+    ``imposed`` (n, 3): displacements of the footholds [m] in their contact frames (``t1, t2,
+    n``; a foot standing 2 mm low is ``(0, 0, -0.002)``), the support settlements of the
+    structure. The complementary energy ``1/2 f^T C f - sum_i f_i . d_i`` (the reactions' work
+    through them) is stationary over the redundants where ``delta X = -delta_0 + U^T d``,
+    ``U`` the reactions of the unit cases (every component, the basic system's included) [I].
+    The diagnostics carry the sensitivity ``dN_i / dh_j`` [N/mm]: the change of foot i's
+    normal force per millimetre foot j stands low along its normal (``U delta^-1 U^T``'s
+    normal-normal block; symmetric by Maxwell-Betti).
 
     With compliant inter-module joints the spring terms ``sum_J m_i^J m_j^J / k_J`` are added
     to eq. (9)'s coefficients (module docstring) and the diagnostics give each spring's rotation
@@ -364,7 +383,10 @@ def solve_flexibility(
                 f"(condition {delta_condition:.3g}): some redundant reactions meet no compliance; "
                 "give the legs' axial stiffness EA (or terrain compliance)"
             )
-        x = np.linalg.solve(delta, -delta_0)
+        rhs = -delta_0
+        if imposed is not None:
+            rhs = rhs + system.unit_cases.T @ np.asarray(imposed, dtype=float).reshape(-1)
+        x = np.linalg.solve(delta, rhs)
     reactions = system.f0 + system.unit_cases @ x
     forces = contacts.to_world(reactions.reshape(-1, 3))
     diagnostics = {
@@ -374,7 +396,14 @@ def solve_flexibility(
         "basic_condition_number": system.condition,
         "condition_number": delta_condition,
         "redundant_values": x.tolist(),
+        "sensitivity_N_per_mm": _sensitivity(system.unit_cases, delta).tolist(),
     }
+    if imposed is not None:
+        diagnostics["foothold_errors_m"] = {
+            name: row.tolist()
+            for name, row in zip(contacts.names, np.asarray(imposed).reshape(-1, 3), strict=True)
+            if np.any(row != 0)
+        }
     if structure.joints:
         moment_Nm = spring_cases[:, 0] + spring_cases[:, 1:] @ x
         diagnostics["joint_rotations_rad"] = {

@@ -30,6 +30,8 @@ log = logging.getLogger(__name__)
 METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
 #: a solution whose relative equilibrium residual exceeds this is an error, not an answer
 RESIDUAL_LIMIT = 1e-6
+#: the largest foothold error the linear (small-displacement) model takes [m]
+FOOTHOLD_ERROR_MAX_M = 0.05
 
 
 @single_blas_thread()
@@ -40,16 +42,23 @@ def solve_contacts(
     method: str = "flexibility",
     redundants: Sequence[str] | None = None,
     qp: QpOptions | None = None,
+    imposed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
-    """Forces (n, 3) world [N] and diagnostics of one method, without joint torques."""
+    """Forces (n, 3) world [N] and diagnostics of one method, without joint torques;
+    ``imposed`` (n, 3) the footholds' displacements in their contact frames [m] (the elastic
+    methods only)."""
     if method not in METHODS:
         raise InputError(f"unknown force method {method!r} (expected one of: {', '.join(METHODS)})")
     if method in ("flexibility", "stiffness") and structure is None:
         raise InputError(f"the {method} method needs the legs' structure")
+    if imposed is not None and method not in ("flexibility", "stiffness"):
+        raise InputError(
+            f"foothold errors need an elastic method (flexibility or stiffness), not {method}"
+        )
     if method == "flexibility":
-        return solve_flexibility(contacts, load, structure, redundants)  # type: ignore[arg-type]
+        return solve_flexibility(contacts, load, structure, redundants, imposed)  # type: ignore[arg-type]
     if method == "stiffness":
-        return solve_stiffness(contacts, load, structure)  # type: ignore[arg-type]
+        return solve_stiffness(contacts, load, structure, imposed)  # type: ignore[arg-type]
     if method == "least-norm":
         return solve_least_norm(contacts, load)
     if method == "determinate":
@@ -112,6 +121,7 @@ def solve(
     redundants: Sequence[str] | None = None,
     qp: QpOptions | None = None,
     limit_torques: bool = False,
+    foothold_errors: dict[str, Sequence[float]] | None = None,
 ) -> ForceSolution:
     """Foot forces of a placed stance by ``method``, with friction state and joint torques.
 
@@ -133,6 +143,9 @@ def solve(
         Options of the QP method; its ``closest`` objective defaults to the flexibility forces.
     limit_torques
         Add the description's joint-torque limits to the QP.
+    foothold_errors
+        Foot name -> displacement of its foothold [m] in the contact frame (``t1, t2, n``:
+        ``(0, 0, -0.002)`` is a foot standing 2 mm low), for the elastic methods.
 
     Raises
     ------
@@ -140,6 +153,7 @@ def solve(
         The result is not in equilibrium (residual above ``RESIDUAL_LIMIT`` of the weight).
     """
     contacts = contact_set(placement)
+    imposed = _imposed(contacts, foothold_errors)
     applied = stance_load(placement, load)
     needs_structure = method in ("flexibility", "stiffness") or (
         method == "qp"
@@ -159,7 +173,9 @@ def solve(
             qp = QpOptions(
                 **{**qp.__dict__, "torque_limits": torque_limits(placement, contacts, external)}
             )
-    forces, diagnostics = solve_contacts(contacts, applied, structure, method, redundants, qp)
+    forces, diagnostics = solve_contacts(
+        contacts, applied, structure, method, redundants, qp, imposed
+    )
     tau = joint_torques(
         placement.robot,
         placement.q,
@@ -185,6 +201,31 @@ def solve(
     _warn_large_rotations(method, diagnostics)
     log.info("%s: %d feet, residual %.2e W", method, len(contacts), solution.residual.relative)
     return solution
+
+
+def _imposed(contacts: ContactSet, errors: dict[str, Sequence[float]] | None) -> np.ndarray | None:
+    """(n, 3) foothold displacements in the contact frames [m] (``None`` without any)."""
+    if not errors:
+        return None
+    imposed = np.zeros((len(contacts), 3))
+    for name, value in errors.items():
+        if name not in contacts.names:
+            raise InputError(
+                f"foothold error on foot {name}, which is not in support (support: "
+                f"{', '.join(contacts.names)})"
+            )
+        row = np.asarray(value, dtype=float)
+        if row.shape != (3,) or not np.all(np.isfinite(row)):
+            raise InputError(
+                f"foothold error of {name} must be 3 finite numbers [m] (t1, t2, n), got {value!r}"
+            )
+        if np.abs(row).max() > FOOTHOLD_ERROR_MAX_M:
+            raise InputError(
+                f"foothold error of {name} is {np.abs(row).max():g} m; the linear model takes "
+                f"at most {FOOTHOLD_ERROR_MAX_M:g} m"
+            )
+        imposed[contacts.names.index(name)] = row
+    return imposed
 
 
 def _warn_large_rotations(method: str, diagnostics: dict[str, object]) -> None:

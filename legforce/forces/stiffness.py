@@ -30,9 +30,17 @@ _SINGULAR_RCOND = 1e-13
 
 
 def solve_stiffness(
-    contacts: ContactSet, load: StanceLoad, structure: StanceStructure
+    contacts: ContactSet,
+    load: StanceLoad,
+    structure: StanceStructure,
+    imposed: np.ndarray | None = None,
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Foot forces (n, 3) world [N] by the displacement method, and diagnostics.
+
+    ``imposed`` (n, 3): the footholds' displacements [m] in their contact frames (see
+    :func:`~legforce.forces.flexibility.solve_flexibility`): the pinned foot ``i`` then holds
+    the leg by ``f_i = K_i (d_i - B_i u)`` and the platform's equations gain
+    ``sum B_i^T K_i d_i`` on their right-hand side.
 
     With compliant inter-module joints the diagnostics give each spring's rotation
     ``joint_rotations_rad`` (module docstring).
@@ -66,9 +74,18 @@ def solve_stiffness(
         )
     if nc and load.joint_force_Nm.shape != (nc,):
         raise InputError("compliant inter-module joints need the load's generalised forces")
-    displacement = np.linalg.solve(K_platform, np.concatenate([load.wrench, load.joint_force_Nm]))
+    settle = np.zeros((len(contacts), 3))
+    if imposed is not None:
+        settle = np.einsum("nij,nj->ni", contacts.rotations, np.asarray(imposed, dtype=float))
+    rhs = np.concatenate([load.wrench, load.joint_force_Nm])
+    for K, T, d in zip(leg_stiffness, transfers, settle, strict=True):
+        rhs = rhs + T.T @ (K @ d)
+    displacement = np.linalg.solve(K_platform, rhs)
     forces = np.array(
-        [-K @ T @ displacement for K, T in zip(leg_stiffness, transfers, strict=True)]
+        [
+            K @ (d - T @ displacement)
+            for K, T, d in zip(leg_stiffness, transfers, settle, strict=True)
+        ]
     )
     diagnostics = {
         "platform_displacement": displacement.tolist(),
