@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from legforce.beams.deflections import deflections
 from legforce.beams.internal import internal_forces
 from legforce.errors import LegforceError
 from legforce.forces import METHODS, FootForce, ForceSolution, solve
@@ -59,7 +60,25 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
     doc["structure"] = structure.to_dict()
     forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
     doc["internal"] = internal_forces(structure, forces).to_dict()
+    doc["deflections"] = deflections(
+        structure,
+        solution.contacts,
+        solution.forces_world,
+        solution.load.reference,
+        _imposed_of(solution),
+    )
     return doc
+
+
+def _imposed_of(solution: ForceSolution) -> np.ndarray | None:
+    """The foothold errors a solution was solved with, (n, 3) contact frames [m]."""
+    errors = solution.diagnostics.get("foothold_errors_m")
+    if not errors:
+        return None
+    imposed = np.zeros((len(solution.contacts), 3))
+    for name, value in errors.items():  # type: ignore[union-attr]
+        imposed[solution.contacts.names.index(name)] = value
+    return imposed
 
 
 def comparison_table(comparison: Comparison) -> str:
