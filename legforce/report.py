@@ -13,6 +13,7 @@ from legforce.beams.deflections import deflections
 from legforce.beams.internal import internal_forces
 from legforce.errors import LegforceError
 from legforce.forces import METHODS, FootForce, ForceSolution, solve
+from legforce.forces.solve import imposed_displacements
 from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.placement import Placement
 from legforce.structure import build_structure
@@ -54,8 +55,8 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
     try:
         structure = build_structure(placement)
     except LegforceError as exc:
-        doc["structure"] = {"unavailable": str(exc)}
-        doc["internal"] = {"unavailable": str(exc)}
+        for key in ("structure", "internal", "deflections"):
+            doc[key] = {"unavailable": str(exc)}
         return doc
     doc["structure"] = structure.to_dict()
     forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
@@ -65,20 +66,9 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
         solution.contacts,
         solution.forces_world,
         solution.load.reference,
-        _imposed_of(solution),
+        imposed_displacements(solution.contacts, solution.diagnostics.get("foothold_errors_m")),  # type: ignore[arg-type]
     )
     return doc
-
-
-def _imposed_of(solution: ForceSolution) -> np.ndarray | None:
-    """The foothold errors a solution was solved with, (n, 3) contact frames [m]."""
-    errors = solution.diagnostics.get("foothold_errors_m")
-    if not errors:
-        return None
-    imposed = np.zeros((len(solution.contacts), 3))
-    for name, value in errors.items():  # type: ignore[union-attr]
-        imposed[solution.contacts.names.index(name)] = value
-    return imposed
 
 
 def comparison_table(comparison: Comparison) -> str:

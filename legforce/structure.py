@@ -324,7 +324,8 @@ def build_structure(
                     EI_z=float(stiff["EI_z"]),
                     GI_x=float(stiff["GI_x"]),
                     EA=None if stiff["EA"] is None else float(stiff["EA"]),
-                    **_shape_of(section),
+                    section=section.beam_section(),
+                    material=section.beam_material(),
                 )
             )
         springs = terrain.get(foot.name) if isinstance(terrain, dict) else terrain
@@ -348,15 +349,6 @@ def build_structure(
         modules=tuple(m.name for m in robot.spec.modules),  # type: ignore[union-attr]
         foot_joint_columns=foot_joint_columns(robot, placement.q, feet, joints),
     )
-
-
-def _shape_of(section: object) -> dict[str, object]:
-    """The section by shape and material of a description's segment (empty without them: the
-    sections of URDF legs and stiffness-only segments)."""
-    shaped = getattr(section, "beam_section", None)
-    if shaped is None or section.section is None:  # type: ignore[attr-defined]
-        return {}
-    return {"section": shaped(), "material": section.beam_material()}  # type: ignore[attr-defined]
 
 
 def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:

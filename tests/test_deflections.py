@@ -32,6 +32,11 @@ def test_the_platform_motion_is_the_displacement_methods(hexapod, terrain, at, e
     motion = np.r_[doc["platform"]["translation_m"], doc["platform"]["rotation_rad"]]
     np.testing.assert_allclose(motion, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
     assert doc["compatibility_residual_m"] < 1e-12
+    # and from the displacement method's own forces (the foothold errors carried with them)
+    own = solution_document(placement, stiffness)["deflections"]
+    motion = np.r_[own["platform"]["translation_m"], own["platform"]["rotation_rad"]]
+    np.testing.assert_allclose(motion, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    assert own["compatibility_residual_m"] < 1e-12
 
 
 def test_the_platform_motion_is_the_fe_frames(hexapod):

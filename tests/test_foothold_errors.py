@@ -123,6 +123,12 @@ def test_solve_reports_the_errors_and_the_largest_sensitivity(capsys):
     assert "foothold errors (t1, t2, n) [m]: LF (0, 0, -0.002)" in out
     assert "largest normal-force sensitivity:" in out and "N per mm" in out
     code, out, err = run_cli(
+        capsys, "solve", "hexapod", "--terrain", "flat", "--method", "stiffness",
+        "--foothold-error", "LF=0,0,-0.002",
+    )  # fmt: skip
+    assert code == 0, err
+    assert "foothold errors (t1, t2, n) [m]: LF (0, 0, -0.002)" in out
+    code, out, err = run_cli(
         capsys, "solve", "hexapod", "--terrain", "flat", "--json",
         "--foothold-error", "LF=0,0,-0.002", "--foothold-error", "RH=0,0,0.001",
     )  # fmt: skip

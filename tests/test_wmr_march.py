@@ -422,6 +422,40 @@ def test_friction_follows_the_driven_wheel_law(case):
             assert np.all(f.friction_N == 0.0)
 
 
+def test_the_overdriven_thrust_is_a_root_of_the_exact_brake_curve():
+    """Where the seed's full thrust would over-drive the climb (thrust < 1), the climber brakes
+    at its limit, ``F + mu N = 0``; the closed-form brake curve (a ratio of quadratics in the
+    thrust, Woodbury) equals ``F + mu N`` from direct solves of the equilibrium at nine thrust
+    values, and is zero at the thrust the march took."""
+    from legforce.wmr.contact_statics import _Assembly, _brake_curve
+
+    design = load_wmr("stair_wmr_optimized")
+    profile = StairProfile(0.15, 0.26, 1, 0.8, 0.005)
+    climb = march(design, profile, 0.7)
+    hw = design.half_weight
+    overdriven = [
+        s
+        for s in climb.samples
+        if s.forces.law == "seed" and s.forces.climber is not None and s.forces.thrust < 1.0
+    ]
+    assert len(overdriven) >= 10
+    for sample in overdriven:
+        f, cset, pts = sample.forces, sample.contact_set, sample.points
+        assert f.friction_N[f.climber] + climb.mu * f.normal_N[f.climber] == pytest.approx(
+            0.0, abs=FORCE_REL * hw
+        )
+        normals = np.array(
+            [face_normal(profile, c.face, pts[AXLE_ROW[c.wheel]]) for c in cset.contacts]
+        )
+        wheels = tuple(c.wheel for c in cset.contacts)
+        assembly = _Assembly(design, pts, wheels, normals, cset.stop, climb.mu)
+        curve = _brake_curve(assembly)
+        assert abs(curve(f.thrust)) <= FORCE_REL * hw
+        for lam in np.linspace(-1.0, 1.0, 9):
+            direct = assembly.brake(assembly.solve(float(lam)))
+            assert curve(float(lam)) == pytest.approx(direct, rel=1e-9, abs=FORCE_REL * hw)
+
+
 # -- 2. no penetration -----------------------------------------------------------------------------
 @pytest.mark.parametrize("case", CASES, ids=case_id)
 def test_no_wheel_penetrates_and_contacts_touch(case):

@@ -398,12 +398,6 @@ def solve_flexibility(
         "redundant_values": x.tolist(),
         "sensitivity_N_per_mm": _sensitivity(system.unit_cases, delta).tolist(),
     }
-    if imposed is not None:
-        diagnostics["foothold_errors_m"] = {
-            name: row.tolist()
-            for name, row in zip(contacts.names, np.asarray(imposed).reshape(-1, 3), strict=True)
-            if np.any(row != 0)
-        }
     if structure.joints:
         moment_Nm = spring_cases[:, 0] + spring_cases[:, 1:] @ x
         diagnostics["joint_rotations_rad"] = {

@@ -153,7 +153,7 @@ def solve(
         The result is not in equilibrium (residual above ``RESIDUAL_LIMIT`` of the weight).
     """
     contacts = contact_set(placement)
-    imposed = _imposed(contacts, foothold_errors)
+    imposed = imposed_displacements(contacts, foothold_errors)
     applied = stance_load(placement, load)
     needs_structure = method in ("flexibility", "stiffness") or (
         method == "qp"
@@ -190,6 +190,10 @@ def solve(
         for n in names
     }
     diagnostics["base_wrench_residual"] = float(np.linalg.norm(tau[:6]))
+    if foothold_errors:  # what the forces were solved with (reports, deflections)
+        diagnostics["foothold_errors_m"] = {
+            name: [float(v) for v in value] for name, value in foothold_errors.items()
+        }
     solution = ForceSolution.build(method, contacts, forces, applied, torques, diagnostics)
     if not solution.residual.relative <= RESIDUAL_LIMIT:
         raise AnalysisError(
@@ -203,8 +207,12 @@ def solve(
     return solution
 
 
-def _imposed(contacts: ContactSet, errors: dict[str, Sequence[float]] | None) -> np.ndarray | None:
-    """(n, 3) foothold displacements in the contact frames [m] (``None`` without any)."""
+def imposed_displacements(
+    contacts: ContactSet, errors: dict[str, Sequence[float]] | None
+) -> np.ndarray | None:
+    """(n, 3) foothold displacements in the contact frames [m] of ``errors`` (foot name ->
+    ``(t1, t2, n)``; ``None`` without any), checked (a foot in support, 3 finite numbers
+    within :data:`FOOTHOLD_ERROR_MAX_M`)."""
     if not errors:
         return None
     imposed = np.zeros((len(contacts), 3))

@@ -139,6 +139,8 @@ class SectionSpec(Strict):
     section: dict[str, float | str] | None = pydantic.Field(
         None, description="the section by shape [m] (needs material)"
     )
+    #: the section and material built from ``section`` and ``material`` (validation)
+    _shape: tuple | None = pydantic.PrivateAttr(None)
     material: str | dict[str, float | str] | None = pydantic.Field(
         None,
         description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
@@ -175,13 +177,16 @@ class SectionSpec(Strict):
             raise ValueError("A needs E; with direct stiffnesses give EA instead")
         if self.EA is not None and self.A is not None:
             raise ValueError("give either A (with E) or EA, not both")
+        self._check_range("E, G, I_y, I_z, J, A")
+        return self
+
+    def _check_range(self, source: str) -> None:
         for key, value in self.stiffness().items():
             if value is not None and not STIFFNESS_MIN <= value <= STIFFNESS_MAX:
                 raise ValueError(
-                    f"effective {key} = {value:.6g} (from E, G, I_y, I_z, J, A) is outside "
+                    f"effective {key} = {value:.6g} (from {source}) is outside "
                     f"[{STIFFNESS_MIN:g}, {STIFFNESS_MAX:g}] (SI units)"
                 )
-        return self
 
     def _shaped(self) -> SectionSpec:
         """A section by shape with its material: nothing else may be given."""
@@ -194,41 +199,32 @@ class SectionSpec(Strict):
             raise ValueError(f"give either section and material or {', '.join(others)}, not both")
         if self.section is None or self.material is None:
             raise ValueError("section and material go together (a section needs E and G)")
+        from legforce.beams.materials import inline_material, material
+        from legforce.beams.sections import section_from_shape
         from legforce.errors import InputError
 
         try:
-            self.beam_section()
-            self.beam_material()
+            shaped = section_from_shape(self.section)
+            named = isinstance(self.material, str)
+            mat = material(self.material) if named else inline_material(self.material)
         except InputError as exc:
             raise ValueError(str(exc)) from None
-        for key, value in self.stiffness().items():
-            if value is not None and not STIFFNESS_MIN <= value <= STIFFNESS_MAX:
-                raise ValueError(
-                    f"effective {key} = {value:.6g} (from the section and material) is outside "
-                    f"[{STIFFNESS_MIN:g}, {STIFFNESS_MAX:g}] (SI units)"
-                )
+        self._shape = (shaped, mat)  # built once, here
+        self._check_range("the section and material")
         return self
 
     def beam_section(self):
         """The :class:`~legforce.beams.sections.Section` (``None`` without a shape)."""
-        from legforce.beams.sections import section_from_shape
-
-        return None if self.section is None else section_from_shape(self.section)
+        return None if self._shape is None else self._shape[0]
 
     def beam_material(self):
         """The :class:`~legforce.beams.materials.Material` (``None`` without one)."""
-        from legforce.beams.materials import inline_material, material
-
-        if self.material is None:
-            return None
-        if isinstance(self.material, str):
-            return material(self.material)
-        return inline_material(self.material)
+        return None if self._shape is None else self._shape[1]
 
     def stiffness(self) -> dict[str, float | None]:
         """Effective ``EI_y, EI_z, GI_x`` [N m^2] and ``EA`` [N] (``None`` if not given)."""
-        if self.section is not None:
-            sec, mat = self.beam_section(), self.beam_material()
+        if self._shape is not None:
+            sec, mat = self._shape
             return {
                 "EI_y": mat.E_Pa * sec.I_y_m4,
                 "EI_z": mat.E_Pa * sec.I_z_m4,

@@ -279,19 +279,19 @@ class _BrakeCurve:
     numerator: np.ndarray  # P's coefficients, highest power first (numpy.roots order)
     denominator: np.ndarray  # Q's
 
-    def roots(self) -> list[float]:
-        """Real thrust values where ``brake = 0`` (not at a pole), ascending."""
+    def roots_and_poles(self) -> tuple[list[float], list[float]]:
+        """Real thrust values where ``brake = 0`` (not at a pole), and where it has a pole
+        (the equilibrium matrix is singular), each ascending."""
         poles = _real_roots(self.denominator)
-        return sorted(
-            self.lam0 + d
+        roots = [
+            d
             for d in _real_roots(self.numerator)
             if not any(abs(d - p) <= _POLE_TOL * (1 + abs(d)) for p in poles)
-        )
-
-    def poles(self) -> list[float]:
-        return sorted(self.lam0 + d for d in _real_roots(self.denominator))
+        ]
+        return [self.lam0 + d for d in roots], [self.lam0 + d for d in poles]
 
     def __call__(self, lam: float) -> float:
+        """``F + mu N`` at the thrust ``lam`` (the tests check it against direct solves)."""
         d = lam - self.lam0
         return float(np.polyval(self.numerator, d) / np.polyval(self.denominator, d))
 
@@ -364,8 +364,7 @@ def _thrust_branch(assembly: _Assembly, hint: float) -> tuple[float, np.ndarray]
     curve = _brake_curve(assembly)
     if curve is None:
         raise np.linalg.LinAlgError("contact set cannot carry the loads at any thrust")
-    poles = curve.poles()
-    roots = curve.roots()
+    roots, poles = curve.roots_and_poles()
     full = _full_thrust(assembly)
 
     def pole_between(a: float, b: float) -> bool:
@@ -442,8 +441,7 @@ def hanging_defect(
     defect's derivative along a motion is ``w . (db - dA x) / |b|`` less ``defect d|b| / |b|``
     (from ``w^T A = 0``: the change of ``w`` lies in the range of ``A``), so it needs only
     the loads' residual :func:`hanging_residual` of the fixed ``x``, no new null vector."""
-    assembly = _Assembly(design, points, wheels, normals, stop, mu)
-    mat = assembly.matrix(0.0 if assembly.rolling else 1.0)
+    assembly, mat = _hanging_system(design, points, wheels, normals, stop, mu)
     u, sigma, vt = np.linalg.svd(mat, full_matrices=True)
     rank = int(np.sum(sigma > 1e-12 * sigma[0]))
     forces = vt[:rank].T @ ((u[:, :rank].T @ assembly.rhs) / sigma[:rank])
@@ -472,12 +470,20 @@ def hanging_residual(
     stop: bool,
     mu: float,
     forces: np.ndarray,
-) -> tuple[np.ndarray, float]:
+) -> tuple[np.ndarray, float] | None:
     """``(b - A x, |b|)``: the equilibrium residual of the fixed forces ``x`` of a hanging
-    set (:func:`hanging_defect`) in the pose ``points``, and the loads' size."""
-    assembly = _Assembly(design, points, wheels, normals, stop, mu)
-    mat = assembly.matrix(0.0 if assembly.rolling else 1.0)
+    set (:func:`hanging_defect`) in the pose ``points``, and the loads' size; ``None`` where
+    the pose has other unknowns than ``x`` (a climbing contact appears or goes)."""
+    assembly, mat = _hanging_system(design, points, wheels, normals, stop, mu)
+    if mat.shape[1] != len(forces):
+        return None
     return assembly.rhs - mat @ forces, float(np.linalg.norm(assembly.rhs))
+
+
+def _hanging_system(design, points, wheels, normals, stop, mu) -> tuple[_Assembly, np.ndarray]:
+    """The assembly of a hanging set and its matrix at the seed's thrust (none to climb: 0)."""
+    assembly = _Assembly(design, points, wheels, normals, stop, mu)
+    return assembly, assembly.matrix(0.0 if assembly.rolling else 1.0)
 
 
 def solve_contact_forces(

@@ -84,30 +84,16 @@ class StairFaces:
         """Position of ``face`` in :attr:`faces` (and in the arrays of :meth:`gaps`)."""
         return self._slot[face]
 
-    def gap(self, face: Face, axle: np.ndarray) -> float:
-        """Signed gap [m] between the wheel rim and ``face``'s supporting line or circle
-        (negative: penetration), ignoring the face's extent. Smooth: for Newton's method."""
-        x, y = float(axle[0]), float(axle[1])
-        if face.kind == "tread":
-            return y - float(self.tread_y[face.index]) - self.R
-        if face.kind == "riser":
-            return float(self.riser_x[face.index]) - x - self.R
-        cx, cy = self.nosing_centre[face.index]
-        return float(np.hypot(x - cx, y - cy)) - self.nosing_radius - self.R
-
     def normal(self, face: Face, axle: np.ndarray) -> np.ndarray:
         """(2,) outward unit normal of ``face`` at the contact with a wheel whose axle is at
         ``axle`` (through the arc's centre on a nosing)."""
-        if face.kind == "tread":
-            return np.array([0.0, 1.0])
-        if face.kind == "riser":
-            return np.array([-1.0, 0.0])
-        d = np.asarray(axle, dtype=float) - self.nosing_centre[face.index]
-        return d / np.hypot(d[0], d[1])
+        return np.array(self.gap_normal(face, float(axle[0]), float(axle[1]))[1:])
 
     def gap_normal(self, face: Face, x: float, y: float) -> tuple[float, float, float]:
-        """:meth:`gap` [m] and :meth:`normal` ``(n_x, n_y)`` of an axle at ``(x, y)`` [m], as
-        floats (the Newton rows' inner loop)."""
+        """Signed gap [m] between the rim of a wheel whose axle is at ``(x, y)`` [m] and
+        ``face``'s supporting line or circle (negative: penetration; the face's extent is
+        ignored, so the gap is smooth, for Newton's method), and the face's outward unit normal
+        ``(n_x, n_y)`` there (through the arc's centre on a nosing), as floats."""
         if face.kind == "tread":
             return y - self._tread_y[face.index] - self.R, 0.0, 1.0
         if face.kind == "riser":

@@ -127,6 +127,8 @@ MAX_EVENTS_PER_STEP = 80
 _AXLE = {1: 0, 2: 1, 3: 2}  # rows of A, B, C in POINTS
 #: event kinds that end the climb
 _FAILURE_EVENTS = ("slip", "collision", "reverse")
+#: events whose functions are the pose's geometry alone (located without force solves)
+_GEOMETRIC_EVENTS = ("contact", "handover", "collision", "stop-engage")
 _G, _R, _R3 = POINTS.index("G"), POINTS.index("R"), POINTS.index("R3")
 
 
@@ -417,12 +419,12 @@ class _Marcher:
             shifted[i] += h
             pts_h = self.linkage.points(shifted)
             wheels, normals = self._normals(cset, pts_h)
-            try:
-                residual, scale = hanging_residual(d, pts_h, wheels, normals, cset.stop, mu, forces)
-                shifted_value = float(w @ residual) / scale
-            except ValueError:  # the shift changes the friction law (a climber appears or
-                # goes: another set of unknowns): the defect itself, decomposed again
+            held = hanging_residual(d, pts_h, wheels, normals, cset.stop, mu, forces)
+            if held is None:  # the shift changes the unknowns (a climber appears or goes):
+                # the defect itself, decomposed again
                 shifted_value = self._defect(shifted, cset, pts_h, w)[0]
+            else:
+                shifted_value = float(w @ held[0]) / held[1]
             gradient[i] = (shifted_value - value) / h
         return value, gradient
 
@@ -681,12 +683,11 @@ class _Marcher:
             # ~1e-11 N, so a pose at the threshold keeps every normal force above -force_zero)
             out.append(("cone", f.cone_margin_N, None))
         out.extend(self._contact_events(sample.gaps_m, cset))
-        bc = pts[1] - pts[2]  # wheels 2 (on link 1) and 3 (on link 2) must not overlap
-        out.append(("collision", float(np.hypot(bc[0], bc[1])) - 2 * self.design.R, None))
+        out.append(("collision", self._collision_value(pts), None))
         if cset.stop and not cone:
             out.append(("stop-release", -f.stop_moment_Nm + self.moment_zero, None))
         elif not cset.stop:
-            out.append(("stop-engage", self.design.theta_max - sample.pin_angle, None))
+            out.append(("stop-engage", self._engage_value(sample.q), None))
         if f.climber is not None and not cone:
             out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
         if f.law == "drive" and f.speeds is not None:  # a wheel's slip reverses
@@ -730,8 +731,7 @@ class _Marcher:
 
     def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
         if kind == "contact":
-            gap = sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)]
-            return float(gap) + CONTACT_TOL_M if np.isfinite(gap) else -1.0
+            return _contact_value(sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)])
         for k, value, w in self._events(sample, tangent if kind == "reverse" else None):
             if k == kind and w == what:
                 return float(value)
@@ -940,36 +940,30 @@ class _Marcher:
     def _value_function(self, kind: str, what: object, tangent, cset: ContactSet):
         """``value(s, q)`` of one event's function along the step: from the pose's geometry
         alone where the event is geometric (no force solve), else from its sample."""
-        faces, lk = self.faces, self.linkage
+        if kind not in _GEOMETRIC_EVENTS:
+            return lambda s, q: self._event_value(self._sample(s, q, cset), kind, what, tangent)
+        return lambda s, q: self._geometric_value(kind, what, q, self.linkage.points(q))
+
+    def _geometric_value(self, kind: str, what, q: np.ndarray, pts: np.ndarray) -> float:
+        """The function of a geometric event (:data:`_GEOMETRIC_EVENTS`) at the pose ``q``."""
         if kind == "contact":
-            slot = faces.slot(what.face)
+            gap = self.faces.gaps(pts[_AXLE[what.wheel]])[self.faces.slot(what.face)]
+            return _contact_value(gap)
+        if kind == "handover":
+            return self.faces.extent(what.face, pts[_AXLE[what.wheel]])
+        if kind == "collision":
+            return self._collision_value(pts)
+        return self._engage_value(q)
 
-            def value(s, q):
-                gap = faces.gaps(lk.points(q)[_AXLE[what.wheel]])[slot]
-                return float(gap) + CONTACT_TOL_M if np.isfinite(gap) else -1.0
+    def _collision_value(self, pts: np.ndarray) -> float:
+        """Distance of wheels 2 (on link 1) and 3 (on link 2) less 2 R [m]: they must not
+        overlap."""
+        bc = pts[1] - pts[2]
+        return float(np.hypot(bc[0], bc[1])) - 2 * self.design.R
 
-        elif kind == "handover":
-
-            def value(s, q):
-                return faces.extent(what.face, lk.points(q)[_AXLE[what.wheel]])
-
-        elif kind == "collision":
-
-            def value(s, q):
-                bc = lk.points(q)[1] - lk.points(q)[2]
-                return float(np.hypot(bc[0], bc[1])) - 2 * self.design.R
-
-        elif kind == "stop-engage":
-
-            def value(s, q):
-                return self.design.theta_max - float(q[2] - q[5])
-
-        else:
-
-            def value(s, q):
-                return self._event_value(self._sample(s, q, cset), kind, what, tangent)
-
-        return value
+    def _engage_value(self, q: np.ndarray) -> float:
+        """``theta_max`` less the pin angle [rad]: the stop engages at zero."""
+        return self.design.theta_max - float(q[2] - q[5])
 
     def _accept(self, sample: ClimbSample) -> None:
         self.climb.samples.append(sample)
@@ -1113,25 +1107,15 @@ class _Marcher:
         lost = what if kind == "lift-off" else None
         if self._hangs(q, _without(cset, lost), lost):
             return None
-        if self._cone_holds(q, cset, sample.points) <= self.force_zero:
-            return None
-        new = cset.with_law("cone")
-        self._event(
-            "redistribute",
-            s,
-            lost.wheel if lost else None,
-            lost.face if lost else None,
-            cset,
-            new,
-            (
-                f"wheel {lost.wheel} would lift off {lost.face}"
-                if lost
-                else "the pin would leave its stop"
-            )
-            + " with the seed's law and the linkage could not hang on the rest: the wheel "
-            "torques are redistributed inside the friction cones",
+        why = (
+            f"wheel {lost.wheel} would lift off {lost.face}"
+            if lost
+            else ("the pin would leave its stop")
         )
-        return new
+        return self._redistribute(
+            s, q, cset, sample, lost,
+            why + " with the seed's law and the linkage could not hang on the rest",
+        )  # fmt: skip
 
     def _redistribute_shared_climb(self, s, q, cset, what, sample) -> ContactSet | None:
         """A seed-law slip in a set with two climbing contacts (two normals opposing the
@@ -1142,20 +1126,21 @@ class _Marcher:
         when the cone law holds it, else ``None`` (the slip stands)."""
         if not self._shares_climb(cset, sample.points):
             return None
+        return self._redistribute(
+            s, q, cset, sample, what,
+            f"wheel {what.wheel} would slip on {what.face} with the seed's law, whose single "
+            "climbing wheel this set of two climbing wheels does not have",
+        )  # fmt: skip
+
+    def _redistribute(self, s, q, cset, sample, contact: Contact | None, why: str):
+        """``cset`` redistributed (the event, ``why`` it is) when the cone law holds it, else
+        ``None``."""
         if self._cone_holds(q, cset, sample.points) <= self.force_zero:
             return None
         new = cset.with_law("cone")
-        self._event(
-            "redistribute",
-            s,
-            what.wheel,
-            what.face,
-            cset,
-            new,
-            f"wheel {what.wheel} would slip on {what.face} with the seed's law, whose single "
-            "climbing wheel this set of two climbing wheels does not have: the wheel torques "
-            "are redistributed inside the friction cones",
-        )
+        wheel, face = (contact.wheel, contact.face) if contact else (None, None)
+        detail = why + ": the wheel torques are redistributed inside the friction cones"
+        self._event("redistribute", s, wheel, face, cset, new, detail)
         return new
 
     def _shares_climb(self, cset: ContactSet, pts: np.ndarray) -> bool:
@@ -1280,17 +1265,15 @@ class _Marcher:
         why, forces = self._seed_refusal(q, pts, keep)
         if not why:
             return (float(np.min(forces.normal_N)) if len(forces.normal_N) else 0.0), keep, ""
-        if why.endswith(" slips"):  # the seed's failure, taken only when nothing else can go
-            # on (it then fails at once); with two climbing wheels the seed's law does not
-            # apply (:meth:`_redistribute_shared_climb`): redistributed if the cones hold it
-            if self._shares_climb(keep, pts):
-                cone = self._cone_holds(q, keep, pts)
-                if cone > self.force_zero:
-                    return -1e6 + cone, keep.with_law("cone"), ""
+        slips = why.endswith(" slips")  # the seed's own failure: not redistributed away,
+        # but with two climbing wheels the seed's law does not apply
+        # (:meth:`_redistribute_shared_climb`)
+        if not slips or self._shares_climb(keep, pts):
+            cone = self._cone_holds(q, keep, pts)
+            if cone > self.force_zero:
+                return -1e6 + cone, keep.with_law("cone"), ""
+        if slips:  # taken only when nothing else can go on (it then fails at once)
             return -1e9 + float(forces.margin_N), keep, why
-        cone = self._cone_holds(q, keep, pts)
-        if cone > self.force_zero:
-            return -1e6 + cone, keep.with_law("cone"), ""
         return None, keep, why + " (and no distribution of the wheel torques holds it)"
 
     def _seed_refusal(self, q, pts, keep: ContactSet) -> tuple[str, ContactForces | None]:
@@ -1365,6 +1348,12 @@ class _Marcher:
                 "not follow; see legforce wmr simulate)",
             )
         )
+
+
+def _contact_value(gap: float) -> float:
+    """A new contact's event function: the gap plus :data:`CONTACT_TOL_M` [m]; ``-1`` where the
+    wheel's contact point has left the face's extent (its neighbour is the face it meets)."""
+    return float(gap) + CONTACT_TOL_M if np.isfinite(gap) else -1.0
 
 
 #: :func:`state_label`, cached (a pure function of the set, asked for at every pose)
