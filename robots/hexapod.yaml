@@ -11,7 +11,10 @@
 #   * link masses 0.15 / 0.30 / 0.25 kg, slender-rod inertias m L^2 / 12;
 #   * sections: coxa a stiff aluminium block (EI 800 N m^2, GI_x 600 N m^2 given directly);
 #     femur an aluminium tube D 20 mm x 2 mm (E 70 GPa, G 26 GPa, I = pi (D^4 - d^4) / 64,
-#     J = 2 I, A = pi (D^2 - d^2) / 4); tibia an aluminium tube D 16 mm x 1.5 mm;
+#     J = 2 I, A = pi (D^2 - d^2) / 4); tibia an aluminium tube D 16 mm x 1.5 mm; both given
+#     as direct sections (these rounded values, the outer radius as the extreme fibre) of an
+#     inline 6061-T6 with the rounded moduli, so that stresses and safety factors follow
+#     (allowable = the 276 MPa tensile yield of the ASM data sheet);
 #   * foot friction 0.8 (rubber foot pad).
 #
 # Frames: platform x forward, y left, z up. DH convention A = Rz(theta) Tz(d) Tx(a) Rx(alpha),
@@ -66,9 +69,13 @@ legs:
       - {name: upper, mass: 0.15, com: [-0.025, 0, 0], inertia: [7.5e-6, 3.1e-5, 3.1e-5],
          EI_y: 800, EI_z: 800, GI_x: 600}
       - {name: middle, mass: 0.30, com: [-0.075, 0, 0], inertia: [3.0e-5, 5.6e-4, 5.6e-4],
-         E: 7.0e10, G: 2.6e10, I_y: 4.637e-9, I_z: 4.637e-9, J: 9.274e-9, A: 1.131e-4}
+         section: {shape: direct, A: 1.131e-4, I_y: 4.637e-9, I_z: 4.637e-9, J: 9.274e-9,
+                   c_y: 0.010, c_z: 0.010},
+         material: &aluminium {E: 7.0e10, G: 2.6e10, density: 2700, allowable: 2.76e8,
+                               source: "6061-T6 yield 276 MPa, 2.70 g/cm^3 (ASM); E, G rounded"}}
       - {name: lower, mass: 0.25, com: [-0.10, 0, 0], inertia: [1.6e-5, 8.3e-4, 8.3e-4],
-         E: 7.0e10, G: 2.6e10, I_y: 1.815e-9, I_z: 1.815e-9, J: 3.630e-9, A: 6.833e-5}
+         section: {shape: direct, A: 6.833e-5, I_y: 1.815e-9, I_z: 1.815e-9, J: 3.630e-9,
+                   c_y: 0.008, c_z: 0.008}, material: *aluminium}
   - &right_leg
     <<: *left_leg
     name: RF

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from fe_frame import solve_stance
 from helpers import run_cli
 
@@ -29,26 +30,33 @@ ROOT = Path(__file__).resolve().parents[1]
 #: tubes are the ones whose properties robots/hexapod.yaml lists by hand (20 x 2 mm and
 #: 16 x 1.5 mm, E 70 GPa there); the upper one is legforce's choice for this test
 SECTIONS = {
-    "EI_y: 800, EI_z: 800, GI_x: 600}": (
-        "section: {shape: tube, outer_diameter: 0.025, wall: 0.002}, material: aluminium-7075-t6}"
-    ),
-    "E: 7.0e10, G: 2.6e10, I_y: 4.637e-9, I_z: 4.637e-9, J: 9.274e-9, A: 1.131e-4}": (
-        "section: {shape: tube, outer_diameter: 0.020, wall: 0.002}, material: aluminium-6061-t6}"
-    ),
-    "E: 7.0e10, G: 2.6e10, I_y: 1.815e-9, I_z: 1.815e-9, J: 3.630e-9, A: 6.833e-5}": (
-        "section: {shape: tube, outer_diameter: 0.016, wall: 0.0015}, material: steel-s355}"
-    ),
+    "upper": {
+        "section": {"shape": "tube", "outer_diameter": 0.025, "wall": 0.002},
+        "material": "aluminium-7075-t6",
+    },
+    "middle": {
+        "section": {"shape": "tube", "outer_diameter": 0.020, "wall": 0.002},
+        "material": "aluminium-6061-t6",
+    },
+    "lower": {
+        "section": {"shape": "tube", "outer_diameter": 0.016, "wall": 0.0015},
+        "material": "steel-s355",
+    },
 }
+#: the keys of a segment that describe its section (replaced by SECTIONS)
+_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x")
 
 
 @pytest.fixture(scope="module")
 def sectioned_hexapod(tmp_path_factory):
-    text = (ROOT / "robots" / "hexapod.yaml").read_text()
-    for old, new in SECTIONS.items():
-        assert old in text
-        text = text.replace(old, new)
+    data = yaml.safe_load((ROOT / "robots" / "hexapod.yaml").read_text())
+    for leg in data["legs"]:
+        leg["segments"] = [
+            {**{k: v for k, v in seg.items() if k not in _SECTION_KEYS}, **SECTIONS[seg["name"]]}
+            for seg in leg["segments"]
+        ]
     path = tmp_path_factory.mktemp("robots") / "hexapod_sections.yaml"
-    path.write_text(text)
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
 
@@ -254,12 +262,21 @@ def test_solve_json_carries_the_internal_forces(sectioned_hexapod, capsys):
 
 
 def test_a_robot_without_shaped_sections_has_forces_but_no_stresses(capsys):
+    """The minipod gives only stiffnesses (no section, no material): resultants, no stresses;
+    the hexapod's coxa (EI given directly) likewise beside its sectioned femur and tibia."""
+    code, out, err = run_cli(capsys, "solve", "minipod", "--terrain", "flat", "--json")
+    assert code == 0, err
+    internal = json.loads(out)["internal"]
+    legs = internal["legs"]
+    station = next(iter(legs.values()))[0]["stations"][0]
+    assert "sigma_vm" not in station and "critical" not in internal
+    assert math.isfinite(station["Mz"])
     code, out, err = run_cli(capsys, "solve", "hexapod", "--terrain", "flat", "--json")
     assert code == 0, err
     internal = json.loads(out)["internal"]
-    station = internal["legs"]["LF"][0]["stations"][0]
-    assert "sigma_vm" not in station and "critical" not in internal
-    assert math.isfinite(station["Mz"])
+    upper, middle = internal["legs"]["LF"][0], internal["legs"]["LF"][1]
+    assert "sigma_vm" not in upper["stations"][0] and "sigma_vm" in middle["stations"][0]
+    assert internal["critical"]["segment"] in ("middle", "lower")
 
 
 @pytest.mark.parametrize(
