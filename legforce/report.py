@@ -66,26 +66,53 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
         solution.contacts,
         solution.forces_world,
         solution.load.reference,
-        imposed_displacements(solution.contacts, solution.diagnostics.get("foothold_errors_m")),  # type: ignore[arg-type]
+        _foot_displacements(solution),
     )
     return doc
 
 
+def _foot_displacements(solution: ForceSolution) -> np.ndarray | None:
+    """(n, 3) where each foot is relative to its nominal foothold (contact frames) [m]: the
+    foothold errors, plus the slips and gaps of the methods on unilateral frictional contacts."""
+    imposed = imposed_displacements(
+        solution.contacts,
+        solution.diagnostics.get("foothold_errors_m"),  # type: ignore[arg-type]
+    )
+    slips = solution.diagnostics.get("slip_m")
+    if slips is None:
+        return imposed
+    moved = np.array([slips[name] for name in solution.contacts.names])  # type: ignore[index]
+    return moved if imposed is None else imposed + moved
+
+
+def _slip_mm(solution: ForceSolution, foot: str) -> str:
+    """The foot's tangential slip [mm] for the methods on unilateral frictional contacts, ``-``
+    for the others (their feet are pinned)."""
+    slips = solution.diagnostics.get("slip_m")
+    if slips is None:
+        return "-"
+    s_t1, s_t2, _ = slips[foot]
+    return f"{round(1e3 * float(np.hypot(s_t1, s_t2)), 4) + 0.0:.4f}"  # + 0.0: no "-0.0000"
+
+
 def comparison_table(comparison: Comparison) -> str:
-    """Plain-text table: normal force, friction use and status (``slip``, ``LIFT-OFF``,
-    ``unloaded`` or ``ok``) per foot and method."""
+    """Plain-text table: normal force, friction use, slip and status (``slip``, ``LIFT-OFF``,
+    ``slides``, ``lifted``, ``unloaded`` or ``ok``) per foot and method."""
     methods = list(comparison.solutions)
     feet = comparison.placement.support
-    width = 32
+    width = 42
     header = f"{'foot':<6}" + "".join(f"{m:>{width}}" for m in methods)
-    sub = f"{'':<6}" + "".join(f"{'N [N]':>12}{'T/muN':>10}{'status':>10}" for _ in methods)
+    sub = f"{'':<6}" + "".join(
+        f"{'N [N]':>12}{'T/muN':>10}{'slip [mm]':>10}{'status':>10}" for _ in methods
+    )
     lines = [header, sub]
     for k, foot in enumerate(feet):
         row = f"{foot:<6}"
         for m in methods:
             f = comparison.solutions[m].feet[k]
             use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
-            row += f"{f.N:>12.3f}{use:>10}{f.status:>10}"
+            slip = _slip_mm(comparison.solutions[m], foot)
+            row += f"{f.N:>12.3f}{use:>10}{slip:>10}{f.status:>10}"
         lines.append(row)
     lines.append(
         f"{'resid.':<6}"

@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from helpers import run_cli, run_installed
 
+from legforce.forces import METHODS
+
 
 def test_solve_json_has_the_documented_keys(capsys):
     code, out, err = run_cli(capsys, "solve", "hexapod", "--terrain", "slope-10deg", "--json")
@@ -103,7 +105,8 @@ def test_report_writes_every_file(tmp_path, capsys):
     for png in folder.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     rows = (folder / "forces.csv").read_text().splitlines()
-    assert rows[0].startswith("method,foot,Fx_N") and len(rows) == 1 + 4 * 6
+    applicable = len(METHODS) - 1  # every method but determinate (six feet)
+    assert rows[0].startswith("method,foot,Fx_N") and len(rows) == 1 + applicable * 6
     markdown = (folder / "report.md").read_text()
     assert (
         "# Foot forces: hexapod on stairs" in markdown

@@ -114,21 +114,32 @@ def test_gait_flags_say_lifts_off_or_slips():
 
 def test_compare_marks_the_slipping_feet_on_the_stairs(capsys):
     """Hexapod on the stairs at x = 0.7 m: the flexibility and stiffness methods ask T/(mu N) =
-    1.299 of LF and RF (the front feet on the first tread): slip, and marked so."""
+    1.299 of LF and RF (the front feet on the first tread): slip, and marked so; the methods on
+    frictional contacts let those feet slide (T/(mu N) = 1, a slip in mm) and keep the rest."""
     code, out, err = run_cli(capsys, "compare", "hexapod", "--terrain", "stairs", "--at", "0.7,0")
     assert code == 0, err
     lines = out.splitlines()
     methods = lines[0].split()[1:]
-    assert lines[1].split() == ["N", "[N]", "T/muN", "status"] * len(methods)
-    seen = set()
+    assert lines[1].split() == ["N", "[N]", "T/muN", "slip", "[mm]", "status"] * len(methods)
+    frictional = {"elastic-friction", "stick-slip"}
+    assert frictional <= set(methods)
+    seen, sliding = set(), set()
     for line in lines[2:8]:
         foot, *cells = line.split()
         for k, method in enumerate(methods):
-            use, status = cells[3 * k + 1], cells[3 * k + 2]
+            use, slip, status = cells[4 * k + 1], cells[4 * k + 2], cells[4 * k + 3]
+            if method in frictional:
+                assert float(use) <= 1.0 + 1e-9, (foot, method)
+                assert status == ("slides" if float(slip) > 0.0 else "ok"), (foot, method)
+                if status == "slides":
+                    sliding.add((foot, method))
+                continue
+            assert slip == "-"
             assert status == ("slip" if float(use) > 1.0 else "ok"), (foot, method)
             if status == "slip":
                 seen.add((foot, method))
     assert seen == {(f, m) for f in ("LF", "RF") for m in ("flexibility", "stiffness")}
+    assert sliding == {(f, m) for f in ("LF", "RF") for m in frictional}
 
 
 def test_report_tables_carry_the_status(tmp_path, capsys):

@@ -72,7 +72,9 @@ def contact_states(
     small = np.abs(normal_N) <= zero_N
     unloaded = small & (tangential_N <= zero_N)
     normal = np.where(small, 0.0, normal_N)
-    slip = ~unloaded & (normal >= 0.0) & (tangential_N > mu * normal)
+    # beyond the cone by more than rounding: a foot the elastic-friction methods put on its cone
+    # has T = mu N to the last bits, which is holding, not slipping
+    slip = ~unloaded & (normal >= 0.0) & (tangential_N > mu * normal + zero_N)
     return ContactStates(normal, unloaded, slip, normal < 0.0)
 
 
@@ -106,6 +108,10 @@ class FootForce:
     lift_off
         ``N < 0``: the terrain would have to pull the foot down; the foot lifts off (the
         solution holds only if the foot were glued).
+    contact_state
+        For the methods on unilateral frictional contacts (``elastic-friction``,
+        ``stick-slip``): ``stick``, ``slide`` (on its cone, sliding) or ``lift`` (off the
+        ground); ``None`` for the methods whose feet are pinned.
     """
 
     name: str
@@ -121,14 +127,21 @@ class FootForce:
     mu_required: float
     slip: bool
     lift_off: bool
+    contact_state: str | None = None
 
     @property
     def status(self) -> str:
-        """``LIFT-OFF``, ``slip``, ``unloaded`` (no force at all) or ``ok``."""
+        """``LIFT-OFF``, ``slip``, ``unloaded`` (no force at all) or ``ok``; for the methods on
+        unilateral frictional contacts (``contact_state`` given) ``slides`` (on its cone, sliding)
+        and ``lifted`` (off the ground) are results, not violations."""
         if self.lift_off:
             return "LIFT-OFF"
         if self.slip:
             return "slip"
+        if self.contact_state == "slide":
+            return "slides"
+        if self.contact_state == "lift":
+            return "lifted"
         return "unloaded" if self.N == 0.0 and self.T == 0.0 else "ok"
 
     def to_dict(self) -> dict[str, object]:
@@ -149,6 +162,7 @@ class FootForce:
             "mu_required": finite(self.mu_required),
             "slip": self.slip,
             "lift_off": self.lift_off,
+            **({} if self.contact_state is None else {"contact_state": self.contact_state}),
         }
 
 
@@ -159,7 +173,7 @@ class ForceSolution:
     Attributes
     ----------
     method
-        ``flexibility``, ``stiffness``, ``least-norm``, ``determinate`` or ``qp``.
+        One of :data:`legforce.forces.METHODS`.
     contacts
         The support contacts.
     forces_world
@@ -204,6 +218,7 @@ class ForceSolution:
         local = np.where(state.unloaded[:, None], 0.0, local)
         local[:, 2] = state.normal_N
         tangential = np.where(state.unloaded, 0.0, tangential)
+        states = (diagnostics or {}).get("contact_states", {})
         feet = []
         for k, name in enumerate(contacts.names):
             t1, t2, n_force = local[k]
@@ -227,6 +242,7 @@ class ForceSolution:
                     mu_required=float(required),
                     slip=bool(state.slip[k]),
                     lift_off=bool(state.lift_off[k]),
+                    contact_state=states.get(name),  # type: ignore[union-attr]
                 )
             )
         return cls(

@@ -11,11 +11,13 @@ import numpy as np
 from legforce.constants import SMALL_ROTATION_RAD
 from legforce.errors import AnalysisError, InputError, LegforceWarning
 from legforce.forces.contacts import ContactSet, contact_set
+from legforce.forces.elastic_friction import solve_elastic_friction
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.load import ExternalLoad, StanceLoad, stance_load
 from legforce.forces.qp import QpOptions, TorqueLimits, solve_qp
 from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
+from legforce.forces.stick_slip import solve_stick_slip
 from legforce.forces.stiffness import solve_stiffness
 from legforce.modules import load_joint
 from legforce.placement import Placement
@@ -23,11 +25,28 @@ from legforce.structure import StanceStructure, TerrainCompliance, build_structu
 from legforce.threads import single_blas_thread
 from legforce.torques import external_generalized_force, joint_torques
 
-__all__ = ["METHODS", "RESIDUAL_LIMIT", "solve", "solve_contacts", "torque_limits"]
+__all__ = [
+    "ELASTIC_METHODS",
+    "METHODS",
+    "RESIDUAL_LIMIT",
+    "solve",
+    "solve_contacts",
+    "torque_limits",
+]
 
 log = logging.getLogger(__name__)
 
-METHODS = ("flexibility", "stiffness", "least-norm", "determinate", "qp")
+METHODS = (
+    "flexibility",
+    "stiffness",
+    "least-norm",
+    "determinate",
+    "qp",
+    "elastic-friction",
+    "stick-slip",
+)
+#: the methods that solve the legs' elastic structure (they take foothold errors)
+ELASTIC_METHODS = ("flexibility", "stiffness", "elastic-friction", "stick-slip")
 #: a solution whose relative equilibrium residual exceeds this is an error, not an answer
 RESIDUAL_LIMIT = 1e-6
 #: the largest foothold error the linear (small-displacement) model takes [m]
@@ -49,16 +68,20 @@ def solve_contacts(
     methods only)."""
     if method not in METHODS:
         raise InputError(f"unknown force method {method!r} (expected one of: {', '.join(METHODS)})")
-    if method in ("flexibility", "stiffness") and structure is None:
+    if method in ELASTIC_METHODS and structure is None:
         raise InputError(f"the {method} method needs the legs' structure")
-    if imposed is not None and method not in ("flexibility", "stiffness"):
+    if imposed is not None and method not in ELASTIC_METHODS:
         raise InputError(
-            f"foothold errors need an elastic method (flexibility or stiffness), not {method}"
+            f"foothold errors need an elastic method ({', '.join(ELASTIC_METHODS)}), not {method}"
         )
     if method == "flexibility":
         return solve_flexibility(contacts, load, structure, redundants, imposed)  # type: ignore[arg-type]
     if method == "stiffness":
         return solve_stiffness(contacts, load, structure, imposed)  # type: ignore[arg-type]
+    if method == "elastic-friction":
+        return solve_elastic_friction(contacts, load, structure, imposed)  # type: ignore[arg-type]
+    if method == "stick-slip":
+        return solve_stick_slip(contacts, load, structure, imposed)  # type: ignore[arg-type]
     if method == "least-norm":
         return solve_least_norm(contacts, load)
     if method == "determinate":
@@ -130,7 +153,10 @@ def solve(
     placement
         The stance (support feet on the terrain).
     method
-        ``flexibility`` (seed 001), ``stiffness``, ``least-norm``, ``determinate`` or ``qp``.
+        ``flexibility`` (seed 001), ``stiffness``, ``least-norm``, ``determinate``, ``qp``,
+        ``elastic-friction`` (the elastic structure on unilateral frictional contacts: a convex
+        program, associated flow) or ``stick-slip`` (the same by load increments, Coulomb's
+        non-associated law).
     load
         External wrench in addition to the weight (payload, wind).
     structure
@@ -155,7 +181,7 @@ def solve(
     contacts = contact_set(placement)
     imposed = imposed_displacements(contacts, foothold_errors)
     applied = stance_load(placement, load)
-    needs_structure = method in ("flexibility", "stiffness") or (
+    needs_structure = method in ELASTIC_METHODS or (
         method == "qp"
         and qp is not None
         and qp.objective == "closest"
