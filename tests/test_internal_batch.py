@@ -1,0 +1,208 @@
+"""The batched internal forces and stresses (legforce/beams/internal_batch.py) against the
+per-stance ones (legforce.beams.internal.internal_forces, themselves checked against the FE
+frame in tests/test_beams.py), stance by stance, on random stances and forces: a robot with
+round and rectangular sections of three materials, the shipped hexapod (its coxa without a
+section) and the minipod (no sections at all); and two closed forms (the foot transmits no
+moment; the shear and axial forces are the foot force's components)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from legforce import load_robot, place
+from legforce.beams.internal import STATIONS, internal_forces
+from legforce.beams.internal_batch import (
+    internal_batch,
+    internal_stations,
+    stack_sections,
+)
+from legforce.forces import contact_set, stance_load
+from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.structure import build_structure
+from legforce.terrain.plane import Plane, normal_from_slope
+from legforce.terrain.surface import FrictionMap
+
+ROOT = Path(__file__).resolve().parents[1]
+RTOL = 1e-12
+
+#: a circular tube, a rectangular tube and a solid rectangle (both fibre formulas of
+#: internal.py in one robot), of three shipped materials; legforce's choice for this test
+MIXED = {
+    "upper": {
+        "section": {"shape": "rect_tube", "b": 0.03, "h": 0.02, "wall": 0.002},
+        "material": "aluminium-7075-t6",
+    },
+    "middle": {
+        "section": {"shape": "tube", "outer_diameter": 0.020, "wall": 0.002},
+        "material": "aluminium-6061-t6",
+    },
+    "lower": {"section": {"shape": "rect", "b": 0.012, "h": 0.008}, "material": "steel-s355"},
+}
+_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x")
+
+
+@pytest.fixture(scope="module")
+def mixed_hexapod(tmp_path_factory):
+    data = yaml.safe_load((ROOT / "robots" / "hexapod.yaml").read_text())
+    for leg in data["legs"]:
+        leg["segments"] = [
+            {**{k: v for k, v in seg.items() if k not in _SECTION_KEYS}, **MIXED[seg["name"]]}
+            for seg in leg["segments"]
+        ]
+    path = tmp_path_factory.mktemp("robots") / "hexapod_mixed.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return load_robot(path)
+
+
+def random_items(robot, count: int, seed: int):
+    """``count`` stances of ``robot`` on planes of random slope and heading."""
+    rng = np.random.default_rng(seed)
+    items = []
+    for _ in range(count):
+        surface = Plane(
+            name="plane",
+            friction=FrictionMap(0.7),
+            point=np.zeros(3),
+            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
+        )
+        p = place(robot, surface, yaw_rad=rng.uniform(-np.pi, np.pi))
+        items.append((contact_set(p), stance_load(p), build_structure(p)))
+    return items
+
+
+def assert_matches_per_stance(items, forces):
+    """Every station's resultants, stresses and safety factors, every segment's extremes and
+    every stance's critical point equal internal_forces', to RTOL of the stance's scale."""
+    arrays = stack_stances(items)
+    sections = stack_sections(items[0][2])
+    full = internal_stations(arrays, sections, forces)
+    extremes = internal_batch(arrays, sections, forces, chunk=3)  # several chunks, one partial
+    for out in (full.resultants, full.sigma_vm_Pa, extremes.max_abs, extremes.sigma_vm_max_Pa):
+        assert np.all(np.isfinite(out))  # no NaN, no inf where a value is expected
+    compared = 0
+    for b, (_, _, structure) in enumerate(items):
+        ref = internal_forces(
+            structure, {leg.foot: forces[b, i] for i, leg in enumerate(structure.legs)}
+        )
+        segments = iter(ref.segments)
+        force_scale = np.abs(forces[b]).max()
+        moment_scale = max(np.abs(s.resultants[:, 3:]).max() for s in ref.segments)
+        scale = np.r_[np.full(3, force_scale), np.full(3, moment_scale)]
+        sigma_scale = max(
+            [s.sigma_vm_Pa.max() for s in ref.segments if s.sigma_vm_Pa is not None], default=1.0
+        )
+        for i, leg in enumerate(structure.legs):
+            for j, _segment in enumerate(leg.segments):
+                seg = next(segments)
+                assert np.all(np.abs(full.resultants[b, i, j] - seg.resultants) <= RTOL * scale)
+                np.testing.assert_allclose(full.s_m[b, i, j], seg.s_m, rtol=RTOL, atol=0)
+                assert np.all(
+                    np.abs(extremes.max_abs[b, i, j] - np.abs(seg.resultants).max(axis=0))
+                    <= RTOL * scale
+                )
+                if seg.sigma_vm_Pa is None:
+                    assert not sections.stressed[i, j]
+                    assert np.all(full.sigma_vm_Pa[b, i, j] == 0.0)
+                    assert extremes.sigma_vm_max_Pa[b, i, j] == 0.0
+                else:
+                    assert sections.stressed[i, j]
+                    err = np.abs(full.sigma_vm_Pa[b, i, j] - seg.sigma_vm_Pa)
+                    assert np.all(err <= RTOL * sigma_scale)
+                    assert abs(extremes.sigma_vm_max_Pa[b, i, j] - seg.sigma_vm_Pa.max()) <= (
+                        RTOL * sigma_scale
+                    )
+                    assert extremes.segment_station[b, i, j] == np.argmax(seg.sigma_vm_Pa)
+                safety = seg.safety
+                if safety is None:
+                    assert not sections.rated[i, j]
+                    assert np.all(full.safety[b, i, j] == np.inf)
+                    assert extremes.safety_min[b, i, j] == np.inf
+                else:  # as stresses (a near-zero stress has a huge, ill-conditioned safety)
+                    allowable = seg.allowable_Pa
+                    err = np.abs(allowable / full.safety[b, i, j] - allowable / safety)
+                    assert np.all(err <= RTOL * sigma_scale)
+                    err = allowable / extremes.safety_min[b, i, j] - allowable / safety.min()
+                    assert abs(err) <= RTOL * sigma_scale
+                compared += 1
+        critical = ref.critical()
+        if critical is None:
+            assert extremes.min_safety[b] == np.inf
+            assert extremes.critical_leg[b] == extremes.critical_segment[b] == -1
+            assert extremes.critical_station[b] == -1
+        else:
+            seg, k = critical
+            i = structure.feet.index(seg.foot)
+            j = [s.name for s in structure.legs[i].segments].index(seg.segment)
+            assert (extremes.critical_leg[b], extremes.critical_segment[b]) == (i, j)
+            assert extremes.critical_station[b] == k
+            assert extremes.min_safety[b] == pytest.approx(seg.safety[k], rel=RTOL)
+    assert compared == arrays.starts.shape[0] * arrays.starts.shape[1] * arrays.starts.shape[2]
+    return extremes
+
+
+def test_round_and_rectangular_sections_match_internal_forces(mixed_hexapod):
+    items = random_items(mixed_hexapod, 10, seed=1)
+    rng = np.random.default_rng(2)
+    forces = rng.normal(scale=60.0, size=(len(items), 6, 3))  # any forces: every sign
+    forces[0, 2] = 0.0  # an unloaded leg: zero stress, infinite safety, no NaN
+    sections = stack_sections(items[0][2])
+    assert sections.stressed.all() and sections.rated.all()
+    assert np.any(sections.bending_round) and np.any(sections.bending_y)
+    extremes = assert_matches_per_stance(items, forces)
+    assert np.all(extremes.safety_min[0, 2] == np.inf)
+    assert np.all(np.isfinite(extremes.min_safety))
+
+
+def test_the_shipped_hexapod_with_its_flexibility_forces(hexapod):
+    """The coxa has no section: no stress, no safety factor, never NaN; the forces are the
+    batched flexibility method's."""
+    items = random_items(hexapod, 8, seed=3)
+    forces = flexibility_batch(stack_stances(items))[0]
+    sections = stack_sections(items[0][2])
+    assert not sections.stressed[:, 0].any() and sections.rated[:, 1:].all()
+    extremes = assert_matches_per_stance(items, forces)
+    assert np.all(extremes.critical_segment >= 1)
+
+
+def test_a_robot_without_sections_has_no_stresses():
+    """The minipod's legs give stiffnesses only: resultants, but no stress and no critical
+    point (indices -1, safety inf), represented without NaN."""
+    items = random_items(load_robot("minipod"), 5, seed=4)
+    forces = flexibility_batch(stack_stances(items))[0]
+    sections = stack_sections(items[0][2])
+    assert not sections.stressed.any() and not sections.rated.any()
+    extremes = assert_matches_per_stance(items, forces)
+    assert np.all(extremes.critical_leg == -1) and np.all(extremes.min_safety == np.inf)
+    assert not np.any(np.isnan(extremes.safety_min))
+
+
+def test_closed_forms_at_the_foot_and_chunking(mixed_hexapod):
+    """At the last segment's distal end (the foot) the moments vanish; at every station
+    ``N^2 + V_y^2 + V_z^2 = |f|^2`` (orthonormal local axes); the result does not depend on
+    the chunk size."""
+    items = random_items(mixed_hexapod, 6, seed=5)
+    arrays = stack_stances(items * 3)
+    sections = stack_sections(items[0][2])
+    forces = np.random.default_rng(6).normal(scale=60.0, size=(len(arrays), 6, 3))
+    full = internal_stations(arrays, sections, forces, start=2, stop=11)
+    lever = np.abs(arrays.foot_points - arrays.starts[:, :, 0]).max()  # [m]
+    tip = full.resultants[:, :, -1, -1, 3:]
+    assert np.abs(tip).max() <= 1e-13 * lever * np.abs(forces).max()
+    shear = np.sum(full.resultants[..., :3] ** 2, axis=-1)
+    expected = np.sum(forces[2:11] ** 2, axis=-1)[:, :, None, None]
+    np.testing.assert_allclose(shear, np.broadcast_to(expected, shear.shape), rtol=1e-13)
+    assert full.resultants.shape == (9, 6, 3, STATIONS, 6)
+    one, many = (internal_batch(arrays, sections, forces, chunk=c) for c in (len(arrays), 4))
+    for name in ("max_abs", "sigma_vm_max_Pa", "safety_min", "min_safety", "critical_station"):
+        np.testing.assert_array_equal(getattr(one, name), getattr(many, name))
+
+
+def test_forces_of_the_wrong_shape_are_refused(hexapod):
+    items = random_items(hexapod, 2, seed=7)
+    arrays, sections = stack_stances(items), stack_sections(items[0][2])
+    with pytest.raises(ValueError, match="do not match 2 stances of 6 legs"):
+        internal_batch(arrays, sections, np.zeros((2, 5, 3)))
