@@ -30,6 +30,15 @@ Model
   module's master. The load is then given per module.
 * Every foot (last segment's ``end``) is pinned: its three translations are fixed, its rotations
   are free, so it transmits no moment.
+* Optionally a foothold is displaced (settlement, foothold error): the foot's fixed translations
+  are prescribed, ``u = R d`` with ``d`` given in the contact frame (columns of ``R``: ``t1, t2,
+  n``). Prescribed displacements are exact: the known DOFs are partitioned out and their
+  ``K_fs u_s`` moved to the right-hand side (and to the right-hand side of the rigid-member
+  constraints), no penalty.
+* Optionally a foot stands on terrain springs (``terrain: {k_n, k_t}`` of a leg, with its contact
+  frame): the foot node is then free and joined to a fixed ground node at the same point by a
+  translational spring of stiffness ``R diag(k_t, k_t, k_n) R^T``; a foothold displacement moves
+  the ground node.
 
 Sign conventions of the results
 -------------------------------
@@ -245,6 +254,8 @@ def solve_frame(
     loads: Mapping[int, ArrayLike],
     rigid: Mapping[int, int] | None = None,
     hinges: Mapping[int, tuple[int, Sequence[tuple[ArrayLike, ArrayLike, float]]]] | None = None,
+    prescribed: Mapping[int, ArrayLike] | None = None,
+    translational_springs: Sequence[tuple[int, int, ArrayLike]] = (),
 ) -> FrameSolution:
     """Linear static analysis of a space frame by the direct stiffness method.
 
@@ -271,6 +282,16 @@ def solve_frame(
         unknown with a rotational spring of stiffness ``k`` [N m/rad]. No springs: a rigid
         link. No loops; hinge nodes are neither fixed nor rigid slaves (reactions are recovered
         from the elements at the fixed nodes).
+    prescribed
+        ``{node: (u_x, u_y, u_z, theta_x, theta_y, theta_z)}``: enforced displacements of fixed
+        DOFs (a settlement); non-zero only where the DOF is fixed. Exact: ``u = T q + u_s``
+        with ``u_s`` the known displacements, the equations ``T^T K T q = T^T (F - K u_s)``
+        (``K_fs u_s`` on the right-hand side), the rigid-member constraints
+        ``C T q = -C u_s``.
+    translational_springs
+        ``[(i, j, K)]``: translational springs between nodes ``i`` and ``j`` with the symmetric
+        positive definite (3, 3) stiffness ``K`` [N/m], world axes (force on ``j``:
+        ``K (u_i - u_j)``).
 
     Returns
     -------
@@ -307,6 +328,19 @@ def solve_frame(
             if d not in range(6):
                 raise ValueError(f"fixed DOF {d!r} of node {node} is not in 0..5")
             is_fixed[6 * node + d] = True
+    settled = np.zeros(ndof)  # u_s: the known displacements of the fixed DOFs
+    for node, value in (prescribed or {}).items():
+        check_node(node, "prescribed")
+        d = np.asarray(value, dtype=float)
+        if d.shape != (6,) or not np.all(np.isfinite(d)):
+            raise ValueError(f"prescribed displacement of node {node} must be 6 finite numbers")
+        free = ~is_fixed[6 * node : 6 * node + 6] & (d != 0.0)
+        if np.any(free):
+            raise ValueError(
+                f"prescribed displacement of node {node}: DOFs {np.flatnonzero(free).tolist()} "
+                "are not fixed"
+            )
+        settled[6 * node : 6 * node + 6] = d
 
     # Transformation u = T q: independent free DOFs, then one rotation per hinge spring.
     hinges = dict(hinges or {})
@@ -386,6 +420,20 @@ def solve_frame(
             rows.append(c)
             rigid_index.append(e)
 
+    for number, (i, j, stiffness) in enumerate(translational_springs):
+        check_node(i, f"spring {number}")
+        check_node(j, f"spring {number}")
+        ks = np.asarray(stiffness, dtype=float)
+        if (
+            ks.shape != (3, 3)
+            or not np.all(np.isfinite(ks))
+            or not np.allclose(ks, ks.T, rtol=1e-12, atol=0.0)
+            or np.linalg.eigvalsh(ks).min() <= 0.0
+        ):
+            raise ValueError(f"spring {number}: stiffness must be symmetric positive definite")
+        for a, b, sign in ((i, i, 1.0), (j, j, 1.0), (i, j, -1.0), (j, i, -1.0)):
+            K[6 * a : 6 * a + 3, 6 * b : 6 * b + 3] += sign * ks
+
     F = np.zeros(ndof)
     for node, f in loads.items():
         check_node(node, "load")
@@ -395,7 +443,7 @@ def solve_frame(
         F[6 * node : 6 * node + 6] += f
 
     Kq = T.T @ K @ T + np.diag(spring_stiffness)
-    Fq = T.T @ F
+    Fq = T.T @ (F - K @ settled)  # K_fs u_s to the right-hand side
     nq = Kq.shape[0]
 
     # Exact axial rigidity: q = N r with A N = 0.
@@ -407,7 +455,7 @@ def solve_frame(
             raise ValueError(
                 f"axially rigid elements {bad} are not deformable: force indeterminate"
             )
-        _, sv, Vt = np.linalg.svd(A / norms[:, None])
+        U, sv, Vt = np.linalg.svd(A / norms[:, None])
         m = A.shape[0]
         if m > nq or sv.min() < CONSTRAINT_TOL:
             raise ValueError(
@@ -415,12 +463,16 @@ def solve_frame(
                 f"(smallest singular value {sv.min() if m <= nq else 0.0:.3g})"
             )
         N = Vt[m:].T
+        # a particular solution of A q = -C u_s (the settled ends of rigid members)
+        target = -(np.vstack(rows) @ settled) / norms
+        q0 = Vt[:m].T @ ((U.T @ target) / sv)
     else:
         A = np.zeros((0, nq))
         N = np.eye(nq)
+        q0 = np.zeros(nq)
 
     Kr = N.T @ Kq @ N
-    Fr = N.T @ Fq
+    Fr = N.T @ (Fq - Kq @ q0)
     if Kr.shape[0]:
         diag = np.diag(Kr).copy()
         if np.any(diag <= 0.0):
@@ -435,8 +487,8 @@ def solve_frame(
         r = np.linalg.solve(Kr, Fr)
     else:
         r = np.zeros(0)
-    q = N @ r
-    u = T @ q
+    q = q0 + N @ r
+    u = T @ q + settled
 
     # Axial forces of rigid members (Lagrange multipliers): A^T lam = Fq - Kq q.
     lam = np.linalg.lstsq(A.T, Fq - Kq @ q, rcond=None)[0] if rows else np.zeros(0)
@@ -449,6 +501,11 @@ def solve_frame(
         fe = stiffnesses[e] @ u[idx]
         end_forces.append(fe)
         internal[idx] += fe
+    for i, j, stiffness in translational_springs:
+        ks = np.asarray(stiffness, dtype=float)
+        stretch = u[6 * i : 6 * i + 3] - u[6 * j : 6 * j + 3]
+        internal[6 * i : 6 * i + 3] += ks @ stretch
+        internal[6 * j : 6 * j + 3] -= ks @ stretch
     for k, e in enumerate(rigid_index):
         b = elements[e]
         idx = np.r_[6 * b.i : 6 * b.i + 6, 6 * b.j : 6 * b.j + 6]
@@ -476,6 +533,18 @@ def _vec3(value: object, what: str) -> FloatArray:
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise ValueError(f"{what} must be 3 finite numbers, got {value!r}")
     return v
+
+
+def _rotation(value: object, what: str) -> FloatArray:
+    R = np.asarray(value, dtype=float)
+    if (
+        R.shape != (3, 3)
+        or not np.all(np.isfinite(R))
+        or np.abs(R.T @ R - np.eye(3)).max() > AXIS_TOL
+        or np.linalg.det(R) < 0.0
+    ):
+        raise ValueError(f"{what} must be a (3, 3) rotation (orthonormal, right handed)")
+    return R
 
 
 def _module_loads(load: dict, p: FloatArray, module_node: dict[str, int]) -> dict[int, FloatArray]:
@@ -514,8 +583,14 @@ def _module_hinges(
     return hinges
 
 
-def solve_stance(structure: dict, load: dict) -> dict:
-    """Foot reactions of a stance: legs clamped to a platform, feet pinned to the ground.
+def solve_stance(
+    structure: dict,
+    load: dict,
+    contact_frames: Mapping[str, ArrayLike] | None = None,
+    foothold_errors: Mapping[str, ArrayLike] | None = None,
+) -> dict:
+    """Foot reactions of a stance: legs clamped to a platform, feet pinned to the ground
+    (directly, or through terrain springs), footholds optionally displaced.
 
     The platform is one rigid body, or, when ``structure`` has ``modules``, rigid modules (one
     master node each) joined by the rotational ``springs`` between a module and its parent
@@ -529,8 +604,15 @@ def solve_stance(structure: dict, load: dict) -> dict:
         "EA", "y_axis"}, ...], "module": name (with modules)}, ...], "modules": [{"name",
         "parent"}, ...] (optional), "springs": [{"parent", "child", "origin", "axis",
         "stiffness_Nm_per_rad"}, ...] (optional)}`` in world coordinates; the segments of a leg
-        form a chain from the hip (first ``start``) to the foot (last ``end``). See the module
-        docstring for the conventions.
+        form a chain from the hip (first ``start``) to the foot (last ``end``); a leg's
+        ``"terrain": {"k_n", "k_t"}`` [N/m] puts its foot on terrain springs (normal and
+        tangential, in its contact frame). See the module docstring for the conventions.
+    contact_frames
+        ``{foot: (3, 3)}`` contact frame to world, columns ``t1, t2, n`` (orthonormal, right
+        handed): needed for the feet on terrain springs and those with a foothold error.
+    foothold_errors
+        ``{foot: (t1, t2, n)}`` displacement of the foothold in its contact frame [m] (e.g.
+        ``(0, 0, -0.002)``: the ground under the foot 2 mm lower), enforced exactly.
     load
         ``{"point": [x, y, z], "force": [Fx, Fy, Fz], "moment": [Mx, My, Mz]}``: the total
         external wrench on the platform, moment about ``point``; with modules also ``"parts":
@@ -544,8 +626,9 @@ def solve_stance(structure: dict, load: dict) -> dict:
         [12 numbers per segment, hip to foot: the forces then moments nodes i and j exert on
         it, world axes]},
         "platform_displacement": [ux, uy, uz, theta_x, theta_y, theta_z],
-        "spring_rotations": {spring name: rad}}``; reactions are the forces of the ground on the
-        robot; the displacement is the first module's.
+        "spring_rotations": {spring name: rad}, "foot_displacements": {foot: [ux, uy, uz]}}``;
+        reactions are the forces of the ground on the robot; the displacement is the first
+        module's.
 
     Raises
     ------
@@ -569,8 +652,22 @@ def solve_stance(structure: dict, load: dict) -> dict:
     elements: list[Beam] = []
     rigid: dict[int, int] = {}
     fixed: dict[int, list[int]] = {}
-    feet: dict[str, int] = {}
+    feet: dict[str, int] = {}  # the node whose reaction is the foot's (foot or ground node)
+    foot_nodes: dict[str, int] = {}
     leg_elements: dict[str, list[int]] = {}
+    frames = {
+        str(k): _rotation(v, f"contact frame of {k}") for k, v in (contact_frames or {}).items()
+    }
+    errors = {
+        str(k): _vec3(v, f"foothold error of {k}") for k, v in (foothold_errors or {}).items()
+    }
+    names = {str(leg["foot"]) for leg in legs}
+    for what, given in (("contact frame", frames), ("foothold error", errors)):
+        unknown = sorted(set(given) - names)
+        if unknown:
+            raise ValueError(f"{what} of feet {unknown}, which are not in the structure")
+    prescribed: dict[int, FloatArray] = {}
+    terrain_springs: list[tuple[int, int, FloatArray]] = []
     for leg_no, leg in enumerate(legs):
         name = str(leg["foot"])
         if name in feet:
@@ -609,15 +706,41 @@ def solve_stance(structure: dict, load: dict) -> dict:
                 )
             )
             prev = end
-        feet[name] = len(points) - 1
-        fixed[len(points) - 1] = [0, 1, 2]
+        foot_nodes[name] = support = len(points) - 1
+        needs_frame = leg.get("terrain") is not None or name in errors
+        if needs_frame and name not in frames:
+            raise ValueError(f"leg {leg_no} ({name}): terrain springs and a foothold error need "
+                             "its contact frame (contact_frames)")  # fmt: skip
+        if leg.get("terrain") is not None:  # a ground node, joined to the foot by the springs
+            k_n, k_t = float(leg["terrain"]["k_n"]), float(leg["terrain"]["k_t"])
+            _check_stiffness(f"leg {leg_no} ({name}) terrain k_n", k_n, allow_none=False)
+            _check_stiffness(f"leg {leg_no} ({name}) terrain k_t", k_t, allow_none=False)
+            R = frames[name]
+            points.append(end)
+            support = len(points) - 1
+            terrain_springs.append((foot_nodes[name], support, R @ np.diag([k_t, k_t, k_n]) @ R.T))
+            fixed[support] = [0, 1, 2, 3, 4, 5]
+        else:
+            fixed[support] = [0, 1, 2]
+        feet[name] = support
+        if name in errors:
+            prescribed[support] = np.r_[frames[name] @ errors[name], 0.0, 0.0, 0.0]
 
     if modules == [None]:
         loads, hinges = {0: np.r_[force, moment]}, {}
     else:
         loads = _module_loads(load, p, module_node)
         hinges = _module_hinges(structure, module_node)
-    sol = solve_frame(np.array(points), elements, fixed, loads, rigid=rigid, hinges=hinges)
+    sol = solve_frame(
+        np.array(points),
+        elements,
+        fixed,
+        loads,
+        rigid=rigid,
+        hinges=hinges,
+        prescribed=prescribed,
+        translational_springs=terrain_springs,
+    )
     reactions = {name: sol.reactions[node, :3].copy() for name, node in feet.items()}
     total_force = force + sum(reactions.values())
     total_moment = moment + sum(np.cross(points[feet[f]] - p, r) for f, r in reactions.items())
@@ -634,6 +757,9 @@ def solve_stance(structure: dict, load: dict) -> dict:
         "residual": residual,
         "platform_displacement": sol.displacements[0].tolist(),
         "spring_rotations": dict(zip(ordered, sol.spring_rotations.tolist(), strict=True)),
+        "foot_displacements": {
+            name: sol.displacements[node, :3].tolist() for name, node in foot_nodes.items()
+        },
         "member_end_forces": {
             name: [sol.end_forces[e].tolist() for e in indices]
             for name, indices in leg_elements.items()

@@ -560,3 +560,84 @@ def test_hinge_without_springs_is_rigid_and_stance_with_springs_balances():
     assert abs(roll_a) == pytest.approx(2.0 * abs(result["spring_rotations"]["roll"]), abs=1e-9)
     with pytest.raises(ValueError, match="load split by module"):
         solve_stance(hinged, load)
+
+
+# ---------------------------------------------------------------- enforced displacements
+
+
+@pytest.mark.parametrize("spring", [None, 3.0e4])
+def test_settled_prop_of_a_cantilever(spring):
+    """Clamped at 0, propped at L by a pin that settles by delta (directly, or through a
+    spring k): the prop's reaction is delta / (L^3 / (3 EI) + 1 / k), exact (no penalty)."""
+    L, EI, delta = 0.8, 50.0, -2e-3
+    nodes = [[0, 0, 0], [L / 2, 0, 0], [L, 0, 0]]
+    beams = [Beam(k, k + 1, EI, EI, 20.0, 1.0e6, (0.0, 1.0, 0.0)) for k in range(2)]
+    settle = [0.0, 0.0, delta, 0.0, 0.0, 0.0]
+    if spring is None:
+        sol = solve_frame(nodes, beams, {0: range(6), 2: [0, 1, 2]}, {}, prescribed={2: settle})
+        prop, flexibility = 2, L**3 / (3 * EI)
+    else:
+        ground = np.diag([spring, spring, spring])
+        sol = solve_frame(
+            [*nodes, [L, 0, 0]], beams, {0: range(6), 3: range(6)}, {},
+            prescribed={3: settle}, translational_springs=[(2, 3, ground)],
+        )  # fmt: skip
+        prop, flexibility = 3, L**3 / (3 * EI) + 1 / spring
+    force = delta / flexibility
+    np.testing.assert_allclose(sol.reactions[prop, :3], [0, 0, force], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(sol.reactions[0, :3], [0, 0, -force], rtol=1e-12, atol=1e-15)
+    tip = delta if spring is None else delta - force / spring
+    np.testing.assert_allclose(sol.displacements[2, 2], tip, rtol=1e-12)
+    assert sol.residual < 1e-12 * abs(force)
+
+
+def test_settled_end_of_an_axially_rigid_member():
+    """An axially rigid oblique member clamped at a support that moves by s, a lateral tip load
+    P: the tip moves by s plus the cantilever's P L^3 / (3 EI), the member's length stays
+    exact (the constraint's right-hand side carries the settlement)."""
+    s = np.array([1e-3, -2e-3, 5e-4])
+    R, L = beam_axes(OBLIQUE_START, OBLIQUE_END, OBLIQUE_Y)
+    beam = Beam(0, 1, 40.0, 60.0, 30.0, None, tuple(OBLIQUE_Y))
+    P = 3.0
+    sol = solve_frame(
+        [OBLIQUE_START, OBLIQUE_END], [beam], {0: range(6)}, {1: np.r_[P * R[2], 0, 0, 0]},
+        prescribed={0: np.r_[s, 0, 0, 0]},
+    )  # fmt: skip
+    expected = s + R[2] * P * L**3 / (3 * beam.EI_y)
+    np.testing.assert_allclose(sol.displacements[1, :3], expected, rtol=1e-12)
+    np.testing.assert_allclose(sol.axial_forces, [0.0], atol=1e-12 * P)
+    np.testing.assert_allclose(sol.reactions[0, :3], -P * R[2], rtol=1e-12, atol=1e-12 * P)
+
+
+def test_one_foot_low_under_a_square_platform():
+    """Four vertical legs (axial stiffness k = EA / L) at the corners of a square (F0 and F2
+    diagonal): a foot settling by delta is resisted by the twist pattern (1, -1, 1, -1) only (a
+    rigid platform takes up the rest), so the normal forces change by k delta / 4 times it (F0
+    standing 1 mm low and its diagonal lose, the other two gain); the weight stays shared."""
+    hips = [[0.2, 0.2, 0.3], [-0.2, 0.2, 0.3], [-0.2, -0.2, 0.3], [0.2, -0.2, 0.3]]
+    structure = vertical_legs(hips)
+    delta, k = -1e-3, 2.0e6 / 0.3
+    frames = {f"F{i}": np.eye(3) for i in range(4)}
+    out = solve_stance(structure, vertical_load(0.0, 0.0), frames, {"F0": [0.0, 0.0, delta]})
+    normal = np.array([out["reactions"][f"F{i}"][2] for i in range(4)])
+    expected = W / 4 + k * delta / 4 * np.array([1.0, -1.0, 1.0, -1.0])
+    np.testing.assert_allclose(normal, expected, rtol=1e-9)
+    np.testing.assert_allclose(out["foot_displacements"]["F0"], [0.0, 0.0, delta], atol=1e-15)
+    assert out["residual"] < 1e-10 * W
+
+
+def test_bad_settlements_raise():
+    hips = tripod_hips()
+    beam = Beam(0, 1, 1.0, 1.0, 1.0, 1.0, (0.0, 1.0, 0.0))
+    with pytest.raises(ValueError, match="are not fixed"):
+        solve_frame([[0, 0, 0], [1, 0, 0]], [beam], {0: [0, 1, 2]}, {}, prescribed={0: np.ones(6)})
+    with pytest.raises(ValueError, match="need its contact frame"):
+        solve_stance(vertical_legs(hips), vertical_load(0, 0), foothold_errors={"F0": [0, 0, 1e-3]})
+    with pytest.raises(ValueError, match="not in the structure"):
+        solve_stance(vertical_legs(hips), vertical_load(0, 0), {"X": np.eye(3)})
+    with pytest.raises(ValueError, match="rotation"):
+        solve_stance(vertical_legs(hips), vertical_load(0, 0), {"F0": 2 * np.eye(3)})
+    springs = vertical_legs(hips)
+    springs["legs"][0]["terrain"] = {"k_n": 1e5, "k_t": 1e5}
+    with pytest.raises(ValueError, match="need its contact frame"):
+        solve_stance(springs, vertical_load(0, 0))

@@ -1,6 +1,7 @@
 """Imposed foothold displacements (foothold errors, settlement) and the normal-force sensitivity
-dN_i/dh_j (issue 11, deliverable 4): the force method against the displacement method, a hand
-calculation, Maxwell-Betti reciprocity and equilibrium, and bad input."""
+dN_i/dh_j (issue 11, deliverable 4): the force method against the displacement method and both
+against the FE frame's enforced support displacements (tests/fe_frame.py, which imports nothing
+from legforce), a hand calculation, Maxwell-Betti reciprocity and equilibrium, and bad input."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import json
 
 import numpy as np
 import pytest
+from fe_frame import solve_stance
 from helpers import run_cli
 
 from legforce import load_robot, load_terrain, place, solve
@@ -15,7 +17,13 @@ from legforce.forces.contacts import ContactSet
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.load import StanceLoad
 from legforce.forces.stiffness import solve_stiffness
-from legforce.structure import LegStructure, Segment, StanceStructure
+from legforce.structure import (
+    LegStructure,
+    Segment,
+    StanceStructure,
+    TerrainCompliance,
+    build_structure,
+)
 
 
 @pytest.mark.parametrize(
@@ -37,6 +45,69 @@ def test_flexibility_equals_stiffness_under_foothold_errors(hexapod, terrain, at
     plain = solve(placement, "flexibility")
     assert np.abs(flexibility.forces_world - plain.forces_world).max() > 1.0  # it matters
     assert flexibility.residual.relative < 1e-12  # settlements are self-equilibrated
+
+
+#: LF 2 mm low and RM 1 mm sideways (t2), and a third foot displaced along all three axes
+_TWO = {"LF": (0.0, 0.0, -0.002), "RM": (0.0, 0.001, 0.0)}
+_THREE = {**_TWO, "RH": (0.0005, -0.0005, 0.001)}
+_SPRINGS = TerrainCompliance(k_n=2.0e5, k_t=1.0e5)
+
+
+@pytest.mark.parametrize(
+    ("robot", "terrain", "errors", "springs"),
+    [
+        ("hexapod", "flat", {"LF": (0.0, 0.0, -0.002)}, None),
+        ("hexapod", "flat", _TWO, None),
+        ("hexapod", "slope-10deg", _TWO, None),
+        ("hexapod", "slope-10deg", _THREE, None),
+        ("hexapod", "flat", _TWO, _SPRINGS),
+        ("hexapod", "slope-10deg", _THREE, _SPRINGS),
+        ("hexapod_compliant", "flat", _TWO, None),
+        ("hexapod_compliant", "slope-10deg", _TWO, _SPRINGS),
+    ],
+)
+def test_foothold_errors_are_the_fe_frames_enforced_displacements(robot, terrain, errors, springs):
+    """The FE frame with each foothold displaced by ``R d`` (its fixed DOFs prescribed exactly,
+    or the ground end of its terrain springs) has the support reactions of the flexibility and
+    the stiffness method to 1e-6 of the weight (measured: 1e-11 or better), and the two
+    methods agree to 1e-9 (measured: 2e-14 or better)."""
+    placement = place(load_robot(robot), load_terrain(terrain))
+    flexibility = solve(
+        placement, "flexibility", terrain_compliance=springs, foothold_errors=errors
+    )
+    stiffness = solve(placement, "stiffness", terrain_compliance=springs, foothold_errors=errors)
+    applied = flexibility.load
+    load = {
+        "point": applied.reference.tolist(),
+        "force": applied.force.tolist(),
+        "moment": applied.moment.tolist(),
+    }
+    if applied.parts:  # compliant inter-module joints: the load split by module
+        load["parts"] = [part.to_dict() for part in applied.parts]
+    structure = json.loads(json.dumps(build_structure(placement, springs).to_dict()))
+    contacts = flexibility.contacts
+    frames = dict(zip(contacts.names, contacts.rotations, strict=True))
+    fe = solve_stance(structure, load, contact_frames=frames, foothold_errors=errors)
+    reactions = np.array([fe["reactions"][name] for name in contacts.names])
+    weight = applied.weight_N
+    atol = 1e-6 * weight
+    np.testing.assert_allclose(flexibility.forces_world, reactions, rtol=0, atol=atol)
+    np.testing.assert_allclose(stiffness.forces_world, reactions, rtol=0, atol=atol)
+    np.testing.assert_allclose(
+        flexibility.forces_world, stiffness.forces_world, rtol=0, atol=1e-9 * weight
+    )
+    assert fe["residual"] < 1e-9 * weight
+    # the errors matter (tens of newtons), and the FE's feet moved as prescribed: by R d, less
+    # the terrain springs' compression C_t f
+    plain = solve(placement, "flexibility", terrain_compliance=springs)
+    assert np.abs(plain.forces_world - reactions).max() > 0.05 * weight
+    for k, name in enumerate(contacts.names):
+        R = contacts.rotations[k]
+        moved = R @ np.asarray(errors.get(name, (0.0, 0.0, 0.0)))
+        if springs is not None:
+            compliance = np.diag([1 / springs.k_t, 1 / springs.k_t, 1 / springs.k_n])
+            moved = moved - R @ compliance @ R.T @ reactions[k]
+        np.testing.assert_allclose(fe["foot_displacements"][name], moved, rtol=0, atol=1e-12)
 
 
 def test_the_issues_independent_frame_model_of_lf_2_mm_low(hexapod):
