@@ -47,6 +47,8 @@ Sign conventions of the results
 * ``platform_displacement`` is ``(u_x, u_y, u_z, theta_x, theta_y, theta_z)`` of the platform:
   the displacement of the platform point at ``load["point"]`` [m] and the platform's small
   rotation vector [rad], world axes.
+* ``foot_displacements[foot]`` is the foot point's translation, world axes [m]: the foothold's
+  ``R d`` for a pinned foot, less the terrain springs' compression on springs.
 * ``residual`` is the Euclidean norm of the equilibrium residual (mixed N and N m): the global
   wrench balance of the six numbers above plus the out-of-balance forces at every free DOF.
 

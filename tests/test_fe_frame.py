@@ -2,8 +2,10 @@
 
 legforce's foot forces are cross-checked against ``fe_frame``; these tests are why that check can
 be trusted: single elements against the cantilever formulas, a propped cantilever and an L-frame
-(transformation, pinned support), rigid plates on three and four legs against their statics, and
-equilibrium and invariance on random frames.
+(transformation, pinned support), rigid plates on three and four legs against their statics,
+equilibrium and invariance on random frames, and enforced support displacements (a settled prop,
+directly and through a spring; an axially rigid member on a moving support; a square platform
+with one foot low).
 """
 
 from __future__ import annotations

@@ -7,6 +7,7 @@ moment; the shear and axial forces are the foot force's components)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -178,6 +179,26 @@ def test_a_robot_without_sections_has_no_stresses():
     extremes = assert_matches_per_stance(items, forces)
     assert np.all(extremes.critical_leg == -1) and np.all(extremes.min_safety == np.inf)
     assert not np.any(np.isnan(extremes.safety_min))
+
+
+def test_a_section_without_a_material_has_stresses_but_no_safety(hexapod):
+    """A hand-built segment may have a section and no material: von Mises, but no safety
+    factor (inf, not rated) and never the critical segment."""
+
+    def unrated(structure):
+        leg = structure.legs[1]
+        segments = (leg.segments[0], replace(leg.segments[1], material=None), leg.segments[2])
+        legs = list(structure.legs)
+        legs[1] = replace(leg, segments=segments)
+        return replace(structure, legs=tuple(legs))
+
+    items = [(c, ld, unrated(st)) for c, ld, st in random_items(hexapod, 4, seed=8)]
+    sections = stack_sections(items[0][2])
+    assert sections.stressed[1, 1] and not sections.rated[1, 1]
+    forces = np.random.default_rng(9).normal(scale=60.0, size=(len(items), 6, 3))
+    extremes = assert_matches_per_stance(items, forces)
+    assert np.all(extremes.sigma_vm_max_Pa[:, 1, 1] > 0)
+    assert np.all(extremes.safety_min[:, 1, 1] == np.inf)
 
 
 def test_closed_forms_at_the_foot_and_chunking(mixed_hexapod):

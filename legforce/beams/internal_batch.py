@@ -270,11 +270,10 @@ def _station_offsets(stations: int) -> np.ndarray:
     return np.linspace(0.0, 1.0, stations)
 
 
-def _safety(sections: SectionArrays, sigma: np.ndarray) -> np.ndarray:
-    """(B, n, s) allowable over ``sigma`` (``inf`` where not rated or unstressed)."""
-    allowable = sections.allowable_Pa
+def _safety(allowable_Pa: np.ndarray, rated: np.ndarray, sigma: np.ndarray) -> np.ndarray:
+    """Allowable over ``sigma`` (``inf`` where not rated or unstressed), broadcast."""
     safety = np.full(sigma.shape, np.inf)
-    np.divide(allowable, sigma, out=safety, where=(sigma > 0) & sections.rated)
+    np.divide(allowable_Pa, sigma, out=safety, where=(sigma > 0) & rated)
     return safety
 
 
@@ -345,7 +344,7 @@ def internal_batch(
     for k in range(0, len(arrays), chunk):
         _maxima_chunk(stress, arrays, forces, slice(k, min(k + chunk, len(arrays))), stations, out)
     max_abs, sigma, where = out
-    safety = _safety(sections, sigma)
+    safety = _safety(sections.allowable_Pa, sections.rated, sigma)
     critical = _critical(sections, safety, where)
     return InternalBatch(sections, max_abs, sigma, where, safety, *critical)
 
@@ -398,16 +397,8 @@ def internal_stations(
         np.ascontiguousarray(np.transpose(s_m, to_last)),
         np.ascontiguousarray(np.transpose(resultants, (1, 2, 3, 0, 4))),
         np.ascontiguousarray(sigma),
-        _safety_stations(sections, sigma),
+        _safety(sections.allowable_Pa[..., None], sections.rated[..., None], sigma),
     )
-
-
-def _safety_stations(sections: SectionArrays, sigma: np.ndarray) -> np.ndarray:
-    """:func:`_safety` for (b, n, s, k) stresses."""
-    allowable = sections.allowable_Pa[..., None]
-    safety = np.full(sigma.shape, np.inf)
-    np.divide(allowable, sigma, out=safety, where=(sigma > 0) & sections.rated[..., None])
-    return safety
 
 
 def _checked_forces(
