@@ -4,8 +4,10 @@ A gait plan (:mod:`legforce.gait_plan`: the tripod, wave and swinging gaits, the
 body shift) says what each foot and the body do at every instant. At each instant the analysis
 gives the support set, the placement (the legs reach their targets by inverse kinematics through
 Pinocchio, the base where the plan puts it), the force distribution (any method), the stability
-margins and the joint torques, with flags where the centre of mass leaves the support polygon,
-a foot would slip, a joint-torque limit is exceeded or a foot cannot reach.
+margins, the joint torques and the legs' worst utilisation (:mod:`legforce.beams.utilisation`:
+the largest von Mises stress over allowable of the support legs' segments with a section, and
+which segment), with flags where the centre of mass leaves the support polygon, a foot would
+slip, a joint-torque limit or a segment's allowable stress is exceeded or a foot cannot reach.
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from legforce.beams.internal import internal_forces
+from legforce.beams.utilisation import SegmentUtilisation, utilisation_table, worst_utilisation
 from legforce.errors import LegforceError, PlacementError, ReachError
 from legforce.forces import solve
 from legforce.gait_plan import GAITS, GaitParameters, GaitPlan, gait_phases, plan_gait
@@ -22,6 +26,7 @@ from legforce.placement import Placement, place_feet
 from legforce.progress import Progress, no_progress
 from legforce.robot.model import RobotModel
 from legforce.stability import stance_stability
+from legforce.structure import StanceStructure, build_structure
 from legforce.terrain.surface import Surface
 
 __all__ = [
@@ -36,6 +41,7 @@ __all__ = [
     "instant_flags",
     "plan_gait",
     "torque_ratio",
+    "worst_instant",
     "write_gait_report",
 ]
 
@@ -58,6 +64,10 @@ class GaitInstant:
     flags: tuple[str, ...] = field(default=())
     joint_torques: dict[str, float] = field(default_factory=dict)  # [N m], by joint name
     com_world_m: tuple[float, float, float] | None = None  # centre of mass, when known
+    #: largest sigma_vm / allowable over the support legs' segments (None: no section, or the
+    #: instant failed) and that segment, "<foot>.<segment>"
+    utilisation: float | None = None
+    critical_segment: str | None = None
 
     def center_of_mass(self) -> np.ndarray | None:
         """(3,) centre of mass, world [m]: the one carried, else Pinocchio's at the placement
@@ -81,6 +91,8 @@ class GaitInstant:
             "max_torque_ratio": self.max_torque_ratio,
             "joint_torques": self.joint_torques,
             "equilibrium_residual": self.residual,
+            "utilisation": self.utilisation,
+            "critical_segment": self.critical_segment,
             "flags": list(self.flags),
         }
 
@@ -193,20 +205,54 @@ def analyse_instant(
             raise PlacementError(f"{where}: {exc}") from None
         return _failed(t, support, None, [str(exc)]), None
     try:
-        solution = solve(placement, method)
+        structure = _structure(placement, method)
+        solution = solve(placement, method, structure=structure)
         report = stance_stability(placement)
     except LegforceError as exc:
         return _failed(t, support, placement, [str(exc)]), placement.q
+    worst = _worst_segment(structure, solution)
     ssm = report.margins["ssm"].value
     slips = {f.name: f.slip for f in solution.feet}
     lifts = {f.name: f.lift_off for f in solution.feet}
     ratio = torque_ratio(robot, solution.joint_torques)
+    utilisation, critical = (None, None) if worst is None else (worst.utilisation, worst.label)
     instant = GaitInstant(
         t, tuple(support), placement, ssm, report.margins["energy"].value,
         {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
-        tuple(instant_flags(ssm, slips, ratio, lifts)), dict(solution.joint_torques),
+        tuple(instant_flags(ssm, slips, ratio, lifts, (utilisation, critical))),
+        dict(solution.joint_torques), utilisation=utilisation, critical_segment=critical,
     )  # fmt: skip
     return instant, placement.q
+
+
+def _structure(placement: Placement, method: str) -> StanceStructure | None:
+    """The stance's structure, built once for the force method and the utilisation: for the
+    elastic methods (their errors are theirs), else where a support leg has a stressed section
+    (``None`` when it cannot be built: no utilisation)."""
+    if method in ("flexibility", "stiffness"):
+        return build_structure(placement)
+    robot = placement.robot
+    stressed = any(
+        s.beam_section() is not None
+        for c in placement.support_contacts
+        for s in robot.foot(c.name).sections
+    )
+    if not stressed:
+        return None
+    try:
+        return build_structure(placement)
+    except LegforceError as exc:
+        log.debug("no structure for the utilisation: %s", exc)
+        return None
+
+
+def _worst_segment(structure: StanceStructure | None, solution) -> SegmentUtilisation | None:
+    """The support segment of the largest utilisation under ``solution``'s forces (``None``
+    without a structure or a stressed section)."""
+    if structure is None:
+        return None
+    forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
+    return worst_utilisation(utilisation_table(internal_forces(structure, forces)))
 
 
 def torque_ratio(robot: RobotModel, joint_torques: dict[str, float]) -> float:
@@ -220,10 +266,12 @@ def instant_flags(
     slips: dict[str, bool],
     ratio: float,
     lift_offs: dict[str, bool] | None = None,
+    utilisation: tuple[float | None, str | None] = (None, None),
 ) -> list[str]:
     """Flags of an analysed instant: margin below zero, feet in tension ("foot X lifts off",
     :attr:`legforce.forces.FootForce.lift_off`), slipping feet ("foot X slips"), a torque over
-    its limit."""
+    its limit, a segment over its allowable stress (``utilisation``: the worst utilisation and
+    its segment)."""
     flags = []
     if ssm < 0:
         flags.append(f"centre of mass outside the support polygon (margin {ssm:.4g} m)")
@@ -231,13 +279,24 @@ def instant_flags(
     flags += [f"foot {n} slips" for n, s_ in slips.items() if s_]
     if ratio > 1.0:
         flags.append(f"joint torque {ratio:.3g} x its limit")
+    worst, segment = utilisation
+    if worst is not None and worst > 1.0:
+        flags.append(f"segment {segment} at {worst:.3g} x its allowable stress")
     return flags
+
+
+def worst_instant(instants: list[GaitInstant]) -> GaitInstant | None:
+    """The instant of the largest utilisation (the first of equals; ``None``: no instant has
+    one, e.g. no leg section given by shape)."""
+    rated = [i for i in instants if i.utilisation is not None]
+    return max(rated, key=lambda i: i.utilisation) if rated else None  # type: ignore[arg-type,return-value]
 
 
 def write_gait_report(
     instants: list[GaitInstant], folder, robot: RobotModel, *, title: str | None = None
 ) -> list:
-    """``gait.json``, ``gait.csv`` (with every joint torque, ``tau_<joint>_Nm``) and plots:
+    """``gait.json``, ``gait.csv`` (with every joint torque, ``tau_<joint>_Nm``, and the worst
+    ``utilisation`` and its ``critical_segment``) and plots:
     normal forces, margin and torque use against time, the top view, and the joint torques
     (one panel per leg, effort limits dashed). Every file is written atomically.
 
@@ -258,13 +317,15 @@ def write_gait_report(
     feet = robot.foot_names
     joints = robot.joint_names
     writer.writerow(["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
-                     "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints), "flags"])  # fmt: skip
+                     "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints), "utilisation",
+                     "critical_segment", "flags"])  # fmt: skip
     for i in instants:
+        use = "" if i.utilisation is None else f"{i.utilisation:.6g}"
         writer.writerow([f"{i.time:.6g}", "+".join(i.support), f"{i.ssm:.6g}", f"{i.energy:.6g}",
                          *(f"{i.normal.get(f, 0.0):.6g}" for f in feet),
                          f"{i.max_torque_ratio:.6g}",
                          *(f"{i.joint_torques.get(j, np.nan):.6g}" for j in joints),
-                         "; ".join(i.flags)])  # fmt: skip
+                         use, i.critical_segment or "", "; ".join(i.flags)])  # fmt: skip
     write_atomic(folder / "gait.csv", buffer.getvalue())
     names = ["gait.json", "gait.csv"]
     for name, fig in gait_figures(instants, robot, title).items():

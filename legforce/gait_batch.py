@@ -9,7 +9,8 @@ For each chunk of instants of a :class:`~legforce.gait.GaitPlan`:
    the equilibrium residual, the friction state and the margins ``ssm`` and ``energy``
    (:func:`~legforce.stability.support_margins_batch`);
 4. the joint torques ``tau = g(q) - sum J^T f``
-   (:meth:`~legforce.kinematics_batch.LegChains.static_torques`);
+   (:meth:`~legforce.kinematics_batch.LegChains.static_torques`) and, per support segment with
+   a section, the utilisation (:func:`~legforce.beams.utilisation.segment_utilisation_many`);
 
 then one :class:`~legforce.gait.GaitInstant` per instant, with the fields, flags and numbers of
 the one-instant path. An instant that does not clear every test of that path by a margin (the
@@ -32,6 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from legforce.beams.utilisation import segment_utilisation_many
 from legforce.constants import (
     BATCH_BASIC_CONDITION,
     BATCH_CONDITION_MARGIN,
@@ -53,6 +55,7 @@ from legforce.placement import FootPlacement, Placement
 from legforce.progress import Progress
 from legforce.robot.model import RobotModel
 from legforce.stability import support_margins_batch
+from legforce.structure import segment_name
 from legforce.terrain.surface import ContactFrame, Surface, tangent_frames
 
 __all__ = ["BatchModel", "analyse_batched", "batch_model"]
@@ -295,13 +298,16 @@ class _Statics:
     energy_J: np.ndarray  # (M,)
     residual: np.ndarray  # (M,) relative
     good: np.ndarray  # (M,) clear of every threshold of the one-instant path
+    utilisation: np.ndarray  # (M,) worst sigma_vm / allowable (NaN: no stressed segment)
+    critical: np.ndarray  # (M, 2) foot and depth of that segment (-1: none)
 
     @classmethod
     def empty(cls, M: int, F: int) -> _Statics:
         nan = np.full(M, np.nan)
         return cls(np.zeros((M, F, 3)), np.zeros((M, F)), np.zeros((M, F), dtype=bool),
                    np.zeros((M, F), dtype=bool), nan.copy(), nan.copy(), nan.copy(),
-                   np.zeros(M, dtype=bool))  # fmt: skip
+                   np.zeros(M, dtype=bool), nan.copy(),
+                   np.full((M, 2), -1, dtype=int))  # fmt: skip
 
 
 def _y_axes(joint_axis: np.ndarray, x_axis: np.ndarray, distal_axis: np.ndarray) -> np.ndarray:
@@ -403,6 +409,28 @@ def _support_set(
     out.slip[block], out.lift_off[block] = state.slip, state.lift_off
     out.ssm_m[rows], out.energy_J[rows] = ssm, weight_N * height
     out.residual[rows], out.good[rows] = residual, good
+    out.utilisation[rows], out.critical[rows] = _utilisation(model, arrays, forces, feet)
+
+
+def _utilisation(
+    model: BatchModel, arrays: StanceArrays, forces: np.ndarray, feet: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(m,) worst utilisation of the support segments with a section (NaN: none) and (m, 2)
+    the foot (index into the robot's feet) and depth of that segment (-1: none)."""
+    m = len(forces)
+    worst, which = np.full(m, np.nan), np.full((m, 2), -1, dtype=int)
+    for j, f in enumerate(feet.tolist()):
+        for d, spec in enumerate(model.robot.feet[f].sections):
+            section, material = spec.beam_section(), spec.beam_material()
+            if section is None or material is None:
+                continue
+            use = segment_utilisation_many(
+                section, material.allowable_Pa, arrays.starts[:, j, d], arrays.ends[:, j, d],
+                arrays.y_axes[:, j, d], arrays.foot_points[:, j], forces[:, j],
+            )  # fmt: skip
+            larger = ~(use <= worst)  # NaN (none yet) or larger; the first of equals stays
+            worst[larger], which[larger] = use[larger], (f, d)
+    return worst, which
 
 
 def _residual(arrays: StanceArrays, forces: np.ndarray, weight_N: float) -> np.ndarray:
@@ -454,13 +482,16 @@ def _instants(
         lifts = {n: lift[m][i] for i, n in enumerate(model.foot_names) if on[i]}
         ssm, r = float(statics.ssm_m[m]), float(ratio[m])
         k = int(kin.rows[m])
+        use = None if np.isnan(statics.utilisation[m]) else float(statics.utilisation[m])
+        f, d = statics.critical[m].tolist()
+        critical = None if use is None else f"{model.foot_names[f]}.{segment_name(model.robot, d)}"
         out[k] = (
             GaitInstant(
                 float(plan.times_s[k]), tuple(names), placement, ssm, float(statics.energy_J[m]),
                 normals, slips, r, float(statics.residual[m]),
-                tuple(instant_flags(ssm, slips, r, lifts)),
+                tuple(instant_flags(ssm, slips, r, lifts, (use, critical))),
                 dict(zip(model.joint_names, torques[m].tolist(), strict=True)),
-                tuple(kin.com_m[m].tolist()),
+                tuple(kin.com_m[m].tolist()), utilisation=use, critical_segment=critical,
             ),
             kin.q[m],
         )  # fmt: skip

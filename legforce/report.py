@@ -10,13 +10,15 @@ from pathlib import Path
 import numpy as np
 
 from legforce.beams.deflections import deflections
-from legforce.beams.internal import internal_forces
+from legforce.beams.internal import StanceInternalForces, internal_forces
+from legforce.beams.utilisation import SegmentUtilisation, utilisation_table
 from legforce.errors import LegforceError
 from legforce.forces import METHODS, FootForce, ForceSolution, solve
 from legforce.forces.solve import imposed_displacements
 from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.placement import Placement
-from legforce.structure import build_structure
+from legforce.report_structure import moments_figure, utilisation_document, utilisation_markdown
+from legforce.structure import StanceStructure, build_structure
 
 __all__ = ["Comparison", "compare_methods", "solution_document", "write_report"]
 
@@ -41,8 +43,11 @@ def compare_methods(placement: Placement, **options: object) -> Comparison:
     return Comparison(placement, solutions, failures)
 
 
-def solution_document(placement: Placement, solution: ForceSolution) -> dict[str, object]:
-    """The JSON document of ``legforce solve``: forces, residual, torques, structure, stance."""
+def solution_document(
+    placement: Placement, solution: ForceSolution, structure: StanceStructure | None = None
+) -> dict[str, object]:
+    """The JSON document of ``legforce solve``: forces, residual, torques, structure, stance
+    (``structure``: the stance's, when already built)."""
     doc = solution.to_dict()
     doc["robot"] = placement.robot.name
     doc["terrain"] = placement.surface.name
@@ -53,14 +58,13 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
         "residual": placement.residual_m,
     }
     try:
-        structure = build_structure(placement)
+        structure = build_structure(placement) if structure is None else structure
     except LegforceError as exc:
         for key in ("structure", "internal", "deflections"):
             doc[key] = {"unavailable": str(exc)}
         return doc
     doc["structure"] = structure.to_dict()
-    forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
-    doc["internal"] = internal_forces(structure, forces).to_dict()
+    doc["internal"] = internal_forces(structure, foot_forces(solution)).to_dict()
     doc["deflections"] = deflections(
         structure,
         solution.contacts,
@@ -69,6 +73,11 @@ def solution_document(placement: Placement, solution: ForceSolution) -> dict[str
         imposed_displacements(solution.contacts, solution.diagnostics.get("foothold_errors_m")),  # type: ignore[arg-type]
     )
     return doc
+
+
+def foot_forces(solution: ForceSolution) -> dict[str, np.ndarray]:
+    """Foot name -> (3,) force of the terrain on the foot, world [N]."""
+    return dict(zip(solution.contacts.names, solution.forces_world, strict=True))
 
 
 def comparison_table(comparison: Comparison) -> str:
@@ -96,7 +105,9 @@ def comparison_table(comparison: Comparison) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _markdown(comparison: Comparison, main: ForceSolution, plots: list[str]) -> str:
+def _markdown(
+    comparison: Comparison, main: ForceSolution, plots: list[str], legs: _Legs | str
+) -> str:
     p = comparison.placement
     out = [
         f"# Foot forces: {p.robot.name} on {p.surface.name}",
@@ -142,6 +153,11 @@ def _markdown(comparison: Comparison, main: ForceSolution, plots: list[str]) -> 
         out.append(f"\n*{method}* not applicable: {reason}")
     out += ["", "## Joint torques by the main method [N m]", "", "| joint | torque |", "|---|---|"]
     out += [f"| {name} | {tau:.4f} |" for name, tau in main.joint_torques.items()]
+    out.append("")
+    if isinstance(legs, str):
+        out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {legs}"]
+    else:
+        out += utilisation_markdown(legs.rows)
     out += ["", "## Plots", ""] + [f"![{name}]({name})" for name in plots]
     return "\n".join(out) + "\n"
 
@@ -373,8 +389,35 @@ def report_figures(comparison: Comparison, main: ForceSolution) -> dict[str, obj
     }
 
 
-def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[str]:
+@dataclass(frozen=True)
+class _Legs:
+    """The main solution's structure, internal forces and utilisation rows."""
+
+    structure: StanceStructure
+    internal: StanceInternalForces
+    rows: list[SegmentUtilisation]
+
+
+def _legs(placement: Placement, main: ForceSolution) -> _Legs | str:
+    """The legs' structural results (or why the structure cannot be built)."""
+    try:
+        structure = build_structure(placement)
+    except LegforceError as exc:
+        return str(exc)
+    internal = internal_forces(structure, foot_forces(main))
+    return _Legs(structure, internal, utilisation_table(internal))
+
+
+def _plots(
+    comparison: Comparison, main: ForceSolution, folder: Path, legs: _Legs | str
+) -> list[str]:
     figures = report_figures(comparison, main)
+    if not isinstance(legs, str):
+        what = "bending moments along the legs, utilisation by colour"
+        figures["moments.png"] = moments_figure(
+            _stance_title(comparison, what, main.method), legs.structure, legs.rows,
+            foot_forces(main),
+        )  # fmt: skip
     for name, fig in figures.items():
         save_figure_atomic(fig, folder / name)
     return list(figures)
@@ -383,17 +426,24 @@ def _plots(comparison: Comparison, main: ForceSolution, folder: Path) -> list[st
 def write_report(
     comparison: Comparison, folder: Path, main_method: str = "flexibility"
 ) -> list[Path]:
-    """Write ``report.md``, ``report.json``, ``forces.csv`` and the PNG plots into ``folder``."""
+    """Write ``report.md``, ``report.json``, ``forces.csv`` and the PNG plots into ``folder``
+    (with the legs' structure: ``moments.png``, the utilisation table and its JSON,
+    :mod:`legforce.report_structure`)."""
     if main_method not in comparison.solutions:
         reason = comparison.failures.get(main_method, "not computed")
         raise LegforceError(f"report: the main method {main_method} failed: {reason}")
     folder.mkdir(parents=True, exist_ok=True)
     main = comparison.solutions[main_method]
-    plots = _plots(comparison, main, folder)
-    document = solution_document(comparison.placement, main)
+    legs = _legs(comparison.placement, main)
+    plots = _plots(comparison, main, folder, legs)
+    structure = None if isinstance(legs, str) else legs.structure
+    document = solution_document(comparison.placement, main, structure)
+    document["utilisation"] = (
+        {"unavailable": legs} if isinstance(legs, str) else utilisation_document(legs.rows)
+    )
     document["comparison"] = {m: s.to_dict() for m, s in comparison.solutions.items()}
     document["not_applicable"] = comparison.failures
     write_atomic(folder / "report.json", to_json(document))
     write_atomic(folder / "forces.csv", _csv(comparison))
-    write_atomic(folder / "report.md", _markdown(comparison, main, plots))
+    write_atomic(folder / "report.md", _markdown(comparison, main, plots, legs))
     return [folder / n for n in ("report.md", "report.json", "forces.csv", *plots)]

@@ -41,6 +41,7 @@ __all__ = [
     "TerrainCompliance",
     "build_structure",
     "segment_compliance",
+    "segment_name",
     "skew",
 ]
 
@@ -268,6 +269,13 @@ def _y_axis(joint_axis: np.ndarray, x_axis: np.ndarray, fallback: np.ndarray) ->
     raise AssertionError("unreachable: two of the candidate axes are independent")
 
 
+def segment_name(robot, k: int) -> str:
+    """The name of segment ``k`` (from the hip) of a leg of ``robot``: ``upper``, ``middle``,
+    ``lower`` on a modular robot's three segments, else ``segment<k>``."""
+    modular = getattr(robot.spec, "kind", "") == "modular"
+    return ("upper", "middle", "lower")[k] if modular and k < 3 else f"segment{k}"
+
+
 def build_structure(
     placement: Placement,
     terrain: dict[str, TerrainCompliance] | TerrainCompliance | None = None,
@@ -302,7 +310,6 @@ def build_structure(
         points = [data.oMi[j].translation.copy() for j in joint_ids] + [contact.position.copy()]
         axes = [_joint_axis_world(model, data, j) for j in joint_ids]
         segments = []
-        modular = getattr(robot.spec, "kind", "") == "modular"
         for k, section in enumerate(foot.sections):
             start, end = points[k], points[k + 1]
             length = np.linalg.norm(end - start)
@@ -316,7 +323,7 @@ def build_structure(
             stiff = section.stiffness()
             segments.append(
                 Segment(
-                    name=("upper", "middle", "lower")[k] if modular and k < 3 else f"segment{k}",
+                    name=segment_name(robot, k),
                     start=start,
                     end=end,
                     y_axis=_y_axis(axes[k], x_axis, distal_axis),

@@ -98,6 +98,7 @@ def test_report_writes_every_file(tmp_path, capsys):
         "side_view.png",
         "friction_use.png",
         "forces_by_method.png",
+        "moments.png",
     }
     assert names == expected
     for png in folder.glob("*.png"):

@@ -60,10 +60,23 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     written = write_gait_report(instants, Path(args.output), robot, title=title)
     flagged = sum(bool(i.flags) for i in instants)
     sys.stdout.write(
-        f"{len(instants)} instants, {flagged} flagged; "
+        f"{len(instants)} instants, {flagged} flagged; {_worst_text(instants)}; "
         f"wrote {len(written)} files to {args.output}\n"
     )
     return 0
+
+
+def _worst_text(instants) -> str:
+    """The summary's worst utilisation over the gait, its segment and time."""
+    from legforce.gait import worst_instant
+
+    worst = worst_instant(instants)
+    if worst is None:
+        return "worst utilisation: none (no leg segment has a section and material)"
+    return (
+        f"worst utilisation {worst.utilisation:.4g} ({worst.critical_segment} at "
+        f"t = {worst.time:.4g} s)"
+    )
 
 
 def add_parsers(sub) -> None:
