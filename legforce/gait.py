@@ -17,8 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legforce.beams.internal import internal_forces
-from legforce.beams.utilisation import SegmentUtilisation, utilisation_table, worst_utilisation
+from legforce.beams.utilisation import worst_segment
 from legforce.errors import LegforceError, PlacementError, ReachError
 from legforce.forces import solve
 from legforce.gait_plan import GAITS, GaitParameters, GaitPlan, gait_phases, plan_gait
@@ -215,7 +214,7 @@ def analyse_instant(
     slips = {f.name: f.slip for f in solution.feet}
     lifts = {f.name: f.lift_off for f in solution.feet}
     ratio = torque_ratio(robot, solution.joint_torques)
-    utilisation, critical = (None, None) if worst is None else (worst.utilisation, worst.label)
+    utilisation, critical = (None, None) if worst is None else worst
     instant = GaitInstant(
         t, tuple(support), placement, ssm, report.margins["energy"].value,
         {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
@@ -246,13 +245,13 @@ def _structure(placement: Placement, method: str) -> StanceStructure | None:
         return None
 
 
-def _worst_segment(structure: StanceStructure | None, solution) -> SegmentUtilisation | None:
-    """The support segment of the largest utilisation under ``solution``'s forces (``None``
-    without a structure or a stressed section)."""
+def _worst_segment(structure: StanceStructure | None, solution) -> tuple[float, str] | None:
+    """The largest utilisation of the support segments under ``solution``'s forces and its
+    segment (``None`` without a structure or a stressed section)."""
     if structure is None:
         return None
-    forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
-    return worst_utilisation(utilisation_table(internal_forces(structure, forces)))
+    return worst_segment(structure, dict(zip(solution.contacts.names, solution.forces_world,
+                                             strict=True)))  # fmt: skip
 
 
 def torque_ratio(robot: RobotModel, joint_torques: dict[str, float]) -> float:

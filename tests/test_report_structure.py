@@ -315,11 +315,18 @@ def test_a_segment_over_its_allowable_stress_is_flagged():
     assert instant_flags(0.1, {}, 0.0, None, (None, None)) == []
 
 
-def test_batched_utilisation_equals_the_segment_forces_on_a_rectangle():
-    """The batched kernel (used by the batched gait) against one segment at a time, on a
-    rectangular tube (the corner stress, not the round one) and random geometry and forces."""
+@pytest.mark.parametrize(
+    "shape",
+    [
+        {"shape": "rect_tube", "b": 0.02, "h": 0.03, "wall": 0.002},  # the corner stress
+        {"shape": "tube", "outer_diameter": 0.02, "wall": 0.002},  # one fibre
+    ],
+)
+def test_batched_utilisation_equals_the_segment_forces(shape):
+    """The batched kernel (the gait's) against one segment at a time, on random geometry and
+    forces."""
     rng = np.random.default_rng(3)
-    section = section_from_shape({"shape": "rect_tube", "b": 0.02, "h": 0.03, "wall": 0.002})
+    section = section_from_shape(shape)
     starts, ends = rng.normal(size=(7, 3)) * 0.1, rng.normal(size=(7, 3)) * 0.1
     feet, forces = rng.normal(size=(7, 3)) * 0.2, rng.normal(size=(7, 3)) * 30
     y_axes = []

@@ -12,18 +12,20 @@ resultants and stresses of :mod:`legforce.beams.internal` at the same stations.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from legforce.beams.internal import STATIONS, SegmentForces, StanceInternalForces, von_mises
 from legforce.beams.sections import Section
+from legforce.structure import StanceStructure
 
 __all__ = [
     "SegmentUtilisation",
     "segment_utilisation",
     "segment_utilisation_many",
     "utilisation_table",
+    "worst_segment",
     "worst_utilisation",
 ]
 
@@ -148,3 +150,54 @@ def segment_utilisation_many(
         resultants[..., j] = np.einsum("...ki,...i->...k", moments, axis)
     sigma = von_mises(section, resultants.reshape(-1, 6)).reshape(points.shape[:-1])
     return sigma.max(axis=-1) / allowable_Pa
+
+
+def worst_segment(
+    structure: StanceStructure, forces_world: dict[str, np.ndarray]
+) -> tuple[float, str] | None:
+    """The largest utilisation over ``structure``'s segments under ``forces_world`` (foot name
+    -> (3,) world force [N]) and its segment, ``"<foot>.<segment>"`` (the first of equals in
+    the structure's order); ``None`` when no segment has a section and material.
+
+    The value of :func:`worst_utilisation` of :func:`utilisation_table`, without the table: the
+    segments of one section are evaluated together (:func:`segment_utilisation_many`), which
+    makes it cheap enough for every instant of a gait.
+    """
+    groups: list[_Group] = []
+    labels = []
+    for leg in structure.legs:
+        force = np.asarray(forces_world[leg.foot], dtype=float)
+        for seg in leg.segments:
+            if seg.section is None or seg.material is None:
+                continue
+            group = _group(groups, seg.section, seg.material.allowable_Pa)
+            group.index.append(len(labels))
+            group.rows.append((seg.start, seg.end, seg.y_axis, leg.foot_point, force))
+            labels.append(f"{leg.foot}.{seg.name}")
+    if not labels:
+        return None
+    use = np.empty(len(labels))
+    for group in groups:
+        columns = (np.array(c) for c in zip(*group.rows, strict=True))
+        use[group.index] = segment_utilisation_many(group.section, group.allowable_Pa, *columns)
+    k = int(np.argmax(use))
+    return float(use[k]), labels[k]
+
+
+@dataclass
+class _Group:
+    """Segments of one section and allowable stress: their places and their arrays."""
+
+    section: Section
+    allowable_Pa: float
+    index: list[int] = field(default_factory=list)
+    rows: list[tuple[np.ndarray, ...]] = field(default_factory=list)
+
+
+def _group(groups: list[_Group], section: Section, allowable_Pa: float) -> _Group:
+    """The group of ``section`` and ``allowable_Pa`` in ``groups`` (added when new)."""
+    for group in groups:
+        if group.section == section and group.allowable_Pa == allowable_Pa:
+            return group
+    groups.append(_Group(section, allowable_Pa))
+    return groups[-1]
