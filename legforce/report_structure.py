@@ -142,7 +142,7 @@ class MomentDiagram:
         (k, 2) the stations in the view plane [m].
     side
         (2,) unit normal of the segment in the view plane, towards the drawn diagram (``None``:
-        the segment is seen end on, and no diagram is drawn).
+        the segment is seen nearly end on, :data:`FORESHORTENED`, and no diagram is drawn).
     """
 
     foot: str
@@ -217,9 +217,10 @@ def _extent_m(structure: StanceStructure, view: str) -> float:
 
 def diagram_scale_m_per_Nm(structure: StanceStructure, largest_Nm: float) -> float:
     """Drawing scale of the moment diagrams [m per N m]: the largest moment ``largest_Nm`` is
-    drawn :data:`DIAGRAM_FRACTION` of the largest extent of the views."""
+    drawn :data:`DIAGRAM_FRACTION` of the largest extent of the views (as if it were 1 N m when
+    every moment is zero)."""
     extent_m = max(_extent_m(structure, view) for view in _VIEWS)
-    return DIAGRAM_FRACTION * extent_m / max(largest_Nm, 1e-12)
+    return DIAGRAM_FRACTION * extent_m / (largest_Nm if largest_Nm > 0 else 1.0)
 
 
 # ----------------------------------------------------------------------------- the figure
