@@ -97,6 +97,7 @@ FOLDER_OUTPUTS = {
         "gait_joint_torques.png",
     ),
     ("wmr", "optimize"): ("pareto.json", "pareto.csv"),  # cli/wmr.py; the rest if a front exists
+    ("size",): ("sizing.md", "sizing.json"),  # cli/size.py, and <robot>_sized.yaml
 }
 FOLDERS_WITH_PLOTS = {("report",), ("gait",)}
 

@@ -317,11 +317,13 @@ def emit(text: str, output: str | None) -> None:
         log.info("wrote %s", output)
 
 
-def stance_from_args(args: argparse.Namespace):
+def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
+    """The placement the stance options of ``args`` ask for (``robot`` and ``surface``:
+    already loaded, else from ``args.robot`` and ``args.terrain``)."""
     from legforce.placement import place
 
-    robot = load_robot_arg(args.robot)
-    surface = load_terrain_arg(args.terrain)
+    robot = robot if robot is not None else load_robot_arg(args.robot)
+    surface = surface if surface is not None else load_terrain_arg(args.terrain)
     support = names_list(args.support, "--support") if args.support is not None else None
     at_xy = floats(args.at, 2, "--at") if args.at is not None else (0.0, 0.0)
     return place(

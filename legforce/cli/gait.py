@@ -31,18 +31,21 @@ GAIT_FILES = (
 )
 
 
-def _cmd_gait(args: argparse.Namespace) -> int:
-    from legforce.gait import GaitParameters, analyse_gait, write_gait_report
-
+def check_gait_budget(args: argparse.Namespace) -> None:
+    """Refuse more than :data:`MAX_GAIT_INSTANTS` instants in all, before any work."""
     if args.instants * args.steps > MAX_GAIT_INSTANTS:
         raise UsageError(
             f"--instants {args.instants} x --steps {args.steps} = {args.instants * args.steps} "
             f"instants: at most {MAX_GAIT_INSTANTS} (see the README, Command-line limits)"
         )
-    guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
-    robot = load_robot_arg(args.robot)
-    surface = load_terrain_arg(args.terrain)
-    params = GaitParameters(
+
+
+def gait_parameters(args: argparse.Namespace):
+    """The :class:`~legforce.gait.GaitParameters` of the gait options (:func:`add_gait_options`
+    and ``--base-height``)."""
+    from legforce.gait import GaitParameters
+
+    return GaitParameters(
         step_length=args.step_length,
         step_height=args.step_height,
         duty=args.duty,
@@ -54,6 +57,16 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         swing_tilt_rad=args.tilt,
         **({} if args.shift_margin is None else {"shift_margin_m": args.shift_margin}),
     )
+
+
+def _cmd_gait(args: argparse.Namespace) -> int:
+    from legforce.gait import analyse_gait, write_gait_report
+
+    check_gait_budget(args)
+    guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
+    robot = load_robot_arg(args.robot)
+    surface = load_terrain_arg(args.terrain)
+    params = gait_parameters(args)
     progress = cli_progress("legforce gait", "instants")
     instants = analyse_gait(robot, surface, args.gait, params, args.method, progress=progress)
     title = f"{robot.name} on {surface.name}: {args.gait} gait, {args.method} method"
@@ -83,6 +96,20 @@ def add_parsers(sub) -> None:
         help="tripod (hexapod), wave (hexapod, quadruped; with the body shift: the waved gait) "
         "or swinging (quadruped; tilts the platform and its load)",
     )
+    add_gait_options(p)
+    p.add_argument(
+        "--base-height",
+        type=POSITIVE,
+        help="body height above the footholds [m] (default: the nominal stance's)",
+    )
+    p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
+    p.add_argument("-o", "--output", required=True, help="folder for gait.json, .csv and plots")
+    p.set_defaults(func=_cmd_gait)
+
+
+def add_gait_options(p: argparse.ArgumentParser) -> None:
+    """The gait's options other than ``--gait``, ``--base-height`` and ``--method`` (shared
+    with ``size --gait``)."""
     p.add_argument(
         "--steps",
         type=bounded_int(1, MAX_GAIT_INSTANTS // 4),
@@ -104,11 +131,6 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--speed", type=POSITIVE, default=0.05, help="body speed [m/s] (default 0.05)")
     p.add_argument(
-        "--base-height",
-        type=POSITIVE,
-        help="body height above the footholds [m] (default: the nominal stance's)",
-    )
-    p.add_argument(
         "--body-shift",
         action=argparse.BooleanOptionalAction,
         default=None,
@@ -127,6 +149,3 @@ def add_parsers(sub) -> None:
         help="platform tilt of the swinging gait [rad] (default: the smallest that reaches the "
         "shift margin)",
     )
-    p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
-    p.add_argument("-o", "--output", required=True, help="folder for gait.json, .csv and plots")
-    p.set_defaults(func=_cmd_gait)

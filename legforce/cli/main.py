@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from legforce import __version__
-from legforce.cli import catalog, gait, stance, wmr
+from legforce.cli import catalog, gait, size, stance, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
 from legforce.errors import InputError, LegforceError, LegforceWarning
 
@@ -38,6 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     stance_args, forces_args = stance_parent(), forces_parent()
     stance.add_parsers(sub, stance_args, forces_args)
     gait.add_parsers(sub)
+    size.add_parsers(sub, stance_args, forces_args)
     wmr.add_parsers(sub)
     catalog.add_export_parsers(sub)
     return parser

@@ -53,6 +53,8 @@ __all__ = [
     "UrdfFootSpec",
     "UrdfLegSpec",
     "UrdfRobotSpec",
+    "section_body",
+    "segment_ends",
 ]
 
 # Every number of a robot description: finite, within the physical ranges of legforce.limits
@@ -285,18 +287,110 @@ class InterModuleJointSpec(DHJointSpec):
         return value
 
 
+def _mass_or_from_section(value: object, handler: pydantic.ValidatorFunctionWrapHandler) -> object:
+    """A mass [kg] (validated as every mass), or the word ``from_section``."""
+    if value == "from_section":
+        return value
+    if isinstance(value, str):
+        raise ValueError(f"must be a mass [kg] or from_section, got {value!r}")
+    return handler(value)
+
+
 class SegmentSpec(SectionSpec):
-    """A leg segment: rigid body of link j (mass properties in DH frame j) and its beam section."""
+    """A leg segment: rigid body of link j (mass properties in DH frame j) and its beam section.
+
+    ``mass: from_section`` (with a section and material, no ``com`` or ``inertia``) makes the
+    segment a uniform prismatic bar (:func:`section_body`): mass ``density A L``, centre of
+    mass at mid-length, inertia of the bar; ``L`` the segment's length as the structure uses it
+    (from its proximal joint origin to the next, or to the foot), set by the robot's validation.
+    """
 
     name: Literal["upper", "middle", "lower"] = pydantic.Field(description="upper, middle or lower")
-    mass: Mass = pydantic.Field(description="mass [kg]")
-    com: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="centre of mass in DH frame j [m]")
-    inertia: InertiaValues = pydantic.Field(
-        description="inertia about the centre of mass, DH frame j axes [kg m^2]"
+    mass: Annotated[Mass, pydantic.WrapValidator(_mass_or_from_section)] = pydantic.Field(
+        description="mass [kg], or from_section (density x area x length; needs section and "
+        "material, and then no com or inertia)"
     )
+    com: Vec3 | None = pydantic.Field(
+        None, description="centre of mass in DH frame j [m] (default: the frame origin)"
+    )
+    inertia: InertiaValues | None = pydantic.Field(
+        None,
+        description="inertia about the centre of mass, DH frame j axes [kg m^2] (required "
+        "unless mass is from_section)",
+    )
+    #: the body of a ``from_section`` segment (set by :class:`ModularRobotSpec`'s validation)
+    _body: InertiaSpec | None = pydantic.PrivateAttr(None)
+
+    @pydantic.model_validator(mode="after")
+    def _mass_given_or_from_section(self) -> SegmentSpec:
+        if self.mass != "from_section":
+            if self.inertia is None:
+                raise ValueError("inertia is required (or mass: from_section with a section)")
+            return self
+        if self.beam_section() is None:
+            raise ValueError(
+                "mass: from_section needs the segment's section and material (section: {shape: "
+                "...}, material: ...) to give density x area x length"
+            )
+        given = [k for k in ("com", "inertia") if getattr(self, k) is not None]
+        if given:
+            raise ValueError(
+                f"mass: from_section gives the {' and '.join(given)} too (centre of mass at "
+                f"mid-length, the bar's inertia): remove {', '.join(given)}"
+            )
+        return self
+
+    @property
+    def from_section(self) -> bool:
+        """The mass properties follow from the section (``mass: from_section``)."""
+        return self.mass == "from_section"
 
     def body(self) -> InertiaSpec:
-        return InertiaSpec(mass=self.mass, com=self.com, inertia=self.inertia)
+        """The segment's mass properties in DH frame j."""
+        if self.from_section:
+            if self._body is None:
+                raise AssertionError("a from_section segment's body is set by the robot's check")
+            return self._body
+        assert self.inertia is not None and not isinstance(self.mass, str)
+        return InertiaSpec(mass=self.mass, com=self.com or (0.0, 0.0, 0.0), inertia=self.inertia)
+
+
+def section_body(segment: SegmentSpec, start_m: np.ndarray, end_m: np.ndarray) -> InertiaSpec:
+    """Mass properties of a ``from_section`` segment running from ``start_m`` to ``end_m``
+    (DH frame j coordinates [m]): a uniform prismatic bar of the section's area ``A`` and
+    material density ``rho``.
+
+    Mass ``m = rho A L``, centre of mass at mid-length; inertia about it
+    ``(m L^2 / 12 + rho L I_t) (1 - u u^T) + rho L (I_y + I_z) u u^T`` with ``u`` the unit
+    axis, ``I_y, I_z`` the section's second moments of area and ``I_t = (I_y + I_z) / 2``: exact
+    for a round section (tube, bar); for a rectangular one the transverse rotary term uses the
+    mean ``I_t`` (its orientation about the axis is not kept; a term of order ``(b / L)^2`` of
+    the ``m L^2 / 12`` that dominates).
+
+    Raises
+    ------
+    ValueError
+        The segment has zero length.
+    """
+    section, material = segment.beam_section(), segment.beam_material()
+    assert section is not None and material is not None
+    axis = np.asarray(end_m, dtype=float) - np.asarray(start_m, dtype=float)
+    length = float(np.linalg.norm(axis))
+    if length < 1e-9:
+        raise ValueError("from_section needs a segment of nonzero length")
+    u = axis / length
+    rho = material.density_kg_m3
+    mass = rho * section.A_m2 * length
+    transverse = mass * length**2 / 12 + rho * length * (section.I_y_m4 + section.I_z_m4) / 2
+    axial = rho * length * (section.I_y_m4 + section.I_z_m4)
+    tensor = transverse * (np.eye(3) - np.outer(u, u)) + axial * np.outer(u, u)
+    com = 0.5 * (np.asarray(start_m, dtype=float) + np.asarray(end_m, dtype=float))
+    six = (tensor[0, 0], tensor[1, 1], tensor[2, 2], tensor[0, 1], tensor[0, 2], tensor[1, 2])
+    return InertiaSpec(
+        mass=float(mass),
+        com=tuple(float(c) for c in com),  # type: ignore[arg-type]
+        inertia=tuple(float(v) for v in six),  # type: ignore[arg-type]
+    )
 
 
 class LegSpec(Strict):
@@ -427,7 +521,23 @@ class ModularRobotSpec(Strict):
         joints = [j.name for leg in self.legs for j in leg.joints]
         joints += [j.name for link in self.inter_module for j in link.joints]
         _unique(joints, "joint")
+        for k, leg in enumerate(self.legs):
+            self._section_bodies(k, leg)
         return self
+
+    def _section_bodies(self, k_leg: int, leg: LegSpec) -> None:
+        """Set the body of each ``mass: from_section`` segment of ``leg`` from its length."""
+        for j, (joint, segment) in enumerate(zip(leg.joints, leg.segments, strict=True)):
+            if not segment.from_section:
+                continue
+            start, end = segment_ends(joint, self.angle(joint.alpha))
+            if j == len(leg.joints) - 1:
+                end = np.asarray(leg.foot, dtype=float)
+            try:
+                segment._body = section_body(segment, start, end)
+            except (ValueError, pydantic.ValidationError) as exc:
+                text = str(exc).splitlines()[0] if isinstance(exc, ValueError) else str(exc)
+                raise ValueError(f"legs[{k_leg}].segments[{j}].mass: {text}") from None
 
     def angle(self, value: float) -> float:
         """Convert an angle of the file to radians."""
@@ -481,6 +591,15 @@ class UrdfRobotSpec(Strict):
 
 
 RobotSpec = ModularRobotSpec | UrdfRobotSpec
+
+
+def segment_ends(joint: DHJointSpec, alpha_rad: float) -> tuple[np.ndarray, np.ndarray]:
+    """The ends [m] of the segment of DH joint j in DH frame j: from the origin of frame j-1,
+    ``-Rx(alpha)^T (a, 0, d)``, to the origin of frame j (the structure's segment runs between
+    consecutive joint origins; the last one ends at the foot instead)."""
+    c, s = np.cos(alpha_rad), np.sin(alpha_rad)
+    start = -np.array([joint.a, joint.d * s, joint.d * c], dtype=float)
+    return start, np.zeros(3)
 
 
 def _unique(names: list[str], what: str) -> None:

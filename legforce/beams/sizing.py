@@ -1,0 +1,937 @@
+"""Leg sizing (issue 11, deliverable 6): the lightest round tube per segment such that over every
+stance the safety factor is at least ``S`` (and, if asked, every support foot's deflection
+relative to its hip at most ``D``).
+
+The rules (legforce's choices; the README's "Leg sizing" says the same):
+
+* **Grouping.** One section per segment name (``upper``, ``middle``, ``lower``) over every leg,
+  the usual practice for identical legs (``grouping="leg"`` sizes each leg's segments apart).
+* **Design variable.** The outer diameter ``D`` of a round tube of the given material, continuous
+  within ``diameter_range_m`` (default 2 to 100 mm: 2 mm is about the smallest drawn tube, 100 mm
+  far above any leg of a robot this size), with the wall a fixed ratio ``D/t`` (the segment's
+  own ratio where its section is a tube, else :data:`WALL_RATIO` = 10, the shipped hexapod's
+  femur 20 x 2 mm) or a fixed thickness ``wall_m``; or, with a catalogue, the lightest of its
+  sizes (least area; the larger diameter among equal areas).
+* **Segments without a section by shape** (given by stiffnesses only, like the hexapod's coxa)
+  are kept as given and reported as having no section.
+* **Masses.** Kept as given by default (a leg's mass is mostly motors and brackets); with
+  ``mass_from_section`` the sized segments become ``mass: from_section`` (density x area x
+  length, centre of mass at mid-length), so they feed back into the weight.
+* **Stress.** At fixed forces the von Mises stress of a tube of fixed ``D/t`` (or fixed wall)
+  falls monotonically as ``D`` grows, so per group Brent's method finds the ``D`` whose least
+  safety factor over the group's rows (stances x legs x five stations) is ``S (1 + band / 2)``;
+  the lower bound where even it is safer. A group that stays below ``S`` at the upper bound (or
+  at the catalogue's strongest size) makes the sizing infeasible (:class:`InfeasibleError`,
+  naming the segment and the best safety factor reached).
+* **Deflection.** The norm of each support foot's displacement relative to its hip from the
+  legs' compliance (the ``leg_m`` of :mod:`legforce.beams.deflections`; terrain springs not
+  counted). When it exceeds ``D``, every sized group's diameter is scaled by one common factor
+  (each capped at the upper bound), the least that meets ``D (1 - band / 2)``: a heuristic, not a
+  minimum-mass optimum; with a catalogue, one size up at a time for the group whose step removes
+  the most deflection per kilogram added.
+* **Fixed point.** The flexibility method's forces depend on the stiffnesses and the weight on
+  the masses: size, rebuild the robot, re-solve every stance, size again, until the diameters
+  change by less than ``tolerance`` (relative; a catalogue: the same sizes) and the robot of the
+  last solve meets ``S`` (and ``D``) under its own forces. That robot is the result, so its
+  safety factors are those of an independent re-solve; the critical group lands within ``band``
+  of ``S`` (unless every group sits at the lower bound or is governed by deflection).
+
+The stances are placed once, with the input robot: sections and masses do not change the
+kinematics (a gait's body-shift plan stays that of the input robot's centre of mass).
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import brentq
+
+from legforce.beams.catalogue import TubeSize
+from legforce.beams.internal import segment_forces, von_mises
+from legforce.beams.materials import Material
+from legforce.beams.sections import Section
+from legforce.errors import AnalysisError, InfeasibleError, InputError, LegforceError
+from legforce.placement import Placement
+from legforce.robot.model import RobotModel
+from legforce.structure import Segment, build_structure, skew
+
+__all__ = [
+    "DIAMETER_RANGE_M",
+    "WALL_RATIO",
+    "SegmentSizing",
+    "SizingOptions",
+    "SizingResult",
+    "SizingStance",
+    "size_robot",
+    "sized_document",
+]
+
+log = logging.getLogger(__name__)
+
+#: default bounds of the outer diameter [m] (module notes: legforce's choice)
+DIAMETER_RANGE_M = (0.002, 0.100)
+#: default D/t of a segment whose section is not a tube (the shipped hexapod's femur 20 x 2 mm)
+WALL_RATIO = 10.0
+#: a converged group's least safety factor lies in [S, S (1 + band)]
+SAFETY_BAND = 1e-3
+#: relative change of every diameter below which the sizing has converged
+DIAMETER_TOLERANCE = 1e-4
+#: fixed-point iterations at most (the shipped hexapod converges in 2-4)
+MAX_ITERATIONS = 30
+#: keys of a segment that describe its section (replaced by the sized tube)
+_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x",
+                 "EA")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SizingStance:
+    """A stance to size for: a label (``stance``, ``t = 0.25 s``, ``stances[2]``) and its
+    placement (of the input robot)."""
+
+    label: str
+    placement: Placement
+
+
+@dataclass(frozen=True)
+class SizingOptions:
+    """What the sizing asks for (module notes).
+
+    Attributes
+    ----------
+    material
+        Material of every sized tube.
+    safety
+        Least safety factor ``S`` (allowable over von Mises) over every stance [-].
+    max_deflection_m
+        Largest deflection of a support foot relative to its hip [m] (``None``: no limit).
+    wall_ratio, wall_m
+        The wall rule of the continuous sizing: a fixed ``D/t`` (> 2) or a fixed thickness [m]
+        (neither: each segment's own ``D/t`` where it is a tube, else :data:`WALL_RATIO`).
+    diameter_range_m
+        Bounds of the outer diameter [m] (continuous sizing).
+    catalogue
+        The sizes to choose from, lightest first (``None``: continuous sizing).
+    grouping
+        ``name`` (one section per segment name) or ``leg`` (each leg's segment apart).
+    mass_from_section
+        The sized segments' masses follow from the section (``mass: from_section``).
+    method, solve_options
+        The force method and the keyword options of :func:`legforce.forces.solve`
+        (``terrain_compliance`` goes to the structure).
+    band, tolerance, max_iterations
+        The fixed point's safety band, diameter tolerance (relative) and iteration limit.
+    """
+
+    material: Material
+    safety: float
+    max_deflection_m: float | None = None
+    wall_ratio: float | None = None
+    wall_m: float | None = None
+    diameter_range_m: tuple[float, float] = DIAMETER_RANGE_M
+    catalogue: tuple[TubeSize, ...] | None = None
+    grouping: str = "name"
+    mass_from_section: bool = False
+    method: str = "flexibility"
+    solve_options: dict[str, object] = field(default_factory=dict)
+    band: float = SAFETY_BAND
+    tolerance: float = DIAMETER_TOLERANCE
+    max_iterations: int = MAX_ITERATIONS
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.safety) and self.safety > 0):
+            raise InputError(f"safety factor must be a positive number, got {self.safety!r}")
+        limit = self.max_deflection_m
+        if limit is not None and not (np.isfinite(limit) and limit > 0):
+            raise InputError(f"max deflection must be a positive length [m], got {limit!r}")
+        if self.wall_ratio is not None and self.wall_m is not None:
+            raise InputError("give the wall as a ratio D/t or as a thickness, not both")
+        if self.wall_ratio is not None and not (
+            np.isfinite(self.wall_ratio) and self.wall_ratio > 2
+        ):
+            raise InputError(f"wall ratio D/t must be above 2 (a tube), got {self.wall_ratio!r}")
+        if self.wall_m is not None and not (np.isfinite(self.wall_m) and self.wall_m > 0):
+            raise InputError(f"wall thickness must be a positive length [m], got {self.wall_m!r}")
+        lo, hi = self.diameter_range_m
+        if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+            raise InputError(
+                f"diameter range must be 0 < MIN < MAX [m], got {lo!r}, {hi!r}"
+            )  # fmt: skip
+        if self.wall_m is not None and self.wall_m >= hi / 2:
+            raise InputError(
+                f"wall {self.wall_m!r} m must be less than the largest outer radius {hi / 2!r} m"
+            )
+        if self.catalogue is not None and not self.catalogue:
+            raise InputError("the catalogue holds no sizes")
+        if self.grouping not in ("name", "leg"):
+            raise InputError(f"grouping must be name or leg, got {self.grouping!r}")
+        if not 0 < self.band <= 0.01 or not 0 < self.tolerance <= 0.01:
+            raise InputError("the sizing's band and tolerance must be in (0, 0.01]")
+
+
+@dataclass(frozen=True)
+class _Member:
+    """One segment of the description: legs[leg].segments[index]."""
+
+    leg: int
+    index: int
+    foot: str
+    name: str
+    length_m: float
+
+
+@dataclass
+class _Group:
+    key: str
+    members: list[_Member]
+    sized: bool
+    wall_ratio: float | None = None  # the continuous sizing's D/t (None: the fixed wall)
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """A group's internal forces over every stance: (m, 6) resultants and where each row is."""
+
+    resultants: np.ndarray
+    stance: tuple[str, ...]
+    foot: tuple[str, ...]
+    s_m: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Foot:
+    """A support foot's deflection relative to its hip, linear in the segments' flexibilities:
+    ``fixed + sum_g [1/GI_x, 1/EI_y, 1/EI_z, 1/EA] @ basis[g]`` [m]."""
+
+    stance: str
+    foot: str
+    fixed: np.ndarray
+    basis: dict[str, np.ndarray]
+
+
+@dataclass
+class _Evaluation:
+    rows: dict[str, _Rows]
+    feet: list[_Foot]
+    failed: dict[str, str]
+    mass_kg: float
+    solved: int
+
+
+@dataclass(frozen=True)
+class SegmentSizing:
+    """The sizing of one group (a segment name, or one leg's segment).
+
+    Attributes
+    ----------
+    key, segment, feet
+        The group (``middle`` or ``LF.middle``), its segment name and the legs it covers.
+    sized
+        Whether it was sized (``False``: no section by shape, kept as given).
+    section_before, section_after
+        ``{shape, dimensions_m}`` (``None`` without a section by shape).
+    material_before, material_after
+        Material names (``None`` without a section).
+    mass_before_kg, mass_after_kg
+        Mass of the group's segments in the robot, summed over its legs [kg].
+    tube_mass_before_kg, tube_mass_after_kg
+        Density x area x length of the group's sections, summed [kg] (``None`` without one).
+    safety_before, safety_after
+        Least safety factor over every stance, of the input robot and of the sized robot [-].
+    critical
+        Where the sized robot's least safety factor is: stance, foot and station ``s_m`` [m].
+    governed_by
+        ``stress``, ``lower bound``, ``deflection``, ``unloaded`` (no leg of the group in
+        support in any stance: the lightest size) or ``no section``.
+    rule
+        How its tube was chosen: ``D/t 10``, ``wall 1 mm`` or ``catalogue`` (``None``: kept).
+    """
+
+    key: str
+    segment: str
+    feet: tuple[str, ...]
+    sized: bool
+    section_before: dict[str, object] | None
+    section_after: dict[str, object] | None
+    material_before: str | None
+    material_after: str | None
+    mass_before_kg: float
+    mass_after_kg: float
+    tube_mass_before_kg: float | None
+    tube_mass_after_kg: float | None
+    safety_before: float | None
+    safety_after: float | None
+    critical: dict[str, object] | None
+    governed_by: str
+    rule: str | None
+
+    def to_dict(self) -> dict[str, object]:
+        return dataclasses.asdict(self) | {"feet": list(self.feet)}
+
+
+@dataclass(frozen=True)
+class SizingResult:
+    """The sized robot and the report of :func:`size_robot`.
+
+    Attributes
+    ----------
+    document
+        The sized robot description (a mapping, as YAML would give it).
+    robot
+        The sized robot (the one of the last solve).
+    segments
+        Every group's sizing.
+    iterations
+        Solves of a sized robot until the fixed point (the input robot's solve not counted).
+    history
+        Per iteration: the diameters [m] (or catalogue sizes) and the least safety factors.
+    mass_before_kg, mass_after_kg
+        Total robot mass of the input and of the sized robot (Pinocchio) [kg].
+    stances, failed
+        The stances solved, and those that failed (label -> reason).
+    deflection
+        The sized robot's largest support-foot deflection: ``{max_m, stance, foot, limit_m}``.
+    """
+
+    document: dict[str, object]
+    robot: RobotModel
+    segments: tuple[SegmentSizing, ...]
+    iterations: int
+    history: list[dict[str, object]]
+    mass_before_kg: float
+    mass_after_kg: float
+    stances: tuple[str, ...]
+    failed: dict[str, str]
+    deflection: dict[str, object] | None
+    rules: dict[str, object]
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "robot": self.robot.name,
+            "units": {
+                "mass_kg": "kg",
+                "dimensions_m": "m",
+                "s_m": "m",
+                "safety": "-",
+                "deflection": "m",
+            },
+            "rules": self.rules,
+            "iterations": self.iterations,
+            "converged": True,
+            "mass_before_kg": self.mass_before_kg,
+            "mass_after_kg": self.mass_after_kg,
+            "segments": [s.to_dict() for s in self.segments],
+            "deflection": self.deflection,
+            "stances": {"solved": list(self.stances), "failed": self.failed},
+            "history": self.history,
+        }
+
+
+# -- the description -----------------------------------------------------------------------------
+def _groups(robot: RobotModel, options: SizingOptions) -> list[_Group]:
+    """The groups of the modular robot's segments (module notes: grouping, no section)."""
+    from legforce.robot.spec import ModularRobotSpec, segment_ends
+
+    spec = robot.spec
+    if not isinstance(spec, ModularRobotSpec):
+        raise InputError(
+            f"robot {robot.name}: sizing needs a modular description (kind: modular); a URDF "
+            "robot's masses live in its URDF"
+        )
+    groups: dict[str, _Group] = {}
+    for k, leg in enumerate(spec.legs):
+        for j, (joint, segment) in enumerate(zip(leg.joints, leg.segments, strict=True)):
+            start, end = segment_ends(joint, spec.angle(joint.alpha))
+            if j == len(leg.joints) - 1:
+                end = np.asarray(leg.foot, dtype=float)
+            member = _Member(k, j, leg.name, segment.name, float(np.linalg.norm(end - start)))
+            key = segment.name if options.grouping == "name" else f"{leg.name}.{segment.name}"
+            group = groups.setdefault(key, _Group(key, [], True))
+            group.members.append(member)
+            group.sized = group.sized and segment.beam_section() is not None
+    for group in groups.values():
+        if group.sized and options.wall_m is None:
+            group.wall_ratio = options.wall_ratio or _own_ratio(spec, group)
+    return list(groups.values())
+
+
+def _own_ratio(spec, group: _Group) -> float:
+    """The group's own D/t where its sections are tubes (the first member's), else
+    :data:`WALL_RATIO`."""
+    first = group.members[0]
+    section = spec.legs[first.leg].segments[first.index].beam_section()
+    if section is not None and section.shape == "tube":
+        return float(section.dimensions["outer_diameter"] / section.dimensions["wall"])
+    return WALL_RATIO
+
+
+def sized_document(
+    document: dict[str, object],
+    groups: list[_Group],
+    design: dict[str, TubeSize],
+    options: SizingOptions,
+) -> dict[str, object]:
+    """A copy of ``document`` with every sized segment a tube of ``design`` and the material
+    (its mass ``from_section`` with ``options.mass_from_section``, or already so)."""
+    out = copy.deepcopy(document)
+    legs = out["legs"]
+    assert isinstance(legs, list)
+    for leg in legs:  # no list or mapping shared between legs (YAML aliases)
+        leg["segments"] = [copy.deepcopy(s) for s in leg["segments"]]
+    for group in groups:
+        if not group.sized:
+            continue
+        size = design[group.key]
+        for m in group.members:
+            old = legs[m.leg]["segments"][m.index]
+            new = {k: v for k, v in old.items() if k not in _SECTION_KEYS}
+            if options.mass_from_section or old.get("mass") == "from_section":
+                new = {k: v for k, v in new.items() if k not in ("com", "inertia")}
+                new["mass"] = "from_section"
+            new["section"] = {
+                "shape": "tube",
+                "outer_diameter": float(size.outer_diameter_m),
+                "wall": float(size.wall_m),
+            }
+            new["material"] = options.material.name
+            legs[m.leg]["segments"][m.index] = new
+    return out
+
+
+# -- forces and deflections ----------------------------------------------------------------------
+def _flexibility_basis(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
+    """(4, 3, 3): the segment's foot compliance per unit ``1/GI_x, 1/EI_y, 1/EI_z, 1/EA``
+    (:func:`legforce.structure.segment_compliance`'s Simpson rule, term by term)."""
+    axes, length = segment.axes, segment.length
+    stations = (segment.start, 0.5 * (segment.start + segment.end), segment.end)
+    weights = (length / 6.0, 4.0 * length / 6.0, length / 6.0)
+    out = np.zeros((4, 3, 3))
+    for station, weight in zip(stations, weights, strict=True):
+        local = axes @ skew(foot_point - station)
+        for k in range(3):
+            out[k] += weight * np.outer(local[k], local[k])
+    out[3] = length * np.outer(axes[0], axes[0])
+    return out
+
+
+def _flexibilities(EI_y: float, EI_z: float, GI_x: float, EA: float | None) -> np.ndarray:
+    return np.array([1 / GI_x, 1 / EI_y, 1 / EI_z, 0.0 if EA is None else 1 / EA])
+
+
+def _tube_flexibilities(section: Section, material: Material) -> np.ndarray:
+    E, G = material.E_Pa, material.G_Pa
+    return _flexibilities(
+        E * section.I_y_m4, E * section.I_z_m4, G * section.J_m4, E * section.A_m2
+    )
+
+
+def _evaluate(
+    robot: RobotModel,
+    stances: list[SizingStance],
+    options: SizingOptions,
+    key_of: dict[tuple[str, str], str],
+    sized: set[str],
+) -> _Evaluation:
+    """Solve every stance with ``robot``; each group's internal forces and each support foot's
+    deflection basis."""
+    from legforce.forces import solve
+
+    opts = dict(options.solve_options)
+    terrain = opts.pop("terrain_compliance", None)
+    rows: dict[str, list] = {}
+    feet: list[_Foot] = []
+    failed: dict[str, str] = {}
+    solved = 0
+    for stance in stances:
+        placement = dataclasses.replace(stance.placement, robot=robot)
+        try:
+            structure = build_structure(placement, terrain)  # type: ignore[arg-type]
+            solution = solve(placement, options.method, structure=structure, **opts)  # type: ignore[arg-type]
+        except LegforceError as exc:
+            failed[stance.label] = str(exc)
+            continue
+        solved += 1
+        forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
+        for leg in structure.legs:
+            force = np.asarray(forces[leg.foot], dtype=float)
+            fixed, basis = np.zeros(3), {}
+            for seg in leg.segments:
+                key = key_of[(leg.foot, seg.name)]
+                sf = segment_forces(leg.foot, seg, leg.foot_point, force)
+                rows.setdefault(key, []).append((stance.label, leg.foot, sf.s_m, sf.resultants))
+                vectors = _flexibility_basis(seg, leg.foot_point) @ force  # (4, 3)
+                if key in sized:
+                    basis[key] = basis.get(key, 0.0) + vectors
+                else:
+                    fixed = fixed + _flexibilities(seg.EI_y, seg.EI_z, seg.GI_x, seg.EA) @ vectors
+            feet.append(_Foot(stance.label, leg.foot, fixed, basis))
+    if not solved:
+        reasons = "; ".join(f"{k}: {v}" for k, v in list(failed.items())[:3])
+        raise AnalysisError(f"sizing: no stance could be solved ({reasons})")
+    stacked = {}
+    for key, items in rows.items():
+        stacked[key] = _Rows(
+            np.vstack([r for *_, r in items]),
+            tuple(label for label, _, s, _ in items for _ in s),
+            tuple(foot for _, foot, s, _ in items for _ in s),
+            np.concatenate([s for _, _, s, _ in items]),
+        )
+    return _Evaluation(stacked, feet, failed, robot.mass, solved)
+
+
+_NO_ROWS = _Rows(np.zeros((0, 6)), (), (), np.zeros(0))
+
+
+def _rows(evaluation: _Evaluation, key: str) -> _Rows:
+    """The group's rows (none where no leg of the group ever supports)."""
+    return evaluation.rows.get(key, _NO_ROWS)
+
+
+def _safeties(section: Section, material: Material, rows: _Rows) -> np.ndarray:
+    if not len(rows.resultants):
+        return np.array([np.inf])
+    sigma = von_mises(section, rows.resultants)
+    with np.errstate(divide="ignore"):
+        return np.where(sigma > 0, material.allowable_Pa / sigma, np.inf)
+
+
+def _min_safety(section: Section, material: Material, rows: _Rows) -> float:
+    return float(np.min(_safeties(section, material, rows)))
+
+
+def _deflections(
+    evaluation: _Evaluation, flex: dict[str, np.ndarray]
+) -> tuple[float, _Foot | None]:
+    """The largest support-foot deflection [m] with the groups' flexibilities ``flex``."""
+    worst, where = 0.0, None
+    for foot in evaluation.feet:
+        u = foot.fixed + sum((flex[k] @ b for k, b in foot.basis.items()), np.zeros(3))
+        value = float(np.linalg.norm(u))
+        if value > worst:
+            worst, where = value, foot
+    return worst, where
+
+
+# -- one sizing step -----------------------------------------------------------------------------
+def _tube_of(group: _Group, D: float, options: SizingOptions) -> TubeSize:
+    wall = options.wall_m if group.wall_ratio is None else D / group.wall_ratio
+    return TubeSize(D, float(wall))  # type: ignore[arg-type]
+
+
+def _bounds(options: SizingOptions) -> tuple[float, float]:
+    lo, hi = options.diameter_range_m
+    if options.wall_m is not None:
+        lo = max(lo, 2 * options.wall_m * (1 + 1e-9))
+    return lo, hi
+
+
+def _rule_text(group: _Group, options: SizingOptions) -> str:
+    if options.catalogue is not None:
+        return "catalogue"
+    if group.wall_ratio is None:
+        return f"wall {options.wall_m * 1e3:g} mm"  # type: ignore[operator]
+    return f"D/t {group.wall_ratio:.4g}"
+
+
+def _infeasible(group: _Group, best: float, where: tuple[str, str], options: SizingOptions,
+                size: TubeSize) -> InfeasibleError:  # fmt: skip
+    if options.catalogue is not None:
+        scope = f"no catalogue size ({len(options.catalogue)} sizes)"
+    else:
+        lo, hi = _bounds(options)
+        scope = f"no tube of D {lo * 1e3:g}-{hi * 1e3:g} mm ({_rule_text(group, options)})"
+    return InfeasibleError(
+        f"infeasible sizing: segment {group.key}: {scope} reaches safety factor "
+        f"{options.safety:g}; the best is {best:.4g} (D {size.outer_diameter_m * 1e3:.4g} mm x "
+        f"{size.wall_m * 1e3:.4g} mm, {where[0]}, foot {where[1]}; a stronger material, a "
+        "larger --diameter-range or a lower --safety)"
+    )
+
+
+def _worst(section: Section, options: SizingOptions, rows: _Rows) -> tuple[float, tuple[str, str]]:
+    safety = _safeties(section, options.material, rows)
+    k = int(np.argmin(safety))
+    where = (rows.stance[k], rows.foot[k]) if rows.stance else ("no stance", "-")
+    return float(safety[k]), where
+
+
+def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[TubeSize, str]:
+    """The lightest tube of ``group`` that meets the safety factor at these forces, and what
+    governs it (``stress`` or ``lower bound``)."""
+    S, material = options.safety, options.material
+    if options.catalogue is not None and not len(rows.resultants):
+        return options.catalogue[0], "unloaded"
+    if options.catalogue is not None:
+        for size in options.catalogue:
+            if _min_safety(size.section(), material, rows) >= S:
+                return size, "stress"
+        strongest = max(options.catalogue, key=lambda s: _min_safety(s.section(), material, rows))
+        best, where = _worst(strongest.section(), options, rows)
+        raise _infeasible(group, best, where, options, strongest)
+    lo, hi = _bounds(options)
+    if not len(rows.resultants):  # no leg of the group supports in any stance
+        return _tube_of(group, lo, options), "unloaded"
+    target = S * (1 + options.band / 2)
+
+    def margin(D: float) -> float:
+        return _min_safety(_tube_of(group, D, options).section(), material, rows) - target
+
+    if margin(lo) >= 0:
+        return _tube_of(group, lo, options), "lower bound"
+    top = _tube_of(group, hi, options)
+    best, where = _worst(top.section(), options, rows)
+    if best < S:
+        raise _infeasible(group, best, where, options, top)
+    if best < target:
+        return top, "stress"
+    D = brentq(margin, lo, hi, xtol=1e-12 * hi, rtol=1e-12)
+    return _tube_of(group, float(D), options), "stress"
+
+
+def _flex_of(design: dict[str, TubeSize], material: Material) -> dict[str, np.ndarray]:
+    return {k: _tube_flexibilities(s.section(), material) for k, s in design.items()}
+
+
+def _deflection_size(
+    groups: list[_Group],
+    design: dict[str, TubeSize],
+    governed: dict[str, str],
+    evaluation: _Evaluation,
+    options: SizingOptions,
+) -> dict[str, TubeSize]:
+    """``design`` stiffened until every support foot deflects at most the limit (module
+    notes), ``governed`` updated; :class:`InfeasibleError` where no design within the bounds
+    does."""
+    limit = options.max_deflection_m
+    if limit is None:
+        return design
+    worst, _ = _deflections(evaluation, _flex_of(design, options.material))
+    if worst <= limit:
+        return design
+    by_key = {g.key: g for g in groups if g.sized}
+    if options.catalogue is not None:
+        return _catalogue_stiffen(by_key, design, governed, evaluation, options)
+    _, hi = _bounds(options)
+    target = limit * (1 - options.band / 2)
+
+    def scaled(factor: float) -> dict[str, TubeSize]:
+        return {
+            k: _tube_of(by_key[k], min(factor * s.outer_diameter_m, hi), options)
+            for k, s in design.items()
+        }
+
+    def excess(factor: float) -> float:
+        return _deflections(evaluation, _flex_of(scaled(factor), options.material))[0] - target
+
+    top = hi / min(s.outer_diameter_m for s in design.values())
+    least, foot = _deflections(evaluation, _flex_of(scaled(top), options.material))
+    if least > limit:
+        raise _deflection_infeasible(least, foot, options, f"every sized tube at D {hi * 1e3:g} mm")
+    factor = top if excess(top) > 0 else brentq(excess, 1.0, top, xtol=1e-12, rtol=1e-12)
+    out = scaled(float(factor))
+    for k in out:
+        if out[k].outer_diameter_m > design[k].outer_diameter_m * (1 + 1e-12):
+            governed[k] = "deflection"
+    return out
+
+
+def _deflection_infeasible(
+    least: float, foot: _Foot | None, options: SizingOptions, how: str
+) -> InfeasibleError:
+    where = "" if foot is None else f" ({foot.stance}, foot {foot.foot})"
+    return InfeasibleError(
+        f"infeasible sizing: no sizing keeps the feet within {options.max_deflection_m:g} m of "
+        f"their hips: {how} the largest deflection is {least:.4g} m{where}"
+    )
+
+
+def _catalogue_stiffen(
+    by_key: dict[str, _Group],
+    design: dict[str, TubeSize],
+    governed: dict[str, str],
+    evaluation: _Evaluation,
+    options: SizingOptions,
+) -> dict[str, TubeSize]:
+    """One catalogue step up at a time (the group whose step removes the most deflection per
+    kilogram added), until the limit is met."""
+    assert options.catalogue is not None and options.max_deflection_m is not None
+    sizes, material = options.catalogue, options.material
+    design = dict(design)
+    rho = material.density_kg_m3
+    while True:
+        worst, foot = _deflections(evaluation, _flex_of(design, material))
+        if worst <= options.max_deflection_m:
+            return design
+        best = None
+        for key, size in design.items():
+            stiffer = [s for s in sizes if s.section().I_y_m4 > size.section().I_y_m4]
+            if not stiffer:
+                continue
+            step = min(stiffer, key=lambda s: (s.area_m2, -s.outer_diameter_m))
+            trial = {**design, key: step}
+            after, _ = _deflections(evaluation, _flex_of(trial, material))
+            length = sum(m.length_m for m in by_key[key].members)
+            added = max(rho * (step.area_m2 - size.area_m2) * length, 1e-12)
+            score = (worst - after) / added
+            if best is None or score > best[0]:
+                best = (score, key, step)
+        if best is None or best[0] <= 0:
+            raise _deflection_infeasible(
+                worst, foot, options, "with the catalogue's stiffest sizes"
+            )
+        _, key, step = best
+        design[key] = step
+        governed[key] = "deflection"
+
+
+def _resize(
+    groups: list[_Group], evaluation: _Evaluation, options: SizingOptions
+) -> tuple[dict[str, TubeSize], dict[str, str]]:
+    """The next design from this evaluation's forces."""
+    design, governed = {}, {}
+    for group in groups:
+        if group.sized:
+            design[group.key], governed[group.key] = _stress_size(
+                group, _rows(evaluation, group.key), options
+            )
+    design = _deflection_size(groups, design, governed, evaluation, options)
+    return design, governed
+
+
+def _changed(old: dict[str, TubeSize] | None, new: dict[str, TubeSize], tolerance: float) -> float:
+    """Largest relative change of a diameter or wall between two designs (inf: no old one)."""
+    if old is None:
+        return float("inf")
+    change = 0.0
+    for key, size in new.items():
+        before = old[key]
+        change = max(
+            change,
+            abs(size.outer_diameter_m / before.outer_diameter_m - 1),
+            abs(size.wall_m / before.wall_m - 1),
+        )
+    return change
+
+
+def _verified(groups: list[_Group], evaluation: _Evaluation, design: dict[str, TubeSize],
+              options: SizingOptions) -> bool:  # fmt: skip
+    """The design meets the safety factor and deflection under its own robot's forces."""
+    for group in groups:
+        if group.sized:
+            section = design[group.key].section()
+            if (
+                _min_safety(section, options.material, _rows(evaluation, group.key))
+                < options.safety
+            ):
+                return False
+    if options.max_deflection_m is not None:
+        worst, _ = _deflections(evaluation, _flex_of(design, options.material))
+        return worst <= options.max_deflection_m * (1 + 1e-9)
+    return True
+
+
+# -- the fixed point -----------------------------------------------------------------------------
+def size_robot(
+    document: dict[str, object],
+    stances: list[SizingStance],
+    options: SizingOptions,
+    source: str = "<robot>",
+    source_dir: Path | None = None,
+) -> SizingResult:
+    """Size the legs of the robot ``document`` (a modular description as parsed from YAML) for
+    every stance of ``stances`` (placed with that robot): module notes.
+
+    Raises
+    ------
+    InfeasibleError
+        A segment reaches the safety factor (or the feet the deflection limit) with no section
+        within the bounds or the catalogue: names it and the best value reached.
+    AnalysisError
+        No stance could be solved, or the fixed point was not reached in ``max_iterations``.
+    InputError
+        The robot is not a modular description, or a rebuilt description is invalid.
+    """
+    from legforce.robot.load import robot_from_dict
+
+    if not stances:
+        raise InputError("sizing needs at least one stance")
+    robot = robot_from_dict(document, source, source_dir)
+    groups = _groups(robot, options)
+    if not any(g.sized for g in groups):
+        raise InputError(
+            f"robot {robot.name}: no segment has a section by shape (section + material) to size"
+        )
+    key_of = {(m.foot, m.name): g.key for g in groups for m in g.members}
+    sized_keys = {g.key for g in groups if g.sized}
+    before = _evaluate(robot, stances, options, key_of, set())
+    stances = [s for s in stances if s.label not in before.failed]
+    evaluation, design, governed = before, None, {}
+    history: list[dict[str, object]] = []
+    for iteration in range(1, options.max_iterations + 1):
+        new, new_governed = _resize(groups, evaluation, options)
+        converged = (
+            design is not None
+            and _changed(design, new, options.tolerance) < options.tolerance
+            and _verified(groups, evaluation, design, options)
+        )
+        if converged:
+            assert design is not None
+            return _result(document, robot, groups, design, governed, before, evaluation,
+                           options, iteration - 1, history)  # fmt: skip
+        design, governed = new, new_governed
+        current = sized_document(document, groups, design, options)
+        robot = robot_from_dict(current, f"{source} (sized, iteration {iteration})", source_dir)
+        evaluation = _evaluate(robot, stances, options, key_of, sized_keys)
+        history.append(_history_row(iteration, groups, design, evaluation, options))
+        log.info("sizing iteration %d: %s", iteration, history[-1]["least_safety"])
+    raise AnalysisError(
+        f"sizing did not converge in {options.max_iterations} iterations (the diameters still "
+        f"change by {_changed(design, _resize(groups, evaluation, options)[0], 0):.2g}); "
+        "a catalogue choice may alternate between two sizes"
+    )
+
+
+def _history_row(iteration: int, groups: list[_Group], design: dict[str, TubeSize],
+                 evaluation: _Evaluation, options: SizingOptions) -> dict[str, object]:  # fmt: skip
+    return {
+        "iteration": iteration,
+        "outer_diameter_m": {k: s.outer_diameter_m for k, s in design.items()},
+        "wall_m": {k: s.wall_m for k, s in design.items()},
+        "least_safety": {
+            g.key: _finite(
+                _min_safety(design[g.key].section(), options.material, _rows(evaluation, g.key))
+            )
+            for g in groups
+            if g.sized
+        },
+        "mass_kg": evaluation.mass_kg,
+    }
+
+
+def _section_dict(section: Section | None) -> dict[str, object] | None:
+    if section is None:
+        return None
+    return {"shape": section.shape, "dimensions_m": dict(section.dimensions)}
+
+
+def _result(
+    document: dict[str, object],
+    robot: RobotModel,
+    groups: list[_Group],
+    design: dict[str, TubeSize],
+    governed: dict[str, str],
+    before: _Evaluation,
+    after: _Evaluation,
+    options: SizingOptions,
+    iterations: int,
+    history: list[dict[str, object]],
+) -> SizingResult:
+    from legforce.robot.load import robot_from_dict
+
+    input_robot = robot_from_dict(document, "<input>")
+    segments = []
+    for group in groups:
+        segments.append(_group_result(group, input_robot, robot, design, governed, before, after,
+                                      options))  # fmt: skip
+    deflection = None
+    if after.feet:
+        worst, foot = _deflections(after, _flex_of(design, options.material))
+        deflection = {
+            "max_m": worst,
+            "stance": None if foot is None else foot.stance,
+            "foot": None if foot is None else foot.foot,
+            "limit_m": options.max_deflection_m,
+        }
+    failed = dict(before.failed) | after.failed
+    rules = {
+        "safety": options.safety,
+        "max_deflection_m": options.max_deflection_m,
+        "material": options.material.name,
+        "shape": "tube",
+        "method": options.method,
+        "grouping": "one section per segment name" if options.grouping == "name" else "per leg",
+        "wall": "catalogue" if options.catalogue is not None else (
+            f"fixed thickness {options.wall_m} m" if options.wall_m is not None
+            else "fixed D/t (each segment's rule)"),
+        "diameter_range_m": None if options.catalogue else list(_bounds(options)),
+        "catalogue_sizes": None if options.catalogue is None else len(options.catalogue),
+        "masses": "from_section" if options.mass_from_section else "kept as given",
+        "safety_band": options.band,
+        "diameter_tolerance": options.tolerance,
+    }  # fmt: skip
+    return SizingResult(
+        document=sized_document(document, groups, design, options),
+        robot=robot,
+        segments=tuple(segments),
+        iterations=iterations,
+        history=history,
+        mass_before_kg=input_robot.mass,
+        mass_after_kg=robot.mass,
+        stances=tuple(dict.fromkeys(f.stance for f in after.feet)),
+        failed=failed,
+        deflection=deflection,
+        rules=rules,
+    )
+
+
+def _group_result(
+    group: _Group,
+    input_robot: RobotModel,
+    robot: RobotModel,
+    design: dict[str, TubeSize],
+    governed: dict[str, str],
+    before: _Evaluation,
+    after: _Evaluation,
+    options: SizingOptions,
+) -> SegmentSizing:
+    old_specs = [input_robot.spec.legs[m.leg].segments[m.index] for m in group.members]
+    new_specs = [robot.spec.legs[m.leg].segments[m.index] for m in group.members]
+    first = old_specs[0]
+    section, material = first.beam_section(), first.beam_material()
+    tube_before = None
+    if group.sized:
+        tube_before = sum(
+            s.beam_material().density_kg_m3 * s.beam_section().A_m2 * m.length_m
+            for s, m in zip(old_specs, group.members, strict=True)
+        )
+    safety_before = safety_after = critical = None
+    section_after = tube_after = None
+    if group.sized:
+        safety_before = _min_safety(section, material, _rows(before, group.key))
+        size = design[group.key]
+        rows = _rows(after, group.key)
+        safeties = _safeties(size.section(), options.material, rows)
+        k = int(np.argmin(safeties))
+        safety_after = float(safeties[k])
+        if rows.stance:
+            critical = {"stance": rows.stance[k], "foot": rows.foot[k], "s_m": float(rows.s_m[k])}
+        section_after = _section_dict(size.section())
+        length = sum(m.length_m for m in group.members)
+        tube_after = options.material.density_kg_m3 * size.area_m2 * length
+    return SegmentSizing(
+        key=group.key,
+        segment=group.members[0].name,
+        feet=tuple(m.foot for m in group.members),
+        sized=group.sized,
+        section_before=_section_dict(section),
+        section_after=section_after,
+        material_before=None if material is None else material.name,
+        material_after=options.material.name if group.sized else None,
+        mass_before_kg=float(sum(s.body().mass for s in old_specs)),
+        mass_after_kg=float(sum(s.body().mass for s in new_specs)),
+        tube_mass_before_kg=tube_before,
+        tube_mass_after_kg=tube_after,
+        safety_before=_finite(safety_before),
+        safety_after=_finite(safety_after),
+        critical=critical,
+        governed_by=governed.get(group.key, "no section") if group.sized else "no section",
+        rule=_rule_text(group, options) if group.sized else None,
+    )
+
+
+def _finite(value: float | None) -> float | None:
+    return None if value is None or not np.isfinite(value) else float(value)

@@ -1,0 +1,475 @@
+"""``size``: the lightest round tube per leg segment for a safety factor (issue 11, part 6).
+
+Stances: the placed stance of ``solve`` (its placement options), every instant of a gait
+(``--gait`` and the options of ``legforce gait``), or a stances file (``--stances FILE.json``)::
+
+    {"stances": [{"name": "centre"}, {"name": "high", "base_height": 0.14},
+                 {"name": "tripod", "support": ["LF", "RM", "LH"], "at": [0.02, 0]}]}
+
+each entry with any of ``name``, ``at [x, y]`` [m], ``yaw`` [deg], ``base_height`` [m],
+``support`` (feet), ``keep_joints`` and ``joints {NAME: deg}``, the options of ``legforce
+solve``; the command line's load and solver options apply to every stance. The rules of the
+sizing are in :mod:`legforce.beams.sizing`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import pydantic
+import yaml
+
+from legforce.cli.common import (
+    MAX_GAIT_INSTANTS,
+    METHODS,
+    POSITIVE,
+    UsageError,
+    finite_float,
+    floats,
+    guard_folder,
+    load_terrain_arg,
+    log,
+    solve_options,
+    stance_from_args,
+)
+from legforce.description import Angle, Name, RobotLength, Strict
+
+#: the files ``size`` writes into its folder (the robot file named after the robot)
+SIZE_FILES = ("*_sized.yaml", "sizing.md", "sizing.json")
+
+
+class _StanceEntry(Strict):
+    """One stance of a stances file: the placement options of ``legforce solve``."""
+
+    name: Name | None = pydantic.Field(None, description="label in the report")
+    at: tuple[RobotLength, RobotLength] = pydantic.Field(
+        (0.0, 0.0), description="where the support-feet centroid stands [m]"
+    )
+    yaw: Angle = pydantic.Field(0.0, description="heading of the base [deg]")
+    base_height: RobotLength | None = pydantic.Field(
+        None, description="base height above the mean foothold [m]"
+    )
+    support: list[Name] | None = pydantic.Field(None, description="support feet (default all)")
+    keep_joints: bool = pydantic.Field(False, description="keep joint angles, solve base pose")
+    joints: dict[Name, Angle] | None = pydantic.Field(None, description="joint angles [deg]")
+
+
+class _StancesFile(Strict):
+    stances: list[_StanceEntry] = pydantic.Field(
+        min_length=1, max_length=MAX_GAIT_INSTANTS, description="the stances"
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _unique_names(self) -> _StancesFile:
+        seen: set[str] = set()
+        for k, entry in enumerate(self.stances):
+            if entry.name is not None and entry.name in seen:
+                raise ValueError(f"stances[{k}].name {entry.name!r} is used twice")
+            seen.add(entry.name or "")
+        return self
+
+
+def _load_robot_document(arg: str) -> tuple[dict, str, Path]:
+    """The robot description as parsed (a mapping), its source label and folder."""
+    from legforce.cli.common import _read_stdin
+    from legforce.description import load_yaml, load_yaml_text
+    from legforce.library import resolve
+
+    if arg == "-":
+        return load_yaml_text(_read_stdin(), "<stdin>"), "<stdin>", Path.cwd()
+    path = resolve(arg, "robots")
+    return load_yaml(path), str(path), path.parent
+
+
+def _read_stances(path: str) -> _StancesFile:
+    from legforce.description import validate
+    from legforce.limits import DESCRIPTION_MAX_BYTES
+
+    file = Path(path)
+    if not file.is_file():
+        raise UsageError(f"--stances {path}: no such file")
+    if file.stat().st_size > DESCRIPTION_MAX_BYTES:
+        raise UsageError(f"--stances {path}: larger than {DESCRIPTION_MAX_BYTES} bytes")
+    try:
+        data = json.loads(file.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise UsageError(f"--stances {path}: not JSON ({exc})") from None
+    return validate(_StancesFile, data, path)
+
+
+def _placed_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
+    """The stances to size for, and those that could not be placed (label -> reason)."""
+    from legforce.beams.sizing import SizingStance
+    from legforce.errors import PlacementError
+
+    if args.stances is not None:
+        stances, failed = [], {}
+        for k, entry in enumerate(_read_stances(args.stances).stances):
+            label = entry.name or f"stances[{k}]"
+            options = argparse.Namespace(
+                at=",".join(repr(v) for v in entry.at),
+                yaw=entry.yaw,
+                base_height=entry.base_height,
+                support=None if entry.support is None else ",".join(entry.support),
+                keep_joints=entry.keep_joints,
+                joints=None
+                if entry.joints is None
+                else ",".join(f"{n}={v!r}" for n, v in entry.joints.items()),
+                terrain=args.terrain,
+            )
+            try:
+                stances.append(SizingStance(label, stance_from_args(options, robot, surface)))
+            except PlacementError as exc:
+                failed[label] = str(exc)
+        return stances, failed
+    if args.gait is not None:
+        return _gait_stances(args, robot, surface)
+    return [SizingStance("stance", stance_from_args(args, robot, surface))], {}
+
+
+def _gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
+    """Every instant of the gait, placed as ``legforce gait`` places them (the legs start
+    from the last placed instant); an instant that cannot be placed is reported."""
+    from legforce.beams.sizing import SizingStance
+    from legforce.cli.gait import check_gait_budget, gait_parameters
+    from legforce.errors import PlacementError
+    from legforce.gait import plan_gait
+    from legforce.placement import place_feet
+
+    check_gait_budget(args)
+    plan = plan_gait(robot, surface, args.gait, gait_parameters(args))
+    stances, failed, angles = [], {}, None
+    for k, t in enumerate(plan.times_s):
+        label = f"{args.gait} t = {float(t):.6g} s"
+        targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
+        q = robot.configuration(plan.base_world_m[k], plan.base_rotation[k], angles)
+        try:
+            placement = place_feet(robot, surface, targets, plan.support_names(k), q)
+        except PlacementError as exc:
+            failed[label] = str(exc)
+            continue
+        angles = robot.joint_angles(placement.q)
+        stances.append(SizingStance(label, placement))
+    return stances, failed
+
+
+def _check_modes(args: argparse.Namespace) -> None:
+    """``--gait`` and ``--stances`` replace the placed stance's options."""
+    if args.gait is not None and args.stances is not None:
+        raise UsageError("--gait and --stances: give one (or neither: the placed stance)")
+    if args.gait is None and args.stances is None:
+        return
+    mode = "--gait" if args.gait is not None else "--stances"
+    given = [
+        option
+        for option, value in (
+            ("--support", args.support),
+            ("--at", args.at),
+            ("--joints", args.joints),
+            ("--keep-joints", args.keep_joints or None),
+            ("--yaw", args.yaw or None),
+        )
+        if value is not None
+    ]
+    if args.stances is not None and args.base_height is not None:
+        given.append("--base-height")
+    if given:
+        raise UsageError(
+            f"{', '.join(given)}: the placed stance's options do not apply with {mode} "
+            "(a stances file gives them per stance)"
+        )
+
+
+def _options(args: argparse.Namespace):
+    from legforce.beams.catalogue import load_catalogue
+    from legforce.beams.materials import material
+    from legforce.beams.sizing import DIAMETER_RANGE_M, SizingOptions
+
+    if args.catalogue is not None and (
+        args.wall is not None or args.wall_ratio is not None or args.diameter_range is not None
+    ):
+        raise UsageError("--catalogue gives the sizes: no --wall, --wall-ratio or --diameter-range")
+    bounds = DIAMETER_RANGE_M
+    if args.diameter_range is not None:
+        bounds = floats(args.diameter_range, 2, "--diameter-range")  # type: ignore[assignment]
+        if not 0 < bounds[0] < bounds[1]:
+            raise UsageError(
+                f"--diameter-range: expected MIN,MAX [m] with 0 < MIN < MAX, got "
+                f"{args.diameter_range!r}"
+            )
+    return SizingOptions(
+        material=material(args.material),
+        safety=args.safety,
+        max_deflection_m=args.max_deflection,
+        wall_ratio=args.wall_ratio,
+        wall_m=args.wall,
+        diameter_range_m=(float(bounds[0]), float(bounds[1])),
+        catalogue=None if args.catalogue is None else load_catalogue(args.catalogue),
+        grouping=args.group,
+        mass_from_section=args.mass == "from-section",
+        method=args.method,
+        solve_options=solve_options(args),
+    )
+
+
+def _cmd_size(args: argparse.Namespace) -> int:
+    from legforce.beams.sizing import size_robot
+    from legforce.io import to_json, write_atomic
+    from legforce.robot.load import robot_from_dict
+
+    _check_modes(args)
+    inputs = (args.robot, args.terrain, args.stances, args.catalogue)
+    guard_folder(args.output, SIZE_FILES, *inputs)
+    options = _options(args)
+    document, source, folder = _load_robot_document(args.robot)
+    robot = robot_from_dict(document, source, folder)
+    surface = load_terrain_arg(args.terrain)
+    started = time.perf_counter()
+    stances, unplaced = _placed_stances(args, robot, surface)
+    if not stances:
+        from legforce.errors import AnalysisError
+
+        listed = "; ".join(f"{k}: {v}" for k, v in list(unplaced.items())[:3])
+        raise AnalysisError(f"no stance could be placed ({listed})")
+    result = size_robot(document, stances, options, source, folder)
+    elapsed = time.perf_counter() - started
+    report = result.to_dict()
+    report["terrain"] = surface.name
+    report["input"] = source
+    report["stances"]["failed"] = unplaced | report["stances"]["failed"]  # type: ignore[index, operator]
+    report["time_s"] = elapsed
+    out = Path(args.output)
+    robot_file = out / f"{robot.name}_sized.yaml"
+    _refuse_input(robot_file, source)
+    report["output"] = str(robot_file)
+    write_atomic(robot_file, _robot_yaml(result.document, source, args, report))
+    write_atomic(out / "sizing.json", to_json(report))
+    write_atomic(out / "sizing.md", _markdown(report))
+    for path in (robot_file, out / "sizing.json", out / "sizing.md"):
+        log.info("wrote %s", path)
+    sys.stdout.write(_table(report) + f"wrote {robot_file}, sizing.md and sizing.json\n")
+    return 0
+
+
+def _refuse_input(target: Path, source: str) -> None:
+    if source != "<stdin>" and target.resolve() == Path(source).resolve():
+        raise UsageError(f"-o: refusing to overwrite the input robot file {source}")
+
+
+class _NoAliases(yaml.SafeDumper):
+    """Every mapping and list written out in full (no YAML anchors)."""
+
+    def ignore_aliases(self, data: object) -> bool:
+        return True
+
+
+def _robot_yaml(document: dict, source: str, args: argparse.Namespace, report: dict) -> str:
+    doc = dict(document)
+    note = (
+        f"Legs sized by legforce size for safety {args.safety:g} "
+        f"({report['rules']['material']} tubes) from {Path(source).name}."
+    )
+    doc["provenance"] = f"{doc.get('provenance', '')} {note}".strip()
+    header = (
+        f"# Written by `legforce size` from {Path(source).name}: every sized segment is a round "
+        f"tube\n# of {report['rules']['material']} (outer diameter and wall [m]); the other "
+        "numbers are the input's.\n"
+        f"# Safety factor >= {args.safety:g} over {len(report['stances']['solved'])} stance(s); "
+        "sizing.md and sizing.json beside this file say how.\n"
+    )
+    body = yaml.dump(
+        doc,
+        Dumper=_NoAliases,
+        sort_keys=False,
+        width=100,
+        allow_unicode=True,
+        default_flow_style=None,
+    )
+    return header + body
+
+
+def _mm(section: dict | None) -> str:
+    if section is None:
+        return "no section"
+    dims = section["dimensions_m"]
+    if section["shape"] == "tube":
+        return f"tube {1e3 * dims['outer_diameter']:.3f} x {1e3 * dims['wall']:.3f}"
+    return section["shape"]
+
+
+def _num(value: float | None, fmt: str = ".3f") -> str:
+    return "-" if value is None else format(value, fmt)
+
+
+def _rows(report: dict) -> list[list[str]]:
+    rows = []
+    for seg in report["segments"]:
+        crit = seg["critical"]
+        where = "-" if crit is None else f"{crit['stance']}, {crit['foot']}, s {crit['s_m']:.3f}"
+        rows.append(
+            [
+                seg["key"],
+                _mm(seg["section_before"]),
+                _mm(seg["section_after"]) if seg["sized"] else "kept",
+                seg["rule"] or "-",
+                f"{_num(seg['tube_mass_before_kg'], '.4f')} -> "
+                f"{_num(seg['tube_mass_after_kg'], '.4f')}",
+                f"{seg['mass_before_kg']:.4f} -> {seg['mass_after_kg']:.4f}",
+                f"{_num(seg['safety_before'])} -> {_num(seg['safety_after'])}",
+                seg["governed_by"],
+                where,
+            ]
+        )
+    return rows
+
+
+_HEADER = [
+    "segment",
+    "section before",
+    "section after [mm]",
+    "rule",
+    "tube mass, all legs [kg]",
+    "segment mass, all legs [kg]",
+    "safety [-]",
+    "governed by",
+    "critical (stance, foot, s [m])",
+]
+
+
+def _summary(report: dict) -> list[str]:
+    rules = report["rules"]
+    solved, failed = report["stances"]["solved"], report["stances"]["failed"]
+    limit = rules["max_deflection_m"]
+    lines = [
+        f"{report['robot']} on {report['terrain']}: {len(solved)} stance(s)"
+        + (f" ({len(failed)} failed, listed in sizing.json)" if failed else "")
+        + f", {rules['method']} method, {rules['material']} tubes, safety >= {rules['safety']:g}"
+        + ("" if limit is None else f", foot deflection <= {1e3 * limit:g} mm"),
+        f"converged after {report['iterations']} iteration(s) in {report['time_s']:.2f} s; robot "
+        f"mass {report['mass_before_kg']:.4f} -> {report['mass_after_kg']:.4f} kg "
+        f"(segment masses {rules['masses']}); {rules['grouping']}",
+    ]
+    deflection = report["deflection"]
+    if deflection is not None:
+        lines.append(
+            f"largest support-foot deflection relative to its hip {1e3 * deflection['max_m']:.4f} "
+            f"mm ({deflection['stance']}, foot {deflection['foot']})"
+        )
+    return lines
+
+
+def _table(report: dict) -> str:
+    rows = [_HEADER, *_rows(report)]
+    widths = [max(len(r[k]) for r in rows) for k in range(len(_HEADER))]
+    lines = [*_summary(report), ""]
+    for row in rows:
+        lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
+    return "\n".join(lines) + "\n"
+
+
+def _markdown(report: dict) -> str:
+    rules = report["rules"]
+    lines = [f"# Leg sizing: {report['robot']}", "", *(f"{s}  " for s in _summary(report)), ""]
+    lines += [
+        "| " + " | ".join(_HEADER) + " |",
+        "|" + "---|" * len(_HEADER),
+        *("| " + " | ".join(r) + " |" for r in _rows(report)),
+        "",
+        "Rules: " + "; ".join(f"{k} {v}" for k, v in rules.items() if v is not None) + ".",
+        "Tube mass: density x area x length of the sections; segment mass: the robot's "
+        "segments (kept as given unless from_section). Safety: allowable / von Mises at the "
+        "critical fibre, least over every stance, leg and station (before: the input robot "
+        "under its own forces; after: the sized robot under its own).",
+    ]
+    failed = report["stances"]["failed"]
+    if failed:
+        lines += ["", "## Stances that failed", ""]
+        lines += [f"* {label}: {reason}" for label, reason in failed.items()]
+    lines += ["", "## Iterations", "", "| iteration | least safety per segment [-] | mass [kg] |",
+              "|---|---|---|"]  # fmt: skip
+    for row in report["history"]:
+        least = ", ".join(f"{k} {_num(v, '.4f')}" for k, v in row["least_safety"].items())
+        lines.append(f"| {row['iteration']} | {least} | {row['mass_kg']:.4f} |")
+    return "\n".join(lines) + "\n"
+
+
+def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentParser) -> None:
+    """The ``size`` sub-parser."""
+    from legforce.cli.gait import add_gait_options
+
+    p = sub.add_parser(
+        "size",
+        parents=[stance, forces],
+        help="lightest tube per leg segment for a safety factor over every stance",
+        description="Size the legs: the lightest round tube of --material per segment (one per "
+        "segment name, over every leg) such that over every stance the safety factor is at "
+        "least --safety (and each support foot's deflection relative to its hip at most "
+        "--max-deflection), iterated to a fixed point (the forces follow the stiffnesses, the "
+        "weight the masses). Stances: the placed stance (as solve), every instant of --gait "
+        "(as gait), or --stances FILE.json. Writes <robot>_sized.yaml, sizing.md and "
+        "sizing.json into the -o folder; exit 1 when no section can meet the safety factor.",
+    )
+    p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
+    p.add_argument(
+        "--material", required=True, help="shipped material of the tubes (legforce/beams)"
+    )
+    p.add_argument("--shape", choices=["tube"], default="tube", help="section shape")
+    p.add_argument(
+        "--safety", type=finite_float(0.0), required=True, help="least safety factor [-]"
+    )
+    p.add_argument(
+        "--max-deflection",
+        type=POSITIVE,
+        metavar="M",
+        help="largest support-foot deflection relative to its hip [m] (default: no limit)",
+    )
+    p.add_argument(
+        "--catalogue",
+        metavar="FILE.yaml",
+        help="choose from a catalogue of tube sizes (a YAML file, or the shipped round_tubes) "
+        "(default: none, a continuous diameter)",
+    )
+    p.add_argument(
+        "--wall-ratio",
+        type=finite_float(2.0),
+        metavar="D/T",
+        help="fixed outer diameter over wall (default: each segment's own where it is a tube, "
+        "else 10)",
+    )
+    p.add_argument(
+        "--wall", type=POSITIVE, metavar="M", help="fixed wall thickness [m] (default: none)"
+    )
+    p.add_argument(
+        "--diameter-range",
+        metavar="MIN,MAX",
+        help="bounds of the outer diameter [m] (default 0.002,0.1)",
+    )
+    p.add_argument(
+        "--group",
+        choices=["name", "leg"],
+        default="name",
+        help="one section per segment name over every leg, or per leg",
+    )
+    p.add_argument(
+        "--mass",
+        choices=["keep", "from-section"],
+        default="keep",
+        help="the sized segments' masses: kept as given, or density x area x length",
+    )
+    p.add_argument(
+        "--gait",
+        help="size over every instant of this gait (tripod, wave, swinging) with the gait "
+        "options below (default: none, the placed stance)",
+    )
+    add_gait_options(p)
+    p.add_argument(
+        "--stances",
+        metavar="FILE.json",
+        help="size over the stances of this file (see README; default: none)",
+    )
+    p.add_argument("-o", "--output", required=True, help="folder for the sized robot and report")
+    p.set_defaults(func=_cmd_size)
