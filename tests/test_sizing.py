@@ -166,7 +166,8 @@ def test_sizing_converges_and_the_sized_robot_meets_the_safety_factor(
     assert (tmp_path / "sizing.md").read_text().startswith("# Leg sizing")
     assert hashlib.sha256(source.read_bytes()).hexdigest() == digest  # input untouched
     sized = tmp_path / "hexapod_sized.yaml"
-    least = _least_safety(_resolved(sized, STANCES["stances"]))
+    solved = _resolved(sized, STANCES["stances"])
+    least = _least_safety(solved)
     assert set(least) == {"middle", "lower"}  # the coxa has no section: no stresses
     assert min(least.values()) >= SAFETY * (1 - 1e-9)
     assert min(least.values()) <= SAFETY * 1.01  # the critical segment within 1 % of S
@@ -175,6 +176,21 @@ def test_sizing_converges_and_the_sized_robot_meets_the_safety_factor(
     for name, value in least.items():  # the report's figures are the re-solve's
         assert by_key[name]["safety_after"] == pytest.approx(value, rel=1e-9)
         assert by_key[name]["section_after"]["shape"] == "tube"
+    # the buckling figures (information only): the re-solve's compression, Euler's load
+    for name in least:
+        dims = by_key[name]["section_after"]["dimensions_m"]
+        D, t = dims["outer_diameter"], dims["wall"]
+        I_area = math.pi / 64 * (D**4 - (D - 2 * t) ** 4)
+        length = {"middle": FEMUR_M, "lower": TIBIA_M}[name]
+        euler = math.pi**2 * MATERIALS[MATERIAL].E_Pa * I_area / length**2
+        assert by_key[name]["euler_load_N"] == pytest.approx(euler, rel=1e-12)
+        compression = max(
+            max(0.0, -float(seg.resultants[:, 0].min()))
+            for *_, internal in solved
+            for seg in internal.segments
+            if seg.segment == name
+        )
+        assert by_key[name]["compression_N"] == pytest.approx(compression, rel=1e-9, abs=1e-9)
     stress_governed = [k for k, s in by_key.items() if s["governed_by"] == "stress"]
     assert stress_governed
     for key in stress_governed:

@@ -45,6 +45,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 import logging
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -249,6 +250,10 @@ class SegmentSizing:
         support in any stance: the lightest size) or ``no section``.
     rule
         How its tube was chosen: ``D/t 10``, ``wall 1 mm`` or ``catalogue`` (``None``: kept).
+    compression_N, euler_load_N
+        The sized group's largest axial compression over every stance [N] and the Euler load
+        ``pi^2 E I / L^2`` of its tube pinned at both ends over its longest segment [N]: for
+        information, buckling is not part of the sizing (``None`` where not sized).
     """
 
     key: str
@@ -268,6 +273,8 @@ class SegmentSizing:
     critical: dict[str, object] | None
     governed_by: str
     rule: str | None
+    compression_N: float | None = None
+    euler_load_N: float | None = None
 
     def to_dict(self) -> dict[str, object]:
         return dataclasses.asdict(self) | {"feet": list(self.feet)}
@@ -899,7 +906,7 @@ def _group_result(
             for s, m in zip(old_specs, group.members, strict=True)
         )
     safety_before = safety_after = critical = None
-    section_after = tube_after = None
+    section_after = tube_after = euler = compression = None
     if group.sized:
         safety_before = _min_safety(section, material, _rows(before, group.key))
         size = design[group.key]
@@ -912,6 +919,10 @@ def _group_result(
         section_after = _section_dict(size.section())
         length = sum(m.length_m for m in group.members)
         tube_after = options.material.density_kg_m3 * size.area_m2 * length
+        longest = max(m.length_m for m in group.members)
+        bending = options.material.E_Pa * min(size.section().I_y_m4, size.section().I_z_m4)
+        euler = math.pi**2 * bending / longest**2
+        compression = max(0.0, -float(rows.resultants[:, 0].min())) if rows.stance else 0.0
     return SegmentSizing(
         key=group.key,
         segment=group.members[0].name,
@@ -930,6 +941,8 @@ def _group_result(
         critical=critical,
         governed_by=governed.get(group.key, "no section") if group.sized else "no section",
         rule=_rule_text(group, options) if group.sized else None,
+        compression_N=compression,
+        euler_load_N=euler,
     )
 
 

@@ -251,6 +251,8 @@ def _cmd_size(args: argparse.Namespace) -> int:
     write_atomic(out / "sizing.md", _markdown(report))
     for path in (robot_file, out / "sizing.json", out / "sizing.md"):
         log.info("wrote %s", path)
+    for note in _buckling_notes(report):
+        log.warning(note)
     sys.stdout.write(_table(report) + f"wrote {robot_file}, sizing.md and sizing.json\n")
     return 0
 
@@ -362,6 +364,17 @@ def _summary(report: dict) -> list[str]:
     return lines
 
 
+def _buckling_notes(report: dict) -> list[str]:
+    """A line per sized segment whose compression exceeds its tube's Euler load."""
+    return [
+        f"segment {seg['key']} carries {seg['compression_N']:.4g} N of compression, above its "
+        f"tube's Euler load {seg['euler_load_N']:.4g} N (pinned-pinned): buckling is not part "
+        "of the sizing"
+        for seg in report["segments"]
+        if seg["compression_N"] and seg["compression_N"] > seg["euler_load_N"]
+    ]
+
+
 def _table(report: dict) -> str:
     rows = [_HEADER, *_rows(report)]
     widths = [max(len(r[k]) for r in rows) for k in range(len(_HEADER))]
@@ -385,6 +398,9 @@ def _markdown(report: dict) -> str:
         "critical fibre, least over every stance, leg and station (before: the input robot "
         "under its own forces; after: the sized robot under its own).",
     ]
+    notes = _buckling_notes(report)
+    if notes:
+        lines += ["", "## Not checked: buckling", "", *(f"* {n}" for n in notes)]
     failed = report["stances"]["failed"]
     if failed:
         lines += ["", "## Stances that failed", ""]
