@@ -20,15 +20,6 @@ from legforce.errors import InputError, LegforceError
 
 log = logging.getLogger("legforce")
 
-METHODS = (
-    "flexibility",
-    "stiffness",
-    "least-norm",
-    "determinate",
-    "qp",
-    "elastic-friction",
-    "stick-slip",
-)
 CONES = ("inner", "outer", "exact")
 OBJECTIVES = ("min-force", "min-friction", "closest")
 

@@ -10,7 +10,6 @@ import numpy as np
 
 from legforce.cli.common import (
     MAX_GAIT_INSTANTS,
-    METHODS,
     POSITIVE,
     UsageError,
     bounded_int,
@@ -19,6 +18,7 @@ from legforce.cli.common import (
     load_robot_arg,
     load_terrain_arg,
 )
+from legforce.forces.methods import METHODS
 from legforce.progress import cli_progress
 
 #: Files ``gait`` writes into its folder.

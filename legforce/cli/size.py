@@ -25,7 +25,6 @@ import yaml
 
 from legforce.cli.common import (
     MAX_GAIT_INSTANTS,
-    METHODS,
     POSITIVE,
     UsageError,
     finite_float,
@@ -37,6 +36,7 @@ from legforce.cli.common import (
     stance_from_args,
 )
 from legforce.description import Angle, Name, RobotLength, Strict
+from legforce.forces.methods import METHODS
 
 #: the files ``size`` writes into its folder (the robot file named after the robot)
 SIZE_FILES = ("*_sized.yaml", "sizing.md", "sizing.json")

@@ -9,7 +9,6 @@ from pathlib import Path
 import numpy as np
 
 from legforce.cli.common import (
-    METHODS,
     POSITIVE,
     add_json_output,
     add_load_option,
@@ -21,6 +20,7 @@ from legforce.cli.common import (
     solve_options,
     stance_from_args,
 )
+from legforce.forces.methods import METHODS
 
 #: Files ``report`` writes into its folder (the plots' names depend on the stance).
 REPORT_FILES = ("report.md", "report.json", "forces.csv", "*.png")

@@ -14,6 +14,7 @@ from legforce.forces.contacts import ContactSet, contact_set
 from legforce.forces.elastic_friction import solve_elastic_friction
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.load import ExternalLoad, StanceLoad, stance_load
+from legforce.forces.methods import ELASTIC_METHODS, METHODS
 from legforce.forces.qp import QpOptions, TorqueLimits, solve_qp
 from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
@@ -36,17 +37,6 @@ __all__ = [
 
 log = logging.getLogger(__name__)
 
-METHODS = (
-    "flexibility",
-    "stiffness",
-    "least-norm",
-    "determinate",
-    "qp",
-    "elastic-friction",
-    "stick-slip",
-)
-#: the methods that solve the legs' elastic structure (they take foothold errors)
-ELASTIC_METHODS = ("flexibility", "stiffness", "elastic-friction", "stick-slip")
 #: a solution whose relative equilibrium residual exceeds this is an error, not an answer
 RESIDUAL_LIMIT = 1e-6
 #: the largest foothold error the linear (small-displacement) model takes [m]
