@@ -155,11 +155,10 @@ def test_schema_validates_every_shipped_file(which, capsys):
         )
 
 
-def test_cli_method_names_are_the_library_ones():
-    """The CLI keeps its own copy of the method, cone and objective names (to stay light at
-    start): they must match."""
+def test_cli_cone_and_objective_names_are_the_library_ones():
+    """The CLI keeps its own copy of the cone and objective names (to stay light at start):
+    they must match. The method names come from the leaf module both import."""
     from legforce.cli import common as cli
-    from legforce.forces import METHODS
     from legforce.forces.qp import CONES, OBJECTIVES
 
-    assert cli.METHODS == METHODS and cli.CONES == CONES and cli.OBJECTIVES == OBJECTIVES
+    assert cli.CONES == CONES and cli.OBJECTIVES == OBJECTIVES
