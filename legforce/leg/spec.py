@@ -1,0 +1,225 @@
+"""The leg-mechanism description (``kind: leg_mechanism``, seed 001 sect. 8), validated once.
+
+A planar leg: link 1 (AB) pinned at the hip point A, link 2 (BC), foot 3 pinned at C whose
+curved sole rolls on the ground at P. Angles ``phi1, phi2, phi3`` are absolute (from the world
++x axis, counter-clockwise positive) [rad]; x is the walking direction, y is up.
+
+The file gives the hip motion ``X_A(t), Y_A(t)`` [m] and the drive law ``phi1(t)`` [rad] as
+expressions of ``t`` [s] (exact derivatives, :mod:`legforce.terrain.expr`) or as tables (a
+cubic spline), the links' lengths, masses, centres of mass in link coordinates and inertias
+about the centre of mass, the foot's sole (a named family or expressions of ``lam``, the sole
+parameter: ``lambda`` is a Python keyword), the friction coefficient and the driven joint.
+An optional top-level ``cam:`` mapping is kept unparsed (the gravity-compensation cam of
+seed-math 2.8 is described there by another module).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+import pydantic
+
+from legforce.description import (
+    Angle,
+    Mass,
+    Mu,
+    Name,
+    PositiveRobotLength,
+    RobotLength,
+    Strict,
+    real,
+)
+from legforce.limits import INERTIA_MAX_KG_M2
+
+__all__ = [
+    "CircularSoleSpec",
+    "DriveSpec",
+    "ExpressionSoleSpec",
+    "FlatWithArcsSoleSpec",
+    "FootSpec",
+    "HipSpec",
+    "LegMechanismSpec",
+    "LinkSpec",
+    "PolynomialSoleSpec",
+    "SoleDesignSpec",
+    "SoleSpec",
+    "TableLawSpec",
+    "TimeLaw",
+]
+
+Inertia = real(ge=0.0, le=INERTIA_MAX_KG_M2, description="inertia about the centre of mass")
+Time = real(ge=0.0, le=1e6)
+Point2 = tuple[RobotLength, RobotLength]
+
+
+class TableLawSpec(Strict):
+    """A law given as a table: ``t`` [s] strictly increasing, ``value`` at each ``t``; a cubic
+    spline (not-a-knot) through them gives the value and its first two derivatives."""
+
+    t: list[Time] = pydantic.Field(min_length=4, max_length=10000)
+    value: list[real(ge=-1e3, le=1e3)] = pydantic.Field(min_length=4, max_length=10000)
+
+    @pydantic.model_validator(mode="after")
+    def _check(self) -> TableLawSpec:
+        if len(self.t) != len(self.value):
+            raise ValueError(
+                f"t has {len(self.t)} entries and value {len(self.value)}; expected as many"
+            )
+        for i in range(1, len(self.t)):
+            if not self.t[i] > self.t[i - 1]:
+                raise ValueError(f"t must increase strictly (t[{i}] = {self.t[i]} after "
+                                 f"t[{i - 1}] = {self.t[i - 1]})")
+        return self
+
+
+#: A law of time: an expression of ``t`` (text or number) or a table.
+TimeLaw = Annotated[
+    str | real(ge=-1e3, le=1e3) | TableLawSpec,
+    pydantic.Field(description="an expression of t [s] (text), a number, or {t: [...], value: [...]}"),
+]
+
+
+class HipSpec(Strict):
+    """The hip point A's motion in the world [m]."""
+
+    x: TimeLaw = pydantic.Field(description="X_A(t) [m]")
+    y: TimeLaw = pydantic.Field(description="Y_A(t) [m]")
+
+
+class DriveSpec(Strict):
+    """The drive law and the driven joint."""
+
+    phi1: TimeLaw = pydantic.Field(description="phi1(t), absolute angle of link AB [rad]")
+    joint: Literal["A", "B", "C"] = pydantic.Field(
+        "A",
+        description="the one driven joint (A: M01 between hip and AB; B: M12; C: M23 between BC "
+        "and the foot); the other pins carry no moment",
+    )
+    limits_deg: tuple[Angle, Angle] = pydantic.Field(
+        (-180.0, 180.0), description="joint limits of phi1 [deg]"
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _check(self) -> DriveSpec:
+        if not self.limits_deg[0] < self.limits_deg[1]:
+            raise ValueError(f"limits_deg must be [low, high] with low < high, got "
+                             f"{list(self.limits_deg)}")
+        return self
+
+
+class LinkSpec(Strict):
+    """A link: length, mass, centre of mass in link coordinates (x along the link), inertia."""
+
+    length: PositiveRobotLength = pydantic.Field(description="pin-to-pin length [m]")
+    mass: Mass = pydantic.Field(description="[kg]")
+    com: Point2 = pydantic.Field(description="(x_jGj, y_jGj) in link coordinates [m]")
+    inertia: Inertia = pydantic.Field(description="I_Gj about the centre of mass [kg m^2]")
+
+
+class _SoleBase(Strict):
+    pass
+
+
+class CircularSoleSpec(_SoleBase):
+    """A circular sole of ``radius``; ``lam`` is the arc length from its lowest point (foot
+    frame), the pin C ``pin_height`` above that point; the sole spans ``[-heel, toe]``."""
+
+    family: Literal["circular"]
+    radius: PositiveRobotLength
+    pin_height: PositiveRobotLength
+    heel: PositiveRobotLength
+    toe: PositiveRobotLength
+
+
+class FlatWithArcsSoleSpec(_SoleBase):
+    """A flat of ``flat_length`` centred under C (``pin_height`` below it), a rear and a front
+    arc tangent to it, spanning ``rear_angle_deg`` and ``front_angle_deg``; ``lam`` is the arc
+    length from the flat's middle."""
+
+    family: Literal["flat_with_arcs"]
+    flat_length: real(ge=0.0, le=10.0)
+    front_radius: PositiveRobotLength
+    rear_radius: PositiveRobotLength
+    pin_height: PositiveRobotLength
+    front_angle_deg: real(gt=0.0, le=170.0) = 60.0
+    rear_angle_deg: real(gt=0.0, le=170.0) = 60.0
+
+
+class PolynomialSoleSpec(_SoleBase):
+    """``y3 = sum_k coefficients[k] x3^k`` over ``x3`` in ``range``; ``lam = x3``."""
+
+    family: Literal["polynomial"]
+    coefficients: list[real(ge=-1e6, le=1e6)] = pydantic.Field(min_length=1, max_length=12)
+    range: tuple[RobotLength, RobotLength]
+
+
+class ExpressionSoleSpec(_SoleBase):
+    """``x3(lam), y3(lam)`` in the foot frame [m] as expressions of ``lam`` over ``range``."""
+
+    family: Literal["expression"]
+    x: str | real(ge=-1e3, le=1e3)
+    y: str | real(ge=-1e3, le=1e3)
+    range: tuple[real(ge=-1e3, le=1e3), real(ge=-1e3, le=1e3)]
+
+
+SoleSpec = Annotated[
+    CircularSoleSpec | FlatWithArcsSoleSpec | PolynomialSoleSpec | ExpressionSoleSpec,
+    pydantic.Field(discriminator="family"),
+]
+
+
+class FootSpec(LinkSpec):
+    """Foot 3: pinned at C (its frame's origin, x3 forward along ``phi3``), the sole below."""
+
+    length: PositiveRobotLength | None = None  # type: ignore[assignment]
+    sole: SoleSpec
+    start: real(ge=-1e3, le=1e3) = pydantic.Field(
+        0.0, description="sole parameter lam of the contact point P at the first instant"
+    )
+
+
+class StepSpec(Strict):
+    """The stance phase analysed by ``leg step``."""
+
+    duration: real(gt=0.0, le=1e4) = pydantic.Field(description="[s]")
+    instants: int = pydantic.Field(101, ge=2, le=100000, strict=True)
+
+
+class SoleDesignSpec(Strict):
+    """``leg sole-design``: the family varied and the bounds of each of its parameters."""
+
+    family: Literal["circular", "flat_with_arcs", "polynomial"]
+    bounds: dict[str, tuple[real(ge=-1e3, le=1e3), real(ge=-1e3, le=1e3)]]
+    terrains: list[Name] = ["flat", "slope-10deg", "stairs"]
+    candidates: int = pydantic.Field(12, ge=2, le=200, strict=True)
+
+
+class LegMechanismSpec(Strict):
+    """``robots/leg_mechanism.yaml``: the planar leg of seed 001 sect. 8."""
+
+    kind: Literal["leg_mechanism"]
+    name: Name = "leg_mechanism"
+    description: str = ""
+    provenance: str = ""
+    gravity: real(gt=0.0, le=100.0) = 9.81
+    mu: real(le=10.0) = pydantic.Field(description="friction coefficient foot/ground [-]")
+    hip: HipSpec
+    drive: DriveSpec
+    step: StepSpec
+    AB: LinkSpec
+    BC: LinkSpec
+    foot: FootSpec
+    sole_design: SoleDesignSpec | None = None
+    cam: dict[str, Any] | None = pydantic.Field(
+        None, description="the gravity-compensation cam (seed-math 2.8), parsed elsewhere"
+    )
+
+    @pydantic.field_validator("mu")
+    @classmethod
+    def _mu(cls, mu: float) -> float:
+        if not mu > 0.0:
+            raise ValueError(f"the friction coefficient must be > 0, got {mu}")
+        return mu
+
+
+_ = Mu  # the shared type bounds mu to (0, MU_MAX]; mu is checked here to name the problem

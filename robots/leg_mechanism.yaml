@@ -1,0 +1,55 @@
+# The planar leg mechanism of seed 001, section 8: link 1 (AB) from the hip A, link 2 (BC),
+# foot 3 pinned at C whose circular sole rolls on the ground at P, over one stance phase.
+# Conventions: SI units; x forward (walking direction), y up; angles absolute from +x, CCW
+# positive [rad]; the hip path is measured from the ground's base line (the slope, or the
+# tread's height on stairs) and shifted along x so that the first contact lies at the sole
+# parameter foot.start on the terrain's reference point.
+kind: leg_mechanism
+name: leg_mechanism
+description: >
+  Planar leg of a small walking robot (seed 001 sect. 8): 0.22 m thigh AB, 0.22 m shank BC, a
+  foot with a 0.15 m radius sole; one 0.5 s stance phase with the hip moving 0.15 m forward.
+provenance: >
+  Seed 001 gives no masses, lengths, inertias, drive law or sole dimensions (seed-math 2.7, 2.9).
+  Every number here is a plausible value chosen by legforce for a ~0.45 m leg of a robot of
+  about 15 kg (this leg's links about 1.5 kg in all); none is the paper's.
+gravity: 9.81
+mu: 0.6                       # rubber sole on concrete (plausible value, not the paper's)
+hip:                          # motion of the hip point A [m], expressions of t [s]
+  x: "0.3*t"                  # X_A(t): 0.3 m/s forward
+  y: "0.40 + 0.005*sin(2*pi*t/0.5)"   # Y_A(t): 0.40 m above the base line, 5 mm bob
+drive:
+  phi1: "-1.22 - 0.9*t + 0.3*t**2"    # phi1(t) [rad]: the thigh swings back
+  joint: A                    # the one driven joint: M01 at the hip (B, C carry no moment)
+  limits_deg: [-150, -30]     # joint limits of phi1 [deg]
+step:
+  duration: 0.5               # [s] the stance phase analysed
+  instants: 101
+AB:                           # thigh
+  length: 0.22                # [m]
+  mass: 0.7                   # [kg]
+  com: [0.10, 0.0]            # (x_1G1, y_1G1) in link coordinates [m]
+  inertia: 0.0035             # I_G1 [kg m^2] (~ m L^2 / 12 of a 0.22 m bar)
+BC:                           # shank
+  length: 0.22
+  mass: 0.5
+  com: [0.11, 0.0]
+  inertia: 0.0025
+foot:
+  mass: 0.3                   # [kg]
+  com: [0.02, -0.02]          # (x_3G3, y_3G3) in the foot frame (origin C, x3 forward) [m]
+  inertia: 0.0004             # I_G3 [kg m^2]
+  sole:
+    family: circular
+    radius: 0.15              # [m]
+    pin_height: 0.05          # C above the sole's lowest point [m]
+    heel: 0.05                # arc length behind the lowest point [m]
+    toe: 0.09                 # arc length ahead of it [m]
+  start: -0.02                # lam of the first contact (20 mm behind the lowest point)
+sole_design:                  # leg sole-design: the family varied within these bounds
+  family: circular
+  bounds:
+    radius: [0.06, 0.40]
+    pin_height: [0.03, 0.08]
+  terrains: [flat, slope-10deg, stairs]
+  candidates: 12
