@@ -6,6 +6,7 @@ from typing import Annotated, Any, Union
 
 import pydantic
 
+from legforce.leg.spec import LegMechanismSpec
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
 from legforce.terrain.load import KINDS, kind_module
 from legforce.wmr.design import WmrSpec
@@ -23,8 +24,11 @@ def _union_schema(models: list[type[pydantic.BaseModel]], title: str) -> dict[st
 
 
 def robot_schema() -> dict[str, Any]:
-    """JSON Schema of ``robots/*.yaml`` (``kind: modular``, ``urdf`` or ``stair_wmr``)."""
-    return _union_schema([ModularRobotSpec, UrdfRobotSpec, WmrSpec], "legforce robot description")
+    """JSON Schema of ``robots/*.yaml`` (``kind: modular``, ``urdf``, ``stair_wmr`` or
+    ``leg_mechanism``)."""
+    return _union_schema(
+        [ModularRobotSpec, UrdfRobotSpec, WmrSpec, LegMechanismSpec], "legforce robot description"
+    )
 
 
 def terrain_schema() -> dict[str, Any]:

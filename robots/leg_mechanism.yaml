@@ -8,7 +8,7 @@ kind: leg_mechanism
 name: leg_mechanism
 description: >
   Planar leg of a small walking robot (seed 001 sect. 8): 0.22 m thigh AB, 0.22 m shank BC, a
-  foot with a 0.15 m radius sole; one 0.5 s stance phase with the hip moving 0.15 m forward.
+  foot with a 0.12 m radius sole; one 0.5 s stance phase with the hip moving 0.15 m forward.
 provenance: >
   Seed 001 gives no masses, lengths, inertias, drive law or sole dimensions (seed-math 2.7, 2.9).
   Every number here is a plausible value chosen by legforce for a ~0.45 m leg of a robot of
@@ -41,10 +41,10 @@ foot:
   inertia: 0.0004             # I_G3 [kg m^2]
   sole:
     family: circular
-    radius: 0.15              # [m]
+    radius: 0.12              # [m]
     pin_height: 0.05          # C above the sole's lowest point [m]
     heel: 0.05                # arc length behind the lowest point [m]
-    toe: 0.09                 # arc length ahead of it [m]
+    toe: 0.12                 # arc length ahead of it [m]
   start: -0.02                # lam of the first contact (20 mm behind the lowest point)
 sole_design:                  # leg sole-design: the family varied within these bounds
   family: circular

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from legforce import __version__
-from legforce.cli import catalog, gait, stance, wmr
+from legforce.cli import catalog, gait, leg, stance, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
 from legforce.errors import InputError, LegforceError, LegforceWarning
 
@@ -39,13 +39,14 @@ def build_parser() -> argparse.ArgumentParser:
     stance.add_parsers(sub, stance_args, forces_args)
     gait.add_parsers(sub)
     wmr.add_parsers(sub)
+    leg.add_parsers(sub)
     catalog.add_export_parsers(sub)
     return parser
 
 
 def _command_name(args: argparse.Namespace) -> str:
     """``solve``, ``wmr forces``: the command as typed, for messages."""
-    sub = getattr(args, "wmr_command", None)
+    sub = getattr(args, "wmr_command", None) or getattr(args, "leg_command", None)
     return f"{args.command} {sub}" if sub else str(args.command)
 
 

@@ -275,8 +275,11 @@ def _refine(leg, ground, B, brackets, s0):
     return lam
 
 
-def solve_kinematics(leg: LegMechanism, ground: Ground, t: np.ndarray) -> LegKinematics:
-    """Positions, velocities and accelerations at the instants ``t`` (n,) [s].
+def solve_kinematics(
+    leg: LegMechanism, ground: Ground, t: np.ndarray, t_start: float = 0.0
+) -> LegKinematics:
+    """Positions, velocities and accelerations at the instants ``t`` (n,) [s], the foot placed
+    (contact at ``lam_start`` on the ground's ``target_s``) at ``t_start`` [s].
 
     Raises
     ------
@@ -291,7 +294,7 @@ def solve_kinematics(leg: LegMechanism, ground: Ground, t: np.ndarray) -> LegKin
     phi1, dphi1, ddphi1 = leg.phi1.derivatives(t)
     _check_limits(leg, t, phi1)
     s0 = ground.target_s
-    anchor = _place(leg, ground, float(t[0]))
+    anchor = _place(leg, ground, float(t_start))
     A, dA, ddA = _hip(leg, ground, t, anchor)
     e1 = _e(phi1)
     B = A + leg.AB * e1

@@ -28,6 +28,13 @@ def robot_from_dict(
             "a stair-climbing wheeled robot (kind stair_wmr) is not a walking robot: analyse it "
             "with `legforce wmr forces|climb|max-step|optimize`",
         )
+    if data.get("kind") == "leg_mechanism":
+        raise DescriptionError(
+            source,
+            "kind",
+            "a planar leg mechanism (kind leg_mechanism) is not a whole walking robot: analyse it "
+            "with `legforce leg step|sole-design`",
+        )
     kind = check_kind(data, ROBOT_KINDS, source, "robot")
     spec = validate(ROBOT_KINDS[kind], data, source)
     if isinstance(spec, ModularRobotSpec):
