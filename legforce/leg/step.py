@@ -161,6 +161,8 @@ class StepResult:
                 {
                     "t": k.t[i],
                     "A": k.A[:, i],
+                    "dA": k.dA[:, i],
+                    "ddA": k.ddA[:, i],
                     "B": k.B[:, i],
                     "C": k.C[:, i],
                     "P": k.P[:, i],
