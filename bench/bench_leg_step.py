@@ -54,9 +54,7 @@ def main() -> None:
         ground = ground_of_terrain(load_terrain(terrain))
         analyse_step(leg, ground, instants=INSTANTS)  # warm-up (compiled expressions)
         figures = _time(lambda g=ground: analyse_step(leg, g, instants=INSTANTS), args.rounds)
-        planar = _time(
-            lambda g=ground: analyse_step(leg, g, instants=INSTANTS, method="planar"), 1
-        )
+        planar = _time(lambda g=ground: analyse_step(leg, g, instants=INSTANTS, method="planar"), 1)
         figures["planar_assembler_wall_ms"] = planar["wall_median_ms"]
         figures["per_instant_us"] = 1e3 * figures["wall_median_ms"] / INSTANTS
         cases[f"{terrain}, {INSTANTS} instants"] = figures

@@ -24,7 +24,14 @@ def test_step_table(capsys):
 
 def test_step_json_is_complete(capsys):
     code, out, err = run_cli(
-        capsys, "leg", "step", "leg_mechanism", "--terrain", "slope-10deg", "--instants", "7",
+        capsys,
+        "leg",
+        "step",
+        "leg_mechanism",
+        "--terrain",
+        "slope-10deg",
+        "--instants",
+        "7",
         "--json",
     )
     assert code == 0, err
@@ -41,8 +48,18 @@ def test_step_json_is_complete(capsys):
 def test_step_folder(tmp_path, capsys):
     out_dir = tmp_path / "step"
     code, _, err = run_cli(
-        capsys, "leg", "step", "leg_mechanism", "--terrain", "stairs", "--speed", "0.4",
-        "--instants", "21", "-o", str(out_dir),
+        capsys,
+        "leg",
+        "step",
+        "leg_mechanism",
+        "--terrain",
+        "stairs",
+        "--speed",
+        "0.4",
+        "--instants",
+        "21",
+        "-o",
+        str(out_dir),
     )
     assert code == 0, err
     assert {p.name for p in out_dir.iterdir()} == {"step.json", "step.csv", "step.png"}
@@ -61,8 +78,12 @@ def _bad(tmp_path, capsys, data, *extra, terrain="flat"):
 
 
 def test_bad_self_intersecting_sole(tmp_path, capsys):
-    sole = {"family": "expression", "x": "0.1*sin(2*lam)", "y": "-0.05 - 0.05*sin(lam)",
-            "range": [-0.3, 3.4]}
+    sole = {
+        "family": "expression",
+        "x": "0.1*sin(2*lam)",
+        "y": "-0.05 - 0.05*sin(lam)",
+        "range": [-0.3, 3.4],
+    }
     err = _bad(tmp_path, capsys, leg_data(foot__sole=sole, foot__start=0.0))
     assert "foot.sole" in err and "intersects itself" in err
 
@@ -120,8 +141,9 @@ def test_schema_lists_the_kind(capsys):
 def test_table_law_drive(tmp_path, capsys):
     t = np.linspace(0.0, 0.5, 11)
     table = {"t": t.tolist(), "value": (-1.22 - 0.9 * t + 0.3 * t**2).tolist()}
-    path = write_yaml(tmp_path / "leg.yaml", leg_data(drive={"phi1": table,
-                                                             "limits_deg": [-150, -30]}))
+    path = write_yaml(
+        tmp_path / "leg.yaml", leg_data(drive={"phi1": table, "limits_deg": [-150, -30]})
+    )
     code, out, err = run_cli(capsys, "leg", "step", str(path), "--terrain", "flat", "--json")
     assert code == 0, err
     ref = run_cli(capsys, "leg", "step", "leg_mechanism", "--terrain", "flat", "--json")[1]

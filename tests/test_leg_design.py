@@ -36,9 +36,7 @@ def test_ranking_is_ordered_and_the_choice_re_analyses(design, tmp_path):
     # independent re-analysis of the chosen sole, terrain by terrain
     spec = CircularSoleSpec.model_validate({**leg.spec.foot.sole.model_dump(), **best.params})
     chosen = leg.with_sole(build_sole(spec, "<test>"))
-    margins = [
-        np.min(analyse_step(chosen, ground(t)).slip_margin) for t in result.terrains
-    ]
+    margins = [np.min(analyse_step(chosen, ground(t)).slip_margin) for t in result.terrains]
     assert min(margins) == pytest.approx(best.min_slip_margin, rel=1e-12)
     # the optimiser does at least as well as every sample
     assert best.min_slip_margin >= max(
@@ -57,5 +55,5 @@ def test_ranking_is_ordered_and_the_choice_re_analyses(design, tmp_path):
 def test_bounds_must_name_the_family_parameters():
     data = leg_data()
     data["sole_design"]["bounds"] = {"diameter": [0.1, 0.2]}
-    with pytest.raises(DescriptionError, match="sole_design.bounds.diameter"):
+    with pytest.raises(DescriptionError, match=r"sole_design\.bounds\.diameter"):
         design_sole(leg_from_dict(data))

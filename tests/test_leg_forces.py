@@ -11,9 +11,9 @@ from hypothesis import strategies as st
 
 from legforce.leg.kinematics import solve_kinematics
 from legforce.leg.kinetostatics import batched_system, instant_system, solve_forces
+from legforce.leg.model import leg_from_dict
 from legforce.leg.step import analyse_step
 from tests.leg_fixtures import TERRAINS, ground, leg_data, make_leg
-from legforce.leg.model import leg_from_dict
 
 
 def _kin(leg, terrain, n=41):
@@ -127,8 +127,11 @@ def test_json_lets_an_independent_check_rebuild_every_body_balance():
         normal = np.array(row["normal"])
         ground_force = row["N"] * normal + row["T"] * np.array([normal[1], -normal[0]])
         R01, R12, R32 = (np.array(row[k]) for k in ("R01", "R12", "R32"))
-        origins = {"AB": (np.array(row["A"]), a_A), "BC": (np.array(row["B"]), a_B),
-                   "foot": (np.array(row["C"]), a_C)}
+        origins = {
+            "AB": (np.array(row["A"]), a_A),
+            "BC": (np.array(row["B"]), a_B),
+            "foot": (np.array(row["C"]), a_C),
+        }
         # forces on each body: (force, point)
         pins = {
             "AB": [(R01, row["A"]), (-R12, row["B"])],
@@ -148,9 +151,13 @@ def test_json_lets_an_independent_check_rebuild_every_body_balance():
             total = sum(f for f, _ in pins[name]) + np.array([0.0, -m * g])
             scale = sum(np.abs(f).sum() for f, _ in pins[name]) + m * g
             assert np.allclose(total, m * a_G, rtol=0, atol=1e-12 * scale), name
-            moment = sum(
-                (np.asarray(p) - G)[0] * f[1] - (np.asarray(p) - G)[1] * f[0] for f, p in pins[name]
-            ) + couples[name]
+            moment = (
+                sum(
+                    (np.asarray(p) - G)[0] * f[1] - (np.asarray(p) - G)[1] * f[0]
+                    for f, p in pins[name]
+                )
+                + couples[name]
+            )
             assert moment == pytest.approx(body["inertia_kg_m2"] * ddphi[j], abs=1e-12 * scale)
 
 

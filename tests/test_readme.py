@@ -97,8 +97,10 @@ FOLDER_OUTPUTS = {
         "gait_joint_torques.png",
     ),
     ("wmr", "optimize"): ("pareto.json", "pareto.csv"),  # cli/wmr.py; the rest if a front exists
+    ("leg", "step"): ("step.json", "step.csv", "step.png"),  # cli/leg.py STEP_FILES
+    ("leg", "sole-design"): ("sole_design.json", "sole_ranking.csv", "sole_margins.png"),
 }
-FOLDERS_WITH_PLOTS = {("report",), ("gait",)}
+FOLDERS_WITH_PLOTS = {("report",), ("gait",), ("leg", "step"), ("leg", "sole-design")}
 
 # Numbers the README's prose states about a python block's output: (a line identifying the
 # block, a pattern of the prose sentence with the numbers, the columns of each printed

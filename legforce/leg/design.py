@@ -3,10 +3,10 @@ criteria; the seed gives no dimensions): evaluate soles of one family over the s
 several terrains (flat, a 10 degree slope, over a step edge) and choose the one maximising the
 smallest slip margin ``mu N - |T|`` with no tipping and no lift-off.
 
-Candidates: a seeded Latin hypercube sample of the description's bounds (``sole_design.candidates``), then
-a bounded Powell search (:func:`scipy.optimize.minimize`) from the best candidate. A sole is
-infeasible when the foot tips, lifts off, the linkage cannot close or the chain locks on some
-terrain; infeasible soles rank below every feasible one.
+Candidates: a seeded Latin hypercube sample of the description's bounds
+(``sole_design.candidates``), then a bounded Powell search (:func:`scipy.optimize.minimize`)
+from the best candidate. A sole is infeasible when the foot tips, lifts off, the linkage cannot
+close or the chain locks on some terrain; infeasible soles rank below every feasible one.
 """
 
 from __future__ import annotations
@@ -132,14 +132,16 @@ def _check_bounds(leg: LegMechanism) -> tuple[str, dict[str, tuple[float, float]
         raise DescriptionError(leg.source, "sole_design", "missing: the family and its bounds")
     model = _FAMILIES[design.family]
     base = leg.spec.foot.sole
-    numeric = [n for n, f in model.model_fields.items() if f.annotation in (float,) or n != "family"]
+    numeric = [
+        n for n, f in model.model_fields.items() if f.annotation in (float,) or n != "family"
+    ]
     for name, (lo, hi) in design.bounds.items():
         if name not in model.model_fields or name == "family":
             raise DescriptionError(
                 leg.source,
                 f"sole_design.bounds.{name}",
                 f"not a parameter of the {design.family} family (expected one of: "
-                f"{', '.join(n for n in numeric if n not in ('family', 'coefficients', 'range'))})",
+                f"{', '.join(numeric)})",
             )
         if not lo < hi:
             raise DescriptionError(
@@ -194,15 +196,18 @@ def design_sole(leg: LegMechanism, seed: int = 0) -> SoleDesign:
     grounds = [ground_of_terrain(load_terrain(t)) for t in terrains]
     count = leg.spec.sole_design.candidates  # type: ignore[union-attr]
     sample = qmc.LatinHypercube(len(names), seed=seed).random(count)
-    evaluated: list[Candidate] = [_evaluate(leg, grounds, base, {n: base[n] for n in names},
-                                            "description")]
+    evaluated: list[Candidate] = [
+        _evaluate(leg, grounds, base, {n: base[n] for n in names}, "description")
+    ]
     for row in qmc.scale(sample, lo, hi):
-        evaluated.append(_evaluate(leg, grounds, base, dict(zip(names, map(float, row))), "sample"))
+        evaluated.append(
+            _evaluate(leg, grounds, base, dict(zip(names, map(float, row), strict=True)), "sample")
+        )
     best = max(evaluated, key=lambda c: c.score)
     span = hi - lo
 
     def objective(u: np.ndarray) -> float:
-        params = dict(zip(names, map(float, lo + np.clip(u, 0.0, 1.0) * span)))
+        params = dict(zip(names, map(float, lo + np.clip(u, 0.0, 1.0) * span), strict=True))
         c = _evaluate(leg, grounds, base, params, "optimum")
         evaluated.append(c)
         return -c.score
@@ -215,8 +220,9 @@ def design_sole(leg: LegMechanism, seed: int = 0) -> SoleDesign:
         bounds=[(0.0, 1.0)] * len(names),
         options={"xtol": 1e-3, "ftol": 1e-6, "maxfev": 60},
     )
-    optimum = max((c for c in evaluated if c.origin == "optimum"), key=lambda c: c.score,
-                  default=None)
+    optimum = max(
+        (c for c in evaluated if c.origin == "optimum"), key=lambda c: c.score, default=None
+    )
     shown = [c for c in evaluated if c.origin != "optimum"]
     if optimum is not None:
         shown.append(optimum)
@@ -235,8 +241,16 @@ def write_design(design: SoleDesign, folder: Path) -> None:
     write_atomic(folder / "sole_design.json", to_json(design.to_json()))
     keys = list(design.bounds)
     lines = [
-        ",".join(["rank", *(f"{k} [m]" for k in keys), *(f"{t} [N]" for t in design.terrains),
-                  "min_slip_margin [N]", "feasible", "from"])
+        ",".join(
+            [
+                "rank",
+                *(f"{k} [m]" for k in keys),
+                *(f"{t} [N]" for t in design.terrains),
+                "min_slip_margin [N]",
+                "feasible",
+                "from",
+            ]
+        )
     ]
     for i, c in enumerate(design.ranking, 1):
         cells = [str(i), *(f"{c.params[k]:.6g}" for k in keys)]

@@ -199,8 +199,14 @@ def solve_forces(
         raise ValueError(f"method must be 'batched' or 'planar', got {method!r}")
     joint = leg.drive_joint
     out = {
-        "R01x": v["A.x"], "R01y": v["A.y"], "R12x": v["B.x"], "R12y": v["B.y"],
-        "R32x": v["C.x"], "R32y": v["C.y"], "N": v["N_P"], "T": v["F_P"],
+        "R01x": v["A.x"],
+        "R01y": v["A.y"],
+        "R12x": v["B.x"],
+        "R12y": v["B.y"],
+        "R32x": v["C.x"],
+        "R32y": v["C.y"],
+        "N": v["N_P"],
+        "T": v["F_P"],
     }
     drive = v[f"{joint}.M"]
     n = kin.t.size

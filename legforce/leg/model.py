@@ -80,7 +80,9 @@ class LegMechanism:
         """The same leg with another sole (sole design)."""
         from dataclasses import replace
 
-        return replace(self, sole=sole, lam_start=self.lam_start if lam_start is None else lam_start)
+        return replace(
+            self, sole=sole, lam_start=self.lam_start if lam_start is None else lam_start
+        )
 
 
 def _body(name: str, spec, length: float) -> Body:

@@ -33,11 +33,14 @@ def step_figure(result: StepResult):
     axes[1].set(xlabel="t [s]", ylabel="force [N]", title="ground and pin forces")
     axes[1].legend(loc="upper left")
     twin.legend(loc="upper right")
-    axes[2].plot(k.t, result.slip_margin, label="slip margin mu N - |T| [N]")
-    axes[2].plot(k.t, 1e3 * result.tipping_margin, label="tipping margin [mm]")
+    axes[2].plot(k.t, result.slip_margin, label="slip margin mu N - |T|")
     axes[2].axhline(0.0, color="k", lw=0.8)
-    axes[2].set(xlabel="t [s]", title=f"margins ({result.ground.name})")
-    axes[2].legend()
+    axes[2].set(xlabel="t [s]", ylabel="slip margin [N]", title=f"margins ({result.ground.name})")
+    tip = axes[2].twinx()
+    tip.plot(k.t, 1e3 * result.tipping_margin, color="C1", label="tipping margin")
+    tip.set_ylabel("tipping margin (P to the sole's end) [mm]")
+    axes[2].legend(loc="upper left")
+    tip.legend(loc="upper right")
     return fig
 
 

@@ -106,9 +106,7 @@ def _arc(lam: np.ndarray, radius: float, x0: float, y0: float, lam0: float):
 
 def _circular(spec: CircularSoleSpec) -> Sole:
     R, h = spec.radius, spec.pin_height
-    return Sole(
-        "circular", (-spec.heel, spec.toe), lambda lam: _arc(lam, R, 0.0, -h, 0.0), True
-    )
+    return Sole("circular", (-spec.heel, spec.toe), lambda lam: _arc(lam, R, 0.0, -h, 0.0), True)
 
 
 def _flat_with_arcs(spec: FlatWithArcsSoleSpec) -> Sole:
@@ -219,7 +217,7 @@ def check_sole(sole: Sole, source: str) -> None:
     if not hi > lo:
         raise DescriptionError(source, "foot.sole.range", f"need low < high, got [{lo}, {hi}]")
     lam = np.linspace(lo, hi, _CHECK_SAMPLES)
-    S, d1, d2, d3 = sole.curve(lam)
+    S, d1, d2, _ = sole.curve(lam)
     for name, arr in (("x3, y3", S), ("the first derivative", d1), ("the second", d2)):
         bad = ~np.all(np.isfinite(arr), axis=0)
         if np.any(bad):

@@ -67,15 +67,19 @@ class TableLawSpec(Strict):
             )
         for i in range(1, len(self.t)):
             if not self.t[i] > self.t[i - 1]:
-                raise ValueError(f"t must increase strictly (t[{i}] = {self.t[i]} after "
-                                 f"t[{i - 1}] = {self.t[i - 1]})")
+                raise ValueError(
+                    f"t must increase strictly (t[{i}] = {self.t[i]} after "
+                    f"t[{i - 1}] = {self.t[i - 1]})"
+                )
         return self
 
 
 #: A law of time: an expression of ``t`` (text or number) or a table.
 TimeLaw = Annotated[
     str | real(ge=-1e3, le=1e3) | TableLawSpec,
-    pydantic.Field(description="an expression of t [s] (text), a number, or {t: [...], value: [...]}"),
+    pydantic.Field(
+        description="an expression of t [s] (text), a number, or {t: [...], value: [...]}"
+    ),
 ]
 
 
@@ -102,8 +106,9 @@ class DriveSpec(Strict):
     @pydantic.model_validator(mode="after")
     def _check(self) -> DriveSpec:
         if not self.limits_deg[0] < self.limits_deg[1]:
-            raise ValueError(f"limits_deg must be [low, high] with low < high, got "
-                             f"{list(self.limits_deg)}")
+            raise ValueError(
+                f"limits_deg must be [low, high] with low < high, got {list(self.limits_deg)}"
+            )
         return self
 
 
@@ -190,7 +195,9 @@ class SoleDesignSpec(Strict):
 
     family: Literal["circular", "flat_with_arcs", "polynomial"]
     bounds: dict[str, tuple[real(ge=-1e3, le=1e3), real(ge=-1e3, le=1e3)]]
-    terrains: list[Name] = ["flat", "slope-10deg", "stairs"]
+    terrains: list[Name] = pydantic.Field(
+        default_factory=lambda: ["flat", "slope-10deg", "stairs"], min_length=1, max_length=10
+    )
     candidates: int = pydantic.Field(12, ge=2, le=200, strict=True)
 
 
