@@ -136,7 +136,10 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("--json", action="store_true", help="the whole result as JSON on stdout")
     p.add_argument(
-        "-o", "--output", metavar="DIR", help=f"write {', '.join(STEP_FILES)} into this folder"
+        "-o",
+        "--output",
+        metavar="DIR",
+        help=f"write {', '.join(STEP_FILES)} into this folder (default: none)",
     )
     p.set_defaults(func=_cmd_leg_step)
     p = leg_sub.add_parser(
