@@ -118,7 +118,8 @@ def test_yaml_12_floats(tmp_path):
 
 def test_unknown_robot_name_lists_shipped():
     with pytest.raises(
-        UnknownNameError, match="shipped: hexapod, hexapod_compliant, minipod, quadruped"
+        UnknownNameError,
+        match="shipped: hexapod, hexapod_compliant, leg_mechanism, minipod, quadruped",
     ):
         load_robot("octopod")
 

@@ -135,6 +135,6 @@ def ground_of_terrain(terrain) -> Ground:
     if isinstance(terrain, Stairs):
         return _stairs(terrain)
     raise TerrainInputError(
-        f"terrain {getattr(terrain, 'name', terrain)}: a {type(terrain).__name__} terrain has no "
-        "2-D profile in the leg's plane; expected a plane or stairs climbing along +x"
+        f"terrain {getattr(terrain, 'name', terrain)} ({type(terrain).__name__}) has no 2-D "
+        "profile in the leg's plane; expected a plane or stairs climbing along +x"
     )

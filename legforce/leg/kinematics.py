@@ -242,7 +242,6 @@ def _roots(leg: LegMechanism, ground: Ground, B: np.ndarray, t: np.ndarray, s0: 
         mid = 0.5 * (grid[k] + grid[k + 1])
         j = k[int(np.argmin(np.abs(mid - previous)))]
         brackets[i] = grid[j], grid[j + 1]
-        previous = float(np.clip(previous, grid[j], grid[j + 1]))
         previous = 0.5 * (grid[j] + grid[j + 1])
     return brackets
 
