@@ -546,7 +546,9 @@ def _integrate(model: CamModel, spec: CamSpec, phi: np.ndarray) -> tuple[np.ndar
     if result.status != 0 or len(result.t) != len(phi):
         at = math.degrees(result.t[-1]) if len(result.t) else spec.phi3_range_deg[0]
         raise CamError(
-            f"cam: the integration of BD(phi3) stops at phi3 = {at:.4g} deg ({result.message})",
+            f"cam: no profile beyond phi3 = {at:.4g} deg: the integration of BD(phi3) stops "
+            f"({result.message}): the required dBD/dphi3 grows without bound, the spring "
+            "cannot balance gravity there",
             at,
         )
     return result.y[0], int(result.nfev)
