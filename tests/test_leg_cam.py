@@ -426,3 +426,22 @@ def test_cam_command_bad_input(tmp_path, text, match):
     with pytest.raises(DescriptionError, match=match):
         args.func(args)
     assert not (tmp_path / "cam").exists()
+
+
+def test_groove_checks_the_other_flank(shipped):
+    """Where the centre curve bends away from the cam, only a groove's other flank can be
+    undercut: with ``groove`` that angle fails, without it the single-flank cam is fine."""
+    from dataclasses import replace
+
+    from legforce.leg.cam import _check
+
+    spec, profile = shipped
+    bend = profile.surface_curvature_per_m.copy()
+    bend[50] = -1.5 / spec.roller_radius  # bends away from the cam, radius 2/3 of the roller's
+    forced = replace(profile, surface_curvature_per_m=bend)
+    _check(spec, forced)
+    with pytest.raises(
+        CamError, match=r"undercut at phi3 = [-0-9.]+ deg \(other flank\)"
+    ) as caught:
+        _check(cam(groove=True), forced)
+    assert caught.value.phi3_deg == pytest.approx(math.degrees(profile.phi3_rad[50]))

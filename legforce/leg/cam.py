@@ -205,6 +205,14 @@ class CamSpec(Strict):
     stroke: tuple[PositiveRobotLength, PositiveRobotLength] | None = None
     pressure_angle_max_deg: real(gt=0, lt=90, description="largest pressure angle [deg]") = 45.0
     samples: Annotated[int, pydantic.Field(strict=True, ge=11, le=100_001)] = 181
+    groove: Annotated[
+        bool,
+        pydantic.Field(
+            strict=True,
+            description="both flanks guide the roller (a grooved cam, form closure): both "
+            "are checked for undercut",
+        ),
+    ] = False
     gravity: real(ge=GRAVITY_MIN_MPS2, le=GRAVITY_MAX_MPS2) = STANDARD_GRAVITY
 
     @pydantic.field_validator("phi3_range_deg")
@@ -558,13 +566,20 @@ def _check(spec: CamSpec, profile: CamProfile) -> None:
     """CamError at the first angle with an undercut, a slack spring or too steep a cam."""
     phi_deg = np.degrees(profile.phi3_rad)
     rho = spec.roller_radius
-    undercut = np.nonzero(rho * profile.surface_curvature_per_m >= 1.0)[0]
+    # The active surface, offset towards the cam, loses its shape (undercut: it runs backwards
+    # and cuts itself) where it is offset towards the centre of curvature by at least the
+    # radius of curvature; a groove's other flank where the curve bends the other way.
+    bending = profile.surface_curvature_per_m
+    if spec.groove:
+        bending = np.abs(bending)
+    undercut = np.nonzero(rho * bending >= 1.0)[0]
     if len(undercut):
         i = int(undercut[0])
-        radius = 1.0 / profile.surface_curvature_per_m[i]
+        flank = "active" if profile.surface_curvature_per_m[i] > 0 else "other"
         raise CamError(
-            f"cam: undercut at phi3 = {phi_deg[i]:.4g} deg: the centre curve's radius of "
-            f"curvature {radius:.4g} m is not above the roller radius {rho:g} m",
+            f"cam: undercut at phi3 = {phi_deg[i]:.4g} deg ({flank} flank): the centre curve's "
+            f"radius of curvature {1.0 / bending[i]:.4g} m is not above the roller radius "
+            f"{rho:g} m",
             phi_deg[i],
         )
     slack = np.nonzero(profile.spring_force_n <= 0)[0]
@@ -724,6 +739,7 @@ def cam_summary(spec: CamSpec, profile: CamProfile) -> dict[str, Any]:
     convex = profile.surface_curvature_per_m
     sharpest = _at(profile, convex, np.argmax)
     surface_radius = 1.0 / sharpest["value"] - spec.roller_radius if sharpest["value"] > 0 else None
+    sharpest_any = _at(profile, np.abs(profile.curvature_per_m), np.argmax)
     return {
         "phi3_range_deg": list(spec.phi3_range_deg),
         "samples": spec.samples,
@@ -739,6 +755,11 @@ def cam_summary(spec: CamSpec, profile: CamProfile) -> dict[str, Any]:
             "(undercut if not above the roller radius); null: nowhere",
         },
         "surface_radius_min_m": surface_radius,
+        "centre_curve_radius_min_either_side_m": {
+            "value": float(1.0 / sharpest_any["value"]),
+            "phi3_deg": sharpest_any["phi3_deg"],
+        },
+        "groove": spec.groove,
         "spring_force_N": {
             "min": float(np.min(profile.spring_force_n)),
             "max": float(np.max(profile.spring_force_n)),
