@@ -35,7 +35,8 @@ def _cam_lines(summary: dict) -> list[str]:
         f"  spring force {summary['spring_force_N']['min']:.4g}..."
         f"{summary['spring_force_N']['max']:.4g} N; largest cam force "
         f"{summary['cam_force_max_N']['value']:.4g} N",
-        f"  static drive moment: {summary['moment_without_cam_max_Nm']:.4g} N m without the cam, "
+        f"  static drive moment: {summary['moment_without_cam_max_Nm']:.4g} N m without the cam"
+        f" (spring with the follower locked: {summary['moment_spring_only_max_Nm']:.3g} N m), "
         f"residual {summary['residual_moment_max_Nm']:.3g} N m with it "
         f"({100 * summary['residual_share']:.3g} % <= {100 * summary['residual_share_max']:g} %:"
         f" {verdict}); energy drift {summary['energy_drift_J']:.2g} J",

@@ -467,6 +467,9 @@ class CamProfile:
         Along the profile.
     moment_without_nm
         The drive's static gravity moment with the spring and the cam removed.
+    moment_spring_only_nm
+        The drive moment with the spring but no cam, the follower locked at BD_initial (what
+        the cam adds to a plain spring balancer).
     moment_with_nm
         The drive moment with the cam as written (a cubic spline through the profile's points),
         at the profile's points.
@@ -477,8 +480,8 @@ class CamProfile:
         Largest |V - V0| along the integrated solution (its accuracy).
     side
         +1: the cam carries the roller on the inner flank (towards B), -1 the outer.
-    ode_steps
-        Accepted steps of the integration.
+    ode_evaluations
+        Evaluations of the ODE's right-hand side.
     """
 
     phi3_rad: np.ndarray
@@ -496,11 +499,12 @@ class CamProfile:
     cam_force_n: np.ndarray
     moment_without_nm: np.ndarray
     moment_with_nm: np.ndarray
+    moment_spring_only_nm: np.ndarray
     residual_moment_max_nm: float
     moment_without_max_nm: float
     energy_drift_j: float
     side: int
-    ode_steps: int
+    ode_evaluations: int
 
     @property
     def residual_share(self) -> float:
@@ -667,11 +671,12 @@ def solve_cam(spec: CamSpec, *, check: bool = True) -> CamProfile:
         cam_force_n=forces["cam_force"],
         moment_without_nm=model.gravity_moment(phi, bd),
         moment_with_nm=residual_nodes,
+        moment_spring_only_nm=model.v_phi(phi, np.full_like(phi, spec.BD_initial)),
         residual_moment_max_nm=float(np.max(np.abs(residual_fine))),
         moment_without_max_nm=float(np.max(np.abs(model.gravity_moment(fine, bd_fine)))),
         energy_drift_j=float(np.max(np.abs(potential - potential[0]))),
         side=side,
-        ode_steps=steps,
+        ode_evaluations=steps,
     )
     if check:
         _check(spec, profile)
@@ -700,6 +705,7 @@ def profile_csv(profile: CamProfile) -> str:
             "spring_force_N",
             "cam_force_N",
             "moment_without_cam_Nm",
+            "moment_spring_only_Nm",
             "moment_with_cam_Nm",
         ]
     )
@@ -723,6 +729,7 @@ def profile_csv(profile: CamProfile) -> str:
                 f"{profile.spring_force_n[i]:.10g}",
                 f"{profile.cam_force_n[i]:.10g}",
                 f"{profile.moment_without_nm[i]:.10g}",
+                f"{profile.moment_spring_only_nm[i]:.10g}",
                 f"{profile.moment_with_nm[i]:.6g}",
             ]
         )
@@ -766,13 +773,14 @@ def cam_summary(spec: CamSpec, profile: CamProfile) -> dict[str, Any]:
         },
         "cam_force_max_N": _at(profile, profile.cam_force_n, np.argmax),
         "moment_without_cam_max_Nm": profile.moment_without_max_nm,
+        "moment_spring_only_max_Nm": float(np.max(np.abs(profile.moment_spring_only_nm))),
         "residual_moment_max_Nm": profile.residual_moment_max_nm,
         "residual_share": profile.residual_share,
         "residual_share_max": RESIDUAL_SHARE_MAX,
         "compensated": bool(profile.residual_share <= RESIDUAL_SHARE_MAX),
         "energy_drift_J": profile.energy_drift_j,
         "ode": {"method": "DOP853", "rtol": ODE_RTOL, "atol_m": ODE_ATOL_M},
-        "ode_evaluations": profile.ode_steps,
+        "ode_evaluations": profile.ode_evaluations,
     }
 
 

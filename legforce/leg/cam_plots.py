@@ -71,6 +71,13 @@ def plot_cam(spec: CamSpec, profile: CamProfile, path: Path | str) -> None:
     legend_outside(ax, "right", handles=handles, labels=[h.get_label() for h in handles])
     ax = axes[2]
     ax.plot(phi_deg, profile.moment_without_nm, color="tab:red", label="without cam")
+    ax.plot(
+        phi_deg,
+        profile.moment_spring_only_nm,
+        color="tab:green",
+        ls="--",
+        label="spring, follower locked (no cam)",
+    )
     ax.plot(phi_deg, profile.moment_with_nm, color="tab:blue", label="with cam (residual)")
     ax.axhline(0.0, color="0.5", lw=0.5)
     ax.set_xlabel("phi3 [deg]")
