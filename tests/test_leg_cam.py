@@ -445,3 +445,17 @@ def test_groove_checks_the_other_flank(shipped):
     ) as caught:
         _check(cam(groove=True), forced)
     assert caught.value.phi3_deg == pytest.approx(math.degrees(profile.phi3_rad[50]))
+
+
+def test_spring_only_moment_by_finite_differences(shipped):
+    """With the follower locked at BD_initial the drive holds dV/dphi3 at constant BD: the
+    spring alone leaves a moment the cam removes."""
+    spec, profile = shipped
+    model = CamModel.from_spec(spec)
+    phi = profile.phi3_rad
+    bd0 = np.full_like(phi, spec.BD_initial)
+    h = 1e-6
+    fd = (model.potential(phi + h, bd0) - model.potential(phi - h, bd0)) / (2 * h)
+    scale = profile.moment_without_max_nm
+    assert np.allclose(profile.moment_spring_only_nm, fd, rtol=0, atol=1e-8 * scale)
+    assert np.max(np.abs(profile.moment_spring_only_nm)) > 100 * profile.residual_moment_max_nm
