@@ -266,7 +266,24 @@ def parse_cam(mapping: Any, source: str) -> CamSpec:
         raise DescriptionError(
             source, "cam", f"expected a mapping of keys, got {type(mapping).__name__}"
         )
-    return validate(_CamBlock, {"cam": mapping}, source).cam
+    try:
+        return validate(_CamBlock, {"cam": mapping}, source).cam
+    except DescriptionError as exc:
+        path, problem = exc.key_path, exc.problem
+        for tag in ("linear", "constant"):  # the force law's union tag is not a key
+            path = path.replace(f"cam.force_law.{tag}", "cam.force_law")
+        if "expected tags" in problem or "Unable to extract tag" in problem:
+            law = mapping.get("force_law")
+            kind = law.get("kind") if isinstance(law, dict) else None
+            path = "cam.force_law.kind"
+            problem = (
+                "missing required key (linear or constant)"
+                if kind is None
+                else f"got {kind!r}, expected linear or constant"
+            )
+        if (path, problem) == (exc.key_path, exc.problem):
+            raise
+        raise DescriptionError(source, path, problem) from None
 
 
 @dataclass(frozen=True)
