@@ -17,7 +17,7 @@ import math
 import numpy as np
 import pytest
 import yaml
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import brentq
 
@@ -131,6 +131,56 @@ def test_newton_equals_virtual_work(phi, bd, dbd, x_h, y_h):
     assert forces["cam_force"][0] >= 0
 
 
+@settings(max_examples=25, deadline=None)
+@given(
+    m3=st.floats(0.2, 3.0),
+    m8=st.floats(0.05, 1.0),
+    m9=st.floats(0.0, 0.2),
+    x_h=st.floats(-0.05, 0.05),
+    y_h=st.floats(0.06, 0.2),
+    bd0=st.floats(0.03, 0.1),
+    free_length=st.floats(0.0, 0.03),
+    start=st.floats(-60.0, 0.0),
+    span=st.floats(10.0, 80.0),
+)
+def test_any_solved_cam_conserves_energy(m3, m8, m9, x_h, y_h, bd0, free_length, start, span):
+    """For random designs whose spring balances gravity at the start (preload from V_phi = 0
+    there), every cam that can be made keeps V constant, and Newton's drive moment along the
+    solved slopes vanishes."""
+    block = copy.deepcopy(SHIPPED)
+    block.update(
+        masses=dict(SHIPPED["masses"], m3=m3, m8=m8, m9=m9),
+        H=[x_h, y_h],
+        BD_initial=bd0,
+        phi3_range_deg=[start, start + span],
+        stroke=None,
+        pressure_angle_max_deg=89,
+        samples=41,
+    )
+    probe = CamModel.from_spec(parse_cam(block, "random"))
+    phi0 = math.radians(start)
+    lever = (bd0 + probe.DF) * (y_h * math.cos(phi0) - x_h * math.sin(phi0)) / probe.L0
+    assume(lever > 1e-3)
+    preload = probe.gravity_moment(phi0, bd0) / lever
+    block["force_law"] = {
+        "kind": "linear",
+        "stiffness": preload / (probe.L0 - free_length),
+        "preload": preload,
+    }
+    spec = parse_cam(block, "random")
+    try:
+        profile = solve_cam(spec, check=False)
+    except CamError:
+        assume(False)
+    model = CamModel.from_spec(spec)
+    total = model.potential(profile.phi3_rad, profile.bd_m)
+    swing = np.ptp(gravity_potential_from_heights(spec, profile.phi3_rad, profile.bd_m))
+    assert np.ptp(total) <= 1e-8 * swing
+    forces = drive_moment_by_forces(model, profile.phi3_rad, profile.bd_m, profile.dbd_m_per_rad)
+    assert np.max(np.abs(forces["moment"])) <= 1e-10 * profile.moment_without_max_nm
+    assert abs(profile.dbd_m_per_rad[0]) <= 1e-9 * bd0  # balanced at the start: BD' = 0
+
+
 def test_gravity_moment_is_the_derivative_of_the_heights(shipped):
     spec, profile = shipped
     model = CamModel.from_spec(spec)
@@ -169,8 +219,9 @@ def test_residual_moment_within_one_percent_and_converging(shipped):
     assert profile.moment_without_max_nm > 1.0  # the drive would hold about 1.8 N m
     assert profile.residual_share <= RESIDUAL_SHARE_MAX
     coarse = solve_cam(cam(samples=36))
-    # the written cam (a cubic spline) converges like h^4: 4x the points, far less moment
-    assert coarse.residual_moment_max_nm > 50 * profile.residual_moment_max_nm
+    # the written cam (a cubic spline) leaves a moment of its slope error, O(h^3): 4x the
+    # points (3.9x smaller intervals) give about 60x less
+    assert coarse.residual_moment_max_nm > 30 * profile.residual_moment_max_nm
 
 
 def test_zero_free_length_spring_gives_a_circular_cam():

@@ -622,7 +622,7 @@ def _check(spec: CamSpec, profile: CamProfile) -> None:
         )
 
 
-def _written_residual(model: CamModel, phi: np.ndarray, bd: np.ndarray) -> CubicSpline:
+def _written_cam(model: CamModel, phi: np.ndarray, bd: np.ndarray) -> CubicSpline:
     """The written cam: a cubic spline through the profile's points, its end slopes those of
     the balance."""
     order = np.argsort(phi)
@@ -666,7 +666,7 @@ def solve_cam(spec: CamSpec, *, check: bool = True) -> CamProfile:
     other = centre + side * rho * outward
     curvature = (bd**2 + 2 * dbd**2 - bd * d2bd) / q**3
     length = model.spring_length(phi, bd)
-    spline = _written_residual(model, phi, bd)
+    spline = _written_cam(model, phi, bd)
     fine = np.linspace(start, end, (spec.samples - 1) * RESIDUAL_SUBSAMPLES + 1)
     bd_fine = spline(fine)
     residual_fine = model.v_phi(fine, bd_fine) + model.v_bd(fine, bd_fine) * spline(fine, 1)
