@@ -92,7 +92,7 @@ from legforce.description import (
 )
 from legforce.errors import AnalysisError, DescriptionError, NonFiniteResultError
 from legforce.io import first_non_finite, to_json, write_atomic
-from legforce.limits import GRAVITY_MAX_MPS2, GRAVITY_MIN_MPS2, MASS_MAX_KG
+from legforce.limits import GRAVITY_MAX_MPS2, GRAVITY_MIN_MPS2, MASS_MAX_KG, ROBOT_LENGTH_MAX_M
 
 __all__ = [
     "CAM_FILES",
@@ -158,6 +158,13 @@ class CamError(AnalysisError):
         super().__init__(message)
 
 
+def _length(description: str, positive: bool = False) -> Any:
+    """A length of the cam [m] with its meaning (for the JSON Schema)."""
+    if positive:
+        return real(gt=0, le=ROBOT_LENGTH_MAX_M, description=description)
+    return real(ge=-ROBOT_LENGTH_MAX_M, le=ROBOT_LENGTH_MAX_M, description=description)
+
+
 #: A mass that may be left out [kg].
 OptionalMass = real(ge=0, le=MASS_MAX_KG, description="mass [kg], 0 to leave it out")
 
@@ -194,15 +201,24 @@ class CamSpec(Strict):
     """The ``cam:`` block of a leg description (lengths in m, angles in deg, masses in kg)."""
 
     masses: CamMasses
-    BG3: RobotLength
-    DF: RobotLength
-    DG8: RobotLength
-    H: tuple[RobotLength, RobotLength]
-    roller_radius: PositiveRobotLength
-    phi3_range_deg: tuple[Angle, Angle]
-    BD_initial: PositiveRobotLength
+    BG3: _length("B to link 3's centre of mass, along link 3 [m]")
+    DF: _length("roller centre D to the spring pin F, along link 3 [m]")
+    DG8: _length("roller centre D to the follower's centre of mass, along link 3 [m]")
+    H: Annotated[
+        tuple[RobotLength, RobotLength],
+        pydantic.Field(description="spring anchor [X_H, Y_H] on link 2 [m] (origin B, y up)"),
+    ]
+    roller_radius: _length("roller radius rho [m]", positive=True)
+    phi3_range_deg: Annotated[
+        tuple[Angle, Angle],
+        pydantic.Field(description="working range [start, end] of phi3 from the horizontal [deg]"),
+    ]
+    BD_initial: _length("BD at the start of the range [m]", positive=True)
     force_law: ForceLaw
-    stroke: tuple[PositiveRobotLength, PositiveRobotLength] | None = None
+    stroke: Annotated[
+        tuple[PositiveRobotLength, PositiveRobotLength] | None,
+        pydantic.Field(description="[min, max] of BD on the follower's slide [m]"),
+    ] = None
     pressure_angle_max_deg: real(gt=0, lt=90, description="largest pressure angle [deg]") = 45.0
     samples: Annotated[int, pydantic.Field(strict=True, ge=11, le=100_001)] = 181
     groove: Annotated[
@@ -622,6 +638,29 @@ def _check(spec: CamSpec, profile: CamProfile) -> None:
         )
 
 
+def _check_finite(profile: CamProfile) -> None:
+    """CamError at the first angle where the geometry degenerates (the pin F on the anchor H:
+    FH = 0; the roller centre on B: BD = 0), so that no NaN reaches an output."""
+    columns = (
+        profile.dbd_m_per_rad,
+        profile.curvature_per_m,
+        profile.spring_force_n,
+        profile.cam_force_n,
+        profile.moment_with_nm,
+        profile.surface_m[0],
+        profile.surface_m[1],
+    )
+    bad = ~np.logical_and.reduce([np.isfinite(c) for c in columns])
+    if bad.any():
+        i = int(np.argmax(bad))
+        at = math.degrees(profile.phi3_rad[i])
+        raise CamError(
+            f"cam: the geometry degenerates at phi3 = {at:.4g} deg (FH = "
+            f"{profile.spring_length_m[i]:.3g} m, BD = {profile.bd_m[i]:.3g} m)",
+            at,
+        )
+
+
 def _written_cam(model: CamModel, phi: np.ndarray, bd: np.ndarray) -> CubicSpline:
     """The written cam: a cubic spline through the profile's points, its end slopes those of
     the balance."""
@@ -695,6 +734,7 @@ def solve_cam(spec: CamSpec, *, check: bool = True) -> CamProfile:
         side=side,
         ode_evaluations=steps,
     )
+    _check_finite(profile)
     if check:
         _check(spec, profile)
     return profile
