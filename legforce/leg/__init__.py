@@ -1,7 +1,8 @@
 """The planar leg mechanism of seed 001 sect. 8: a link AB from the hip, a link BC and a foot
 pinned at C whose curved sole rolls on the ground; kinematics with the rolling sole (eqs.
 (26)-(27)), kinetostatics with inertia (eqs. (28)-(30)), slip, lift-off and tipping over a stance
-phase, and the choice of the sole's shape.
+phase, the choice of the sole's shape, and the gravity-compensation cam
+(:mod:`legforce.leg.cam`, seed-math 2.8).
 
 >>> from legforce.leg import analyse_step, ground_of_terrain, load_leg
 >>> from legforce.terrain.load import load_terrain
