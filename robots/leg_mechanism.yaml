@@ -53,3 +53,23 @@ sole_design:                  # leg sole-design: the family varied within these 
     pin_height: [0.03, 0.08]
   terrains: [flat, slope-10deg, stairs]
   candidates: 12
+# The gravity-compensation cam (seed 001 sect. 8, seed-math 2.8; legforce leg cam). Its link
+# numbers are those of the seed's cam figure: link 3 turns about the pin B of link 2, which carries
+# the cam; the follower 8 slides along link 3 with its roller 9, the spring 7 pulls the follower's
+# pin F towards H on link 2. Its masses and distances are the cam mechanism's own (chosen, see
+# docs/leg_cam.md), not derived from the links above.
+cam:
+  # Chosen values, not the paper's (seed 001 gives no cam dimensions).
+  masses: {m3: 1.2, m4: 0.1, m7: 0.08, m8: 0.25, m9: 0.05}   # kg: link 3, pin F part,
+                                                            # spring, follower, roller
+  BG3: 0.12            # m, B to link 3's centre of mass, along link 3
+  DF: 0.03             # m, roller centre D to the spring pin F, along link 3
+  DG8: 0.02            # m, D to the follower's centre of mass, along link 3
+  H: [0.0, 0.10]       # m, spring anchor on link 2 (link-2 frame: origin B, x horizontal, y up)
+  roller_radius: 0.008 # m
+  phi3_range_deg: [-30, 40]
+  BD_initial: 0.06     # m, BD at the start of the range
+  force_law: {kind: linear, stiffness: 180.0, preload: 33.0}  # N/m; N at the start
+  stroke: [0.03, 0.09] # m, BD limits of the follower's slide
+  pressure_angle_max_deg: 30
+  samples: 141

@@ -13,6 +13,7 @@ import copy
 import csv
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -451,9 +452,19 @@ def _parser():
     return parser
 
 
+SHIPPED_LEG = Path(__file__).resolve().parents[1] / "robots" / "leg_mechanism.yaml"
+
+
+def _leg_text(cam: str | None) -> str:
+    """The shipped leg description with its ``cam:`` block replaced by ``cam`` (None: none)."""
+    text = SHIPPED_LEG.read_text()
+    head = text[: text.index("\ncam:\n") + 1]
+    return head if cam is None else head + cam
+
+
 def test_cam_command_on_a_leg_description(tmp_path, capsys):
     path = tmp_path / "leg.yaml"
-    path.write_text("kind: leg_mechanism\nname: test leg\n" + SHIPPED_CAM_YAML)
+    path.write_text(_leg_text(SHIPPED_CAM_YAML))
     args = _parser().parse_args(["cam", str(path), "-o", str(tmp_path / "cam")])
     assert args.func(args) == 0
     out = capsys.readouterr().out
@@ -462,20 +473,28 @@ def test_cam_command_on_a_leg_description(tmp_path, capsys):
     assert f"{100 * summary['residual_share']:.3g} %" in out
 
 
+def test_the_shipped_leg_carries_the_shipped_cam():
+    from legforce.leg import load_leg
+
+    assert load_leg("leg_mechanism").cam == parse_cam(
+        yaml.safe_load(SHIPPED_CAM_YAML)["cam"], "shipped"
+    )
+
+
 @pytest.mark.parametrize(
-    ("text", "match"),
+    ("cam", "match"),
     [
-        ("kind: leg_mechanism\n", r"leg.yaml: cam: missing required key"),
-        ("- 1\n", r"leg.yaml: expected a mapping"),
+        (None, r"leg.yaml: cam: missing required key"),
         (
-            "cam:\n" + SHIPPED_CAM_YAML.split("\n", 1)[1].replace("0.008", "-1"),
+            SHIPPED_CAM_YAML.replace("roller_radius: 0.008", "roller_radius: -1"),
             r"leg.yaml: cam.roller_radius: ",
         ),
+        ("cam: [1]\n", r"leg.yaml: cam: "),
     ],
 )
-def test_cam_command_bad_input(tmp_path, text, match):
+def test_cam_command_bad_input(tmp_path, cam, match):
     path = tmp_path / "leg.yaml"
-    path.write_text(text)
+    path.write_text(_leg_text(cam))
     args = _parser().parse_args(["cam", str(path), "-o", str(tmp_path / "cam")])
     with pytest.raises(DescriptionError, match=match):
         args.func(args)

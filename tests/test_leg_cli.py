@@ -6,6 +6,7 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 
 from legforce.description import load_yaml
 from legforce.errors import DescriptionError
@@ -120,11 +121,16 @@ def test_bad_unknown_sole_family(tmp_path, capsys):
     assert "foot.sole" in err
 
 
-def test_cam_mapping_is_kept_unparsed():
-    cam = {"roller_radius": 0.01, "spring": {"stiffness": 2000.0}}
-    leg = leg_from_dict(leg_data(cam=cam))
-    assert leg.cam == cam and leg.spec.cam == cam
-    assert leg_from_dict(leg_data()).cam is None
+def test_cam_block_is_validated_at_load(tmp_path, capsys):
+    """The ``cam:`` block is parsed with the rest of the description: the shipped one loads as a
+    CamSpec, a bad one is refused at load with its key path (exit 2 from any leg command)."""
+    from legforce.leg.cam import SHIPPED_CAM_YAML, CamSpec
+
+    block = yaml.safe_load(SHIPPED_CAM_YAML)["cam"]
+    assert isinstance(leg_from_dict(leg_data(cam=block)).cam, CamSpec)
+    assert leg_from_dict({k: v for k, v in leg_data().items() if k != "cam"}).cam is None
+    err = _bad(tmp_path, capsys, leg_data(cam={**block, "roller_radius": -0.01}))
+    assert "cam.roller_radius" in err
 
 
 def test_robot_commands_refuse_a_leg_mechanism(capsys):

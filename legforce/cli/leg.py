@@ -1,14 +1,11 @@
-"""``leg step|sole-design``: the planar leg mechanism of seed 001 sect. 8 (kind leg_mechanism).
+"""``leg step|sole-design|cam``: the planar leg mechanism of seed 001 sect. 8 (kind leg_mechanism).
 
-``leg cam`` (the gravity-compensation cam, seed-math 2.8) is provided by ``legforce.leg.cam``
-when present: that module's ``add_cam_parser(leg_subparsers)`` registers it (see
-:func:`add_parsers`).
+``leg cam`` (the gravity-compensation cam, seed-math 2.8) is in :mod:`legforce.cli.leg_cam`.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from pathlib import Path
 
@@ -20,6 +17,7 @@ from legforce.cli.common import (
     guard_folder,
     load_terrain_arg,
 )
+from legforce.cli.leg_cam import add_cam_parser
 
 #: Files ``leg step -o DIR`` writes.
 STEP_FILES = ("step.json", "step.csv", "step.png")
@@ -154,13 +152,4 @@ def add_parsers(sub) -> None:
         "-o", "--output", metavar="DIR", required=True, help=f"folder for {', '.join(SOLE_FILES)}"
     )
     p.set_defaults(func=_cmd_leg_sole_design)
-    # ``leg cam``: registered by the cam module when it exists (issue 12, deliverable 6).
-    try:
-        cam = importlib.import_module("legforce.leg.cam")
-    except ModuleNotFoundError as exc:
-        if exc.name != "legforce.leg.cam":
-            raise
-        return
-    register = getattr(cam, "add_cam_parser", None)
-    if register is not None:
-        register(leg_sub)
+    add_cam_parser(leg_sub)  # legforce/cli/leg_cam.py

@@ -1,9 +1,9 @@
 """``leg cam ROBOT -o DIR``: the gravity-compensation cam of a leg description's ``cam:`` block
 (seed 001, section 8; :mod:`legforce.leg.cam`).
 
-It reads the description's ``cam:`` block directly (:func:`legforce.description.load_yaml`), so
-it works whatever the rest of the leg description holds. ``add_cam_parser`` adds the
-subcommand to the ``leg`` group's subparsers; ``run_cam`` is its body.
+The description (kind leg_mechanism) is loaded and validated whole, its ``cam:`` block with it.
+``add_cam_parser`` adds the subcommand to the ``leg`` group's subparsers; ``run_cam`` is its
+body.
 """
 
 from __future__ import annotations
@@ -50,22 +50,15 @@ def run_cam(args: argparse.Namespace) -> int:
     (a cam that cannot be made raises :class:`~legforce.leg.cam.CamError`, exit 1; bad input
     raises :class:`~legforce.errors.DescriptionError`, exit 2).
     """
-    from legforce.description import load_yaml
     from legforce.errors import DescriptionError
-    from legforce.leg.cam import CAM_FILES, parse_cam, write_cam_outputs
-    from legforce.library import resolve
+    from legforce.leg.cam import CAM_FILES, write_cam_outputs
+    from legforce.leg.model import load_leg
 
-    path = resolve(args.robot, "robots")
     guard_folder(args.output, CAM_FILES, args.robot)
-    source = str(args.robot)
-    data = load_yaml(path, label=source)
-    if not isinstance(data, dict):
-        raise DescriptionError(
-            source, "", f"expected a mapping of keys at the top level, got {type(data).__name__}"
-        )
-    if "cam" not in data:
-        raise DescriptionError(source, "cam", "missing required key (the cam's block)")
-    spec = parse_cam(data["cam"], source)
+    leg = load_leg(args.robot)  # the whole description, the cam block with it, validated once
+    if leg.cam is None:
+        raise DescriptionError(leg.source, "cam", "missing required key (the cam's block)")
+    spec = leg.cam
     summary = write_cam_outputs(spec, args.output)
     sys.stdout.write("\n".join(_cam_lines(summary)) + "\n")
     return 0 if summary["compensated"] else 1

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from legforce.description import load_yaml, validate
 from legforce.errors import DescriptionError
+from legforce.leg.cam import CamSpec, parse_cam
 from legforce.leg.laws import TimeLaw, build_law
 from legforce.leg.sole import Sole, build_sole
 from legforce.leg.spec import LegMechanismSpec
@@ -48,7 +48,8 @@ class LegMechanism:
     phi1_limits_rad
         Joint limits of phi1.
     cam
-        The description's ``cam:`` mapping, unparsed (or None).
+        The gravity-compensation cam of the description's ``cam:`` block, validated at load
+        (:func:`legforce.leg.cam.parse_cam`), or None.
     """
 
     name: str
@@ -66,7 +67,7 @@ class LegMechanism:
     duration: float
     instants: int
     spec: LegMechanismSpec = field(repr=False)
-    cam: dict[str, Any] | None = None
+    cam: CamSpec | None = None
 
     @property
     def AB(self) -> float:
@@ -120,7 +121,7 @@ def leg_from_dict(data: object, source: str = "<leg>") -> LegMechanism:
         duration=spec.step.duration,
         instants=spec.step.instants,
         spec=spec,
-        cam=dict(spec.cam) if spec.cam is not None else None,
+        cam=parse_cam(spec.cam, source) if spec.cam is not None else None,
     )
 
 
