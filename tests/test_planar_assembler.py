@@ -513,3 +513,86 @@ def test_fixed_friction_goes_to_the_right_hand_side():
     assert sol["F_wall"] == pytest.approx(W * 0.5 - 2 * 50.0, rel=1e-12)
     assert sol["N_floor"] == pytest.approx(W - sol["F_wall"], rel=1e-12)
     assert sol.contact_force("floor") == pytest.approx((sol["N_floor"], 50.0))
+
+
+# --------------------------------------------------------------------------- known pin components
+
+
+def _pressed_bar(V: float, H: float, known: bool):
+    """A bar from the ground pin A (0, L) to the floor contact P (d, 0), weight W at its middle,
+    a horizontal load H there; A's vertical force on the bar is the known -V (pressed down)."""
+    L, d, W = 0.8, 0.3, 40.0
+    A = (0.0, L)
+    if known:
+        hip = {"pins": [Pin("A", "bar", None, A, known_y=-V)], "contacts": []}
+    else:  # the same force by other elements: a wall-like contact at A, friction fixed at V
+        hip = {
+            "pins": [],
+            "contacts": [Contact("A", "bar", A, normal=(1.0, 0.0), law="fixed", friction=V)],
+        }
+    return PlanarSystem(
+        bodies=[Body("bar", A)],
+        pins=hip["pins"],
+        contacts=[Contact("P", "bar", (d, 0.0), normal=(0.0, 1.0), tangent=(1.0, 0.0))]
+        + hip["contacts"],
+        loads=[Load("bar", (d / 2, L / 2), force=(H, -W))],
+    ), (L, d, W)
+
+
+@pytest.mark.parametrize(("V", "H"), [(50.0, 0.0), (49.05, -7.5), (0.0, 12.0)])
+def test_pin_with_a_known_vertical_component_closed_form(V, H):
+    """Fy: N = V + W; moments about A: d N + L F - d W / 2 + L H / 2 = 0; Fx: A.x = -F - H."""
+    system, (L, d, W) = _pressed_bar(V, H, known=True)
+    assert system.unknowns == ("F_P", "N_P", "A.x")
+    sol = system.solve()
+    N = V + W
+    F = (d * W / 2 - d * N - L * H / 2) / L
+    scale = V + W + abs(H)
+    assert sol["N_P"] == pytest.approx(N, rel=1e-13)
+    assert sol["F_P"] == pytest.approx(F, abs=1e-13 * scale)
+    assert sol["A.x"] == pytest.approx(-F - H, abs=1e-13 * scale)
+    np.testing.assert_allclose(sol.pin_force("A"), [-F - H, -V], rtol=1e-13, atol=1e-13 * scale)
+    # the same force modelled by a fixed-friction contact: the same solution
+    other = _pressed_bar(V, H, known=False)[0].solve()
+    assert other["N_P"] == pytest.approx(sol["N_P"], rel=1e-13)
+    assert other["F_P"] == pytest.approx(sol["F_P"], abs=1e-13 * scale)
+    assert other["N_A"] == pytest.approx(sol["A.x"], abs=1e-13 * scale)
+
+
+def test_known_pin_component_acts_on_both_bodies():
+    """Between two bodies a known component acts on ``body`` and, opposite, on ``other``: the
+    same as two explicit loads; the whole system's balance holds."""
+    common = {
+        "bodies": [Body("a", (0.0, 0.0)), Body("b", (1.0, 0.0))],
+        "contacts": [Contact("floor", "b", (1.5, 0.0), normal=(0.0, 1.0), tangent=(1.0, 0.0))],
+    }
+    weights = [Load.weight("a", (0.5, 0.2), 3.0), Load.weight("b", (1.2, 0.1), 2.0)]
+    known = PlanarSystem(
+        pins=[
+            Pin("O", "a", None, (0.0, 0.0)),
+            Pin("K", "b", "a", (1.0, 0.3), known_x=7.0, torque=True),
+        ],
+        loads=weights,
+        **common,
+    )
+    explicit = PlanarSystem(
+        pins=[
+            Pin("O", "a", None, (0.0, 0.0)),
+            Pin("Ky", "b", "a", (1.0, 0.3), known_x=0.0, torque=True),
+        ],
+        loads=[*weights, Load("b", (1.0, 0.3), (7.0, 0.0)), Load("a", (1.0, 0.3), (-7.0, 0.0))],
+        **common,
+    )
+    assert known.unknowns == ("F_floor", "N_floor", "O.x", "O.y", "K.y", "K.M")
+    s1, s2 = known.solve(), explicit.solve()
+    for a, b in (("K.y", "Ky.y"), ("K.M", "Ky.M"), ("O.x", "O.x"), ("N_floor", "N_floor")):
+        assert s1[a] == pytest.approx(s2[b], rel=1e-12, abs=1e-12)
+    assert s1.pin_force("K")[0] == 7.0
+    assert np.abs(s1.system_residual).max() < 1e-12 * 100
+
+
+def test_bad_known_pin_component():
+    with pytest.raises(InputError, match="pin A: known_y must be finite"):
+        Pin("A", "bar", None, (0.0, 0.0), known_y=float("nan"))
+    with pytest.raises(InputError, match="pin A: known_x must be a number"):
+        Pin("A", "bar", None, (0.0, 0.0), known_x="heavy")  # type: ignore[arg-type]

@@ -157,8 +157,14 @@ class PlanarSystem:
             for sign, owner in ((1.0, p.body), (-1.0, p.other)):
                 if owner is None:
                     continue
-                yield _Term(owner, f"{p.name}.x", (sign, 0.0), 0.0, p.point)
-                yield _Term(owner, f"{p.name}.y", (0.0, sign), 0.0, p.point)
+                if p.known_x is None:
+                    yield _Term(owner, f"{p.name}.x", (sign, 0.0), 0.0, p.point)
+                else:
+                    yield _Term(owner, None, (sign * p.known_x, 0.0), 0.0, p.point)
+                if p.known_y is None:
+                    yield _Term(owner, f"{p.name}.y", (0.0, sign), 0.0, p.point)
+                else:
+                    yield _Term(owner, None, (0.0, sign * p.known_y), 0.0, p.point)
                 if p.torque:
                     yield _Term(owner, f"{p.name}.M", (0.0, 0.0), sign, p.point)
         for c in self.contacts:
@@ -338,8 +344,14 @@ class PlanarSolution:
         raise InputError(f"no contact {name!r}")
 
     def pin_force(self, name: str) -> np.ndarray:
-        """(2,) force [N] of pin ``name`` on its ``body`` from its ``other``."""
-        return np.array([self[f"{name}.x"], self[f"{name}.y"]])
+        """(2,) force [N] of pin ``name`` on its ``body`` from its ``other`` (a known component
+        as given)."""
+        pin = next((p for p in self.system.pins if p.name == name), None)
+        if pin is None:
+            raise InputError(f"no pin {name!r}")
+        x = self[f"{name}.x"] if pin.known_x is None else pin.known_x
+        y = self[f"{name}.y"] if pin.known_y is None else pin.known_y
+        return np.array([x, y])
 
     def contact_force(self, name: str) -> tuple[float, float]:
         """``(N, F)`` [N] of a contact, its friction law applied (``F = mu N`` for coulomb)."""

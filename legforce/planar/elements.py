@@ -140,6 +140,11 @@ class Pin:
     receives the opposite force (Newton's third law). With ``torque=True`` the pin also carries
     an unknown couple ``name.M`` [N m] on ``body`` from ``other`` (a motor, or the joint moment
     ``M23`` of seed 001 eq. (30)).
+
+    ``known_x`` / ``known_y`` [N], when given, make that component of the pin force a known
+    value instead of an unknown (e.g. the body's weight share pressing on a walking leg's hip,
+    its horizontal component left unknown): the component is a known load on ``body`` (and its
+    opposite on ``other``), and ``name.x`` / ``name.y`` leaves the unknowns.
     """
 
     name: str
@@ -147,6 +152,8 @@ class Pin:
     other: str | None
     point: Vector2
     torque: bool = False
+    known_x: float | None = None
+    known_y: float | None = None
 
     def __post_init__(self) -> None:
         _name(self.name, "Pin name")
@@ -156,11 +163,20 @@ class Pin:
             if self.other == self.body:
                 raise InputError(f"pin {self.name} joins body {self.body!r} to itself")
         object.__setattr__(self, "point", _vector(self.point, f"pin {self.name}: point"))
+        for axis in ("known_x", "known_y"):
+            value = getattr(self, axis)
+            if value is not None:
+                object.__setattr__(self, axis, _scalar(value, f"pin {self.name}: {axis}"))
 
     @property
     def unknowns(self) -> tuple[str, ...]:
-        """``(name.x, name.y)``, plus ``name.M`` for a pin with an unknown torque."""
-        base = (f"{self.name}.x", f"{self.name}.y")
+        """``(name.x, name.y)`` (less a known component), plus ``name.M`` for a pin with an
+        unknown torque."""
+        base = tuple(
+            f"{self.name}.{axis}"
+            for axis, known in (("x", self.known_x), ("y", self.known_y))
+            if known is None
+        )
         return (*base, f"{self.name}.M") if self.torque else base
 
 
