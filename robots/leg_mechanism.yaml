@@ -8,7 +8,8 @@ kind: leg_mechanism
 name: leg_mechanism
 description: >
   Planar leg of a small walking robot (seed 001 sect. 8): 0.22 m thigh AB, 0.22 m shank BC, a
-  foot with a 0.12 m radius sole; one 0.5 s stance phase with the hip moving 0.15 m forward.
+  foot with a 0.12 m radius sole; one 0.5 s stance phase with the hip moving 0.15 m forward,
+  carrying a third of a 15 kg robot's weight (hip load 49.05 N), driven at the hip and knee.
 provenance: >
   Seed 001 gives no masses, lengths, inertias, drive law or sole dimensions (seed-math 2.7, 2.9).
   Every number here is a plausible value chosen by legforce for a ~0.45 m leg of a robot of
@@ -18,9 +19,19 @@ mu: 0.6                       # rubber sole on concrete (plausible value, not th
 hip:                          # motion of the hip point A [m], expressions of t [s]
   x: "0.3*t"                  # X_A(t): 0.3 m/s forward
   y: "0.40 + 0.005*sin(2*pi*t/0.5)"   # Y_A(t): 0.40 m above the base line, 5 mm bob
+hip_load:                     # the body's share carried by this leg, pressing down on the hip A
+  # Chosen (the seed gives none): a 15 kg robot on 3 supporting legs (a hexapod's tripod),
+  # shared evenly: 15 kg x 9.81 m/s^2 / 3 = 49.05 N. The hip's force on AB then has the known
+  # vertical component R01_y = -49.05 N; its horizontal component stays unknown (the body and
+  # the other legs supply it), so two joints are driven.
+  vertical_N: 49.05
 drive:
   phi1: "-1.22 - 0.9*t + 0.3*t**2"    # phi1(t) [rad]: the thigh swings back
-  joint: A                    # the one driven joint: M01 at the hip (B, C carry no moment)
+  # Driven: the hip (M01 at A) and the knee (M12 at B); the ankle C is a passive pin (no
+  # moment), the common arrangement of a walking leg with a rolling foot. Drives at A and C
+  # (a passive knee) would make the shank nearly a two-force member inclined about 30 degrees
+  # from the ground at the end of the stance: the shipped sole would slip by 16-52 N.
+  joints: [A, B]
   limits_deg: [-150, -30]     # joint limits of phi1 [deg]
 step:
   duration: 0.5               # [s] the stance phase analysed

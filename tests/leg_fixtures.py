@@ -45,3 +45,26 @@ def make_leg(**changes) -> LegMechanism:
 
 def ground(name: str):
     return ground_of_terrain(load_terrain(name))
+
+
+#: Driven-joint sets: one drive (no hip load) and two drives (with a hip load).
+DRIVES = (("A",), ("B",), ("C",), ("A", "B"), ("A", "C"), ("B", "C"))
+
+
+def drive_data(joints: tuple[str, ...], hip_load_n: float = 49.05, **changes) -> dict:
+    """The shipped leg with ``joints`` driven: one joint and no hip load, or two joints and
+    the hip load ``hip_load_n`` [N]."""
+    data = leg_data(**changes)
+    data["drive"].pop("joint", None)
+    data["drive"].pop("joints", None)
+    if len(joints) == 1:
+        data.pop("hip_load", None)
+        data["drive"]["joint"] = joints[0]
+    else:
+        data["hip_load"] = {"vertical_N": hip_load_n}
+        data["drive"]["joints"] = list(joints)
+    return data
+
+
+def drive_leg(joints: tuple[str, ...], hip_load_n: float = 49.05, **changes) -> LegMechanism:
+    return leg_from_dict(drive_data(joints, hip_load_n, **changes), source="<test leg>")

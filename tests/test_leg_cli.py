@@ -19,7 +19,8 @@ from tests.leg_fixtures import leg_data
 def test_step_table(capsys):
     code, out, err = run_cli(capsys, "leg", "step", "leg_mechanism", "--terrain", "flat")
     assert code == 0, err
-    assert "slip_margin [N]" in out and "M_drive [N m]" in out
+    assert "slip_margin [N]" in out and "M01 [N m]" in out and "M12 [N m]" in out
+    assert "hip load 49.05 N down on A" in out
     assert "smallest slip margin" in out and "power balance" in out
 
 
@@ -44,6 +45,10 @@ def test_step_json_is_complete(capsys):
     assert set(row["G"]) == {"AB", "BC", "foot"}
     assert [b["mass_kg"] for b in data["bodies"]] == [0.7, 0.5, 0.3]
     assert data["summary"]["power_residual_max_rel"] <= 1e-8
+    assert data["hip_load"] == {"vertical_N": 49.05, "R01_y_N": -49.05}
+    assert data["drive_joints"] == ["A", "B"] and set(row["drives"]) == {"M01", "M12"}
+    assert data["units"]["M01"] == "N m" and "M23" not in data["units"]
+    assert set(data["summary"]["max_abs_drive_Nm"]) == {"M01", "M12"}
 
 
 def test_step_folder(tmp_path, capsys):
@@ -66,6 +71,7 @@ def test_step_folder(tmp_path, capsys):
     assert {p.name for p in out_dir.iterdir()} == {"step.json", "step.csv", "step.png"}
     lines = (out_dir / "step.csv").read_text().splitlines()
     assert lines[0].startswith("t [s],phi1 [deg]") and len(lines) == 22
+    assert "M01 [N m],M12 [N m],R01_x [N]" in lines[0]
     data = json.loads((out_dir / "step.json").read_text())
     assert data["instants"][-1]["t"] == pytest.approx(0.15 / 0.4)
 
@@ -101,8 +107,35 @@ def test_bad_linkage_cannot_close(tmp_path, capsys):
 
 
 def test_bad_drive_outside_limits(tmp_path, capsys):
-    err = _bad(tmp_path, capsys, leg_data(drive={"phi1": "-1.22 - 0.9*t", "limits_deg": [-85, 0]}))
+    err = _bad(tmp_path, capsys, leg_data(drive__phi1="-1.22 - 0.9*t", drive__limits_deg=[-85, 0]))
     assert "drive.phi1" in err and "outside the joint limits" in err
+
+
+def _no_hip_load(**changes) -> dict:
+    return {k: v for k, v in leg_data(**changes).items() if k != "hip_load"}
+
+
+@pytest.mark.parametrize(
+    ("data", "key", "words"),
+    [
+        (lambda: leg_data(drive__joints=None, drive__joint="A"), "drive.joint", "exactly two"),
+        (lambda: leg_data(drive__joints=["A", "B", "C"]), "drive.joints", "exactly two"),
+        (lambda: _no_hip_load(), "drive.joints", "exactly one"),
+        (lambda: leg_data(drive__joint="A"), "drive", "not both"),
+        (lambda: leg_data(drive__joints=["A", "A"]), "drive", "distinct"),
+        (lambda: leg_data(drive__joints=["A", "D"]), "drive.joints", "'A', 'B' or 'C'"),
+        (
+            lambda: leg_data(hip_load={"vertical_N": -5.0}),
+            "hip_load.vertical_N",
+            "greater than or equal to 0",
+        ),
+        (lambda: leg_data(hip_load={"vertical_N": 49.05, "x": 1}), "hip_load.x", "unknown key"),
+    ],
+)
+def test_bad_drives_and_hip_load(tmp_path, capsys, data, key, words):
+    """A hip load needs exactly two driven joints, none exactly one: one line naming the key."""
+    err = _bad(tmp_path, capsys, data())
+    assert f": {key}" in err and words in err, err
 
 
 @pytest.mark.parametrize("mu", [0, -0.3])
@@ -147,9 +180,7 @@ def test_schema_lists_the_kind(capsys):
 def test_table_law_drive(tmp_path, capsys):
     t = np.linspace(0.0, 0.5, 11)
     table = {"t": t.tolist(), "value": (-1.22 - 0.9 * t + 0.3 * t**2).tolist()}
-    path = write_yaml(
-        tmp_path / "leg.yaml", leg_data(drive={"phi1": table, "limits_deg": [-150, -30]})
-    )
+    path = write_yaml(tmp_path / "leg.yaml", leg_data(drive__phi1=table))
     code, out, err = run_cli(capsys, "leg", "step", str(path), "--terrain", "flat", "--json")
     assert code == 0, err
     ref = run_cli(capsys, "leg", "step", "leg_mechanism", "--terrain", "flat", "--json")[1]

@@ -13,7 +13,7 @@ from legforce.leg.kinematics import solve_kinematics
 from legforce.leg.kinetostatics import batched_system, instant_system, solve_forces
 from legforce.leg.model import leg_from_dict
 from legforce.leg.step import analyse_step
-from tests.leg_fixtures import TERRAINS, ground, leg_data, make_leg
+from tests.leg_fixtures import DRIVES, TERRAINS, drive_leg, ground, leg_data, make_leg
 
 
 def _kin(leg, terrain, n=41):
@@ -21,10 +21,11 @@ def _kin(leg, terrain, n=41):
 
 
 @pytest.mark.parametrize("terrain", TERRAINS)
-@pytest.mark.parametrize("joint", ["A", "B", "C"])
-def test_power_balance(terrain, joint):
-    """Drive power + the hip's power = d/dt (kinetic + potential energy); P does no work."""
-    leg = make_leg(drive__joint=joint)
+@pytest.mark.parametrize("joints", DRIVES)
+def test_power_balance(terrain, joints):
+    """Drive power (one or two drives) + the hip's power = d/dt (kinetic + potential energy);
+    P does no work. With a hip load the hip's power is R01 . v_A with R01_y the known one."""
+    leg = drive_leg(joints)
     f = solve_forces(leg, _kin(leg, terrain))
     scale = np.max(np.abs(f.drive_power) + np.abs(f.hip_power) + np.abs(f.energy_rate))
     assert np.max(np.abs(f.power_residual)) <= 1e-8 * scale
@@ -46,15 +47,17 @@ def test_energy_rate_matches_finite_differences_of_the_energy():
 
 
 @pytest.mark.parametrize("terrain", TERRAINS)
-def test_every_body_in_equilibrium(terrain):
-    leg = make_leg()
-    f = solve_forces(leg, _kin(leg, terrain))
-    assert np.max(np.abs(f.body_residual) / f.residual_scale[:, None, :]) <= 1e-12
+@pytest.mark.parametrize("joints", DRIVES)
+def test_every_body_in_equilibrium(terrain, joints):
+    leg = drive_leg(joints)
+    for method in ("batched", "planar"):
+        f = solve_forces(leg, _kin(leg, terrain), method=method)
+        assert np.max(np.abs(f.body_residual) / f.residual_scale[:, None, :]) <= 1e-12
 
 
-@pytest.mark.parametrize("joint", ["A", "B", "C"])
-def test_batched_systems_equal_the_planar_assembler(joint):
-    leg = make_leg(drive__joint=joint)
+@pytest.mark.parametrize("joints", DRIVES)
+def test_batched_systems_equal_the_planar_assembler(joints):
+    leg = drive_leg(joints)
     kin = _kin(leg, "stairs", 13)
     A, b, unknowns = batched_system(leg, kin)
     for i in range(kin.t.size):
@@ -66,18 +69,19 @@ def test_batched_systems_equal_the_planar_assembler(joint):
         assert np.allclose(b[i], bi, rtol=0, atol=1e-13 * np.max(np.abs(bi)))
     batched = solve_forces(leg, kin)
     planar = solve_forces(leg, kin, method="planar")
-    for name in ("N", "T", "drive", "R01", "R12", "R32"):
+    for name in ("N", "T", "drives", "R01", "R12", "R32"):
         x, y = getattr(batched, name), getattr(planar, name)
         assert np.allclose(x, y, rtol=0, atol=1e-11 * np.max(np.abs(y))), name
 
 
-def test_leg_at_rest_equals_pure_statics():
-    leg = make_leg(hip={"x": "0", "y": 0.40}, drive={"phi1": -1.3, "limits_deg": [-150, -30]})
+@pytest.mark.parametrize("joints", DRIVES)
+def test_leg_at_rest_equals_pure_statics(joints):
+    leg = drive_leg(joints, hip={"x": "0", "y": 0.40}, drive__phi1=-1.3)
     kin = _kin(leg, "slope-10deg", 5)
     assert np.max(np.abs(kin.dphi)) == 0.0 and np.max(np.abs(kin.ddphi)) == 0.0
     dynamic = solve_forces(leg, kin)
     static = solve_forces(leg, kin, inertia=False)
-    for name in ("N", "T", "drive", "R01", "R12", "R32"):
+    for name in ("N", "T", "drives", "R01", "R12", "R32"):
         assert np.array_equal(getattr(dynamic, name), getattr(static, name)), name
     # the whole leg: hip force + ground force balance the weights
     weight = leg.gravity * sum(b.mass for b in leg.links)
@@ -85,6 +89,40 @@ def test_leg_at_rest_equals_pure_statics():
     total = static.R01 + ground_force
     assert np.allclose(total[0], 0.0, atol=1e-12 * weight)
     assert np.allclose(total[1], weight, rtol=1e-13)
+
+
+@pytest.mark.parametrize("joints", [("A", "B"), ("A", "C"), ("B", "C")])
+@pytest.mark.parametrize("load_n", [0.0, 49.05, 400.0])
+def test_leg_at_rest_on_flat_ground_carries_the_hip_load(joints, load_n):
+    """Closed form of the whole leg's balance on flat ground (normal +y, tangent +x), at rest:
+    vertical, N = hip load + the leg's weight; horizontal, T = -R01_x; both methods."""
+    leg = drive_leg(joints, load_n, hip={"x": "0", "y": 0.40}, drive__phi1=-1.3)
+    kin = _kin(leg, "flat", 5)
+    assert np.array_equal(kin.normal, np.tile([[0.0], [1.0]], (1, 5)))
+    weight = leg.gravity * sum(b.mass for b in leg.links)
+    for method in ("batched", "planar"):
+        f = solve_forces(leg, kin, method=method)
+        assert np.all(f.R01[1] == -load_n)
+        assert np.allclose(f.N, load_n + weight, rtol=1e-12, atol=0.0)
+        assert np.allclose(f.T, -f.R01[0], rtol=0.0, atol=1e-12 * (load_n + weight))
+        assert np.max(np.abs(f.body_residual) / f.residual_scale[:, None, :]) <= 1e-12
+        assert f.drives.shape == (2, 5) and f.drive_joints == joints
+
+
+def test_hip_load_reaches_the_ground_along_the_step():
+    """Moving, on flat ground: the ground carries the hip load plus the leg's weight and
+    inertia, N = hip load + sum m_j (g + a_Gj,y), exactly (the whole leg's vertical balance)."""
+    leg = make_leg()
+    assert leg.hip_load_N == pytest.approx(49.05) and leg.drive_joints == ("A", "B")
+    kin = _kin(leg, "flat")
+    f = solve_forces(leg, kin)
+    _, _, acc = kin.com(leg)
+    expected = leg.hip_load_N + sum(
+        b.mass * (leg.gravity + acc[j][1]) for j, b in enumerate(leg.links)
+    )
+    assert np.allclose(f.N, expected, rtol=1e-12, atol=0.0)
+    one = solve_forces(drive_leg(("A",)), kin)
+    assert np.min(f.N - one.N) > 40.0  # without the hip load the hip carries it, not the foot
 
 
 def test_moving_leg_differs_from_statics():
@@ -139,7 +177,12 @@ def test_json_lets_an_independent_check_rebuild_every_body_balance():
             "foot": [(-R32, row["C"]), (ground_force, row["P"])],
         }
         couples = {"AB": 0.0, "BC": 0.0, "foot": 0.0}
-        couples["AB"] += row["M_drive"]  # drive at A: M01 on AB from the hip
+        drives = row["drives"]
+        assert set(drives) == {"M01", "M12"}  # the shipped leg: hip and knee driven
+        couples["AB"] += drives.get("M01", 0.0) - drives.get("M12", 0.0)  # M01 from the hip
+        couples["BC"] += drives.get("M12", 0.0) - drives.get("M23", 0.0)  # M12 on BC from AB
+        couples["foot"] += drives.get("M23", 0.0)  # M23 on the foot from BC
+        assert R01[1] == -data["hip_load"]["vertical_N"]
         for j, body in enumerate(bodies):
             name = body["name"]
             origin, a_origin = origins[name]

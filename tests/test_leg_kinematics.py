@@ -132,6 +132,6 @@ def test_linkage_that_cannot_close_names_instant_and_gap():
 
 
 def test_drive_law_outside_joint_limits():
-    leg = make_leg(drive={"phi1": "-1.22 - 0.9*t", "limits_deg": [-85, -30]})
+    leg = make_leg(drive__phi1="-1.22 - 0.9*t", drive__limits_deg=[-85, -30])
     with pytest.raises(DescriptionError, match="outside the joint limits"):
         solve_kinematics(leg, ground("flat"), np.linspace(0, leg.duration, 11))

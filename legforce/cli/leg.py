@@ -26,7 +26,8 @@ SOLE_FILES = ("sole_design.json", "sole_ranking.csv", "sole_margins.png")
 #: Largest ``--instants``.
 MAX_LEG_INSTANTS = 100000
 #: Columns of the ``leg step`` table (a subset of the rows; the CSV and JSON have all).
-_TABLE = ("t", "phi1", "phi2", "phi3", "lambda", "P_x", "N", "T", "slip_margin", "M_drive")
+#: (the driven joints' moments M01, M12, M23 follow).
+_TABLE = ("t", "phi1", "phi2", "phi3", "lambda", "P_x", "N", "T", "slip_margin")
 
 
 def _step_result(args: argparse.Namespace):
@@ -48,6 +49,7 @@ def _csv(rows: list[dict[str, float]], units: dict[str, str]) -> str:
 
 def _cmd_leg_step(args: argparse.Namespace) -> int:
     from legforce.io import to_json, write_atomic
+    from legforce.leg.kinetostatics import DRIVE_NAMES
     from legforce.leg.step import ROW_UNITS
 
     if args.output:
@@ -67,13 +69,29 @@ def _cmd_leg_step(args: argparse.Namespace) -> int:
         return 0
     rows = result.rows()
     every = max(1, len(rows) // 20)
+    leg = result.leg
+    drives = [DRIVE_NAMES[j] for j in leg.drive_joints]
+    columns = (*_TABLE, *drives)
+    hip = (
+        f"hip load {leg.hip_load_N:.4g} N down on A (R01_y = {-leg.hip_load_N:.4g} N, R01_x "
+        "unknown)"
+        if leg.hip_load_N is not None
+        else "no hip load (R01 wholly unknown)"
+    )
     lines = [
-        f"leg {result.leg.name} on {result.ground.name}: {len(rows)} instants over "
-        f"{result.leg.duration:.4g} s, mu {result.leg.mu:g}, drive at {result.leg.drive_joint}",
-        " ".join(f"{f'{k} [{ROW_UNITS[k]}]':>15}" for k in _TABLE),
+        f"leg {leg.name} on {result.ground.name}: {len(rows)} instants over "
+        f"{leg.duration:.4g} s, mu {leg.mu:g}, drives "
+        + ", ".join(f"{d} at {j}" for d, j in zip(drives, leg.drive_joints, strict=True))
+        + f"; {hip}",
+        " ".join(f"{f'{k} [{ROW_UNITS[k]}]':>15}" for k in columns),
     ]
     for row in rows[::every] + ([rows[-1]] if (len(rows) - 1) % every else []):
-        lines.append(" ".join(f"{row[k]:>15.5g}" for k in _TABLE))
+        lines.append(" ".join(f"{row[k]:>15.5g}" for k in columns))
+    lines.append(
+        "largest drive moments: "
+        + ", ".join(f"|{d}| {v:.4g} N m" for d, v in s["max_abs_drive_Nm"].items())
+        + f"; largest |R01_x| {s['max_abs_R01_x_N']:.4g} N"
+    )
     lines.append(
         f"smallest slip margin {s['min_slip_margin_N']:.4g} N at t = "
         f"{s['min_slip_margin_t_s']:.4g} s; smallest N {s['min_N_N']:.4g} N; smallest tipping "
@@ -119,7 +137,7 @@ def add_parsers(sub) -> None:
     leg_sub.required = True
     p = leg_sub.add_parser(
         "step",
-        help="angles, ground and pin forces, drive moment and margins over a stance phase",
+        help="angles, ground and pin forces, drive moments and margins over a stance phase",
         description="One stance phase: loop closure with the sole rolling without slip, "
         "kinetostatics with inertia (seed 001 eqs. (26)-(30)), slip (mu N - |T|), lift-off "
         "and tipping per instant.",

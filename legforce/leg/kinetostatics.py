@@ -1,13 +1,21 @@
 """Kinetostatics with inertia (seed 001 eqs. (28)-(30)): d'Alembert loads ``F_ij = -m_j a_Gj``,
 ``M_ij = -I_Gj phi_j''`` and the weights on links 1, 2 and the foot; the planar assembler
 (:class:`legforce.planar.PlanarSystem`) solves, per instant, for the pin forces R01 (hip on AB),
-R12 (AB on BC), R32 (foot on BC), the ground's N and T on the foot at P, and the one drive
-moment (M01 at A, M12 at B or M23 at C; the other pins carry none).
+R12 (AB on BC), R32 (foot on BC), the ground's N and T on the foot at P, and the drive moments
+(M01 at A, M12 at B, M23 at C; the pins not driven carry none).
+
+Counting (derived): A's motion and phi1(t) are prescribed and the foot rolls, so the chain has
+no freedom and its 3 bodies give 9 equations. Without a hip load the unknowns are R01 (2),
+R12 (2), R32 (2), N, T and one drive moment. With a hip load (the body's share of weight
+pressing on the hip, ``LegMechanism.hip_load_N``) R01's vertical component is known,
+``R01_y = -hip_load_N``, its horizontal component stays unknown (the body and the other legs
+supply it), and two joints are driven: again 9 unknowns.
 
 Moment rows are written about A (link 1), B (link 2, as eq. (29)) and C (the foot, as eq. (30)).
-Power (derived): the hip, moving with A's prescribed velocity, and the drive are the only
+Power (derived): the hip, moving with A's prescribed velocity, and the drives are the only
 sources of work (P does not move: rolling without slip; the pins' forces cancel in pairs), so
-``R01 . v_A + M_drive omega_rel = d/dt (kinetic + potential energy)``.
+``R01 . v_A + sum_drives M omega_rel = d/dt (kinetic + potential energy)``; with a hip load
+``R01 = (R01_x, -hip_load_N)``.
 """
 
 from __future__ import annotations
@@ -16,13 +24,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from legforce.errors import InputError
 from legforce.leg.kinematics import LegKinematics
 from legforce.leg.model import LegMechanism
 from legforce.planar import Body, Contact, Load, Pin, PlanarSystem
 
-__all__ = ["LegForces", "batched_system", "instant_system", "solve_forces"]
+__all__ = ["DRIVE_NAMES", "LegForces", "batched_system", "instant_system", "solve_forces"]
 
 _BODIES = ("AB", "BC", "foot")
+#: The seed's names of the drive moments by joint: M01 on AB from the hip, M12 on BC from AB,
+#: M23 on the foot from BC.
+DRIVE_NAMES: dict[str, str] = {"A": "M01", "B": "M12", "C": "M23"}
 
 
 def instant_system(leg: LegMechanism, kin: LegKinematics, i: int, inertia: bool = True):
@@ -31,11 +43,12 @@ def instant_system(leg: LegMechanism, kin: LegKinematics, i: int, inertia: bool 
     pos, _, acc = kin.com(leg)
     point = {"A": kin.A[:, i], "B": kin.B[:, i], "C": kin.C[:, i]}
     bodies = [Body(n, tuple(point[p])) for n, p in zip(_BODIES, "ABC", strict=True)]
-    drive = leg.drive_joint
+    drives = leg.drive_joints
+    hip_y = None if leg.hip_load_N is None else -leg.hip_load_N
     pins = [
-        Pin("A", "AB", None, tuple(point["A"]), torque=drive == "A"),
-        Pin("B", "BC", "AB", tuple(point["B"]), torque=drive == "B"),
-        Pin("C", "BC", "foot", tuple(point["C"]), torque=drive == "C"),
+        Pin("A", "AB", None, tuple(point["A"]), torque="A" in drives, known_y=hip_y),
+        Pin("B", "BC", "AB", tuple(point["B"]), torque="B" in drives),
+        Pin("C", "BC", "foot", tuple(point["C"]), torque="C" in drives),
     ]
     contact = Contact(
         "P",
@@ -67,19 +80,21 @@ def instant_system(leg: LegMechanism, kin: LegKinematics, i: int, inertia: bool 
 
 @dataclass(frozen=True)
 class LegForces:
-    """Per instant (n,) or (2, n): ``R01, R12, R32`` [N] world; ``N, T`` [N] (T along the ground
-    tangent, forward); ``drive`` [N m] the drive moment (on the driven pin's ``body`` from its
-    ``other``: M01 on AB from the hip, M12 on BC from AB, M23 on the foot from BC);
-    ``body_residual`` (3, 3, n) per body (Fx, Fy [N], M [N m]); ``residual_scale`` (3, n)
-    the size of the loads per body; ``drive_power``, ``hip_power``, ``energy_rate`` [W]."""
+    """Per instant (n,) or (2, n): ``R01, R12, R32`` [N] world (with a hip load ``R01[1]`` is
+    the known ``-hip_load_N``); ``N, T`` [N] (T along the ground tangent, forward);
+    ``drives`` (k, n) [N m] the drive moments of ``drive_joints`` (k = 1 or 2; M01 on AB from
+    the hip, M12 on BC from AB, M23 on the foot from BC); ``body_residual`` (3, 3, n) per body
+    (Fx, Fy [N], M [N m]); ``residual_scale`` (3, n) the size of the loads per body;
+    ``drive_power`` (all drives), ``hip_power``, ``energy_rate`` [W]."""
 
     R01: np.ndarray
     R12: np.ndarray
     R32: np.ndarray
     N: np.ndarray
     T: np.ndarray
-    drive: np.ndarray
-    drive_joint: str
+    drives: np.ndarray
+    drive_joints: tuple[str, ...]
+    hip_load_N: float | None
     body_residual: np.ndarray
     residual_scale: np.ndarray
     drive_power: np.ndarray
@@ -87,6 +102,22 @@ class LegForces:
     energy_rate: np.ndarray
     kinetic_energy: np.ndarray
     potential_energy: np.ndarray
+
+    def moment(self, joint: str) -> np.ndarray:
+        """(n,) drive moment [N m] at ``joint`` (``"A"``, ``"B"`` or ``"C"``)."""
+        if joint not in self.drive_joints:
+            raise InputError(f"joint {joint!r} is not driven (driven: {list(self.drive_joints)})")
+        return self.drives[self.drive_joints.index(joint)]
+
+    @property
+    def drive(self) -> np.ndarray:
+        """(n,) the one drive moment [N m] of a one-drive leg."""
+        if len(self.drive_joints) != 1:
+            raise InputError(
+                f"{len(self.drive_joints)} driven joints ({', '.join(self.drive_joints)}): use "
+                "moment(joint) or drives"
+            )
+        return self.drives[0]
 
     @property
     def power_residual(self) -> np.ndarray:
@@ -115,12 +146,16 @@ def _cross(r: np.ndarray, f: np.ndarray) -> np.ndarray:
 def batched_system(leg: LegMechanism, kin: LegKinematics, inertia: bool = True):
     """The systems of :func:`instant_system` at all n instants at once: ``A`` (n, 9, 9) and
     ``b`` (n, 9), rows and columns in the assembler's default order (bodies AB, BC, foot, each
-    Fx, Fy, M; unknowns F_P, N_P, A.x, A.y, B.x, B.y, C.x, C.y with the drive's ``.M`` after
-    its pin's forces). Built term by term as :meth:`PlanarSystem.assemble` does."""
+    Fx, Fy, M; unknowns F_P, N_P, A.x, A.y, B.x, B.y, C.x, C.y with each drive's ``.M`` after
+    its pin's forces; with a hip load A.y is known and goes to ``b``). Built term by term as
+    :meth:`PlanarSystem.assemble` does."""
     n = kin.t.size
+    drives, hip_load = leg.drive_joints, leg.hip_load_N
     unknowns = ["F_P", "N_P"]
     for p in "ABC":
-        unknowns += [f"{p}.x", f"{p}.y"] + ([f"{p}.M"] if leg.drive_joint == p else [])
+        known_y = p == "A" and hip_load is not None
+        unknowns += [f"{p}.x"] + ([] if known_y else [f"{p}.y"])
+        unknowns += [f"{p}.M"] if p in drives else []
     col = {u: j for j, u in enumerate(unknowns)}
     A = np.zeros((n, 9, 9))
     b = np.zeros((n, 9))
@@ -144,8 +179,11 @@ def batched_system(leg: LegMechanism, kin: LegKinematics, inertia: bool = True):
             if owner is None:
                 continue
             add(owner, f"{p}.x", sign * ex, point[p])
-            add(owner, f"{p}.y", sign * ey, point[p])
-            if leg.drive_joint == p:
+            if p == "A" and hip_load is not None:
+                add(owner, None, sign * -hip_load * ey, point[p])
+            else:
+                add(owner, f"{p}.y", sign * ey, point[p])
+            if p in drives:
                 add(owner, f"{p}.M", 0.0 * ex, point[p], sign * ones)
     pos, _, acc = kin.com(leg)
     for j, link in enumerate(leg.links):
@@ -197,37 +235,31 @@ def solve_forces(
         v, residual, scale = _solve_batched(leg, kin, inertia)
     else:
         raise ValueError(f"method must be 'batched' or 'planar', got {method!r}")
-    joint = leg.drive_joint
-    out = {
-        "R01x": v["A.x"],
-        "R01y": v["A.y"],
-        "R12x": v["B.x"],
-        "R12y": v["B.y"],
-        "R32x": v["C.x"],
-        "R32y": v["C.y"],
-        "N": v["N_P"],
-        "T": v["F_P"],
-    }
-    drive = v[f"{joint}.M"]
+    hip_load = leg.hip_load_N
     n = kin.t.size
-    del n
-    if joint == "C":
+    R01y = v["A.y"] if hip_load is None else np.full(n, -hip_load)
+    moments = []
+    for joint in leg.drive_joints:
+        m = v[f"{joint}.M"]
         # C.M is the couple on BC from the foot; M23 (on the foot from BC) is its opposite
-        drive = -drive
+        moments.append(-m if joint == "C" else m)
+    drives = np.stack(moments)
     omega = {"A": kin.dphi[0], "B": kin.dphi[1] - kin.dphi[0], "C": kin.dphi[2] - kin.dphi[1]}
-    R01 = np.stack([out["R01x"], out["R01y"]])
+    drive_power = sum(m * omega[j] for m, j in zip(drives, leg.drive_joints, strict=True))
+    R01 = np.stack([v["A.x"], R01y])
     ke, pe, rate = _energies(leg, kin)
     return LegForces(
         R01=R01,
-        R12=np.stack([out["R12x"], out["R12y"]]),
-        R32=np.stack([out["R32x"], out["R32y"]]),
-        N=out["N"],
-        T=out["T"],
-        drive=drive,
-        drive_joint=joint,
+        R12=np.stack([v["B.x"], v["B.y"]]),
+        R32=np.stack([v["C.x"], v["C.y"]]),
+        N=v["N_P"],
+        T=v["F_P"],
+        drives=drives,
+        drive_joints=leg.drive_joints,
+        hip_load_N=hip_load,
         body_residual=residual,
         residual_scale=scale,
-        drive_power=drive * omega[joint],
+        drive_power=np.asarray(drive_power),
         hip_power=R01[0] * kin.dA[0] + R01[1] * kin.dA[1],
         energy_rate=rate,
         kinetic_energy=ke,

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from legforce.description import load_yaml, validate
-from legforce.errors import DescriptionError
+from legforce.errors import DescriptionError, InputError
 from legforce.leg.cam import CamSpec, parse_cam
 from legforce.leg.laws import TimeLaw, build_law
 from legforce.leg.sole import Sole, build_sole
@@ -43,8 +43,12 @@ class LegMechanism:
         ``(AB, BC, foot)`` bodies.
     sole, lam_start
         The foot's sole and the sole parameter of the first contact.
-    drive_joint
-        ``"A"``, ``"B"`` or ``"C"``: the one pin carrying an unknown drive moment.
+    drive_joints
+        The driven pins in the order A, B, C, each carrying an unknown drive moment: one
+        without a hip load, two with one.
+    hip_load_N
+        The body's downward force on the hip [N] (the hip's force on AB has y component
+        ``-hip_load_N``, its x component unknown), or None: the hip's force wholly unknown.
     phi1_limits_rad
         Joint limits of phi1.
     cam
@@ -59,7 +63,8 @@ class LegMechanism:
     hip_x: TimeLaw
     hip_y: TimeLaw
     phi1: TimeLaw
-    drive_joint: str
+    drive_joints: tuple[str, ...]
+    hip_load_N: float | None
     phi1_limits_rad: tuple[float, float]
     links: tuple[Body, Body, Body]
     sole: Sole
@@ -68,6 +73,16 @@ class LegMechanism:
     instants: int
     spec: LegMechanismSpec = field(repr=False)
     cam: CamSpec | None = None
+
+    @property
+    def drive_joint(self) -> str:
+        """The one driven joint (a one-drive leg; see :attr:`drive_joints`)."""
+        if len(self.drive_joints) != 1:
+            raise InputError(
+                f"{self.source}: the leg has {len(self.drive_joints)} driven joints "
+                f"({', '.join(self.drive_joints)}); use drive_joints"
+            )
+        return self.drive_joints[0]
 
     @property
     def AB(self) -> float:
@@ -90,6 +105,29 @@ def _body(name: str, spec, length: float) -> Body:
     return Body(name, float(length), float(spec.mass), np.asarray(spec.com, float), spec.inertia)
 
 
+def _drive_joints(spec: LegMechanismSpec, source: str) -> tuple[str, ...]:
+    """The driven joints, as many as the statics needs: the rolling chain has no freedom, so
+    the unknowns besides the drives are R01 (2, or 1 with a hip load), R12, R32, N, T; nine
+    equations (3 bodies x 3) leave one drive, or two with a hip load."""
+    drives = spec.drive.driven
+    need = 1 if spec.hip_load is None else 2
+    if len(drives) == need:
+        return drives
+    key = "drive.joints" if spec.drive.joints is not None else "drive.joint"
+    given = ", ".join(drives)
+    if need == 2:
+        problem = (
+            f"with hip_load the hip's vertical force is known, so exactly two joints are driven "
+            f"(drive.joints: e.g. [A, C]); got {len(drives)} ({given})"
+        )
+    else:
+        problem = (
+            f"without hip_load the hip's force is wholly unknown, so exactly one joint is driven "
+            f"(drive.joint: A, B or C); got {len(drives)} ({given})"
+        )
+    raise DescriptionError(source, key, problem)
+
+
 def leg_from_dict(data: object, source: str = "<leg>") -> LegMechanism:
     """Validate a parsed ``kind: leg_mechanism`` description and build the leg."""
     if not isinstance(data, dict) or data.get("kind") != "leg_mechanism":
@@ -101,6 +139,7 @@ def leg_from_dict(data: object, source: str = "<leg>") -> LegMechanism:
         raise DescriptionError(
             source, "foot.start", f"lam = {spec.foot.start} is outside the sole's [{lo:g}, {hi:g}]"
         )
+    drives = _drive_joints(spec, source)
     return LegMechanism(
         name=spec.name,
         source=source,
@@ -109,7 +148,8 @@ def leg_from_dict(data: object, source: str = "<leg>") -> LegMechanism:
         hip_x=build_law(spec.hip.x, source, "hip.x"),
         hip_y=build_law(spec.hip.y, source, "hip.y"),
         phi1=build_law(spec.drive.phi1, source, "drive.phi1"),
-        drive_joint=spec.drive.joint,
+        drive_joints=drives,
+        hip_load_N=None if spec.hip_load is None else spec.hip_load.vertical_N,
         phi1_limits_rad=tuple(np.radians(spec.drive.limits_deg)),  # type: ignore[arg-type]
         links=(
             _body("AB", spec.AB, spec.AB.length),

@@ -7,13 +7,14 @@ from pathlib import Path
 import numpy as np
 
 from legforce.io import save_figure_atomic
+from legforce.leg.kinetostatics import DRIVE_NAMES
 from legforce.leg.step import StepResult
 
 __all__ = ["margins_figure", "plot_step", "step_figure"]
 
 
 def step_figure(result: StepResult):
-    """Three panels: angles [deg], forces [N] and drive moment [N m], margins."""
+    """Three panels: angles [deg], forces [N] and drive moments [N m], margins."""
     from legforce.plotting import pyplot
 
     plt = pyplot()
@@ -28,7 +29,8 @@ def step_figure(result: StepResult):
     axes[1].plot(k.t, np.hypot(*f.R01), label="|R01|", ls="--")
     axes[1].plot(k.t, np.hypot(*f.R32), label="|R32|", ls=":")
     twin = axes[1].twinx()
-    twin.plot(k.t, f.drive, color="k", lw=1, label=f"M drive ({f.drive_joint})")
+    for j, m, style in zip(f.drive_joints, f.drives, ("-", ":"), strict=False):
+        twin.plot(k.t, m, color="k", lw=1, ls=style, label=f"{DRIVE_NAMES[j]} (drive at {j})")
     twin.set_ylabel("drive moment [N m]")
     axes[1].set(xlabel="t [s]", ylabel="force [N]", title="ground and pin forces")
     axes[1].legend(loc="upper left")

@@ -8,7 +8,9 @@ The file gives the hip motion ``X_A(t), Y_A(t)`` [m] and the drive law ``phi1(t)
 expressions of ``t`` [s] (exact derivatives, :mod:`legforce.terrain.expr`) or as tables (a
 cubic spline), the links' lengths, masses, centres of mass in link coordinates and inertias
 about the centre of mass, the foot's sole (a named family or expressions of ``lam``, the sole
-parameter: ``lambda`` is a Python keyword), the friction coefficient and the driven joint.
+parameter: ``lambda`` is a Python keyword), the friction coefficient and the driven joint(s).
+An optional ``hip_load`` gives the body's share of weight pressing on the hip (the known
+vertical component of the hip's force on AB); with it two joints are driven, without it one.
 An optional top-level ``cam:`` mapping is kept unparsed (the gravity-compensation cam of
 seed-math 2.8 is described there by another module).
 """
@@ -37,6 +39,7 @@ __all__ = [
     "ExpressionSoleSpec",
     "FlatWithArcsSoleSpec",
     "FootSpec",
+    "HipLoadSpec",
     "HipSpec",
     "LegMechanismSpec",
     "LinkSpec",
@@ -90,14 +93,25 @@ class HipSpec(Strict):
     y: TimeLaw = pydantic.Field(description="Y_A(t) [m]")
 
 
+Joint = Literal["A", "B", "C"]
+
+
 class DriveSpec(Strict):
-    """The drive law and the driven joint."""
+    """The drive law and the driven joint(s): ``joint`` (one drive, the default ``A``) or
+    ``joints`` (two drives, with a ``hip_load``); not both."""
 
     phi1: TimeLaw = pydantic.Field(description="phi1(t), absolute angle of link AB [rad]")
-    joint: Literal["A", "B", "C"] = pydantic.Field(
-        "A",
+    joint: Joint | None = pydantic.Field(
+        None,
         description="the one driven joint (A: M01 between hip and AB; B: M12; C: M23 between BC "
-        "and the foot); the other pins carry no moment",
+        "and the foot); the other pins carry no moment. Default A when joints is not given",
+    )
+    joints: list[Joint] | None = pydantic.Field(
+        None,
+        min_length=1,
+        max_length=3,
+        description="the driven joints, two of A, B, C when the description has a hip_load "
+        "(e.g. [A, C]: M01 at the hip and M23 at the foot)",
     )
     limits_deg: tuple[Angle, Angle] = pydantic.Field(
         (-180.0, 180.0), description="joint limits of phi1 [deg]"
@@ -109,7 +123,28 @@ class DriveSpec(Strict):
             raise ValueError(
                 f"limits_deg must be [low, high] with low < high, got {list(self.limits_deg)}"
             )
+        if self.joint is not None and self.joints is not None:
+            raise ValueError("give either joint (one drive) or joints (a list), not both")
+        if self.joints is not None and len(set(self.joints)) != len(self.joints):
+            raise ValueError(f"joints must be distinct, got {list(self.joints)}")
         return self
+
+    @property
+    def driven(self) -> tuple[str, ...]:
+        """The driven joints in the order A, B, C."""
+        given = self.joints if self.joints is not None else [self.joint or "A"]
+        return tuple(j for j in "ABC" if j in given)
+
+
+class HipLoadSpec(Strict):
+    """The body's share carried by this leg, pressing on the hip A: the hip's force on AB has
+    the known vertical component ``-vertical_N`` (the body presses down with ``vertical_N``);
+    its horizontal component stays unknown (the body and the other legs supply it). E.g. a
+    robot of mass m on k supporting legs, evenly shared: ``vertical_N = m g / k``."""
+
+    vertical_N: real(ge=0.0, le=1e5) = pydantic.Field(
+        description="the body's downward force on the hip A [N] (R01_y = -vertical_N)"
+    )
 
 
 class LinkSpec(Strict):
@@ -211,6 +246,11 @@ class LegMechanismSpec(Strict):
     gravity: real(gt=0.0, le=100.0) = 9.81
     mu: real(le=10.0) = pydantic.Field(description="friction coefficient foot/ground [-]")
     hip: HipSpec
+    hip_load: HipLoadSpec | None = pydantic.Field(
+        None,
+        description="the body's load on the hip (then two driven joints, drive.joints); "
+        "without it the hip's force is wholly unknown and one joint is driven",
+    )
     drive: DriveSpec
     step: StepSpec
     AB: LinkSpec

@@ -17,12 +17,13 @@ import numpy as np
 from legforce.errors import InputError
 from legforce.leg.ground import Ground
 from legforce.leg.kinematics import LegKinematics, solve_kinematics
-from legforce.leg.kinetostatics import LegForces, solve_forces
+from legforce.leg.kinetostatics import DRIVE_NAMES, LegForces, solve_forces
 from legforce.leg.model import LegMechanism
 
 __all__ = ["ROW_UNITS", "StepResult", "analyse_step", "with_speed"]
 
-#: Units of the table rows of ``leg step``.
+#: Units of the table rows of ``leg step`` (of the drive moments M01, M12, M23 only the driven
+#: joints' are in the rows).
 ROW_UNITS: dict[str, str] = {
     "t": "s",
     "phi1": "deg",
@@ -35,7 +36,9 @@ ROW_UNITS: dict[str, str] = {
     "T": "N",
     "slip_margin": "N",
     "tipping_margin": "m",
-    "M_drive": "N m",
+    "M01": "N m",
+    "M12": "N m",
+    "M23": "N m",
     "R01_x": "N",
     "R01_y": "N",
     "R12_x": "N",
@@ -113,7 +116,13 @@ class StepResult:
             "slips": bool(np.any(self.slips)),
             "lifts_off": bool(np.any(self.lifts_off)),
             "tips": bool(np.any(self.tips)),
-            "max_abs_drive_Nm": float(np.max(np.abs(f.drive))),
+            "drive_joints": list(f.drive_joints),
+            "hip_load_N": f.hip_load_N,
+            "max_abs_drive_Nm": {
+                DRIVE_NAMES[j]: float(np.max(np.abs(m)))
+                for j, m in zip(f.drive_joints, f.drives, strict=True)
+            },
+            "max_abs_R01_x_N": float(np.max(np.abs(f.R01[0]))),
             "closure_residual_max_m": float(np.max(self.kinematics.closure_residual)),
             "equilibrium_residual_max_rel": float(
                 np.max(np.abs(f.body_residual) / f.residual_scale[:, None, :])
@@ -139,7 +148,7 @@ class StepResult:
             "T": f.T,
             "slip_margin": self.slip_margin,
             "tipping_margin": self.tipping_margin,
-            "M_drive": f.drive,
+            **{DRIVE_NAMES[j]: m for j, m in zip(f.drive_joints, f.drives, strict=True)},
             "R01_x": f.R01[0],
             "R01_y": f.R01[1],
             "R12_x": f.R12[0],
@@ -175,7 +184,9 @@ class StepResult:
                     "normal": k.normal[:, i],
                     "N": f.N[i],
                     "T": f.T[i],
-                    "M_drive": f.drive[i],
+                    "drives": {
+                        DRIVE_NAMES[j]: m[i] for j, m in zip(f.drive_joints, f.drives, strict=True)
+                    },
                     "R01": f.R01[:, i],
                     "R12": f.R12[:, i],
                     "R32": f.R32[:, i],
@@ -188,13 +199,18 @@ class StepResult:
             "terrain": self.ground.name,
             "mu": leg.mu,
             "gravity": leg.gravity,
-            "drive_joint": leg.drive_joint,
+            "drive_joints": list(leg.drive_joints),
+            "hip_load": None
+            if leg.hip_load_N is None
+            else {"vertical_N": leg.hip_load_N, "R01_y_N": -leg.hip_load_N},
             "conventions": (
                 "SI units, x forward, y up; angles absolute from +x, CCW [rad]; phi = (phi1, "
                 "phi2, phi3), dphi [rad/s], ddphi [rad/s^2]; lambda = (lam, dlam/dt, d2lam/dt2); "
                 "R01 on AB from the hip, R12 on BC from AB, R32 on BC from the foot [N]; N along "
-                "normal, T along the ground tangent (forward) on the foot at P [N]; M_drive on "
-                "the driven pin's link (M01 on AB, M12 on BC, M23 on the foot) [N m]"
+                "normal, T along the ground tangent (forward) on the foot at P [N]; drives: the "
+                "driven joints' moments, M01 on AB from the hip, M12 on BC from AB, M23 on the "
+                "foot from BC [N m]; hip_load: the body's downward force on the hip, R01_y = "
+                "-vertical_N (known), R01_x unknown"
             ),
             "bodies": [
                 {
@@ -209,7 +225,7 @@ class StepResult:
             "sole": {"family": leg.sole.family, "lam_range": list(leg.sole.lam_range)},
             "hip_anchor_x_m": k.anchor_x,
             "summary": self.summary(),
-            "units": ROW_UNITS,
+            "units": {k: u for k, u in ROW_UNITS.items() if k in self.rows()[0]},
             "instants": instants,
         }
 
