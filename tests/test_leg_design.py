@@ -49,6 +49,7 @@ def test_ranking_is_ordered_and_the_choice_re_analyses(design, tmp_path):
         "sole_margins.png",
     }
     data = json.loads((tmp_path / "sole_design.json").read_text())
+    assert data["hip_load_N"] == 49.05 and data["drive_joints"] == ["A", "B"]
     assert data["chosen"] == best.params
 
 

@@ -119,7 +119,10 @@ def _cmd_leg_sole_design(args: argparse.Namespace) -> int:
     sys.stdout.write(result.table() + "\n")
     sys.stdout.write(
         f"chosen sole: {best.label}, smallest slip margin {best.min_slip_margin:.4g} N over "
-        f"{', '.join(result.terrains)}; wrote {', '.join(SOLE_FILES)} to {args.output}\n"
+        f"{', '.join(result.terrains)} (hip load "
+        + ("none" if leg.hip_load_N is None else f"{leg.hip_load_N:.4g} N")
+        + f", drives at {', '.join(leg.drive_joints)}); wrote {', '.join(SOLE_FILES)} to "
+        f"{args.output}\n"
     )
     return 0
 

@@ -82,6 +82,9 @@ class SoleDesign:
     bounds: dict[str, tuple[float, float]]
     ranking: list[Candidate]
     evaluations: int
+    #: The loading the soles were designed for: the hip load [N] (None: none) and the drives.
+    hip_load_N: float | None = None
+    drive_joints: tuple[str, ...] = ()
 
     def table(self) -> str:
         keys = list(self.bounds)
@@ -105,6 +108,8 @@ class SoleDesign:
             "terrains": self.terrains,
             "bounds": {k: list(v) for k, v in self.bounds.items()},
             "evaluations": self.evaluations,
+            "hip_load_N": self.hip_load_N,
+            "drive_joints": list(self.drive_joints),
             "chosen": self.ranking[0].params,
             "chosen_min_slip_margin_N": self.ranking[0].min_slip_margin
             if np.isfinite(self.ranking[0].min_slip_margin)
@@ -228,7 +233,9 @@ def design_sole(leg: LegMechanism, seed: int = 0) -> SoleDesign:
         shown.append(optimum)
     ranking = sorted(shown, key=lambda c: c.score, reverse=True)
     log.info("sole design: %d evaluations", len(evaluated))
-    return SoleDesign(family, terrains, bounds, ranking, len(evaluated))
+    return SoleDesign(
+        family, terrains, bounds, ranking, len(evaluated), leg.hip_load_N, leg.drive_joints
+    )
 
 
 def write_design(design: SoleDesign, folder: Path) -> None:
