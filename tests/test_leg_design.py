@@ -58,3 +58,27 @@ def test_bounds_must_name_the_family_parameters():
     data["sole_design"]["bounds"] = {"diameter": [0.1, 0.2]}
     with pytest.raises(DescriptionError, match=r"sole_design\.bounds\.diameter"):
         design_sole(leg_from_dict(data))
+
+
+def test_the_chosen_soles_neighbourhood_is_analysed_independently(design):
+    """Each corner of the box +-0.5 mm around the chosen sole, re-analysed terrain by terrain,
+    gives the recorded neighbourhood minimum."""
+    from legforce.leg.design import TOLERANCE_M
+
+    leg, result = design
+    best = result.ranking[0].params
+    assert len(result.neighbours) == 2 ** len(best) or any(
+        v in result.bounds[k] for k, v in best.items()  # a parameter at its bound: fewer corners
+    )
+    margins = []
+    for neighbour in result.neighbours:
+        corner = neighbour.params
+        assert all(
+            abs(corner[k] - best[k]) == pytest.approx(TOLERANCE_M, rel=1e-9)
+            or corner[k] in result.bounds[k]
+            for k in best
+        )
+        spec = CircularSoleSpec.model_validate({**leg.spec.foot.sole.model_dump(), **corner})
+        moved = leg.with_sole(build_sole(spec, "<test>"))
+        margins += [np.min(analyse_step(moved, ground(t)).slip_margin) for t in result.terrains]
+    assert min(margins) == pytest.approx(result.neighbourhood_min_slip_margin, rel=1e-12)

@@ -100,8 +100,15 @@ FOLDER_OUTPUTS = {
     ("size",): ("sizing.md", "sizing.json"),  # cli/size.py, and <robot>_sized.yaml
     ("leg", "step"): ("step.json", "step.csv", "step.png"),  # cli/leg.py STEP_FILES
     ("leg", "sole-design"): ("sole_design.json", "sole_ranking.csv", "sole_margins.png"),
+    ("leg", "cam"): ("cam_profile.csv", "cam.json", "cam.png"),  # legforce/leg/cam.py CAM_FILES
 }
-FOLDERS_WITH_PLOTS = {("report",), ("gait",), ("leg", "step"), ("leg", "sole-design")}
+FOLDERS_WITH_PLOTS = {
+    ("report",),
+    ("gait",),
+    ("leg", "step"),
+    ("leg", "sole-design"),
+    ("leg", "cam"),
+}
 
 # Numbers the README's prose states about a python block's output: (a line identifying the
 # block, a pattern of the prose sentence with the numbers, the columns of each printed

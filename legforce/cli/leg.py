@@ -108,7 +108,7 @@ def _cmd_leg_step(args: argparse.Namespace) -> int:
 
 
 def _cmd_leg_sole_design(args: argparse.Namespace) -> int:
-    from legforce.leg.design import design_sole, write_design
+    from legforce.leg.design import TOLERANCE_M, design_sole, write_design
     from legforce.leg.model import load_leg
 
     guard_folder(args.output, SOLE_FILES, args.robot)
@@ -123,6 +123,17 @@ def _cmd_leg_sole_design(args: argparse.Namespace) -> int:
         + ("none" if leg.hip_load_N is None else f"{leg.hip_load_N:.4g} N")
         + f", drives at {', '.join(leg.drive_joints)}); wrote {', '.join(SOLE_FILES)} to "
         f"{args.output}\n"
+    )
+    near = result.neighbourhood_min_slip_margin
+    sys.stdout.write(
+        f"within +-{1e3 * TOLERANCE_M:g} mm of every sole parameter ({len(result.neighbours)} "
+        "soles): "
+        + (
+            "one tips, lifts off or cannot close: the choice is not robust"
+            if near == float("-inf")
+            else f"smallest slip margin {near:.4g} N"
+        )
+        + "\n"
     )
     return 0
 

@@ -11,6 +11,7 @@ close or the chain locks on some terrain; infeasible soles rank below every feas
 
 from __future__ import annotations
 
+import itertools
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +42,9 @@ _FAMILIES = {
 }
 #: Score of a sole that fails on some terrain (below every feasible margin) [N].
 _INFEASIBLE = -1e6
+#: How far [m] each sole parameter of the chosen sole is moved to check its neighbourhood: a
+#: manufacturing tolerance of a machined or moulded sole (legforce's choice).
+TOLERANCE_M = 0.0005
 
 
 @dataclass
@@ -85,6 +89,19 @@ class SoleDesign:
     #: The loading the soles were designed for: the hip load [N] (None: none) and the drives.
     hip_load_N: float | None = None
     drive_joints: tuple[str, ...] = ()
+    #: The chosen sole's neighbours (every parameter ``+-`` :data:`TOLERANCE_M`, all corners,
+    #: clipped to the bounds), analysed like the candidates: a sole that only works at one
+    #: point is not a design.
+    neighbours: list[Candidate] = field(default_factory=list)
+
+    @property
+    def neighbourhood_min_slip_margin(self) -> float:
+        """Smallest slip margin [N] over the chosen sole's neighbours (``-inf``: one fails)."""
+        if not self.neighbours:
+            return float("nan")
+        if not all(c.feasible for c in self.neighbours):
+            return float("-inf")
+        return min(c.min_slip_margin for c in self.neighbours)
 
     def table(self) -> str:
         keys = list(self.bounds)
@@ -115,6 +132,14 @@ class SoleDesign:
             if np.isfinite(self.ranking[0].min_slip_margin)
             else None,
             "chosen_feasible": self.ranking[0].feasible,
+            "neighbourhood": {
+                "tolerance_m": TOLERANCE_M,
+                "soles": len(self.neighbours),
+                "all_feasible": all(c.feasible for c in self.neighbours),
+                "min_slip_margin_N": self.neighbourhood_min_slip_margin
+                if np.isfinite(self.neighbourhood_min_slip_margin)
+                else None,
+            },
             "ranking": [
                 {
                     "params_m": c.params,
@@ -232,10 +257,38 @@ def design_sole(leg: LegMechanism, seed: int = 0) -> SoleDesign:
     if optimum is not None:
         shown.append(optimum)
     ranking = sorted(shown, key=lambda c: c.score, reverse=True)
-    log.info("sole design: %d evaluations", len(evaluated))
+    chosen = ranking[0].params
+    neighbours = [
+        _evaluate(leg, grounds, base, params, "neighbour")
+        for params in _neighbourhood(chosen, bounds, TOLERANCE_M)
+    ]
+    log.info("sole design: %d evaluations", len(evaluated) + len(neighbours))
     return SoleDesign(
-        family, terrains, bounds, ranking, len(evaluated), leg.hip_load_N, leg.drive_joints
+        family,
+        terrains,
+        bounds,
+        ranking,
+        len(evaluated),
+        leg.hip_load_N,
+        leg.drive_joints,
+        neighbours,
     )
+
+
+def _neighbourhood(
+    params: dict[str, float], bounds: dict[str, tuple[float, float]], tolerance_m: float
+) -> list[dict[str, float]]:
+    """Every corner of the box ``params +- tolerance_m`` (each parameter clipped to its bounds;
+    corners that clipping merges with ``params`` itself left out)."""
+    corners = []
+    for signs in itertools.product((-1.0, 1.0), repeat=len(params)):
+        corner = {
+            k: float(np.clip(v + s * tolerance_m, *bounds[k]))
+            for (k, v), s in zip(params.items(), signs, strict=True)
+        }
+        if corner != params and corner not in corners:
+            corners.append(corner)
+    return corners
 
 
 def write_design(design: SoleDesign, folder: Path) -> None:
