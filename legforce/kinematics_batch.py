@@ -2,12 +2,13 @@
 
 Along a gait the base pose of every instant is known and only the legs move: in the base frame
 every joint outside the legs (the inter-module joints keep their angles) stands still, and each
-leg is a serial chain of 1-axis revolute joints from a fixed mount to its foot. :class:`LegChains`
-holds those chains as arrays, so that forward kinematics (Pinocchio's ``oMi = oMi_parent
-jointPlacement R_axis(q)``), leg inverse kinematics (Levenberg-Marquardt on the foot positions,
-as :func:`legforce.placement._solve_ik` with the base fixed), the centre of mass and the
-quasi-static joint torques ``tau = g(q) - sum_i J_i^T f_i`` are a few numpy operations over all
-configurations at once instead of Pinocchio calls one configuration at a time.
+leg is a serial chain of revolute joints about +-x, y or z from a fixed mount to its foot.
+:class:`LegChains` holds those chains as arrays, so that forward kinematics (Pinocchio's
+``oMi = oMi_parent jointPlacement R_axis(q)``), leg inverse kinematics (Levenberg-Marquardt on
+the foot positions, as :func:`legforce.placement._solve_ik` with the base fixed), the centre
+of mass and the quasi-static joint torques ``tau = g(q) - sum_i J_i^T f_i`` are a few numpy
+operations over all configurations at once instead of Pinocchio calls one configuration at a
+time.
 
 Everything here works in the base frame; the caller moves results to the world with the base pose.
 """
@@ -23,14 +24,12 @@ import pinocchio as pin
 
 from legforce.constants import MAX_NEWTON_ITER
 from legforce.placement import _SOLVE_TOL_M
-from legforce.robot.model import RobotModel
+from legforce.robot.joints import joint_motion
+from legforce.robot.model import ZERO_SEGMENT_M, RobotModel
 
 __all__ = ["LegChains", "LegPoses", "leg_chains"]
 
 log = logging.getLogger(__name__)
-
-#: the supported Pinocchio joint kinds, by local rotation axis x, y, z
-_AXES = ("JointModelRX", "JointModelRY", "JointModelRZ")
 
 
 def _turn(R: np.ndarray, axis_index: np.ndarray, angle_rad: np.ndarray) -> np.ndarray:
@@ -124,6 +123,9 @@ class LegChains:
         (Pinocchio's joint placement; entry 0 unused).
     axis_index
         (F, D) axis of each leg joint in its own frame: 0, 1, 2 for x, y, z.
+    axis_sign
+        (F, D) +1 or -1: the joint turns about ``axis_sign * e_axis_index`` (a URDF axis
+        ``0 0 -1`` is Pinocchio's unaligned revolute joint about ``-z``).
     foot_m
         (F, 3) foot point in the last joint's frame [m].
     fixed_origin_m, fixed_axis
@@ -156,6 +158,7 @@ class LegChains:
     link_rotation: np.ndarray
     link_m: np.ndarray
     axis_index: np.ndarray
+    axis_sign: np.ndarray
     foot_m: np.ndarray
     fixed_origin_m: np.ndarray
     fixed_axis: np.ndarray
@@ -192,7 +195,7 @@ class LegChains:
             if d:
                 p = p + _apply(R, self.link_m[leg, d])
                 R = R @ self.link_rotation[leg, d]
-            R = _turn(R, self.axis_index[leg, d], angles_rad[:, d])
+            R = _turn(R, self.axis_index[leg, d], self.axis_sign[leg, d] * angles_rad[:, d])
             rotations.append(R)
             origins.append(p)
         foot = p + _apply(R, self.foot_m[leg])
@@ -201,7 +204,7 @@ class LegChains:
     def _jacobian(self, leg: np.ndarray, angles_rad: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Feet (m, 3) and foot Jacobians (m, 3, D): column d is ``a_d x (p - o_d)``."""
         rotations, origins, foot = self._chain(leg, angles_rad)
-        axes = _axis_columns(rotations, self.axis_index[leg])  # (m, D, 3)
+        axes = _axis_columns(rotations, self.axis_index[leg]) * self.axis_sign[leg][..., None]
         columns = np.cross(axes, foot[:, None, :] - origins)
         return foot, np.swapaxes(columns, 1, 2)
 
@@ -216,7 +219,9 @@ class LegChains:
         joint_origin = np.broadcast_to(self.fixed_origin_m, (N, J, 3)).copy()
         joint_axis = np.broadcast_to(self.fixed_axis, (N, J, 3)).copy()
         joint_origin[:, self.leg_joint] = origins
-        joint_axis[:, self.leg_joint] = _axis_columns(rotations, self.axis_index)
+        joint_axis[:, self.leg_joint] = (
+            _axis_columns(rotations, self.axis_index) * self.axis_sign[..., None]
+        )
         # moving bodies: the leg bodies; each one's centre c = o + R lever
         leg_mass = self.mass_kg[self.leg_joint]  # (F, D)
         centres = origins + _apply(rotations, self.lever_m[self.leg_joint])
@@ -329,9 +334,11 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
     if model.njoints < 3 or model.joints[1].shortname() != "JointModelFreeFlyer":
         return _unsupported(robot, "the root joint is not a free flyer")
     ids = list(range(2, model.njoints))
-    kinds = [model.joints[j].shortname() for j in ids]
-    if any(k not in _AXES for k in kinds):
-        return _unsupported(robot, "a joint is not a 1-axis revolute joint")
+    signed = [_signed_axis(model, j) for j in ids]
+    if any(a is None for a in signed):
+        return _unsupported(robot, "a joint is not a revolute joint about a +-x, y or z axis")
+    axis_of = [a[0] for a in signed]  # type: ignore[index]
+    sign_of = np.array([a[1] for a in signed], dtype=float)  # type: ignore[index]
     index = {j: k for k, j in enumerate(ids)}
     chains = [[model.getJointId(n) for n in foot.leg_joints] for foot in robot.feet]
     depths = {len(c) for c in chains}
@@ -342,6 +349,10 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
         serial = all(model.parents[b] == a for a, b in itertools.pairwise(chain))
         if not serial or model.frames[foot.frame_id].parentJoint != chain[-1]:
             return _unsupported(robot, f"leg {foot.name} is not a serial chain to its foot")
+        lengths = [np.linalg.norm(model.jointPlacements[j].translation) for j in chain[1:]]
+        lengths.append(np.linalg.norm(model.frames[foot.frame_id].placement.translation))
+        if min(lengths) < ZERO_SEGMENT_M:
+            return _unsupported(robot, f"leg {foot.name} has a segment of zero length")
     legs = set(flat)
     for j in ids:
         if j not in legs and any(a in legs for a in _ancestors(model, j)):
@@ -350,7 +361,7 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
     q0 = robot.q_stance.copy()
     q0[:7] = pin.neutral(model)[:7]
     pin.forwardKinematics(model, data, q0)
-    axes = np.eye(3)[[_AXES.index(k) for k in kinds]]
+    axes = np.eye(3)[axis_of] * sign_of[:, None]
     fixed_rotation = np.array([data.oMi[j].rotation for j in ids])
     fixed_origin = np.array([data.oMi[j].translation for j in ids])
     mass = np.array([model.inertias[j].mass for j in ids])
@@ -378,7 +389,8 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
         mount_m=np.array([m.translation for m in mount]),
         link_rotation=np.array([[m.rotation for m in c] for c in links]),
         link_m=np.array([[m.translation for m in c] for c in links]),
-        axis_index=np.array([[_AXES.index(kinds[index[j]]) for j in c] for c in chains]),
+        axis_index=np.array([[axis_of[index[j]] for j in c] for c in chains]),
+        axis_sign=np.array([[sign_of[index[j]] for j in c] for c in chains]),
         foot_m=np.array([model.frames[f.frame_id].placement.translation for f in robot.feet]),
         fixed_origin_m=fixed_origin,
         fixed_axis=np.einsum("jab,jb->ja", fixed_rotation, axes),
@@ -393,6 +405,21 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
         lower_rad=np.array([model.lowerPositionLimit[model.joints[j].idx_q] for j in ids]),
         upper_rad=np.array([model.upperPositionLimit[model.joints[j].idx_q] for j in ids]),
     )
+
+
+def _signed_axis(model: pin.Model, joint_id: int) -> tuple[int, float] | None:
+    """``(k, sign)`` of a revolute joint (one coordinate) about ``sign * e_k``, else ``None``."""
+    joint = model.joints[joint_id]
+    if joint.nq != 1 or joint.nv != 1:
+        return None
+    try:
+        kind, axis = joint_motion(model, joint_id)
+    except ValueError:
+        return None
+    k = int(np.argmax(np.abs(axis)))
+    if kind != "revolute" or abs(abs(axis[k]) - 1.0) > 1e-12:
+        return None
+    return k, float(np.sign(axis[k]))
 
 
 def _ancestors(model: pin.Model, joint_id: int) -> list[int]:

@@ -465,6 +465,8 @@ def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
     model = robot.model
     deg = getattr(robot.spec, "angle_unit", "rad") == "deg"
     for name in robot.joint_names:
+        if model.joints[model.getJointId(name)].nq != 1:
+            continue  # a continuous joint (cos, sin): no limits
         idx = robot.joint_q_index(name)
         lo, hi = model.lowerPositionLimit[idx], model.upperPositionLimit[idx]
         if not (lo - JOINT_LIMIT_TOL_RAD <= q[idx] <= hi + JOINT_LIMIT_TOL_RAD):

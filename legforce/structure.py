@@ -32,6 +32,8 @@ from legforce.beams.sections import Section
 from legforce.errors import InputError
 from legforce.modules import CompliantJoint, compliant_joints, foot_joint_columns, foot_modules
 from legforce.placement import Placement
+from legforce.robot.joints import joint_motion
+from legforce.robot.model import ZERO_SEGMENT_M
 from legforce.vec import cross3
 
 __all__ = [
@@ -292,7 +294,9 @@ def build_structure(
     Raises
     ------
     InputError
-        A support leg has no beam sections in its description, or a segment of zero length.
+        A support leg has no beam sections in its description, or no segment of nonzero length
+        (a zero-length segment, two joint origins at one point, carries no beam: it is merged
+        with its neighbours).
     """
     robot = placement.robot
     model, data = robot.model, robot.model.createData()
@@ -313,11 +317,8 @@ def build_structure(
         for k, section in enumerate(foot.sections):
             start, end = points[k], points[k + 1]
             length = np.linalg.norm(end - start)
-            if length < 1e-9:
-                raise InputError(
-                    f"robot {robot.name}: leg {foot.name} segment {k} has zero length "
-                    f"(joint origins coincide); merge it with the next segment"
-                )
+            if length < ZERO_SEGMENT_M:
+                continue  # two joints (or a joint and the foot) at one point: no beam between
             x_axis = (end - start) / length
             distal_axis = axes[k + 1] if k + 1 < len(axes) else axes[k]
             stiff = section.stiffness()
@@ -334,6 +335,11 @@ def build_structure(
                     section=section.beam_section(),
                     material=section.beam_material(),
                 )
+            )
+        if not segments:
+            raise InputError(
+                f"robot {robot.name}: leg {foot.name} has no segment of nonzero length (its "
+                "joints and foot are at one point)"
             )
         springs = terrain.get(foot.name) if isinstance(terrain, dict) else terrain
         legs.append(
@@ -359,13 +365,13 @@ def build_structure(
 
 
 def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:
-    """Unit rotation axis of a 1-DOF revolute joint in world coordinates."""
-    motion = model.joints[joint_id].shortname()
-    local = {"JointModelRX": [1, 0, 0], "JointModelRY": [0, 1, 0], "JointModelRZ": [0, 0, 1]}.get(
-        motion
-    )
-    if local is None:
+    """Unit motion axis of a 1-DOF leg joint in world coordinates: the rotation axis of a
+    revolute or continuous joint about any axis (its sign kept), the sliding direction of a
+    prismatic one (:func:`legforce.robot.joints.joint_motion`)."""
+    try:
+        _, local = joint_motion(model, joint_id)
+    except ValueError as exc:
         raise InputError(
-            f"joint {model.names[joint_id]}: only 1-axis revolute leg joints are modelled"
-        )
-    return data.oMi[joint_id].rotation @ np.asarray(local, dtype=float)
+            f"leg joint {model.names[joint_id]}: {exc}; 1-DOF joints are modelled"
+        ) from None
+    return data.oMi[joint_id].rotation @ local

@@ -7,15 +7,19 @@ Both give a :class:`RobotModel`.
 
 from __future__ import annotations
 
+import difflib
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 
 from legforce.errors import DescriptionError, UnknownNameError
 from legforce.robot.dh import pose_matrix
+from legforce.robot.joints import read_joint, write_joint
+from legforce.robot.resources import package_search_dirs, resolve_resource
 from legforce.robot.spec import (
     DHJointSpec,
     InertiaSpec,
@@ -128,12 +132,14 @@ class RobotModel:
         q[:3] = base_position
         q[3:7] = pin.Quaternion(np.asarray(base_rotation, dtype=float)).coeffs()
         for name, value in (joint_angles or {}).items():
-            q[self.joint_q_index(name)] = value
+            self.joint_q_index(name)  # an unknown name: one clear error
+            write_joint(self.model, q, self.model.getJointId(name), value)
         return q
 
     def joint_angles(self, q: np.ndarray) -> dict[str, float]:
-        """Joint name -> angle [rad] of configuration ``q``."""
-        return {n: float(q[self.joint_q_index(n)]) for n in self.joint_names}
+        """Joint name -> angle [rad] (or position [m] of a prismatic joint) of configuration
+        ``q``; a continuous joint's ``(cos, sin)`` pair is read back with ``atan2``."""
+        return {n: read_joint(self.model, q, self.model.getJointId(n)) for n in self.joint_names}
 
     @staticmethod
     def base_pose(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -302,17 +308,68 @@ def build_modular_model(spec: ModularRobotSpec, source: str = "") -> RobotModel:
 
 
 # -- URDF robots ---------------------------------------------------------------------------------
-def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
-    """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
-    urdf_path = source_dir / spec.urdf
-    if not urdf_path.is_file():
-        raise DescriptionError(source, "urdf", f"file {urdf_path} not found")
+#: a segment shorter than this is of zero length (two joint origins, or a joint and its foot,
+#: at the same point): it carries no beam and is merged with its neighbours [m]
+ZERO_SEGMENT_M = 1e-9
+
+
+def _root_joint_removed(text: bytes) -> tuple[bytes, str | None]:
+    """The URDF text without its own world joint, and that joint's name (``None``: unchanged).
+
+    A root link without mass joined to exactly one child by a ``floating`` or ``fixed`` joint
+    (the ``world`` link of ROS descriptions) is removed with that joint: the child becomes the
+    base that legforce's free-flyer carries. Anything else is left to Pinocchio.
+
+    Raises
+    ------
+    ValueError
+        A ``floating`` joint below a root link that carries mass (a second free-flyer).
+    """
+    try:
+        robot = ElementTree.fromstring(text)
+    except ElementTree.ParseError:
+        return text, None
+    links = {link.get("name"): link for link in robot.findall("link")}
+    joints = robot.findall("joint")
+    children = {j.find("child").get("link") for j in joints if j.find("child") is not None}
+    roots = [name for name in links if name not in children]
+    if len(roots) != 1:
+        return text, None
+    root = roots[0]
+    below = [
+        j for j in joints if j.find("parent") is not None and j.find("parent").get("link") == root
+    ]
+    kinds = {j.get("type") for j in below}
+    massless = links[root].find("inertial") is None
+    if "floating" in kinds and not (massless and len(below) == 1):
+        joint = next(j for j in below if j.get("type") == "floating")
+        raise ValueError(
+            f"floating joint {joint.get('name')} below root link {root}, which carries mass or "
+            "other joints: legforce adds the free-flyer itself; remove the floating joint"
+        )
+    if not (massless and len(below) == 1 and kinds <= {"floating", "fixed"}):
+        return text, None
+    robot.remove(links[root])
+    robot.remove(below[0])
+    return ElementTree.tostring(robot), below[0].get("name")
+
+
+def _read_urdf(urdf_path: Path, source: str, label: str) -> pin.Model:
+    """Pinocchio's model of the URDF (free-flyer root, its own world joint removed)."""
     check_urdf_file(urdf_path, source)
+    try:
+        text, dropped = _root_joint_removed(urdf_path.read_bytes())
+    except ValueError as exc:
+        raise DescriptionError(source, "urdf", f"{urdf_path.name}: {exc}") from None
+    if dropped is not None:
+        log.info(
+            "%s: the URDF's root joint %s is replaced by legforce's free-flyer", label, dropped
+        )
     failure: str | None = None
     with captured_stderr() as parser_output:
         try:
-            model = pin.buildModelFromUrdf(str(urdf_path), pin.JointModelFreeFlyer())
-        except (RuntimeError, ValueError) as exc:
+            model = pin.buildModelFromXML(text.decode("utf-8"), pin.JointModelFreeFlyer())
+        except (RuntimeError, ValueError, UnicodeDecodeError) as exc:
             failure = " ".join(str(exc).split()) or type(exc).__name__
     for line in parser_output:
         log.info("URDF parser: %s", line)
@@ -320,38 +377,111 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
         detail = parser_output[0] if parser_output else failure
         detail = detail.removeprefix("Error:").strip()
         raise DescriptionError(
-            source, "urdf", f"{urdf_path.name} is not a valid URDF ({' '.join(detail.split())})"
+            source,
+            "urdf",
+            f"{urdf_path.name} is not a valid URDF ({' '.join(detail.split())[:200]})",
         )
     check_urdf_model(model, source, urdf_path.name)
+    return model
+
+
+def _close_names(wanted: str, names: list[str], limit: int = 4) -> str:
+    """A few of ``names`` close to ``wanted`` (difflib), and how many names there are."""
+    close = difflib.get_close_matches(wanted, names, n=limit, cutoff=0.4)
+    shown = ", ".join(close) if close else ", ".join(names[:limit])
+    return f"{'close names' if close else 'some names'}: {shown}; {len(names)} frames in all"
+
+
+def _segment_lengths(model: pin.Model, chain_ids: list[int], foot_id: int) -> list[float]:
+    """Length [m] of each segment of a leg: joint origin to the next joint origin, the last
+    to the foot point (fixed by the model, whatever the configuration)."""
+    lengths = [float(np.linalg.norm(model.jointPlacements[j].translation)) for j in chain_ids[1:]]
+    return [*lengths, float(np.linalg.norm(model.frames[foot_id].placement.translation))]
+
+
+def _aligned_sections(
+    sections: tuple[SectionSpec, ...],
+    lengths: list[float],
+    key: str,
+    foot: str,
+    chain: tuple[str, ...],
+    source: str,
+) -> tuple[SectionSpec, ...]:
+    """One section per joint of the chain. The sidecar gives one per joint, or one per segment
+    of nonzero length: a zero-length segment then takes its neighbour's (it carries no beam)."""
+    real = [k for k, length in enumerate(lengths) if length >= ZERO_SEGMENT_M]
+    if len(sections) == len(chain):
+        return sections
+    if len(sections) == len(real) and real:
+        out: list[SectionSpec] = []
+        given = iter(sections)
+        by_real = {k: next(given) for k in real}
+        for k in range(len(chain)):
+            out.append(by_real.get(k) or by_real[min(real, key=lambda r: abs(r - k))])
+        return tuple(out)
+    zero = len(chain) - len(real)
+    extra = f", or {len(real)} without the {zero} of zero length" if zero else ""
+    raise DescriptionError(
+        source,
+        key,
+        f"leg {foot} has {len(chain)} joints ({', '.join(chain)}): expected {len(chain)} "
+        f"segments{extra}, got {len(sections)}",
+    )
+
+
+def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
+    """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
+    search = package_search_dirs(spec.package_dirs, source_dir)
+    urdf_path = resolve_resource(spec.urdf, source_dir, search, source, "urdf")
+    model = _read_urdf(urdf_path, source, spec.name)
     model.name = spec.name
     sections = {leg.foot: tuple(leg.segments) for leg in spec.legs}
-    feet = []
+    frame_names = [f.name for f in model.frames if f.name not in ("universe", "root_joint")]
+    feet, owner = [], {}
     for k, foot in enumerate(spec.feet):
         if not model.existFrame(foot.frame):
-            names = ", ".join(f.name for f in model.frames if f.name != "universe")
             raise DescriptionError(
                 source,
                 f"feet[{k}].frame",
-                f"no frame {foot.frame!r} in {spec.urdf} (frames: {names})",
+                f"no frame {foot.frame!r} in {urdf_path.name} "
+                f"({_close_names(foot.frame, frame_names)})",
             )
         fid = model.getFrameId(foot.frame)
-        chain = _chain_to_root(model, model.frames[fid].parentJoint)
-        if foot.name in sections and len(sections[foot.name]) != len(chain):
-            k_leg = next(i for i, leg in enumerate(spec.legs) if leg.foot == foot.name)
+        chain_ids = _chain_ids(model, model.frames[fid].parentJoint)
+        chain = tuple(model.names[j] for j in chain_ids)
+        if not chain:
             raise DescriptionError(
                 source,
-                f"legs[{k_leg}].segments",
-                f"leg {foot.name} has {len(chain)} joints ({', '.join(chain)}), "
-                f"got {len(sections[foot.name])} segments",
+                f"feet[{k}].frame",
+                f"frame {foot.frame!r} is on the base, not at the end of a leg (no moving joint "
+                "between it and the root link)",
             )
-        feet.append(
-            Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, sections.get(foot.name, ()))
-        )
+        if chain[-1] in owner:
+            raise DescriptionError(
+                source,
+                f"feet[{k}].frame",
+                f"frame {foot.frame!r} is on the same leg as foot {owner[chain[-1]]} "
+                f"(both below joint {chain[-1]})",
+            )
+        owner[chain[-1]] = foot.name
+        leg_sections = sections.get(foot.name, ())
+        if leg_sections:
+            k_leg = next(i for i, leg in enumerate(spec.legs) if leg.foot == foot.name)
+            lengths = _segment_lengths(model, chain_ids, fid)
+            leg_sections = _aligned_sections(
+                leg_sections, lengths, f"legs[{k_leg}].segments", foot.name, chain, source
+            )
+        feet.append(Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections))
     q_stance = pin.neutral(model)
     for name, value in spec.stance.items():
-        if not model.existJointName(name):
-            raise DescriptionError(source, f"stance.{name}", f"no joint {name!r} in {spec.urdf}")
-        q_stance[model.joints[model.getJointId(name)].idx_q] = spec.angle(value)
+        if not model.existJointName(name) or model.getJointId(name) < 2:
+            joints = [model.names[j] for j in range(2, model.njoints)]
+            close = difflib.get_close_matches(name, joints, n=4, cutoff=0.4)
+            hint = f"close names: {', '.join(close)}" if close else f"{len(joints)} joints"
+            raise DescriptionError(
+                source, f"stance.{name}", f"no moving joint {name!r} in {urdf_path.name} ({hint})"
+            )
+        write_joint(model, q_stance, model.getJointId(name), spec.angle(value))
     efforts = {
         model.names[j]: float(model.effortLimit[model.joints[j].idx_v])
         for j in range(2, model.njoints)
@@ -361,10 +491,10 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
     return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source)
 
 
-def _chain_to_root(model: pin.Model, joint_id: int) -> tuple[str, ...]:
-    """Joint names from the first joint below the free-flyer root down to ``joint_id``."""
+def _chain_ids(model: pin.Model, joint_id: int) -> list[int]:
+    """Joint ids from the first joint below the free-flyer root down to ``joint_id``."""
     chain = []
     while joint_id > 1:
-        chain.append(model.names[joint_id])
+        chain.append(joint_id)
         joint_id = model.parents[joint_id]
-    return tuple(reversed(chain))
+    return list(reversed(chain))

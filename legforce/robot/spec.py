@@ -566,7 +566,14 @@ class UrdfRobotSpec(Strict):
     name: Name = pydantic.Field(description="robot name")
     description: str = ""
     provenance: str = ""
-    urdf: FileName = pydantic.Field(description="URDF file, relative to this file")
+    urdf: FileName = pydantic.Field(
+        description="URDF file: a path relative to this file, or package://PACKAGE/PATH"
+    )
+    package_dirs: list[FileName] = pydantic.Field(
+        default_factory=list,
+        description="directories searched for package:// URIs (relative to this file), before "
+        "ROS_PACKAGE_PATH and AMENT_PREFIX_PATH",
+    )
     angle_unit: Literal["rad", "deg"] = "rad"
     foot_mu: Mu = pydantic.Field(0.8, description="foot friction coefficient [-]")
     feet: list[UrdfFootSpec] = pydantic.Field(min_length=1, description="the feet")

@@ -14,11 +14,10 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.errors import InputError
+from legforce.robot.joints import is_angle_pair, joint_motion
 from legforce.robot.model import RobotModel
 
 __all__ = ["export_urdf"]
-
-_AXES = {"JointModelRX": "1 0 0", "JointModelRY": "0 1 0", "JointModelRZ": "0 0 1"}
 
 
 def _num(values: np.ndarray | list[float]) -> str:
@@ -54,7 +53,8 @@ def export_urdf(robot: RobotModel) -> str:
     Raises
     ------
     InputError
-        The model has a joint type other than the free-flyer root and 1-axis revolute joints.
+        The model has a joint other than the free-flyer root and 1-DOF revolute, continuous or
+        prismatic joints.
     """
     model = robot.model
     lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(robot.name)}>"]
@@ -63,11 +63,11 @@ def export_urdf(robot: RobotModel) -> str:
         lines += _inertial(model.inertias[jid])
         lines.append("  </link>")
     for jid in range(2, model.njoints):
-        shortname = model.joints[jid].shortname()
-        if shortname not in _AXES:
-            raise InputError(
-                f"export-urdf: joint {model.names[jid]} of type {shortname} is not supported"
-            )
+        try:
+            kind, axis = joint_motion(model, jid)
+        except ValueError as exc:
+            raise InputError(f"export-urdf: {exc}; 1-DOF joints are supported") from None
+        urdf_type = "continuous" if is_angle_pair(model, jid) else kind
         lo, hi = (
             model.lowerPositionLimit[model.joints[jid].idx_q],
             model.upperPositionLimit[model.joints[jid].idx_q],
@@ -75,11 +75,11 @@ def export_urdf(robot: RobotModel) -> str:
         effort = model.effortLimit[model.joints[jid].idx_v]
         velocity = model.velocityLimit[model.joints[jid].idx_v]
         lines += [
-            f'  <joint name={quoteattr(model.names[jid])} type="revolute">',
+            f"  <joint name={quoteattr(model.names[jid])} type={quoteattr(urdf_type)}>",
             f"    <parent link={quoteattr(_link_name(model, model.parents[jid]))}/>",
             f"    <child link={quoteattr(_link_name(model, jid))}/>",
             f"    {_origin(model.jointPlacements[jid])}",
-            f'    <axis xyz="{_AXES[shortname]}"/>',
+            f'    <axis xyz="{_num(axis)}"/>',
             f'    <limit lower="{lo:.17g}" upper="{hi:.17g}" effort="{effort:.17g}" '
             f'velocity="{velocity:.17g}"/>',
             "  </joint>",

@@ -1,0 +1,133 @@
+"""Where the files a URDF robot names are: ``package://`` URIs, ``file://`` URIs and relative paths.
+
+``package://PKG/REST`` is looked up, in this order, in each directory of the sidecar's
+``package_dirs`` (relative to the sidecar), then of the ROS conventions: ``ROS_PACKAGE_PATH``
+(ROS 1, ``:``-separated directories holding packages) and ``AMENT_PREFIX_PATH`` (ROS 2,
+prefixes whose ``share/PKG`` is the package). In a directory ``D`` the package is ``D/PKG`` or,
+when ``D`` itself is named ``PKG``, ``D``. A relative path is relative to the file that names it
+(the sidecar for ``urdf:``, the URDF for a mesh); ``file://`` is stripped.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from xml.etree import ElementTree
+
+from legforce.errors import DescriptionError
+
+__all__ = ["MeshRef", "package_search_dirs", "resolve_resource", "urdf_meshes"]
+
+PACKAGE = "package://"
+
+
+def package_search_dirs(package_dirs: list[str] | tuple[str, ...], base_dir: Path) -> list[Path]:
+    """The directories searched for ``package://`` URIs, in order (see the module notes)."""
+    dirs = [(base_dir / d) for d in package_dirs]
+    for entry in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep):
+        if entry:
+            dirs.append(Path(entry))
+    for entry in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if entry:
+            dirs.append(Path(entry) / "share")
+    return dirs
+
+
+def _shorten(names: list[str], limit: int = 2) -> str:
+    """``a, b and 3 more`` (at most ``limit`` names, each at most 40 characters)."""
+    shown = ", ".join(n if len(n) <= 40 else "..." + n[-37:] for n in names[:limit])
+    more = len(names) - limit
+    return shown + (f" and {more} more" if more > 0 else "")
+
+
+def _searched(search_dirs: list[Path], base_dir: Path) -> str:
+    """What was searched, shortly: the package_dirs as written, then the environment's."""
+    env = {str(Path(e)) for v in ("ROS_PACKAGE_PATH", "AMENT_PREFIX_PATH")
+           for e in os.environ.get(v, "").split(os.pathsep) if e}  # fmt: skip
+    env |= {
+        str(Path(e) / "share")
+        for e in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)
+        if e
+    }
+    given = [d for d in search_dirs if str(d) not in env]
+    own = [os.path.relpath(d, base_dir) for d in given]
+    parts = [f"package_dirs ({_shorten(own)})" if own else "package_dirs (none)"]
+    n_env = len(search_dirs) - len(given)
+    parts.append(f"ROS_PACKAGE_PATH or AMENT_PREFIX_PATH ({n_env} dirs)" if n_env
+                 else "ROS_PACKAGE_PATH (unset)")  # fmt: skip
+    return " or ".join(parts)
+
+
+def resolve_resource(
+    uri: str, base_dir: Path, search_dirs: list[Path], source: str, key: str
+) -> Path:
+    """The existing file ``uri`` names (``package://``, ``file://`` or a path).
+
+    Raises
+    ------
+    DescriptionError
+        (key ``key``) no such file: the URI and the directories searched, shortened.
+    """
+    if uri.startswith("file://"):
+        uri = uri.removeprefix("file://")
+    if not uri.startswith(PACKAGE):
+        path = base_dir / uri
+        if not path.is_file():
+            raise DescriptionError(source, key, f"file {uri} not found (relative to {base_dir})")
+        return path
+    package, _, rest = uri.removeprefix(PACKAGE).partition("/")
+    if not package or not rest:
+        raise DescriptionError(source, key, f"{uri!r}: expected package://PACKAGE/PATH")
+    for d in search_dirs:
+        for root in (d / package, d) if d.name == package else (d / package,):
+            if (root / rest).is_file():
+                return root / rest
+    raise DescriptionError(
+        source,
+        key,
+        f"{uri} not found: no package {package!r} in {_searched(search_dirs, base_dir)}",
+    )
+
+
+@dataclass(frozen=True)
+class MeshRef:
+    """A mesh of a URDF link: the link, visual or collision, the file and its scale."""
+
+    link: str
+    role: str
+    uri: str
+    path: Path | None
+    scale: tuple[float, float, float]
+
+
+def urdf_meshes(
+    urdf_path: Path, search_dirs: list[Path], source: str, strict: bool = False
+) -> list[MeshRef]:
+    """Every ``<mesh filename>`` of the URDF, resolved (``path`` None where not found).
+
+    Raises
+    ------
+    DescriptionError
+        ``strict`` and a mesh cannot be found (one line, as :func:`resolve_resource`).
+    """
+    out = []
+    root = ElementTree.parse(urdf_path).getroot()
+    for link in root.findall("link"):
+        for role in ("visual", "collision"):
+            for element in link.findall(role):
+                mesh = element.find("geometry/mesh")
+                if mesh is None or not mesh.get("filename"):
+                    continue
+                uri = mesh.get("filename", "")
+                try:
+                    path: Path | None = resolve_resource(
+                        uri, urdf_path.parent, search_dirs, source, f"urdf link {link.get('name')}"
+                    )
+                except DescriptionError:
+                    if strict:
+                        raise
+                    path = None
+                scale = tuple(float(v) for v in (mesh.get("scale") or "1 1 1").split())
+                out.append(MeshRef(link.get("name", ""), role, uri, path, scale))  # type: ignore[arg-type]
+    return out
