@@ -369,3 +369,64 @@ def test_foot_on_the_base_is_refused(tmp_path, capsys):
     path = write_robot(tmp_path, URDF, feet=data["feet"])
     code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
     assert code == 2 and "on the same leg as foot" in err
+
+
+def gait_sidecar() -> dict[str, object]:
+    """The minipod's feet and legs renamed to the gait's LF, RF, LH, RH."""
+    names = {"FL": "LF", "FR": "RF", "HL": "LH", "HR": "RH"}
+    data = shipped("robots", "minipod")
+    feet = [dict(f, name=names[f["name"]]) for f in data["feet"]]
+    return {"feet": feet, "legs": [dict(leg, foot=names[leg["foot"]]) for leg in data["legs"]]}
+
+
+def test_flipped_axes_batched_gait_equals_one_instant_at_a_time(tmp_path):
+    """The batched gait kinematics turn about -e_k for a flipped axis: same normal forces and
+    torques as Pinocchio one instant at a time, on wavy ground."""
+    from legforce.gait_batch import batch_model
+
+    robot = load_robot(
+        write_robot(tmp_path, flipped_knees(URDF), stance=flipped_stance(), **gait_sidecar())
+    )
+    assert batch_model(robot) is not None
+    params = GaitParameters(step_length=0.04, step_height=0.02, instants=8, cycles=1)
+    wavy = load_terrain("wavy")
+    batched = analyse_gait(robot, wavy, "wave", params, batched=True)
+    single = analyse_gait(robot, wavy, "wave", params, batched=False)
+    for a, b in zip(batched, single, strict=True):
+        assert not a.flags and not b.flags
+        for foot in a.normal:
+            assert a.normal[foot] == pytest.approx(b.normal[foot], abs=1e-9)
+        for joint in a.joint_torques:
+            assert a.joint_torques[joint] == pytest.approx(b.joint_torques[joint], abs=1e-9)
+
+
+def test_oblique_axes_torques_equal_rnea(tmp_path):
+    """Abduction axes tilted off x (non-unit, oblique): the structure takes the axis as it is,
+    every method balances the weight, and the torques are Pinocchio's RNEA."""
+    text = URDF
+    for leg in LEGS:
+        text = edit_joint(text, f"{leg}_abduction", '<axis xyz="1 0 0"/>', '<axis xyz="2 0 0.6"/>')
+    robot = load_robot(write_robot(tmp_path, text))
+    placement = place(robot, load_terrain("slope-10deg"))
+    structure = build_structure(placement)
+    weight = robot.mass * 9.81
+    axis = np.array([2.0, 0.0, 0.6]) / np.linalg.norm([2.0, 0.0, 0.6])
+    for leg in structure.legs:
+        segment = leg.segments[0]
+        x = segment.axes[0]
+        R = pin.Quaternion(placement.q[3:7]).toRotationMatrix()  # abduction: on the base
+        expected = R @ axis - (R @ axis).dot(x) * x
+        np.testing.assert_allclose(segment.y_axis, expected / np.linalg.norm(expected), atol=1e-12)
+    for method in METHODS:
+        solution = solve(placement, method, structure=structure)
+        assert solution.residual.force_N < 1e-9 * weight
+        rnea = rnea_torques(robot, solution, placement)
+        tau = torques_vector(robot, solution)
+        np.testing.assert_allclose(rnea[6:], tau, rtol=0, atol=1e-10 * max(1.0, np.abs(tau).max()))
+    instants = analyse_gait(
+        load_robot(write_robot(tmp_path, text, **gait_sidecar())),
+        load_terrain("flat"),
+        "wave",
+        GaitParameters(step_length=0.04, step_height=0.02, instants=6, cycles=1),
+    )
+    assert all(i.placement is not None and i.residual < 1e-9 for i in instants)
