@@ -353,6 +353,8 @@ def leg_chains(robot: RobotModel) -> LegChains | None:
         lengths.append(np.linalg.norm(model.frames[foot.frame_id].placement.translation))
         if min(lengths) < ZERO_SEGMENT_M:
             return _unsupported(robot, f"leg {foot.name} has a segment of zero length")
+    if any(f.sole_m > 0.0 for f in robot.feet):
+        return _unsupported(robot, "a foot's sole is offset from its frame (radius or offset)")
     legs = set(flat)
     for j in ids:
         if j not in legs and any(a in legs for a in _ancestors(model, j)):

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pinocchio as pin
@@ -95,10 +95,12 @@ class FootPlacement:
     support
         Whether the foot is in the support set.
     position
-        (3,) foot point, world [m].
+        (3,) foot point, world [m]: the sole, ``frame origin - sole_m n`` (the frame origin
+        where the foot has no ``radius`` or ``offset``), where the contact force acts.
     contact
-        Contact frame at the surface point closest to the foot (its ``signed_distance`` is the
-        foot's distance from the surface).
+        Contact frame at the surface point closest to the foot frame origin (its
+        ``signed_distance`` is the sole's distance from the surface: the origin's less
+        ``sole_m``).
     mu
         Friction coefficient of the contact: ``min(foot mu, terrain mu)`` [-].
     """
@@ -254,6 +256,7 @@ def place_on_terrain(
     names = support_feet(robot, support)
     index = [robot.foot_names.index(n) for n in names]
     feet_base = feet_in_base(robot, q_guess)[index]
+    sole = robot.sole_offsets[index]  # the soles touch: sd(frame origin) = sole
     p, R = RobotModel.base_pose(q_guess)
     residual = np.full(len(names), np.inf)
     iterations = 0
@@ -262,7 +265,7 @@ def place_on_terrain(
         for k, b in enumerate(feet_base):
             arm = R @ b
             query = surface.query(p + arm)
-            residual[k] = query.signed_distance
+            residual[k] = query.signed_distance - sole[k]
             rows.append(np.concatenate([query.normal, cross3(arm, query.normal)]))
         if np.max(np.abs(residual)) < _SOLVE_TOL_M:
             break
@@ -309,15 +312,30 @@ def place_on_footholds(
         The solution puts a joint outside its limits.
     """
     names = support_feet(robot, list(footholds))
-    targets = np.array([np.asarray(footholds[n], dtype=float) for n in names])
+    soles = np.array([np.asarray(footholds[n], dtype=float) for n in names])
+    targets = _origin_targets(robot, surface, names, soles)
     # Legs alone first (base as guessed); the base joins in only where a leg cannot reach.
     q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
     if move_base and np.max(gaps) > PLACEMENT_TOL_M:
         q, gaps, more = _solve_ik(robot, names, targets, q, base_scale=1.0 / _BASE_WEIGHT)
         iterations += more
-    _raise_unreached(names, gaps, targets, "foothold")
+    _raise_unreached(names, gaps, soles, "foothold")
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
+
+
+def _origin_targets(
+    robot: RobotModel, surface: Surface, names: Sequence[str], soles_m: np.ndarray
+) -> np.ndarray:
+    """(n, 3) targets of the foot frame origins [m] that put each foot's sole on ``soles_m``
+    (n, 3): ``sole + sole_m n``, ``n`` the outward normal of the surface point nearest the sole
+    (on the surface, its own normal); the points themselves where a foot has no sole offset."""
+    out = np.array(soles_m, dtype=float, copy=True)
+    for k, name in enumerate(names):
+        offset = robot.foot(name).sole_m
+        if offset > 0.0:
+            out[k] = out[k] + offset * surface.query(out[k]).normal
+    return out
 
 
 def _raise_unreached(
@@ -454,9 +472,10 @@ def place_feet(
         The solution puts a joint outside its limits.
     """
     names = tuple(targets)
-    goal = np.array([np.asarray(targets[n], dtype=float) for n in names])
+    soles = np.array([np.asarray(targets[n], dtype=float) for n in names])
+    goal = _origin_targets(robot, surface, names, soles)
     q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, base_scale=0.0)
-    _raise_unreached(names, gaps, goal, "target")
+    _raise_unreached(names, gaps, soles, "target")
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
 
@@ -490,6 +509,9 @@ def _finish(
     feet = []
     for foot, position in zip(robot.feet, positions, strict=True):
         contact = surface.contact(position)
+        if foot.sole_m > 0.0:  # the sole: the frame origin moved by sole_m against the normal
+            position = position - foot.sole_m * contact.normal
+            contact = replace(contact, signed_distance=contact.signed_distance - foot.sole_m)
         feet.append(
             FootPlacement(
                 foot.name, foot.name in support, position, contact, min(foot.mu, contact.mu)
@@ -538,11 +560,15 @@ def lift_swing_feet(placement: Placement, clearance_m: float = SWING_CLEARANCE_M
         return placement
     up = -np.asarray(surface.gravity, dtype=float) / np.linalg.norm(surface.gravity)
     q, iterations = placement.q.copy(), placement.iterations
+    origins = robot.foot_positions(q)
     for foot in low:
-        target = _lift_target(surface, foot.position, up, clearance_m)
+        sole = robot.foot(foot.name).sole_m  # the sole's clearance: the origin's less sole
+        origin = origins[robot.foot_names.index(foot.name)]
+        target = _lift_target(surface, origin, up, clearance_m + sole)
         q, _, more = _solve_ik(robot, (foot.name,), target[None], q, 0.0, clamp_limits=True)
         iterations += more
-        q, reached, more = _climb_clearance(robot, surface, foot.name, q, clearance_m)
+        q, reached, more = _climb_clearance(robot, surface, foot.name, q, clearance_m + sole)
+        reached -= sole
         iterations += more
         if reached < clearance_m - PLACEMENT_TOL_M:
             raise SwingClearanceError(foot.name, clearance_m, reached, surface.name)
@@ -667,7 +693,8 @@ def place(
     arms = feet_base @ R.T
     up = R[:, 2]
     offset = np.array([at_xy[0], at_xy[1], 0.0]) - np.append(arms[index, :2].mean(axis=0), 0.0)
-    height = float(-(arms[index] @ up).mean()) if base_height_m is None else base_height_m
+    soles = float(robot.sole_offsets[index].mean())  # the nominal frame origins that far up
+    height = float(-(arms[index] @ up).mean()) + soles if base_height_m is None else base_height_m
     if height <= 0.0:
         raise PlacementError(f"base height must be positive, got {height:.4g} m")
     footholds = {}

@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from legforce.robot.model import RobotModel
 
-__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques"]
+__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques", "point_jacobian"]
 
 
 def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -53,6 +53,7 @@ def joint_torques(
     forces_world: np.ndarray,
     gravity: np.ndarray,
     external: np.ndarray | None = None,
+    points_world: np.ndarray | None = None,
 ) -> np.ndarray:
     """(nv,) generalized forces ``g(q) - sum_i J_i^T f_i - J_e^T w_e`` [N m] (first 6: base
     wrench residual, zero when the forces balance the loads).
@@ -67,6 +68,9 @@ def joint_torques(
         (3,) gravity vector [m/s^2].
     external
         (nv,) ``J_e^T w_e`` of an external load (:func:`external_generalized_force`), if any.
+    points_world
+        (n, 3) where each force acts, world [m] (a foot's sole); default the foot frames'
+        origins.
     """
     model, data = robot.model, robot.model.createData()
     pin.computeJointJacobians(model, data, q)
@@ -74,8 +78,21 @@ def joint_torques(
     tau = generalized_gravity(robot, q, gravity)
     if external is not None:
         tau = tau - external
-    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-    for name, force in zip(feet, forces_world, strict=True):
-        jac = pin.getFrameJacobian(model, data, robot.foot(name).frame_id, frame)[:3]
-        tau -= jac.T @ force
+    for k, (name, force) in enumerate(zip(feet, forces_world, strict=True)):
+        point = None if points_world is None else points_world[k]
+        tau -= point_jacobian(robot, data, name, point).T @ force
     return tau
+
+
+def point_jacobian(
+    robot: RobotModel, data: pin.Data, foot: str, point_world: np.ndarray | None = None
+) -> np.ndarray:
+    """(3, nv) Jacobian, world axes, of the point ``point_world`` [m] carried by ``foot``'s
+    body (default its frame origin): ``J_v - skew(point - origin) J_w`` from the frame's
+    Jacobian (``data`` after ``computeJointJacobians`` and ``updateFramePlacements``)."""
+    frame_id = robot.foot(foot).frame_id
+    jac = pin.getFrameJacobian(robot.model, data, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+    if point_world is None:
+        return jac[:3]
+    arm = np.asarray(point_world, dtype=float) - data.oMf[frame_id].translation
+    return jac[:3] - np.cross(arm[:, None], jac[3:], axis=0)

@@ -430,3 +430,55 @@ def test_oblique_axes_torques_equal_rnea(tmp_path):
         GaitParameters(step_length=0.04, step_height=0.02, instants=6, cycles=1),
     )
     assert all(i.placement is not None and i.residual < 1e-9 for i in instants)
+
+
+@pytest.mark.parametrize(("terrain", "key"), [("slope-10deg", "radius"), ("wavy", "offset")])
+def test_ball_feet_soles_on_the_terrain(tmp_path, terrain, key):
+    """A ball foot (radius r at the frame origin) or a sole offset: the placement puts the
+    sole, origin - r n, on the surface; the forces act there (torques by RNEA with the forces
+    at the soles) and balance the weight."""
+    r = 0.015
+    data = shipped("robots", "minipod")
+    feet = [dict(f, **{key: r}) for f in data["feet"]]
+    robot = load_robot(write_robot(tmp_path, URDF, feet=feet))
+    surface = load_terrain(terrain)
+    placement = place(robot, surface)
+    origins = robot.foot_positions(placement.q)
+    for foot, origin in zip(placement.feet, origins, strict=True):
+        query = surface.query(foot.position)
+        assert abs(query.signed_distance) < 1e-9  # the sole on the terrain
+        np.testing.assert_allclose(origin - foot.position, r * query.normal, rtol=0, atol=1e-9)
+        assert surface.signed_distance(origin) == pytest.approx(r, abs=1e-9)
+    weight = robot.mass * 9.81
+    for method in METHODS:
+        solution = solve(placement, method)
+        assert solution.residual.force_N < 1e-9 * weight
+        sole_rnea = _rnea_at(robot, solution, placement, [f.position for f in placement.feet])
+        tau = torques_vector(robot, solution)
+        np.testing.assert_allclose(sole_rnea[6:], tau, rtol=0, atol=1e-10 * np.abs(tau).max())
+        assert np.abs(sole_rnea[:6]).max() < 1e-9 * weight
+    # a swing foot lifted: its sole (not its origin) at the clearance
+    lifted = place(robot, surface, support=["FL", "FR", "HL"], swing_clearance_m=0.02)
+    swing = next(f for f in lifted.feet if f.name == "HR")
+    assert surface.signed_distance(swing.position) >= 0.02 - 1e-9
+
+
+def _rnea_at(robot, solution, placement, points) -> np.ndarray:
+    """RNEA with each foot force applied at ``points`` (world), as :func:`rnea_torques`."""
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    for foot, force in zip(solution.feet, solution.forces_world, strict=True):
+        joint = model.frames[robot.foot(foot.name).frame_id].parentJoint
+        point = points[robot.foot_names.index(foot.name)]
+        fext[joint] += data.oMi[joint].actInv(pin.Force(force, np.cross(point, force)))
+    zero = np.zeros(model.nv)
+    return pin.rnea(model, data, placement.q, zero, zero, fext)
+
+
+def test_radius_and_offset_together_refused(tmp_path, capsys):
+    data = shipped("robots", "minipod")
+    data["feet"][0].update(radius=0.01, offset=0.01)
+    path = write_robot(tmp_path, URDF, feet=data["feet"])
+    code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    assert code == 2 and err.count("\n") == 1 and "either radius" in err

@@ -24,7 +24,7 @@ from legforce.modules import load_joint
 from legforce.placement import Placement
 from legforce.structure import StanceStructure, TerrainCompliance, build_structure
 from legforce.threads import single_blas_thread
-from legforce.torques import external_generalized_force, joint_torques
+from legforce.torques import external_generalized_force, joint_torques, point_jacobian
 
 __all__ = [
     "ELASTIC_METHODS",
@@ -99,13 +99,12 @@ def torque_limits(
     model, data = robot.model, robot.model.createData()
     pin.computeJointJacobians(model, data, placement.q)
     pin.updateFramePlacements(model, data)
-    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     jac = np.hstack(
         [
-            pin.getFrameJacobian(model, data, robot.foot(n).frame_id, frame)[:3].T
-            for n in contacts.names
+            point_jacobian(robot, data, n, p).T
+            for n, p in zip(contacts.names, contacts.points, strict=True)
         ]
-    )  # (nv, 3n)
+    )  # (nv, 3n), at the soles
     tau_0 = joint_torques(
         robot,
         placement.q,
@@ -199,6 +198,7 @@ def solve(
         forces,
         placement.surface.gravity,
         external,
+        contacts.points,
     )
     names = placement.robot.joint_names
     torques = {

@@ -54,6 +54,10 @@ class Foot:
         Names of the leg's own joints, hip first (inter-module joints excluded).
     sections
         Beam sections of the leg segments, hip first (empty where the description gives none).
+    sole_m
+        Distance from the frame origin to the sole along the contact normal [m] (a ball foot's
+        radius, or the sidecar's ``offset``): the sole, ``origin - sole_m n``, touches the
+        terrain, not the origin. 0: the origin is the sole.
     """
 
     name: str
@@ -61,6 +65,7 @@ class Foot:
     mu: float
     leg_joints: tuple[str, ...]
     sections: tuple[SectionSpec, ...] = ()
+    sole_m: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -176,6 +181,11 @@ class RobotModel:
     def center_of_mass(self, q: np.ndarray) -> np.ndarray:
         """(3,) centre of mass in world coordinates [m]."""
         return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+
+    @property
+    def sole_offsets(self) -> np.ndarray:
+        """(n_feet,) distance from each foot frame origin to its sole [m] (:class:`Foot`)."""
+        return np.array([f.sole_m for f in self.feet], dtype=float)
 
     @property
     def mass(self) -> float:
@@ -471,7 +481,7 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
             leg_sections = _aligned_sections(
                 leg_sections, lengths, f"legs[{k_leg}].segments", foot.name, chain, source
             )
-        feet.append(Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections))
+        feet.append(Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections, foot.sole_m))
     q_stance = pin.neutral(model)
     for name, value in spec.stance.items():
         if not model.existJointName(name) or model.getJointId(name) < 2:

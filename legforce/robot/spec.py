@@ -550,6 +550,25 @@ class UrdfFootSpec(Strict):
     name: Name = pydantic.Field(description="foot name, e.g. LF")
     frame: Name = pydantic.Field(description="URDF frame (link) at the foot point")
     mu: Mu | None = pydantic.Field(None, description="foot friction coefficient [-]")
+    radius: PositiveRobotLength | None = pydantic.Field(
+        None, description="ball foot centred at the frame origin: its radius [m]"
+    )
+    offset: PositiveRobotLength | None = pydantic.Field(
+        None,
+        description="the sole lies this far from the frame origin along -n, n the "
+        "terrain's outward normal [m]",
+    )
+
+    @pydantic.model_validator(mode="after")
+    def _one_sole(self) -> UrdfFootSpec:
+        if self.radius is not None and self.offset is not None:
+            raise ValueError("give either radius (a ball foot) or offset, not both")
+        return self
+
+    @property
+    def sole_m(self) -> float:
+        """Distance from the frame origin to the sole along the contact normal [m]."""
+        return float(self.radius or self.offset or 0.0)
 
 
 class UrdfLegSpec(Strict):
