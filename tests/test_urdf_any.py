@@ -482,3 +482,64 @@ def test_radius_and_offset_together_refused(tmp_path, capsys):
     path = write_robot(tmp_path, URDF, feet=data["feet"])
     code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
     assert code == 2 and err.count("\n") == 1 and "either radius" in err
+
+
+def test_ball_feet_gait_soles_on_the_terrain(tmp_path):
+    """A wave gait on wavy ground with ball feet: every support sole on the surface."""
+    sidecar = gait_sidecar()
+    sidecar["feet"] = [dict(f, radius=0.015) for f in sidecar["feet"]]  # type: ignore[union-attr]
+    robot = load_robot(write_robot(tmp_path, URDF, **sidecar))
+    wavy = load_terrain("wavy")
+    params = GaitParameters(step_length=0.04, step_height=0.02, instants=8, cycles=1)
+    for instant in analyse_gait(robot, wavy, "wave", params):
+        assert instant.placement is not None and not instant.flags and instant.residual < 1e-9
+        for foot in instant.placement.support_contacts:
+            assert abs(wavy.signed_distance(foot.position)) < 1e-9
+
+
+def test_prismatic_shank_equilibrium_and_rnea(tmp_path):
+    """A telescopic shank (prismatic joint along the thigh below each knee): a 4-joint leg
+    whose prismatic joint carries a force; equilibrium and RNEA as for the revolute joints."""
+    text = URDF
+    for leg in LEGS:
+        start, end = joint_block(text, f"{leg}_foot_fixed")
+        slide = (f'<link name="{leg}_tube"/>\n  <joint name="{leg}_slide" type="prismatic">'
+                 f'<parent link="{leg}_shank"/><child link="{leg}_tube"/>'
+                 '<origin xyz="0 0 -0.06"/><axis xyz="0 0 -1"/>'
+                 '<limit lower="-0.03" upper="0.03" effort="50" velocity="1"/></joint>\n  '
+                 f'<joint name="{leg}_foot_fixed" type="fixed"><parent link="{leg}_tube"/>'
+                 f'<child link="{leg}_foot"/><origin xyz="0 0 -0.06"/></joint>')  # fmt: skip
+        text = text[:start] + slide + text[end:]
+    data = shipped("robots", "minipod")
+    legs = [dict(leg, segments=[*leg["segments"], leg["segments"][-1]]) for leg in data["legs"]]
+    robot = load_robot(write_robot(tmp_path, text, legs=legs))
+    placement = place(robot, load_terrain("slope-10deg"))
+    weight = robot.mass * 9.81
+    for method in METHODS:
+        solution = solve(placement, method)
+        assert solution.residual.force_N < 1e-9 * weight
+        tau = torques_vector(robot, solution)
+        rnea = rnea_torques(robot, solution, placement)
+        np.testing.assert_allclose(rnea[6:], tau, rtol=0, atol=1e-10 * np.abs(tau).max())
+        assert abs(solution.joint_torques["FL_slide"]) > 1.0  # it carries the leg's load [N]
+
+
+def test_export_urdf_keeps_flipped_and_continuous_axes(tmp_path):
+    from legforce.robot.urdf import export_urdf
+
+    text = flipped_knees(URDF)
+    text = edit_joint(text, "HL_knee", 'type="revolute"', 'type="continuous"')
+    robot = load_robot(write_robot(tmp_path, text, stance=flipped_stance()))
+    model = pin.buildModelFromXML(export_urdf(robot), pin.JointModelFreeFlyer())
+    assert [j.shortname() for j in model.joints] == [j.shortname() for j in robot.model.joints]
+    q = robot.q_stance.copy()
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    for foot in robot.feet:
+        name = robot.model.frames[foot.frame_id].name
+        np.testing.assert_allclose(
+            data.oMf[model.getFrameId(name)].translation,
+            robot.foot_positions(q)[robot.foot_names.index(foot.name)],
+            rtol=0,
+            atol=1e-12,
+        )
