@@ -427,7 +427,8 @@ def _aligned_sections(
         given = iter(sections)
         by_real = {k: next(given) for k in real}
         for k in range(len(chain)):
-            out.append(by_real.get(k) or by_real[min(real, key=lambda r: abs(r - k))])
+            nearest = k if k in by_real else min(real, key=lambda r: abs(r - k))
+            out.append(by_real[nearest])
         return tuple(out)
     zero = len(chain) - len(real)
     extra = f", or {len(real)} without the {zero} of zero length" if zero else ""
