@@ -68,7 +68,8 @@ def test_the_chosen_soles_neighbourhood_is_analysed_independently(design):
     leg, result = design
     best = result.ranking[0].params
     assert len(result.neighbours) == 2 ** len(best) or any(
-        v in result.bounds[k] for k, v in best.items()  # a parameter at its bound: fewer corners
+        v in result.bounds[k]
+        for k, v in best.items()  # a parameter at its bound: fewer corners
     )
     margins = []
     for neighbour in result.neighbours:
