@@ -36,9 +36,12 @@ __all__ = [
     "analyse_gait",
     "analyse_instant",
     "analyse_plan",
+    "gait_csv",
     "gait_phases",
+    "gait_summary",
     "instant_flags",
     "plan_gait",
+    "pose_of",
     "torque_ratio",
     "worst_instant",
     "write_gait_report",
@@ -67,6 +70,11 @@ class GaitInstant:
     #: instant failed) and that segment, "<foot>.<segment>"
     utilisation: float | None = None
     critical_segment: str | None = None
+    #: why the instant could not be analysed (``None``: it was); its numbers are then NaN here,
+    #: ``null`` in gait.json and empty cells in gait.csv
+    failure: str | None = None
+    #: contact force of every support foot, world [N]
+    forces_world_N: dict[str, tuple[float, float, float]] = field(default_factory=dict)
 
     def center_of_mass(self) -> np.ndarray | None:
         """(3,) centre of mass, world [m]: the one carried, else Pinocchio's at the placement
@@ -78,30 +86,60 @@ class GaitInstant:
         return None
 
     def to_row(self) -> dict[str, object]:
+        """The instant as gait.json writes it: SI units, ``null`` for every number it lacks
+        (a failed instant, no section), the base pose and configuration where it was placed."""
         com = self.center_of_mass()
         return {
             "time": self.time,
+            "status": "failed" if self.failure else "ok",
+            "failure": self.failure,
             "support": list(self.support),
             "com": None if com is None else com.tolist(),
-            "ssm": self.ssm,
-            "energy": self.energy,
-            "normal": self.normal,
+            "ssm": _finite(self.ssm),
+            "energy": _finite(self.energy),
+            "normal": {k: _finite(v) for k, v in self.normal.items()},
             "slip": self.slip,
-            "max_torque_ratio": self.max_torque_ratio,
-            "joint_torques": self.joint_torques,
-            "equilibrium_residual": self.residual,
+            "max_torque_ratio": _finite(self.max_torque_ratio),
+            "joint_torques": {k: _finite(v) for k, v in self.joint_torques.items()},
+            "equilibrium_residual": _finite(self.residual),
             "utilisation": self.utilisation,
             "critical_segment": self.critical_segment,
             "flags": list(self.flags),
+            "pose": None if self.placement is None else pose_of(self.placement),
+            "forces_world_N": {k: list(v) for k, v in self.forces_world_N.items()},
         }
 
 
-def _failed(
-    t: float, support: list[str], placement: Placement | None, flags: list[str]
-) -> GaitInstant:
+def _finite(value: float) -> float | None:
+    """``value``, or ``None`` where it is not a finite number (JSON has no NaN)."""
+    return float(value) if np.isfinite(value) else None
+
+
+def pose_of(placement: Placement) -> dict[str, object]:
+    """The placement's pose, enough to re-place it (world frame, SI units): the base position
+    [m], its orientation (quaternion ``x, y, z, w``, Pinocchio's order, and the rotation matrix,
+    world from base), the joint angles by name [rad], Pinocchio's whole configuration ``q``
+    (its ``nq`` entries: base position, quaternion, then the joints in ``joint_names`` order)
+    and every foot point [m] and whether it supports."""
+    robot, q = placement.robot, np.asarray(placement.q, dtype=float)
+    position, rotation = robot.base_pose(q)
+    return {
+        "base_position_m": position.tolist(),
+        "base_quaternion_xyzw": q[3:7].tolist(),
+        "base_rotation": rotation.tolist(),
+        "joint_angles_rad": robot.joint_angles(q),
+        "q": q.tolist(),
+        "feet_world_m": {f.name: np.asarray(f.position).tolist() for f in placement.feet},
+    }
+
+
+def _failed(t: float, support: list[str], placement: Placement | None, reason: str) -> GaitInstant:
+    """An instant that could not be placed or solved: no numbers, the reason as its flag."""
+    log.info("gait instant at t = %.4g s failed: %s", t, reason)
     return GaitInstant(
-        t, tuple(support), placement, np.nan, np.nan, {}, {}, np.nan, np.nan, tuple(flags)
-    )
+        t, tuple(support), placement, np.nan, np.nan, {}, {}, np.nan, np.nan,
+        (f"failed: {reason}",), failure=reason,
+    )  # fmt: skip
 
 
 def analyse_gait(
@@ -198,17 +236,17 @@ def analyse_instant(
     except ReachError as exc:
         if strict_reach:
             raise ReachError(exc.foot, exc.gap_m, where) from None
-        return _failed(t, support, None, [str(exc)]), None
+        return _failed(t, support, None, str(exc)), None
     except PlacementError as exc:  # a joint outside its limits
         if strict_reach:
             raise PlacementError(f"{where}: {exc}") from None
-        return _failed(t, support, None, [str(exc)]), None
+        return _failed(t, support, None, str(exc)), None
     try:
         structure = _structure(placement, method)
         solution = solve(placement, method, structure=structure)
         report = stance_stability(placement)
-    except LegforceError as exc:
-        return _failed(t, support, placement, [str(exc)]), placement.q
+    except (LegforceError, np.linalg.LinAlgError) as exc:  # the method cannot answer here
+        return _failed(t, support, placement, f"{method} method: {exc}"), placement.q
     worst = _worst_segment(structure, solution)
     ssm = report.margins["ssm"].value
     slips = {f.name: f.slip for f in solution.feet}
@@ -220,6 +258,9 @@ def analyse_instant(
         {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
         tuple(instant_flags(ssm, slips, ratio, lifts, (utilisation, critical))),
         dict(solution.joint_torques), utilisation=utilisation, critical_segment=critical,
+        forces_world_N={n: tuple(map(float, f)) for n, f in zip(solution.contacts.names,
+                                                                solution.forces_world,
+                                                                strict=True)},
     )  # fmt: skip
     return instant, placement.q
 
@@ -291,46 +332,107 @@ def worst_instant(instants: list[GaitInstant]) -> GaitInstant | None:
     return max(rated, key=lambda i: i.utilisation) if rated else None  # type: ignore[arg-type,return-value]
 
 
+#: Units of gait.json (its "units" entry).
+GAIT_UNITS = {
+    "time": "s",
+    "length": "m (positions world frame, z up against gravity)",
+    "angle": "rad",
+    "force": "N (forces_world_N: world frame, on the foot from the terrain)",
+    "torque": "N m",
+    "energy": "J",
+    "base_quaternion_xyzw": "x, y, z, w (Pinocchio's order), world from base",
+    "q": "Pinocchio configuration: base position [m], quaternion, joint angles [rad]",
+}
+
+
+def gait_summary(instants: list[GaitInstant]) -> dict[str, object]:
+    """Counts of the instants: all, analysed, failed (with the first failure's time and reason)
+    and flagged (a failed instant counts as flagged)."""
+    failed = [i for i in instants if i.failure]
+    first = failed[0] if failed else None
+    return {
+        "instants": len(instants),
+        "analysed": len(instants) - len(failed),
+        "failed": len(failed),
+        "flagged": sum(bool(i.flags) for i in instants),
+        "first_failure": None if first is None else {"time": first.time, "reason": first.failure},
+    }
+
+
 def write_gait_report(
-    instants: list[GaitInstant], folder, robot: RobotModel, *, title: str | None = None
+    instants: list[GaitInstant],
+    folder,
+    robot: RobotModel,
+    *,
+    title: str | None = None,
+    header: dict[str, object] | None = None,
 ) -> list:
     """``gait.json``, ``gait.csv`` (with every joint torque, ``tau_<joint>_Nm``, and the worst
     ``utilisation`` and its ``critical_segment``) and plots:
     normal forces, margin and torque use against time, the top view, and the joint torques
     (one panel per leg, effort limits dashed). Every file is written atomically.
 
+    ``gait.json`` is one object: ``units``, ``robot`` (name, source, feet, joints, mass),
+    ``header``'s entries (the CLI adds the terrain, gait, method, parameters and lift-off
+    phases), ``summary`` (:func:`gait_summary`) and ``instants`` (:meth:`GaitInstant.to_row`:
+    each with its status, failure reason, numbers, flags, and pose). A failed instant has
+    ``null`` numbers in gait.json and empty cells in gait.csv.
+
     ``title`` heads every plot (e.g. ``"hexapod on wavy: tripod gait, flexibility method"``);
     by default the robot's name and the terrain's (from the first placed instant)."""
-    import csv
-    import io
     from pathlib import Path
 
     from legforce.io import save_figure_atomic, to_json, write_atomic
 
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    rows = [i.to_row() for i in instants]
-    write_atomic(folder / "gait.json", to_json(rows))
+    document = {
+        "units": GAIT_UNITS,
+        "robot": {
+            "name": robot.name,
+            "source": robot.source,
+            "feet": list(robot.foot_names),
+            "joints": list(robot.joint_names),
+            "mass_kg": float(robot.mass),
+        },
+        **(header or {}),
+        "summary": gait_summary(instants),
+        "instants": [i.to_row() for i in instants],
+    }
+    write_atomic(folder / "gait.json", to_json(document))
+    write_atomic(folder / "gait.csv", gait_csv(instants, robot))
+    names = ["gait.json", "gait.csv"]
+    for name, fig in gait_figures(instants, robot, title).items():
+        save_figure_atomic(fig, folder / name)
+        names.append(name)
+    return [folder / n for n in names]
+
+
+def gait_csv(instants: list[GaitInstant], robot: RobotModel) -> str:
+    """gait.csv's text: one row per instant, units in the column names; a number an instant
+    does not have (a failed instant, no section) is an empty cell, never NaN."""
+    import csv
+    import io
+
+    def cell(value: float | None) -> str:
+        return "" if value is None or not np.isfinite(value) else f"{value:.6g}"
+
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     feet = robot.foot_names
     joints = robot.joint_names
     writer.writerow(["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
                      "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints), "utilisation",
-                     "critical_segment", "flags"])  # fmt: skip
+                     "critical_segment", "status", "flags"])  # fmt: skip
     for i in instants:
-        use = "" if i.utilisation is None else f"{i.utilisation:.6g}"
-        writer.writerow([f"{i.time:.6g}", "+".join(i.support), f"{i.ssm:.6g}", f"{i.energy:.6g}",
-                         *(f"{i.normal.get(f, 0.0):.6g}" for f in feet),
-                         f"{i.max_torque_ratio:.6g}",
-                         *(f"{i.joint_torques.get(j, np.nan):.6g}" for j in joints),
-                         use, i.critical_segment or "", "; ".join(i.flags)])  # fmt: skip
-    write_atomic(folder / "gait.csv", buffer.getvalue())
-    names = ["gait.json", "gait.csv"]
-    for name, fig in gait_figures(instants, robot, title).items():
-        save_figure_atomic(fig, folder / name)
-        names.append(name)
-    return [folder / n for n in names]
+        ok = not i.failure
+        normals = [cell(i.normal.get(f, 0.0) if ok else None) for f in feet]
+        torques = [cell(i.joint_torques.get(j)) for j in joints]
+        writer.writerow([f"{i.time:.6g}", "+".join(i.support), cell(i.ssm), cell(i.energy),
+                         *normals, cell(i.max_torque_ratio), *torques, cell(i.utilisation),
+                         i.critical_segment or "", "failed" if i.failure else "ok",
+                         "; ".join(i.flags)])  # fmt: skip
+    return buffer.getvalue()
 
 
 _TORQUE_PLOT = "gait_joint_torques.png"

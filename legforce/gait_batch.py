@@ -492,6 +492,8 @@ def _instants(
                 tuple(instant_flags(ssm, slips, r, lifts, (use, critical))),
                 dict(zip(model.joint_names, torques[m].tolist(), strict=True)),
                 tuple(kin.com_m[m].tolist()), utilisation=use, critical_segment=critical,
+                forces_world_N={n: tuple(statics.forces[m, i].tolist())
+                                for i, n in enumerate(model.foot_names) if on[i]},
             ),
             kin.q[m],
         )  # fmt: skip

@@ -9,7 +9,10 @@ its support phase. Footholds are projected vertically onto the terrain; the base
 ``body_height`` above the mean height of the support footholds; the legs reach their targets by
 inverse kinematics through Pinocchio.
 
-Gaits: ``tripod`` (hexapod), ``wave`` (hexapod, quadruped) and ``swinging`` (quadruped). The
+Gaits: ``tripod`` (an even number of legs, 6 or more), ``wave`` (4 legs or more) and ``swinging``
+(4 legs), for any foot names: the lift-off order comes from the feet's positions or the robot's
+``gait_order`` (:func:`gait_order`). The plan starts with the feet's centroid at ``start_xy_m``
+and the heading ``yaw_rad``. The
 seed's two remedies for a centre of mass that would leave the support triangle of a quadruped
 (the maths in :mod:`legforce.gait_shift`):
 
@@ -32,6 +35,7 @@ true margin.
 
 from __future__ import annotations
 
+import itertools
 import logging
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -53,31 +57,104 @@ from legforce.placement import feet_in_base, level_rotation
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 
-__all__ = ["GAITS", "GaitParameters", "GaitPlan", "gait_phases", "plan_gait"]
+__all__ = ["GAITS", "GaitParameters", "GaitPlan", "gait_order", "gait_phases", "plan_gait"]
 
 log = logging.getLogger(__name__)
 
-#: Per gait: the phase offsets (fraction of the cycle at which each foot lifts off), for any
-#: robot (``feet``) or per kind (``hexapod``, ``quadruped``); the default duty factor; the kinds
-#: whose default is the body shift (``body_shift``); ``tilt``: the centre of mass is moved by
-#: tilting the platform (the swinging gait), not by shifting it.
+#: Per gait: the default duty factor ``duty``; ``legs``: the numbers of legs it is defined for
+#: (a description for the messages and a test); ``body_shift``: the numbers of legs whose
+#: default is the body shift; ``tilt``: the centre of mass is moved by tilting the platform
+#: (the swinging gait), not by shifting it. The phases come from the lift-off order
+#: (:func:`gait_order`, :func:`gait_phases`).
 GAITS: dict[str, dict[str, object]] = {
-    "tripod": {
-        "feet": {"LF": 0.0, "RM": 0.0, "LH": 0.0, "RF": 0.5, "LM": 0.5, "RH": 0.5},
-        "duty": 0.5,
-    },
-    "wave": {
-        "hexapod": {"RH": 0.0, "RM": 1 / 6, "RF": 2 / 6, "LH": 3 / 6, "LM": 4 / 6, "LF": 5 / 6},
-        "quadruped": {"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75},
-        "duty": 5 / 6,
-        "body_shift": ("quadruped",),
-    },
-    "swinging": {
-        "quadruped": {"LH": 0.0, "LF": 0.25, "RH": 0.5, "RF": 0.75},
-        "duty": 5 / 6,
-        "tilt": True,
-    },
+    "tripod": {"duty": 0.5, "legs": "an even number of legs, 6 or more"},
+    "wave": {"duty": 5 / 6, "legs": "4 legs or more", "body_shift": (4,)},
+    "swinging": {"duty": 5 / 6, "legs": "4 legs", "tilt": True},
 }
+
+#: Two feet on one side closer than this along the heading, or a foot closer than this to the
+#: centre line, cannot be ordered from positions: give ``gait_order`` [m].
+ORDER_TIE_M = 1e-6
+
+
+def _legs_fit(gait: str, n: int) -> bool:
+    if gait == "tripod":
+        return n >= 6 and n % 2 == 0
+    if gait == "wave":
+        return n >= 4
+    return n == 4
+
+
+def gait_order(robot: RobotModel) -> tuple[str, ...]:
+    """The feet in the wave gait's lift-off order.
+
+    The robot's ``gait_order`` if its description gives one; else from the feet's positions in
+    the nominal stance, base frame, level (x forward, y left, about the feet's centroid): each
+    side rear to front, the sides one after the other; the left side first on a 4-legged robot
+    (the crawl gait ``LH, LF, RH, RF``), the right side first otherwise (the hexapod's wave
+    ``RH, RM, RF, LH, LM, LF``). These two conventions keep legforce's earlier gait tables.
+
+    Raises
+    ------
+    InputError
+        A foot on the centre line, or two feet of one side level along the heading: the order
+        cannot be read from positions.
+    """
+    given = getattr(robot.spec, "gait_order", None)
+    if given:
+        return tuple(given)
+    nominal = feet_in_base(robot, robot.q_stance)
+    xy = nominal[:, :2] - nominal[:, :2].mean(axis=0)
+    scale = max(float(np.abs(xy).max()), 1.0) * ORDER_TIE_M
+    left, right = [], []
+    for name, (x, y) in zip(robot.foot_names, xy, strict=True):
+        if abs(y) <= scale:
+            raise InputError(
+                f"robot {robot.name}: foot {name} is on the centre line (y = {y:.3g} m in the "
+                "base frame): give the lift-off order as gait_order in the robot description"
+            )
+        (left if y > 0 else right).append((float(x), name))
+    for side in (left, right):
+        side.sort()
+        for (x0, a), (x1, b) in itertools.pairwise(side):
+            if x1 - x0 <= scale:
+                raise InputError(
+                    f"robot {robot.name}: feet {a} and {b} are level along the heading: give "
+                    "the lift-off order as gait_order in the robot description"
+                )
+    sides = (left, right) if len(robot.feet) == 4 else (right, left)
+    return tuple(name for side in sides for _, name in side)
+
+
+def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
+    """Lift-off phase of every foot and the default duty factor of ``gait`` for ``robot``.
+
+    With the lift-off order ``o`` (:func:`gait_order`, ``n`` feet): the wave and swinging gaits
+    lift ``o[i]`` at phase ``i / n``; the tripod lifts the 2nd, 4th, 6th ... feet of ``o`` at
+    phase 0 and the 1st, 3rd, 5th ... at 1/2 (on the hexapod ``LF, RM, LH`` then ``RF, LM, RH``).
+
+    Raises
+    ------
+    UnknownNameError
+        ``gait`` is not one of :data:`GAITS`.
+    InputError
+        The gait is not defined for this robot's number of legs (e.g. the swinging gait on a
+        hexapod), or the order cannot be read from the positions (:func:`gait_order`).
+    """
+    if gait not in GAITS:
+        raise UnknownNameError(f"unknown gait {gait!r} (expected one of: {', '.join(GAITS)})")
+    spec = GAITS[gait]
+    n = len(robot.feet)
+    if not _legs_fit(gait, n):
+        raise InputError(
+            f"gait {gait} is defined for {spec['legs']}; robot {robot.name} has {n} feet"
+        )
+    order = gait_order(robot)
+    if gait == "tripod":
+        phases = {foot: 0.5 if i % 2 == 0 else 0.0 for i, foot in enumerate(order)}
+    else:
+        phases = {foot: i / n for i, foot in enumerate(order)}
+    return phases, float(spec["duty"])  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
@@ -110,6 +187,11 @@ class GaitParameters:
         Platform tilt of the swinging gait [rad]. Default: per swing, the smallest tilt that
         puts the centre of mass ``shift_margin_m`` inside the support triangle (legforce's
         choice; logged at INFO).
+    start_xy_m
+        Where the nominal feet's centroid stands at t = 0, world x and y [m] (as ``place``'s
+        ``at_xy``).
+    yaw_rad
+        Heading of the base and of the walk, about the up axis [rad].
     """
 
     step_length: float = 0.10
@@ -122,6 +204,8 @@ class GaitParameters:
     body_shift: bool | None = None
     shift_margin_m: float = 0.02
     swing_tilt_rad: float | None = None
+    start_xy_m: tuple[float, float] = (0.0, 0.0)
+    yaw_rad: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("step_length", "step_height", "speed"):
@@ -133,43 +217,12 @@ class GaitParameters:
             raise InputError("gait: need at least 4 instants per cycle and 1 cycle")
         if not 0.0 <= self.shift_margin_m < np.inf:
             raise InputError(f"gait: the shift margin must be >= 0 m, got {self.shift_margin_m}")
+        if not (np.all(np.isfinite(self.start_xy_m)) and np.isfinite(self.yaw_rad)):
+            raise InputError("gait: the start position and the heading must be finite")
         if self.swing_tilt_rad is not None and not 0.0 <= self.swing_tilt_rad < np.pi / 2:
             raise InputError(
                 f"gait: the swing tilt must be in [0, pi/2) rad, got {self.swing_tilt_rad}"
             )
-
-
-def _kind(robot: RobotModel) -> str:
-    return "hexapod" if len(robot.feet) == 6 else "quadruped" if len(robot.feet) == 4 else "-"
-
-
-def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
-    """Lift-off phase of every foot and the default duty factor of ``gait`` for ``robot``.
-
-    Raises
-    ------
-    UnknownNameError
-        ``gait`` is not one of :data:`GAITS`.
-    InputError
-        The gait is not defined for this robot's feet (e.g. the swinging gait on a hexapod).
-    """
-    if gait not in GAITS:
-        raise UnknownNameError(f"unknown gait {gait!r} (expected one of: {', '.join(GAITS)})")
-    spec = GAITS[gait]
-    kinds = [k for k in ("hexapod", "quadruped") if k in spec]
-    if "feet" not in spec and _kind(robot) not in kinds:
-        raise InputError(
-            f"gait {gait} is defined for {' and '.join(kinds)} robots; robot {robot.name} has "
-            f"{len(robot.feet)} feet"
-        )
-    table = spec.get("feet") or spec[_kind(robot)]
-    feet = set(robot.foot_names)
-    if not isinstance(table, dict) or set(table) != feet:
-        raise InputError(
-            f"gait {gait} is defined for feet {sorted(table) if isinstance(table, dict) else '-'}; "
-            f"robot {robot.name} has {sorted(feet)}"
-        )
-    return dict(table), float(spec["duty"])  # type: ignore[arg-type]
 
 
 def _com_motion(robot: RobotModel, gait: str, params: GaitParameters) -> str | None:
@@ -183,7 +236,7 @@ def _com_motion(robot: RobotModel, gait: str, params: GaitParameters) -> str | N
         return "tilt"
     if params.swing_tilt_rad is not None:
         raise InputError(f"gait {gait}: a swing tilt is for the swinging gait only")
-    default = _kind(robot) in spec.get("body_shift", ())  # type: ignore[operator]
+    default = len(robot.feet) in spec.get("body_shift", ())  # type: ignore[operator]
     return "shift" if (default if params.body_shift is None else params.body_shift) else None
 
 
@@ -240,26 +293,31 @@ def plan_gait(
     beta = params.duty if params.duty is not None else default_duty
     motion = _com_motion(robot, gait, params)
     period = params.step_length / params.speed
-    R = level_rotation(surface.gravity)
-    nominal = feet_in_base(robot, robot.q_stance) @ R.T
+    nominal = feet_in_base(robot, robot.q_stance) @ level_rotation(surface.gravity).T
+    R = level_rotation(surface.gravity, params.yaw_rad)  # world from the level, headed base
     centre = nominal[:, :2].mean(axis=0)
     height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
     feet = robot.foot_names
+    c, s_ = np.cos(params.yaw_rad), np.sin(params.yaw_rad)
+    heading = np.array([[c, -s_], [s_, c]])  # world x-y from plan x-y (x: the heading)
+    start = np.asarray(params.start_xy_m, dtype=float)
 
     def at(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Support mask, foot targets and level base position at time ``t`` [s]."""
+        """Support mask, foot targets and level base position (world) at time ``t`` [s]."""
         t_frac, body_x = (t / period) % 1.0, params.speed * t
         support, targets = np.zeros(len(feet), dtype=bool), np.zeros((len(feet), 3))
         for i, (f, nom) in enumerate(zip(feet, nominal, strict=True)):
             on_ground, xy, s = _foot_target(
                 nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
             )
+            xy = start + heading @ xy
             z = surface.height(float(xy[0]), float(xy[1]))
             if not on_ground:
                 z += params.step_height * np.sin(np.pi * s)
             support[i] = on_ground
             targets[i] = (xy[0], xy[1], z)
-        base = np.array([body_x - centre[0], -centre[1], targets[support, 2].mean() + height])
+        base_xy = start + heading @ np.array([body_x - centre[0], -centre[1]])
+        base = np.array([base_xy[0], base_xy[1], targets[support, 2].mean() + height])
         return support, targets, base
 
     n = params.instants * params.cycles
@@ -273,7 +331,9 @@ def plan_gait(
         plan = swings(phases, beta, period, float(times[-1]))
         q0 = robot.configuration(np.zeros(3), np.eye(3), robot.joint_angles(robot.q_stance))
         com_offset = R @ robot.center_of_mass(q0)  # from the base, level nominal stance [m]
-        shifts, directions = _swing_shifts(plan, at, R, com_offset, params, motion == "shift")
+        shifts, directions = _swing_shifts(
+            plan, at, R, com_offset, params, motion == "shift", heading[:, 0]
+        )
         _log_per_swing(plan, times, "shift", [f"{np.round(d, 4).tolist()} m" for d in shifts])
         if motion == "shift":
             base = base + schedule(times, plan, shifts) @ R[:, :2].T
@@ -292,6 +352,7 @@ def _swing_shifts(
     com_offset: np.ndarray,
     params: GaitParameters,
     lateral: bool,
+    heading_xy: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(swings, 2) plan-plane shift of the centre of mass that puts it ``shift_margin_m`` inside
     each swing's support polygon for the whole swing, and (swings, 2) the unit direction it
@@ -300,6 +361,7 @@ def _swing_shifts(
     ``lateral``: the shift is across the heading (the waved gait: the body keeps its speed and
     the centre of mass zig-zags), unless no lateral shift can do it; otherwise, and for the
     swinging gait, the smallest shift in any direction (across the tipping edge).
+    ``heading_xy``: world x-y direction of the walk.
     """
     plane = R[:, :2].T  # world -> plan coordinates perpendicular to gravity
     shifts, directions = [], []
@@ -307,7 +369,8 @@ def _swing_shifts(
         middle = 0.5 * (swing.start_s + swing.end_s)
         support, targets, base = at(middle)
         ends = np.array([swing.start_s - middle, swing.end_s - middle])[:, None]
-        com_path = base + com_offset + ends * params.speed * np.array([1.0, 0.0, 0.0])
+        travel = np.array([*heading_xy, 0.0])  # world direction of the walk
+        com_path = base + com_offset + ends * params.speed * travel
         polygon, path = targets[support] @ plane.T, com_path @ plane.T
         shift = None
         if lateral:

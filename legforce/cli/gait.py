@@ -9,11 +9,13 @@ from pathlib import Path
 import numpy as np
 
 from legforce.cli.common import (
+    FINITE,
     MAX_GAIT_INSTANTS,
     POSITIVE,
     UsageError,
     bounded_int,
     finite_float,
+    floats,
     guard_folder,
     load_robot_arg,
     load_terrain_arg,
@@ -41,10 +43,12 @@ def check_gait_budget(args: argparse.Namespace) -> None:
 
 
 def gait_parameters(args: argparse.Namespace):
-    """The :class:`~legforce.gait.GaitParameters` of the gait options (:func:`add_gait_options`
-    and ``--base-height``)."""
+    """The :class:`~legforce.gait.GaitParameters` of the gait options (:func:`add_gait_options`,
+    ``--base-height`` and, for ``gait``, ``--at`` and ``--yaw``)."""
     from legforce.gait import GaitParameters
 
+    at = getattr(args, "at", None)
+    at_xy = floats(at, 2, "--at") if at is not None else (0.0, 0.0)
     return GaitParameters(
         step_length=args.step_length,
         step_height=args.step_height,
@@ -55,28 +59,64 @@ def gait_parameters(args: argparse.Namespace):
         cycles=args.steps,
         body_shift=args.body_shift,
         swing_tilt_rad=args.tilt,
+        start_xy_m=(float(at_xy[0]), float(at_xy[1])),
+        yaw_rad=float(np.radians(getattr(args, "yaw", 0.0) or 0.0)),
         **({} if args.shift_margin is None else {"shift_margin_m": args.shift_margin}),
     )
 
 
+def gait_header(args: argparse.Namespace, robot, surface, plan, params) -> dict[str, object]:
+    """gait.json's description of the run: terrain, gait, method, parameters (SI: the heading
+    in rad, as ``--yaw`` in degrees), the lift-off order and phases, and the command's exit
+    rule."""
+    import dataclasses
+
+    from legforce.gait import gait_phases
+
+    phases, default_duty = gait_phases(robot, plan.gait)
+    parameters = dataclasses.asdict(params)
+    parameters["duty"] = params.duty if params.duty is not None else default_duty
+    parameters["period_s"] = params.step_length / params.speed
+    return {
+        "terrain": {"name": surface.name, "source": str(args.terrain)},
+        "gait": plan.gait,
+        "method": args.method,
+        "parameters": parameters,
+        "lift_off_order": sorted(phases, key=phases.__getitem__),
+        "lift_off_phases": phases,
+    }
+
+
 def _cmd_gait(args: argparse.Namespace) -> int:
-    from legforce.gait import analyse_gait, write_gait_report
+    from legforce.gait import analyse_plan, gait_summary, plan_gait, write_gait_report
 
     check_gait_budget(args)
     guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
     robot = load_robot_arg(args.robot)
     surface = load_terrain_arg(args.terrain)
     params = gait_parameters(args)
+    plan = plan_gait(robot, surface, args.gait, params)
     progress = cli_progress("legforce gait", "instants")
-    instants = analyse_gait(robot, surface, args.gait, params, args.method, progress=progress)
+    instants = analyse_plan(robot, surface, plan, args.method, progress=progress)
     title = f"{robot.name} on {surface.name}: {args.gait} gait, {args.method} method"
-    written = write_gait_report(instants, Path(args.output), robot, title=title)
-    flagged = sum(bool(i.flags) for i in instants)
+    header = gait_header(args, robot, surface, plan, params)
+    written = write_gait_report(instants, Path(args.output), robot, title=title, header=header)
+    summary = gait_summary(instants)
     sys.stdout.write(
-        f"{len(instants)} instants, {flagged} flagged; {_worst_text(instants)}; "
-        f"wrote {len(written)} files to {args.output}\n"
+        f"{summary['instants']} instants, {summary['flagged']} flagged, {summary['failed']} "
+        f"failed; {_worst_text(instants)}; wrote {len(written)} files to {args.output}\n"
     )
-    return 0
+    first = summary["first_failure"]
+    if first is None:
+        return 0
+    reason = first["reason"]  # type: ignore[index]
+    reason = reason if len(reason) <= 160 else reason[:157] + "..."
+    every = summary["failed"] == summary["instants"]
+    sys.stderr.write(
+        f"legforce gait: {'every instant' if every else str(summary['failed']) + ' instants'} "
+        f"failed (first at t = {first['time']:.4g} s: {reason}); see gait.json\n"  # type: ignore[index]
+    )
+    return 1 if every else 0
 
 
 def _worst_text(instants) -> str:
@@ -115,8 +155,22 @@ def add_parsers(sub) -> None:
         type=POSITIVE,
         help="body height above the footholds [m] (default: the nominal stance's)",
     )
+    p.add_argument(
+        "--at",
+        metavar="X,Y",
+        help="where the nominal feet's centroid stands at t = 0 [m] (default 0,0)",
+    )
+    p.add_argument(
+        "--yaw", type=FINITE, default=0.0, help="heading of the base and the walk [deg] (default 0)"
+    )
     p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
-    p.add_argument("-o", "--output", required=True, help="folder for gait.json, .csv and plots")
+    p.add_argument(
+        "-o",
+        "--output",
+        required=True,
+        help="folder for gait.json, .csv and plots (exit 0, failed instants listed in them and "
+        "counted; exit 1 when every instant failed)",
+    )
     p.set_defaults(func=_cmd_gait)
 
 

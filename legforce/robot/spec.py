@@ -481,6 +481,11 @@ class ModularRobotSpec(Strict):
         default_factory=list, description="joints between consecutive modules"
     )
     legs: list[LegSpec] = pydantic.Field(description="two legs per module")
+    gait_order: list[Name] | None = pydantic.Field(
+        None,
+        description="every foot once, in the wave gait's lift-off order (default: from the "
+        "feet's positions, legforce.gait_plan.gait_order)",
+    )
 
     @pydantic.field_validator("modules", mode="before")
     @classmethod
@@ -523,6 +528,7 @@ class ModularRobotSpec(Strict):
         _unique(joints, "joint")
         for k, leg in enumerate(self.legs):
             self._section_bodies(k, leg)
+        _check_gait_order(self.gait_order, [leg.name for leg in self.legs])
         return self
 
     def _section_bodies(self, k_leg: int, leg: LegSpec) -> None:
@@ -574,6 +580,11 @@ class UrdfRobotSpec(Strict):
         default_factory=dict, description="joint name -> nominal angle [angle_unit]; others 0"
     )
     legs: list[UrdfLegSpec] = pydantic.Field(default_factory=list, description="beam sections")
+    gait_order: list[Name] | None = pydantic.Field(
+        None,
+        description="every foot once, in the wave gait's lift-off order (default: from the "
+        "feet's positions, legforce.gait_plan.gait_order)",
+    )
 
     @pydantic.model_validator(mode="after")
     def _consistent(self) -> UrdfRobotSpec:
@@ -584,6 +595,7 @@ class UrdfRobotSpec(Strict):
                 raise ValueError(
                     f"legs[{k}].foot {leg.foot!r} is not a foot ({', '.join(sorted(names))})"
                 )
+        _check_gait_order(self.gait_order, [f.name for f in self.feet])
         return self
 
     def angle(self, value: float) -> float:
@@ -608,3 +620,19 @@ def _unique(names: list[str], what: str) -> None:
         if name in seen:
             raise ValueError(f"{what} name {name!r} is used twice")
         seen.add(name)
+
+
+def _check_gait_order(order: list[str] | None, feet: list[str]) -> None:
+    """``gait_order`` (if given) names every foot exactly once."""
+    if order is None:
+        return
+    for k, name in enumerate(order):
+        if name not in feet:
+            raise ValueError(f"gait_order[{k}] {name!r} is not a foot ({', '.join(feet)})")
+        if name in order[:k]:
+            raise ValueError(f"gait_order[{k}] {name!r} is listed twice (every foot once)")
+    missing = [f for f in feet if f not in order]
+    if missing:
+        raise ValueError(
+            f"gait_order misses the feet {', '.join(missing)} (expected every foot once)"
+        )
