@@ -57,7 +57,15 @@ from legforce.placement import feet_in_base, level_rotation
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 
-__all__ = ["GAITS", "GaitParameters", "GaitPlan", "gait_order", "gait_phases", "plan_gait"]
+__all__ = [
+    "GAITS",
+    "GaitParameters",
+    "GaitPlan",
+    "feet_by_side",
+    "gait_order",
+    "gait_phases",
+    "plan_gait",
+]
 
 log = logging.getLogger(__name__)
 
@@ -88,50 +96,67 @@ def _legs_fit(gait: str, n: int) -> bool:
 def gait_order(robot: RobotModel) -> tuple[str, ...]:
     """The feet in the wave gait's lift-off order.
 
-    The robot's ``gait_order`` if its description gives one; else from the feet's positions in
-    the nominal stance, base frame, level (x forward, y left, about the feet's centroid): each
-    side rear to front, the sides one after the other; the left side first on a 4-legged robot
-    (the crawl gait ``LH, LF, RH, RF``), the right side first otherwise (the hexapod's wave
-    ``RH, RM, RF, LH, LM, LF``). These two conventions keep legforce's earlier gait tables.
+    The robot's ``gait_order`` if its description gives one; else from the feet's positions
+    (:func:`feet_by_side`): each side rear to front, the sides one after the other; the left
+    side first on a 4-legged robot (the crawl gait ``LH, LF, RH, RF``), the right side first
+    otherwise (the hexapod's wave ``RH, RM, RF, LH, LM, LF``). These two conventions keep
+    legforce's earlier gait tables (the seed names no order).
 
     Raises
     ------
     InputError
-        A foot on the centre line, or two feet of one side level along the heading: the order
-        cannot be read from positions.
+        No ``gait_order`` and the positions cannot order the feet (:func:`feet_by_side`).
     """
     given = getattr(robot.spec, "gait_order", None)
     if given:
         return tuple(given)
+    left, right = feet_by_side(robot)
+    sides = (left, right) if len(robot.feet) == 4 else (right, left)
+    return tuple(name for side in sides for name in reversed(side))
+
+
+def feet_by_side(robot: RobotModel) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The left and the right feet, each front to rear, from the nominal stance in the base
+    frame, level (x forward, y left, about the feet's centroid).
+
+    Raises
+    ------
+    InputError
+        A foot on the centre line, or two feet of one side level along the heading (within
+        :data:`ORDER_TIE_M` of the robot's size): give ``gait_order``.
+    """
     nominal = feet_in_base(robot, robot.q_stance)
     xy = nominal[:, :2] - nominal[:, :2].mean(axis=0)
-    scale = max(float(np.abs(xy).max()), 1.0) * ORDER_TIE_M
-    left, right = [], []
+    tie = max(float(np.abs(xy).max()), 1.0) * ORDER_TIE_M
+    left: list[tuple[float, str]] = []
+    right: list[tuple[float, str]] = []
     for name, (x, y) in zip(robot.foot_names, xy, strict=True):
-        if abs(y) <= scale:
+        if abs(y) <= tie:
             raise InputError(
                 f"robot {robot.name}: foot {name} is on the centre line (y = {y:.3g} m in the "
                 "base frame): give the lift-off order as gait_order in the robot description"
             )
-        (left if y > 0 else right).append((float(x), name))
+        (left if y > 0 else right).append((-float(x), name))
     for side in (left, right):
         side.sort()
         for (x0, a), (x1, b) in itertools.pairwise(side):
-            if x1 - x0 <= scale:
+            if x1 - x0 <= tie:
                 raise InputError(
                     f"robot {robot.name}: feet {a} and {b} are level along the heading: give "
                     "the lift-off order as gait_order in the robot description"
                 )
-    sides = (left, right) if len(robot.feet) == 4 else (right, left)
-    return tuple(name for side in sides for _, name in side)
+    return tuple(n for _, n in left), tuple(n for _, n in right)
 
 
 def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
     """Lift-off phase of every foot and the default duty factor of ``gait`` for ``robot``.
 
-    With the lift-off order ``o`` (:func:`gait_order`, ``n`` feet): the wave and swinging gaits
-    lift ``o[i]`` at phase ``i / n``; the tripod lifts the 2nd, 4th, 6th ... feet of ``o`` at
-    phase 0 and the 1st, 3rd, 5th ... at 1/2 (on the hexapod ``LF, RM, LH`` then ``RF, LM, RH``).
+    The wave and swinging gaits lift the ``i``-th foot of the lift-off order
+    (:func:`gait_order`, ``n`` feet) at phase ``i / n``. The tripod (alternating) gait lifts,
+    at phase 0, the left front foot and every second foot behind it on the left with the
+    right feet between them (:func:`feet_by_side`), the others at 1/2 (on the hexapod
+    ``LF, RM, LH`` then ``RF, LM, RH``); with a ``gait_order``, its 2nd, 4th, 6th ... feet at
+    phase 0 and the 1st, 3rd, 5th ... at 1/2 (the same groups for the hexapod's wave order).
 
     Raises
     ------
@@ -139,7 +164,7 @@ def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
         ``gait`` is not one of :data:`GAITS`.
     InputError
         The gait is not defined for this robot's number of legs (e.g. the swinging gait on a
-        hexapod), or the order cannot be read from the positions (:func:`gait_order`).
+        hexapod), or the positions cannot order the feet (:func:`feet_by_side`).
     """
     if gait not in GAITS:
         raise UnknownNameError(f"unknown gait {gait!r} (expected one of: {', '.join(GAITS)})")
@@ -149,12 +174,15 @@ def gait_phases(robot: RobotModel, gait: str) -> tuple[dict[str, float], float]:
         raise InputError(
             f"gait {gait} is defined for {spec['legs']}; robot {robot.name} has {n} feet"
         )
-    order = gait_order(robot)
-    if gait == "tripod":
-        phases = {foot: 0.5 if i % 2 == 0 else 0.0 for i, foot in enumerate(order)}
-    else:
-        phases = {foot: i / n for i, foot in enumerate(order)}
-    return phases, float(spec["duty"])  # type: ignore[arg-type]
+    duty = float(spec["duty"])  # type: ignore[arg-type]
+    if gait != "tripod":
+        return {foot: i / n for i, foot in enumerate(gait_order(robot))}, duty
+    given = getattr(robot.spec, "gait_order", None)
+    if given:
+        return {foot: 0.5 if i % 2 == 0 else 0.0 for i, foot in enumerate(given)}, duty
+    left, right = feet_by_side(robot)
+    first = set(left[0::2]) | set(right[1::2])
+    return {foot: 0.0 if foot in first else 0.5 for foot in robot.foot_names}, duty
 
 
 @dataclass(frozen=True)

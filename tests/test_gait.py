@@ -91,7 +91,7 @@ def test_cli_gait_writes_series_and_plots(tmp_path, capsys):
     names = {p.name for p in folder.iterdir()}
     assert names == {"gait.json", "gait.csv", "gait_time_series.png", "gait_top_view.png",
                      "gait_joint_torques.png"}  # fmt: skip
-    rows = json.loads((folder / "gait.json").read_text())
+    rows = json.loads((folder / "gait.json").read_text())["instants"]
     assert len(rows) == 12 and all(r["ssm"] > 0 for r in rows)
     assert (folder / "gait.csv").read_text().splitlines()[0].startswith("time,support,ssm_m")
 
@@ -273,7 +273,7 @@ def test_cli_writes_the_joint_torques(tmp_path, capsys, quadruped):
                              "--instants", "8", "-o", str(folder))  # fmt: skip
     assert code == 0, err
     assert (folder / "gait_joint_torques.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    rows = json.loads((folder / "gait.json").read_text())
+    rows = json.loads((folder / "gait.json").read_text())["instants"]
     lines = (folder / "gait.csv").read_text().splitlines()
     header = lines[0].split(",")
     columns = [f"tau_{j}_Nm" for j in quadruped.joint_names]
@@ -293,14 +293,16 @@ def test_cli_body_shift_switch(tmp_path, capsys):
         code, _, err = run_cli(capsys, "gait", "quadruped", "--terrain", "flat", "--gait", "wave",
                                  "--instants", "8", switch, "-o", str(folder))  # fmt: skip
         assert code == 0, err
-        margins[switch] = min(r["ssm"] for r in json.loads((folder / "gait.json").read_text()))
+        margins[switch] = min(
+            r["ssm"] for r in json.loads((folder / "gait.json").read_text())["instants"]
+        )
     assert margins["--body-shift"] > margins["--no-body-shift"] + 0.01
 
 
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
-        (("hexapod", "--gait", "swinging"), "gait swinging is defined for quadruped robots"),
+        (("hexapod", "--gait", "swinging"), "gait swinging is defined for 4 legs"),
         (("quadruped", "--gait", "wave", "--duty", "0.7"), "a duty factor above 0.75"),
         (("quadruped", "--gait", "swinging", "--duty", "0.75"), "a duty factor above 0.75"),
         (("quadruped", "--gait", "swinging", "--body-shift"), "drop the body shift"),

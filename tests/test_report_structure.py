@@ -262,7 +262,7 @@ def test_gait_files_and_summary_carry_the_utilisation(tmp_path, capsys):
     code, out, err = run_cli(capsys, "gait", "hexapod", "--terrain", "flat", "--gait", "tripod",
                              "--instants", "6", "-o", str(tmp_path))  # fmt: skip
     assert code == 0, err
-    rows = json.loads((tmp_path / "gait.json").read_text())
+    rows = json.loads((tmp_path / "gait.json").read_text())["instants"]
     worst = max(rows, key=lambda r: r["utilisation"])
     assert f"worst utilisation {worst['utilisation']:.4g} ({worst['critical_segment']} at" in out
     header, *lines = (tmp_path / "gait.csv").read_text().splitlines()
@@ -291,7 +291,7 @@ def test_gait_without_sections_has_no_utilisation(tmp_path, capsys):
     text = (folder / "gait.json").read_text()
     assert "NaN" not in text
     assert all(r["utilisation"] is None and r["critical_segment"] is None
-               for r in json.loads(text))  # fmt: skip
+               for r in json.loads(text)["instants"])  # fmt: skip
     header, *lines = (folder / "gait.csv").read_text().splitlines()
     k = header.split(",").index("utilisation")
     assert all(line.split(",")[k : k + 2] == ["", ""] for line in lines)
