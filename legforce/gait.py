@@ -469,7 +469,9 @@ def _time_series_figure(plt, instants: list[GaitInstant], robot: RobotModel, tit
     times = np.array([i.time for i in instants])
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True, layout="constrained")
     for f in robot.foot_names:
-        axes[0].plot(times, [i.normal.get(f, 0.0) for i in instants], label=f)
+        normal = [np.nan if i.failure else i.normal.get(f, 0.0) for i in instants]
+        axes[0].plot(times, normal, label=f)
+    _shade_failures(axes, instants)
     axes[0].set_ylabel("normal force [N]")
     legend_outside(axes[0], title="foot", title_fontsize=8)
     axes[1].plot(times, [i.ssm for i in instants], color="k", label="static stability margin")
@@ -487,6 +489,19 @@ def _time_series_figure(plt, instants: list[GaitInstant], robot: RobotModel, tit
         ax.grid(alpha=0.3)
     fig.suptitle(f"{title}\nnormal forces, stability margin and torque use", fontsize=10)
     return fig
+
+
+def _shade_failures(axes, instants: list[GaitInstant]) -> None:
+    """Grey bands over the failed instants (half a sample either side), keyed once per panel."""
+    times = np.array([i.time for i in instants])
+    failed = np.array([bool(i.failure) for i in instants])
+    if not failed.any():
+        return
+    half = 0.5 * float(np.min(np.diff(times))) if len(times) > 1 else 0.5
+    for ax in axes:
+        for k, t in enumerate(times[failed]):
+            label = "failed instant (reason in gait.json)" if k == 0 else None
+            ax.axvspan(t - half, t + half, color="0.85", lw=0, zorder=0, label=label)
 
 
 def _top_view_figure(plt, instants: list[GaitInstant], title: str):
@@ -591,6 +606,7 @@ def _joint_torque_figure(plt, instants: list[GaitInstant], robot: RobotModel, ti
         ax.set_ylabel("torque [N m]", fontsize=8)
         ax.grid(alpha=0.3)
         legend_outside(ax, fontsize=7)
+    _shade_failures(list(axes.flat[: len(panels)]), instants)
     for ax in axes.flat[len(panels) :]:
         ax.set_visible(False)
     for column in range(min(2, len(panels))):  # the lowest panel of a column shows the time
