@@ -124,6 +124,8 @@ def _worst_text(instants) -> str:
     from legforce.gait import worst_instant
 
     worst = worst_instant(instants)
+    if worst is None and all(i.failure for i in instants):
+        return "worst utilisation: none (no instant analysed)"
     if worst is None:
         return "worst utilisation: none (no leg segment has a section and material)"
     return (
@@ -146,8 +148,9 @@ def add_parsers(sub) -> None:
     p.add_argument(
         "--gait",
         required=True,
-        help="tripod (hexapod), wave (hexapod, quadruped; with the body shift: the waved gait) "
-        "or swinging (quadruped; tilts the platform and its load)",
+        help="tripod (an even number of legs, 6 or more), wave (4 legs or more; on 4 legs with "
+        "the body shift: the waved gait) or swinging (4 legs; tilts the platform and its load); "
+        "the lift-off order comes from the feet's positions or the robot's gait_order",
     )
     add_gait_options(p)
     p.add_argument(
