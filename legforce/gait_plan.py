@@ -123,7 +123,8 @@ def feet_by_side(robot: RobotModel) -> tuple[tuple[str, ...], tuple[str, ...]]:
     ------
     InputError
         A foot on the centre line, or two feet of one side level along the heading (within
-        :data:`ORDER_TIE_M` of the robot's size): give ``gait_order``.
+        :data:`ORDER_TIE_M`, times the robot's half-size in metres when that exceeds 1 m):
+        give ``gait_order``.
     """
     nominal = feet_in_base(robot, robot.q_stance)
     xy = nominal[:, :2] - nominal[:, :2].mean(axis=0)
