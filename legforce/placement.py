@@ -38,6 +38,7 @@ from legforce.vec import cross3
 
 __all__ = [
     "FootPlacement",
+    "JointLimitError",
     "Placement",
     "SwingClearanceError",
     "feet_in_base",
@@ -81,6 +82,37 @@ class SwingClearanceError(PlacementError):
         super().__init__(
             f"swing foot {foot} cannot be lifted {clearance_m:.4g} m clear of terrain {terrain} "
             f"within its joint limits: its signed distance reaches {reached_m:.4g} m"
+        )
+
+
+class JointLimitError(PlacementError):
+    """A support foot reaches its foothold only with a joint beyond its position limit.
+
+    The bounded inverse kinematics (the base joining in as the mode allows) stops short; the
+    unbounded solve from the same start reaches the foothold with ``joint`` at ``requested``.
+    An input error (CLI exit code 2): the stance asked for cannot exist within the limits.
+
+    Attributes
+    ----------
+    foot, joint
+        The foot that stays short and the joint of its leg that would pass its limit.
+    limit, requested
+        The limit passed and the angle the unbounded solution asks for [rad, or m for a
+        prismatic joint].
+    gap_m
+        Remaining distance of the foot from its foothold within the limits [m].
+    """
+
+    def __init__(
+        self, foot: str, joint: str, limit: float, requested: float, gap_m: float, unit: str
+    ) -> None:
+        self.foot, self.joint = foot, joint
+        self.limit, self.requested, self.gap_m = float(limit), float(requested), float(gap_m)
+        conv = np.degrees if unit == "deg" else (lambda v: v)
+        super().__init__(
+            f"foot {foot} cannot reach its foothold within the joint limits: joint {joint} "
+            f"would need {conv(requested):.4g} {unit}, beyond its limit {conv(limit):.4g} {unit} "
+            f"(the foot stays {gap_m:.4g} m short)"
         )
 
 
@@ -295,33 +327,155 @@ def place_on_footholds(
     q_guess: np.ndarray,
     move_base: bool = True,
     warn_swing: bool = True,
+    adjust_height: bool = True,
 ) -> Placement:
     """Solve leg inverse kinematics and the base pose so each support foot is on its foothold.
 
-    Levenberg-Marquardt on ``foot_i(q) - target_i = 0`` with Pinocchio's foot Jacobians. Only
-    the support legs' own joints move (inter-module and swing-leg joints keep their angles).
-    The legs try alone first; if a foot cannot reach and ``move_base`` is set, the base joins in
-    with its columns scaled by ``1 / _BASE_WEIGHT``. The support set is the keys of ``footholds``.
+    Levenberg-Marquardt on ``foot_i(q) - target_i = 0`` with Pinocchio's foot Jacobians, bounded
+    by the joints' position limits (projected: a joint at a limit whose step points outward is
+    frozen for that step, every step is clipped to the limits; where no limit is reached this is
+    the unbounded iteration, step for step). Only the support legs' own joints move
+    (inter-module and swing-leg joints keep their angles). The legs try alone first; if a foot
+    cannot reach and ``move_base`` is set, the base joins in with its columns scaled by
+    ``1 / _BASE_WEIGHT``. Without ``move_base`` (a base height asked for) but with
+    ``adjust_height``, where the limits are what leaves a foot short (the unbounded legs reach
+    every foothold), the base's height, roll and pitch join in (the tilt within
+    :data:`_MAX_TILT_RAD`; x, y and heading stay) and the change is logged as a warning. The support set is the keys of ``footholds``.
     ``warn_swing``: log swing feet inside the terrain (:func:`place` lifts them instead).
 
     Raises
     ------
+    JointLimitError
+        A foot reaches its foothold only with a joint beyond its limit (names the foot, the
+        joint, the limit, the angle needed and the gap left within the limits).
     ReachError
-        A foot cannot reach its foothold (names the foot and the gap in metres).
-    PlacementError
-        The solution puts a joint outside its limits.
+        A foot cannot reach its foothold even without limits (names the foot and the gap [m]).
     """
     names = support_feet(robot, list(footholds))
     soles = np.array([np.asarray(footholds[n], dtype=float) for n in names])
     targets = _origin_targets(robot, surface, names, soles)
     # Legs alone first (base as guessed); the base joins in only where a leg cannot reach.
-    q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
-    if move_base and np.max(gaps) > PLACEMENT_TOL_M:
-        q, gaps, more = _solve_ik(robot, names, targets, q, base_scale=1.0 / _BASE_WEIGHT)
-        iterations += more
-    _raise_unreached(names, gaps, soles, "foothold")
+    stage = _IkStage(base_scale=0.0)
+    q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, 0.0, clamp_limits=True)
+    start = q_guess
+    if np.max(gaps) > PLACEMENT_TOL_M:
+        if move_base:
+            stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT)
+        elif adjust_height and _limits_are_the_cause(robot, names, targets, q_guess):
+            stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT_TILT)
+        if stage.base_scale > 0.0:
+            start = q
+            q, gaps, more = _solve_ik(robot, names, targets, q, **stage.kwargs())
+            iterations += more
+    if np.max(gaps) > PLACEMENT_TOL_M:
+        _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold")
+    _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
+
+
+#: free-flyer velocity columns (local frame) of the base's height, roll and pitch: with the base
+#: level (its z axis against gravity) these are the vertical and the two tilts
+_HEIGHT_TILT = (2, 3, 4)
+#: largest tilt of the base from its guessed orientation when a requested base height gives way
+#: to the joint limits [rad]: 5 deg, legforce's choice (a small correction, not a new stance)
+_MAX_TILT_RAD = np.radians(5.0)
+
+
+@dataclass(frozen=True)
+class _IkStage:
+    """How the base takes part in a bounded IK solve."""
+
+    base_scale: float
+    base_columns: tuple[int, ...] = (0, 1, 2, 3, 4, 5)
+
+    @property
+    def tilt_max_rad(self) -> float | None:
+        return _MAX_TILT_RAD if self.base_columns == _HEIGHT_TILT else None
+
+    def kwargs(self, clamp_limits: bool = True) -> dict[str, object]:
+        return {
+            "base_scale": self.base_scale,
+            "clamp_limits": clamp_limits,
+            "base_columns": self.base_columns,
+            "tilt_max_rad": self.tilt_max_rad,
+        }
+
+
+def _limits_are_the_cause(
+    robot: RobotModel, names: tuple[str, ...], targets: np.ndarray, q_guess: np.ndarray
+) -> bool:
+    """Whether the legs alone reach every target from ``q_guess`` once unbounded (so that the
+    joint limits, not the legs' reach, left a foot short)."""
+    _, gaps, _ = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
+    return bool(np.max(gaps) <= PLACEMENT_TOL_M)
+
+
+def _raise_cause(
+    robot: RobotModel,
+    names: tuple[str, ...],
+    gaps: np.ndarray,
+    soles: np.ndarray,
+    targets: np.ndarray,
+    start: np.ndarray,
+    stage: _IkStage,
+    what: str,
+) -> None:
+    """Raise the real cause of a foot left short by the bounded IK of ``stage`` from ``start``.
+
+    The same solve without limits tells: if it reaches every target, the joint that passes its
+    limit by most is the cause (:class:`JointLimitError`, its foot the one of that joint's leg);
+    if it does not, the foot cannot reach even unbounded (:class:`ReachError` with the unbounded
+    gap, as before the IK was bounded).
+    """
+    q_free, gaps_free, _ = _solve_ik(robot, names, targets, start, **stage.kwargs(False))
+    if np.max(gaps_free) <= PLACEMENT_TOL_M:
+        model = robot.model
+        worst = None  # (excess, joint, foot, limit, requested)
+        for k, foot in enumerate(names):
+            for joint in robot.foot(foot).leg_joints:
+                jm = model.joints[model.getJointId(joint)]
+                if jm.nq != 1:
+                    continue
+                i = jm.idx_q
+                lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
+                excess = max(lo - q_free[i], q_free[i] - hi)
+                if excess > 0.0 and (worst is None or excess > worst[0]):
+                    limit = lo if q_free[i] < lo else hi
+                    worst = (excess, joint, k, limit, q_free[i])
+        if worst is not None:
+            _, joint, k, limit, requested = worst
+            raise JointLimitError(
+                names[k], joint, limit, requested, float(gaps[k]), _joint_unit(robot, joint)
+            )
+    # unreachable even unbounded: the reach is the cause, and the gap that of the unbounded legs
+    _raise_unreached(names, np.maximum(gaps_free, 0.0), soles, what)
+
+
+def _joint_unit(robot: RobotModel, joint: str) -> str:
+    """``m`` for a prismatic joint, else the description's angle unit (``deg`` or ``rad``)."""
+    model = robot.model
+    if model.joints[model.getJointId(joint)].shortname().startswith("JointModelP"):
+        return "m"
+    return "deg" if getattr(robot.spec, "angle_unit", "rad") == "deg" else "rad"
+
+
+def _log_base_change(
+    robot: RobotModel, q_guess: np.ndarray, q: np.ndarray, stage: _IkStage
+) -> None:
+    """Warn where a requested base height gave way to the joint limits."""
+    if stage.base_columns != _HEIGHT_TILT:
+        return
+    p0, R0 = RobotModel.base_pose(q_guess)
+    p, R = RobotModel.base_pose(q)
+    dz = float((p - p0) @ R0[:, 2])
+    tilt = float(np.linalg.norm(pin.log3(R0.T @ R)))
+    log.warning(
+        "base moved %.4g m along its vertical and tilted %.3g deg from the requested pose so "
+        "that every support foot reaches its foothold within the joint limits",
+        dz,
+        np.degrees(tilt),
+    )
 
 
 def _origin_targets(
@@ -354,21 +508,30 @@ def _solve_ik(
     q_guess: np.ndarray,
     base_scale: float,
     clamp_limits: bool = False,
+    base_columns: Sequence[int] = (0, 1, 2, 3, 4, 5),
+    tilt_max_rad: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Levenberg-Marquardt on foot positions; base columns scaled by ``base_scale`` (0: fixed).
+    """Levenberg-Marquardt on foot positions; the free-flyer velocity columns ``base_columns``
+    scaled by ``base_scale`` (0: base fixed), the others fixed.
 
     With ``clamp_limits`` the moving joints stay within their position limits: a joint at a limit
     whose step points outward is frozen for that step, and every step is clipped to the limits
     (the result is then the nearest the legs come to the targets within their limits).
+    ``tilt_max_rad``: the base's rotation from its guess is kept within that angle (a step that
+    passes it is scaled back onto the bound).
 
     Returns the configuration, the per-foot gaps [m] and the iteration count.
     """
     model, data = robot.model, robot.model.createData()
     frame_ids = [robot.foot(n).frame_id for n in names]
     scale = _leg_columns(robot, names)
-    scale[:6] = base_scale
+    scale[:6] = 0.0
+    scale[list(base_columns)] = base_scale
     q, damping = q_guess.copy(), 1e-6
     limits = _Limits.of(robot, scale) if clamp_limits else None
+    R_guess = RobotModel.base_pose(q_guess)[1]
+    if limits is not None:
+        q = limits.clip(q)  # a start beyond a limit (a stance outside it) starts at the limit
 
     def residuals(q: np.ndarray) -> np.ndarray:
         pin.framesForwardKinematics(model, data, q)
@@ -390,6 +553,8 @@ def _solve_ik(
         q_new = pin.integrate(model, q, dq)
         if limits is not None:
             q_new = limits.clip(q_new)
+        if tilt_max_rad is not None:
+            q_new = _bound_tilt(q_new, R_guess, tilt_max_rad)
         r_new = residuals(q_new)
         if np.sum(r_new**2) < np.sum(r**2):
             q, r, damping = q_new, r_new, max(damping / 10.0, 1e-14)
@@ -398,6 +563,19 @@ def _solve_ik(
             if damping > 1e6:
                 break
     return q, np.linalg.norm(r, axis=1), iterations
+
+
+def _bound_tilt(q: np.ndarray, R_guess: np.ndarray, tilt_max_rad: float) -> np.ndarray:
+    """``q`` with its base rotation scaled back to ``tilt_max_rad`` from ``R_guess`` if beyond."""
+    R = RobotModel.base_pose(q)[1]
+    omega = pin.log3(R_guess.T @ R)
+    angle = float(np.linalg.norm(omega))
+    if angle <= tilt_max_rad:
+        return q
+    q = q.copy()
+    R_new = R_guess @ pin.exp3(omega * (tilt_max_rad / angle))
+    q[3:7] = pin.Quaternion(R_new).normalized().coeffs()
+    return q
 
 
 def _leg_columns(robot: RobotModel, feet: Sequence[str]) -> np.ndarray:
@@ -464,18 +642,22 @@ def place_feet(
     """Every foot of ``targets`` to its target by leg inverse kinematics, the base kept where
     ``q_guess`` puts it (a gait instant: support feet on footholds, swing feet in the air).
 
+    The inverse kinematics is bounded by the joint limits (as in :func:`place_on_footholds`).
+
     Raises
     ------
+    JointLimitError
+        A foot reaches its target only with a joint beyond its limit (names the joint).
     ReachError
         A foot cannot reach its target (names the foot and the gap in metres).
-    PlacementError
-        The solution puts a joint outside its limits.
     """
     names = tuple(targets)
     soles = np.array([np.asarray(targets[n], dtype=float) for n in names])
     goal = _origin_targets(robot, surface, names, soles)
-    q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, base_scale=0.0)
-    _raise_unreached(names, gaps, soles, "target")
+    stage = _IkStage(base_scale=0.0)
+    q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
+    if np.max(gaps) > PLACEMENT_TOL_M:
+        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target")
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
 

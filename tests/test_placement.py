@@ -111,9 +111,13 @@ def test_support_set_errors(hexapod, flat):
         place(hexapod, flat, support=["LF", "RF", "LF"])
 
 
-def test_joint_limit_violation_is_reported(minipod, flat):
-    with pytest.raises(PlacementError, match=r"joint \w+ would be at .* outside its limits"):
-        place(minipod, flat, base_height_m=0.06)
+def test_a_base_height_below_the_knee_limits_gives_way(minipod, flat, caplog):
+    """0.06 m asks the knees past their limit (the unbounded IK reaches, bent the wrong way):
+    the base rises just enough, logged, instead of refusing (test_placement_limits.py)."""
+    with caplog.at_level("WARNING", logger="legforce.placement"):
+        placement = place(minipod, flat, base_height_m=0.06)
+    assert placement.base_position[2] > 0.06 and placement.residual_m <= 1e-12
+    assert "within the joint limits" in caplog.text
 
 
 def plane(slope_deg, azimuth_deg, offset):
