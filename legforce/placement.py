@@ -6,7 +6,8 @@ Two problems, both solved by Gauss-Newton / Levenberg-Marquardt from a base-pose
   support foot lies on the surface, ``sd(p + R b_i) = 0`` with ``b_i`` the foot in the base frame
   (the seed's ``[xi eta zeta 1]^T = A A_0 A_1 A_2 A_3 r_4``, solved for ``A``).
 * :func:`place_on_footholds` (footholds given): leg inverse kinematics and the base pose together,
-  ``foot_i(q) = target_i``, with base motion weighted so the legs do the reaching.
+  ``foot_i(q) = target_i``, bounded by the joint limits, with base motion weighted so the legs
+  do the reaching.
 
 :func:`place` is the high-level entry point the CLI uses: it derives footholds from the nominal
 stance projected vertically onto the terrain, then solves one of the two problems, then lifts
@@ -340,7 +341,8 @@ def place_on_footholds(
     ``1 / _BASE_WEIGHT``. Without ``move_base`` (a base height asked for) but with
     ``adjust_height``, where the limits are what leaves a foot short (the unbounded legs reach
     every foothold), the base's height, roll and pitch join in (the tilt within
-    :data:`_MAX_TILT_RAD`; x, y and heading stay) and the change is logged as a warning. The support set is the keys of ``footholds``.
+    :data:`_MAX_TILT_RAD`; x, y and heading stay) and the change is logged as a warning. The
+    support set is the keys of ``footholds``.
     ``warn_swing``: log swing feet inside the terrain (:func:`place` lifts them instead).
 
     Raises
@@ -852,8 +854,9 @@ def place(
         Heading of the base about the vertical [rad].
     base_height_m
         Height of the base origin above the mean foothold height [m]. When given, the base
-        stays there and a foot that cannot reach raises :class:`ReachError`; by default the base
-        may move where a leg cannot reach.
+        stays there and a foot that cannot reach raises :class:`ReachError`, except where the
+        joint limits are the cause: then the height, roll and pitch give way (logged); by
+        default the base may move where a leg cannot reach within its limits.
     keep_joints
         Keep the joint angles and solve the base pose only.
     joint_angles
@@ -864,6 +867,10 @@ def place(
 
     Raises
     ------
+    JointLimitError
+        A support foot reaches its foothold only with a joint beyond its limit.
+    ReachError
+        A support foot cannot reach its foothold even without limits.
     SwingClearanceError
         A swing foot cannot be lifted to ``swing_clearance_m`` within its joint limits.
     """
