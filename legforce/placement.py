@@ -384,6 +384,10 @@ _HEIGHT_TILT = (2, 3, 4)
 _MAX_TILT_RAD = np.radians(5.0)
 
 
+#: two joints' excursions beyond their limits closer than this count as equal [rad]
+_TIE_RAD = 1e-9
+
+
 @dataclass(frozen=True)
 class _IkStage:
     """How the base takes part in a bounded IK solve."""
@@ -442,7 +446,8 @@ def _raise_cause(
                 i = jm.idx_q
                 lo, hi = model.lowerPositionLimit[i], model.upperPositionLimit[i]
                 excess = max(lo - q_free[i], q_free[i] - hi)
-                if excess > 0.0 and (worst is None or excess > worst[0]):
+                # ties (symmetric legs, to rounding) go to the first foot, joint in order
+                if excess > 0.0 and (worst is None or excess > worst[0] + _TIE_RAD):
                     limit = lo if q_free[i] < lo else hi
                     worst = (excess, joint, k, limit, q_free[i])
         if worst is not None:
