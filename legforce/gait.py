@@ -230,16 +230,16 @@ def analyse_instant(
         if plan.gait == "swinging"
         else ("step too long or body too high")
     )
-    where = f"at t = {t:.4g} s of the {plan.gait} gait ({causes})"
+    when = f"at t = {t:.4g} s of the {plan.gait} gait"
     try:
         placement = place_feet(robot, surface, targets, support, q)
-    except ReachError as exc:
+    except ReachError as exc:  # the legs are too short for the step: its usual causes
         if strict_reach:
-            raise ReachError(exc.foot, exc.gap_m, where) from None
+            raise ReachError(exc.foot, exc.gap_m, f"{when} ({causes})") from None
         return _failed(t, support, None, str(exc)), None
-    except PlacementError as exc:  # a joint outside its limits
+    except PlacementError as exc:  # a joint limit: the error names the joint, not a cause
         if strict_reach:
-            raise PlacementError(f"{where}: {exc}") from None
+            raise PlacementError(f"{when}: {exc}") from None
         return _failed(t, support, None, str(exc)), None
     try:
         structure = _structure(placement, method)

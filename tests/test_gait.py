@@ -81,10 +81,10 @@ def test_unknown_gait_and_step_too_long(hexapod):
     )
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert (
-        "(step too long or body too high): foot LF cannot reach its foothold within the "
-        "joint limits: joint LF_hip would need 53.66 deg, beyond its limit 45 deg"
-        in result.stderr
+        "gait: foot LF cannot reach its foothold within the joint limits"
+        ": joint LF_hip would need 53.66 deg, beyond its limit 45 deg" in result.stderr
     )
+    assert "step too long" not in result.stderr  # the cause is the limit, named
 
 
 def test_cli_gait_writes_series_and_plots(tmp_path, capsys):
