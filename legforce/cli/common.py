@@ -223,13 +223,16 @@ def _read_stdin() -> str:
     return sys.stdin.read(DESCRIPTION_MAX_BYTES + 1)
 
 
-def load_robot_arg(arg: str):
+def load_robot_arg(arg: str, estimate_sections: str | None = None):
+    """The robot ``arg`` names (``-``: stdin); ``estimate_sections``: a material whose tubes
+    estimate a URDF robot's leg sections (``--estimate-sections``)."""
     from legforce.description import load_yaml_text
     from legforce.robot.load import load_robot, robot_from_dict
 
     if arg == "-":
-        return robot_from_dict(load_yaml_text(_read_stdin(), "<stdin>"), "<stdin>", Path.cwd())
-    return load_robot(arg)
+        data = load_yaml_text(_read_stdin(), "<stdin>")
+        return robot_from_dict(data, "<stdin>", Path.cwd(), estimate_sections)
+    return load_robot(arg, estimate_sections)
 
 
 def load_terrain_arg(arg: str):
@@ -321,7 +324,8 @@ def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
     already loaded, else from ``args.robot`` and ``args.terrain``)."""
     from legforce.placement import place
 
-    robot = robot if robot is not None else load_robot_arg(args.robot)
+    if robot is None:
+        robot = load_robot_arg(args.robot, getattr(args, "estimate_sections", None))
     surface = surface if surface is not None else load_terrain_arg(args.terrain)
     support = names_list(args.support, "--support") if args.support is not None else None
     at_xy = floats(args.at, 2, "--at") if args.at is not None else (0.0, 0.0)
@@ -493,5 +497,12 @@ def forces_parent() -> argparse.ArgumentParser:
         default=[],
         help="displacement of a foot's foothold in its contact frame [m] (repeatable; "
         "LF=0,0,-0.002: LF stands 2 mm low); the elastic methods only",
+    )
+    forces.add_argument(
+        "--estimate-sections",
+        metavar="MATERIAL",
+        help="estimate each leg segment of a URDF robot as a round tube of this shipped "
+        "material from its link's mass and inertia, replacing the sidecar's sections if any "
+        "(README, 'Estimated sections')",
     )
     return forces

@@ -222,6 +222,11 @@ def _cmd_size(args: argparse.Namespace) -> int:
     from legforce.robot.load import robot_from_dict
 
     _check_modes(args)
+    if args.estimate_sections is not None:
+        raise UsageError(
+            "--estimate-sections: size chooses the sections itself; give the robot's "
+            "segments a material and a starting section instead"
+        )
     inputs = (args.robot, args.terrain, args.stances, args.catalogue)
     guard_folder(args.output, SIZE_FILES, *inputs)
     options = _options(args)

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from legforce.beams.materials import material
 from legforce.description import check_kind, load_yaml, validate
-from legforce.errors import DescriptionError
+from legforce.errors import DescriptionError, InputError
 from legforce.library import resolve
 from legforce.robot.model import RobotModel, build_modular_model, build_urdf_model
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
@@ -16,11 +17,21 @@ ROBOT_KINDS = {"modular": ModularRobotSpec, "urdf": UrdfRobotSpec}
 
 
 def robot_from_dict(
-    data: object, source: str = "<robot>", source_dir: Path | None = None
+    data: object,
+    source: str = "<robot>",
+    source_dir: Path | None = None,
+    estimate_sections: str | None = None,
 ) -> RobotModel:
-    """Validate a parsed robot description and build its model."""
+    """Validate a parsed robot description and build its model.
+
+    ``estimate_sections``: a shipped material's name; the URDF robot's leg sections are then
+    estimated as if its sidecar said ``legs: {estimate: {material: NAME}}`` (replacing the
+    sidecar's own sections, if any).
+    """
     if not isinstance(data, dict):
         raise DescriptionError(source, "", "expected a mapping of keys at the top level")
+    if estimate_sections is not None:
+        data = _with_estimate(data, source, estimate_sections)
     if data.get("kind") == "stair_wmr":
         raise DescriptionError(
             source,
@@ -42,7 +53,24 @@ def robot_from_dict(
     return build_urdf_model(spec, source, source_dir or Path.cwd())
 
 
-def load_robot(name_or_path: str | Path) -> RobotModel:
-    """Load a shipped robot by name (``hexapod``) or a robot file by path."""
+def _with_estimate(data: dict, source: str, material_name: str) -> dict:
+    """``data`` with ``legs: {estimate: {material: material_name}}`` (``--estimate-sections``):
+    the option replaces the sidecar's own ``legs`` sections, if it gives any."""
+    try:
+        material(material_name)
+    except InputError as exc:
+        raise InputError(f"--estimate-sections: {exc}") from None
+    if data.get("kind") != "urdf":
+        raise InputError(
+            f"--estimate-sections: {source} is not a URDF robot (kind {data.get('kind')!r}); "
+            "only a URDF robot's sections can be estimated from its links"
+        )
+    kept = {k: v for k, v in data.items() if k != "section_estimate"}
+    return {**kept, "legs": {"estimate": {"material": material_name}}}
+
+
+def load_robot(name_or_path: str | Path, estimate_sections: str | None = None) -> RobotModel:
+    """Load a shipped robot by name (``hexapod``) or a robot file by path; ``estimate_sections``
+    (a material name) estimates a URDF robot's leg sections (:func:`robot_from_dict`)."""
     path = resolve(str(name_or_path), "robots")
-    return robot_from_dict(load_yaml(path), source=str(path), source_dir=path.parent)
+    return robot_from_dict(load_yaml(path), str(path), path.parent, estimate_sections)

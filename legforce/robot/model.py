@@ -9,14 +9,17 @@ from __future__ import annotations
 
 import difflib
 import logging
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
+import pydantic
 
-from legforce.errors import DescriptionError, UnknownNameError
+from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_inertia
+from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.robot.dh import pose_matrix
 from legforce.robot.joints import read_joint, write_joint
 from legforce.robot.resources import package_search_dirs, resolve_resource
@@ -440,6 +443,84 @@ def _aligned_sections(
     )
 
 
+def _segment_axes(model: pin.Model, chain_ids: list[int], foot_id: int) -> list[np.ndarray]:
+    """Each segment's vector [m] in its joint's frame: to the next joint origin, the last to the
+    foot point (the segments of :func:`_segment_lengths`)."""
+    ends = [model.jointPlacements[j].translation for j in chain_ids[1:]]
+    return [np.array(v, dtype=float) for v in [*ends, model.frames[foot_id].placement.translation]]
+
+
+def _estimated_sections(
+    spec: UrdfRobotSpec,
+    model: pin.Model,
+    chain_ids: list[int],
+    foot_id: int,
+    foot: str,
+    source: str,
+) -> tuple[tuple[SectionSpec, ...], list[EstimatedTube]]:
+    """One estimated tube per joint of the leg (:mod:`legforce.beams.estimate`): from the body
+    on the joint (mass, inertia about its centre of mass) and the segment's axis; a zero-length
+    segment takes the section of the nearest segment of nonzero length."""
+    assert spec.section_estimate is not None
+    material = spec.section_estimate.beam_material()
+    axes = _segment_axes(model, chain_ids, foot_id)
+    real = [k for k, axis in enumerate(axes) if np.linalg.norm(axis) >= ZERO_SEGMENT_M]
+    if not real:
+        raise DescriptionError(
+            source, "legs.estimate", f"leg {foot} has no segment of nonzero length"
+        )
+    tubes: dict[int, EstimatedTube] = {}
+    sections: dict[int, SectionSpec] = {}
+    for k in real:
+        body = model.inertias[chain_ids[k]]
+        joint = model.names[chain_ids[k]]
+        length = float(np.linalg.norm(axes[k]))
+        try:
+            tube = estimate_tube(
+                float(body.mass), length, link_axial_inertia(body.inertia, axes[k]), material
+            )
+            sections[k] = SectionSpec(section=tube.shape(), material=spec.section_estimate.material)
+        except (ValueError, pydantic.ValidationError) as exc:
+            text = str(exc).splitlines()[-1 if isinstance(exc, pydantic.ValidationError) else 0]
+            raise DescriptionError(
+                source,
+                "legs.estimate",
+                f"leg {foot}, segment of joint {joint} (L {length:.4g} m, link mass "
+                f"{float(body.mass):.4g} kg): {text.strip()}; give this leg's sections explicitly",
+            ) from None
+        tubes[k] = tube
+        log.info(
+            "%s: estimated %s section D %.4g mm, wall %.4g mm (%s) for L %.4g m, m %.4g kg",
+            foot,
+            joint,
+            1e3 * tube.outer_diameter_m,
+            1e3 * tube.wall_m,
+            tube.rule,
+            length,
+            float(body.mass),
+        )
+    nearest = [
+        k if k in sections else min(real, key=lambda r: abs(r - k)) for k in range(len(axes))
+    ]
+    return tuple(sections[k] for k in nearest), list(tubes.values())
+
+
+def _warn_estimated(spec: UrdfRobotSpec, tubes: list[EstimatedTube]) -> None:
+    """One warning for the whole robot: its sections are estimates."""
+    assert spec.section_estimate is not None
+    material = spec.section_estimate.material
+    name = material if isinstance(material, str) else "inline-material"
+    diameters = [1e3 * t.outer_diameter_m for t in tubes]
+    warnings.warn(
+        f"robot {spec.name}: leg sections estimated, {len(tubes)} segments as {name} round "
+        "tubes with their URDF link's mass and axial inertia (outer diameter "
+        f"{min(diameters):.3g} to {max(diameters):.3g} mm); URDF link masses include motors, "
+        "so the sections and the flexibility forces are estimates",
+        LegforceWarning,
+        stacklevel=3,
+    )
+
+
 def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
     """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
     search = package_search_dirs(spec.package_dirs, source_dir)
@@ -448,7 +529,7 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
     model.name = spec.name
     sections = {leg.foot: tuple(leg.segments) for leg in spec.legs}
     frame_names = [f.name for f in model.frames if f.name not in ("universe", "root_joint")]
-    feet, owner = [], {}
+    feet, owner, estimated = [], {}, []
     for k, foot in enumerate(spec.feet):
         if not model.existFrame(foot.frame):
             raise DescriptionError(
@@ -482,7 +563,14 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
             leg_sections = _aligned_sections(
                 leg_sections, lengths, f"legs[{k_leg}].segments", foot.name, chain, source
             )
+        elif spec.section_estimate is not None:
+            leg_sections, tubes = _estimated_sections(
+                spec, model, chain_ids, fid, foot.name, source
+            )
+            estimated += tubes
         feet.append(Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections, foot.sole_m))
+    if estimated:
+        _warn_estimated(spec, estimated)
     q_stance = pin.neutral(model)
     for name, value in spec.stance.items():
         if not model.existJointName(name) or model.getJointId(name) < 2:

@@ -48,6 +48,7 @@ __all__ = [
     "ModuleSpec",
     "PoseSpec",
     "RobotSpec",
+    "SectionEstimateSpec",
     "SectionSpec",
     "SegmentSpec",
     "UrdfFootSpec",
@@ -578,6 +579,60 @@ class UrdfLegSpec(Strict):
     segments: list[SectionSpec] = pydantic.Field(min_length=1, description="sections, hip first")
 
 
+class SectionEstimateSpec(Strict):
+    """``legs: {estimate: {material: NAME}}``: every leg segment a round tube of ``material``
+    with its URDF link's mass and axial inertia (:mod:`legforce.beams.estimate`)."""
+
+    material: str | dict[str, float | str] = pydantic.Field(
+        description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
+        "[Pa], source}"
+    )
+
+    @pydantic.field_validator("material")
+    @classmethod
+    def _known(cls, value: str | dict[str, float | str]) -> str | dict[str, float | str]:
+        from legforce.beams.materials import inline_material, material
+        from legforce.errors import InputError
+
+        try:
+            material(value) if isinstance(value, str) else inline_material(value)
+        except InputError as exc:
+            raise ValueError(str(exc)) from None
+        return value
+
+    def beam_material(self):
+        """The :class:`~legforce.beams.materials.Material` of the estimated tubes."""
+        from legforce.beams.materials import inline_material, material
+
+        named = isinstance(self.material, str)
+        return material(self.material) if named else inline_material(self.material)  # type: ignore[arg-type]
+
+
+def _legs_estimate(data: object) -> object:
+    """``legs: {estimate: {...}}`` -> ``legs: []`` and ``section_estimate: {...}``."""
+    if not isinstance(data, dict) or not isinstance(data.get("legs"), dict):
+        return data
+    legs = data["legs"]
+    if set(legs) != {"estimate"}:
+        others = ", ".join(sorted(str(k) for k in legs if k != "estimate")) or "none"
+        raise ValueError(
+            "legs must be a list of legs with their segments, or {estimate: {material: NAME}} "
+            f"alone (estimated sections replace explicit ones); other keys: {others}"
+        )
+    if "section_estimate" in data:
+        raise ValueError("give legs: {estimate: ...} or section_estimate, not both")
+    from legforce.description import _describe
+
+    try:
+        estimate = SectionEstimateSpec.model_validate(legs["estimate"])
+    except pydantic.ValidationError as exc:
+        path, problem = _describe(exc.errors()[0], SectionEstimateSpec)
+        raise ValueError(f"legs.estimate{'.' + path if path else ''}: {problem}") from None
+    out = {k: v for k, v in data.items() if k != "legs"}
+    out["section_estimate"] = estimate
+    return out
+
+
 class UrdfRobotSpec(Strict):
     """Any URDF legged robot with a sidecar naming its feet (``kind: urdf``)."""
 
@@ -599,7 +654,16 @@ class UrdfRobotSpec(Strict):
     stance: dict[Name, Angle] = pydantic.Field(
         default_factory=dict, description="joint name -> nominal angle [angle_unit]; others 0"
     )
-    legs: list[UrdfLegSpec] = pydantic.Field(default_factory=list, description="beam sections")
+    legs: list[UrdfLegSpec] = pydantic.Field(
+        default_factory=list,
+        description="beam sections, or {estimate: {material: NAME}} (sections estimated from "
+        "the URDF links)",
+    )
+    section_estimate: SectionEstimateSpec | None = pydantic.Field(
+        None, description="what legs: {estimate: ...} sets: estimate every leg's sections"
+    )
+
+    _estimate_in_legs = pydantic.model_validator(mode="before")(_legs_estimate)
 
     @pydantic.model_validator(mode="after")
     def _consistent(self) -> UrdfRobotSpec:
