@@ -221,7 +221,7 @@ def test_unknown_material_lists_the_shipped_ones(tmp_path):
     data = shipped("robots", "minipod")
     data["legs"] = {"estimate": {"material": "al6061"}}
     data["urdf"] = str(data_dir("robots") / "minipod.urdf")
-    with pytest.raises(DescriptionError, match="legs.estimate.material: unknown material"):
+    with pytest.raises(DescriptionError, match=r"legs\.estimate\.material: unknown material"):
         robot_from_dict(data, "x.yaml", tmp_path)
 
 
