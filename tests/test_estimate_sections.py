@@ -270,3 +270,17 @@ def test_flag_solves_by_flexibility_with_one_warning_line(capsys):
     assert code == 0 and "equilibrium residual" in out
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "warning:" in lines[0] and "estimates" in lines[0]
+
+
+def test_schema_accepts_the_estimate_and_refuses_extra_keys():
+    import jsonschema
+
+    from legforce.schema import robot_schema
+
+    schema = robot_schema()
+    data = shipped("robots", "minipod")
+    data["legs"] = ESTIMATE
+    jsonschema.validate(data, schema)
+    data["legs"] = {**ESTIMATE, "FL": {}}
+    with pytest.raises(jsonschema.ValidationError):
+        jsonschema.validate(data, schema)

@@ -633,6 +633,31 @@ def _legs_estimate(data: object) -> object:
     return out
 
 
+def _legs_or_estimate_schema(schema: dict) -> None:
+    """JSON schema of ``legs``: the list of legs, or ``{estimate: {material}}`` (which the
+    validation turns into ``section_estimate``)."""
+    as_list = {k: schema.pop(k) for k in ("type", "items") if k in schema}
+    estimate = {
+        "type": "object",
+        "properties": {
+            "estimate": {
+                "type": "object",
+                "properties": {
+                    "material": {
+                        "anyOf": [{"type": "string"}, {"type": "object"}],
+                        "description": "a shipped material's name, or {E, G, density, allowable}",
+                    }
+                },
+                "required": ["material"],
+                "additionalProperties": False,
+            }
+        },
+        "required": ["estimate"],
+        "additionalProperties": False,
+    }
+    schema["anyOf"] = [as_list, estimate]
+
+
 class UrdfRobotSpec(Strict):
     """Any URDF legged robot with a sidecar naming its feet (``kind: urdf``)."""
 
@@ -658,6 +683,7 @@ class UrdfRobotSpec(Strict):
         default_factory=list,
         description="beam sections, or {estimate: {material: NAME}} (sections estimated from "
         "the URDF links)",
+        json_schema_extra=_legs_or_estimate_schema,
     )
     section_estimate: SectionEstimateSpec | None = pydantic.Field(
         None, description="what legs: {estimate: ...} sets: estimate every leg's sections"
