@@ -118,8 +118,10 @@ def _inertia_about(axis: np.ndarray, axial: float, transverse: float) -> np.ndar
     return transverse * (np.eye(3) - np.outer(u, u)) + axial * np.outer(u, u)
 
 
-def _synthetic_robot(tmp_path: Path, transverse: float) -> dict:
-    inertia = _inertia_about(KNEE_XYZ, THIGH["I_axial"], transverse)
+def _synthetic_robot(
+    tmp_path: Path, transverse: float, mass: float = THIGH["mass"], axial: float = THIGH["I_axial"]
+) -> dict:
+    inertia = _inertia_about(KNEE_XYZ, axial, transverse)
     i = {
         k: inertia[a, b]
         for k, (a, b) in zip(
@@ -134,7 +136,7 @@ def _synthetic_robot(tmp_path: Path, transverse: float) -> dict:
 <robot name="one_leg">
   <link name="base"><inertial><mass value="1.0"/>
     <inertia ixx="1e-3" iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
-  <link name="thigh"><inertial><origin xyz="{com}"/><mass value="{THIGH["mass"]}"/>
+  <link name="thigh"><inertial><origin xyz="{com}"/><mass value="{mass!r}"/>
     <inertia {thigh_inertia}/></inertial></link>
   <joint name="hip" type="revolute"><parent link="base"/><child link="thigh"/>
     <origin xyz="0 0 0"/><axis xyz="0 1 0"/>
@@ -176,6 +178,13 @@ def test_oblique_link_uses_the_inertia_along_its_segment(tmp_path, transverse):
     expected = estimate_tube(0.1, 0.15, 1e-5, AL)
     assert shank.dimensions == {k: v for k, v in expected.shape().items() if k != "shape"}
     assert len(messages) == 1 and "estimates" in messages[0] and "2 segments" in messages[0]
+
+
+def test_massless_link_is_refused_in_one_line(tmp_path, capsys):
+    data = _synthetic_robot(tmp_path, 0.0, mass=0.0, axial=0.0)
+    path = write_yaml(tmp_path / "one_leg.yaml", data)
+    err = _cli_error(capsys, "solve", str(path), "--terrain", "flat")
+    assert "legs.estimate: leg F, segment of joint hip" in err and "no mass" in err
 
 
 def test_link_axial_inertia_is_the_quadratic_form():
