@@ -503,6 +503,6 @@ def forces_parent() -> argparse.ArgumentParser:
         metavar="MATERIAL",
         help="estimate each leg segment of a URDF robot as a round tube of this shipped "
         "material from its link's mass and inertia, replacing the sidecar's sections if any "
-        "(README, 'Estimated sections')",
+        "(README, 'Estimated sections'; default: the sidecar's sections)",
     )
     return forces
