@@ -92,7 +92,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
 
     check_gait_budget(args)
     guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
-    robot = load_robot_arg(args.robot)
+    robot = load_robot_arg(args.robot, args.estimate_sections)
     surface = load_terrain_arg(args.terrain)
     params = gait_parameters(args)
     plan = plan_gait(robot, surface, args.gait, params)
@@ -167,6 +167,12 @@ def add_parsers(sub) -> None:
         "--yaw", type=FINITE, default=0.0, help="heading of the base and the walk [deg] (default 0)"
     )
     p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
+    p.add_argument(
+        "--estimate-sections",
+        metavar="MATERIAL",
+        help="estimate each leg segment of a URDF robot as a round tube of this shipped "
+        "material (as solve's option; default: the sidecar's sections)",
+    )
     p.add_argument(
         "-o",
         "--output",
