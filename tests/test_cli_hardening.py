@@ -127,7 +127,9 @@ GAIT = ["gait", "hexapod", "--terrain", "flat", "--gait", "tripod", "-o", "unuse
         (["overturn", *STANCE, "--speed", "0"], "--speed"),
         (["overturn", *STANCE, "--step", "nan"], "--step"),
         (["overturn", *STANCE, "--tilt-limit", "nan"], "--tilt-limit"),
-        (["overturn", *STANCE, "--tilt-limit", "2"], "--tilt-limit"),
+        (["overturn", *STANCE, "--tilt-limit", "90"], "--tilt-limit"),
+        (["overturn", *STANCE, "--tilt-limit", "1.6rad"], "--tilt-limit"),
+        (["place", *STANCE, "--yaw", "10grad"], "--yaw"),
         (["place", *STANCE, "--yaw", "nan"], "--yaw"),
         (["place", *STANCE, "--yaw", "-inf"], "--yaw"),
         (["place", *STANCE, "--base-height", "-0.1"], "--base-height"),
@@ -530,7 +532,7 @@ def test_defaults_shown_in_help(capsys):
     for argv, shown in (
         (["solve", "--help"], ["(default: flexibility)", "(default: inner)", "(default: 8)",
                                "(default: min-force)"]),
-        (["overturn", "--help"], ["default 0.174533"]),
+        (["overturn", "--help"], ["default 10"]),
         (["gait", "--help"], ["(default: 0.04)"]),
         (["wmr", "optimize", "--help"], ["(default: 0)"]),
     ):  # fmt: skip

@@ -133,6 +133,56 @@ def bounded_int(low: int, high: int | None = None) -> Callable[[str], int]:
 POSITIVE = finite_float(0.0)
 FINITE = finite_float()
 
+#: The unit suffixes an angle may carry on the command line; a bare number is degrees.
+ANGLE_UNITS = {"deg": 1.0, "rad": 180.0 / math.pi}
+
+
+def to_degrees(text: str) -> float:
+    """An angle as a person types it -> degrees: ``35`` and ``35deg`` are degrees, ``0.6rad``
+    radians (every angle option of the command line reads this way). ``ValueError`` if it is
+    not a finite number with an optional unit."""
+    body = text.strip()
+    scale = 1.0
+    for unit, factor in ANGLE_UNITS.items():
+        if body.endswith(unit):
+            body, scale = body[: -len(unit)].strip(), factor
+            break
+    value = float(body) * scale
+    if not math.isfinite(value):
+        raise ValueError(text)
+    return value
+
+
+def angle_deg(
+    low: float | None = None, high: float | None = None, *, low_inclusive: bool = False
+) -> Callable[[str], float]:
+    """An argparse ``type``: an angle in degrees (bare, ``deg`` or ``rad`` suffix, see
+    :func:`to_degrees`), optionally within ``low``..``high`` degrees (``high`` exclusive)."""
+    parts = []
+    if low is not None:
+        parts.append(f"{'>=' if low_inclusive else '>'} {low:g} deg")
+    if high is not None:
+        parts.append(f"< {high:g} deg")
+    expected = "an angle (degrees, or with a unit: 10deg, 0.17rad)" + (
+        f" {' and '.join(parts)}" if parts else ""
+    )
+
+    def convert(text: str) -> float:
+        try:
+            value = to_degrees(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        ok = low is None or (value >= low if low_inclusive else value > low)
+        ok = ok and (high is None or value < high)
+        if not ok:
+            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
+        return value
+
+    return convert
+
+
+ANGLE = angle_deg()
+
 
 # -- the command line before argparse ------------------------------------------------------------
 def _option_kinds(parser: argparse.ArgumentParser) -> tuple[set[str], set[str]]:
@@ -350,16 +400,17 @@ def names_list(text: str, what: str) -> list[str]:
 
 
 def joint_angles(text: str, robot) -> dict[str, float]:
-    """``NAME=DEG,NAME=DEG`` -> joint name -> angle [rad] (names checked against the robot)."""
+    """``NAME=ANGLE,...`` (degrees, or with a unit: ``0.6rad``) -> joint name -> angle [rad]
+    (names checked against the robot)."""
     out = {}
     for item in text.split(","):
         name, _, value = item.partition("=")
         try:
-            angle = float(value)
+            angle = to_degrees(value)
         except ValueError:
-            angle = math.nan
-        if not math.isfinite(angle):
-            raise UsageError(f"--joints: expected NAME=DEG pairs (finite degrees), got {item!r}")
+            raise UsageError(
+                f"--joints: expected NAME=ANGLE pairs (degrees, or 0.6rad), got {item!r}"
+            ) from None
         robot.joint_q_index(name.strip())
         out[name.strip()] = float(np.radians(angle))
     return out
@@ -436,7 +487,10 @@ def stance_parent() -> argparse.ArgumentParser:
         help="where the support-feet centroid stands [m] (default 0,0)",
     )
     stance.add_argument(
-        "--yaw", type=FINITE, default=0.0, help="heading of the base [deg] (default 0)"
+        "--yaw",
+        type=ANGLE,
+        default=0.0,
+        help="heading of the base [deg; or 0.5rad] (default 0)",
     )
     stance.add_argument(
         "--base-height",
@@ -449,7 +503,7 @@ def stance_parent() -> argparse.ArgumentParser:
     stance.add_argument(
         "--joints",
         metavar="NAME=DEG,...",
-        help="joint angles overriding the stance [deg] (default: the nominal stance's)",
+        help="joint angles overriding the stance [deg; or 0.6rad] (default: the nominal stance's)",
     )
     return stance
 

@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 
 from legforce.cli.common import (
-    FINITE,
+    ANGLE,
     MAX_GAIT_INSTANTS,
     POSITIVE,
     UsageError,
+    angle_deg,
     bounded_int,
     finite_float,
     floats,
@@ -58,7 +59,7 @@ def gait_parameters(args: argparse.Namespace):
         instants=args.instants,
         cycles=args.steps,
         body_shift=args.body_shift,
-        swing_tilt_rad=args.tilt,
+        swing_tilt_rad=None if args.tilt is None else float(np.radians(args.tilt)),
         start_xy_m=(float(at_xy[0]), float(at_xy[1])),
         yaw_rad=float(np.radians(getattr(args, "yaw", 0.0) or 0.0)),
         **({} if args.shift_margin is None else {"shift_margin_m": args.shift_margin}),
@@ -164,7 +165,10 @@ def add_parsers(sub) -> None:
         help="where the nominal feet's centroid stands at t = 0 [m] (default 0,0)",
     )
     p.add_argument(
-        "--yaw", type=FINITE, default=0.0, help="heading of the base and the walk [deg] (default 0)"
+        "--yaw",
+        type=ANGLE,
+        default=0.0,
+        help="heading of the base and the walk [deg; or 0.5rad] (default 0)",
     )
     p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
     p.add_argument(
@@ -221,7 +225,7 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--tilt",
-        type=finite_float(0.0, float(np.pi / 2), low_inclusive=True),
-        help="platform tilt of the swinging gait [rad] (default: the smallest that reaches the "
-        "shift margin)",
+        type=angle_deg(0.0, 90.0, low_inclusive=True),
+        help="platform tilt of the swinging gait [deg; or 0.05rad] (default: the smallest that "
+        "reaches the shift margin)",
     )

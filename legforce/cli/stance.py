@@ -12,8 +12,8 @@ from legforce.cli.common import (
     POSITIVE,
     add_json_output,
     add_load_option,
+    angle_deg,
     emit,
-    finite_float,
     guard_folder,
     guard_output,
     log,
@@ -201,7 +201,8 @@ def _cmd_overturn(args: argparse.Namespace) -> int:
     from legforce.overturn import overturn
 
     guard_output(args.output, args.robot, args.terrain)
-    result = overturn(stance_from_args(args), args.step, args.speed, args.tilt_limit)
+    tilt_limit_rad = float(np.radians(args.tilt_limit))
+    result = overturn(stance_from_args(args), args.step, args.speed, tilt_limit_rad)
     if args.json or args.output:
         emit(to_json(result.to_dict()), args.output)
     else:
@@ -267,9 +268,9 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
     )
     p.add_argument(
         "--tilt-limit",
-        type=finite_float(0.0, float(np.pi / 2)),
-        default=0.174533,
-        help="largest platform tilt [rad], in (0, pi/2) (default 0.174533, the seed's "
+        type=angle_deg(0.0, 90.0),
+        default=10.0,
+        help="largest platform tilt [deg; or 0.17rad], in (0, 90) deg (default 10, the seed's "
         "largest inclination)",
     )
     add_json_output(p)
