@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from legforce.cli.common import (
     emit,
@@ -13,27 +14,53 @@ from legforce.cli.common import (
 from legforce.errors import InputError
 
 
-def _cmd_list(kind: str, args: argparse.Namespace) -> int:
+def _row(path: Path, name: str, library: bool) -> dict:
+    """One catalogue row: name, kind, description; a library robot also whether its data
+    package is installed (``available``)."""
     from legforce.description import load_yaml
-    from legforce.library import data_dir, list_shipped
+    from legforce.library import data_package_available
 
-    rows = []
-    for name in list_shipped(kind):
-        try:
-            data = load_yaml(data_dir(kind) / f"{name}.yaml")
-            text = data.get("description", "") if isinstance(data, dict) else ""
-            extra = data.get("kind", "") if isinstance(data, dict) else ""
-        except InputError as exc:
-            text, extra = f"(invalid: {exc})", ""
-        rows.append({"name": name, "kind": extra, "description": text})
+    try:
+        data = load_yaml(path)
+        data = data if isinstance(data, dict) else {}
+        text, extra = data.get("description", ""), data.get("kind", "")
+    except InputError as exc:
+        data, text, extra = {}, f"(invalid: {exc})", ""
+    row = {"name": name, "kind": extra, "description": text}
+    if library:
+        package = str(data.get("data_package", ""))
+        row["library"] = package
+        row["available"] = bool(package) and data_package_available(package)
+    return row
+
+
+def _cmd_list(kind: str, args: argparse.Namespace) -> int:
+    from legforce.library import EXTRA, LIBRARY_FOLDER, data_dir, list_library, list_shipped
+
+    rows = [_row(data_dir(kind) / f"{name}.yaml", name, False) for name in list_shipped(kind)]
+    if kind == "robots":
+        folder = data_dir(kind) / LIBRARY_FOLDER
+        rows += [_row(folder / f"{name}.yaml", name, True) for name in list_library()]
     if args.json:
         from legforce.io import to_json
 
         sys.stdout.write(to_json(rows))
-    else:
-        width = max(len(r["name"]) for r in rows)
-        for r in rows:
-            sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}\n")
+        return 0
+    width = max(len(r["name"]) for r in rows)
+    for r in rows:
+        sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}\n")
+    library = [r for r in rows if "available" in r]
+    if library:
+        missing = [r["name"] for r in library if not r["available"]]
+        state = (
+            "all installed"
+            if not missing
+            else f"not installed: {', '.join(missing)} (pip install legforce[{EXTRA}])"
+        )
+        sys.stdout.write(f"\nrobot library ({len(library)} robots, {state}):\n")
+        for r in library:
+            mark = "available" if r["available"] else "not installed"
+            sys.stdout.write(f"  {r['name']:<{width}}  {mark:<13}  {r['library']}\n")
     return 0
 
 
@@ -59,7 +86,7 @@ def _cmd_schema(args: argparse.Namespace) -> int:
 def add_list_parsers(sub) -> None:
     """``robots`` and ``terrains``."""
     for kind, help_text in (
-        ("robots", "list the shipped robots"),
+        ("robots", "list the shipped robots and the robot library (installed or not)"),
         ("terrains", "list the shipped terrains"),
     ):
         p = sub.add_parser(kind, help=help_text, description=help_text)

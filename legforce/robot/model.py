@@ -22,6 +22,7 @@ from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_ine
 from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.robot.dh import pose_matrix
 from legforce.robot.joints import read_joint, write_joint
+from legforce.library import data_package_dir
 from legforce.robot.resources import package_search_dirs, resolve_resource
 from legforce.robot.spec import (
     DHJointSpec,
@@ -524,6 +525,8 @@ def _warn_estimated(spec: UrdfRobotSpec, tubes: list[EstimatedTube]) -> None:
 def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
     """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
     search = package_search_dirs(spec.package_dirs, source_dir)
+    if spec.data_package is not None:  # a library robot: its URDF is in an installed package
+        search.insert(0, data_package_dir(spec.data_package, spec.name))
     urdf_path = resolve_resource(spec.urdf, source_dir, search, source, "urdf")
     model = _read_urdf(urdf_path, source, spec.name)
     model.name = spec.name

@@ -679,6 +679,11 @@ class UrdfRobotSpec(Strict):
         description="directories searched for package:// URIs (relative to this file), before "
         "ROS_PACKAGE_PATH and AMENT_PREFIX_PATH",
     )
+    data_package: Literal["example-robot-data"] | None = pydantic.Field(
+        None,
+        description="installed Python distribution holding the URDF (the robot library, "
+        "pip install legforce[robots]): its data folder is searched first for package:// URIs",
+    )
     angle_unit: Literal["rad", "deg"] = "rad"
     foot_mu: Mu = pydantic.Field(0.8, description="foot friction coefficient [-]")
     feet: list[UrdfFootSpec] = pydantic.Field(min_length=1, description="the feet")

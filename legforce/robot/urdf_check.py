@@ -73,6 +73,7 @@ class _Reader:
     owner: list[str] = field(default_factory=list)
     parser: expat.XMLParserType | None = None
     root_seen: bool = False
+    in_fixed_joint: bool = False  # inside a fixed <joint>: its <axis>, if any, is not used
 
     def fail(self, element: str, expected: str) -> None:
         """Keep the first problem: ``element`` (as written) and what is ``expected`` instead."""
@@ -96,11 +97,15 @@ class _Reader:
             self.owner.append(f"{tag} {name}")
         if tag == "joint" and attrs.get("type") not in _FIXED_TYPES and "type" in attrs:
             self.moving_joints += 1
+        if tag == "joint":
+            self.in_fixed_joint = attrs.get("type") in _FIXED_TYPES
         for attr, (count, low, high) in _NUMBERS.get(tag, {}).items():
             if attr in attrs:
                 self._number(tag, attr, attrs[attr], count, low, high)
 
     def end(self, tag: str) -> None:
+        if tag == "joint":
+            self.in_fixed_joint = False
         if tag in _NAMED and self.owner:
             self.owner.pop()
 
@@ -115,7 +120,7 @@ class _Reader:
             self.fail(f"<{tag} {attr}={text!r}>", what)
         elif not all(low <= v <= high for v in values):
             self.fail(f"<{tag} {attr}={text!r}>", f"values in [{low:g}, {high:g}]")
-        elif tag == "axis" and not any(values):
+        elif tag == "axis" and not any(values) and not self.in_fixed_joint:  # Go2's foot joints
             self.fail(f"<axis xyz={text!r}>", "a non-zero axis")
 
 
