@@ -36,6 +36,7 @@ EXTRA = "robots"  # the optional extra that installs them: pip install legforce[
 class MissingExtraError(InputError):
     """A library robot's data package is not installed (CLI exit code 2)."""
 
+
 _PACKAGE_DIR = Path(__file__).resolve().parent
 
 
@@ -72,7 +73,8 @@ def data_package_dir(distribution: str, robot: str = "") -> Path:
         raise InputError(f"data_package {distribution!r}: unknown (known: {known})")
     who = f"robot {robot} needs" if robot else "needs"
     try:
-        folder = Path(str(metadata.distribution(distribution).locate_file(DATA_PACKAGES[distribution])))
+        installed = metadata.distribution(distribution)
+        folder = Path(str(installed.locate_file(DATA_PACKAGES[distribution])))
     except metadata.PackageNotFoundError:
         folder = None
     if folder is None or not (folder / distribution).is_dir():

@@ -20,9 +20,9 @@ import pydantic
 
 from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_inertia
 from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
+from legforce.library import data_package_dir
 from legforce.robot.dh import pose_matrix
 from legforce.robot.joints import read_joint, write_joint
-from legforce.library import data_package_dir
 from legforce.robot.resources import package_search_dirs, resolve_resource
 from legforce.robot.spec import (
     DHJointSpec,
