@@ -1,0 +1,140 @@
+"""The robot library (``robots/library/``, ``pip install legforce[robots]``): every library robot,
+as shipped, placed on flat and slope-10deg ground, solved by every force method, checked
+against independent identities (equilibrium of the Pinocchio weight, Pinocchio's RNEA torques,
+the soles on the terrain), its stability margins computed, and a short wave gait on flat ground.
+
+Skipped, with the reason, when the example-robot-data package is not installed (it is ~130 MB,
+so it is in the ``robots`` extra, not in the ``test`` extra). The not-installed path (one line,
+exit 2, naming the extra) is tested always, with the package hidden.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from helpers import run_cli
+
+from legforce import load_robot, load_terrain
+from legforce.forces import solve
+from legforce.gait import analyse_gait
+from legforce.gait_plan import GaitParameters
+from legforce.library import data_package_available, list_library
+from legforce.placement import place
+from legforce.stability import stance_stability
+
+LIBRARY = list_library()
+METHODS = ("flexibility", "stiffness", "qp")
+INSTALLED = data_package_available("example-robot-data")
+needs_package = pytest.mark.skipif(
+    not INSTALLED,
+    reason="example-robot-data is not installed (pip install legforce[robots]): the library "
+    "robots' URDFs are in it",
+)
+
+
+def test_the_library_holds_the_six_robots():
+    assert set(LIBRARY) >= {"solo12", "anymal_c", "go1", "go2", "a1", "hyq"}
+
+
+def rnea_at_soles(robot, solution, placement) -> np.ndarray:
+    """Generalised forces by Pinocchio's RNEA (zero velocity and acceleration) with each foot
+    force, world axes, applied at its sole (the contact point) as an external force expressed
+    in the foot's parent joint frame: independent of legforce's ``g(q) - sum J^T f``."""
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    soles = {f.name: f.position for f in placement.feet}
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    for foot, force in zip(solution.feet, solution.forces_world, strict=True):
+        joint = model.frames[robot.foot(foot.name).frame_id].parentJoint
+        point = soles[foot.name]
+        fext[joint] += data.oMi[joint].actInv(pin.Force(force, np.cross(point, force)))
+    zero = np.zeros(model.nv)
+    return pin.rnea(model, data, placement.q, zero, zero, fext)
+
+
+@pytest.fixture(scope="module", params=LIBRARY)
+def library_robot(request):
+    if not INSTALLED:
+        pytest.skip(
+            "example-robot-data is not installed (pip install legforce[robots]): the library "
+            "robots' URDFs are in it"
+        )
+    with pytest.warns(UserWarning, match="estimate"):  # the sections are estimates: said once
+        return load_robot(request.param)
+
+
+@needs_package
+@pytest.mark.parametrize("terrain", ["flat", "slope-10deg"])
+def test_place_solve_every_method_equals_rnea(library_robot, terrain):
+    robot = library_robot
+    surface = load_terrain(terrain)
+    placement = place(robot, surface)
+    for foot in placement.feet:  # the soles (not the frame origins) on the terrain
+        assert abs(surface.signed_distance(foot.position)) < 1e-9, (robot.name, foot.name)
+    weight = robot.mass * float(np.linalg.norm(surface.gravity))
+    for method in METHODS:
+        solution = solve(placement, method)
+        assert solution.residual.force_N <= 1e-9 * weight, (robot.name, method)
+        # equilibrium checked independently: the forces sum to minus the Pinocchio weight
+        total = np.sum(solution.forces_world, axis=0)
+        np.testing.assert_allclose(total, -robot.mass * surface.gravity, rtol=0, atol=1e-9 * weight)
+        rnea = rnea_at_soles(robot, solution, placement)
+        tau = np.array([solution.joint_torques[n] for n in robot.joint_names])
+        np.testing.assert_allclose(rnea[6:], tau, rtol=0, atol=1e-8)  # N m
+        assert np.abs(rnea[:6]).max() <= 1e-9 * weight  # the base balances (RNEA's own)
+
+
+@needs_package
+def test_stability_and_a_short_wave_gait(library_robot):
+    robot = library_robot
+    flat = load_terrain("flat")
+    report = stance_stability(place(robot, flat))
+    assert report.stable and len(report.polygon_feet) == 4
+    assert all(np.isfinite(m.value) for m in report.margins.values())
+    # a short wave gait: steps scaled to the robot (a tenth of the fore-aft foot spread)
+    feet = np.array([f.position for f in place(robot, flat).feet])
+    spread = float(np.ptp(feet[:, 0]))
+    params = GaitParameters(
+        step_length=0.1 * spread, step_height=0.05 * spread, instants=4, cycles=1
+    )
+    instants = analyse_gait(robot, flat, "wave", params, method="qp")
+    assert len(instants) == 4
+    failed = [(i.index, i.flags) for i in instants if i.placement is None or i.flags]
+    assert failed == [], (robot.name, failed)
+    weight = robot.mass * 9.81
+    assert all(i.residual <= 1e-9 * weight for i in instants)
+    for instant in instants:
+        for foot in instant.placement.support_contacts:
+            assert abs(flat.signed_distance(foot.position)) < 1e-9
+
+
+@needs_package
+def test_cli_solve_go1_on_wavy_and_robots_lists_the_library(capsys):
+    code, out, err = run_cli(capsys, "solve", "go1", "--terrain", "wavy")
+    assert code == 0, err
+    assert "sections estimated" in err  # the CLI shows the estimate warning
+    assert all(leg in out for leg in ("LF", "RF", "LH", "RH"))
+    code, out, _ = run_cli(capsys, "robots")
+    assert code == 0
+    assert "robot library (6 robots, all installed)" in out
+
+
+def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
+    """The data package hidden (as when the extra is not installed): one line naming the
+    extra, exit 2; ``legforce robots`` says which are not installed."""
+    from importlib import metadata
+
+    real = metadata.distribution
+
+    def hidden(name):
+        if name == "example-robot-data":
+            raise metadata.PackageNotFoundError(name)
+        return real(name)
+
+    monkeypatch.setattr(metadata, "distribution", hidden)
+    code, out, err = run_cli(capsys, "solve", "go1", "--terrain", "wavy")
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and "pip install legforce[robots]" in err
+    code, out, _ = run_cli(capsys, "robots")
+    assert code == 0 and "not installed: a1, anymal_c" in out
