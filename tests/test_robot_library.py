@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from helpers import run_cli
+from helpers import run_cli, run_installed
 
 from legforce import load_robot, load_terrain
 from legforce.forces import solve
@@ -111,7 +111,8 @@ def test_stability_and_a_short_wave_gait(library_robot):
 
 @needs_package
 def test_cli_solve_go1_on_wavy_and_robots_lists_the_library(capsys):
-    code, out, err = run_cli(capsys, "solve", "go1", "--terrain", "wavy")
+    done = run_installed("solve", "go1", "--terrain", "wavy")  # a fresh interpreter, as a user
+    code, out, err = done.returncode, done.stdout, done.stderr
     assert code == 0, err
     assert "sections estimated" in err  # the CLI shows the estimate warning
     assert all(leg in out for leg in ("LF", "RF", "LH", "RH"))
