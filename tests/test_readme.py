@@ -36,6 +36,7 @@ printed) and the shrunk ``wmr optimize`` (10-20 s).
 from __future__ import annotations
 
 import ast
+import importlib.metadata
 import json
 import os
 import re
@@ -69,6 +70,12 @@ PYTHON_LANGUAGES = ("python", "py", "python3")
 # that this test does not run, with the reason.
 NOT_RUN = {
     "python -m pytest -q": "the test suite itself (it contains this test): it would recurse",
+}
+
+# README commands that need an optional extra's package, not in the test extra: README text ->
+# (the distribution, the extra). Skipped, with the reason, when the distribution is missing.
+NEEDS_EXTRA = {
+    "legforce solve go1 --terrain wavy": ("example-robot-data", "robots"),  # ~130 MB of URDFs
 }
 
 # README commands run with smaller budgets: README text -> (the command run instead, reason).
@@ -303,7 +310,7 @@ def test_readme_shell_blocks_hold_only_commands():
 
 def test_tables_name_only_readme_commands():
     texts = {c.text for c in PARSED.commands if c.kind == "shell"}
-    stale = sorted((set(NOT_RUN) | set(SHRUNK)) - texts)
+    stale = sorted((set(NOT_RUN) | set(SHRUNK) | set(NEEDS_EXTRA)) - texts)
     assert stale == [], f"table entries for commands the README no longer shows: {stale}"
     blocks = [c.text for c in PARSED.commands if c.kind == "python"]
     for marker, pattern, _, why in PYTHON_CLAIMS:
@@ -516,6 +523,12 @@ RUNNABLE = [c for c in PARSED.commands if not (c.kind == "shell" and c.text in N
 
 @pytest.mark.parametrize("command", RUNNABLE, ids=[c.ident for c in RUNNABLE])
 def test_readme_command_runs(command, inputs_dir, same_legforce, tmp_path):
+    if command.kind == "shell" and command.text in NEEDS_EXTRA:
+        distribution, extra = NEEDS_EXTRA[command.text]
+        try:
+            importlib.metadata.distribution(distribution)
+        except importlib.metadata.PackageNotFoundError:
+            pytest.skip(f"{distribution} is not installed (pip install legforce[{extra}])")
     work = _workdir(inputs_dir, tmp_path)
     if command.kind == "python":
         script = work / "readme_block.py"
