@@ -139,3 +139,28 @@ def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
     assert err.count("\n") == 1 and "pip install legforce[robots]" in err
     code, out, _ = run_cli(capsys, "robots")
     assert code == 0 and "not installed: a1, anymal_c" in out
+
+
+def test_fixed_joint_with_a_zero_axis_is_accepted_a_moving_one_refused(tmp_path, capsys):
+    """Go2's URDF gives its fixed foot joints ``<axis xyz="0 0 0"/>`` (unused by a fixed
+    joint): accepted, the same forces as without it; a revolute joint's zero axis is refused."""
+    from pathlib import Path
+
+    from helpers import shipped, write_yaml
+
+    urdf = (Path(__file__).resolve().parent.parent / "robots" / "minipod.urdf").read_text()
+    fixed = '<joint name="FL_foot_fixed" type="fixed">'
+    assert fixed in urdf
+    data = dict(shipped("robots", "minipod"), urdf="robot.urdf")
+    (tmp_path / "robot.urdf").write_text(urdf.replace(fixed, fixed + '<axis xyz="0 0 0"/>'))
+    zero_axis = load_robot(write_yaml(tmp_path / "robot.yaml", data))
+    reference = load_robot("minipod")
+    flat = load_terrain("flat")
+    a, b = solve(place(zero_axis, flat), "qp"), solve(place(reference, flat), "qp")
+    np.testing.assert_allclose(a.forces_world, b.forces_world, rtol=0, atol=1e-9)
+    knee = '<axis xyz="0 1 0"/>'
+    start = urdf.index('<joint name="FL_knee"')
+    moving = urdf[:start] + urdf[start:].replace(knee, '<axis xyz="0 0 0"/>', 1)
+    (tmp_path / "robot.urdf").write_text(moving)
+    code, _, err = run_cli(capsys, "place", str(tmp_path / "robot.yaml"), "--terrain", "flat")
+    assert code == 2 and err.count("\n") == 1 and "expected a non-zero axis" in err
