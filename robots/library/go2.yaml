@@ -2,7 +2,8 @@
 # are those of the example-robot-data package (BSD-3-Clause), found in the installed package.
 # stance: the SRDF's `standing` group state (robots/go2_description/srdf/go2.srdf), copied once here
 # (radians, as written there; the SRDF's root_joint pose is not used: legforce places the base).
-# feet: the foot collision is a mesh (collisions/foot_convex.stl), not a sphere: no radius given; the frame origin is the contact point.
+# feet: the foot collision is a mesh (collisions/foot_convex.stl), not a sphere (its vertices lie 0.019 to
+# 0.026 m from the frame origin, off-centre by 3.5 mm): no radius given, the frame origin is the contact point.
 # legs: sections estimated from the URDF links as aluminium 6061-T6 tubes (legforce's choice of
 # material: the URDF gives no sections), so the flexibility forces are estimates.
 kind: urdf

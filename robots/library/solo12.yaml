@@ -2,7 +2,10 @@
 # are those of the example-robot-data package (BSD-3-Clause), found in the installed package.
 # stance: the SRDF's `standing` group state (robots/solo_description/srdf/solo.srdf), copied once here
 # (radians, as written there; the SRDF's root_joint pose is not used: legforce places the base).
-# feet: the foot collision is a mesh (solo_foot.stl), not a sphere: no radius given; the frame origin is the contact point.
+# feet: the foot collision is a mesh (meshes/stl/with_foot/solo_foot.stl): a disc of radius 0.016 m in the
+# foot's x-z plane centred at the frame origin (its vertices lie 0.00825 to 0.01612 m from the origin,
+# |x|, |z| <= 0.016 m; measured by legforce from the STL). Taken as a ball of radius 0.016 m: exact
+# while the terrain normal lies in the foot's x-z plane (the leg's sagittal plane).
 # legs: sections estimated from the URDF links as aluminium 6061-T6 tubes (legforce's choice of
 # material: the URDF gives no sections), so the flexibility forces are estimates.
 kind: urdf
@@ -12,10 +15,10 @@ provenance: URDF and standing pose from example-robot-data robots/solo_descripti
 data_package: example-robot-data
 urdf: package://example-robot-data/robots/solo_description/robots/solo12.urdf
 feet:
-  - {name: LF, frame: FL_FOOT}
-  - {name: RF, frame: FR_FOOT}
-  - {name: LH, frame: HL_FOOT}
-  - {name: RH, frame: HR_FOOT}
+  - {name: LF, frame: FL_FOOT, radius: 0.016}
+  - {name: RF, frame: FR_FOOT, radius: 0.016}
+  - {name: LH, frame: HL_FOOT, radius: 0.016}
+  - {name: RH, frame: HR_FOOT, radius: 0.016}
 stance:  # radians, from the SRDF `standing` state
   FL_HAA: 0.1
   FL_HFE: 0.8
