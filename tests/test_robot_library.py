@@ -100,7 +100,7 @@ def test_stability_and_a_short_wave_gait(library_robot):
     )
     instants = analyse_gait(robot, flat, "wave", params, method="qp")
     assert len(instants) == 4
-    failed = [(i.index, i.flags) for i in instants if i.placement is None or i.flags]
+    failed = [(i.time, i.flags) for i in instants if i.placement is None or i.flags]
     assert failed == [], (robot.name, failed)
     weight = robot.mass * 9.81
     assert all(i.residual <= 1e-9 * weight for i in instants)
