@@ -16,33 +16,18 @@ import copy
 import json
 import os
 import platform
-import statistics
 import tempfile
-import time
 from datetime import date
 from pathlib import Path
 
 import numpy as np
 import yaml
+from timing import time_rounds
 
 from legforce.leg.cam import SHIPPED_CAM_YAML, parse_cam, solve_cam, write_cam_outputs
 
 RESULTS = Path(__file__).with_name("results") / "leg_cam.json"
 SAMPLES = (36, 71, 141, 281, 1001)
-
-
-def _time(fn, rounds: int) -> dict[str, float]:
-    wall, cpu = [], []
-    for _ in range(rounds):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return {
-        "wall_median_ms": 1e3 * statistics.median(wall),
-        "wall_best_ms": 1e3 * min(wall),
-        "cpu_median_ms": 1e3 * statistics.median(cpu),
-    }
 
 
 def main() -> None:
@@ -56,7 +41,7 @@ def main() -> None:
         spec = parse_cam(dict(copy.deepcopy(block), samples=samples), "shipped")
         profile = solve_cam(spec)
         cases[str(samples)] = {
-            **_time(lambda spec=spec: solve_cam(spec), args.rounds),
+            **time_rounds(lambda spec=spec: solve_cam(spec), args.rounds),
             "residual_moment_max_Nm": profile.residual_moment_max_nm,
             "residual_share": profile.residual_share,
             "energy_drift_J": profile.energy_drift_j,
@@ -64,7 +49,7 @@ def main() -> None:
         }
     spec = parse_cam(block, "shipped")
     with tempfile.TemporaryDirectory() as folder:
-        outputs = _time(lambda: write_cam_outputs(spec, folder), max(1, args.rounds // 3))
+        outputs = time_rounds(lambda: write_cam_outputs(spec, folder), max(1, args.rounds // 3))
     result = {
         "machine": f"{platform.machine()} Python {platform.python_version()}",
         "numpy": np.__version__,

@@ -16,9 +16,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
-import time
 from pathlib import Path
+
+from timing import time_rounds
 
 from legforce.leg.ground import ground_of_terrain
 from legforce.leg.model import load_leg
@@ -27,20 +27,6 @@ from legforce.terrain.load import load_terrain
 
 RESULTS = Path(__file__).with_name("results") / "leg_step.json"
 INSTANTS = 1000
-
-
-def _time(fn, rounds: int) -> dict[str, float]:
-    wall, cpu = [], []
-    for _ in range(rounds):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return {
-        "wall_median_ms": 1e3 * statistics.median(wall),
-        "wall_best_ms": 1e3 * min(wall),
-        "cpu_median_ms": 1e3 * statistics.median(cpu),
-    }
 
 
 def main() -> None:
@@ -53,8 +39,10 @@ def main() -> None:
     for terrain in ("flat", "slope-10deg", "stairs"):
         ground = ground_of_terrain(load_terrain(terrain))
         analyse_step(leg, ground, instants=INSTANTS)  # warm-up (compiled expressions)
-        figures = _time(lambda g=ground: analyse_step(leg, g, instants=INSTANTS), args.rounds)
-        planar = _time(lambda g=ground: analyse_step(leg, g, instants=INSTANTS, method="planar"), 1)
+        figures = time_rounds(lambda g=ground: analyse_step(leg, g, instants=INSTANTS), args.rounds)
+        planar = time_rounds(
+            lambda g=ground: analyse_step(leg, g, instants=INSTANTS, method="planar"), 1
+        )
         figures["planar_assembler_wall_ms"] = planar["wall_median_ms"]
         figures["per_instant_us"] = 1e3 * figures["wall_median_ms"] / INSTANTS
         cases[f"{terrain}, {INSTANTS} instants"] = figures

@@ -22,11 +22,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import statistics
 import time
 from pathlib import Path
 
 import numpy as np
+from timing import time_rounds
 
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import robust_cases
@@ -35,20 +35,6 @@ from legforce.wmr.evaluate import default_bounds, evaluate_design
 from legforce.wmr.march import march
 
 RESULTS = Path(__file__).with_name("results") / "wmr_climb.json"
-
-
-def _time(fn, rounds: int) -> dict[str, float]:
-    wall, cpu = [], []
-    for _ in range(rounds):
-        t0, c0 = time.perf_counter(), time.process_time()
-        fn()
-        wall.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    return {
-        "wall_median_ms": 1e3 * statistics.median(wall),
-        "wall_best_ms": 1e3 * min(wall),
-        "cpu_median_ms": 1e3 * statistics.median(cpu),
-    }
 
 
 def main() -> None:
@@ -72,7 +58,9 @@ def main() -> None:
         design = load_wmr(name)
         profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
         result = march(design, profile, mu, law=law)
-        figures = _time(lambda d=design, p=profile, m=mu, w=law: march(d, p, m, law=w), args.rounds)
+        figures = time_rounds(
+            lambda d=design, p=profile, m=mu, w=law: march(d, p, m, law=w), args.rounds
+        )
         figures.update(
             climbs=result.climbs,
             poses=len(result.samples),
@@ -115,13 +103,13 @@ def _throughput(designs: int) -> dict:
     rng = np.random.default_rng(7)
     cases = robust_cases(base.R)[::4][:10]  # 10 of the 45 single steps, every riser and mu
     climbs = climbed = 0
-    c0 = time.process_time()
+    c0 = time.processtime_rounds()
     for _ in range(designs):
         x = {name: float(rng.uniform(*span)) for name, span in bounds.items()}
         info = evaluate_design(x, base, cases).info
         climbs += len(cases)
         climbed += len(cases) - int(info.get("failed_cases", len(cases)))
-    cpu = time.process_time() - c0
+    cpu = time.processtime_rounds() - c0
     per_climb = cpu / climbs
     return {
         "designs": designs,
