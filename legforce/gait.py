@@ -21,6 +21,7 @@ from legforce.beams.utilisation import worst_segment
 from legforce.errors import LegforceError, PlacementError, ReachError
 from legforce.forces import solve
 from legforce.gait_plan import GAITS, GaitParameters, GaitPlan, gait_phases, plan_gait
+from legforce.io import finite_or_none
 from legforce.placement import Placement, place_feet
 from legforce.progress import Progress, no_progress
 from legforce.robot.model import RobotModel
@@ -95,24 +96,19 @@ class GaitInstant:
             "failure": self.failure,
             "support": list(self.support),
             "com": None if com is None else com.tolist(),
-            "ssm": _finite(self.ssm),
-            "energy": _finite(self.energy),
-            "normal": {k: _finite(v) for k, v in self.normal.items()},
+            "ssm": finite_or_none(self.ssm),
+            "energy": finite_or_none(self.energy),
+            "normal": {k: finite_or_none(v) for k, v in self.normal.items()},
             "slip": self.slip,
-            "max_torque_ratio": _finite(self.max_torque_ratio),
-            "joint_torques": {k: _finite(v) for k, v in self.joint_torques.items()},
-            "equilibrium_residual": _finite(self.residual),
+            "max_torque_ratio": finite_or_none(self.max_torque_ratio),
+            "joint_torques": {k: finite_or_none(v) for k, v in self.joint_torques.items()},
+            "equilibrium_residual": finite_or_none(self.residual),
             "utilisation": self.utilisation,
             "critical_segment": self.critical_segment,
             "flags": list(self.flags),
             "pose": None if self.placement is None else pose_of(self.placement),
             "forces_world_N": {k: list(v) for k, v in self.forces_world_N.items()},
         }
-
-
-def _finite(value: float) -> float | None:
-    """``value``, or ``None`` where it is not a finite number (JSON has no NaN)."""
-    return float(value) if np.isfinite(value) else None
 
 
 def pose_of(placement: Placement) -> dict[str, object]:

@@ -15,6 +15,7 @@ from legforce.errors import InputError, NonFiniteResultError
 
 __all__ = [
     "OutputError",
+    "finite_or_none",
     "first_non_finite",
     "save_figure_atomic",
     "to_json",
@@ -54,6 +55,12 @@ def _key(path: str, part: object) -> str:
     if isinstance(part, int):
         return f"{path}[{part}]"
     return f"{path}.{part}" if path else str(part)
+
+
+def finite_or_none(value: float | None) -> float | None:
+    """``value`` as a float, or ``None`` where it is absent or not finite: how a number JSON
+    cannot hold (NaN, infinity) is written."""
+    return None if value is None or not math.isfinite(value) else float(value)
 
 
 def first_non_finite(data: Any) -> tuple[str, float] | None:

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from legforce.beams.sections import Section
+from legforce.io import finite_or_none
 from legforce.structure import LegStructure, Segment, StanceStructure
 
 __all__ = ["SegmentForces", "StanceInternalForces", "internal_forces", "segment_forces"]
@@ -82,7 +83,7 @@ class SegmentForces:
             }
             if self.sigma_vm_Pa is not None:
                 row["sigma_vm"] = float(self.sigma_vm_Pa[k])
-                row["safety"] = float(safety[k]) if np.isfinite(safety[k]) else None
+                row["safety"] = finite_or_none(safety[k])
             stations.append(row)
         return {"segment": self.segment, "stations": stations}
 
@@ -133,7 +134,7 @@ class StanceInternalForces:
                 "segment": seg.segment,
                 "s": float(seg.s_m[k]),
                 "sigma_vm": float(seg.sigma_vm_Pa[k]),
-                "safety": float(safety) if np.isfinite(safety) else None,
+                "safety": finite_or_none(safety),
             }
         return doc
 

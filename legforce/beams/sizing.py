@@ -57,6 +57,7 @@ from legforce.beams.internal import segment_forces, von_mises
 from legforce.beams.materials import Material
 from legforce.beams.sections import Section
 from legforce.errors import AnalysisError, InfeasibleError, InputError, LegforceError
+from legforce.io import finite_or_none
 from legforce.placement import Placement
 from legforce.robot.model import RobotModel
 from legforce.structure import Segment, build_structure, skew
@@ -809,7 +810,7 @@ def _history_row(iteration: int, groups: list[_Group], design: dict[str, TubeSiz
         "outer_diameter_m": {k: s.outer_diameter_m for k, s in design.items()},
         "wall_m": {k: s.wall_m for k, s in design.items()},
         "least_safety": {
-            g.key: _finite(
+            g.key: finite_or_none(
                 _min_safety(design[g.key].section(), options.material, _rows(evaluation, g.key))
             )
             for g in groups
@@ -936,15 +937,11 @@ def _group_result(
         mass_after_kg=float(sum(s.body().mass for s in new_specs)),
         tube_mass_before_kg=tube_before,
         tube_mass_after_kg=tube_after,
-        safety_before=_finite(safety_before),
-        safety_after=_finite(safety_after),
+        safety_before=finite_or_none(safety_before),
+        safety_after=finite_or_none(safety_after),
         critical=critical,
         governed_by=governed.get(group.key, "no section") if group.sized else "no section",
         rule=_rule_text(group, options) if group.sized else None,
         compression_N=compression,
         euler_load_N=euler,
     )
-
-
-def _finite(value: float | None) -> float | None:
-    return None if value is None or not np.isfinite(value) else float(value)

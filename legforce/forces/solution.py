@@ -9,6 +9,7 @@ import numpy as np
 
 from legforce.forces.contacts import ContactSet, equilibrium_matrix
 from legforce.forces.load import StanceLoad
+from legforce.io import finite_or_none
 
 #: foot-force components smaller than this fraction of the load (the weight, or the sum of the
 #: foot forces' magnitudes if larger) are rounding, counted as zero: a QP leaves unloaded feet at
@@ -145,9 +146,6 @@ class FootForce:
         return "unloaded" if self.N == 0.0 and self.T == 0.0 else "ok"
 
     def to_dict(self) -> dict[str, object]:
-        def finite(v: float) -> float | None:
-            return float(v) if np.isfinite(v) else None
-
         return {
             "name": self.name,
             "point": self.point.tolist(),
@@ -158,8 +156,8 @@ class FootForce:
             "T1": self.T1,
             "T2": self.T2,
             "mu": self.mu,
-            "friction_use": finite(self.friction_use),
-            "mu_required": finite(self.mu_required),
+            "friction_use": finite_or_none(self.friction_use),
+            "mu_required": finite_or_none(self.mu_required),
             "slip": self.slip,
             "lift_off": self.lift_off,
             **({} if self.contact_state is None else {"contact_state": self.contact_state}),
