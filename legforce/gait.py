@@ -254,9 +254,7 @@ def analyse_instant(
         {f.name: f.N for f in solution.feet}, slips, ratio, solution.residual.relative,
         tuple(instant_flags(ssm, slips, ratio, lifts, (utilisation, critical))),
         dict(solution.joint_torques), utilisation=utilisation, critical_segment=critical,
-        forces_world_N={n: tuple(map(float, f)) for n, f in zip(solution.contacts.names,
-                                                                solution.forces_world,
-                                                                strict=True)},
+        forces_world_N={n: tuple(map(float, f)) for n, f in solution.forces_world_by_foot.items()},
     )  # fmt: skip
     return instant, placement.q
 
@@ -287,8 +285,7 @@ def _worst_segment(structure: StanceStructure | None, solution) -> tuple[float, 
     segment (``None`` without a structure or a stressed section)."""
     if structure is None:
         return None
-    return worst_segment(structure, dict(zip(solution.contacts.names, solution.forces_world,
-                                             strict=True)))  # fmt: skip
+    return worst_segment(structure, solution.forces_world_by_foot)
 
 
 def torque_ratio(robot: RobotModel, joint_torques: dict[str, float]) -> float:

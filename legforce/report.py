@@ -64,7 +64,7 @@ def solution_document(
             doc[key] = {"unavailable": str(exc)}
         return doc
     doc["structure"] = structure.to_dict()
-    doc["internal"] = internal_forces(structure, foot_forces(solution)).to_dict()
+    doc["internal"] = internal_forces(structure, solution.forces_world_by_foot).to_dict()
     doc["deflections"] = deflections(
         structure,
         solution.contacts,
@@ -97,11 +97,6 @@ def _slip_mm(solution: ForceSolution, foot: str) -> str:
         return "-"
     s_t1, s_t2, _ = slips[foot]
     return f"{round(1e3 * float(np.hypot(s_t1, s_t2)), 4) + 0.0:.4f}"  # + 0.0: no "-0.0000"
-
-
-def foot_forces(solution: ForceSolution) -> dict[str, np.ndarray]:
-    """Foot name -> (3,) force of the terrain on the foot, world [N]."""
-    return dict(zip(solution.contacts.names, solution.forces_world, strict=True))
 
 
 def comparison_table(comparison: Comparison) -> str:
@@ -431,7 +426,7 @@ def _legs(placement: Placement, main: ForceSolution) -> _Legs | str:
         structure = build_structure(placement)
     except LegforceError as exc:
         return str(exc)
-    internal = internal_forces(structure, foot_forces(main))
+    internal = internal_forces(structure, main.forces_world_by_foot)
     return _Legs(structure, internal, utilisation_table(internal))
 
 
@@ -443,7 +438,7 @@ def _plots(
         what = "bending moments along the legs, utilisation by colour"
         figures["moments.png"] = moments_figure(
             _stance_title(comparison, what, main.method), legs.structure, legs.rows,
-            foot_forces(main),
+            main.forces_world_by_foot,
         )  # fmt: skip
     for name, fig in figures.items():
         save_figure_atomic(fig, folder / name)

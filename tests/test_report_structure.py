@@ -27,7 +27,7 @@ from legforce.beams.utilisation import segment_utilisation, segment_utilisation_
 from legforce.forces import solve
 from legforce.gait import GaitParameters, analyse_gait, instant_flags
 from legforce.placement import place
-from legforce.report import Comparison, foot_forces, write_report
+from legforce.report import Comparison, write_report
 from legforce.report_structure import moments_figure
 from legforce.structure import Segment, build_structure
 
@@ -82,7 +82,7 @@ def rubble(hexapod, tmp_path_factory):
     folder = tmp_path_factory.mktemp("report")
     write_report(comparison, folder)
     structure = build_structure(placement)
-    return comparison, main, structure, folder, by_hand(structure, foot_forces(main))
+    return comparison, main, structure, folder, by_hand(structure, main.forces_world_by_foot)
 
 
 def table_rows(markdown: str) -> dict[str, list[str]]:
@@ -148,9 +148,9 @@ def _figure(rubble):
     from legforce.beams.internal import internal_forces
     from legforce.beams.utilisation import utilisation_table
 
-    rows = utilisation_table(internal_forces(structure, foot_forces(main)))
+    rows = utilisation_table(internal_forces(structure, main.forces_world_by_foot))
     title = "hexapod on rubble: bending moments, flexibility method"
-    return moments_figure(title, structure, rows, foot_forces(main)), rows
+    return moments_figure(title, structure, rows, main.forces_world_by_foot), rows
 
 
 def test_plotted_moment_at_each_segment_root_is_r_cross_f(rubble):
@@ -158,7 +158,7 @@ def test_plotted_moment_at_each_segment_root_is_r_cross_f(rubble):
     bending part of ``(p - hip or joint) x f``, perpendicular to the segment in the view."""
     _, main, structure, _, _ = rubble
     fig, _ = _figure(rubble)
-    forces = foot_forces(main)
+    forces = main.forces_world_by_foot
     views = {"side": (0, 2), "front": (1, 2), "top": (0, 1)}
     checked = 0
     for ax in fig.axes:
@@ -240,7 +240,7 @@ def test_a_robot_without_sections_reports_no_section(minipod, tmp_path):
 # -- the gait ------------------------------------------------------------------------------------
 def hand_worst(placement, method="flexibility") -> tuple[float, str]:
     structure = build_structure(placement)
-    hand = by_hand(structure, foot_forces(solve(placement, method, structure=structure)))
+    hand = by_hand(structure, solve(placement, method, structure=structure).forces_world_by_foot)
     label = max((k for k in hand if "use" in hand[k]), key=lambda k: hand[k]["use"])
     return hand[label]["use"], label
 

@@ -463,7 +463,7 @@ def _evaluate(
             failed[stance.label] = str(exc)
             continue
         solved += 1
-        forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
+        forces = solution.forces_world_by_foot
         for leg in structure.legs:
             force = np.asarray(forces[leg.foot], dtype=float)
             fixed, basis = np.zeros(3), {}

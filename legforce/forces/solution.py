@@ -255,6 +255,11 @@ class ForceSolution:
         )
 
     @property
+    def forces_world_by_foot(self) -> dict[str, np.ndarray]:
+        """Foot name -> (3,) force of the terrain on the foot, world [N]."""
+        return dict(zip(self.contacts.names, self.forces_world, strict=True))
+
+    @property
     def max_friction_use(self) -> float:
         return max(f.friction_use for f in self.feet)
 
