@@ -82,21 +82,16 @@ def _foot_displacements(solution: ForceSolution) -> np.ndarray | None:
         solution.contacts,
         solution.diagnostics.get("foothold_errors_m"),  # type: ignore[arg-type]
     )
-    slips = solution.diagnostics.get("slip_m")
-    if slips is None:
+    if any(f.moved_m is None for f in solution.feet):  # pinned feet: only the errors
         return imposed
-    moved = np.array([slips[name] for name in solution.contacts.names])  # type: ignore[index]
+    moved = np.array([f.moved_m for f in solution.feet])
     return moved if imposed is None else imposed + moved
 
 
-def _slip_mm(solution: ForceSolution, foot: str) -> str:
-    """The foot's tangential slip [mm] for the methods on unilateral frictional contacts, ``-``
-    for the others (their feet are pinned)."""
-    slips = solution.diagnostics.get("slip_m")
-    if slips is None:
-        return "-"
-    s_t1, s_t2, _ = slips[foot]
-    return f"{round(1e3 * float(np.hypot(s_t1, s_t2)), 4) + 0.0:.4f}"  # + 0.0: no "-0.0000"
+def format_mm(value_m: float | None) -> str:
+    """A length [m] in millimetres to 4 decimals (rounded first, so never ``-0.0000``); ``-``
+    for none (a pinned method's slip)."""
+    return "-" if value_m is None else f"{round(1e3 * value_m, 4) + 0.0:.4f}"
 
 
 def comparison_table(comparison: Comparison) -> str:
@@ -115,7 +110,7 @@ def comparison_table(comparison: Comparison) -> str:
         for m in methods:
             f = comparison.solutions[m].feet[k]
             use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
-            slip = _slip_mm(comparison.solutions[m], foot)
+            slip = format_mm(f.slip_m)
             row += f"{f.N:>12.3f}{use:>10}{slip:>10}{f.status:>10}"
         lines.append(row)
     lines.append(

@@ -54,6 +54,8 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
 
 def _solution_table(placement, solution) -> str:
+    from legforce.report import format_mm
+
     lines = [
         f"robot {placement.robot.name} on terrain {placement.surface.name}: {solution.method}",
         f"weight {solution.load.weight_N:.3f} N, equilibrium residual "
@@ -71,21 +73,19 @@ def _solution_table(placement, solution) -> str:
         f"{'foot':<6} {'Fx [N]':>9} {'Fy [N]':>9} {'Fz [N]':>9} {'N [N]':>9} {'T [N]':>8} "
         f"{'mu':>5} {'T/muN':>7} status",
     ]
-    slips = solution.diagnostics.get("slip_m")  # the methods on unilateral frictional contacts
-    if slips is not None:
+    frictional = any(f.moved_m is not None for f in solution.feet)  # unilateral frictional
+    if frictional:
         lines[-1] = lines[-1].replace(" status", f" {'slip [mm]':>9} {'gap [mm]':>8} status")
     for f in solution.feet:
         use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
         moved = ""
-        if slips is not None:
-            s_t1, s_t2, s_n = (1e3 * v for v in slips[f.name])
-            slip_mm, gap_mm = (round(float(v), 4) + 0.0 for v in (np.hypot(s_t1, s_t2), s_n))
-            moved = f"{slip_mm:>9.4f} {gap_mm:>8.4f} "  # rounded, + 0.0: no "-0.0000"
+        if f.moved_m is not None:
+            moved = f"{format_mm(f.slip_m):>9} {format_mm(f.gap_m):>8} "
         lines.append(
             f"{f.name:<6} {f.force[0]:>9.3f} {f.force[1]:>9.3f} {f.force[2]:>9.3f} {f.N:>9.3f} "
             f"{f.T:>8.3f} {f.mu:>5.2f} {use:>7} {moved}{f.status}"
         )
-    if slips is not None:
+    if frictional:
         lines += [
             "",
             "slip: each foot's sliding on its foothold, gap: its separation (flow rule: "

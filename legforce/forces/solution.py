@@ -113,6 +113,9 @@ class FootForce:
         For the methods on unilateral frictional contacts (``elastic-friction``,
         ``stick-slip``): ``stick``, ``slide`` (on its cone, sliding) or ``lift`` (off the
         ground); ``None`` for the methods whose feet are pinned.
+    moved_m
+        For the same methods: the foot's displacement from its foothold in its contact frame
+        ``(t1, t2, n)`` [m] (the slip along the ground and the gap); ``None`` otherwise.
     """
 
     name: str
@@ -129,6 +132,17 @@ class FootForce:
     slip: bool
     lift_off: bool
     contact_state: str | None = None
+    moved_m: tuple[float, float, float] | None = None
+
+    @property
+    def slip_m(self) -> float | None:
+        """Tangential slip [m] (``None``: a pinned method)."""
+        return None if self.moved_m is None else float(np.hypot(*self.moved_m[:2]))
+
+    @property
+    def gap_m(self) -> float | None:
+        """Separation from the foothold along the normal [m] (``None``: a pinned method)."""
+        return None if self.moved_m is None else float(self.moved_m[2])
 
     @property
     def status(self) -> str:
@@ -217,6 +231,7 @@ class ForceSolution:
         local[:, 2] = state.normal_N
         tangential = np.where(state.unloaded, 0.0, tangential)
         states = (diagnostics or {}).get("contact_states", {})
+        moved = (diagnostics or {}).get("slip_m", {})
         feet = []
         for k, name in enumerate(contacts.names):
             t1, t2, n_force = local[k]
@@ -241,6 +256,7 @@ class ForceSolution:
                     slip=bool(state.slip[k]),
                     lift_off=bool(state.lift_off[k]),
                     contact_state=states.get(name),  # type: ignore[union-attr]
+                    moved_m=None if name not in moved else tuple(map(float, moved[name])),  # type: ignore[operator,index]
                 )
             )
         return cls(
