@@ -23,6 +23,10 @@ from legforce.structure import StanceStructure, build_structure
 __all__ = ["Comparison", "compare_methods", "solution_document", "write_report"]
 
 
+#: The report's 3-D scene (legforce view), linked from report.md.
+SCENE_FILE = "scene.html"
+
+
 @dataclass(frozen=True)
 class Comparison:
     """Every method's solution of one stance (or the reason it does not apply)."""
@@ -175,6 +179,14 @@ def _markdown(
         out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {legs}"]
     else:
         out += utilisation_markdown(legs.rows)
+    out += [
+        "",
+        "## 3-D scene",
+        "",
+        f"[{SCENE_FILE}]({SCENE_FILE}): the stance by the main method in 3-D (opens offline in a "
+        "browser; drag to turn): forces as arrows with a scale arrow, friction cones, support "
+        "polygon, centre of mass.",
+    ]
     out += ["", "## Plots", ""] + [f"![{name}]({name})" for name in plots]
     return "\n".join(out) + "\n"
 
@@ -462,5 +474,16 @@ def write_report(
     document["not_applicable"] = comparison.failures
     write_atomic(folder / "report.json", to_json(document))
     write_atomic(folder / "forces.csv", _csv(comparison))
+    _write_scene(comparison, main, folder / SCENE_FILE)
     write_atomic(folder / "report.md", _markdown(comparison, main, plots, legs))
-    return [folder / n for n in ("report.md", "report.json", "forces.csv", *plots)]
+    return [folder / n for n in ("report.md", "report.json", "forces.csv", SCENE_FILE, *plots)]
+
+
+def _write_scene(comparison: Comparison, main: ForceSolution, path: Path) -> None:
+    """The report's 3-D scene (``legforce view`` of the stance by the main method)."""
+    from legforce.view import build_scene, frame_input_of_solution, write_scene_html
+
+    p = comparison.placement
+    frame = frame_input_of_solution(p, main)
+    scene = build_scene(p.robot, p.surface, [frame], f"{p.robot.name} on {p.surface.name}")
+    write_scene_html(scene, path)

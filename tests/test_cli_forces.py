@@ -101,6 +101,7 @@ def test_report_writes_every_file(tmp_path, capsys):
         "friction_use.png",
         "forces_by_method.png",
         "moments.png",
+        "scene.html",
     }
     assert names == expected
     for png in folder.glob("*.png"):

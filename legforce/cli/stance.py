@@ -23,7 +23,7 @@ from legforce.cli.common import (
 from legforce.forces.methods import METHODS
 
 #: Files ``report`` writes into its folder (the plots' names depend on the stance).
-REPORT_FILES = ("report.md", "report.json", "forces.csv", "*.png")
+REPORT_FILES = ("report.md", "report.json", "forces.csv", "scene.html", "*.png")
 
 
 def _cmd_place(args: argparse.Namespace) -> int:

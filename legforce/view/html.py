@@ -1,0 +1,92 @@
+"""One self-contained HTML page of a scene: three.js, the viewer and the scene's data inline.
+
+The page loads nothing from anywhere: three.js (MIT licence, bundled once by
+``tools/three_bundle``) and ``viewer.js`` are inlined as classic scripts and the scene as a JSON
+script element, so it opens offline, from ``file://``, in any browser with WebGL.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from legforce.io import first_non_finite, write_atomic
+from legforce.view.scene import DIGITS
+
+__all__ = ["THREE_VERSION", "page_html", "scene_json", "write_scene_html"]
+
+#: three.js release bundled in ``assets/three.bundle.min.js`` (tools/three_bundle/package.json).
+THREE_VERSION = "0.187.0"
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy arrays and scalars as lists and floats rounded to :data:`DIGITS`
+    significant digits (the page's size, not the solver's precision); NaN or infinity: None."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _plain(value.tolist())
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        return float(f"{float(value):.{DIGITS}g}") if np.isfinite(value) else None
+    return value
+
+
+def scene_json(scene: dict[str, object]) -> str:
+    """The scene as compact JSON (finite numbers only: a NaN or infinity becomes ``null``)."""
+    plain = _plain(scene)
+    bad = first_non_finite(plain)
+    if bad is not None:  # pragma: no cover (_plain wrote every non-finite number as null)
+        raise ValueError(f"scene holds {bad[1]} at {bad[0]}")
+    return json.dumps(plain, separators=(",", ":"), allow_nan=False)
+
+
+def _asset(name: str) -> str:
+    return resources.files("legforce.view").joinpath("assets", name).read_text(encoding="utf-8")
+
+
+def _inline_script(text: str) -> str:
+    """Script text safe inside ``<script>``: no ``</script`` can end it early."""
+    return text.replace("</script", "<\\/script").replace("<!--", "<\\!--")
+
+
+def page_html(scene: dict[str, object]) -> str:
+    """The whole page of ``scene``."""
+    title = html.escape(str(scene.get("title", "legforce scene")))
+    data = scene_json(scene).replace("</", "<\\/")
+    return f"""<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<meta name="viewport" content="width=device-width, initial-scale=1">
+<meta name="generator" content="legforce view (three.js {THREE_VERSION})">
+<title>{title}</title>
+<style>{_asset("viewer.css")}</style>
+</head>
+<body>
+<div id="legforce-view"></div>
+<div id="panel"></div>
+<div id="player"></div>
+<script type="application/json" id="legforce-scene">{data}</script>
+<script>{_inline_script(_asset("three.bundle.min.js"))}</script>
+<script>{_inline_script(_asset("viewer.js"))}</script>
+</body>
+</html>
+"""
+
+
+def write_scene_html(scene: dict[str, object], path: Path | str) -> Path:
+    """Write the page of ``scene`` to ``path`` atomically; returns the path."""
+    target = Path(path)
+    write_atomic(target, page_html(scene))
+    return target

@@ -1,0 +1,172 @@
+"""``legforce view`` pages rendered by a real browser: headless Chromium (Debian's ``chromium``
+package; ``.ci/run`` installs it) opens the page from ``file://`` offline, takes a screenshot,
+and the test finds the robot's platform and the force arrows where the scene's own camera
+puts them (projected here with the pinhole model of a three.js ``PerspectiveCamera``).
+
+Skipped, with the reason, where no Chromium is installed.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="no headless Chromium (apt-get install chromium; .ci/run installs it)",
+)
+
+WIDTH, HEIGHT = 960, 680
+BACKGROUND = np.array([0xF3, 0xF5, 0xF8])
+
+
+def screenshot(page: Path, out: Path, hash_: str = "clean") -> np.ndarray:
+    """(H, W, 3) RGB screenshot of ``page`` in headless Chromium (software WebGL)."""
+    from PIL import Image
+
+    profile = out.parent / f"{out.stem}-profile"
+    command = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--enable-unsafe-swiftshader",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--hide-scrollbars",
+        f"--user-data-dir={profile}",
+        f"--window-size={WIDTH},{HEIGHT}",
+        "--virtual-time-budget=4000",
+        f"--screenshot={out}",
+        f"{page.resolve().as_uri()}#{hash_}",
+    ]
+    subprocess.run(command, capture_output=True, timeout=120, check=False)
+    assert out.is_file(), "Chromium wrote no screenshot"
+    image = np.asarray(Image.open(out).convert("RGB")).astype(int)
+    assert image.shape == (HEIGHT, WIDTH, 3)
+    return image
+
+
+def page_scene(page: Path) -> dict:
+    text = page.read_text()
+    match = re.search(r'id="legforce-scene">(.*?)</script>', text, re.S)
+    assert match
+    return json.loads(match.group(1).replace("<\\/", "</"))
+
+
+def project(camera: dict, points: np.ndarray) -> np.ndarray:
+    """Pixel (column, row) of world points seen by the scene's camera (three.js
+    ``PerspectiveCamera`` with ``lookAt``, vertical field of view, aspect ``WIDTH / HEIGHT``)."""
+    eye, target, up = (np.asarray(camera[k], dtype=float) for k in ("position", "target", "up"))
+    back = (eye - target) / np.linalg.norm(eye - target)
+    right = np.cross(up, back)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(back, right)
+    rel = np.atleast_2d(points) - eye
+    x, y, z = rel @ right, rel @ true_up, rel @ back
+    f = 1.0 / np.tan(np.radians(camera["fov_deg"]) / 2)
+    ndc_x, ndc_y = f / (WIDTH / HEIGHT) * x / -z, f * y / -z
+    return np.column_stack([(ndc_x + 1) / 2 * WIDTH, (1 - ndc_y) / 2 * HEIGHT])
+
+
+def near(image: np.ndarray, pixel: np.ndarray, radius: int = 3) -> np.ndarray:
+    """The pixels within ``radius`` of ``pixel`` (column, row), (k, 3)."""
+    c, r = (round(float(v)) for v in pixel)
+    patch = image[max(r - radius, 0) : r + radius + 1, max(c - radius, 0) : c + radius + 1]
+    return patch.reshape(-1, 3)
+
+
+def is_red(pixels: np.ndarray) -> np.ndarray:
+    """The arrows' unlit red (#d62020), allowing for antialiasing."""
+    r, g, b = pixels[:, 0], pixels[:, 1], pixels[:, 2]
+    return (r > 150) & (r - g > 90) & (r - b > 90)
+
+
+def is_body_blue(pixels: np.ndarray) -> np.ndarray:
+    """The platform's lit blue (#2f6db5 under the lights)."""
+    r, g, b = pixels[:, 0], pixels[:, 1], pixels[:, 2]
+    return (b - r > 60) & (b > 110)
+
+
+def platform_point(frame: dict) -> np.ndarray:
+    """A point on the platform's top face, halfway from its centre (where the centre of mass,
+    drawn over everything, usually is) to its front edge."""
+    vertices = np.asarray(frame["robot"]["body"]["vertices"])
+    top = vertices[vertices[:, 2] >= vertices[:, 2].max() - 1e-9]
+    centre = top.mean(axis=0)
+    front = top[np.argmax(top[:, 0])]
+    return 0.5 * (centre + front)
+
+
+def is_com_black(pixels: np.ndarray) -> np.ndarray:
+    return np.all(pixels < 40, axis=1)
+
+
+@pytest.fixture(scope="module")
+def rubble_page(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("view")
+    page = folder / "scene.html"
+    from legforce.cli import main
+
+    assert main(["view", "hexapod", "--terrain", "rubble", "-o", str(page)]) == 0
+    return page
+
+
+def test_the_scene_renders(rubble_page):
+    image = screenshot(rubble_page, rubble_page.with_name("shot.png"))
+    background = np.all(np.abs(image - BACKGROUND) <= 3, axis=2)
+    assert 0.05 < background.mean() < 0.9, "the page is blank or has no background"
+    assert len(np.unique(image.reshape(-1, 3), axis=0)) > 500  # shaded solids, not flat fills
+
+
+def test_the_platform_and_arrows_are_where_the_camera_puts_them(rubble_page):
+    image = screenshot(rubble_page, rubble_page.with_name("shot2.png"))
+    scene = page_scene(rubble_page)
+    camera, frame = scene["camera"], scene["frames"][0]
+    # the platform, and the centre of mass drawn over it
+    assert is_body_blue(near(image, project(camera, platform_point(frame))[0])).mean() > 0.8
+    assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
+    # each arrow: some red pixels along its visible stretch (a leg may hide part of it)
+    m_per_N = scene["scale"]["m_per_N"]
+    found = 0
+    for contact in frame["contacts"]:
+        tail = np.asarray(contact["point"])
+        tip = tail + m_per_N * np.asarray(contact["force_N"])
+        samples = tail + np.linspace(0.2, 0.95, 12)[:, None] * (tip - tail)
+        pixels = project(camera, samples)
+        found += any(is_red(near(image, p, 2)).any() for p in pixels)
+    assert found >= len(frame["contacts"]) - 1, f"{found} of {len(frame['contacts'])} arrows seen"
+    # the scale arrow stands where the scene says
+    anchor = np.asarray(scene["scale"]["anchor"])
+    mid = anchor + np.array([0.0, 0.0, 0.5 * scene["scale"]["reference_m"]])
+    assert is_red(near(image, project(camera, mid)[0], 2)).any()
+    # and the background where nothing is: the top-left corner is above the terrain's far edge
+    assert np.all(np.abs(image[2, 2] - BACKGROUND) <= 3)
+
+
+def test_a_gait_frame_renders(tmp_path, capsys):
+    page = tmp_path / "gait.html"
+    code, _, stderr = run_cli(
+        capsys, "view", "quadruped", "--terrain", "flat", "--gait", "wave", "--instants", "8",
+        "-o", str(page),
+    )
+    assert code == 0, stderr
+    scene = page_scene(page)
+    frame = scene["frames"][5]
+    image = screenshot(page, tmp_path / "gait.png", "frame=5&clean")
+    camera = scene["camera"]
+    assert is_body_blue(near(image, project(camera, platform_point(frame))[0])).mean() > 0.8
+    assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
+    # the swing foot's sole (not a support foot) is drawn, and no arrow starts at it
+    assert len(frame["contacts"]) == 3
