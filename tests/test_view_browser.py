@@ -95,7 +95,7 @@ def is_red(pixels: np.ndarray) -> np.ndarray:
 
 def is_body_blue(pixels: np.ndarray) -> np.ndarray:
     """The platform's lit blue (#2f6db5 under the lights)."""
-    r, g, b = pixels[:, 0], pixels[:, 1], pixels[:, 2]
+    r, b = pixels[:, 0], pixels[:, 2]
     return (b - r > 60) & (b > 110)
 
 
