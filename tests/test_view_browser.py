@@ -158,8 +158,17 @@ def test_the_platform_and_arrows_are_where_the_camera_puts_them(rubble_page):
 def test_a_gait_frame_renders(tmp_path, capsys):
     page = tmp_path / "gait.html"
     code, _, stderr = run_cli(
-        capsys, "view", "quadruped", "--terrain", "flat", "--gait", "wave", "--instants", "8",
-        "-o", str(page),
+        capsys,
+        "view",
+        "quadruped",
+        "--terrain",
+        "flat",
+        "--gait",
+        "wave",
+        "--instants",
+        "8",
+        "-o",
+        str(page),
     )
     assert code == 0, stderr
     scene = page_scene(page)
