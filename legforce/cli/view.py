@@ -89,7 +89,7 @@ def _cmd_view(args: argparse.Namespace) -> int:
         robot, surface, frames, title = _gait_frames(args)
     else:
         robot, surface, frames, title = _stance_frames(args)
-    scene = build_scene(robot, surface, frames, title)
+    scene = build_scene(robot, surface, frames, title, meshes=args.meshes)
     write_scene_html(scene, args.output)
     failed = sum(1 for f in frames if f.failure)
     what = f"{len(frames)} instants ({failed} not analysed)" if args.gait else "1 stance"
@@ -118,5 +118,12 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         help="walk this gait (as `legforce gait`) and add a time slider (default: one stance)",
     )
     add_gait_options(p)
+    p.add_argument(
+        "--meshes",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="draw a URDF robot's visual meshes (default); --no-meshes: capsules along the "
+        "segments (reading a robot's meshes takes seconds)",
+    )
     p.add_argument("-o", "--output", required=True, help="the HTML file to write (scene.html)")
     p.set_defaults(func=_cmd_view)

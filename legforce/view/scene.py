@@ -60,6 +60,8 @@ CAPSULE_SPAN_FRACTION = 0.014
 PLATE_SPAN_FRACTION = 0.02
 #: Segments shorter than this are not drawn (coincident joint origins) [m].
 SHORTEST_SEGMENT_M = 1e-6
+#: Decimals kept in the URDF meshes' vertices (10 um, far below their thinning cell) [m]
+MESH_DECIMALS = 5
 #: Significant digits kept in the page's numbers (a metre to 10 nm, a 100 N force to 1 uN).
 DIGITS = 8
 
@@ -289,7 +291,7 @@ def _support(frame: FrameInput) -> dict[str, object]:
     }
 
 
-def _frame(frame: FrameInput, span_m: float) -> dict[str, object]:
+def _frame(frame: FrameInput, span_m: float, meshes=None) -> dict[str, object]:
     out: dict[str, object] = {
         "label": frame.label,
         "time_s": frame.time_s,
@@ -299,6 +301,11 @@ def _frame(frame: FrameInput, span_m: float) -> dict[str, object]:
     if frame.placement is None:
         return out
     out["robot"] = robot_solids(frame.placement, span_m)
+    if meshes:
+        from legforce.view.meshes import visual_poses
+
+        placement = frame.placement
+        out["robot"]["mesh_poses"] = visual_poses(placement.robot, placement.q, meshes)
     out["contacts"] = _contacts(frame)
     out.update(_support(frame))
     return out
@@ -325,6 +332,25 @@ def _largest_force_N(frames: Sequence[FrameInput]) -> float:
     ]
     finite = [n for n in norms if np.isfinite(n)]
     return max(finite, default=0.0)
+
+
+def _drawn_points(frames: list[dict], visuals) -> list[np.ndarray]:
+    """Points of the drawn robot that the opening view must hold: the platform's hull and the
+    capsule ends of every frame, and each URDF mesh's vertices at the first frame."""
+    out = []
+    for frame in frames:
+        solids = frame.get("robot")
+        if not solids:
+            continue
+        if len(solids["body"]["vertices"]):
+            out.append(np.asarray(solids["body"]["vertices"]))
+        out += [np.array([c["a"], c["b"]]) for c in solids["capsules"]]
+    first = next((f for f in frames if f.get("robot") and "mesh_poses" in f["robot"]), None)
+    if first is not None and visuals:
+        for mesh, pose in zip(visuals, first["robot"]["mesh_poses"], strict=True):
+            rotation = pin.Quaternion(np.asarray(pose[3:])).toRotationMatrix()
+            out.append(mesh.vertices_m @ rotation.T + pose[:3])
+    return out
 
 
 def _scale_anchor(surface: Surface, cloud: np.ndarray, span_m: float) -> np.ndarray:
@@ -368,6 +394,7 @@ def build_scene(
     frames: Sequence[FrameInput],
     title: str,
     terrain_cells: int = 110,
+    meshes: bool = True,
 ) -> dict[str, object]:
     """The scene of ``frames`` (one stance, or the instants of a gait) on ``surface``.
 
@@ -381,14 +408,19 @@ def build_scene(
         Caption of the page.
     terrain_cells
         Grid cells along the longer side of the sampled terrain patch.
+    meshes
+        Draw a URDF robot's visual meshes (:mod:`legforce.view.meshes`) where they can be read;
+        ``False``, or a robot without them: capsules.
 
     Returns
     -------
     dict
         JSON-ready (after :func:`legforce.view.html.scene_json`): ``format``, ``title``,
         ``units``, ``scale`` (``m_per_N``, ``reference_N``, ``reference_m``), ``camera``,
-        ``terrain`` (``positions``, ``triangles``), ``frames``.
+        ``terrain`` (``positions``, ``triangles``), ``meshes`` (the URDF visuals in their
+        own frames, or empty), ``frames``.
     """
+    from legforce.view.meshes import visual_meshes
     from legforce.view.terrain_patch import terrain_patch
 
     if not frames:
@@ -397,11 +429,16 @@ def build_scene(
     largest = _largest_force_N(frames)
     m_per_N = ARROW_SPAN_FRACTION * span / largest if largest > 0 else 0.0
     reference_N = reference_value(largest)
-    built = [_frame(f, span) for f in frames]
+    visuals = visual_meshes(robot, span) if meshes else None
+    built = [_frame(f, span, visuals) for f in frames]
     placed = [f for f in frames if f.placement is not None]
     feet = np.array([ft.position for f in placed for ft in f.placement.feet])  # type: ignore[union-attr]
     bodies = np.array([f.placement.q[:3] for f in placed])  # type: ignore[union-attr]
-    cloud = np.vstack([feet, bodies]) if len(placed) else np.zeros((1, 3))
+    cloud = (
+        np.vstack([feet, bodies, *_drawn_points(built, visuals)])
+        if len(placed)
+        else np.zeros((1, 3))
+    )
     margin = 0.45 * span
     lo = cloud[:, :2].min(axis=0) - margin
     hi = cloud[:, :2].max(axis=0) + margin
@@ -428,5 +465,14 @@ def build_scene(
         },
         "camera": camera_of(cloud, span),
         "terrain": patch,
+        "meshes": [
+            {
+                "name": m.name,
+                "vertices": np.round(m.vertices_m, MESH_DECIMALS),
+                "triangles": m.triangles,
+                "color": m.color,
+            }
+            for m in visuals or []
+        ],
         "frames": built,
     }

@@ -226,6 +226,38 @@
     return group;
   }
 
+  // -- the URDF's visual meshes (built once; each frame moves them) -------------------------------
+  var visuals = (scene.meshes || []).map(function (m) {
+    var flat = new Float32Array(m.vertices.length * 3);
+    m.vertices.forEach(function (p, i) { flat.set(p, 3 * i); });
+    var index = [];
+    m.triangles.forEach(function (t) { index.push(t[0], t[1], t[2]); });
+    var geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(flat, 3));
+    geometry.setIndex(index);
+    geometry.computeVertexNormals();
+    var color = new THREE.Color(m.color[0], m.color[1], m.color[2]);
+    var material = new THREE.MeshLambertMaterial({
+      color: color, flatShading: true, side: THREE.DoubleSide,
+      transparent: m.color[3] < 1, opacity: m.color[3],
+    });
+    var mesh = new THREE.Mesh(geometry, material);
+    mesh.visible = false;
+    world.add(mesh);
+    return mesh;
+  });
+
+  function poseVisuals(poses) {
+    visuals.forEach(function (mesh, k) {
+      var p = poses ? poses[k] : null;
+      mesh.visible = !!p;
+      if (p) {
+        mesh.position.set(p[0], p[1], p[2]);
+        mesh.quaternion.set(p[3], p[4], p[5], p[6]);
+      }
+    });
+  }
+
   // -- the force scale bar (fixed for the whole scene) --------------------------------------------
   var scaleAnchor = scene.scale.anchor ? v3(scene.scale.anchor) : null;
   if (scaleAnchor && scene.scale.reference_m > 0) {
@@ -312,12 +344,15 @@
       label(scene.scale.reference_N + " N", scaleAnchor.clone().add(new THREE.Vector3(0, 0, scene.scale.reference_m)), "scale");
     }
     panel(frame);
+    poseVisuals(frame.robot ? frame.robot.mesh_poses : null);
     if (frame.robot) {
       var robot = frame.robot;
-      var plate = body(robot.body);
-      if (plate) current.add(plate);
-      robot.capsules.forEach(function (c) { current.add(capsule(c)); });
-      robot.joints.forEach(function (j) { current.add(sphere(j.center, j.radius, materials.joint)); });
+      if (!robot.mesh_poses) {  // no URDF meshes: the robot as solids along its joints
+        var plate = body(robot.body);
+        if (plate) current.add(plate);
+        robot.capsules.forEach(function (c) { current.add(capsule(c)); });
+        robot.joints.forEach(function (j) { current.add(sphere(j.center, j.radius, materials.joint)); });
+      }
       robot.soles.forEach(function (s) { current.add(sphere(s.center, s.radius, materials.sole)); });
       frame.contacts.forEach(function (c) {
         current.add(contactFrame(c));

@@ -1,0 +1,216 @@
+"""The URDF's visual geometry of a robot, for the 3-D view.
+
+Pinocchio reads the ``<visual>`` elements of the robot's URDF (the same text legforce's model
+was built from, so joint ids agree) and its mesh loader (assimp, inside coal) reads every mesh
+format a URDF uses (STL, DAE, OBJ, ...). Each mesh is thinned by vertex clustering on a grid
+of :data:`CELL_SPAN_FRACTION` of the robot's span (shipped meshes carry up to a few hundred
+thousand triangles; a view needs a few thousand) and sent once, in its joint's frame; every
+frame of the scene then carries only each mesh's world pose.
+
+A robot without a URDF (the modular ones) or whose visuals cannot be read is drawn as capsules
+(:func:`legforce.view.scene.robot_solids`); the reason is logged.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from legforce.errors import LegforceError
+from legforce.robot.model import RobotModel
+
+__all__ = ["CELL_SPAN_FRACTION", "VisualMesh", "cluster_decimate", "visual_meshes", "visual_poses"]
+
+log = logging.getLogger(__name__)
+
+#: Vertex-clustering cell, as a fraction of the robot's span.
+CELL_SPAN_FRACTION = 1.0 / 150.0
+#: Most triangles of all the meshes of a robot (the cell grows until they fit).
+MAX_TRIANGLES = 40_000
+
+
+@dataclass(frozen=True)
+class VisualMesh:
+    """One visual of the URDF, as triangles in its parent joint's frame.
+
+    Attributes
+    ----------
+    name
+        Pinocchio's geometry object name (the link's name and an index).
+    joint_id
+        Pinocchio joint that carries it.
+    joint_from_mesh
+        Placement of the mesh in the joint frame (the URDF's visual ``origin``, composed with the
+        link's placement).
+    vertices_m
+        (V, 3) vertices in the mesh's frame [m] (scale applied).
+    triangles
+        (T, 3) vertex indices.
+    color
+        (4,) RGBA of the URDF material (Pinocchio's default grey where none).
+    """
+
+    name: str
+    joint_id: int
+    joint_from_mesh: pin.SE3
+    vertices_m: np.ndarray
+    triangles: np.ndarray
+    color: np.ndarray
+
+
+def cluster_decimate(
+    vertices: np.ndarray, triangles: np.ndarray, cell_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Thin a triangle mesh by vertex clustering: the vertices in each cubic cell of side
+    ``cell_m`` merge into their mean; triangles that collapse, and repeats, are dropped.
+
+    Returns the new ``(vertices, triangles)``; every new vertex lies within ``sqrt(3) cell_m``
+    of the vertices it replaces."""
+    vertices = np.asarray(vertices, dtype=float)
+    triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    if len(vertices) == 0 or len(triangles) == 0:
+        return vertices.reshape(-1, 3), triangles
+    keys = np.floor(vertices / cell_m).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
+    merged = np.zeros((len(counts), 3))
+    np.add.at(merged, inverse, vertices)
+    merged /= counts[:, None]
+    faces = inverse[triangles]
+    alive = (
+        (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
+    )
+    faces = faces[alive]
+    _, first = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    faces = faces[np.sort(first)]
+    used = np.unique(faces)
+    remap = np.full(len(merged), -1, dtype=np.int64)
+    remap[used] = np.arange(len(used))
+    return merged[used], remap[faces]
+
+
+def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
+    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in."""
+    from legforce.library import data_package_dir
+    from legforce.robot.model import _root_joint_removed
+    from legforce.robot.resources import package_search_dirs, resolve_resource
+
+    spec = robot.spec
+    if getattr(spec, "kind", None) != "urdf":
+        return None
+    source_dir = Path(robot.source).parent if robot.source not in ("", "-") else Path.cwd()
+    search = package_search_dirs(spec.package_dirs, source_dir)
+    if spec.data_package is not None:
+        search.insert(0, data_package_dir(spec.data_package, spec.name))
+    path = resolve_resource(spec.urdf, source_dir, search, robot.source, "urdf")
+    text, _ = _root_joint_removed(path.read_bytes())
+    dirs = [str(d) for d in search] + [str(path.parent)]
+    return text.decode("utf-8"), dirs
+
+
+def _triangles_of(geometry) -> tuple[np.ndarray, np.ndarray] | None:
+    """Vertices and triangles of a coal geometry (mesh or primitive), in its own frame."""
+    import trimesh
+
+    kind = type(geometry).__name__
+    if hasattr(geometry, "num_tris"):
+        vertices = np.asarray(geometry.vertices(), dtype=float).reshape(-1, 3)
+        index = geometry.tri_indices
+        faces = np.array(
+            [(t[0], t[1], t[2]) for t in map(index, range(geometry.num_tris))], dtype=np.int64
+        )
+        return vertices, faces.reshape(-1, 3)
+    if kind == "Box":
+        solid = trimesh.creation.box(extents=2 * np.asarray(geometry.halfSide))
+    elif kind == "Sphere":
+        solid = trimesh.creation.icosphere(subdivisions=2, radius=geometry.radius)
+    elif kind == "Cylinder":
+        solid = trimesh.creation.cylinder(geometry.radius, 2 * geometry.halfLength, sections=24)
+    elif kind == "Capsule":
+        solid = trimesh.creation.capsule(2 * geometry.halfLength, geometry.radius, count=[12, 12])
+    else:
+        return None
+    return np.asarray(solid.vertices, dtype=float), np.asarray(solid.faces, dtype=np.int64)
+
+
+#: Visuals read, by URDF text and search folders: (geometry object, (vertices, triangles)).
+#: Reading a robot's meshes takes seconds (go1: 7 s for 680,000 triangles); a gait or a
+#: report in the same process reads them once.
+_READ: dict[tuple[str, tuple[str, ...]], list] = {}
+_READ_KEEP = 4
+
+
+def _read_visuals(robot: RobotModel, text: str, dirs: list[str]) -> list:
+    key = (text, tuple(dirs))
+    if key in _READ:
+        return _READ[key]
+    geometry = pin.buildGeomFromUrdfString(robot.model, text, pin.GeometryType.VISUAL, None, dirs)
+    raw = []
+    for obj in geometry.geometryObjects:
+        shape = _triangles_of(obj.geometry)
+        if shape is None or len(shape[1]) == 0:
+            log.info("robot %s: visual %s (%s) not drawn", robot.name, obj.name, type(obj.geometry))
+            continue
+        raw.append((obj.copy(), shape))
+    while len(_READ) >= _READ_KEEP:
+        _READ.pop(next(iter(_READ)))
+    _READ[key] = raw
+    return raw
+
+
+def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
+    """The robot's URDF visuals, thinned for the view (``None``: the robot has no URDF, or its
+    visuals cannot be read; the reason is logged)."""
+    try:
+        found = _urdf_text_and_dirs(robot)
+    except (LegforceError, OSError) as exc:
+        log.info("robot %s: URDF visuals not read (%s); drawn as capsules", robot.name, exc)
+        return None
+    if found is None:
+        return None
+    text, dirs = found
+    try:
+        raw = _read_visuals(robot, text, dirs)
+    except (RuntimeError, ValueError) as exc:
+        log.warning("robot %s: URDF visuals not read (%s); drawn as capsules", robot.name, exc)
+        return None
+    if not raw:
+        return None
+    cell = CELL_SPAN_FRACTION * span_m
+    while True:  # primitives (a few hundred triangles each) are kept as built
+        thinned = [
+            cluster_decimate(v, f, cell) if hasattr(obj.geometry, "num_tris") else (v, f)
+            for obj, (v, f) in raw
+        ]
+        if sum(len(f) for _, f in thinned) <= MAX_TRIANGLES:
+            break
+        cell *= 1.5
+    return [
+        VisualMesh(
+            obj.name,
+            int(obj.parentJoint),
+            pin.SE3(obj.placement),
+            v,
+            f,
+            np.asarray(obj.meshColor, dtype=float),
+        )
+        for (obj, _), (v, f) in zip(raw, thinned, strict=True)
+        if len(f)
+    ]
+
+
+def visual_poses(robot: RobotModel, q: np.ndarray, meshes: list[VisualMesh]) -> np.ndarray:
+    """(n, 7) world pose of each mesh at configuration ``q``: position [m] and quaternion
+    ``x, y, z, w`` (three.js's and Pinocchio's order)."""
+    data = robot.model.createData()
+    pin.forwardKinematics(robot.model, data, q)
+    out = np.empty((len(meshes), 7))
+    for k, mesh in enumerate(meshes):
+        pose = data.oMi[mesh.joint_id] * mesh.joint_from_mesh
+        out[k, :3] = pose.translation
+        out[k, 3:] = pin.Quaternion(pose.rotation).coeffs()
+    return out

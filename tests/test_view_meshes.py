@@ -1,0 +1,133 @@
+"""The 3-D view's URDF visuals (:mod:`legforce.view.meshes`): each visual where the URDF puts
+it (Pinocchio's link frame composed with the visual's ``origin``, computed here from the URDF
+text), the vertex-clustering thinning's invariants, and the capsule fallback."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from xml.etree import ElementTree
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from legforce import load_robot, load_terrain
+from legforce.forces import solve
+from legforce.library import data_dir
+from legforce.placement import place
+from legforce.view import build_scene, frame_input_of_solution
+from legforce.view.meshes import cluster_decimate, visual_meshes
+
+#: visuals added to the minipod: link -> (geometry element, origin xyz, origin rpy)
+VISUALS = {
+    "base": ('<box size="0.30 0.16 0.05"/>', (0.01, 0.0, 0.02), (0.0, 0.0, 0.1)),
+    "FL_thigh": ('<cylinder radius="0.012" length="0.09"/>', (0.0, 0.0, -0.045), (0.3, 0.0, 0.0)),
+    "HR_shank": ('<box size="0.02 0.03 0.10"/>', (0.0, 0.01, -0.05), (0.0, 0.2, -0.4)),
+    "FR_foot": ('<sphere radius="0.015"/>', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
+}
+
+
+@pytest.fixture(scope="module")
+def dressed_minipod(tmp_path_factory) -> Path:
+    """The shipped minipod with primitive visuals added to four links."""
+    folder = tmp_path_factory.mktemp("minipod")
+    robots = data_dir("robots")
+    tree = ElementTree.parse(robots / "minipod.urdf")
+    links = {link.get("name"): link for link in tree.getroot().findall("link")}
+    for name, (geometry, xyz, rpy) in VISUALS.items():
+        visual = ElementTree.SubElement(links[name], "visual")
+        ElementTree.SubElement(
+            visual, "origin", xyz=" ".join(map(str, xyz)), rpy=" ".join(map(str, rpy))
+        )
+        holder = ElementTree.SubElement(visual, "geometry")
+        holder.append(ElementTree.fromstring(geometry))
+    tree.write(folder / "minipod.urdf")
+    shutil.copy(robots / "minipod.yaml", folder / "minipod.yaml")
+    return folder / "minipod.yaml"
+
+
+def test_each_visual_stands_where_the_urdf_puts_it(dressed_minipod):
+    robot = load_robot(dressed_minipod)
+    placement = place(robot, load_terrain("wavy"))
+    frame = frame_input_of_solution(placement, solve(placement, "qp"))
+    scene = build_scene(robot, placement.surface, [frame], "minipod")
+    meshes, poses = scene["meshes"], scene["frames"][0]["robot"]["mesh_poses"]
+    assert len(meshes) == len(VISUALS) == len(poses)
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    for mesh, pose in zip(meshes, poses, strict=True):
+        link = next(name for name in VISUALS if mesh["name"].startswith(name))
+        geometry, xyz, rpy = VISUALS[link]
+        expected = data.oMf[model.getFrameId(link)] * pin.SE3(
+            pin.rpy.rpyToMatrix(*rpy), np.array(xyz)
+        )
+        rotation = pin.Quaternion(np.asarray(pose[3:])).toRotationMatrix()
+        world = np.asarray(mesh["vertices"]) @ rotation.T + np.asarray(pose[:3])
+        local = (world - expected.translation) @ expected.rotation  # in the visual's frame
+        element = ElementTree.fromstring(geometry)
+        if element.tag == "box":
+            half = 0.5 * np.array([float(v) for v in element.get("size").split()])
+            np.testing.assert_allclose(np.abs(local), np.broadcast_to(half, local.shape), atol=2e-5)
+        elif element.tag == "cylinder":
+            radius, half_length = float(element.get("radius")), 0.5 * float(element.get("length"))
+            assert np.abs(local[:, 2]).max() == pytest.approx(half_length, abs=2e-5)
+            assert np.hypot(local[:, 0], local[:, 1]).max() == pytest.approx(radius, abs=2e-5)
+        else:
+            radius = float(element.get("radius"))
+            assert np.linalg.norm(local, axis=1).max() == pytest.approx(radius, abs=2e-5)
+
+
+def test_a_robot_without_visuals_is_drawn_as_capsules():
+    robot = load_robot("minipod")  # the shipped URDF has no <visual>
+    assert not visual_meshes(robot, 0.3)
+    placement = place(robot, load_terrain("flat"))
+    scene = build_scene(
+        robot, placement.surface, [frame_input_of_solution(placement, solve(placement, "qp"))], "m"
+    )
+    assert scene["meshes"] == [] and "mesh_poses" not in scene["frames"][0]["robot"]
+    assert len(scene["frames"][0]["robot"]["capsules"]) >= len(robot.feet) * 2
+
+
+def test_modular_robots_have_no_urdf_visuals():
+    assert visual_meshes(load_robot("hexapod"), 0.7) is None
+
+
+def test_thinning_a_fine_sphere():
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=0.1)
+    cell = 0.01
+    vertices, triangles = cluster_decimate(sphere.vertices, sphere.faces, cell)
+    assert len(triangles) < len(sphere.faces) / 5
+    # every new vertex is a mean of old ones in one cell: within its diagonal of the sphere
+    radii = np.linalg.norm(vertices, axis=1)
+    assert np.abs(radii - 0.1).max() <= np.sqrt(3) * cell
+    # the thinned sphere still closes around the centre: its area within 5 % of the sphere's
+    area = trimesh.Trimesh(vertices, triangles, process=False).area
+    assert area == pytest.approx(sphere.area, rel=0.05)
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    n_vertices=st.integers(3, 200),
+    n_triangles=st.integers(1, 300),
+    cell=st.floats(1e-3, 0.5),
+)
+def test_thinning_invariants(seed, n_vertices, n_triangles, cell):
+    rng = np.random.default_rng(seed)
+    vertices = rng.uniform(-1, 1, (n_vertices, 3))
+    triangles = np.array([rng.choice(n_vertices, 3, replace=False) for _ in range(n_triangles)])
+    out_v, out_t = cluster_decimate(vertices, triangles, cell)
+    assert out_t.ndim == 2 and out_t.shape[1] == 3
+    if len(out_t):
+        assert out_t.min() >= 0 and out_t.max() < len(out_v)
+        assert len(np.unique(out_t)) == len(out_v)  # no vertex left unused
+    assert np.all(out_t[:, 0] != out_t[:, 1]) and np.all(out_t[:, 1] != out_t[:, 2])
+    assert np.all(out_t[:, 0] != out_t[:, 2])
+    assert len(np.unique(np.sort(out_t, axis=1), axis=0)) == len(out_t)  # no repeated face
+    # each new vertex lies in a cell that held an old vertex
+    old_cells = {tuple(k) for k in np.floor(vertices / cell).astype(int)}
+    assert all(tuple(k) in old_cells for k in np.floor(out_v / cell).astype(int))
