@@ -136,7 +136,10 @@ def test_the_robot_solids_follow_pinocchio(stance):
     assert np.all(hips >= lo - ROUNDING_M) and np.all(hips <= hi + ROUNDING_M)
 
 
-@pytest.mark.parametrize("terrain_name", ["flat", "slope-10deg", "wavy", "stairs", "rubble"])
+@pytest.mark.parametrize(
+    "terrain_name",
+    ["flat", "slope-10deg", "wavy", "stairs", "rubble", "bowl", "saddle", "heightmap"],
+)
 def test_the_terrain_patch_lies_on_the_terrain(terrain_name):
     surface = load_terrain(terrain_name)
     patch = terrain_patch(surface, np.array([-0.6, -0.5]), np.array([1.4, 0.5]), cells=40)
