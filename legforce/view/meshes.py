@@ -75,8 +75,9 @@ def cluster_decimate(
     if len(vertices) == 0 or len(triangles) == 0:
         return vertices.reshape(-1, 3), triangles
     keys = np.floor(vertices / cell_m).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.ravel()
+    keys -= keys.min(axis=0)
+    cell_index = np.ravel_multi_index(keys.T, keys.max(axis=0) + 1)  # one integer per cell
+    _, inverse, counts = np.unique(cell_index, return_inverse=True, return_counts=True)
     merged = np.zeros((len(counts), 3))
     np.add.at(merged, inverse, vertices)
     merged /= counts[:, None]
@@ -85,7 +86,10 @@ def cluster_decimate(
         (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])
     )
     faces = faces[alive]
-    _, first = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    ordered = np.sort(faces, axis=1)
+    n = len(merged)
+    face_key = (ordered[:, 0] * n + ordered[:, 1]) * n + ordered[:, 2]  # n < 2e6: no overflow
+    _, first = np.unique(face_key, return_index=True)
     faces = faces[np.sort(first)]
     used = np.unique(faces)
     remap = np.full(len(merged), -1, dtype=np.int64)
@@ -142,6 +146,8 @@ def _triangles_of(geometry) -> tuple[np.ndarray, np.ndarray] | None:
 #: report in the same process reads them once.
 _READ: dict[tuple[str, tuple[str, ...]], list] = {}
 _READ_KEEP = 4
+#: The thinned visuals, by URDF text, search folders and cell.
+_THINNED: dict[tuple[str, tuple[str, ...], float], list] = {}
 
 
 def _read_visuals(robot: RobotModel, text: str, dirs: list[str]) -> list:
@@ -181,6 +187,16 @@ def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
     if not raw:
         return None
     cell = CELL_SPAN_FRACTION * span_m
+    key = (text, tuple(dirs), cell)
+    if key not in _THINNED:
+        while len(_THINNED) >= _READ_KEEP:
+            _THINNED.pop(next(iter(_THINNED)))
+        _THINNED[key] = _thinned(raw, cell)
+    return _THINNED[key]
+
+
+def _thinned(raw: list, cell: float) -> list[VisualMesh]:
+    """The visuals thinned on a grid of ``cell`` [m], coarser until :data:`MAX_TRIANGLES`."""
     while True:  # primitives (a few hundred triangles each) are kept as built
         thinned = [
             cluster_decimate(v, f, cell) if hasattr(obj.geometry, "num_tris") else (v, f)
