@@ -179,3 +179,28 @@ def test_a_gait_frame_renders(tmp_path, capsys):
     assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
     # the swing foot's sole (not a support foot) is drawn, and no arrow starts at it
     assert len(frame["contacts"]) == 3
+
+
+def test_urdf_visuals_render_in_their_colour(tmp_path, capsys):
+    """The dressed minipod's base box (green in its URDF) is drawn where its pose puts it."""
+    from view_fixtures import VISUALS, dress_minipod
+
+    sidecar = dress_minipod(tmp_path)
+    page = tmp_path / "minipod.html"
+    code, _, stderr = run_cli(
+        capsys, "view", str(sidecar), "--terrain", "flat", "--method", "qp", "-o", str(page)
+    )
+    assert code == 0, stderr
+    scene = page_scene(page)
+    base = next(k for k, m in enumerate(scene["meshes"]) if m["name"].startswith("base"))
+    pose = np.asarray(scene["frames"][0]["robot"]["mesh_poses"][base])
+    import pinocchio as pin
+
+    rotation = pin.Quaternion(pose[3:]).toRotationMatrix()
+    half_height = 0.5 * float(VISUALS["base"][0].split('"')[1].split()[2])
+    # a point on the box's top face, off its centre (where the centre of mass is drawn)
+    top = pose[:3] + rotation @ np.array([0.08, -0.03, half_height])
+    image = screenshot(page, tmp_path / "minipod.png")
+    pixels = near(image, project(scene["camera"], top)[0])
+    r, g, b = pixels[:, 0], pixels[:, 1], pixels[:, 2]
+    assert ((g - r > 60) & (g - b > 40)).mean() > 0.8, pixels[:5]

@@ -4,7 +4,6 @@ text), the vertex-clustering thinning's invariants, and the capsule fallback."""
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -14,40 +13,18 @@ import pytest
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from view_fixtures import VISUALS, dress_minipod
 
 from legforce import load_robot, load_terrain
 from legforce.forces import solve
-from legforce.library import data_dir
 from legforce.placement import place
 from legforce.view import build_scene, frame_input_of_solution
 from legforce.view.meshes import cluster_decimate, visual_meshes
 
-#: visuals added to the minipod: link -> (geometry element, origin xyz, origin rpy)
-VISUALS = {
-    "base": ('<box size="0.30 0.16 0.05"/>', (0.01, 0.0, 0.02), (0.0, 0.0, 0.1)),
-    "FL_thigh": ('<cylinder radius="0.012" length="0.09"/>', (0.0, 0.0, -0.045), (0.3, 0.0, 0.0)),
-    "HR_shank": ('<box size="0.02 0.03 0.10"/>', (0.0, 0.01, -0.05), (0.0, 0.2, -0.4)),
-    "FR_foot": ('<sphere radius="0.015"/>', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)),
-}
-
 
 @pytest.fixture(scope="module")
 def dressed_minipod(tmp_path_factory) -> Path:
-    """The shipped minipod with primitive visuals added to four links."""
-    folder = tmp_path_factory.mktemp("minipod")
-    robots = data_dir("robots")
-    tree = ElementTree.parse(robots / "minipod.urdf")
-    links = {link.get("name"): link for link in tree.getroot().findall("link")}
-    for name, (geometry, xyz, rpy) in VISUALS.items():
-        visual = ElementTree.SubElement(links[name], "visual")
-        ElementTree.SubElement(
-            visual, "origin", xyz=" ".join(map(str, xyz)), rpy=" ".join(map(str, rpy))
-        )
-        holder = ElementTree.SubElement(visual, "geometry")
-        holder.append(ElementTree.fromstring(geometry))
-    tree.write(folder / "minipod.urdf")
-    shutil.copy(robots / "minipod.yaml", folder / "minipod.yaml")
-    return folder / "minipod.yaml"
+    return dress_minipod(tmp_path_factory.mktemp("minipod"))
 
 
 def test_each_visual_stands_where_the_urdf_puts_it(dressed_minipod):
@@ -61,7 +38,7 @@ def test_each_visual_stands_where_the_urdf_puts_it(dressed_minipod):
     pin.framesForwardKinematics(model, data, placement.q)
     for mesh, pose in zip(meshes, poses, strict=True):
         link = next(name for name in VISUALS if mesh["name"].startswith(name))
-        geometry, xyz, rpy = VISUALS[link]
+        geometry, xyz, rpy, _ = VISUALS[link]
         expected = data.oMf[model.getFrameId(link)] * pin.SE3(
             pin.rpy.rpyToMatrix(*rpy), np.array(xyz)
         )
