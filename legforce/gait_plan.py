@@ -27,10 +27,12 @@ seed's two remedies for a centre of mass that would leave the support triangle o
   The load tilts with the platform: the seed rules this gait out when the load must stay
   horizontal.
 
-The shift or tilt is planned from the centre of mass of the nominal stance carried rigidly by the
-base: the plan ignores the legs' own motion (seed-math 2.5 takes the legs as light next to the
-platform; the shipped quadruped's legs are a third of its mass), and the analysis measures the
-true margin.
+The shift or tilt is planned from the centre of mass of the nominal stance. The body shift moves
+the base by ``G^-1`` times the planned centre-of-mass shift, ``G`` the centre of mass's response to
+a base translation with the feet held (:func:`com_gain`: the legs, whose feet stay, follow the
+base only in part; seed-math 2.5 takes them as light next to the platform, but the shipped
+quadruped's legs are a third of its mass and Centauro's nearly half). The swing legs' own motion
+is not planned for, and the analysis measures the true margin.
 """
 
 from __future__ import annotations
@@ -61,6 +63,7 @@ __all__ = [
     "GAITS",
     "GaitParameters",
     "GaitPlan",
+    "com_gain",
     "feet_by_side",
     "gait_order",
     "gait_phases",
@@ -325,7 +328,9 @@ def plan_gait(
     nominal = feet_in_base(robot, robot.q_stance) @ level_rotation(surface.gravity).T
     R = level_rotation(surface.gravity, params.yaw_rad)  # world from the level, headed base
     centre = nominal[:, :2].mean(axis=0)
-    height = params.body_height if params.body_height is not None else float(-nominal[:, 2].mean())
+    soles = float(robot.sole_offsets.mean())  # the base above the soles, as place() puts it
+    height = params.body_height if params.body_height is not None else -nominal[:, 2].mean() + soles
+    height = float(height)
     feet = robot.foot_names
     c, s_ = np.cos(params.yaw_rad), np.sin(params.yaw_rad)
     heading = np.array([[c, -s_], [s_, c]])  # world x-y from plan x-y (x: the heading)
@@ -364,14 +369,48 @@ def plan_gait(
             plan, at, R, com_offset, params, motion == "shift", heading[:, 0]
         )
         _log_per_swing(plan, times, "shift", [f"{np.round(d, 4).tolist()} m" for d in shifts])
-        if motion == "shift":
-            base = base + schedule(times, plan, shifts) @ R[:, :2].T
+        if motion == "shift":  # the base moves G^-1 times the centre of mass's shift
+            base_shifts = np.linalg.solve(com_gain(robot, q0), shifts.T).T
+            base = base + schedule(times, plan, base_shifts) @ R[:, :2].T
         else:
             com_height = height + float(com_offset @ R[:, 2])
             base, rotation = _tilted(
                 plan, times, base, R, com_offset, com_height, shifts, directions, params
             )
     return GaitPlan(gait, tuple(feet), times, support, targets, base, rotation)
+
+
+def com_gain(robot: RobotModel, q0: np.ndarray) -> np.ndarray:
+    """(2, 2) plan-plane motion of the centre of mass per unit horizontal base translation
+    with every foot held still, at the level nominal stance ``q0`` (base at the origin, its
+    axes the world's): ``G = P (J_com,b - J_com,l J_f,l^+ J_f,b) P^T``, with ``J_f`` the
+    stacked foot Jacobians, ``b`` the base translation and ``l`` the leg joint columns, ``^+``
+    the pseudo-inverse (the minimum-norm joint rates that keep the feet still, what the damped
+    least-squares placement does to first order) and ``P`` the plan-plane projection.
+
+    The base carries its bodies and the joints of no leg rigidly; the legs, whose feet stay,
+    follow only in part, so ``G`` < 1 by about the legs' share of the mass (Centauro's legs
+    are 46 % of it: ``G`` ~ 0.7). The waved gait shifts the base by ``G^-1`` times the
+    centre-of-mass shift it plans, so that the centre of mass, not the base, reaches the margin.
+    """
+    model, data = robot.model, robot.model.createData()
+    pin.computeJointJacobians(model, data, q0)
+    pin.framesForwardKinematics(model, data, q0)
+    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    feet = np.vstack([pin.getFrameJacobian(model, data, f.frame_id, frame)[:3] for f in robot.feet])
+    com = pin.jacobianCenterOfMass(model, data, q0)
+    legs = np.zeros(model.nv, dtype=bool)
+    for foot in robot.feet:
+        for joint in foot.leg_joints:
+            legs[model.joints[model.getJointId(joint)].idx_v] = True
+    rotation = data.oMi[1].rotation  # the free-flyer's linear rates are in the base frame
+    gain = np.zeros((2, 2))
+    for k in range(2):
+        v = np.zeros(model.nv)
+        v[:3] = rotation.T @ np.eye(3)[k]
+        v[legs] = -np.linalg.pinv(feet[:, legs]) @ (feet @ v)
+        gain[:, k] = (com @ v)[:2]
+    return gain
 
 
 def _swing_shifts(

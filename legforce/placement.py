@@ -32,6 +32,7 @@ from legforce.constants import (
     SWING_LIFT_MAX_STEPS,
 )
 from legforce.errors import PlacementError, ReachError
+from legforce.robot.joints import joint_motion
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
 from legforce.threads import single_blas_thread
@@ -356,21 +357,26 @@ def place_on_footholds(
     names = support_feet(robot, list(footholds))
     soles = np.array([np.asarray(footholds[n], dtype=float) for n in names])
     targets = _origin_targets(robot, surface, names, soles)
+    axles = _axle_normals(robot, surface, names, soles)
     # Legs alone first (base as guessed); the base joins in only where a leg cannot reach.
     stage = _IkStage(base_scale=0.0)
-    q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, 0.0, clamp_limits=True)
+    q, gaps, iterations = _solve_ik(
+        robot, names, targets, q_guess, 0.0, clamp_limits=True, axle_normals=axles
+    )
     start = q_guess
     if np.max(gaps) > PLACEMENT_TOL_M:
         if move_base:
             stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT)
-        elif adjust_height and _limits_are_the_cause(robot, names, targets, q_guess):
+        elif adjust_height and _limits_are_the_cause(robot, names, targets, q_guess, axles):
             stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT_TILT)
         if stage.base_scale > 0.0:
             start = q
-            q, gaps, more = _solve_ik(robot, names, targets, q, **stage.kwargs())
+            q, gaps, more = _solve_ik(
+                robot, names, targets, q, **stage.kwargs(), axle_normals=axles
+            )
             iterations += more
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold")
+        _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold", axles)
     _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
@@ -409,11 +415,17 @@ class _IkStage:
 
 
 def _limits_are_the_cause(
-    robot: RobotModel, names: tuple[str, ...], targets: np.ndarray, q_guess: np.ndarray
+    robot: RobotModel,
+    names: tuple[str, ...],
+    targets: np.ndarray,
+    q_guess: np.ndarray,
+    axle_normals: np.ndarray | None = None,
 ) -> bool:
     """Whether the legs alone reach every target from ``q_guess`` once unbounded (so that the
     joint limits, not the legs' reach, left a foot short)."""
-    _, gaps, _ = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
+    _, gaps, _ = _solve_ik(
+        robot, names, targets, q_guess, base_scale=0.0, axle_normals=axle_normals
+    )
     return bool(np.max(gaps) <= PLACEMENT_TOL_M)
 
 
@@ -426,6 +438,7 @@ def _raise_cause(
     start: np.ndarray,
     stage: _IkStage,
     what: str,
+    axle_normals: np.ndarray | None = None,
 ) -> None:
     """Raise the real cause of a foot left short by the bounded IK of ``stage`` from ``start``.
 
@@ -434,7 +447,9 @@ def _raise_cause(
     if it does not, the foot cannot reach even unbounded (:class:`ReachError` with the unbounded
     gap, as before the IK was bounded).
     """
-    q_free, gaps_free, _ = _solve_ik(robot, names, targets, start, **stage.kwargs(False))
+    q_free, gaps_free, _ = _solve_ik(
+        robot, names, targets, start, **stage.kwargs(False), axle_normals=axle_normals
+    )
     if np.max(gaps_free) <= PLACEMENT_TOL_M:
         model = robot.model
         worst = None  # (excess, joint, foot, limit, requested)
@@ -499,6 +514,48 @@ def _origin_targets(
     return out
 
 
+def _axle_normals(
+    robot: RobotModel, surface: Surface, names: Sequence[str], soles_m: np.ndarray
+) -> np.ndarray | None:
+    """(n, 3) the terrain normal at each wheel foot's sole target (zeros for the other feet),
+    which that wheel's axle is kept perpendicular to; ``None`` where no foot is a wheel."""
+    if not any(robot.foot(name).wheel for name in names):
+        return None
+    out = np.zeros((len(names), 3))
+    for k, name in enumerate(names):
+        if robot.foot(name).wheel:
+            out[k] = surface.query(np.asarray(soles_m[k], dtype=float)).normal
+    return out
+
+
+def _wheel_rows(
+    robot: RobotModel,
+    data: pin.Data,
+    names: Sequence[str],
+    normals: np.ndarray,
+    jacobians: bool,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Residuals ``r a.n`` [m] (n,) of the wheel feet's axles against their terrain normals
+    (0 for the other feet; ``r`` the wheel's radius, ``a`` its world axle) and, with
+    ``jacobians``, their (n, nv) rows ``r (a x n)^T J_w`` (``da = w x a``) from the kinematics
+    in ``data`` (frame placements, and joint Jacobians when asked)."""
+    model = robot.model
+    residual = np.zeros(len(names))
+    rows = np.zeros((len(names), model.nv)) if jacobians else None
+    for k, name in enumerate(names):
+        foot = robot.foot(name)
+        if not foot.wheel:
+            continue
+        joint = model.frames[foot.frame_id].parentJoint
+        axle = data.oMi[joint].rotation @ joint_motion(model, joint)[1]
+        residual[k] = foot.sole_m * float(axle @ normals[k])
+        if rows is not None:
+            frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            omega = pin.getFrameJacobian(model, data, foot.frame_id, frame)[3:]
+            rows[k] = foot.sole_m * (np.cross(axle, normals[k]) @ omega)
+    return residual, rows
+
+
 def _raise_unreached(
     names: Sequence[str], gaps: np.ndarray, targets: np.ndarray, what: str
 ) -> None:
@@ -517,9 +574,14 @@ def _solve_ik(
     clamp_limits: bool = False,
     base_columns: Sequence[int] = (0, 1, 2, 3, 4, 5),
     tilt_max_rad: float | None = None,
+    axle_normals: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """Levenberg-Marquardt on foot positions; the free-flyer velocity columns ``base_columns``
     scaled by ``base_scale`` (0: base fixed), the others fixed.
+
+    ``axle_normals`` (n, 3) (:func:`_axle_normals`): each wheel foot's axle is also driven
+    perpendicular to its normal, one more residual ``r a.n`` [m] per wheel (:func:`_wheel_rows`),
+    so that the rim point below the centre, ``centre - r n``, is the wheel's contact point.
 
     With ``clamp_limits`` the moving joints stay within their position limits: a joint at a limit
     whose step points outward is frozen for that step, and every step is clipped to the limits
@@ -541,8 +603,16 @@ def _solve_ik(
         q = limits.clip(q)  # a start beyond a limit (a stance outside it) starts at the limit
 
     def residuals(q: np.ndarray) -> np.ndarray:
+        """(n, 3) foot position residuals, or (n, 4) with the wheel axles' last."""
         pin.framesForwardKinematics(model, data, q)
-        return np.array([data.oMf[f].translation for f in frame_ids]) - targets
+        r = np.array([data.oMf[f].translation for f in frame_ids]) - targets
+        if axle_normals is None:
+            return r
+        return np.column_stack([r, _wheel_rows(robot, data, names, axle_normals, False)[0]])
+
+    def stacked(r: np.ndarray) -> np.ndarray:
+        """The residual vector: the positions, then the wheel axles (if any)."""
+        return r.ravel() if axle_normals is None else np.concatenate([r[:, :3].ravel(), r[:, 3]])
 
     r = residuals(q)
     iterations = 0
@@ -552,11 +622,13 @@ def _solve_ik(
         pin.computeJointJacobians(model, data, q)
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jac = np.vstack([pin.getFrameJacobian(model, data, f, frame)[:3] for f in frame_ids])
-        dq = _lm_step(jac, scale, r.ravel(), damping)
+        if axle_normals is not None:
+            jac = np.vstack([jac, _wheel_rows(robot, data, names, axle_normals, True)[1]])
+        dq = _lm_step(jac, scale, stacked(r), damping)
         if limits is not None:
             frozen = limits.blocked(q, dq)
             if frozen.any():
-                dq = _lm_step(jac, np.where(frozen, 0.0, scale), r.ravel(), damping)
+                dq = _lm_step(jac, np.where(frozen, 0.0, scale), stacked(r), damping)
         q_new = pin.integrate(model, q, dq)
         if limits is not None:
             q_new = limits.clip(q_new)
@@ -661,10 +733,13 @@ def place_feet(
     names = tuple(targets)
     soles = np.array([np.asarray(targets[n], dtype=float) for n in names])
     goal = _origin_targets(robot, surface, names, soles)
+    axles = _axle_normals(robot, surface, names, soles)
     stage = _IkStage(base_scale=0.0)
-    q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
+    q, gaps, iterations = _solve_ik(
+        robot, names, goal, q_guess, **stage.kwargs(), axle_normals=axles
+    )
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target")
+        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target", axles)
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
 

@@ -118,7 +118,7 @@ def test_cli_solve_go1_on_wavy_and_robots_lists_the_library(capsys):
     assert all(leg in out for leg in ("LF", "RF", "LH", "RH"))
     code, out, _ = run_cli(capsys, "robots")
     assert code == 0
-    assert "robot library (6 robots, all installed)" in out
+    assert "robot library (7 robots, all installed)" in out
 
 
 def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):

@@ -22,7 +22,7 @@ from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_ine
 from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.library import data_package_dir
 from legforce.robot.dh import pose_matrix
-from legforce.robot.joints import read_joint, write_joint
+from legforce.robot.joints import joint_motion, read_joint, write_joint
 from legforce.robot.resources import package_search_dirs, resolve_resource
 from legforce.robot.spec import (
     DHJointSpec,
@@ -62,6 +62,11 @@ class Foot:
         Distance from the frame origin to the sole along the contact normal [m] (a ball foot's
         radius, or the sidecar's ``offset``): the sole, ``origin - sole_m n``, touches the
         terrain, not the origin. 0: the origin is the sole.
+    wheel
+        The foot is a wheel of radius ``sole_m`` centred at the frame origin, on the axle of the
+        frame's joint (the leg's last, the wheel joint, taken as braked): placement keeps the
+        axle perpendicular to the terrain normal, so that the ball-foot sole ``origin - sole_m
+        n`` is the rim's contact point.
     """
 
     name: str
@@ -70,6 +75,7 @@ class Foot:
     leg_joints: tuple[str, ...]
     sections: tuple[SectionSpec, ...] = ()
     sole_m: float = 0.0
+    wheel: bool = False
 
 
 @dataclass(frozen=True)
@@ -123,6 +129,15 @@ class RobotModel:
     def joint_names(self) -> tuple[str, ...]:
         """Actuated (non-root) joint names in configuration order."""
         return tuple(self.model.names[j] for j in range(2, self.model.njoints))
+
+    @property
+    def held_joints(self) -> tuple[str, ...]:
+        """Joints on no leg chain (a modular robot's inter-module joints; a URDF robot's torso,
+        arms, head, ...), in configuration order. Placement and gaits hold them at their stance
+        angles (only leg joints move), so what they carry is part of the rigid body with the
+        base; their masses count, and their torques are what their motors must hold."""
+        legs = {j for foot in self.feet for j in foot.leg_joints}
+        return tuple(n for n in self.joint_names if n not in legs)
 
     def joint_q_index(self, name: str) -> int:
         if not self.model.existJointName(name):
@@ -571,9 +586,24 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
                 spec, model, chain_ids, fid, foot.name, source
             )
             estimated += tubes
-        feet.append(Foot(foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections, foot.sole_m))
+        if foot.wheel:
+            _check_wheel(model, fid, f"feet[{k}].wheel", source)
+        feet.append(
+            Foot(
+                foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections, foot.sole_m, foot.wheel
+            )
+        )
     if estimated:
         _warn_estimated(spec, estimated)
+    on_legs = {j for foot in feet for j in foot.leg_joints}
+    held = [model.names[j] for j in range(2, model.njoints) if model.names[j] not in on_legs]
+    if held:
+        log.info(
+            "%s: %d joints on no leg (%s) held at their stance angles, part of the rigid body",
+            spec.name,
+            len(held),
+            ", ".join(held[:6]) + (f", ... ({len(held) - 6} more)" if len(held) > 6 else ""),
+        )
     q_stance = pin.neutral(model)
     for name, value in spec.stance.items():
         if not model.existJointName(name) or model.getJointId(name) < 2:
@@ -591,6 +621,34 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
         and 0 < model.effortLimit[model.joints[j].idx_v] < _UNLIMITED_EFFORT
     }
     return RobotModel(spec.name, spec, model, tuple(feet), q_stance, efforts, source)
+
+
+def _check_wheel(model: pin.Model, frame_id: int, key: str, source: str) -> None:
+    """A wheel foot's frame must sit on the axle of its joint, a revolute (or continuous) joint.
+
+    Raises
+    ------
+    DescriptionError
+        The frame's joint is not revolute, or the frame origin is off its axis.
+    """
+    frame = model.frames[frame_id]
+    joint = frame.parentJoint
+    try:
+        kind, axis = joint_motion(model, joint)
+    except ValueError as exc:
+        raise DescriptionError(source, key, f"{exc}; a wheel turns on a revolute joint") from None
+    if kind != "revolute":
+        raise DescriptionError(
+            source, key, f"joint {model.names[joint]} is {kind}; a wheel turns on a revolute joint"
+        )
+    off_axis = float(np.linalg.norm(np.cross(axis, frame.placement.translation)))
+    if off_axis > ZERO_SEGMENT_M:
+        raise DescriptionError(
+            source,
+            key,
+            f"frame {frame.name} is {off_axis:.4g} m off the axle of joint {model.names[joint]}; "
+            "a wheel foot's frame is the wheel centre, on its joint's axis",
+        )
 
 
 def _chain_ids(model: pin.Model, joint_id: int) -> list[int]:

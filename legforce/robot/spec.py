@@ -565,11 +565,19 @@ class UrdfFootSpec(Strict):
         description="the sole lies this far from the frame origin along -n, n the "
         "terrain's outward normal [m]",
     )
+    wheel: bool = pydantic.Field(
+        False,
+        description="the foot is a wheel of `radius` centred at the frame origin, on the axle of "
+        "the frame's joint (the wheel joint, taken as braked): placement keeps the axle "
+        "perpendicular to the terrain normal, so the rim point below the centre is the contact",
+    )
 
     @pydantic.model_validator(mode="after")
     def _one_sole(self) -> UrdfFootSpec:
         if self.radius is not None and self.offset is not None:
             raise ValueError("give either radius (a ball foot) or offset, not both")
+        if self.wheel and self.radius is None:
+            raise ValueError("a wheel foot needs its radius (the wheel's, in m)")
         return self
 
     @property
