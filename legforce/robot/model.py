@@ -588,11 +588,8 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
             estimated += tubes
         if foot.wheel:
             _check_wheel(model, fid, f"feet[{k}].wheel", source)
-        feet.append(
-            Foot(
-                foot.name, fid, foot.mu or spec.foot_mu, chain, leg_sections, foot.sole_m, foot.wheel
-            )
-        )
+        mu = foot.mu or spec.foot_mu
+        feet.append(Foot(foot.name, fid, mu, chain, leg_sections, foot.sole_m, foot.wheel))
     if estimated:
         _warn_estimated(spec, estimated)
     on_legs = {j for foot in feet for j in foot.leg_joints}
