@@ -55,7 +55,7 @@ from legforce.gait_shift import (
     swings,
     tilt_vector,
 )
-from legforce.placement import feet_in_base, level_rotation
+from legforce.placement import _wheel_rows, feet_in_base, level_rotation
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 
@@ -384,7 +384,8 @@ def com_gain(robot: RobotModel, q0: np.ndarray) -> np.ndarray:
     """(2, 2) plan-plane motion of the centre of mass per unit horizontal base translation
     with every foot held still, at the level nominal stance ``q0`` (base at the origin, its
     axes the world's): ``G = P (J_com,b - J_com,l J_f,l^+ J_f,b) P^T``, with ``J_f`` the
-    stacked foot Jacobians, ``b`` the base translation and ``l`` the leg joint columns, ``^+``
+    stacked foot Jacobians (and a wheel foot's axle row, :func:`legforce.placement._wheel_rows`,
+    the axle kept level), ``b`` the base translation and ``l`` the leg joint columns, ``^+``
     the pseudo-inverse (the minimum-norm joint rates that keep the feet still, what the damped
     least-squares placement does to first order) and ``P`` the plan-plane projection.
 
@@ -398,6 +399,9 @@ def com_gain(robot: RobotModel, q0: np.ndarray) -> np.ndarray:
     pin.framesForwardKinematics(model, data, q0)
     frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     feet = np.vstack([pin.getFrameJacobian(model, data, f.frame_id, frame)[:3] for f in robot.feet])
+    if any(f.wheel for f in robot.feet):  # and the wheels' axles kept level, as placement does
+        up = np.tile(data.oMi[1].rotation[:, 2], (len(robot.feet), 1))
+        feet = np.vstack([feet, _wheel_rows(robot, data, robot.foot_names, up, True)[1]])
     com = pin.jacobianCenterOfMass(model, data, q0)
     legs = np.zeros(model.nv, dtype=bool)
     for foot in robot.feet:

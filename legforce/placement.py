@@ -33,7 +33,7 @@ from legforce.constants import (
 )
 from legforce.errors import PlacementError, ReachError
 from legforce.robot.joints import joint_motion
-from legforce.robot.model import RobotModel
+from legforce.robot.model import Foot, RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
 from legforce.threads import single_blas_thread
 from legforce.vec import cross3
@@ -774,8 +774,11 @@ def _finish(
     for foot, position in zip(robot.feet, positions, strict=True):
         contact = surface.contact(position)
         if foot.sole_m > 0.0:  # the sole: the frame origin moved by sole_m against the normal
+            nearest = position - contact.signed_distance * contact.normal  # to the origin
             position = position - foot.sole_m * contact.normal
             contact = replace(contact, signed_distance=contact.signed_distance - foot.sole_m)
+            if foot.name in support and contact.signed_distance < -PLACEMENT_TOL_M:
+                _raise_ball_inside(foot, nearest, -contact.signed_distance, surface)
         feet.append(
             FootPlacement(
                 foot.name, foot.name in support, position, contact, min(foot.mu, contact.mu)
@@ -783,6 +786,24 @@ def _finish(
         )
     residual = max(abs(f.contact.signed_distance) for f in feet if f.support)
     return Placement(robot, surface, q, tuple(feet), float(residual), mode, iterations)
+
+
+def _raise_ball_inside(foot: Foot, nearest_m: np.ndarray, depth_m: float, surface: Surface) -> None:
+    """Refuse a support foot whose ball (or wheel) of radius ``sole_m`` enters the terrain:
+    its centre is nearer than ``sole_m`` to the terrain point ``nearest_m`` (another face than
+    the sole's, a riser beside a tread), so that point, not the sole, would be the contact.
+
+    Raises
+    ------
+    PlacementError
+        Always (one line: the foot, the depth, the point, what to do).
+    """
+    what = "wheel" if foot.wheel else "ball foot"
+    raise PlacementError(
+        f"foot {foot.name}: its {what} of radius {foot.sole_m:.4g} m enters terrain "
+        f"{surface.name} by {depth_m:.4g} m at {np.round(nearest_m, 4).tolist()} m (another "
+        "face within its radius of the centre, e.g. a riser); place the robot elsewhere (--at)"
+    )
 
 
 def _warned(placement: Placement, warn: bool = True) -> Placement:

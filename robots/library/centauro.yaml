@@ -4,9 +4,12 @@
 # IIT's wheeled centaur: 4 legs of 6 joints (hip yaw, hip pitch, knee pitch, ankle pitch, ankle
 # yaw, wheel) ending in wheels; a torso (yaw joint) carrying two 6-joint arms and a head (two
 # joints), 39 moving joints, 117.118 kg.
-# stance: the SRDF has no `standing` state; its `homing_nominal` state (the nominal homing
-# posture, robots/centauro_description/srdf/centauro.srdf) is copied once here, every joint
-# (radians, as written there). `homing_balanced` (same file) is the other state it gives.
+# stance: the SRDF (robots/centauro_description/srdf/centauro.srdf) has no `standing` state;
+# its `homing_balanced` state ("Balanced weight homing") is copied once here, every joint
+# (radians, as written there). It puts the centre of mass over the wheels' centroid (2 mm
+# ahead); the other state, `homing_nominal`, leaves it 83 mm ahead, so that the wave gait's
+# body shift must move the base 0.17 m sideways and the legs run out of reach on slope-10deg.
+# Its wheels lean slightly (axles 2 deg from level): placement levels them (see feet).
 # joints on no leg (torso_yaw, j_arm1_1..6, j_arm2_1..6, d435_head_joint, velodyne_joint): held
 # at these stance angles, part of the rigid body with the pelvis (placement and gaits move only
 # the legs' joints); their masses count in the weight and the centre of mass, and their torques
@@ -30,7 +33,7 @@
 kind: urdf
 name: centauro
 description: IIT Centauro, wheeled quadruped-centaur with two arms, 4 x 6-DOF legs ending in braked wheels (example-robot-data; sections estimated)
-provenance: URDF and homing_nominal pose from example-robot-data robots/centauro_description/urdf/centauro.urdf and robots/centauro_description/srdf/centauro.srdf; wheel radius from the URDF's wheel collision cylinder; sections estimated (legforce)
+provenance: URDF and homing_balanced pose from example-robot-data robots/centauro_description/urdf/centauro.urdf and robots/centauro_description/srdf/centauro.srdf; wheel radius from the URDF's wheel collision cylinder; sections estimated (legforce)
 data_package: example-robot-data
 urdf: package://example-robot-data/robots/centauro_description/urdf/centauro.urdf
 feet:
@@ -38,27 +41,27 @@ feet:
   - {name: RF, frame: wheel_2, radius: 0.124, wheel: true}
   - {name: LH, frame: wheel_3, radius: 0.124, wheel: true}
   - {name: RH, frame: wheel_4, radius: 0.124, wheel: true}
-stance:  # radians, from the SRDF `homing_nominal` state
-  hip_yaw_1: -0.746874
-  hip_pitch_1: -1.25409
-  knee_pitch_1: -1.55576
-  ankle_pitch_1: -0.301666
-  ankle_yaw_1: 0.746874
-  hip_yaw_2: 0.746874
-  hip_pitch_2: 1.25409
-  knee_pitch_2: 1.55576
-  ankle_pitch_2: 0.301666
-  ankle_yaw_2: -0.746874
-  hip_yaw_3: 0.746874
-  hip_pitch_3: 1.25409
-  knee_pitch_3: 1.55576
-  ankle_pitch_3: 0.301667
-  ankle_yaw_3: -0.746874
-  hip_yaw_4: -0.746874
-  hip_pitch_4: -1.25409
-  knee_pitch_4: -1.55576
-  ankle_pitch_4: -0.301667
-  ankle_yaw_4: 0.746874
+stance:  # radians, from the SRDF `homing_balanced` state
+  hip_yaw_1: -0.5
+  hip_pitch_1: -1.37
+  knee_pitch_1: -1.34
+  ankle_pitch_1: -0.03
+  ankle_yaw_1: 0.6
+  hip_yaw_2: 0.5
+  hip_pitch_2: 1.37
+  knee_pitch_2: 1.34
+  ankle_pitch_2: -0.03
+  ankle_yaw_2: -0.6
+  hip_yaw_3: 1.28
+  hip_pitch_3: 1.29
+  knee_pitch_3: 1.71
+  ankle_pitch_3: 0.43
+  ankle_yaw_3: -1.3
+  hip_yaw_4: -1.28
+  hip_pitch_4: -1.29
+  knee_pitch_4: -1.71
+  ankle_pitch_4: -0.43
+  ankle_yaw_4: 1.3
   # the wheels (braked at their stance angle)
   j_wheel_1: 0.0
   j_wheel_2: 0.0

@@ -1,0 +1,314 @@
+"""Centauro, the library's wheeled robot (``robots/library/centauro.yaml``): 4 legs of 6 joints
+ending in braked wheels, a torso with two arms and a head on joints of no leg.
+
+Checked against the URDF and the SRDF read here with :mod:`xml.etree` (not through legforce),
+Pinocchio's RNEA with each contact force at its rim point, and the geometry of a disc wheel:
+
+* the sidecar's wheel radius is the URDF wheel collision cylinder's, its stance the SRDF's
+  ``homing_balanced`` state joint for joint, the weight the URDF links' masses;
+* every placement (flat, slope-10deg, wavy, the shipped stairs with the front wheels on the first
+  tread) and every solution (flexibility, stiffness, qp, elastic-friction): equilibrium <= 1e-9
+  of the weight, torques = RNEA to 1e-8 N m, soles on the terrain to 1e-9 m, each wheel's
+  axle perpendicular to the terrain normal (so the ball-foot sole is the disc's rim contact
+  point, computed here from the disc), its centre a radius from the terrain (no other face
+  nearer), the joints on no leg at their stance angles, the wheel torque the brake torque
+  ``r a.(n x f)``;
+* wave gaits on flat, slope-10deg and wavy (qp, every instant; elastic-friction on flat) and
+  on the 165 x 280 mm stairs with a 10 mm stride: no flagged instant, the same identities;
+* the body shift's centre-of-mass gain :func:`legforce.gait_plan.com_gain` against finite
+  differences of the placement IK (also on the shipped minipod, always run);
+* bad input, one line and exit 2: a wheel without a radius, a wheel frame off its joint's axle,
+  a wheel placed where it would enter a riser.
+
+Skipped, with the reason, when example-robot-data is not installed (``pip install
+legforce[robots]``), except the tests on shipped robots.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from helpers import ROOT, run_cli, shipped, write_yaml
+
+from legforce import load_robot, load_terrain
+from legforce.errors import LegforceWarning, PlacementError
+from legforce.forces import solve
+from legforce.gait import analyse_gait
+from legforce.gait_plan import GaitParameters, com_gain
+from legforce.library import data_package_available, data_package_dir
+from legforce.placement import place, place_feet
+from legforce.robot.joints import joint_motion
+from legforce.stability import stance_stability
+
+INSTALLED = data_package_available("example-robot-data")
+REASON = (
+    "example-robot-data is not installed (pip install legforce[robots]): Centauro's URDF is in it"
+)
+needs_package = pytest.mark.skipif(not INSTALLED, reason=REASON)
+METHODS = ("flexibility", "stiffness", "qp", "elastic-friction")
+#: where the shipped stairs (first riser at x = 0.8 m, the next at 1.06 m) hold Centauro: the
+#: front wheels' soles at x ~ 0.83 m on the first tread, more than the 0.124 m radius before the
+#: next riser, the hind ones on the floor
+STAIRS_AT = (0.48, 0.0)
+LEGS = ("LF", "RF", "LH", "RH")
+
+
+def _description_dir():
+    return data_package_dir("example-robot-data", "centauro") / (
+        "example-robot-data/robots/centauro_description"
+    )
+
+
+@pytest.fixture(scope="module")
+def centauro():
+    if not INSTALLED:
+        pytest.skip(REASON)
+    with pytest.warns(UserWarning, match="estimate"):
+        return load_robot("centauro")
+
+
+@pytest.fixture(scope="module")
+def urdf():
+    if not INSTALLED:
+        pytest.skip(REASON)
+    return ET.parse(_description_dir() / "urdf" / "centauro.urdf").getroot()
+
+
+def rnea_at_soles(robot, forces_world: np.ndarray, placement) -> np.ndarray:
+    """Pinocchio's RNEA (zero velocity and acceleration) with each support foot's force, world
+    axes, applied at its sole as an external force on the foot's parent joint."""
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    fext = [pin.Force.Zero() for _ in range(model.njoints)]
+    for foot, force in zip(placement.support_contacts, forces_world, strict=True):
+        joint = model.frames[robot.foot(foot.name).frame_id].parentJoint
+        arm = np.cross(foot.position, force)
+        fext[joint] += data.oMi[joint].actInv(pin.Force(force, arm))
+    zero = np.zeros(model.nv)
+    return pin.rnea(model, data, placement.q, zero, zero, fext)
+
+
+def wheel_geometry(robot, placement):
+    """Per support foot: (wheel centre [m], unit world axle, terrain normal at the sole)."""
+    model, data = robot.model, robot.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    out = {}
+    for foot in placement.support_contacts:
+        frame = model.frames[robot.foot(foot.name).frame_id]
+        axle = data.oMi[frame.parentJoint].rotation @ joint_motion(model, frame.parentJoint)[1]
+        out[foot.name] = (data.oMf[robot.foot(foot.name).frame_id].translation, axle, foot)
+    return out
+
+
+def check_stance(robot, surface, placement, forces_world, torques, residual_N):
+    """The identities every Centauro stance meets (module notes)."""
+    weight = robot.mass * float(np.linalg.norm(surface.gravity))
+    assert residual_N <= 1e-9 * weight
+    np.testing.assert_allclose(
+        np.sum(forces_world, axis=0), -robot.mass * surface.gravity, rtol=0, atol=1e-9 * weight
+    )
+    rnea = rnea_at_soles(robot, forces_world, placement)
+    tau = np.array([torques[n] for n in robot.joint_names])
+    np.testing.assert_allclose(rnea[6:], tau, rtol=0, atol=1e-8)  # N m
+    assert np.abs(rnea[:6]).max() <= 1e-9 * weight
+    r = robot.foot("LF").sole_m
+    model = robot.model
+    for name, (centre, axle, foot) in wheel_geometry(robot, placement).items():
+        n = foot.contact.normal
+        assert abs(surface.signed_distance(foot.position)) < 1e-9, name  # the sole on it
+        assert abs(axle @ n) < 1e-9, name  # the axle perpendicular to the normal
+        # the disc's rim point farthest along -n, from the disc alone: the sole
+        down = -(n - (n @ axle) * axle)
+        rim = centre + r * down / np.linalg.norm(down)
+        np.testing.assert_allclose(rim, foot.position, rtol=0, atol=1e-9)
+        # no other terrain point within the radius of the centre: the rim point is the contact
+        assert surface.signed_distance(centre) >= r - 1e-9, name
+        # the braked wheel's torque: the contact force's moment about the axle, r a.(n x f)
+        force = forces_world[[c.name for c in placement.support_contacts].index(name)]
+        wheel = model.names[model.frames[robot.foot(name).frame_id].parentJoint]
+        tau_wheel = r * float(axle @ np.cross(n, force))
+        assert abs(torques[wheel] - tau_wheel) <= 1e-9 * max(1.0, abs(tau_wheel)), name
+    for joint in robot.held_joints:  # torso, arms, head: at their stance angles
+        i = robot.joint_q_index(joint)
+        assert placement.q[i] == robot.q_stance[i], joint
+
+
+# -- the sidecar against the URDF and the SRDF ----------------------------------------------------
+@needs_package
+def test_sidecar_is_the_urdf_and_srdf(centauro, urdf):
+    links = {link.get("name"): link for link in urdf.findall("link")}
+    mass = sum(float(m.get("value")) for m in urdf.iter("mass"))
+    assert abs(centauro.mass - mass) <= 1e-12 * mass  # every link counted: arms, head, wheels
+    joints = {j.get("name"): j for j in urdf.findall("joint")}
+    for k, foot in enumerate(centauro.feet, start=1):
+        cylinder = links[f"wheel_{k}"].find("collision/geometry/cylinder")
+        assert foot.wheel and foot.sole_m == float(cylinder.get("radius"))
+        # the URDF's own contact frame: the wheel centre's offset below ankle2 plus the radius
+        centre_z = float(joints[f"j_wheel_{k}"].find("origin").get("xyz").split()[2])
+        contact_z = float(joints[f"contact_joint_{k}"].find("origin").get("xyz").split()[2])
+        assert abs((centre_z - contact_z) - foot.sole_m) < 1e-12
+        assert len(foot.leg_joints) == 6 and foot.leg_joints[-1] == f"j_wheel_{k}"
+    srdf = ET.parse(_description_dir() / "srdf" / "centauro.srdf").getroot()
+    state = next(s for s in srdf.findall("group_state") if s.get("name") == "homing_balanced")
+    values = {j.get("name"): float(j.get("value")) for j in state.findall("joint")}
+    moving = {n for n, j in joints.items() if j.get("type") != "fixed"}
+    assert set(values) == moving  # the state gives every moving joint
+    for name, value in values.items():
+        assert centauro.q_stance[centauro.joint_q_index(name)] == value, name
+    arms = {f"j_arm{a}_{k}" for a in (1, 2) for k in range(1, 7)}
+    held = arms | {"torso_yaw", "d435_head_joint", "velodyne_joint"}
+    assert set(centauro.held_joints) == held
+
+
+# -- stances: every method ------------------------------------------------------------------------
+@needs_package
+@pytest.mark.parametrize("terrain", ["flat", "slope-10deg", "wavy", "stairs"])
+def test_place_and_every_method(centauro, terrain):
+    surface = load_terrain(terrain)
+    at = STAIRS_AT if terrain == "stairs" else (0.0, 0.0)
+    placement = place(centauro, surface, at_xy=at)
+    if terrain == "stairs":  # the front wheels on the first tread, the hind ones on the floor
+        heights = {f.name: f.position[2] for f in placement.feet}
+        assert abs(heights["LF"] - 0.15) < 1e-9 and abs(heights["LH"]) < 1e-9
+    for method in METHODS:
+        solution = solve(placement, method)
+        check_stance(
+            centauro,
+            surface,
+            placement,
+            solution.forces_world,
+            solution.joint_torques,
+            solution.residual.force_N,
+        )
+    report = stance_stability(placement)
+    assert report.stable and report.margins["ssm"].value > 0.0
+
+
+# -- gaits ----------------------------------------------------------------------------------------
+def check_gait(robot, surface, instants):
+    failed = [(i.time, i.failure, i.flags) for i in instants if i.placement is None or i.flags]
+    assert failed == [], failed
+    for instant in instants:
+        assert instant.ssm > 0.0
+        forces = np.array(
+            [instant.forces_world_N[f.name] for f in instant.placement.support_contacts]
+        )
+        weight = robot.mass * float(np.linalg.norm(surface.gravity))
+        check_stance(
+            robot,
+            surface,
+            instant.placement,
+            forces,
+            instant.joint_torques,
+            instant.residual * weight,
+        )
+
+
+@needs_package
+@pytest.mark.parametrize(
+    ("terrain", "method"),
+    [("flat", "qp"), ("flat", "elastic-friction"), ("slope-10deg", "qp"), ("wavy", "qp")],
+)
+def test_wave_gait(centauro, terrain, method):
+    surface = load_terrain(terrain)
+    instants = analyse_gait(centauro, surface, "wave", GaitParameters(instants=24), method)
+    assert len(instants) == 24
+    assert {s for i in instants for s in LEGS if s not in i.support} == set(LEGS)  # each swings
+    check_gait(centauro, surface, instants)
+
+
+@needs_package
+def test_wave_gait_on_stairs(centauro):
+    """The front wheels on the first tread, the hind ones on the floor; a 0.05 m stride (a
+    0.248 m wheel on a 0.26 m tread: with 0.1 m a front wheel would enter the next riser, which
+    placement refuses)."""
+    surface = load_terrain("stairs")
+    params = GaitParameters(instants=16, step_length=0.05, start_xy_m=STAIRS_AT)
+    instants = analyse_gait(centauro, surface, "wave", params, "qp")
+    for instant in instants:
+        for foot in instant.placement.support_contacts:
+            expected = 0.15 if foot.name in ("LF", "RF") else 0.0
+            assert abs(foot.position[2] - expected) < 1e-9, (instant.time, foot.name)
+    check_gait(centauro, surface, instants)
+    with pytest.raises(PlacementError, match=r"wheel of radius 0\.124 m enters terrain stairs"):
+        analyse_gait(centauro, surface, "wave", GaitParameters(instants=16, start_xy_m=STAIRS_AT))
+
+
+# -- the body shift's centre-of-mass gain ---------------------------------------------------------
+def gain_by_finite_differences(robot, step_m=1e-5) -> np.ndarray:
+    """(2, 2) centre-of-mass motion per base translation with every foot held, by the placement
+    IK itself (:func:`place_feet`, base fixed), central differences."""
+    flat = load_terrain("flat")
+    placement = place(robot, flat)
+    soles = {f.name: f.position for f in placement.feet}
+    out = np.zeros((2, 2))
+    for k in range(2):
+        moved = []
+        for sign in (1.0, -1.0):
+            q = placement.q.copy()
+            q[k] += sign * step_m
+            q = place_feet(robot, flat, soles, robot.foot_names, q).q
+            moved.append(robot.center_of_mass(q)[:2])
+        out[:, k] = (moved[0] - moved[1]) / (2 * step_m)
+    return out
+
+
+def test_com_gain_equals_the_ik_minipod():
+    robot = load_robot("minipod")
+    q0 = robot.configuration(np.zeros(3), np.eye(3), robot.joint_angles(robot.q_stance))
+    np.testing.assert_allclose(com_gain(robot, q0), gain_by_finite_differences(robot), atol=1e-6)
+
+
+@needs_package
+def test_com_gain_equals_the_ik_centauro(centauro):
+    # at the placed stance (its wheels levelled by placement; the stance's lean 2 deg)
+    gain = com_gain(centauro, place(centauro, load_terrain("flat")).q)
+    np.testing.assert_allclose(gain, gain_by_finite_differences(centauro), atol=1e-6)
+    # the legs (46 % of the mass) follow the base only in part
+    legs = {j for f in centauro.feet for j in f.leg_joints}
+    share = sum(centauro.model.inertias[centauro.model.getJointId(j)].mass for j in legs)
+    assert 1.0 - share / centauro.mass < gain[0, 0] < 1.0 and gain[1, 1] < 1.0
+
+
+# -- bad input ------------------------------------------------------------------------------------
+def test_wheel_without_radius_or_off_its_axle_exit_2(tmp_path, capsys):
+    data = dict(shipped("robots", "minipod"), urdf=str(ROOT / "robots" / "minipod.urdf"))
+    data["feet"] = [dict(f, wheel=True) for f in data["feet"]]
+    for f in data["feet"]:
+        f.pop("radius", None)
+    path = write_yaml(tmp_path / "wheels.yaml", data)
+    code, out, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    assert code == 2 and out == "" and err.count("\n") == 1 and "needs its radius" in err
+    data["feet"] = [dict(f, radius=0.01) for f in data["feet"]]
+    write_yaml(path, data)
+    code, out, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "off the axle of joint" in err and len(err) < 300
+
+
+@needs_package
+def test_wheel_into_a_riser_exit_2(centauro, capsys):
+    """The front wheels' soles on the first tread but less than a radius before the second
+    riser (x = 1.06 m): the wheel would enter it by ``r - (1.06 - x_centre)``."""
+    flat = place(centauro, load_terrain("flat")).feet
+    x_front = next(f.position[0] for f in flat if f.name == "LF")
+    at_x = 0.6
+    depth = centauro.foot("LF").sole_m - (1.06 - (at_x + x_front))
+    assert depth > 0.01
+    with warnings.catch_warnings():  # the estimate warning: its own stderr line, before
+        warnings.simplefilter("always", LegforceWarning)
+        code, out, err = run_cli(
+            capsys, "place", "centauro", "--terrain", "stairs", "--at", f"{at_x},0"
+        )
+    *warned, line = err.splitlines()
+    assert code == 2 and out == "" and len(line) < 300
+    assert len(warned) == 1 and "sections estimated" in warned[0]
+    found = re.search(
+        r"foot LF: its wheel of radius 0.124 m enters terrain stairs by (\S+) m", line
+    )
+    assert found and float(found.group(1)) == pytest.approx(depth, rel=1e-3), err
