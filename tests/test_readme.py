@@ -76,6 +76,10 @@ NOT_RUN = {
 # (the distribution, the extra). Skipped, with the reason, when the distribution is missing.
 NEEDS_EXTRA = {
     "legforce solve go1 --terrain wavy": ("example-robot-data", "robots"),  # ~130 MB of URDFs
+    "legforce gait centauro --terrain slope-10deg --gait wave --method qp -o gait-centauro/": (
+        "example-robot-data",
+        "robots",
+    ),
 }
 
 # README commands run with smaller budgets: README text -> (the command run instead, reason).
