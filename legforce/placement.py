@@ -18,7 +18,7 @@ the terrain by that leg's inverse kinematics within its joint limits (:func:`lif
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -641,7 +641,96 @@ def _solve_ik(
             damping *= 10.0
             if damping > 1e6:
                 break
+    posture = _redundant_columns(robot, names, axle_normals) if base_scale == 0.0 else None
+    if posture is not None and np.max(np.linalg.norm(r, axis=1)) < _SOLVE_TOL_M:
+
+        def task(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            r = residuals(q)  # also the kinematics the Jacobians read
+            pin.computeJointJacobians(model, data, q)
+            frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            jac = np.vstack([pin.getFrameJacobian(model, data, f, frame)[:3] for f in frame_ids])
+            if axle_normals is not None:
+                jac = np.vstack([jac, _wheel_rows(robot, data, names, axle_normals, True)[1]])
+            return stacked(r), jac * scale
+
+        refined, more = _toward_stance(robot, q, task, posture, limits)
+        r_refined = residuals(refined)
+        if np.max(np.linalg.norm(r_refined, axis=1)) < _SOLVE_TOL_M:
+            q, r, iterations = refined, r_refined, iterations + more
     return q, np.linalg.norm(r, axis=1), iterations
+
+
+#: null-space posture iterations of a redundant leg: at most, and the gain of each step [-]
+_POSTURE_ITER, _POSTURE_GAIN = 100, 1.0
+#: the posture is settled when its null-space error is below this [rad]
+_POSTURE_TOL_RAD = 1e-9
+
+
+def _redundant_columns(
+    robot: RobotModel, names: Sequence[str], axle_normals: np.ndarray | None
+) -> np.ndarray | None:
+    """(nv,) 1 on the joints of the legs of ``names`` that have more joints than their foot has
+    conditions (3, and 1 more for a wheel's axle), 0 elsewhere; ``None`` if there is none."""
+    model = robot.model
+    out = np.zeros(model.nv)
+    for name in names:
+        foot = robot.foot(name)
+        rows = 3 + int(foot.wheel and axle_normals is not None)
+        if len(foot.leg_joints) > rows:
+            for joint in foot.leg_joints:
+                out[model.joints[model.getJointId(joint)].idx_v] = 1.0
+    return out if out.any() else None
+
+
+def _toward_stance(
+    robot: RobotModel,
+    q: np.ndarray,
+    task: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    columns: np.ndarray,
+    limits: _Limits | None,
+) -> tuple[np.ndarray, int]:
+    """The redundancy of the legs ``columns`` resolved towards the stance: from the solution
+    ``q``, steps ``-J^+ r - k (I - J^+ J) e`` (``J``, ``r`` the IK's Jacobian and residual from
+    ``task(q)``, ``e`` the tangent from the stance's joint angles to ``q`` on ``columns``, ``k``
+    :data:`_POSTURE_GAIN`) until the null-space error ``(I - J^+ J) e`` is below
+    :data:`_POSTURE_TOL_RAD`: the feet stay on their targets and the joints come as near the
+    stance as the targets allow (minimum joint-space distance), whatever the start, so that a
+    gait's instants do not drift along the legs' self-motion. Steps are clipped to the limits.
+
+    Returns the configuration and the iteration count (the caller keeps it only if the feet are
+    still on their targets).
+    """
+    model = robot.model
+    reference = q.copy()
+    reference[7:] = robot.q_stance[7:]
+    moving = np.flatnonzero(columns)  # the redundant legs' velocity columns
+
+    def step(jac: np.ndarray, r: np.ndarray, error: np.ndarray) -> tuple[np.ndarray, float]:
+        """The step (nv,) and the null-space error's norm [rad]."""
+        sub = jac[:, moving]
+        pseudo = np.linalg.pinv(sub, rcond=1e-10)
+        null = error - pseudo @ (sub @ error)
+        out = np.zeros(model.nv)
+        out[moving] = -pseudo @ r - _POSTURE_GAIN * null
+        return out, float(np.linalg.norm(null))
+
+    iterations = 0
+    for iterations in range(1, _POSTURE_ITER + 1):  # noqa: B007 - count kept
+        r, jac = task(q)
+        dq, null = step(jac, r, pin.difference(model, reference, q)[moving])
+        if null < _POSTURE_TOL_RAD:
+            break
+        q = pin.integrate(model, q, dq)
+        if limits is not None:
+            q = limits.clip(q)
+    for _ in range(MAX_NEWTON_ITER):  # the last posture step's second-order error off the feet
+        r, jac = task(q)
+        if np.max(np.abs(r)) < 0.1 * _SOLVE_TOL_M:
+            break
+        q = pin.integrate(model, q, step(jac, r, np.zeros(len(moving)))[0])
+        if limits is not None:
+            q = limits.clip(q)
+    return q, iterations
 
 
 def _bound_tilt(q: np.ndarray, R_guess: np.ndarray, tilt_max_rad: float) -> np.ndarray:

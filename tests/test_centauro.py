@@ -15,6 +15,8 @@ Pinocchio's RNEA with each contact force at its rim point, and the geometry of a
   ``r a.(n x f)``;
 * wave gaits on flat, slope-10deg and wavy (qp, every instant; elastic-friction on flat) and
   on the 165 x 280 mm stairs with a 10 mm stride: no flagged instant, the same identities;
+* the legs' spare motion resolved towards the stance (orthogonal to the self-motions, by scipy's
+  null space) and no drift of the posture along a gait;
 * the body shift's centre-of-mass gain :func:`legforce.gait_plan.com_gain` against finite
   differences of the placement IK (also on the shipped minipod, always run);
 * bad input, one line and exit 2: a wheel without a radius, a wheel frame off its joint's axle,
@@ -237,6 +239,39 @@ def test_wave_gait_on_stairs(centauro):
     check_gait(centauro, surface, instants)
     with pytest.raises(PlacementError, match=r"wheel of radius 0\.124 m enters terrain stairs"):
         analyse_gait(centauro, surface, "wave", GaitParameters(instants=16, start_xy_m=STAIRS_AT))
+
+
+# -- the legs' redundancy ------------------------------------------------------------------------
+@needs_package
+def test_redundant_legs_nearest_the_stance_and_no_drift(centauro):
+    """Six joints (the wheel's turns nothing), four conditions per leg (the sole and the axle):
+    placement resolves the one spare motion towards the stance, so that ``q - q_stance`` on the
+    legs is orthogonal to the self-motions (null space of the conditions' Jacobian, taken here by
+    scipy's SVD), and a gait's posture depends on its targets only: on the plane slope two
+    cycles apart the same phase has the same joint angles."""
+    from scipy.linalg import null_space
+
+    surface = load_terrain("wavy")
+    placement = place(centauro, surface)
+    model, data = centauro.model, centauro.model.createData()
+    pin.computeJointJacobians(model, data, placement.q)
+    pin.framesForwardKinematics(model, data, placement.q)
+    frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    for foot, contact in zip(centauro.feet, placement.feet, strict=True):
+        columns = [model.joints[model.getJointId(j)].idx_v for j in foot.leg_joints]
+        jac = pin.getFrameJacobian(model, data, foot.frame_id, frame)
+        joint = model.frames[foot.frame_id].parentJoint
+        axle = data.oMi[joint].rotation @ joint_motion(model, joint)[1]
+        rows = np.vstack([jac[:3], np.cross(axle, contact.contact.normal) @ jac[3:]])
+        self_motions = null_space(rows[:, columns])  # (6, 2): the wheel's spin and one more
+        assert self_motions.shape[1] == 2
+        error = pin.difference(model, centauro.q_stance, placement.q)[columns]
+        assert np.abs(self_motions.T @ error).max() < 1e-8, foot.name
+    slope = load_terrain("slope-10deg")
+    instants = analyse_gait(centauro, slope, "wave", GaitParameters(instants=8, cycles=2), "qp")
+    for first, second in zip(instants[:8], instants[8:], strict=True):
+        a, b = (centauro.joint_angles(i.placement.q) for i in (first, second))
+        assert max(abs(a[j] - b[j]) for j in a) < 1e-7, first.time
 
 
 # -- the body shift's centre-of-mass gain ---------------------------------------------------------
