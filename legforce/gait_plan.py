@@ -204,7 +204,9 @@ class GaitParameters:
     speed
         Body speed [m/s].
     body_height
-        Base height above the mean support foothold [m] (default: the nominal stance height).
+        Base height above the mean support foothold [m] (default: the nominal stance height
+        above the soles, as :func:`legforce.placement.place` puts it: the frame origins' height
+        plus the mean ball radius or sole offset).
     instants, cycles
         Instants per cycle and number of cycles.
     body_shift

@@ -343,7 +343,9 @@ def place_on_footholds(
     ``adjust_height``, where the limits are what leaves a foot short (the unbounded legs reach
     every foothold), the base's height, roll and pitch join in (the tilt within
     :data:`_MAX_TILT_RAD`; x, y and heading stay) and the change is logged as a warning. The
-    support set is the keys of ``footholds``.
+    support set is the keys of ``footholds``. A wheel foot's axle is also kept perpendicular to
+    the terrain normal (:func:`_solve_ik`); a redundant leg's spare motion is resolved towards the
+    stance (:func:`_toward_stance`).
     ``warn_swing``: log swing feet inside the terrain (:func:`place` lifts them instead).
 
     Raises
