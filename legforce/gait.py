@@ -575,15 +575,16 @@ def _com_xy(instant: GaitInstant) -> np.ndarray | None:
 
 def _joint_torque_figure(plt, instants: list[GaitInstant], robot: RobotModel, title: str = ""):
     """Torque of every joint against time [N m]: a panel per leg (its own joints), one for the
-    joints of no leg (inter-module) if any; effort limits dashed (grey where the panel's joints
-    share one, else in the joint's colour); each panel's key beside it."""
+    joints of no leg (inter-module joints; a URDF robot's torso, arms, head, held) if any;
+    effort limits dashed (grey where the panel's joints share one, else in the joint's colour);
+    each panel's key beside it."""
     from legforce.plotting import legend_outside
 
     panels = [(f"leg {foot.name}", foot.leg_joints) for foot in robot.feet]
-    in_legs = {j for _, leg in panels for j in leg}
-    others = tuple(j for j in robot.joint_names if j not in in_legs)
+    others = robot.held_joints
     if others:
-        panels.append(("inter-module joints", others))
+        kind = "inter-module joints" if robot.spec.kind == "modular" else "joints on no leg (held)"
+        panels.append((kind, others))
     rows = (len(panels) + 1) // 2
     fig, axes = plt.subplots(rows, 2, figsize=(11, 2.2 * rows + 0.8), sharex=True,
                              squeeze=False, layout="constrained")  # fmt: skip
