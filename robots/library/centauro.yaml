@@ -7,7 +7,7 @@
 # stance: the SRDF (robots/centauro_description/srdf/centauro.srdf) has no `standing` state;
 # its `homing_balanced` state ("Balanced weight homing") is copied once here, every joint
 # (radians, as written there). It puts the centre of mass over the wheels' centroid (2 mm
-# ahead); the other state, `homing_nominal`, leaves it 83 mm ahead, so that the wave gait's
+# behind it); the other state, `homing_nominal`, leaves it 83 mm ahead, so that the wave gait's
 # body shift must move the base 0.17 m sideways and the legs run out of reach on slope-10deg.
 # Its wheels lean slightly (axles 2 deg from level): placement levels them (see feet).
 # joints on no leg (torso_yaw, j_arm1_1..6, j_arm2_1..6, d435_head_joint, velodyne_joint): held
@@ -20,7 +20,9 @@
 # m below ankle2 = 0.14435 m to the centre + 0.124 m). A ball of that radius about the centre is
 # the quasi-static contact model of a stationary wheel whose axle is perpendicular to the
 # terrain normal: the contact is the rim point below the centre, centre - r n; placement keeps
-# each axle perpendicular to its normal (the ankle yaw and pitch orient the wheel).
+# each axle perpendicular to its normal (the ankle yaw and pitch orient the wheel). With 6
+# joints (the wheel's turning nothing) for 4 conditions (the sole, the axle) each leg keeps one
+# spare motion, resolved towards this stance (README, "Redundant legs").
 # wheels braked: the contact force has a component along the rolling direction, which only a
 # braked (locked) wheel resists; the quasi-static stance assumes every wheel braked, and the
 # wheel joint's torque (r times that component) is the brake torque needed (URDF effort 35 N m).
