@@ -18,7 +18,7 @@ the terrain by that leg's inverse kinematics within its joint limits (:func:`lif
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -32,7 +32,8 @@ from legforce.constants import (
     SWING_LIFT_MAX_STEPS,
 )
 from legforce.errors import PlacementError, ReachError
-from legforce.robot.model import RobotModel
+from legforce.robot.joints import joint_motion
+from legforce.robot.model import Foot, RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
 from legforce.threads import single_blas_thread
 from legforce.vec import cross3
@@ -342,7 +343,9 @@ def place_on_footholds(
     ``adjust_height``, where the limits are what leaves a foot short (the unbounded legs reach
     every foothold), the base's height, roll and pitch join in (the tilt within
     :data:`_MAX_TILT_RAD`; x, y and heading stay) and the change is logged as a warning. The
-    support set is the keys of ``footholds``.
+    support set is the keys of ``footholds``. A wheel foot's axle is also kept perpendicular to
+    the terrain normal (:func:`_solve_ik`); a redundant leg's spare motion is resolved towards the
+    stance (:func:`_toward_stance`).
     ``warn_swing``: log swing feet inside the terrain (:func:`place` lifts them instead).
 
     Raises
@@ -356,21 +359,26 @@ def place_on_footholds(
     names = support_feet(robot, list(footholds))
     soles = np.array([np.asarray(footholds[n], dtype=float) for n in names])
     targets = _origin_targets(robot, surface, names, soles)
+    axles = _axle_normals(robot, surface, names, soles)
     # Legs alone first (base as guessed); the base joins in only where a leg cannot reach.
     stage = _IkStage(base_scale=0.0)
-    q, gaps, iterations = _solve_ik(robot, names, targets, q_guess, 0.0, clamp_limits=True)
+    q, gaps, iterations = _solve_ik(
+        robot, names, targets, q_guess, 0.0, clamp_limits=True, axle_normals=axles
+    )
     start = q_guess
     if np.max(gaps) > PLACEMENT_TOL_M:
         if move_base:
             stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT)
-        elif adjust_height and _limits_are_the_cause(robot, names, targets, q_guess):
+        elif adjust_height and _limits_are_the_cause(robot, names, targets, q_guess, axles):
             stage = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT_TILT)
         if stage.base_scale > 0.0:
             start = q
-            q, gaps, more = _solve_ik(robot, names, targets, q, **stage.kwargs())
+            q, gaps, more = _solve_ik(
+                robot, names, targets, q, **stage.kwargs(), axle_normals=axles
+            )
             iterations += more
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold")
+        _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold", axles)
     _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
@@ -409,11 +417,17 @@ class _IkStage:
 
 
 def _limits_are_the_cause(
-    robot: RobotModel, names: tuple[str, ...], targets: np.ndarray, q_guess: np.ndarray
+    robot: RobotModel,
+    names: tuple[str, ...],
+    targets: np.ndarray,
+    q_guess: np.ndarray,
+    axle_normals: np.ndarray | None = None,
 ) -> bool:
     """Whether the legs alone reach every target from ``q_guess`` once unbounded (so that the
     joint limits, not the legs' reach, left a foot short)."""
-    _, gaps, _ = _solve_ik(robot, names, targets, q_guess, base_scale=0.0)
+    _, gaps, _ = _solve_ik(
+        robot, names, targets, q_guess, base_scale=0.0, axle_normals=axle_normals
+    )
     return bool(np.max(gaps) <= PLACEMENT_TOL_M)
 
 
@@ -426,6 +440,7 @@ def _raise_cause(
     start: np.ndarray,
     stage: _IkStage,
     what: str,
+    axle_normals: np.ndarray | None = None,
 ) -> None:
     """Raise the real cause of a foot left short by the bounded IK of ``stage`` from ``start``.
 
@@ -434,7 +449,9 @@ def _raise_cause(
     if it does not, the foot cannot reach even unbounded (:class:`ReachError` with the unbounded
     gap, as before the IK was bounded).
     """
-    q_free, gaps_free, _ = _solve_ik(robot, names, targets, start, **stage.kwargs(False))
+    q_free, gaps_free, _ = _solve_ik(
+        robot, names, targets, start, **stage.kwargs(False), axle_normals=axle_normals
+    )
     if np.max(gaps_free) <= PLACEMENT_TOL_M:
         model = robot.model
         worst = None  # (excess, joint, foot, limit, requested)
@@ -499,6 +516,48 @@ def _origin_targets(
     return out
 
 
+def _axle_normals(
+    robot: RobotModel, surface: Surface, names: Sequence[str], soles_m: np.ndarray
+) -> np.ndarray | None:
+    """(n, 3) the terrain normal at each wheel foot's sole target (zeros for the other feet),
+    which that wheel's axle is kept perpendicular to; ``None`` where no foot is a wheel."""
+    if not any(robot.foot(name).wheel for name in names):
+        return None
+    out = np.zeros((len(names), 3))
+    for k, name in enumerate(names):
+        if robot.foot(name).wheel:
+            out[k] = surface.query(np.asarray(soles_m[k], dtype=float)).normal
+    return out
+
+
+def _wheel_rows(
+    robot: RobotModel,
+    data: pin.Data,
+    names: Sequence[str],
+    normals: np.ndarray,
+    jacobians: bool,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Residuals ``r a.n`` [m] (n,) of the wheel feet's axles against their terrain normals
+    (0 for the other feet; ``r`` the wheel's radius, ``a`` its world axle) and, with
+    ``jacobians``, their (n, nv) rows ``r (a x n)^T J_w`` (``da = w x a``) from the kinematics
+    in ``data`` (frame placements, and joint Jacobians when asked)."""
+    model = robot.model
+    residual = np.zeros(len(names))
+    rows = np.zeros((len(names), model.nv)) if jacobians else None
+    for k, name in enumerate(names):
+        foot = robot.foot(name)
+        if not foot.wheel:
+            continue
+        joint = model.frames[foot.frame_id].parentJoint
+        axle = data.oMi[joint].rotation @ joint_motion(model, joint)[1]
+        residual[k] = foot.sole_m * float(axle @ normals[k])
+        if rows is not None:
+            frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            omega = pin.getFrameJacobian(model, data, foot.frame_id, frame)[3:]
+            rows[k] = foot.sole_m * (np.cross(axle, normals[k]) @ omega)
+    return residual, rows
+
+
 def _raise_unreached(
     names: Sequence[str], gaps: np.ndarray, targets: np.ndarray, what: str
 ) -> None:
@@ -517,9 +576,14 @@ def _solve_ik(
     clamp_limits: bool = False,
     base_columns: Sequence[int] = (0, 1, 2, 3, 4, 5),
     tilt_max_rad: float | None = None,
+    axle_normals: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """Levenberg-Marquardt on foot positions; the free-flyer velocity columns ``base_columns``
     scaled by ``base_scale`` (0: base fixed), the others fixed.
+
+    ``axle_normals`` (n, 3) (:func:`_axle_normals`): each wheel foot's axle is also driven
+    perpendicular to its normal, one more residual ``r a.n`` [m] per wheel (:func:`_wheel_rows`),
+    so that the rim point below the centre, ``centre - r n``, is the wheel's contact point.
 
     With ``clamp_limits`` the moving joints stay within their position limits: a joint at a limit
     whose step points outward is frozen for that step, and every step is clipped to the limits
@@ -541,8 +605,16 @@ def _solve_ik(
         q = limits.clip(q)  # a start beyond a limit (a stance outside it) starts at the limit
 
     def residuals(q: np.ndarray) -> np.ndarray:
+        """(n, 3) foot position residuals, or (n, 4) with the wheel axles' last."""
         pin.framesForwardKinematics(model, data, q)
-        return np.array([data.oMf[f].translation for f in frame_ids]) - targets
+        r = np.array([data.oMf[f].translation for f in frame_ids]) - targets
+        if axle_normals is None:
+            return r
+        return np.column_stack([r, _wheel_rows(robot, data, names, axle_normals, False)[0]])
+
+    def stacked(r: np.ndarray) -> np.ndarray:
+        """The residual vector: the positions, then the wheel axles (if any)."""
+        return r.ravel() if axle_normals is None else np.concatenate([r[:, :3].ravel(), r[:, 3]])
 
     r = residuals(q)
     iterations = 0
@@ -552,11 +624,13 @@ def _solve_ik(
         pin.computeJointJacobians(model, data, q)
         frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         jac = np.vstack([pin.getFrameJacobian(model, data, f, frame)[:3] for f in frame_ids])
-        dq = _lm_step(jac, scale, r.ravel(), damping)
+        if axle_normals is not None:
+            jac = np.vstack([jac, _wheel_rows(robot, data, names, axle_normals, True)[1]])
+        dq = _lm_step(jac, scale, stacked(r), damping)
         if limits is not None:
             frozen = limits.blocked(q, dq)
             if frozen.any():
-                dq = _lm_step(jac, np.where(frozen, 0.0, scale), r.ravel(), damping)
+                dq = _lm_step(jac, np.where(frozen, 0.0, scale), stacked(r), damping)
         q_new = pin.integrate(model, q, dq)
         if limits is not None:
             q_new = limits.clip(q_new)
@@ -569,7 +643,96 @@ def _solve_ik(
             damping *= 10.0
             if damping > 1e6:
                 break
+    posture = _redundant_columns(robot, names, axle_normals) if base_scale == 0.0 else None
+    if posture is not None and np.max(np.linalg.norm(r, axis=1)) < _SOLVE_TOL_M:
+
+        def task(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            r = residuals(q)  # also the kinematics the Jacobians read
+            pin.computeJointJacobians(model, data, q)
+            frame = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            jac = np.vstack([pin.getFrameJacobian(model, data, f, frame)[:3] for f in frame_ids])
+            if axle_normals is not None:
+                jac = np.vstack([jac, _wheel_rows(robot, data, names, axle_normals, True)[1]])
+            return stacked(r), jac * scale
+
+        refined, more = _toward_stance(robot, q, task, posture, limits)
+        r_refined = residuals(refined)
+        if np.max(np.linalg.norm(r_refined, axis=1)) < _SOLVE_TOL_M:
+            q, r, iterations = refined, r_refined, iterations + more
     return q, np.linalg.norm(r, axis=1), iterations
+
+
+#: null-space posture iterations of a redundant leg: at most, and the gain of each step [-]
+_POSTURE_ITER, _POSTURE_GAIN = 100, 1.0
+#: the posture is settled when its null-space error is below this [rad]
+_POSTURE_TOL_RAD = 1e-9
+
+
+def _redundant_columns(
+    robot: RobotModel, names: Sequence[str], axle_normals: np.ndarray | None
+) -> np.ndarray | None:
+    """(nv,) 1 on the joints of the legs of ``names`` that have more joints than their foot has
+    conditions (3, and 1 more for a wheel's axle), 0 elsewhere; ``None`` if there is none."""
+    model = robot.model
+    out = np.zeros(model.nv)
+    for name in names:
+        foot = robot.foot(name)
+        rows = 3 + int(foot.wheel and axle_normals is not None)
+        if len(foot.leg_joints) > rows:
+            for joint in foot.leg_joints:
+                out[model.joints[model.getJointId(joint)].idx_v] = 1.0
+    return out if out.any() else None
+
+
+def _toward_stance(
+    robot: RobotModel,
+    q: np.ndarray,
+    task: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+    columns: np.ndarray,
+    limits: _Limits | None,
+) -> tuple[np.ndarray, int]:
+    """The redundancy of the legs ``columns`` resolved towards the stance: from the solution
+    ``q``, steps ``-J^+ r - k (I - J^+ J) e`` (``J``, ``r`` the IK's Jacobian and residual from
+    ``task(q)``, ``e`` the tangent from the stance's joint angles to ``q`` on ``columns``, ``k``
+    :data:`_POSTURE_GAIN`) until the null-space error ``(I - J^+ J) e`` is below
+    :data:`_POSTURE_TOL_RAD`: the feet stay on their targets and the joints come as near the
+    stance as the targets allow (minimum joint-space distance), whatever the start, so that a
+    gait's instants do not drift along the legs' self-motion. Steps are clipped to the limits.
+
+    Returns the configuration and the iteration count (the caller keeps it only if the feet are
+    still on their targets).
+    """
+    model = robot.model
+    reference = q.copy()
+    reference[7:] = robot.q_stance[7:]
+    moving = np.flatnonzero(columns)  # the redundant legs' velocity columns
+
+    def step(jac: np.ndarray, r: np.ndarray, error: np.ndarray) -> tuple[np.ndarray, float]:
+        """The step (nv,) and the null-space error's norm [rad]."""
+        sub = jac[:, moving]
+        pseudo = np.linalg.pinv(sub, rcond=1e-10)
+        null = error - pseudo @ (sub @ error)
+        out = np.zeros(model.nv)
+        out[moving] = -pseudo @ r - _POSTURE_GAIN * null
+        return out, float(np.linalg.norm(null))
+
+    iterations = 0
+    for iterations in range(1, _POSTURE_ITER + 1):  # noqa: B007 - count kept
+        r, jac = task(q)
+        dq, null = step(jac, r, pin.difference(model, reference, q)[moving])
+        if null < _POSTURE_TOL_RAD:
+            break
+        q = pin.integrate(model, q, dq)
+        if limits is not None:
+            q = limits.clip(q)
+    for _ in range(MAX_NEWTON_ITER):  # the last posture step's second-order error off the feet
+        r, jac = task(q)
+        if np.max(np.abs(r)) < 0.1 * _SOLVE_TOL_M:
+            break
+        q = pin.integrate(model, q, step(jac, r, np.zeros(len(moving)))[0])
+        if limits is not None:
+            q = limits.clip(q)
+    return q, iterations
 
 
 def _bound_tilt(q: np.ndarray, R_guess: np.ndarray, tilt_max_rad: float) -> np.ndarray:
@@ -661,10 +824,13 @@ def place_feet(
     names = tuple(targets)
     soles = np.array([np.asarray(targets[n], dtype=float) for n in names])
     goal = _origin_targets(robot, surface, names, soles)
+    axles = _axle_normals(robot, surface, names, soles)
     stage = _IkStage(base_scale=0.0)
-    q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
+    q, gaps, iterations = _solve_ik(
+        robot, names, goal, q_guess, **stage.kwargs(), axle_normals=axles
+    )
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target")
+        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target", axles)
     _check_limits(robot, q)
     return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
 
@@ -699,8 +865,11 @@ def _finish(
     for foot, position in zip(robot.feet, positions, strict=True):
         contact = surface.contact(position)
         if foot.sole_m > 0.0:  # the sole: the frame origin moved by sole_m against the normal
+            nearest = position - contact.signed_distance * contact.normal  # to the origin
             position = position - foot.sole_m * contact.normal
             contact = replace(contact, signed_distance=contact.signed_distance - foot.sole_m)
+            if foot.name in support and contact.signed_distance < -PLACEMENT_TOL_M:
+                _raise_ball_inside(foot, nearest, -contact.signed_distance, surface)
         feet.append(
             FootPlacement(
                 foot.name, foot.name in support, position, contact, min(foot.mu, contact.mu)
@@ -708,6 +877,24 @@ def _finish(
         )
     residual = max(abs(f.contact.signed_distance) for f in feet if f.support)
     return Placement(robot, surface, q, tuple(feet), float(residual), mode, iterations)
+
+
+def _raise_ball_inside(foot: Foot, nearest_m: np.ndarray, depth_m: float, surface: Surface) -> None:
+    """Refuse a support foot whose ball (or wheel) of radius ``sole_m`` enters the terrain:
+    its centre is nearer than ``sole_m`` to the terrain point ``nearest_m`` (another face than
+    the sole's, a riser beside a tread), so that point, not the sole, would be the contact.
+
+    Raises
+    ------
+    PlacementError
+        Always (one line: the foot, the depth, the point, what to do).
+    """
+    what = "wheel" if foot.wheel else "ball foot"
+    raise PlacementError(
+        f"foot {foot.name}: its {what} of radius {foot.sole_m:.4g} m enters terrain "
+        f"{surface.name} by {depth_m:.4g} m at {np.round(nearest_m, 4).tolist()} m (another "
+        "face within its radius of the centre, e.g. a riser); place the robot elsewhere (--at)"
+    )
 
 
 def _warned(placement: Placement, warn: bool = True) -> Placement:
