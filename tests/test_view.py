@@ -21,7 +21,7 @@ from legforce.forces import solve
 from legforce.placement import place
 from legforce.stability import stance_stability
 from legforce.view import build_scene, frame_input_of_solution, page_html
-from legforce.view.scene import ARROW_SPAN_FRACTION, DIGITS
+from legforce.view.scene import ARROW_SOLE_RADII, ARROW_SPAN_FRACTION, DIGITS
 from legforce.view.terrain_patch import terrain_patch
 
 REL = 10.0 ** (1 - DIGITS)  # the page keeps DIGITS significant digits
@@ -79,7 +79,8 @@ def test_the_arrow_scale_and_scale_bar(stance):
     scale = scene["scale"]
     largest = max(np.linalg.norm(f) for f in solution.forces_world)
     # the longest arrow is a fixed fraction of the span; the scale arrow is a round force
-    length = ARROW_SPAN_FRACTION * scene["span_m"]
+    sole = max(f.sole_m for f in placement.robot.feet)
+    length = max(ARROW_SPAN_FRACTION * scene["span_m"], ARROW_SOLE_RADII * sole)
     assert scale["m_per_N"] * largest == pytest.approx(length, rel=REL)
     assert 0.2 * largest <= scale["reference_N"] <= 0.5 * largest
     assert scale["reference_m"] == pytest.approx(scale["reference_N"] * scale["m_per_N"], rel=REL)

@@ -51,6 +51,8 @@ SCENE_FORMAT = "legforce-scene/1"
 
 #: Longest arrow, as a fraction of the scene's span (the feet's largest horizontal extent).
 ARROW_SPAN_FRACTION = 0.35
+#: Longest arrow, in foot radii at least (a wheel's or a large ball's arrows clear the foot).
+ARROW_SOLE_RADII = 3.0
 #: Friction-cone height and contact-frame axis length, as fractions of the span.
 CONE_SPAN_FRACTION = 0.10
 AXIS_SPAN_FRACTION = 0.06
@@ -323,6 +325,12 @@ def _span_m(frames: Sequence[FrameInput]) -> float:
     return max(float(np.ptp(xy, axis=0).max()), 0.1)
 
 
+def longest_arrow_m(robot: RobotModel, span_m: float) -> float:
+    """Length of the scene's longest force arrow [m]: :data:`ARROW_SPAN_FRACTION` of the span,
+    or :data:`ARROW_SOLE_RADII` foot radii where that is longer."""
+    return max(ARROW_SPAN_FRACTION * span_m, ARROW_SOLE_RADII * float(robot.sole_offsets.max()))
+
+
 def _largest_force_N(frames: Sequence[FrameInput]) -> float:
     norms = [
         float(np.linalg.norm(v))
@@ -427,7 +435,7 @@ def build_scene(
         raise ValueError("a scene needs at least one frame")
     span = _span_m(frames)
     largest = _largest_force_N(frames)
-    m_per_N = ARROW_SPAN_FRACTION * span / largest if largest > 0 else 0.0
+    m_per_N = longest_arrow_m(robot, span) / largest if largest > 0 else 0.0
     reference_N = reference_value(largest)
     visuals = visual_meshes(robot, span) if meshes else None
     built = [_frame(f, span, visuals) for f in frames]

@@ -88,6 +88,10 @@
     joint: new THREE.MeshLambertMaterial({ color: COLORS.joint }),
     sole: new THREE.MeshLambertMaterial({ color: COLORS.sole }),
     force: new THREE.MeshBasicMaterial({ color: COLORS.force }),
+    // the hidden part of an arrow (inside a wheel, behind a leg) shows faintly through
+    forceGhost: new THREE.MeshBasicMaterial({
+      color: COLORS.force, transparent: true, opacity: 0.35, depthTest: false, depthWrite: false,
+    }),
     cone: new THREE.MeshBasicMaterial({
       color: COLORS.cone, transparent: true, opacity: 0.22, side: THREE.DoubleSide,
       depthWrite: false,
@@ -352,14 +356,17 @@
         if (plate) current.add(plate);
         robot.capsules.forEach(function (c) { current.add(capsule(c)); });
         robot.joints.forEach(function (j) { current.add(sphere(j.center, j.radius, materials.joint)); });
+        robot.soles.forEach(function (s) { current.add(sphere(s.center, s.radius, materials.sole)); });
       }
-      robot.soles.forEach(function (s) { current.add(sphere(s.center, s.radius, materials.sole)); });
       frame.contacts.forEach(function (c) {
         current.add(contactFrame(c));
         current.add(frictionCone(c));
         if (c.force_N) {
           var f = v3(c.force_N).multiplyScalar(scene.scale.m_per_N);
           current.add(arrow(v3(c.point), f, materials.force));
+          var ghost = arrow(v3(c.point), f, materials.forceGhost);
+          ghost.traverse(function (o) { o.renderOrder = 5; });
+          current.add(ghost);
         }
         label(c.foot, v3(c.point), "foot");
       });
