@@ -44,6 +44,12 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.errors import InputError, UnknownNameError
+from legforce.footholds import (
+    ball_foothold,
+    centred_swing_sole,
+    planar_feet,
+    swing_sole_height,
+)
 from legforce.gait_shift import (
     Swing,
     check_all_support_phases,
@@ -330,6 +336,7 @@ def plan_gait(
     c, s_ = np.cos(params.yaw_rad), np.sin(params.yaw_rad)
     heading = np.array([[c, -s_], [s_, c]])  # world x-y from plan x-y (x: the heading)
     start = np.asarray(params.start_xy_m, dtype=float)
+    radii, planar = robot.sole_offsets, planar_feet(robot)
 
     def at(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Support mask, foot targets and level base position (world) at time ``t`` [s]."""
@@ -339,12 +346,19 @@ def plan_gait(
             on_ground, xy, s = _foot_target(
                 nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
             )
-            xy = start + heading @ xy
-            z = surface.height(float(xy[0]), float(xy[1]))
-            if not on_ground:
-                z += params.step_height * np.sin(np.pi * s)
+            x, y = (float(v) for v in start + heading @ xy)
+            if on_ground:  # the sole's foothold, a ball foot's fitting it (legforce.footholds)
+                targets[i] = ball_foothold(surface, x, y, radii[i], drop=f in planar)
+            else:
+                arch = params.step_height * np.sin(np.pi * s)
+                z = swing_sole_height(surface, x, y, arch, radii[i])
+                # a planar leg's ball centre over (x, y): its frame origin in the leg's plane
+                targets[i] = (
+                    centred_swing_sole(surface, x, y, z, arch, radii[i])
+                    if f in planar
+                    else (x, y, z)
+                )
             support[i] = on_ground
-            targets[i] = (xy[0], xy[1], z)
         base_xy = start + heading @ np.array([body_x - centre[0], -centre[1]])
         base = np.array([base_xy[0], base_xy[1], targets[support, 2].mean() + height])
         return support, targets, base
@@ -360,8 +374,11 @@ def plan_gait(
         plan = swings(phases, beta, period, float(times[-1]))
         q0 = robot.configuration(np.zeros(3), np.eye(3), robot.joint_angles(robot.q_stance))
         com_offset = R @ robot.center_of_mass(q0)  # from the base, level nominal stance [m]
+        # a planar leg (legforce.footholds.planar_feet) cannot follow a body shift across its
+        # plane: then the body shifts along the heading, in the legs' planes
+        across = np.array([1.0, 0.0]) if planar else np.array([0.0, 1.0])
         shifts, directions = _swing_shifts(
-            plan, at, R, com_offset, params, motion == "shift", heading[:, 0]
+            plan, at, R, com_offset, params, motion == "shift", heading[:, 0], across
         )
         _log_per_swing(plan, times, "shift", [f"{np.round(d, 4).tolist()} m" for d in shifts])
         if motion == "shift":
@@ -382,6 +399,7 @@ def _swing_shifts(
     params: GaitParameters,
     lateral: bool,
     heading_xy: np.ndarray,
+    across: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(swings, 2) plan-plane shift of the centre of mass that puts it ``shift_margin_m`` inside
     each swing's support polygon for the whole swing, and (swings, 2) the unit direction it
@@ -390,8 +408,11 @@ def _swing_shifts(
     ``lateral``: the shift is across the heading (the waved gait: the body keeps its speed and
     the centre of mass zig-zags), unless no lateral shift can do it; otherwise, and for the
     swinging gait, the smallest shift in any direction (across the tipping edge).
-    ``heading_xy``: world x-y direction of the walk.
+    ``heading_xy``: world x-y direction of the walk. ``across``: the plan-plane direction of
+    the ``lateral`` shift (default ``(0, 1)``, across the heading; ``(1, 0)`` for robots with
+    planar legs, which can move the body only in their planes).
     """
+    across = np.array([0.0, 1.0]) if across is None else across
     plane = R[:, :2].T  # world -> plan coordinates perpendicular to gravity
     shifts, directions = [], []
     for swing in plan:
@@ -404,7 +425,7 @@ def _swing_shifts(
         shift = None
         if lateral:
             try:
-                shift = minimal_shift(polygon, path, params.shift_margin_m, np.array([0.0, 1.0]))
+                shift = minimal_shift(polygon, path, params.shift_margin_m, across)
             except InputError as exc:
                 log.info("%s; shifting the body in any direction instead", exc)
         if shift is None:

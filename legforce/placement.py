@@ -32,6 +32,7 @@ from legforce.constants import (
     SWING_LIFT_MAX_STEPS,
 )
 from legforce.errors import PlacementError, ReachError
+from legforce.footholds import ball_foothold, planar_feet
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
 from legforce.threads import single_blas_thread
@@ -373,7 +374,8 @@ def place_on_footholds(
         _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold")
     _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
-    return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
+    placement = _finish(robot, surface, q, names, "footholds", iterations)
+    return _warned(_soles_on_terrain(placement), warn_swing)
 
 
 #: free-flyer velocity columns (local frame) of the base's height, roll and pitch: with the base
@@ -663,10 +665,19 @@ def place_feet(
     goal = _origin_targets(robot, surface, names, soles)
     stage = _IkStage(base_scale=0.0)
     q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
+    start = q_guess
+    if np.max(gaps) > PLACEMENT_TOL_M and _limits_are_the_cause(robot, names, goal, q_guess):
+        # the joint limits, not the legs' reach: the base's height, roll and pitch give way
+        # (within _MAX_TILT_RAD, logged), as in place_on_footholds with a base height asked for
+        stage, start = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT_TILT), q
+        q, gaps, more = _solve_ik(robot, names, goal, q, **stage.kwargs())
+        iterations += more
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target")
+        _raise_cause(robot, names, gaps, soles, goal, start, stage, "target")
+    _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
-    return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
+    placement = _finish(robot, surface, q, support_feet(robot, support), "targets", iterations)
+    return _warned(_soles_on_terrain(placement))
 
 
 def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
@@ -708,6 +719,22 @@ def _finish(
         )
     residual = max(abs(f.contact.signed_distance) for f in feet if f.support)
     return Placement(robot, surface, q, tuple(feet), float(residual), mode, iterations)
+
+
+def _soles_on_terrain(placement: Placement) -> Placement:
+    """``placement`` once every support foot's sole is on the terrain (the frame origins on
+    their targets do not guarantee it: a ball foot whose target lies beside a riser cuts into
+    it); else :class:`PlacementError` naming the foot, never a stance with a foot in the ground."""
+    for f in placement.feet:
+        gap = f.contact.signed_distance
+        if f.support and abs(gap) > PLACEMENT_TOL_M:
+            where = "inside" if gap < 0 else "above"
+            raise PlacementError(
+                f"foot {f.name}: its sole is {abs(gap):.4g} m {where} the terrain at "
+                f"{np.round(f.position, 4).tolist()} m (the foot's contact geometry does not "
+                "fit the foothold)"
+            )
+    return placement
 
 
 def _warned(placement: Placement, warn: bool = True) -> Placement:
@@ -892,9 +919,11 @@ def place(
     if height <= 0.0:
         raise PlacementError(f"base height must be positive, got {height:.4g} m")
     footholds = {}
-    for k, name in zip(index, names, strict=True):
+    planar = planar_feet(robot)
+    for k, name in zip(index, names, strict=True):  # the soles' footholds (legforce.footholds)
         xy = arms[k] + offset
-        footholds[name] = np.array([xy[0], xy[1], surface.height(xy[0], xy[1])])
+        radius = robot.foot(name).sole_m
+        footholds[name] = ball_foothold(surface, xy[0], xy[1], radius, drop=name in planar)
     mean_z = float(np.mean([f[2] for f in footholds.values()]))
     base = offset + np.array([0.0, 0.0, mean_z + height])
     q = robot.configuration(base, R, joint_angles)
