@@ -33,8 +33,9 @@ needs_package = pytest.mark.skipif(
 )
 
 
-def test_the_library_holds_the_six_robots():
-    assert set(LIBRARY) >= {"solo12", "anymal_c", "go1", "go2", "a1", "hyq"}
+def test_the_library_holds_the_ten_robots():
+    assert set(LIBRARY) >= {"solo12", "solo8", "anymal_b", "anymal_c", "go1", "go2", "a1", "b1"}
+    assert set(LIBRARY) >= {"hyq", "laikago"}
 
 
 def rnea_at_soles(robot, solution, placement) -> np.ndarray:
@@ -118,7 +119,7 @@ def test_cli_solve_go1_on_wavy_and_robots_lists_the_library(capsys):
     assert all(leg in out for leg in ("LF", "RF", "LH", "RH"))
     code, out, _ = run_cli(capsys, "robots")
     assert code == 0
-    assert "robot library (6 robots, all installed)" in out
+    assert f"robot library ({len(LIBRARY)} robots, all installed)" in out
 
 
 def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
@@ -138,7 +139,7 @@ def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
     assert code == 2 and out == ""
     assert err.count("\n") == 1 and "pip install legforce[robots]" in err
     code, out, _ = run_cli(capsys, "robots")
-    assert code == 0 and "not installed: a1, anymal_c" in out
+    assert code == 0 and f"not installed: {LIBRARY[0]}, {LIBRARY[1]}" in out
 
 
 def test_fixed_joint_with_a_zero_axis_is_accepted_a_moving_one_refused(tmp_path, capsys):
