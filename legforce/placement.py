@@ -381,6 +381,8 @@ def place_on_footholds(
 #: free-flyer velocity columns (local frame) of the base's height, roll and pitch: with the base
 #: level (its z axis against gravity) these are the vertical and the two tilts
 _HEIGHT_TILT = (2, 3, 4)
+#: the base's height alone (a gait instant's plan keeps its base's x, y and orientation)
+_HEIGHT = (2,)
 #: largest tilt of the base from its guessed orientation when a requested base height gives way
 #: to the joint limits [rad]: 5 deg, legforce's choice (a small correction, not a new stance)
 _MAX_TILT_RAD = np.radians(5.0)
@@ -473,7 +475,7 @@ def _log_base_change(
     robot: RobotModel, q_guess: np.ndarray, q: np.ndarray, stage: _IkStage
 ) -> None:
     """Warn where a requested base height gave way to the joint limits."""
-    if stage.base_columns != _HEIGHT_TILT:
+    if stage.base_columns not in (_HEIGHT_TILT, _HEIGHT):
         return
     p0, R0 = RobotModel.base_pose(q_guess)
     p, R = RobotModel.base_pose(q)
@@ -665,15 +667,16 @@ def place_feet(
     goal = _origin_targets(robot, surface, names, soles)
     stage = _IkStage(base_scale=0.0)
     q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
-    start = q_guess
     if np.max(gaps) > PLACEMENT_TOL_M and _limits_are_the_cause(robot, names, goal, q_guess):
-        # the joint limits, not the legs' reach: the base's height, roll and pitch give way
-        # (within _MAX_TILT_RAD, logged), as in place_on_footholds with a base height asked for
-        stage, start = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT_TILT), q
-        q, gaps, more = _solve_ik(robot, names, goal, q, **stage.kwargs())
-        iterations += more
+        # the joint limits, not the legs' reach: the base's height gives way (logged; the plan's
+        # x, y and orientation stay), kept only where it reaches every target (else the cause is
+        # told from the plan's base)
+        given_way = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT)
+        q_moved, gaps_moved, more = _solve_ik(robot, names, goal, q, **given_way.kwargs())
+        if np.max(gaps_moved) <= PLACEMENT_TOL_M:
+            q, gaps, stage, iterations = q_moved, gaps_moved, given_way, iterations + more
     if np.max(gaps) > PLACEMENT_TOL_M:
-        _raise_cause(robot, names, gaps, soles, goal, start, stage, "target")
+        _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target")
     _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
     placement = _finish(robot, surface, q, support_feet(robot, support), "targets", iterations)
