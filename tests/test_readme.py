@@ -76,6 +76,14 @@ NOT_RUN = {
 # (the distribution, the extra). Skipped, with the reason, when the distribution is missing.
 NEEDS_EXTRA = {
     "legforce solve go1 --terrain wavy": ("example-robot-data", "robots"),  # ~130 MB of URDFs
+    "legforce gait solo8 --gait wave --terrain wavy --instants 8 -o gait-solo8/": (
+        "example-robot-data",
+        "robots",
+    ),
+    "legforce solve anymal_b --terrain stairs --at 0.56,0 --method qp": (
+        "example-robot-data",
+        "robots",
+    ),
 }
 
 # README commands run with smaller budgets: README text -> (the command run instead, reason).
