@@ -327,6 +327,13 @@ def plan_gait(
     phases, default_duty = gait_phases(robot, gait)
     beta = params.duty if params.duty is not None else default_duty
     motion = _com_motion(robot, gait, params)
+    radii, planar = robot.sole_offsets, planar_feet(robot)
+    if motion == "tilt" and planar:
+        raise InputError(
+            f"gait {gait}: robot {robot.name}'s legs {', '.join(sorted(planar))} are planar (their "
+            "joints move the foot only in the leg's plane): they cannot follow the platform's "
+            "tilt; use the wave gait (its body shift stays in the legs' planes)"
+        )
     period = params.step_length / params.speed
     nominal = feet_in_base(robot, robot.q_stance) @ level_rotation(surface.gravity).T
     R = level_rotation(surface.gravity, params.yaw_rad)  # world from the level, headed base
@@ -336,7 +343,6 @@ def plan_gait(
     c, s_ = np.cos(params.yaw_rad), np.sin(params.yaw_rad)
     heading = np.array([[c, -s_], [s_, c]])  # world x-y from plan x-y (x: the heading)
     start = np.asarray(params.start_xy_m, dtype=float)
-    radii, planar = robot.sole_offsets, planar_feet(robot)
 
     def at(t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Support mask, foot targets and level base position (world) at time ``t`` [s]."""

@@ -28,9 +28,10 @@ import yaml
 from helpers import run_cli, shipped
 
 from legforce import load_robot, load_terrain
+from legforce.footholds import planar_feet
 from legforce.forces import solve
 from legforce.gait import analyse_gait
-from legforce.gait_plan import GaitParameters
+from legforce.gait_plan import GaitParameters, plan_gait
 from legforce.library import data_dir, data_package_available, list_library
 from legforce.placement import feet_in_base, place
 
@@ -208,3 +209,24 @@ def test_cli_report_writes_its_files(robot, tmp_path, capsys):
     text = json.dumps(report)
     assert robot.name in text and terrain in text
     assert robot.name in (folder / "report.md").read_text(encoding="utf-8")
+
+
+def test_planar_legs_shift_along_the_heading_and_refuse_the_tilt(robot, capsys):
+    """A robot whose legs move their feet only in their planes (Solo-8): the waved gait's body
+    shift stays along the heading (the base never moves sideways), and the swinging gait,
+    whose tilt the legs cannot follow, is refused in one line, exit 2."""
+    planar = planar_feet(robot)
+    if not planar:
+        pytest.skip(f"{robot.name}: no planar leg")
+    flat = load_terrain("flat")
+    plan = plan_gait(robot, flat, "wave", GaitParameters(instants=16, cycles=1))
+    np.testing.assert_allclose(plan.base_world_m[:, 1], plan.base_world_m[0, 1], rtol=0, atol=0)
+    moves = np.diff(plan.base_world_m[:, 0])
+    assert np.ptp(moves) > 1e-3  # the shift is there: the base does not advance uniformly
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*sections estimated")
+        code, out, err = run_cli(
+            capsys, "gait", robot.name, "--gait", "swinging", "--terrain", "flat", "-o", "unused"
+        )
+    assert code == 2 and out == "" and err.count("\n") == 1 and "planar" in err
+    assert len(err) < 300
