@@ -433,6 +433,11 @@ def _swing_shifts(
             try:
                 shift = minimal_shift(polygon, path, params.shift_margin_m, across)
             except InputError as exc:
+                if across[0] != 0.0:  # planar legs: a shift off their planes is not reachable
+                    raise InputError(
+                        f"gait: {exc}; the robot's planar legs cannot follow a sideways shift "
+                        "(--no-body-shift turns the shift off)"
+                    ) from None
                 log.info("%s; shifting the body in any direction instead", exc)
         if shift is None:
             shift = minimal_shift(polygon, path, params.shift_margin_m)

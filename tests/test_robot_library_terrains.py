@@ -213,8 +213,9 @@ def test_cli_report_writes_its_files(robot, tmp_path, capsys):
 
 def test_planar_legs_shift_along_the_heading_and_refuse_the_tilt(robot, capsys):
     """A robot whose legs move their feet only in their planes (Solo-8): the waved gait's body
-    shift stays along the heading (the base never moves sideways), and the swinging gait,
-    whose tilt the legs cannot follow, is refused in one line, exit 2."""
+    shift stays along the heading (the base never moves sideways; where no such shift reaches
+    the margin, that is the error), and the swinging gait, whose tilt the legs cannot follow,
+    is refused in one line, exit 2."""
     planar = planar_feet(robot)
     if not planar:
         pytest.skip(f"{robot.name}: no planar leg")
@@ -230,3 +231,12 @@ def test_planar_legs_shift_along_the_heading_and_refuse_the_tilt(robot, capsys):
         )
     assert code == 2 and out == "" and err.count("\n") == 1 and "planar" in err
     assert len(err) < 300
+    # a margin no shift along the heading reaches: said, not replaced by a sideways shift
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=".*sections estimated")
+        code, out, err = run_cli(
+            capsys, "gait", robot.name, "--gait", "wave", "--terrain", "flat",
+            "--shift-margin", "0.2", "-o", "unused",
+        )  # fmt: skip
+    assert code == 2 and out == "" and err.count("\n") == 1 and len(err) < 300
+    assert "along [1.0, 0.0]" in err and "planar legs cannot follow a sideways shift" in err
