@@ -228,7 +228,7 @@ def analyse_instant(
     )
     when = f"at t = {t:.4g} s of the {plan.gait} gait"
     try:
-        placement = place_feet(robot, surface, targets, support, q)
+        placement = place_feet(robot, surface, targets, support, q, not plan.height_given)
     except ReachError as exc:  # the legs are too short for the step: its usual causes
         if strict_reach:
             raise ReachError(exc.foot, exc.gap_m, f"{when} ({causes})") from None

@@ -307,6 +307,9 @@ class GaitPlan:
     targets_world_m: np.ndarray  # (n, feet, 3)
     base_world_m: np.ndarray  # (n, 3)
     base_rotation: np.ndarray  # (n, 3, 3)
+    #: the base height was asked for (``body_height``): it stays, except where the joint limits
+    #: leave a foot short; by default it gives way where a leg cannot reach (as ``place``'s)
+    height_given: bool = False
 
     def support_names(self, k: int) -> list[str]:
         return [f for f, on in zip(self.foot_names, self.support[k], strict=True) if on]
@@ -394,7 +397,8 @@ def plan_gait(
             base, rotation = _tilted(
                 plan, times, base, R, com_offset, com_height, shifts, directions, params
             )
-    return GaitPlan(gait, tuple(feet), times, support, targets, base, rotation)
+    given = params.body_height is not None
+    return GaitPlan(gait, tuple(feet), times, support, targets, base, rotation, given)
 
 
 def _swing_shifts(

@@ -649,11 +649,16 @@ def place_feet(
     targets: dict[str, np.ndarray],
     support: Sequence[str],
     q_guess: np.ndarray,
+    height_free: bool = False,
 ) -> Placement:
     """Every foot of ``targets`` to its target by leg inverse kinematics, the base kept where
     ``q_guess`` puts it (a gait instant: support feet on footholds, swing feet in the air).
 
     The inverse kinematics is bounded by the joint limits (as in :func:`place_on_footholds`).
+    Where a foot is left short, the base's height alone gives way (x, y and orientation stay;
+    logged as a warning), kept where every foot then reaches: with ``height_free`` whatever
+    the cause (a gait whose body height was not asked for), else only where the joint limits,
+    not the legs' reach, are the cause.
 
     Raises
     ------
@@ -667,10 +672,10 @@ def place_feet(
     goal = _origin_targets(robot, surface, names, soles)
     stage = _IkStage(base_scale=0.0)
     q, gaps, iterations = _solve_ik(robot, names, goal, q_guess, **stage.kwargs())
-    if np.max(gaps) > PLACEMENT_TOL_M and _limits_are_the_cause(robot, names, goal, q_guess):
-        # the joint limits, not the legs' reach: the base's height gives way (logged; the plan's
-        # x, y and orientation stay), kept only where it reaches every target (else the cause is
-        # told from the plan's base)
+    short = np.max(gaps) > PLACEMENT_TOL_M
+    if short and (height_free or _limits_are_the_cause(robot, names, goal, q_guess)):
+        # the base's height gives way (logged; the plan's x, y and orientation stay), kept only
+        # where it reaches every target (else the cause is told from the plan's base)
         given_way = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT)
         q_moved, gaps_moved, more = _solve_ik(robot, names, goal, q, **given_way.kwargs())
         if np.max(gaps_moved) <= PLACEMENT_TOL_M:

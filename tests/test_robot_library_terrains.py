@@ -240,3 +240,26 @@ def test_planar_legs_shift_along_the_heading_and_refuse_the_tilt(robot, capsys):
         )  # fmt: skip
     assert code == 2 and out == "" and err.count("\n") == 1 and len(err) < 300
     assert "along [1.0, 0.0]" in err and "planar legs cannot follow a sideways shift" in err
+
+
+def test_default_stride_on_the_stairs_gives_way_by_height_only(robot):
+    """The wave gait at legforce's default stride (0.10 m, 48 instants) on the stairs: an
+    instant either passes the independent checks or fails with its one-line reason (a leg's
+    reach or a joint limit, never a crash or a foot in the ground); where the base's height gave
+    way to the legs, its x, y and orientation are exactly the plan's."""
+    stairs = load_terrain("stairs")
+    params = GaitParameters(start_xy_m=stance_xy(robot, "stairs"))
+    plan = plan_gait(robot, stairs, "wave", params)
+    instants = analyse_gait(robot, stairs, "wave", params, strict_reach=False)
+    assert len(instants) == len(plan.times_s)
+    for k, instant in enumerate(instants):
+        where = f"{robot.name} at t = {instant.time:.4g} s"
+        if instant.failure is not None:
+            assert "\n" not in instant.failure and "cannot reach" in instant.failure, where
+            continue
+        q = instant.placement.q
+        np.testing.assert_array_equal(q[:2], plan.base_world_m[k, :2], err_msg=where)
+        rotation = pin.Quaternion(q[3:7]).toRotationMatrix()
+        np.testing.assert_allclose(rotation, plan.base_rotation[k], rtol=0, atol=1e-12)
+        soles = check_soles(robot, stairs, q, set(instant.support), where)
+        check_statics(robot, stairs, q, instant.forces_world_N, instant.joint_torques, soles, where)
