@@ -40,11 +40,22 @@ SWING_FLOOR_MARGIN_M = 0.005
 
 
 def planar_feet(robot: RobotModel) -> frozenset[str]:
-    """Feet whose leg joints cannot move them in every direction at the nominal stance: the
-    (3, leg joints) translational Jacobian of the foot frame has rank below 3 (e.g. Solo-8's
-    2-joint legs, whose feet move only in their sagittal plane)."""
+    """Feet whose leg joints cannot move them in every direction: the (3, leg joints)
+    translational Jacobian of the foot frame has rank below 3 at the nominal stance and at a
+    second configuration, every leg joint turned by a fixed 0.1 to 0.2 rad from it (so that a
+    3-joint leg that happens to stand at a singularity, e.g. straight, is not taken for planar).
+    E.g. Solo-8's 2-joint legs, whose feet move only in their sagittal plane."""
+    model = robot.model
+    turned = np.zeros(model.nv)
+    turned[6:] = 0.1 + 0.1 * ((np.arange(model.nv - 6) * 0.618034) % 1.0)  # fixed, not random
+    configurations = (robot.q_stance, pin.integrate(model, robot.q_stance, turned))
+    deficient = [_rank_deficient_feet(robot, q) for q in configurations]
+    return frozenset.intersection(*deficient)
+
+
+def _rank_deficient_feet(robot: RobotModel, q: np.ndarray) -> frozenset[str]:
+    """Feet whose leg's translational Jacobian at ``q`` has rank below 3."""
     model, data = robot.model, robot.model.createData()
-    q = robot.q_stance
     pin.computeJointJacobians(model, data, q)
     pin.framesForwardKinematics(model, data, q)
     out = set()

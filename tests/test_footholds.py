@@ -131,3 +131,17 @@ def test_a_support_sole_in_the_riser_is_refused_never_returned(tmp_path, monkeyp
         f"{at[0]!r},0",
     )  # fmt: skip
     assert code == 2 and out == "" and err.count("\n") == 1 and "inside the terrain" in err
+
+
+def test_a_straight_3_joint_leg_is_not_planar(tmp_path):
+    """The minipod with every joint at 0 (legs straight: each foot Jacobian singular there) is not
+    taken for planar: its legs move the foot in every direction away from that pose."""
+    from legforce.footholds import _rank_deficient_feet
+
+    data = shipped("robots", "minipod")
+    data["urdf"] = str(data_dir("robots") / "minipod.urdf")
+    data["stance"] = {}
+    straight = load_robot(write_yaml(tmp_path / "robot.yaml", data))
+    assert np.all(straight.q_stance[7:] == 0.0)  # every joint at 0 (revolute: one coordinate)
+    assert _rank_deficient_feet(straight, straight.q_stance) == frozenset(straight.foot_names)
+    assert planar_feet(straight) == frozenset()
