@@ -46,6 +46,12 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.errors import InputError, UnknownNameError
+from legforce.footholds import (
+    ball_foothold,
+    centred_swing_sole,
+    planar_feet,
+    swing_sole_height,
+)
 from legforce.gait_shift import (
     Swing,
     check_all_support_phases,
@@ -306,6 +312,9 @@ class GaitPlan:
     targets_world_m: np.ndarray  # (n, feet, 3)
     base_world_m: np.ndarray  # (n, 3)
     base_rotation: np.ndarray  # (n, 3, 3)
+    #: the base height was asked for (``body_height``): it stays, except where the joint limits
+    #: leave a foot short; by default it gives way where a leg cannot reach (as ``place``'s)
+    height_given: bool = False
 
     def support_names(self, k: int) -> list[str]:
         return [f for f, on in zip(self.foot_names, self.support[k], strict=True) if on]
@@ -326,6 +335,13 @@ def plan_gait(
     phases, default_duty = gait_phases(robot, gait)
     beta = params.duty if params.duty is not None else default_duty
     motion = _com_motion(robot, gait, params)
+    radii, planar = robot.sole_offsets, planar_feet(robot)
+    if motion == "tilt" and planar:
+        raise InputError(
+            f"gait {gait}: robot {robot.name}'s legs {', '.join(sorted(planar))} are planar (their "
+            "joints move the foot only in the leg's plane): they cannot follow the platform's "
+            "tilt; use the wave gait (its body shift stays in the legs' planes)"
+        )
     period = params.step_length / params.speed
     nominal = feet_in_base(robot, robot.q_stance) @ level_rotation(surface.gravity).T
     R = level_rotation(surface.gravity, params.yaw_rad)  # world from the level, headed base
@@ -346,12 +362,19 @@ def plan_gait(
             on_ground, xy, s = _foot_target(
                 nom[:2] - centre, phases[f], beta, params.step_length, body_x, t_frac
             )
-            xy = start + heading @ xy
-            z = surface.height(float(xy[0]), float(xy[1]))
-            if not on_ground:
-                z += params.step_height * np.sin(np.pi * s)
+            x, y = (float(v) for v in start + heading @ xy)
+            if on_ground:  # the sole's foothold, a ball foot's fitting it (legforce.footholds)
+                targets[i] = ball_foothold(surface, x, y, radii[i], drop=f in planar)
+            else:
+                arch = params.step_height * np.sin(np.pi * s)
+                z = swing_sole_height(surface, x, y, arch, radii[i])
+                # a planar leg's ball centre over (x, y): its frame origin in the leg's plane
+                targets[i] = (
+                    centred_swing_sole(surface, x, y, z, arch, radii[i])
+                    if f in planar
+                    else (x, y, z)
+                )
             support[i] = on_ground
-            targets[i] = (xy[0], xy[1], z)
         base_xy = start + heading @ np.array([body_x - centre[0], -centre[1]])
         base = np.array([base_xy[0], base_xy[1], targets[support, 2].mean() + height])
         return support, targets, base
@@ -367,8 +390,11 @@ def plan_gait(
         plan = swings(phases, beta, period, float(times[-1]))
         q0 = robot.configuration(np.zeros(3), np.eye(3), robot.joint_angles(robot.q_stance))
         com_offset = R @ robot.center_of_mass(q0)  # from the base, level nominal stance [m]
+        # a planar leg (legforce.footholds.planar_feet) cannot follow a body shift across its
+        # plane: then the body shifts along the heading, in the legs' planes
+        across = np.array([1.0, 0.0]) if planar else np.array([0.0, 1.0])
         shifts, directions = _swing_shifts(
-            plan, at, R, com_offset, params, motion == "shift", heading[:, 0]
+            plan, at, R, com_offset, params, motion == "shift", heading[:, 0], across
         )
         _log_per_swing(plan, times, "shift", [f"{np.round(d, 4).tolist()} m" for d in shifts])
         if motion == "shift":  # the base moves G^-1 times the centre of mass's shift
@@ -379,7 +405,8 @@ def plan_gait(
             base, rotation = _tilted(
                 plan, times, base, R, com_offset, com_height, shifts, directions, params
             )
-    return GaitPlan(gait, tuple(feet), times, support, targets, base, rotation)
+    given = params.body_height is not None
+    return GaitPlan(gait, tuple(feet), times, support, targets, base, rotation, given)
 
 
 def com_gain(robot: RobotModel, q0: np.ndarray) -> np.ndarray:
@@ -427,6 +454,7 @@ def _swing_shifts(
     params: GaitParameters,
     lateral: bool,
     heading_xy: np.ndarray,
+    across: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """(swings, 2) plan-plane shift of the centre of mass that puts it ``shift_margin_m`` inside
     each swing's support polygon for the whole swing, and (swings, 2) the unit direction it
@@ -435,8 +463,11 @@ def _swing_shifts(
     ``lateral``: the shift is across the heading (the waved gait: the body keeps its speed and
     the centre of mass zig-zags), unless no lateral shift can do it; otherwise, and for the
     swinging gait, the smallest shift in any direction (across the tipping edge).
-    ``heading_xy``: world x-y direction of the walk.
+    ``heading_xy``: world x-y direction of the walk. ``across``: the plan-plane direction of
+    the ``lateral`` shift (default ``(0, 1)``, across the heading; ``(1, 0)`` for robots with
+    planar legs, which can move the body only in their planes).
     """
+    across = np.array([0.0, 1.0]) if across is None else across
     plane = R[:, :2].T  # world -> plan coordinates perpendicular to gravity
     shifts, directions = [], []
     for swing in plan:
@@ -449,8 +480,13 @@ def _swing_shifts(
         shift = None
         if lateral:
             try:
-                shift = minimal_shift(polygon, path, params.shift_margin_m, np.array([0.0, 1.0]))
+                shift = minimal_shift(polygon, path, params.shift_margin_m, across)
             except InputError as exc:
+                if across[0] != 0.0:  # planar legs: a shift off their planes is not reachable
+                    raise InputError(
+                        f"gait: {exc}; the robot's planar legs cannot follow a sideways shift "
+                        "(--no-body-shift turns the shift off)"
+                    ) from None
                 log.info("%s; shifting the body in any direction instead", exc)
         if shift is None:
             shift = minimal_shift(polygon, path, params.shift_margin_m)

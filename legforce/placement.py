@@ -32,6 +32,7 @@ from legforce.constants import (
     SWING_LIFT_MAX_STEPS,
 )
 from legforce.errors import PlacementError, ReachError
+from legforce.footholds import ball_foothold, planar_feet
 from legforce.robot.joints import joint_motion
 from legforce.robot.model import Foot, RobotModel
 from legforce.terrain.surface import ContactFrame, Surface
@@ -381,12 +382,15 @@ def place_on_footholds(
         _raise_cause(robot, names, gaps, soles, targets, start, stage, "foothold", axles)
     _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
-    return _warned(_finish(robot, surface, q, names, "footholds", iterations), warn_swing)
+    placement = _finish(robot, surface, q, names, "footholds", iterations)
+    return _warned(_soles_on_terrain(placement), warn_swing)
 
 
 #: free-flyer velocity columns (local frame) of the base's height, roll and pitch: with the base
 #: level (its z axis against gravity) these are the vertical and the two tilts
 _HEIGHT_TILT = (2, 3, 4)
+#: the base's height alone (a gait instant's plan keeps its base's x, y and orientation)
+_HEIGHT = (2,)
 #: largest tilt of the base from its guessed orientation when a requested base height gives way
 #: to the joint limits [rad]: 5 deg, legforce's choice (a small correction, not a new stance)
 _MAX_TILT_RAD = np.radians(5.0)
@@ -488,7 +492,7 @@ def _log_base_change(
     robot: RobotModel, q_guess: np.ndarray, q: np.ndarray, stage: _IkStage
 ) -> None:
     """Warn where a requested base height gave way to the joint limits."""
-    if stage.base_columns != _HEIGHT_TILT:
+    if stage.base_columns not in (_HEIGHT_TILT, _HEIGHT):
         return
     p0, R0 = RobotModel.base_pose(q_guess)
     p, R = RobotModel.base_pose(q)
@@ -808,11 +812,16 @@ def place_feet(
     targets: dict[str, np.ndarray],
     support: Sequence[str],
     q_guess: np.ndarray,
+    height_free: bool = False,
 ) -> Placement:
     """Every foot of ``targets`` to its target by leg inverse kinematics, the base kept where
     ``q_guess`` puts it (a gait instant: support feet on footholds, swing feet in the air).
 
     The inverse kinematics is bounded by the joint limits (as in :func:`place_on_footholds`).
+    Where a foot is left short, the base's height alone gives way (x, y and orientation stay;
+    logged as a warning), kept where every foot then reaches: with ``height_free`` whatever
+    the cause (a gait whose body height was not asked for), else only where the joint limits,
+    not the legs' reach, are the cause.
 
     Raises
     ------
@@ -829,10 +838,22 @@ def place_feet(
     q, gaps, iterations = _solve_ik(
         robot, names, goal, q_guess, **stage.kwargs(), axle_normals=axles
     )
+    short = np.max(gaps) > PLACEMENT_TOL_M
+    if short and (height_free or _limits_are_the_cause(robot, names, goal, q_guess, axles)):
+        # the base's height gives way (logged; the plan's x, y and orientation stay), kept only
+        # where it reaches every target (else the cause is told from the plan's base)
+        given_way = _IkStage(base_scale=1.0 / _BASE_WEIGHT, base_columns=_HEIGHT)
+        q_moved, gaps_moved, more = _solve_ik(
+            robot, names, goal, q, **given_way.kwargs(), axle_normals=axles
+        )
+        if np.max(gaps_moved) <= PLACEMENT_TOL_M:
+            q, gaps, stage, iterations = q_moved, gaps_moved, given_way, iterations + more
     if np.max(gaps) > PLACEMENT_TOL_M:
         _raise_cause(robot, names, gaps, soles, goal, q_guess, stage, "target", axles)
+    _log_base_change(robot, q_guess, q, stage)
     _check_limits(robot, q)
-    return _warned(_finish(robot, surface, q, support_feet(robot, support), "targets", iterations))
+    placement = _finish(robot, surface, q, support_feet(robot, support), "targets", iterations)
+    return _warned(_soles_on_terrain(placement))
 
 
 def _check_limits(robot: RobotModel, q: np.ndarray) -> None:
@@ -895,6 +916,22 @@ def _raise_ball_inside(foot: Foot, nearest_m: np.ndarray, depth_m: float, surfac
         f"{surface.name} by {depth_m:.4g} m at {np.round(nearest_m, 4).tolist()} m (another "
         "face within its radius of the centre, e.g. a riser); place the robot elsewhere (--at)"
     )
+
+
+def _soles_on_terrain(placement: Placement) -> Placement:
+    """``placement`` once every support foot's sole is on the terrain (the frame origins on
+    their targets do not guarantee it: a ball foot whose target lies beside a riser cuts into
+    it); else :class:`PlacementError` naming the foot, never a stance with a foot in the ground."""
+    for f in placement.feet:
+        gap = f.contact.signed_distance
+        if f.support and abs(gap) > PLACEMENT_TOL_M:
+            where = "inside" if gap < 0 else "above"
+            raise PlacementError(
+                f"foot {f.name}: its sole is {abs(gap):.4g} m {where} the terrain at "
+                f"{np.round(f.position, 4).tolist()} m (the foot's contact geometry does not "
+                "fit the foothold)"
+            )
+    return placement
 
 
 def _warned(placement: Placement, warn: bool = True) -> Placement:
@@ -1079,9 +1116,11 @@ def place(
     if height <= 0.0:
         raise PlacementError(f"base height must be positive, got {height:.4g} m")
     footholds = {}
-    for k, name in zip(index, names, strict=True):
+    planar = planar_feet(robot)
+    for k, name in zip(index, names, strict=True):  # the soles' footholds (legforce.footholds)
         xy = arms[k] + offset
-        footholds[name] = np.array([xy[0], xy[1], surface.height(xy[0], xy[1])])
+        radius = robot.foot(name).sole_m
+        footholds[name] = ball_foothold(surface, xy[0], xy[1], radius, drop=name in planar)
     mean_z = float(np.mean([f[2] for f in footholds.values()]))
     base = offset + np.array([0.0, 0.0, mean_z + height])
     q = robot.configuration(base, R, joint_angles)

@@ -28,7 +28,6 @@ legforce[robots]``), except the tests on shipped robots.
 
 from __future__ import annotations
 
-import re
 import warnings
 import xml.etree.ElementTree as ET
 
@@ -38,7 +37,7 @@ import pytest
 from helpers import ROOT, run_cli, shipped, write_yaml
 
 from legforce import load_robot, load_terrain
-from legforce.errors import LegforceWarning, PlacementError
+from legforce.errors import LegforceWarning
 from legforce.forces import solve
 from legforce.gait import analyse_gait
 from legforce.gait_plan import GaitParameters, com_gain
@@ -226,9 +225,10 @@ def test_wave_gait(centauro, terrain, method):
 
 @needs_package
 def test_wave_gait_on_stairs(centauro):
-    """The front wheels on the first tread, the hind ones on the floor; a 0.05 m stride (a
-    0.248 m wheel on a 0.26 m tread: with 0.1 m a front wheel would enter the next riser, which
-    placement refuses)."""
+    """The front wheels on the first tread, the hind ones on the floor; a 0.05 m stride, and the
+    default 0.1 m, where a 0.248 m wheel on a 0.26 m tread would enter the next riser at its
+    nominal foothold: the foothold then fits the wheel (lowered over the nominal point until it
+    touches, legforce.footholds), and the wheel rests on the second step's nosing."""
     surface = load_terrain("stairs")
     params = GaitParameters(instants=16, step_length=0.05, start_xy_m=STAIRS_AT)
     instants = analyse_gait(centauro, surface, "wave", params, "qp")
@@ -237,8 +237,12 @@ def test_wave_gait_on_stairs(centauro):
             expected = 0.15 if foot.name in ("LF", "RF") else 0.0
             assert abs(foot.position[2] - expected) < 1e-9, (instant.time, foot.name)
     check_gait(centauro, surface, instants)
-    with pytest.raises(PlacementError, match=r"wheel of radius 0\.124 m enters terrain stairs"):
-        analyse_gait(centauro, surface, "wave", GaitParameters(instants=16, start_xy_m=STAIRS_AT))
+    default = analyse_gait(
+        centauro, surface, "wave", GaitParameters(instants=16, start_xy_m=STAIRS_AT), "qp"
+    )
+    check_gait(centauro, surface, default)
+    normals = [f.contact.normal for i in default for f in i.placement.support_contacts]
+    assert min(n[2] for n in normals) < 0.9  # a wheel on a nosing, its normal inclined
 
 
 # -- the legs' redundancy ------------------------------------------------------------------------
@@ -327,23 +331,32 @@ def test_wheel_without_radius_or_off_its_axle_exit_2(tmp_path, capsys):
 
 
 @needs_package
-def test_wheel_into_a_riser_exit_2(centauro, capsys):
-    """The front wheels' soles on the first tread but less than a radius before the second
-    riser (x = 1.06 m): the wheel would enter it by ``r - (1.06 - x_centre)``."""
+def test_wheel_before_a_riser_rests_on_it(centauro, capsys):
+    """The front wheels' nominal soles on the first tread but less than a radius before the
+    second riser (x = 1.06 m): at its nominal foothold the wheel would enter the riser by
+    ``r - (1.06 - x_centre)``; the foothold fits the wheel instead (legforce.footholds: lowered
+    over the nominal point until it touches), so the wheel rests on the riser's nosing, its
+    centre exactly a radius from the terrain, nothing of it inside."""
     flat = place(centauro, load_terrain("flat")).feet
     x_front = next(f.position[0] for f in flat if f.name == "LF")
     at_x = 0.6
     depth = centauro.foot("LF").sole_m - (1.06 - (at_x + x_front))
     assert depth > 0.01
-    with warnings.catch_warnings():  # the estimate warning: its own stderr line, before
+    surface = load_terrain("stairs")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", LegforceWarning)
+        placement = place(centauro, surface, at_xy=(at_x, 0.0))
+    model, data = centauro.model, centauro.model.createData()
+    pin.framesForwardKinematics(model, data, placement.q)
+    radius = centauro.foot("LF").sole_m
+    for name in ("LF", "RF"):
+        centre = data.oMf[centauro.foot(name).frame_id].translation
+        assert surface.signed_distance(centre) == pytest.approx(radius, abs=1e-9)
+        foot = next(f for f in placement.feet if f.name == name)
+        assert foot.contact.normal[2] < 0.99  # on the nosing's rounding, not on the tread
+    with warnings.catch_warnings():  # the estimate warning: its own stderr line
         warnings.simplefilter("always", LegforceWarning)
-        code, out, err = run_cli(
+        code, _out, err = run_cli(
             capsys, "place", "centauro", "--terrain", "stairs", "--at", f"{at_x},0"
         )
-    *warned, line = err.splitlines()
-    assert code == 2 and out == "" and len(line) < 300
-    assert len(warned) == 1 and "sections estimated" in warned[0]
-    found = re.search(
-        r"foot LF: its wheel of radius 0.124 m enters terrain stairs by (\S+) m", line
-    )
-    assert found and float(found.group(1)) == pytest.approx(depth, rel=1e-3), err
+    assert code == 0, err

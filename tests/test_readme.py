@@ -80,6 +80,14 @@ NEEDS_EXTRA = {
         "example-robot-data",
         "robots",
     ),
+    "legforce gait solo8 --gait wave --terrain wavy --instants 8 -o gait-solo8/": (
+        "example-robot-data",
+        "robots",
+    ),
+    "legforce solve anymal_b --terrain stairs --at 0.56,0 --method qp": (
+        "example-robot-data",
+        "robots",
+    ),
 }
 
 # README commands run with smaller budgets: README text -> (the command run instead, reason).
