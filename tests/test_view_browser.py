@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 from helpers import run_cli
 
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+from legforce.view import browser
+
 pytestmark = pytest.mark.skipif(
-    CHROMIUM is None,
+    browser.chromium() is None,
     reason="no headless Chromium (apt-get install chromium; .ci/run installs it)",
 )
 
@@ -28,31 +27,11 @@ WIDTH, HEIGHT = 960, 680
 BACKGROUND = np.array([0xF3, 0xF5, 0xF8])
 
 
-def screenshot(page: Path, out: Path, hash_: str = "clean") -> np.ndarray:
+def screenshot(page: Path, out: Path, fragment: str = "clean") -> np.ndarray:
     """(H, W, 3) RGB screenshot of ``page`` in headless Chromium (software WebGL)."""
     from PIL import Image
 
-    profile = out.parent / f"{out.stem}-profile"
-    command = [
-        CHROMIUM,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--enable-unsafe-swiftshader",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        "--hide-scrollbars",
-        f"--user-data-dir={profile}",
-        f"--window-size={WIDTH},{HEIGHT}",
-        "--virtual-time-budget=4000",
-        f"--screenshot={out}",
-        f"{page.resolve().as_uri()}#{hash_}",
-    ]
-    subprocess.run(command, capture_output=True, timeout=120, check=False)
-    assert out.is_file(), "Chromium wrote no screenshot"
+    browser.screenshot(page, out, (WIDTH, HEIGHT), fragment)
     image = np.asarray(Image.open(out).convert("RGB")).astype(int)
     assert image.shape == (HEIGHT, WIDTH, 3)
     return image

@@ -8,44 +8,14 @@ Runs ``legforce view hexapod --terrain rubble`` and photographs the page in head
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 from legforce.cli import main
+from legforce.view.browser import screenshot
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def screenshot(page: Path, out: Path, size: tuple[int, int] = (1000, 700)) -> None:
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        raise SystemExit("no chromium on PATH (apt-get install chromium)")
-    with tempfile.TemporaryDirectory() as profile:
-        subprocess.run(
-            [
-                chromium,
-                "--headless",
-                "--no-sandbox",
-                "--disable-gpu",
-                "--enable-unsafe-swiftshader",
-                "--disable-background-networking",
-                "--disable-component-update",
-                "--disable-sync",
-                "--no-first-run",
-                "--hide-scrollbars",
-                f"--user-data-dir={profile}",
-                f"--window-size={size[0]},{size[1]}",
-                "--virtual-time-budget=4000",
-                f"--screenshot={out}",
-                page.resolve().as_uri(),
-            ],
-            capture_output=True,
-            timeout=120,
-            check=True,
-        )
 
 
 def run(out: Path) -> None:

@@ -51,29 +51,35 @@
     return new THREE.Vector3(p[0], p[1], p[2]);
   }
 
+  function indexedGeometry(vertices, triangles) {
+    // a triangle mesh from the scene's lists: vertices [[x, y, z], ...], triangles [[i, j, k], ...]
+    var flat = new Float32Array(vertices.length * 3);
+    vertices.forEach(function (p, i) { flat.set(p, 3 * i); });
+    var index = [];
+    triangles.forEach(function (t) { index.push(t[0], t[1], t[2]); });
+    var geometry = new THREE.BufferGeometry();
+    geometry.setAttribute("position", new THREE.BufferAttribute(flat, 3));
+    geometry.setIndex(index);
+    geometry.computeVertexNormals();
+    return geometry;
+  }
+
   // -- terrain (once) ---------------------------------------------------------------------------
   function terrainMesh(patch) {
     var positions = patch.positions;
     if (!positions.length) return null;
-    var flat = new Float32Array(positions.length * 3);
     var colors = new Float32Array(positions.length * 3);
     var zmin = Infinity, zmax = -Infinity;
     positions.forEach(function (p) { zmin = Math.min(zmin, p[2]); zmax = Math.max(zmax, p[2]); });
     var range = Math.max(zmax - zmin, 1e-9);
-    positions.forEach(function (p, i) {
-      flat.set(p, 3 * i);
+    positions.forEach(function (p, i) {  // shaded by height, light low to dark high
       var t = (p[2] - zmin) / range;
       for (var k = 0; k < 3; k++) {
         colors[3 * i + k] = COLORS.terrainLow[k] + t * (COLORS.terrainHigh[k] - COLORS.terrainLow[k]);
       }
     });
-    var index = [];
-    patch.triangles.forEach(function (t) { index.push(t[0], t[1], t[2]); });
-    var geometry = new THREE.BufferGeometry();
-    geometry.setAttribute("position", new THREE.BufferAttribute(flat, 3));
+    var geometry = indexedGeometry(positions, patch.triangles);
     geometry.setAttribute("color", new THREE.BufferAttribute(colors, 3));
-    geometry.setIndex(index);
-    geometry.computeVertexNormals();
     var material = new THREE.MeshLambertMaterial({ vertexColors: true, side: THREE.DoubleSide });
     return new THREE.Mesh(geometry, material);
   }
@@ -130,15 +136,7 @@
 
   function body(solid) {
     if (!solid.vertices.length) return null;
-    var flat = new Float32Array(solid.vertices.length * 3);
-    solid.vertices.forEach(function (p, i) { flat.set(p, 3 * i); });
-    var index = [];
-    solid.triangles.forEach(function (t) { index.push(t[0], t[1], t[2]); });
-    var geometry = new THREE.BufferGeometry();
-    geometry.setAttribute("position", new THREE.BufferAttribute(flat, 3));
-    geometry.setIndex(index);
-    geometry.computeVertexNormals();
-    return new THREE.Mesh(geometry, materials.body);
+    return new THREE.Mesh(indexedGeometry(solid.vertices, solid.triangles), materials.body);
   }
 
   function arrow(from, vector, material) {
@@ -232,14 +230,7 @@
 
   // -- the URDF's visual meshes (built once; each frame moves them) -------------------------------
   var visuals = (scene.meshes || []).map(function (m) {
-    var flat = new Float32Array(m.vertices.length * 3);
-    m.vertices.forEach(function (p, i) { flat.set(p, 3 * i); });
-    var index = [];
-    m.triangles.forEach(function (t) { index.push(t[0], t[1], t[2]); });
-    var geometry = new THREE.BufferGeometry();
-    geometry.setAttribute("position", new THREE.BufferAttribute(flat, 3));
-    geometry.setIndex(index);
-    geometry.computeVertexNormals();
+    var geometry = indexedGeometry(m.vertices, m.triangles);
     var color = new THREE.Color(m.color[0], m.color[1], m.color[2]);
     var material = new THREE.MeshLambertMaterial({
       color: color, flatShading: true, side: THREE.DoubleSide,
