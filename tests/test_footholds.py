@@ -124,13 +124,14 @@ def test_a_support_sole_in_the_riser_is_refused_never_returned(tmp_path, monkeyp
         return np.array([x, y, surface.height(x, y)])
 
     monkeypatch.setattr(placement_module, "ball_foothold", vertical)
-    with pytest.raises(PlacementError, match=r"foot FL: its sole is .* m inside the terrain"):
+    # the ball nearer than its radius to the riser: that face, not the sole, would be the contact
+    with pytest.raises(PlacementError, match=r"foot FL: its ball foot of radius 0.03 m enters"):
         place(robot, stairs, at_xy=at)
     code, out, err = run_cli(
         capsys, "place", str(tmp_path / "robot.yaml"), "--terrain", "stairs", "--at",
         f"{at[0]!r},0",
     )  # fmt: skip
-    assert code == 2 and out == "" and err.count("\n") == 1 and "inside the terrain" in err
+    assert code == 2 and out == "" and err.count("\n") == 1 and "enters terrain stairs" in err
 
 
 def test_a_straight_3_joint_leg_is_not_planar(tmp_path):
