@@ -116,15 +116,7 @@ def test_the_platform_and_arrows_are_where_the_camera_puts_them(rubble_page):
     # the platform, and the centre of mass drawn over it
     assert is_body_blue(near(image, project(camera, platform_point(frame))[0])).mean() > 0.8
     assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
-    # each arrow: some red pixels along its visible stretch (a leg may hide part of it)
-    m_per_N = scene["scale"]["m_per_N"]
-    found = 0
-    for contact in frame["contacts"]:
-        tail = np.asarray(contact["point"])
-        tip = tail + m_per_N * np.asarray(contact["force_N"])
-        samples = tail + np.linspace(0.2, 0.95, 12)[:, None] * (tip - tail)
-        pixels = project(camera, samples)
-        found += any(is_red(near(image, p, 2)).any() for p in pixels)
+    found = arrows_seen(image, scene)
     assert found >= len(frame["contacts"]) - 1, f"{found} of {len(frame['contacts'])} arrows seen"
     # the scale arrow stands where the scene says
     anchor = np.asarray(scene["scale"]["anchor"])
@@ -132,6 +124,33 @@ def test_the_platform_and_arrows_are_where_the_camera_puts_them(rubble_page):
     assert is_red(near(image, project(camera, mid)[0], 2)).any()
     # and the background where nothing is: the top-left corner is above the terrain's far edge
     assert np.all(np.abs(image[2, 2] - BACKGROUND) <= 3)
+
+
+def arrows_seen(image: np.ndarray, scene: dict) -> int:
+    """How many of the first frame's force arrows show red pixels along their stretch from 20
+    to 95 % of their length (a leg may hide part of one; the hidden part shows faintly, and
+    where two faint layers overlap it counts as red too)."""
+    camera, frame = scene["camera"], scene["frames"][0]
+    found = 0
+    for contact in frame["contacts"]:
+        tail = np.asarray(contact["point"])
+        tip = tail + scene["scale"]["m_per_N"] * np.asarray(contact["force_N"])
+        samples = tail + np.linspace(0.2, 0.95, 12)[:, None] * (tip - tail)
+        found += any(is_red(near(image, p, 2)).any() for p in project(camera, samples))
+    return found
+
+
+def test_the_arrow_check_sees_no_arrow_where_none_is_drawn(rubble_page):
+    """The check above can fail: the same page with its force arrows (solid and faint) left
+    out finds none of them."""
+    text = rubble_page.read_text()
+    solid = "current.add(arrow(v3(c.point), f, materials.force));"
+    faint = "current.add(ghost);"
+    assert solid in text and faint in text
+    bare = rubble_page.with_name("no_arrows.html")
+    bare.write_text(text.replace(solid, "").replace(faint, ""))
+    image = screenshot(bare, rubble_page.with_name("no_arrows.png"))
+    assert arrows_seen(image, page_scene(rubble_page)) == 0
 
 
 def test_a_gait_frame_renders(tmp_path, capsys):
