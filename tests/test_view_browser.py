@@ -175,7 +175,7 @@ def test_a_gait_frame_renders(tmp_path, capsys):
     camera = scene["camera"]
     assert is_body_blue(near(image, project(camera, platform_point(frame))[0])).mean() > 0.8
     assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
-    # the swing foot's sole (not a support foot) is drawn, and no arrow starts at it
+    # the instant stands on three feet: the swing foot has no contact, hence no arrow
     assert len(frame["contacts"]) == 3
 
 

@@ -537,12 +537,24 @@ def _warn_estimated(spec: UrdfRobotSpec, tubes: list[EstimatedTube]) -> None:
     )
 
 
-def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
-    """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
+def urdf_location(spec: UrdfRobotSpec, source: str, source_dir: Path) -> tuple[Path, list[Path]]:
+    """The sidecar's URDF file and the folders its ``package://`` URIs resolve in (the data
+    package's first, for a library robot; then ``package_dirs`` and the ROS conventions)."""
     search = package_search_dirs(spec.package_dirs, source_dir)
     if spec.data_package is not None:  # a library robot: its URDF is in an installed package
         search.insert(0, data_package_dir(spec.data_package, spec.name))
-    urdf_path = resolve_resource(spec.urdf, source_dir, search, source, "urdf")
+    return resolve_resource(spec.urdf, source_dir, search, source, "urdf"), search
+
+
+def urdf_model_text(urdf_path: Path) -> bytes:
+    """The URDF text legforce builds its model from: the file without its own world joint
+    (:func:`_root_joint_removed`; raises ``ValueError`` where that joint is not allowed)."""
+    return _root_joint_removed(urdf_path.read_bytes())[0]
+
+
+def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:
+    """Read a URDF robot (free-flyer root) and find the feet its sidecar names."""
+    urdf_path, _ = urdf_location(spec, source, source_dir)
     model = _read_urdf(urdf_path, source, spec.name)
     model.name = spec.name
     sections = {leg.foot: tuple(leg.segments) for leg in spec.legs}

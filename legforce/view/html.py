@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from legforce.io import first_non_finite, write_atomic
+from legforce.io import write_atomic
 from legforce.view.scene import DIGITS
 
 __all__ = ["THREE_VERSION", "page_html", "scene_json", "write_scene_html"]
@@ -44,11 +44,7 @@ def _plain(value: Any) -> Any:
 
 def scene_json(scene: dict[str, object]) -> str:
     """The scene as compact JSON (finite numbers only: a NaN or infinity becomes ``null``)."""
-    plain = _plain(scene)
-    bad = first_non_finite(plain)
-    if bad is not None:  # pragma: no cover (_plain wrote every non-finite number as null)
-        raise ValueError(f"scene holds {bad[1]} at {bad[0]}")
-    return json.dumps(plain, separators=(",", ":"), allow_nan=False)
+    return json.dumps(_plain(scene), separators=(",", ":"), allow_nan=False)
 
 
 def _asset(name: str) -> str:

@@ -98,22 +98,16 @@ def cluster_decimate(
 
 
 def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
-    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in."""
-    from legforce.library import data_package_dir
-    from legforce.robot.model import _root_joint_removed
-    from legforce.robot.resources import package_search_dirs, resolve_resource
+    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in
+    (``None``: not a URDF robot)."""
+    from legforce.robot.model import urdf_location, urdf_model_text
 
-    spec = robot.spec
-    if getattr(spec, "kind", None) != "urdf":
+    if getattr(robot.spec, "kind", None) != "urdf":
         return None
     source_dir = Path(robot.source).parent if robot.source not in ("", "-") else Path.cwd()
-    search = package_search_dirs(spec.package_dirs, source_dir)
-    if spec.data_package is not None:
-        search.insert(0, data_package_dir(spec.data_package, spec.name))
-    path = resolve_resource(spec.urdf, source_dir, search, robot.source, "urdf")
-    text, _ = _root_joint_removed(path.read_bytes())
+    path, search = urdf_location(robot.spec, robot.source, source_dir)
     dirs = [str(d) for d in search] + [str(path.parent)]
-    return text.decode("utf-8"), dirs
+    return urdf_model_text(path).decode("utf-8"), dirs
 
 
 def _triangles_of(geometry) -> tuple[np.ndarray, np.ndarray] | None:
@@ -150,6 +144,14 @@ _READ_KEEP = 4
 _THINNED: dict[tuple[str, tuple[str, ...], float], list] = {}
 
 
+def _remember(cache: dict, key, value):
+    """``cache[key] = value``, the oldest entries dropped beyond :data:`_READ_KEEP`."""
+    while len(cache) >= _READ_KEEP:
+        cache.pop(next(iter(cache)))
+    cache[key] = value
+    return value
+
+
 def _read_visuals(robot: RobotModel, text: str, dirs: list[str]) -> list:
     key = (text, tuple(dirs))
     if key in _READ:
@@ -162,10 +164,7 @@ def _read_visuals(robot: RobotModel, text: str, dirs: list[str]) -> list:
             log.info("robot %s: visual %s (%s) not drawn", robot.name, obj.name, type(obj.geometry))
             continue
         raw.append((obj.copy(), shape))
-    while len(_READ) >= _READ_KEEP:
-        _READ.pop(next(iter(_READ)))
-    _READ[key] = raw
-    return raw
+    return _remember(_READ, key, raw)
 
 
 def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
@@ -173,7 +172,7 @@ def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
     visuals cannot be read; the reason is logged)."""
     try:
         found = _urdf_text_and_dirs(robot)
-    except (LegforceError, OSError) as exc:
+    except (LegforceError, OSError, ValueError) as exc:
         log.info("robot %s: URDF visuals not read (%s); drawn as capsules", robot.name, exc)
         return None
     if found is None:
@@ -189,9 +188,7 @@ def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
     cell = CELL_SPAN_FRACTION * span_m
     key = (text, tuple(dirs), cell)
     if key not in _THINNED:
-        while len(_THINNED) >= _READ_KEEP:
-            _THINNED.pop(next(iter(_THINNED)))
-        _THINNED[key] = _thinned(raw, cell)
+        _remember(_THINNED, key, _thinned(raw, cell))
     return _THINNED[key]
 
 

@@ -137,15 +137,6 @@ def frame_input_of_instant(instant, method: str) -> FrameInput:
 # -- the robot as solids --------------------------------------------------------------------------
 
 
-def _leg_chain_joint_ids(robot: RobotModel, foot_name: str) -> list[int]:
-    """Pinocchio joint ids of the foot's own leg joints, hip first."""
-    model = robot.model
-    foot = robot.foot(foot_name)
-    if foot.leg_joints:
-        return [model.getJointId(name) for name in foot.leg_joints]
-    return [model.frames[foot.frame_id].parentJoint]  # pragma: no cover (every leg has joints)
-
-
 def _capsule_radius_m(robot: RobotModel, foot_name: str, span_m: float) -> float:
     """Drawn radius of a leg's segments: half the section's outer size where a section gives
     it, else a fraction of the scene span."""
@@ -177,7 +168,7 @@ def robot_solids(placement: Placement, span_m: float) -> dict[str, object]:
     capsules, joints, soles = [], [], []
     hips = []
     for foot in robot.feet:
-        chain = _leg_chain_joint_ids(robot, foot.name)
+        chain = [model.getJointId(name) for name in foot.leg_joints]  # hip first
         leg_ids.update(chain)
         radius = _capsule_radius_m(robot, foot.name, span_m)
         points = [data.oMi[j].translation.copy() for j in chain]
@@ -302,12 +293,13 @@ def _frame(frame: FrameInput, span_m: float, meshes=None) -> dict[str, object]:
     }
     if frame.placement is None:
         return out
-    out["robot"] = robot_solids(frame.placement, span_m)
-    if meshes:
+    if meshes:  # the URDF's visuals stand for the robot: only their poses change per frame
         from legforce.view.meshes import visual_poses
 
         placement = frame.placement
-        out["robot"]["mesh_poses"] = visual_poses(placement.robot, placement.q, meshes)
+        out["robot"] = {"mesh_poses": visual_poses(placement.robot, placement.q, meshes)}
+    else:
+        out["robot"] = robot_solids(frame.placement, span_m)
     out["contacts"] = _contacts(frame)
     out.update(_support(frame))
     return out
@@ -348,7 +340,7 @@ def _drawn_points(frames: list[dict], visuals) -> list[np.ndarray]:
     out = []
     for frame in frames:
         solids = frame.get("robot")
-        if not solids:
+        if not solids or "body" not in solids:
             continue
         if len(solids["body"]["vertices"]):
             out.append(np.asarray(solids["body"]["vertices"]))
