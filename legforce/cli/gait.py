@@ -88,17 +88,27 @@ def gait_header(args: argparse.Namespace, robot, surface, plan, params) -> dict[
     }
 
 
-def _cmd_gait(args: argparse.Namespace) -> int:
-    from legforce.gait import analyse_plan, gait_summary, plan_gait, write_gait_report
+def walk(args: argparse.Namespace, command: str):
+    """Load the robot and terrain of ``args``, plan its gait and analyse every instant (with a
+    progress line for ``command``): ``(robot, surface, plan, params, instants)``, for ``gait``
+    and ``view --gait``."""
+    from legforce.gait import analyse_plan, plan_gait
 
-    check_gait_budget(args)
-    guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
     robot = load_robot_arg(args.robot, args.estimate_sections)
     surface = load_terrain_arg(args.terrain)
     params = gait_parameters(args)
     plan = plan_gait(robot, surface, args.gait, params)
-    progress = cli_progress("legforce gait", "instants")
+    progress = cli_progress(command, "instants")
     instants = analyse_plan(robot, surface, plan, args.method, progress=progress)
+    return robot, surface, plan, params, instants
+
+
+def _cmd_gait(args: argparse.Namespace) -> int:
+    from legforce.gait import gait_summary, write_gait_report
+
+    check_gait_budget(args)
+    guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
+    robot, surface, plan, params, instants = walk(args, "legforce gait")
     title = f"{robot.name} on {surface.name}: {args.gait} gait, {args.method} method"
     header = gait_header(args, robot, surface, plan, params)
     written = write_gait_report(instants, Path(args.output), robot, title=title, header=header)

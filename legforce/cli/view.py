@@ -9,8 +9,6 @@ from legforce.cli.common import (
     UsageError,
     forces_parent,
     guard_output,
-    load_robot_arg,
-    load_terrain_arg,
     solve_options,
     stance_from_args,
     stance_parent,
@@ -59,24 +57,16 @@ def _stance_frames(args: argparse.Namespace):
 
 
 def _gait_frames(args: argparse.Namespace):
-    from legforce.cli.gait import check_gait_budget, gait_parameters
-    from legforce.gait import analyse_plan, plan_gait
-    from legforce.progress import cli_progress
+    from legforce.cli.gait import check_gait_budget, walk
+    from legforce.errors import LegforceError
     from legforce.view import frame_input_of_instant
 
     check_gait_budget(args)
-    robot = load_robot_arg(args.robot, args.estimate_sections)
-    surface = load_terrain_arg(args.terrain)
-    plan = plan_gait(robot, surface, args.gait, gait_parameters(args))
-    progress = cli_progress("legforce view", "instants")
-    instants = analyse_plan(robot, surface, plan, args.method, progress=progress)
-    title = f"{robot.name} on {surface.name}: {args.gait} gait"
+    robot, surface, _, _, instants = walk(args, "legforce view")
     frames = [frame_input_of_instant(i, args.method) for i in instants]
     if all(f.placement is None for f in frames):
-        from legforce.errors import LegforceError
-
         raise LegforceError(f"no instant of the gait could be placed: {instants[0].failure}")
-    return robot, surface, frames, title
+    return robot, surface, frames, f"{robot.name} on {surface.name}: {args.gait} gait"
 
 
 def _cmd_view(args: argparse.Namespace) -> int:
