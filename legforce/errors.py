@@ -135,7 +135,19 @@ class SingularFlexibilityError(InputError):
 
 
 class InfeasibleError(AnalysisError):
-    """No force distribution satisfies the constraints (friction cones, bounds, torque limits)."""
+    """No force distribution satisfies the constraints (friction cones, bounds, torque limits).
+
+    Attributes
+    ----------
+    friction_scale
+        ``(low, high)``: the common factor on every friction coefficient proved infeasible
+        (``low``) and proved feasible (``high``; ``inf`` where none is), when the QP computed
+        it; else None.
+    """
+
+    def __init__(self, message: str, *, friction_scale: tuple[float, float] | None = None) -> None:
+        super().__init__(message)
+        self.friction_scale = friction_scale
 
 
 class NonFiniteResultError(LegforceError):

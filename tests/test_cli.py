@@ -159,6 +159,7 @@ def test_cli_cone_and_objective_names_are_the_library_ones():
     """The CLI keeps its own copy of the cone and objective names (to stay light at start):
     they must match. The method names come from the leaf module both import."""
     from legforce.cli import common as cli
-    from legforce.forces.qp import CONES, OBJECTIVES
+    from legforce.forces.qp import CONES, DEFAULT_SOLVER, OBJECTIVES
 
     assert cli.CONES == CONES and cli.OBJECTIVES == OBJECTIVES
+    assert cli.DEFAULT_SOLVER == DEFAULT_SOLVER

@@ -1,8 +1,11 @@
 """The QP hot path (preallocated buffers, native daqp / quadprog) against a plain construction.
 
 The reference below assembles the same QP foot by foot and facet by facet into fresh arrays,
-calls the backends directly and repeats the friction bisection and the infeasibility message.
-The optimised path must give the same forces to 1e-12 of the weight and the same messages.
+calls the backends directly and repeats the friction bisection and the infeasibility report on
+the backends' answers. The optimised path must give the same forces to 1e-12 of the weight; its
+least friction scale (proved by :mod:`legforce.forces.certificate`, not by the backends) must
+lie within the reference bisection's tolerance of the reference's, and its report must name the
+same feet.
 """
 
 from __future__ import annotations
@@ -12,7 +15,7 @@ import pytest
 
 from legforce import InfeasibleError, load_terrain, place
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
-from legforce.forces.qp import BISECTION_FLOOR, BISECTION_TOL, TorqueLimits, solve_qp
+from legforce.forces.qp import TorqueLimits, solve_qp
 from legforce.forces.solve import torque_limits
 from legforce.structure import skew
 from legforce.terrain.plane import Plane, normal_from_slope
@@ -20,6 +23,11 @@ from legforce.terrain.surface import FrictionMap
 
 NATIVE = [s for s in ("daqp", "quadprog") if s in installed_solvers()]
 pytestmark = pytest.mark.skipif(not NATIVE, reason="neither daqp nor quadprog installed")
+
+
+#: the reference bisection's relative tolerance, and its floor (no friction needed)
+BISECTION_TOL = 1e-9
+BISECTION_FLOOR = 1e-9
 
 
 def plane(slope_deg: float, azimuth_deg: float, mu: float) -> Plane:
@@ -86,7 +94,7 @@ def reference_solve(contacts, load, options: QpOptions, scale: float):
         upper[:6] = rhs[:6]
         sense = np.zeros(len(rhs), dtype=np.intc)
         sense[:6] = 5
-        x, _, exitflag, _ = daqp.solve(P, q, M, upper, rhs, sense)
+        x, _, exitflag, _ = daqp.solve(P, q, M, upper, rhs, sense, primal_tol=1e-12)
         if exitflag <= 0:
             return None
     else:
@@ -116,58 +124,72 @@ def reference_scale(contacts, load, options: QpOptions, upper: float):
     return high, forces
 
 
-def reference_infeasible_message(contacts, load, options: QpOptions) -> str:
+def reference_infeasible(contacts, load, options: QpOptions):
+    """(feet at their cone limit, least friction scale) by the reference bisection (on the
+    backend's answers), or ``None`` where even 1e3 times the friction is infeasible."""
     relaxed = QpOptions(**{**options.__dict__, "objective": "min-force"})
     found = reference_scale(contacts, load, relaxed, upper=1e3)
     if found is None:
-        return "no foot-force distribution exists even with unlimited friction"
+        return None
     scale, forces = found
     local = np.einsum("nji,nj->ni", contacts.rotations, forces)
-    use = np.hypot(local[:, 0], local[:, 1]) / np.maximum(local[:, 2], 1e-300) / contacts.mu
-    tied = np.flatnonzero(use >= use.max() * (1 - 1e-6))
-    if len(tied) == 1:
-        i = int(tied[0])
-        who = f"foot {contacts.names[i]} needs mu >= {scale * contacts.mu[i]:.4g} (has "
-        who += f"{contacts.mu[i]:.4g})"
-    elif len(set(contacts.mu[tied].tolist())) == 1:
-        feet = ", ".join(contacts.names[i] for i in tied)
-        i = int(tied[0])
-        who = f"feet {feet} need mu >= {scale * contacts.mu[i]:.4g} (have {contacts.mu[i]:.4g})"
-    else:
-        who = "feet need mu: " + ", ".join(
-            f"{contacts.names[i]} >= {scale * contacts.mu[i]:.4g} (has {contacts.mu[i]:.4g})"
-            for i in tied
-        )
-    return (
-        f"the stance is infeasible with the given friction ({options.cone} cone): {who}; all "
-        f"friction coefficients must grow by a factor {scale:.4g}"
-    )
+    k = options.facets
+    angles = 2 * np.pi * np.arange(k) / k
+    along = local[:, :1] * np.cos(angles) + local[:, 1:2] * np.sin(angles)
+    shrink = np.cos(np.pi / k) if options.cone == "inner" else 1.0
+    use = along.max(axis=1) / (shrink * contacts.mu * local[:, 2])
+    tied = np.flatnonzero(use >= use.max() * (1 - 1e-5))
+    return [contacts.names[i] for i in tied], scale
 
 
 def reference_qp(contacts, load, options: QpOptions):
-    """(forces, friction scale) of the reference, or the infeasibility message."""
+    """(forces, friction scale) of the reference, or ("infeasible", report)."""
     if options.objective == "min-friction":
         found = reference_scale(contacts, load, options, upper=1.0)
         if found is None:
-            return reference_infeasible_message(contacts, load, options)
+            return "infeasible", reference_infeasible(contacts, load, options)
         scale, forces = found
         return forces, scale
     forces = reference_solve(contacts, load, options, 1.0)
     if forces is None:
-        return reference_infeasible_message(contacts, load, options)
+        return "infeasible", reference_infeasible(contacts, load, options)
     return forces, None
+
+
+#: the proved least friction scale against the reference bisection's (relative): both brackets
+SCALE_RTOL = 1e-6
 
 
 def assert_same_as_reference(contacts, load, options: QpOptions) -> None:
     expected = reference_qp(contacts, load, options)
-    if isinstance(expected, str):
+    if isinstance(expected[0], str):
         with pytest.raises(InfeasibleError) as info:
             solve_qp(contacts, load, options)
-        assert str(info.value).startswith(expected)
+        report = expected[1]
+        if report is None:
+            assert "even with unlimited friction" in str(info.value)
+            return
+        feet, scale = report
+        low, high = info.value.friction_scale
+        assert low < high and high == pytest.approx(scale, rel=SCALE_RTOL)
+        message = str(info.value)
+        assert message.startswith(
+            f"the stance is infeasible with the given friction ({options.cone}"
+        )
+        named = message.split(": ", 1)[1].split(";")[0]
+        assert all(foot in named for foot in feet), (named, feet)
         return
     forces, diagnostics = solve_qp(contacts, load, options)
-    np.testing.assert_allclose(forces, expected[0], rtol=0, atol=1e-12 * load.weight_N)
-    assert diagnostics.get("friction_scale") == expected[1]
+    if expected[1] is None:
+        np.testing.assert_allclose(forces, expected[0], rtol=0, atol=1e-12 * load.weight_N)
+        return
+    scale = diagnostics["friction_scale"]
+    assert scale == pytest.approx(expected[1], rel=SCALE_RTOL, abs=2 * BISECTION_FLOOR)
+    assert diagnostics["friction_scale_proved_infeasible"] < scale
+    # the forces at the proved scale are the backend's there (where it answers), to the bit
+    at_scale = reference_solve(contacts, load, options, scale)
+    if at_scale is not None and "fallback" not in diagnostics:
+        np.testing.assert_allclose(forces, at_scale, rtol=0, atol=1e-12 * load.weight_N)
 
 
 # -- the tests ------------------------------------------------------------------------------------
@@ -232,7 +254,7 @@ def test_infeasible_message_matches_the_plain_construction(hexapod, solver, cone
     for objective in ("min-force", "min-friction"):
         options = QpOptions(solver=solver, cone=cone, objective=objective)
         expected = reference_qp(contacts, load, options)
-        assert isinstance(expected, str) and " mu" in expected and ">= " in expected
+        assert expected[0] == "infeasible" and expected[1] is not None
         assert_same_as_reference(contacts, load, options)
 
 

@@ -22,6 +22,9 @@ log = logging.getLogger("legforce")
 
 CONES = ("inner", "outer", "exact")
 OBJECTIVES = ("min-force", "min-friction", "closest")
+#: the QP back end by default: legforce.forces.qp.DEFAULT_SOLVER (not imported: the CLI loads
+#: the force modules only when a command needs them; tests/test_cli.py keeps them equal)
+DEFAULT_SOLVER = "daqp"
 
 # -- count bounds, checked before any work starts (listed in the README, "Command-line limits")
 #: Facets of the friction pyramid. At 1024 the inner pyramid's cone scale cos(pi/k) is within
@@ -511,7 +514,12 @@ def stance_parent() -> argparse.ArgumentParser:
 def forces_parent() -> argparse.ArgumentParser:
     """Arguments of every command that distributes forces."""
     forces = Parser(add_help=False)
-    forces.add_argument("--solver", default="osqp", help="QP backend (default osqp)")
+    forces.add_argument(
+        "--solver",
+        default=DEFAULT_SOLVER,
+        help="QP backend (default daqp: dense active-set, exact on these small problems; any "
+        "installed qpsolvers backend by name, e.g. osqp)",
+    )
     forces.add_argument(
         "--cone",
         choices=list(CONES),

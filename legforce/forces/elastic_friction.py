@@ -34,10 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import AnalysisError, SingularFlexibilityError
+from legforce.errors import AnalysisError, InfeasibleError, SingularFlexibilityError
 from legforce.forces.contacts import ContactSet
 from legforce.forces.flexibility import _equilibrium_contact
 from legforce.forces.load import StanceLoad
+from legforce.forces.qp import QpOptions, proved_infeasibility
 from legforce.structure import StanceStructure
 
 __all__ = ["ElasticProblem", "elastic_problem", "solve_elastic_friction"]
@@ -145,8 +146,8 @@ def _cone_margin(problem: ElasticProblem, f: np.ndarray) -> np.ndarray:
     return problem.mu * local[:, 2] - np.hypot(local[:, 0], local[:, 1])
 
 
-def _conic(problem: ElasticProblem) -> np.ndarray:
-    """Forces (3n,) of the convex problem by clarabel (scaled: forces / weight)."""
+def _conic(problem: ElasticProblem) -> np.ndarray | None:
+    """Forces (3n,) of the convex problem by clarabel, or None where it found none."""
     import clarabel
     import scipy.sparse as sp
 
@@ -169,11 +170,25 @@ def _conic(problem: ElasticProblem) -> np.ndarray:
         sp.csc_matrix(np.triu(P)), q, sp.csc_matrix(A), b, cones, settings
     ).solve()
     if str(result.status) not in ("Solved", "AlmostSolved"):
-        raise AnalysisError(
-            f"elastic-friction: no statically admissible forces inside the friction cones "
-            f"(clarabel: {result.status}); the stance cannot stand on these contacts"
-        )
+        log.info("elastic-friction: clarabel ended with %s", result.status)
+        return None
     return np.asarray(result.x, dtype=float) * W
+
+
+def _no_conic_solution(contacts: ContactSet, load: StanceLoad) -> AnalysisError:
+    """Why clarabel found no minimiser: the stance proved infeasible on its cones (the least
+    friction it needs, :func:`legforce.forces.qp.proved_infeasibility`), or not."""
+    report = proved_infeasibility(contacts, load, QpOptions(cone="exact"))
+    if report is not None:
+        return InfeasibleError(
+            f"elastic-friction: no statically admissible forces inside the friction cones: "
+            f"{report}",
+            friction_scale=report.friction_scale,
+        )
+    return AnalysisError(
+        "elastic-friction: clarabel found no minimum of the complementary energy, though "
+        "statically admissible forces inside the friction cones exist (proved)"
+    )
 
 
 @dataclass
@@ -337,6 +352,8 @@ def solve_elastic_friction(
     refined = True
     if not pinned_holds:
         f_conic = _conic(problem)
+        if f_conic is None:
+            raise _no_conic_solution(contacts, load)
         result = _refine(problem, f_conic)
         if result is None:  # degenerate active set (a foot at the cone's apex): clarabel's
             log.info("elastic-friction: Newton refinement did not settle; conic solution kept")

@@ -10,10 +10,18 @@ joint-torque limits ``|g(q) - sum J_i^T f_i| <= tau_max`` through Pinocchio Jaco
 Objectives: ``min-force`` (least sum of squared forces), ``min-friction`` (smallest largest
 friction use ``T / (mu N)``, by bisection on a common scale of the cones), ``closest`` (the
 friction-feasible distribution closest to a reference, by default the flexibility solution).
+
+No verdict rests on a backend's tolerance (:mod:`legforce.forces.certificate`): the backend's
+forces are checked in numpy (equilibrium and every constraint to 1e-9 of the weight); where
+they fail the check or the backend finds none, clarabel's answer to the same problem is checked
+instead, and "infeasible" stands only with a checked Farkas certificate. The least friction of
+``min-friction`` and of the infeasibility report is bracketed by such proofs on both sides.
 """
 
 from __future__ import annotations
 
+import logging
+import math
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,24 +29,47 @@ from functools import lru_cache
 
 import numpy as np
 
-from legforce.errors import InfeasibleError, InputError
+from legforce.errors import AnalysisError, InfeasibleError, InputError
+from legforce.forces.certificate import (
+    FEASIBILITY_TOL,
+    SCALE_MAX,
+    ConicProblem,
+    Verdict,
+    conic_problem,
+    least_friction_scale,
+    solve_conic,
+    verdict,
+    violation,
+)
 from legforce.forces.contacts import ContactSet
 from legforce.forces.load import StanceLoad
 from legforce.forces.qp_buffers import Workspace, workspace
 
-__all__ = ["CONES", "OBJECTIVES", "QpOptions", "TorqueLimits", "installed_solvers", "solve_qp"]
+__all__ = [
+    "CONES",
+    "DEFAULT_SOLVER",
+    "OBJECTIVES",
+    "QpOptions",
+    "TorqueLimits",
+    "installed_solvers",
+    "proved_infeasibility",
+    "solve_qp",
+]
+
+log = logging.getLogger(__name__)
 
 CONES = ("inner", "outer", "exact")
+#: the default backend: a dense active-set solver, exact on these small QPs (12-18 variables)
+#: and the fastest of the installed ones (README, "QP back ends")
+DEFAULT_SOLVER = "daqp"
 OBJECTIVES = ("min-force", "min-friction", "closest")
 #: solver tolerance on the scaled problem (forces / weight)
 QP_TOL = 1e-10
+#: daqp's primal feasibility tolerance (its default, 1e-6, leaves constraint violations of
+#: 1e-7 of the weight, which the check of every answer then refuses)
+DAQP_PRIMAL_TOL = 1e-12
 #: backends that want scipy.sparse matrices (the others take dense arrays)
 SPARSE_SOLVERS = ("osqp", "scs", "clarabel", "highs", "ecos", "gurobi", "mosek", "cvxopt")
-#: relative accuracy of the friction-use bisection
-BISECTION_TOL = 1e-6
-#: friction scales below this count as "no friction needed" (ends the bisection: a stance whose
-#: forces can all lie along the normals would otherwise halve the scale towards zero)
-BISECTION_FLOOR = 1e-9
 
 
 @dataclass(frozen=True)
@@ -67,7 +98,7 @@ class TorqueLimits:
 class QpOptions:
     """Options of the QP method (see the module docstring)."""
 
-    solver: str = "osqp"
+    solver: str = DEFAULT_SOLVER
     cone: str = "inner"
     facets: int = 8
     objective: str = "min-force"
@@ -238,7 +269,9 @@ def _daqp(ws: Workspace, q: np.ndarray | None) -> np.ndarray | None:
     import daqp
 
     f = ws.zeros if q is None else q
-    x, _, exitflag, _ = daqp.solve(ws.hessian, f, ws.M, ws.upper, ws.rhs, ws.sense)
+    x, _, exitflag, _ = daqp.solve(
+        ws.hessian, f, ws.M, ws.upper, ws.rhs, ws.sense, primal_tol=DAQP_PRIMAL_TOL
+    )
     return x if exitflag > 0 else None
 
 
@@ -258,6 +291,8 @@ def _call_qpsolvers(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rh
         kwargs = {"eps_abs": QP_TOL, "eps_rel": QP_TOL, "polishing": True, "max_iter": 100000}
     elif solver in ("proxqp", "piqp"):
         kwargs = {"eps_abs": QP_TOL, "eps_rel": 0.0}
+    elif solver == "clarabel":
+        kwargs = {"tol_gap_abs": QP_TOL, "tol_gap_rel": QP_TOL, "tol_feas": QP_TOL}
     A, b, G, h = M[:6], rhs[:6], -M[6:], -rhs[6:]
     if solver in SPARSE_SOLVERS:
         import scipy.sparse  # lazy: not on the daqp / quadprog paths (a third of a CLI start)
@@ -271,60 +306,107 @@ def _call_qpsolvers(solver: str, P: np.ndarray, q: np.ndarray, M: np.ndarray, rh
         return qpsolvers.solve_qp(P, q, G, h, A, b, solver=solver, **kwargs)
 
 
-def _solve_polyhedral(
+def _backend_x(
     contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: float
 ) -> np.ndarray | None:
-    """World forces (n, 3) of the pyramid QP with friction coefficients ``cone_scale * mu``."""
-    weight = load.weight_N
-    q = _reference_term(contacts, options, weight)
+    """The chosen backend's scaled contact-frame forces (3n,) of the pyramid QP with friction
+    coefficients ``cone_scale * mu`` (not yet checked), or None where it found none."""
+    q = _reference_term(contacts, options, load.weight_N)
     ws = _workspace_for(contacts, options, pyramid=True)
     _fill_constraints(ws, contacts, load, options, cone_scale)
     native = _NATIVE.get(options.solver)
     if native is not None:
         x = native(ws, q)
-    else:
-        P = np.eye(ws.M.shape[1])
-        x = _call_qpsolvers(options.solver, P, np.zeros(len(P)) if q is None else q, ws.M, ws.rhs)
-        x = None if x is None else np.array(x, dtype=float)  # own copy: some are read-only
-    if x is None:
-        return None
-    x *= weight  # a fresh array of ours: scaled in place
-    # contacts.to_world, the same einsum
-    return contacts.to_world(x.reshape(-1, 3))
+        return None if x is None else np.array(x, dtype=float)
+    P = np.eye(ws.M.shape[1])
+    x = _call_qpsolvers(options.solver, P, np.zeros(len(P)) if q is None else q, ws.M, ws.rhs)
+    return None if x is None else np.array(x, dtype=float)  # own copy: some are read-only
 
 
-def _solve_exact(
+def _problem(
+    contacts: ContactSet,
+    load: StanceLoad,
+    options: QpOptions,
+    cone_scale: float,
+    friction: bool = True,
+) -> ConicProblem:
+    """The stance's constraints in conic form (:mod:`legforce.forces.certificate`), with every
+    friction coefficient times ``cone_scale``; without ``friction``, no friction constraint
+    (unlimited friction)."""
+    pyramid = options.cone != "exact"
+    M, rhs = _constraints(contacts, load, options, cone_scale, pyramid=pyramid and friction)
+    exact = friction and not pyramid
+    facets = options.facets if pyramid and friction else 0
+    return conic_problem(M, rhs, cone_scale * contacts.mu if exact else None, cone_scale, facets)
+
+
+def _world(contacts: ContactSet, load: StanceLoad, x: np.ndarray) -> np.ndarray:
+    """(n, 3) world forces [N] of scaled contact-frame components ``x`` (3n,)."""
+    return contacts.to_world(x.reshape(-1, 3) * load.weight_N)
+
+
+def _checked_backend(
     contacts: ContactSet, load: StanceLoad, options: QpOptions, cone_scale: float
-) -> np.ndarray | None:
-    """World forces (n, 3) with second-order friction cones ``||T|| <= cone_scale mu N``."""
-    import clarabel
-    import scipy.sparse as sp
+) -> tuple[np.ndarray | None, ConicProblem, float]:
+    """The backend's answer where numpy confirms it (equilibrium and every constraint to
+    :data:`FEASIBILITY_TOL` of the weight), the problem, and the answer's violation."""
+    problem = _problem(contacts, load, options, cone_scale)
+    if options.cone == "exact":  # the conic backend is the certified path itself
+        return None, problem, math.nan
+    x = _backend_x(contacts, load, options, cone_scale)
+    worst = math.inf if x is None else violation(problem, x)
+    return (x if worst <= FEASIBILITY_TOL else None), problem, worst
 
-    weight = load.weight_N
-    n = len(contacts)
-    P, q = _objective(contacts, options, weight)
-    M, rhs = _constraints(contacts, load, options, cone_scale, pyramid=False)
-    soc = np.zeros((n, 3, n, 3))  # s = -A x in the cone: (mu' N, T1, T2)
-    diagonal = np.arange(n)
-    soc[diagonal, 0, diagonal, 2] = -(cone_scale * contacts.mu)
-    soc[diagonal, 1, diagonal, 0] = -1.0
-    soc[diagonal, 2, diagonal, 1] = -1.0
-    # clarabel: A x + s = b, s in cones; equalities then nonnegative rows (-M x + s = -rhs)
-    A = np.vstack([M[:6], -M[6:], soc.reshape(3 * n, 3 * n)])
-    b = np.concatenate([rhs[:6], -rhs[6:], np.zeros(3 * n)])
-    h_lin = rhs[6:]
-    cones = [clarabel.ZeroConeT(6), clarabel.NonnegativeConeT(len(h_lin))]
-    cones += [clarabel.SecondOrderConeT(3) for _ in range(n)]
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    settings.tol_gap_abs = settings.tol_gap_rel = settings.tol_feas = QP_TOL
-    solver = clarabel.DefaultSolver(
-        sp.csc_matrix(np.triu(P)), q, sp.csc_matrix(A), b, cones, settings
+
+def _solve_at(
+    contacts: ContactSet,
+    load: StanceLoad,
+    options: QpOptions,
+    cone_scale: float,
+    diagnostics: dict[str, object],
+) -> np.ndarray | None:
+    """Scaled forces (3n,) of the QP at ``cone_scale``, checked; None where the stance is
+    proved infeasible there. The chosen backend answers first; where its answer fails the check
+    (or it has none), clarabel's answer to the same problem, checked, stands in."""
+    x, problem, worst = _checked_backend(contacts, load, options, cone_scale)
+    if x is not None:
+        return x
+    x = solve_conic(problem, _reference_term(contacts, options, load.weight_N))
+    if x is not None and violation(problem, x) <= FEASIBILITY_TOL:
+        _note_fallback(options, worst, diagnostics)
+        return x
+    found = verdict(problem)
+    if found.feasible is None:
+        raise AnalysisError(
+            "qp: neither a foot-force distribution nor a proof that none exists could be "
+            f"checked ({options.cone} cone; {_backend_name(options)} and clarabel)"
+        )
+    if found.feasible:
+        log.warning(
+            "qp: no backend minimised the %s objective to a checked answer; the forces are a "
+            "checked distribution, not the optimum",
+            options.objective,
+        )
+        diagnostics["fallback"] = "a checked distribution (the objective is not minimised)"
+    return found.x
+
+
+def _note_fallback(options: QpOptions, worst: float, diagnostics: dict[str, object]) -> None:
+    """Say that clarabel's answer stands in for the chosen backend's (none for the exact cone,
+    whose backend is clarabel)."""
+    if options.cone == "exact":
+        return
+    what = "no answer" if math.isinf(worst) else f"an answer off by {worst:.2g} W"
+    log.warning(
+        "qp: %s gave %s on a feasible problem; the forces are clarabel's (checked)",
+        options.solver,
+        what,
     )
-    result = solver.solve()
-    if str(result.status) not in ("Solved", "AlmostSolved"):
-        return None
-    return contacts.to_world(np.asarray(result.x).reshape(-1, 3) * weight)
+    diagnostics["fallback"] = f"clarabel ({options.solver}: {what})"
+
+
+def _backend_name(options: QpOptions) -> str:
+    return "clarabel" if options.cone == "exact" else options.solver
 
 
 def solve_qp(
@@ -332,92 +414,172 @@ def solve_qp(
 ) -> tuple[np.ndarray, dict[str, object]]:
     """Foot forces (n, 3) world [N] by the friction-cone QP, and diagnostics.
 
+    Every verdict is proved (:mod:`legforce.forces.certificate`): the forces returned satisfy
+    equilibrium and every constraint to :data:`FEASIBILITY_TOL` of the weight, checked in
+    numpy, whichever backend found them; "infeasible" comes with a Farkas certificate, and the
+    friction it names is the least one, bracketed by proofs on both sides.
+
     Raises
     ------
     InputError
         Unknown solver (the message lists the installed ones), cone or objective.
     InfeasibleError
-        No distribution satisfies the constraints; the message gives the smallest friction
+        No distribution satisfies the constraints; the message gives the least friction
         coefficient that would make the stance feasible and the foot that needs it.
+    AnalysisError
+        Neither a distribution nor its impossibility could be proved.
     """
     options = options or QpOptions()
     _check_solver(options)
-    solve: Callable = _solve_exact if options.cone == "exact" else _solve_polyhedral
     diagnostics: dict[str, object] = {
-        "solver": "clarabel" if options.cone == "exact" else options.solver,
+        "solver": _backend_name(options),
         "cone": options.cone,
         "facets": options.facets if options.cone != "exact" else None,
         "objective": options.objective,
     }
     if options.objective == "min-friction":
-        found = _smallest_cone_scale(contacts, load, options, solve, upper=1.0)
-        if found is None:
-            raise _infeasible(contacts, load, options, solve)
-        scale, forces = found
-        diagnostics["friction_scale"] = scale
+        x = _least_friction(contacts, load, options, diagnostics)
     else:
-        forces = solve(contacts, load, options, 1.0)
-    if forces is None:
-        raise _infeasible(contacts, load, options, solve)
-    return forces, diagnostics
+        x = _solve_at(contacts, load, options, 1.0, diagnostics)
+        if x is None:
+            raise _infeasible(contacts, load, options, 1.0)
+    return _world(contacts, load, x), diagnostics
 
 
-def _smallest_cone_scale(
-    contacts, load, options, solve, upper: float
-) -> tuple[float, np.ndarray] | None:
-    """Smallest common factor s of the friction coefficients with a feasible QP (bisection),
-    and the forces of the QP solved at that s.
+def proved_infeasibility(
+    contacts: ContactSet, load: StanceLoad, options: QpOptions
+) -> InfeasibleError | None:
+    """The proved report (as :func:`solve_qp` raises it) where no distribution satisfies the
+    constraints of ``options`` at the given friction; None where one exists (proved).
 
-    The forces are those of the last feasible solve (never re-solved at a slightly different
-    scale, where a solver at its tolerance may answer "infeasible"). A stance that needs
-    (almost) no friction stops at ``s <= BISECTION_FLOOR`` instead of halving towards zero.
+    Raises
+    ------
+    AnalysisError
+        Neither could be proved.
     """
-    forces = solve(contacts, load, options, upper)
-    if forces is None:
-        return None
-    low, high = 0.0, upper
-    while high - low > BISECTION_TOL * high and high > BISECTION_FLOOR:
-        mid = 0.5 * (low + high)
-        trial = solve(contacts, load, options, mid)
-        if trial is None:
-            low = mid
-        else:
-            high, forces = mid, trial
-    return high, forces
+    found = verdict(_problem(contacts, load, options, 1.0))
+    if found.feasible is None:
+        raise AnalysisError(
+            f"neither a foot-force distribution nor a proof that none exists could be checked "
+            f"({options.cone} cone)"
+        )
+    return None if found.feasible else _infeasible(contacts, load, options, 1.0)
 
 
-def _infeasible(contacts, load, options, solve) -> InfeasibleError:
-    relaxed = QpOptions(**{**options.__dict__, "objective": "min-force"})
-    found = _smallest_cone_scale(contacts, load, relaxed, solve, upper=1e3)
-    if found is None:
+def _least_friction(
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, diagnostics: dict[str, object]
+) -> np.ndarray:
+    """Scaled forces at the least common friction scale ``s* <= 1`` (its bracket in
+    ``diagnostics``): the backend's distribution there where it checks, else clarabel's."""
+    q = _reference_term(contacts, options, load.weight_N)
+    bracket = least_friction_scale(lambda s: _problem(contacts, load, options, s), upper=1.0, q=q)
+    if not math.isfinite(bracket.high):
+        raise _infeasible(contacts, load, options, bracket.low)
+    diagnostics["friction_scale"] = bracket.high
+    diagnostics["friction_scale_proved_infeasible"] = bracket.low
+    x, _, _ = _checked_backend(contacts, load, options, bracket.high)
+    return bracket.x if x is None else x  # type: ignore[return-value]
+
+
+def _infeasible(
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, proved_low: float
+) -> InfeasibleError:
+    """The proved report of an infeasible stance (``proved_low``: a scale already proved
+    infeasible): the least friction that makes it feasible, or that none does."""
+    build = lambda s: _problem(contacts, load, options, s)  # noqa: E731
+    bracket = least_friction_scale(build, upper=SCALE_MAX, low=Verdict(False), low_scale=proved_low)
+    cone = f"{options.cone} cone" + (
+        f", {options.facets} facets" if options.cone != "exact" else ""
+    )
+    if math.isfinite(bracket.high):
+        shown, x = _shown_scale(build, bracket)
+        use = _cone_use(x.reshape(-1, 3), contacts.mu, options)
+        return InfeasibleError(
+            f"the stance is infeasible with the given friction ({cone}): "
+            f"{_feet_at_limit(contacts.names, use, contacts.mu, shown)}; all friction "
+            f"coefficients must grow by a factor {shown:.4g} (proved: a distribution exists "
+            f"at {shown:.4g}, none at {_floor_digits(bracket.low):.4g})",
+            friction_scale=(bracket.low, min(shown, bracket.high)),
+        )
+    if bracket.low < SCALE_MAX:
+        return InfeasibleError(
+            f"the stance is infeasible with the given friction ({cone}), and the least friction "
+            "it needs could not be proved (the problem is too ill-conditioned)",
+            friction_scale=(bracket.low, math.inf),
+        )
+    unlimited = verdict(_problem(contacts, load, options, 1.0, friction=False))
+    if unlimited.feasible is False:
         return InfeasibleError(
             "no foot-force distribution exists even with unlimited friction: the normal-force "
-            "bounds or joint-torque limits cannot be met"
+            "bounds or joint-torque limits cannot be met (proved by a Farkas certificate)",
+            friction_scale=(math.inf, math.inf),
         )
-    scale, forces = found
-    local = contacts.to_contact(forces)
-    use = np.hypot(local[:, 0], local[:, 1]) / np.maximum(local[:, 2], 1e-300) / contacts.mu
     return InfeasibleError(
-        f"the stance is infeasible with the given friction ({options.cone} cone): "
-        f"{_feet_at_limit(contacts.names, use, contacts.mu, scale)}; all friction coefficients "
-        f"must grow by a factor {scale:.4g}"
+        f"the stance is infeasible with the given friction ({cone}): it needs friction "
+        f"coefficients more than {SCALE_MAX:g} times the given ones (proved), or a foot "
+        "that carries a tangential force with no normal force",
+        friction_scale=(SCALE_MAX, math.inf),
     )
 
 
+def _shown_scale(build, bracket) -> tuple[float, np.ndarray]:
+    """The friction factor a report shows (4 significant digits) and a distribution there: the
+    factor nearest the bracket's top where it is proved feasible (2.5, not 2.501, where the
+    least factor is 2.5 and the bracket ends at 2.5000001), else the top rounded up."""
+    nearest = float(f"{bracket.high:.4g}")
+    if nearest >= bracket.high:
+        return nearest, bracket.x
+    if nearest > bracket.low:
+        found = verdict(build(nearest))
+        if found.feasible:
+            return nearest, found.x
+    return _ceil_digits(bracket.high), bracket.x
+
+
+def _cone_use(local: np.ndarray, mu: np.ndarray, options: QpOptions) -> np.ndarray:
+    """(n,) the friction scale at which each foot's cone is tight for forces ``local`` (n, 3)
+    (T1, T2, N): ``|T| / (mu N)`` for the exact cone, the largest facet's ratio for a pyramid."""
+    normal = np.maximum(local[:, 2], 1e-300) * mu
+    if options.cone == "exact":
+        return np.hypot(local[:, 0], local[:, 1]) / normal
+    k = options.facets
+    angles = 2 * np.pi * np.arange(k) / k
+    along = local[:, :1] * np.cos(angles) + local[:, 1:2] * np.sin(angles)
+    shrink = np.cos(np.pi / k) if options.cone == "inner" else 1.0
+    return along.max(axis=1) / (shrink * normal)
+
+
+def _ceil_digits(value: float, digits: int = 4) -> float:
+    """``value`` rounded up to ``digits`` significant digits (a friction that suffices)."""
+    if not value > 0 or not math.isfinite(value):
+        return value
+    unit = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return math.ceil(value / unit * (1.0 - 1e-12)) * unit
+
+
+def _floor_digits(value: float, digits: int = 4) -> float:
+    """``value`` rounded down to ``digits`` significant digits (a friction that does not)."""
+    if not value > 0 or not math.isfinite(value):
+        return value
+    unit = 10.0 ** (math.floor(math.log10(value)) - digits + 1)
+    return math.floor(value / unit * (1.0 + 1e-12)) * unit
+
+
 #: feet whose friction use is within this fraction of the largest count as at the limit
-TIE_RTOL = 1e-6
+TIE_RTOL = 1e-5
 
 
 def _feet_at_limit(names, use: np.ndarray, mu: np.ndarray, scale: float) -> str:
     """ "foot X needs mu >= a (has b)" for the foot at its cone limit, or every foot there when
     several are (on a plane all are): naming one of equals would hang on rounding."""
     at_limit = [i for i in range(len(use)) if use[i] >= use.max() * (1.0 - TIE_RTOL)]
+    need = [_ceil_digits(scale * mu[i]) for i in range(len(mu))]
     if len(at_limit) == 1:
         (i,) = at_limit
-        return f"foot {names[i]} needs mu >= {scale * mu[i]:.4g} (has {mu[i]:.4g})"
+        return f"foot {names[i]} needs mu >= {need[i]:.4g} (has {mu[i]:.4g})"
     feet = ", ".join(names[i] for i in at_limit)
     if len({float(mu[i]) for i in at_limit}) == 1:
         i = at_limit[0]
-        return f"feet {feet} need mu >= {scale * mu[i]:.4g} (have {mu[i]:.4g})"
-    each = ", ".join(f"{names[i]} >= {scale * mu[i]:.4g} (has {mu[i]:.4g})" for i in at_limit)
+        return f"feet {feet} need mu >= {need[i]:.4g} (have {mu[i]:.4g})"
+    each = ", ".join(f"{names[i]} >= {need[i]:.4g} (has {mu[i]:.4g})" for i in at_limit)
     return f"feet need mu: {each}"
