@@ -404,28 +404,25 @@ def write_gait_report(
 def gait_csv(instants: list[GaitInstant], robot: RobotModel) -> str:
     """gait.csv's text: one row per instant, units in the column names; a number an instant
     does not have (a failed instant, no section) is an empty cell, never NaN."""
-    import csv
-    import io
+    from legforce.text import csv_text
 
     def cell(value: float | None) -> str:
         return "" if value is None or not np.isfinite(value) else f"{value:.6g}"
 
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
     feet = robot.foot_names
     joints = robot.joint_names
-    writer.writerow(["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
-                     "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints), "utilisation",
-                     "critical_segment", "status", "flags"])  # fmt: skip
+    rows: list[list[object]] = [["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
+                                 "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints),
+                                 "utilisation", "critical_segment", "status", "flags"]]  # fmt: skip
     for i in instants:
         ok = not i.failure
         normals = [cell(i.normal.get(f, 0.0) if ok else None) for f in feet]
         torques = [cell(i.joint_torques.get(j)) for j in joints]
-        writer.writerow([f"{i.time:.6g}", "+".join(i.support), cell(i.ssm), cell(i.energy),
-                         *normals, cell(i.max_torque_ratio), *torques, cell(i.utilisation),
-                         i.critical_segment or "", "failed" if i.failure else "ok",
-                         "; ".join(i.flags)])  # fmt: skip
-    return buffer.getvalue()
+        rows.append([f"{i.time:.6g}", "+".join(i.support), cell(i.ssm), cell(i.energy),
+                     *normals, cell(i.max_torque_ratio), *torques, cell(i.utilisation),
+                     i.critical_segment or "", "failed" if i.failure else "ok",
+                     "; ".join(i.flags)])  # fmt: skip
+    return csv_text(rows)
 
 
 _TORQUE_PLOT = "gait_joint_torques.png"

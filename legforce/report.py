@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import io
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,6 +17,7 @@ from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.placement import Placement
 from legforce.report_structure import moments_figure, utilisation_document, utilisation_markdown
 from legforce.structure import StanceStructure, build_structure
+from legforce.text import csv_text, markdown_text
 
 __all__ = ["Comparison", "compare_methods", "solution_document", "write_report"]
 
@@ -130,12 +129,14 @@ def _markdown(
     comparison: Comparison, main: ForceSolution, plots: list[str], legs: _Legs | str
 ) -> str:
     p = comparison.placement
+    md = markdown_text
     out = [
-        f"# Foot forces: {p.robot.name} on {p.surface.name}",
+        f"# Foot forces: {md(p.robot.name)} on {md(p.surface.name)}",
         "",
         f"* weight {main.load.weight_N:.3f} N, mass {p.robot.mass:.3f} kg, centre of mass "
         f"{np.round(main.load.com, 4).tolist()} m",
-        f"* support feet: {', '.join(p.support)}; placement residual {p.residual_m:.2e} m",
+        f"* support feet: {', '.join(md(f) for f in p.support)}; "
+        f"placement residual {p.residual_m:.2e} m",
         _markdown_load(main),
         f"* main method: {main.method} "
         f"(redundants: {main.diagnostics.get('redundant_count', 'n/a')}); "
@@ -152,8 +153,8 @@ def _markdown(
     for f in main.feet:
         use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
         out.append(
-            f"| {f.name} | {f.force[0]:.3f} | {f.force[1]:.3f} | {f.force[2]:.3f} | {f.N:.3f} | "
-            f"{f.T:.3f} | {f.mu:.2f} | {use} | {f.status} |"
+            f"| {md(f.name)} | {f.force[0]:.3f} | {f.force[1]:.3f} | {f.force[2]:.3f} | "
+            f"{f.N:.3f} | {f.T:.3f} | {f.mu:.2f} | {use} | {f.status} |"
         )
     out += [
         "",
@@ -164,19 +165,19 @@ def _markdown(
     out.append("|---|" + "---|" * len(comparison.solutions))
     for k, foot in enumerate(p.support):
         out.append(
-            f"| {foot} | "
+            f"| {md(foot)} | "
             + " | ".join(
                 f"{s.feet[k].N:.3f} {s.feet[k].status}" for s in comparison.solutions.values()
             )
             + " |"
         )
     for method, reason in comparison.failures.items():
-        out.append(f"\n*{method}* not applicable: {reason}")
+        out.append(f"\n*{method}* not applicable: {md(reason)}")
     out += ["", "## Joint torques by the main method [N m]", "", "| joint | torque |", "|---|---|"]
-    out += [f"| {name} | {tau:.4f} |" for name, tau in main.joint_torques.items()]
+    out += [f"| {md(name)} | {tau:.4f} |" for name, tau in main.joint_torques.items()]
     out.append("")
     if isinstance(legs, str):
-        out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {legs}"]
+        out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {md(legs)}"]
     else:
         out += utilisation_markdown(legs.rows)
     out += [
@@ -202,7 +203,7 @@ def _markdown_load(solution: ForceSolution) -> str:
     )
     if np.any(external.moment):
         text += f", moment {np.round(external.moment, 6).tolist()} N m"
-    return text + (f", on module {external.module}" if external.module else "")
+    return text + (f", on module {markdown_text(external.module)}" if external.module else "")
 
 
 _CSV_COLUMNS = ("method", "foot", "Fx_N", "Fy_N", "Fz_N", "N_N", "T_N", "mu", "friction_use",
@@ -210,12 +211,10 @@ _CSV_COLUMNS = ("method", "foot", "Fx_N", "Fy_N", "Fz_N", "N_N", "T_N", "mu", "f
 
 
 def _csv(comparison: Comparison) -> str:
-    buffer = io.StringIO()
-    writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow(_CSV_COLUMNS)
+    rows: list[list[object]] = [list(_CSV_COLUMNS)]
     for method, solution in comparison.solutions.items():
         for f in solution.feet:
-            writer.writerow(
+            rows.append(
                 [
                     method,
                     f.name,
@@ -228,7 +227,7 @@ def _csv(comparison: Comparison) -> str:
                     int(f.lift_off),
                 ]
             )
-    return buffer.getvalue()
+    return csv_text(rows)
 
 
 _FOOT_STATE_COLOURS = {"ok": "tab:green", "slip": "tab:red", "lift-off": "0.55"}

@@ -27,6 +27,7 @@ import numpy as np
 from legforce.beams.internal import segment_forces
 from legforce.beams.utilisation import SegmentUtilisation, worst_utilisation
 from legforce.structure import StanceStructure
+from legforce.text import markdown_text
 
 __all__ = [
     "MomentDiagram",
@@ -86,8 +87,8 @@ def utilisation_markdown(rows: list[SegmentUtilisation]) -> list[str]:
                 f"{r.critical_s_m:.4f}",
             ]
         out.append(
-            f"| {r.foot} | {r.segment} | {r.max_N_N:.3f} | {r.max_T_Nm:.4f} | "
-            f"{r.max_M_Nm:.4f} | " + " | ".join(stress) + " |"
+            f"| {markdown_text(r.foot)} | {markdown_text(r.segment)} | {r.max_N_N:.3f} | "
+            f"{r.max_T_Nm:.4f} | {r.max_M_Nm:.4f} | " + " | ".join(stress) + " |"
         )
     out += ["", _critical_line(rows)]
     return out
@@ -107,7 +108,8 @@ def _critical_line(rows: list[SegmentUtilisation]) -> str:
             "stiffnesses only, no stresses)."
         )
     return (
-        f"Critical segment of the stance: **{worst.label}** at s = {worst.critical_s_m:.4f} m: "
+        f"Critical segment of the stance: **{markdown_text(worst.label)}** "
+        f"at s = {worst.critical_s_m:.4f} m: "
         f"sigma_vm {worst.max_sigma_vm_Pa / 1e6:.3f} MPa, safety {_safety_text(worst.safety)}, "  # type: ignore[operator]
         f"utilisation {100 * worst.utilisation:.2f} %."  # type: ignore[operator]
     )

@@ -41,10 +41,12 @@ def _step_result(args: argparse.Namespace):
 
 
 def _csv(rows: list[dict[str, float]], units: dict[str, str]) -> str:
+    from legforce.text import csv_text
+
     keys = list(rows[0])
-    lines = [",".join(f"{k} [{units[k]}]" for k in keys)]
-    lines += [",".join(f"{r[k]:.10g}" for k in keys) for r in rows]
-    return "\n".join(lines) + "\n"
+    return csv_text(
+        [[f"{k} [{units[k]}]" for k in keys]] + [[f"{r[k]:.10g}" for k in keys] for r in rows]
+    )
 
 
 def _cmd_leg_step(args: argparse.Namespace) -> int:

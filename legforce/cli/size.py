@@ -18,6 +18,7 @@ import argparse
 import json
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import pydantic
@@ -37,6 +38,7 @@ from legforce.cli.common import (
 )
 from legforce.description import Angle, Name, RobotLength, Strict
 from legforce.forces.methods import METHODS
+from legforce.text import markdown_text
 
 #: the files ``size`` writes into its folder (the robot file named after the robot)
 SIZE_FILES = ("*_sized.yaml", "sizing.md", "sizing.json")
@@ -312,14 +314,23 @@ def _num(value: float | None, fmt: str = ".3f") -> str:
     return "-" if value is None else format(value, fmt)
 
 
-def _rows(report: dict) -> list[list[str]]:
+def _plain(text: object) -> str:
+    return str(text)
+
+
+def _rows(report: dict, text: Callable[[object], str] = _plain) -> list[list[str]]:
+    """The table's rows; ``text`` writes each name (the robot's, a stance's: user text)."""
     rows = []
     for seg in report["segments"]:
         crit = seg["critical"]
-        where = "-" if crit is None else f"{crit['stance']}, {crit['foot']}, s {crit['s_m']:.3f}"
+        where = (
+            "-"
+            if crit is None
+            else f"{text(crit['stance'])}, {text(crit['foot'])}, s {crit['s_m']:.3f}"
+        )
         rows.append(
             [
-                seg["key"],
+                text(seg["key"]),
                 _mm(seg["section_before"]),
                 _mm(seg["section_after"]) if seg["sized"] else "kept",
                 seg["rule"] or "-",
@@ -347,14 +358,16 @@ _HEADER = [
 ]
 
 
-def _summary(report: dict) -> list[str]:
+def _summary(report: dict, text: Callable[[object], str] = _plain) -> list[str]:
+    """The summary lines; ``text`` writes each name (user text)."""
     rules = report["rules"]
     solved, failed = report["stances"]["solved"], report["stances"]["failed"]
     limit = rules["max_deflection_m"]
     lines = [
-        f"{report['robot']} on {report['terrain']}: {len(solved)} stance(s)"
+        f"{text(report['robot'])} on {text(report['terrain'])}: {len(solved)} stance(s)"
         + (f" ({len(failed)} failed, listed in sizing.json)" if failed else "")
-        + f", {rules['method']} method, {rules['material']} tubes, safety >= {rules['safety']:g}"
+        + f", {rules['method']} method, {text(rules['material'])} tubes, "
+        f"safety >= {rules['safety']:g}"
         + ("" if limit is None else f", foot deflection <= {1e3 * limit:g} mm"),
         f"converged after {report['iterations']} iteration(s) in {report['time_s']:.2f} s; robot "
         f"mass {report['mass_before_kg']:.4f} -> {report['mass_after_kg']:.4f} kg "
@@ -364,16 +377,16 @@ def _summary(report: dict) -> list[str]:
     if deflection is not None:
         lines.append(
             f"largest support-foot deflection relative to its hip {1e3 * deflection['max_m']:.4f} "
-            f"mm ({deflection['stance']}, foot {deflection['foot']})"
+            f"mm ({text(deflection['stance'])}, foot {text(deflection['foot'])})"
         )
     return lines
 
 
-def _buckling_notes(report: dict) -> list[str]:
+def _buckling_notes(report: dict, text: Callable[[object], str] = _plain) -> list[str]:
     """A line per sized segment whose compression exceeds its tube's Euler load."""
     return [
-        f"segment {seg['key']} carries {seg['compression_N']:.4g} N of compression, above its "
-        f"tube's Euler load {seg['euler_load_N']:.4g} N (pinned-pinned): buckling is not part "
+        f"segment {text(seg['key'])} carries {seg['compression_N']:.4g} N of compression, above "
+        f"its tube's Euler load {seg['euler_load_N']:.4g} N (pinned-pinned): buckling is not part "
         "of the sizing"
         for seg in report["segments"]
         if seg["compression_N"] and seg["compression_N"] > seg["euler_load_N"]
@@ -390,12 +403,14 @@ def _table(report: dict) -> str:
 
 
 def _markdown(report: dict) -> str:
-    rules = report["rules"]
-    lines = [f"# Leg sizing: {report['robot']}", "", *(f"{s}  " for s in _summary(report)), ""]
+    md = markdown_text
+    rules = {**report["rules"], "material": md(report["rules"]["material"])}
+    lines = [f"# Leg sizing: {md(report['robot'])}", ""]
+    lines += [*(f"{s}  " for s in _summary(report, md)), ""]
     lines += [
         "| " + " | ".join(_HEADER) + " |",
         "|" + "---|" * len(_HEADER),
-        *("| " + " | ".join(r) + " |" for r in _rows(report)),
+        *("| " + " | ".join(r) + " |" for r in _rows(report, md)),
         "",
         "Rules: " + "; ".join(f"{k} {v}" for k, v in rules.items() if v is not None) + ".",
         "Tube mass: density x area x length of the sections; segment mass: the robot's "
@@ -403,17 +418,17 @@ def _markdown(report: dict) -> str:
         "critical fibre, least over every stance, leg and station (before: the input robot "
         "under its own forces; after: the sized robot under its own).",
     ]
-    notes = _buckling_notes(report)
+    notes = _buckling_notes(report, md)
     if notes:
         lines += ["", "## Not checked: buckling", "", *(f"* {n}" for n in notes)]
     failed = report["stances"]["failed"]
     if failed:
         lines += ["", "## Stances that failed", ""]
-        lines += [f"* {label}: {reason}" for label, reason in failed.items()]
+        lines += [f"* {md(label)}: {md(reason)}" for label, reason in failed.items()]
     lines += ["", "## Iterations", "", "| iteration | least safety per segment [-] | mass [kg] |",
               "|---|---|---|"]  # fmt: skip
     for row in report["history"]:
-        least = ", ".join(f"{k} {_num(v, '.4f')}" for k, v in row["least_safety"].items())
+        least = ", ".join(f"{md(k)} {_num(v, '.4f')}" for k, v in row["least_safety"].items())
         lines.append(f"| {row['iteration']} | {least} | {row['mass_kg']:.4f} |")
     return "\n".join(lines) + "\n"
 

@@ -296,28 +296,19 @@ def write_design(design: SoleDesign, folder: Path) -> None:
     the step for the best and the worst analysable soles) into ``folder``."""
     from legforce.io import save_figure_atomic, to_json, write_atomic
     from legforce.leg.plots import margins_figure
+    from legforce.text import csv_text
 
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "sole_design.json", to_json(design.to_json()))
     keys = list(design.bounds)
-    lines = [
-        ",".join(
-            [
-                "rank",
-                *(f"{k} [m]" for k in keys),
-                *(f"{t} [N]" for t in design.terrains),
-                "min_slip_margin [N]",
-                "feasible",
-                "from",
-            ]
-        )
-    ]
+    header = ["rank", *(f"{k} [m]" for k in keys), *(f"{t} [N]" for t in design.terrains)]
+    rows = [[*header, "min_slip_margin [N]", "feasible", "from"]]
     for i, c in enumerate(design.ranking, 1):
         cells = [str(i), *(f"{c.params[k]:.6g}" for k in keys)]
         cells += ["" if c.margins[t] is None else f"{c.margins[t]:.6g}" for t in design.terrains]
         cells += [f"{c.min_slip_margin:.6g}", str(c.feasible).lower(), c.origin]
-        lines.append(",".join(cells))
-    write_atomic(folder / "sole_ranking.csv", "\n".join(lines) + "\n")
+        rows.append(cells)
+    write_atomic(folder / "sole_ranking.csv", csv_text(rows))
     complete = [c for c in design.ranking if len(c.results) == len(design.terrains)]
     shown = {}
     if complete:

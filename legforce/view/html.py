@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -18,7 +19,7 @@ import numpy as np
 from legforce.io import write_atomic
 from legforce.view.scene import DIGITS
 
-__all__ = ["THREE_VERSION", "page_html", "scene_json", "write_scene_html"]
+__all__ = ["THREE_VERSION", "page_html", "scene_json", "script_json", "write_scene_html"]
 
 #: three.js release bundled in ``assets/three.bundle.min.js`` (tools/three_bundle/package.json).
 THREE_VERSION = "0.187.0"
@@ -47,6 +48,20 @@ def scene_json(scene: dict[str, object]) -> str:
     return json.dumps(_plain(scene), separators=(",", ":"), allow_nan=False)
 
 
+#: Characters written as JSON escapes inside the page's script element: no text of the data
+#: can end the element (``</script>``), open an HTML comment (``<!--``, which would hide the
+#: rest of the page) or a character reference, or end a line of script (U+2028, U+2029).
+_SCRIPT_ESCAPES = {c: f"\\u{ord(c):04x}" for c in "<>&\u2028\u2029"}
+_SCRIPT_UNSAFE = re.compile("[<>&\u2028\u2029]")
+
+
+def script_json(text: str) -> str:
+    """JSON text ``text`` made safe inside an HTML ``<script>`` element: ``<``, ``>``, ``&``,
+    U+2028 and U+2029 as ``\\u003c``-style escapes (they occur only inside JSON strings, so
+    the text still parses to the same value)."""
+    return _SCRIPT_UNSAFE.sub(lambda m: _SCRIPT_ESCAPES[m.group()], text)
+
+
 def _asset(name: str) -> str:
     return resources.files("legforce.view").joinpath("assets", name).read_text(encoding="utf-8")
 
@@ -57,9 +72,10 @@ def _inline_script(text: str) -> str:
 
 
 def page_html(scene: dict[str, object]) -> str:
-    """The whole page of ``scene``."""
+    """The whole page of ``scene``: the title HTML-escaped, the data as :func:`script_json`
+    (the page's script writes every text of it with ``textContent``, never as markup)."""
     title = html.escape(str(scene.get("title", "legforce scene")))
-    data = scene_json(scene).replace("</", "<\\/")
+    data = script_json(scene_json(scene))
     return f"""<!DOCTYPE html>
 <html lang="en">
 <head>

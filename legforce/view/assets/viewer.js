@@ -297,37 +297,62 @@
     return x === null || x === undefined ? "-" : Number(x).toFixed(digits);
   }
 
-  function panel(frame) {
-    var rows = (frame.contacts || []).map(function (c) {
-      var f = c.force_N;
-      var n = f ? f[0] * c.normal[0] + f[1] * c.normal[1] + f[2] * c.normal[2] : null;
-      var t = f ? Math.sqrt(Math.max(f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - n * n, 0)) : null;
-      var use = f && n > 0 ? t / (c.mu * n) : null;
-      return "<tr><td>" + c.foot + "</td><td>" + fmt(n, 2) + "</td><td>" + fmt(t, 2) +
-        "</td><td>" + fmt(use, 3) + "</td><td>" + (c.state || "") + "</td></tr>";
-    }).join("");
-    var residual = frame.residual === null ? "-" : Number(frame.residual).toExponential(2);
-    var ssm = frame.ssm_m === null || frame.ssm_m === undefined ? "-" : (1000 * frame.ssm_m).toFixed(1) + " mm";
-    var html = "<h1>" + escapeHtml(scene.title) + "</h1>" +
-      "<div class='frame'>" + escapeHtml(frame.label || "") + "</div>";
-    if (frame.failure) {
-      html += "<div class='failure'>not analysed: " + escapeHtml(frame.failure) + "</div>";
-    } else {
-      html += "<div>equilibrium residual " + residual + " of the weight; stability margin " + ssm + "</div>" +
-        "<table><tr><th>foot</th><th>N [N]</th><th>T [N]</th><th>T/(&mu;N)</th><th>state</th></tr>" + rows + "</table>";
-    }
-    html += "<div class='key'><span class='swatch force'></span>foot force (scale arrow: " +
-      Number(scene.scale.reference_N) + " N = " + (1000 * scene.scale.reference_m).toFixed(0) + " mm)" +
-      "<br><span class='swatch cone'></span>friction cone (&mu;) <span class='swatch polygon'></span>support polygon" +
-      "<br><span class='swatch com'></span>centre of mass and its projection (green: inside)" +
-      "<br>contact frames: t1 red, t2 green, n blue</div>";
-    document.getElementById("panel").innerHTML = html;
+  // -- the side panel: built as DOM nodes, every text of the scene as a text node -------------
+  // (names come from the user's robot and terrain files: text, never markup)
+  function el(tag, className, children) {
+    var node = document.createElement(tag);
+    if (className) node.className = className;
+    (children || []).forEach(function (child) {
+      node.appendChild(typeof child === "string" ? document.createTextNode(child) : child);
+    });
+    return node;
   }
 
-  function escapeHtml(text) {
-    return String(text).replace(/[&<>"]/g, function (c) {
-      return { "&": "&amp;", "<": "&lt;", ">": "&gt;", "\"": "&quot;" }[c];
-    });
+  function contactRow(c) {
+    var f = c.force_N;
+    var n = f ? f[0] * c.normal[0] + f[1] * c.normal[1] + f[2] * c.normal[2] : null;
+    var t = f ? Math.sqrt(Math.max(f[0] * f[0] + f[1] * f[1] + f[2] * f[2] - n * n, 0)) : null;
+    var use = f && n > 0 ? t / (c.mu * n) : null;
+    var cells = [String(c.foot), fmt(n, 2), fmt(t, 2), fmt(use, 3), String(c.state || "")];
+    return el("tr", "", cells.map(function (text) { return el("td", "", [text]); }));
+  }
+
+  function forceTable(frame) {
+    var heads = ["foot", "N [N]", "T [N]", "T/(\u03bcN)", "state"];
+    var rows = [el("tr", "", heads.map(function (text) { return el("th", "", [text]); }))];
+    return el("table", "", rows.concat((frame.contacts || []).map(contactRow)));
+  }
+
+  function key() {
+    var reference = Number(scene.scale.reference_N) + " N = " +
+      (1000 * scene.scale.reference_m).toFixed(0) + " mm";
+    return el("div", "key", [
+      el("span", "swatch force"), "foot force (scale arrow: " + reference + ")", el("br"),
+      el("span", "swatch cone"), "friction cone (\u03bc) ", el("span", "swatch polygon"),
+      "support polygon", el("br"),
+      el("span", "swatch com"), "centre of mass and its projection (green: inside)", el("br"),
+      "contact frames: t1 red, t2 green, n blue",
+    ]);
+  }
+
+  function panel(frame) {
+    var residual = frame.residual === null ? "-" : Number(frame.residual).toExponential(2);
+    var ssm = frame.ssm_m === null || frame.ssm_m === undefined ? "-" : (1000 * frame.ssm_m).toFixed(1) + " mm";
+    var parts = [
+      el("h1", "", [String(scene.title)]),
+      el("div", "frame", [String(frame.label || "")]),
+    ];
+    if (frame.failure) {
+      parts.push(el("div", "failure", ["not analysed: " + String(frame.failure)]));
+    } else {
+      parts.push(el("div", "", [
+        "equilibrium residual " + residual + " of the weight; stability margin " + ssm,
+      ]));
+      parts.push(forceTable(frame));
+    }
+    parts.push(key());
+    var box = document.getElementById("panel");
+    box.replaceChildren.apply(box, parts);
   }
 
   function showFrame(i) {
@@ -381,9 +406,19 @@
   function player() {
     if (scene.frames.length < 2) return;
     var box = document.getElementById("player");
-    box.innerHTML = "<button id='play' type='button'>play</button>" +
-      "<input id='time' type='range' min='0' max='" + (scene.frames.length - 1) + "' step='1' value='0'>" +
-      "<span id='stamp'></span>";
+    var play = el("button", "", ["play"]);
+    play.id = "play";
+    play.type = "button";
+    var time = el("input");
+    time.id = "time";
+    time.type = "range";
+    time.min = "0";
+    time.max = String(scene.frames.length - 1);
+    time.step = "1";
+    time.value = "0";
+    var stamp = el("span");
+    stamp.id = "stamp";
+    box.replaceChildren(play, time, stamp);
     document.getElementById("time").addEventListener("input", function (e) {
       showFrame(parseInt(e.target.value, 10));
     });
