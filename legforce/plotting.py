@@ -15,10 +15,13 @@ LEGEND_FONTSIZE = 8
 
 
 def pyplot() -> Any:
-    """``matplotlib.pyplot`` on the non-interactive Agg backend (no display needed)."""
+    """``matplotlib.pyplot`` on the non-interactive Agg backend (no display needed), with
+    mathtext off: a ``$`` in a name from a user's file is a dollar sign, never TeX markup
+    (legforce's own labels use none)."""
     import matplotlib
 
     matplotlib.use("Agg")
+    matplotlib.rcParams["text.parse_math"] = False
     import matplotlib.pyplot as plt
 
     return plt

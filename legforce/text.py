@@ -33,9 +33,9 @@ FORMULA_PREFIXES = ("=", "+", "-", "@", "\t", "\r")
 
 #: HTML's special characters, as the entities Markdown renders as the characters themselves.
 _ENTITIES = {"&": "&amp;", "<": "&lt;", ">": "&gt;"}
-#: Characters that make Markdown (CommonMark and GitHub's tables, strikethrough) markup
-#: anywhere in a line: escaped with a backslash.
-_BACKSLASHED = frozenset("\\`*[]|~")
+#: Characters that make Markdown (CommonMark and GitHub's tables, strikethrough, ``$`` math)
+#: markup anywhere in a line: escaped with a backslash.
+_BACKSLASHED = frozenset("\\`*[]|~$")
 #: Markup at the start of a text (a list item, a heading, a heading underline, ``1.``).
 _LEADING_MARK = re.compile(r"^[-+=#]")
 _LEADING_NUMBER = re.compile(r"^(\d+)([.)])")
@@ -61,7 +61,7 @@ def markdown_text(text: object) -> str:
     -------
     str
         One line: ``&``, ``<``, ``>`` as entities; a backtick, ``*``, ``[``, ``]``, ``|``,
-        ``~``, ``\\`` and a ``_`` outside a word backslash-escaped; a leading ``-``, ``+``,
+        ``~``, ``$``, ``\\`` and a ``_`` outside a word backslash-escaped; a leading ``-``, ``+``,
         ``=``, ``#`` or list number (``1.``) escaped; line breaks as spaces.
 
     Examples

@@ -187,8 +187,10 @@ def _check_bounds(leg: LegMechanism) -> tuple[str, dict[str, tuple[float, float]
     return design.family, dict(design.bounds), base.model_dump()
 
 
-def _evaluate(leg, grounds, base, params, origin) -> Candidate:
-    margins: dict[str, float | None] = {g.name: None for g in grounds}
+def _evaluate(leg, grounds: dict, base, params, origin) -> Candidate:
+    """One sole on every ground (``grounds``: the description's terrain entry -> its ground;
+    the margins are keyed by the entry, as the table's and the CSV's columns are)."""
+    margins: dict[str, float | None] = dict.fromkeys(grounds)
     problems: list[str] = []
     try:
         spec = _FAMILIES[base["family"]].model_validate({**base, **params})
@@ -198,17 +200,17 @@ def _evaluate(leg, grounds, base, params, origin) -> Candidate:
     lo, hi = sole.lam_range
     candidate_leg = leg.with_sole(sole, float(np.clip(leg.lam_start, lo, hi)))
     results = []
-    for g in grounds:
+    for entry, g in grounds.items():
         try:
             r = analyse_step(candidate_leg, g)
         except LegforceError as exc:
-            problems.append(f"{g.name}: {str(exc).split(': ', 1)[-1]}")
+            problems.append(f"{entry}: {str(exc).split(': ', 1)[-1]}")
             continue
-        margins[g.name] = float(np.min(r.slip_margin))
+        margins[entry] = float(np.min(r.slip_margin))
         if np.any(r.tips):
-            problems.append(f"{g.name}: tips")
+            problems.append(f"{entry}: tips")
         if np.any(r.lifts_off):
-            problems.append(f"{g.name}: lifts off")
+            problems.append(f"{entry}: lifts off")
         results.append(r)
     return Candidate(params, margins, problems, origin, results)
 
@@ -223,7 +225,7 @@ def design_sole(leg: LegMechanism, seed: int = 0) -> SoleDesign:
     lo = np.array([bounds[n][0] for n in names])
     hi = np.array([bounds[n][1] for n in names])
     terrains = list(leg.spec.sole_design.terrains)  # type: ignore[union-attr]
-    grounds = [ground_of_terrain(load_terrain(t)) for t in terrains]
+    grounds = {t: ground_of_terrain(load_terrain(t)) for t in terrains}
     count = leg.spec.sole_design.candidates  # type: ignore[union-attr]
     sample = qmc.LatinHypercube(len(names), seed=seed).random(count)
     evaluated: list[Candidate] = [

@@ -235,6 +235,14 @@ class SoleDesignSpec(Strict):
     )
     candidates: int = pydantic.Field(12, ge=2, le=200, strict=True)
 
+    @pydantic.field_validator("terrains")
+    @classmethod
+    def _distinct(cls, terrains: list[str]) -> list[str]:
+        for k, terrain in enumerate(terrains):
+            if terrain in terrains[:k]:
+                raise ValueError(f"terrain {terrain!r} is listed twice (each terrain once)")
+        return terrains
+
 
 class LegMechanismSpec(Strict):
     """``robots/leg_mechanism.yaml``: the planar leg of seed 001 sect. 8."""
