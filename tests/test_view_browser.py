@@ -202,3 +202,111 @@ def test_urdf_visuals_render_in_their_colour(tmp_path, capsys):
     pixels = near(image, project(scene["camera"], top)[0])
     r, g, b = pixels[:, 0], pixels[:, 1], pixels[:, 2]
     assert ((g - r > 60) & (g - b > 40)).mean() > 0.8, pixels[:5]
+
+
+# -- names from a user's file are text, never markup (issue 21) ---------------------------------
+
+#: Would mark the page if any part of it ran as markup: the body's id set to "P" by a handler or
+#: a script, or an element of id "PI" or "PS" made (the payload of every text field below).
+MARK = "document.body.id='P'"
+PAYLOAD = (
+    f'<img id=PI src=x onerror="{MARK}">"><svg id=PS onload="{MARK}">'
+    f"<!--<script>{MARK}</script></script><script>{MARK}</script>"
+)
+
+
+def marked(dom: str) -> bool:
+    """Whether a payload ran or became an element."""
+    return bool(re.search(r"<body[^>]*\sid=\"P\"", dom)) or 'id="PI"' in dom or 'id="PS"' in dom
+
+
+def rendered(dom: str) -> bool:
+    """Whether the viewer ran to its end (it marks the body with its frame count)."""
+    return bool(re.search(r"<body[^>]*\sdata-rendered=\"\d+\"", dom))
+
+
+@pytest.fixture(scope="module")
+def hostile_page(tmp_path_factory) -> Path:
+    """A gait page whose every text comes with PAYLOAD: the robot's, terrain's and feet's names
+    (from the files, tests/hostile_fixtures.py), and each frame's caption, friction states and,
+    on frame 1, the reason it was not analysed (written into the scene, as a failed instant's
+    message with a foot name would be)."""
+    import hostile_fixtures as hf
+
+    from legforce.cli import main
+    from legforce.view.html import write_scene_html
+
+    folder = tmp_path_factory.mktemp("hostile")
+    robot = hf.modular_robot(folder, PAYLOAD)
+    terrain = hf.terrain(folder, PAYLOAD)
+    page = folder / "gait.html"
+    argv = ["view", str(robot.path), "--terrain", str(terrain.path), "--gait", "wave",
+            "--instants", "4", "-o", str(page)]  # fmt: skip
+    assert main(argv) == 0
+    scene = page_scene(page)
+    for k, frame in enumerate(scene["frames"]):
+        frame["label"] = hf.name(PAYLOAD, f"label {k}")
+        for contact in frame["contacts"]:
+            contact["state"] = hf.name(PAYLOAD, "state")
+    scene["frames"][1]["failure"] = hf.name(PAYLOAD, "failure")
+    write_scene_html(scene, page)
+    return page
+
+
+def test_hostile_names_show_as_text_and_run_nothing(hostile_page):
+    """Every text of the panel (title, caption, feet, states; the failure of frame 1) and the
+    labels by the feet are the names as literal text; no handler ran, no element was made, and
+    the viewer ran to its end. (With the panel built by innerHTML, the viewer.js of commit
+    9cb2a5a put back, this test fails: marked() is true.)"""
+    import html
+
+    scene = page_scene(hostile_page)
+    for k in (0, 1):
+        frame = scene["frames"][k]
+        dom = browser.dump_dom(hostile_page, (WIDTH, HEIGHT), f"frame={k}")
+        assert rendered(dom) and not marked(dom)
+        texts = [scene["title"], frame["label"], *(c["foot"] for c in frame["contacts"])]
+        texts += [frame["failure"]] if k == 1 else [c["state"] for c in frame["contacts"]]
+        for text in texts:
+            assert html.escape(text, quote=False) in dom, text[-20:]
+        assert PAYLOAD in scene["title"] and all(PAYLOAD in t for t in texts)
+
+
+def test_the_hostile_page_renders(hostile_page):
+    scene = page_scene(hostile_page)
+    frame = scene["frames"][0]
+    image = screenshot(hostile_page, hostile_page.with_name("hostile.png"), "frame=0&clean")
+    camera = scene["camera"]
+    assert is_body_blue(near(image, project(camera, platform_point(frame))[0])).mean() > 0.8
+    assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
+
+
+def test_the_payload_runs_where_it_is_markup(tmp_path):
+    """The checks above can fail: PAYLOAD put into a page as markup (innerHTML, as the panel
+    once was) runs its handler in this browser and makes its elements."""
+    page = tmp_path / "markup.html"
+    text = json.dumps(PAYLOAD).replace("<", "\\u003c")
+    page.write_text(
+        '<!DOCTYPE html><html><head><meta charset="utf-8"></head><body><div id="panel"></div>'
+        f'<script>document.getElementById("panel").innerHTML = {text};</script></body></html>'
+    )
+    assert marked(browser.dump_dom(page, (WIDTH, HEIGHT)))
+
+
+def test_a_comment_opener_blanked_the_page_when_only_close_tags_were_escaped(tmp_path, monkeypatch):
+    """The data once escaped only ``</``: a name with ``<!--<script>`` then swallowed the
+    viewer's script (the page stayed blank); with ``<`` escaped it renders."""
+    from legforce.cli import main
+    from legforce.view import html as page_module
+
+    page = tmp_path / "scene.html"
+    assert main(["view", "quadruped", "--terrain", "flat", "-o", str(page)]) == 0
+    scene = page_scene(page)
+    scene["title"] = "<!--<script>"
+    old = tmp_path / "old.html"
+    monkeypatch.setattr(page_module, "script_json", lambda text: text.replace("</", "<\\/"))
+    page_module.write_scene_html(scene, old)
+    assert not rendered(browser.dump_dom(old, (WIDTH, HEIGHT)))
+    monkeypatch.undo()
+    page_module.write_scene_html(scene, page)
+    assert rendered(browser.dump_dom(page, (WIDTH, HEIGHT)))
