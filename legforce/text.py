@@ -15,8 +15,9 @@ spreadsheet formula:
   ``'=HYPERLINK(...)``; numbers (``-0.25``) are written as they are.
 
 The HTML page (:mod:`legforce.view.html`) embeds its data as JSON with ``<``, ``>`` and ``&``
-escaped and its script writes every text with ``textContent``. This module imports nothing of
-legforce, so every layer can use it.
+escaped and its script writes every text with ``textContent``; JSON holds names as strings;
+plots have matplotlib's mathtext off (:func:`legforce.plotting.pyplot`), so a ``$`` is a dollar
+sign. This module imports nothing of legforce, so every layer can use it.
 """
 
 from __future__ import annotations
