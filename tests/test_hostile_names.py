@@ -287,3 +287,50 @@ def test_the_page_holds_hostile_text_as_data_only():
     scene = {"title": texts[0], "robot": texts[1], "frames": [{"label": t} for t in texts]}
     parsed = scene_of_page(page_html(scene))
     assert parsed["frames"] == [{"label": t} for t in texts] and parsed["title"] == texts[0]
+
+
+# -- names that collide with the model's own ------------------------------------------------
+
+
+def _urdf_named(folder: Path, tag: str, old: str, new: str) -> Path:
+    """The minipod with its URDF ``tag`` ``old`` renamed ``new`` (the sidecar following)."""
+    from xml.etree import ElementTree
+
+    from legforce.library import data_dir
+
+    tree = ElementTree.parse(data_dir("robots") / "minipod.urdf")
+    for element in tree.getroot().iter():
+        if element.tag == tag and element.get("name") == old:
+            element.set("name", new)
+        if element.tag in ("parent", "child") and element.get("link") == old:
+            element.set("link", new)
+    tree.write(folder / "minipod.urdf", encoding="unicode")
+    doc = shipped("robots", "minipod")
+    doc["stance"] = {new if k == old else k: v for k, v in doc["stance"].items()}
+    for foot in doc["feet"]:
+        foot["frame"] = new if foot["frame"] == old else foot["frame"]
+    return write_yaml(folder / "minipod.yaml", doc)
+
+
+@pytest.mark.parametrize(
+    ("kind", "name", "said"),
+    [
+        ("modular", "universe", "legs[0].joints[0].name"),
+        ("modular", "root", "legs[0].joints[0].name"),
+        ("urdf joint", "universe", "<joint name='universe'>"),
+        ("urdf link", "root_joint", "<link name='root_joint'>"),
+    ],
+)
+def test_a_name_of_the_models_own_is_refused(kind, name, said, tmp_path, capsys):
+    """A joint (or URDF link) named like the model's world or free-flyer would resolve to them
+    by name: a joint named ``universe`` once read and wrote the last joint's angle (its torque
+    and angle in the JSON were another joint's, the stance silently wrong). Refused, one line."""
+    if kind == "modular":
+        doc = shipped("robots", "quadruped")
+        doc["legs"][0]["joints"][0]["name"] = name
+        path = write_yaml(tmp_path / "robot.yaml", doc)
+    else:
+        tag = kind.split()[1]
+        path = _urdf_named(tmp_path, tag, "FL_hip" if tag == "joint" else "FL_foot", name)
+    code, _, stderr = run_cli(capsys, "solve", str(path), "--terrain", "flat")
+    assert code == 2 and said in stderr and len(stderr.strip().splitlines()) == 1, stderr

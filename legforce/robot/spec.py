@@ -245,6 +245,11 @@ class SectionSpec(Strict):
         return {"EI_y": self.EI_y, "EI_z": self.EI_z, "GI_x": self.GI_x, "EA": self.EA}
 
 
+#: Names of the joints a modular robot's model has besides its own: looked up by name, a joint
+#: of the same name would silently resolve to them.
+RESERVED_JOINT_NAMES = {"universe": "world (Pinocchio's joint 0)", "root": "free-flyer base joint"}
+
+
 class DHJointSpec(Strict):
     """A revolute joint by standard Denavit-Hartenberg parameters (seed-math 2.2)."""
 
@@ -257,6 +262,16 @@ class DHJointSpec(Strict):
     )
     limits: tuple[Angle, Angle] = pydantic.Field(description="[min, max] of q_j [angle_unit]")
     effort: Effort | None = pydantic.Field(None, description="torque limit [N m] (optional)")
+
+    @pydantic.field_validator("name")
+    @classmethod
+    def _not_reserved(cls, name: str) -> str:
+        if name in RESERVED_JOINT_NAMES:
+            raise ValueError(
+                f"{name!r} is the name of the model's {RESERVED_JOINT_NAMES[name]} (a joint of "
+                "that name would be taken for it); choose another name"
+            )
+        return name
 
     @pydantic.field_validator("limits")
     @classmethod

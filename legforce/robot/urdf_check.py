@@ -60,6 +60,9 @@ _NUMBERS: dict[str, dict[str, tuple[int, float, float]]] = {
     "sphere": {"radius": (1, 0.0, ROBOT_LENGTH_MAX_M)},
 }
 _NAMED = ("robot", "link", "joint")
+#: Link and joint names the model has besides the URDF's own (Pinocchio's world, legforce's
+#: free-flyer): a link or joint of the URDF so named would silently resolve to them.
+_RESERVED = ("universe", "root_joint")
 _FIXED_TYPES = ("fixed",)
 
 
@@ -93,6 +96,12 @@ class _Reader:
                 self.fail(
                     f"<{tag} name={name!r}>",
                     f"a name of at most {NAME_MAX_CHARS} characters without control characters",
+                )
+            if tag in ("link", "joint") and name in _RESERVED:
+                self.fail(
+                    f"<{tag} name={name!r}>",
+                    f"a name other than {' or '.join(_RESERVED)} (the model's world and "
+                    "free-flyer have those names)",
                 )
             self.owner.append(f"{tag} {name}")
         if tag == "joint" and attrs.get("type") not in _FIXED_TYPES and "type" in attrs:
