@@ -8,6 +8,8 @@ spreadsheet formula:
 * :func:`markdown_text`: Markdown (``report.md``, ``sizing.md``): the characters that make
   markup escaped (HTML's ``<``, ``>``, ``&`` as entities, the rest with a backslash), line
   breaks as spaces. Ordinary names (``LF``, ``hip_1``, ``M1.leg``) come out unchanged.
+* :func:`file_stem`: a file name made from a name (``size`` writes ``<robot>_sized.yaml``):
+  only letters, digits, ``_``, ``-`` and ``.``, so no name can reach another folder.
 * :func:`csv_cell`: a CSV cell (every CSV is written by :func:`csv_text`, the ``csv`` module
   quoting commas, quotes and line breaks): a text that starts like a spreadsheet formula
   (``=``, ``+``, ``-``, ``@``, tab or carriage return) and is not a number gets a leading
@@ -27,7 +29,7 @@ import io
 import re
 from collections.abc import Iterable
 
-__all__ = ["FORMULA_PREFIXES", "csv_cell", "csv_text", "markdown_text"]
+__all__ = ["FORMULA_PREFIXES", "csv_cell", "csv_text", "file_stem", "markdown_text"]
 
 #: First characters that make a spreadsheet read a cell as a formula.
 FORMULA_PREFIXES = ("=", "+", "-", "@", "\t", "\r")
@@ -113,3 +115,15 @@ def csv_text(rows: Iterable[Iterable[object]]) -> str:
     for row in rows:
         writer.writerow([csv_cell(cell) for cell in row])
     return buffer.getvalue()
+
+
+_NOT_IN_FILE_NAMES = re.compile(r"[^A-Za-z0-9_.-]")
+
+
+def file_stem(name: str) -> str:
+    """``name`` as the stem of a file name in an output folder: every character other than an
+    ASCII letter, digit, ``_``, ``-`` or ``.`` as ``_``, no leading ``.`` (``hexapod`` stays
+    ``hexapod``; ``../x`` becomes ``_._x``: no separator, no hidden file, never another
+    folder)."""
+    stem = _NOT_IN_FILE_NAMES.sub("_", name)
+    return "_" + stem[1:] if stem.startswith(".") else stem or "_"

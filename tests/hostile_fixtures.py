@@ -5,7 +5,6 @@ so names stay unique where the format wants them unique, and a test can tell the
 
 from __future__ import annotations
 
-import copy
 import shutil
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -65,10 +64,10 @@ class Hostile:
         return text
 
 
-def _texts(doc: dict, out: Hostile, hostile: str, prefix: str = "") -> None:
-    """The free-text fields ``description`` and ``provenance`` (and ``name``)."""
+def _texts(doc: dict, out: Hostile, hostile: str) -> None:
+    """The description's ``name`` and its free texts ``description`` and ``provenance``."""
     for key in ("name", "description", "provenance"):
-        doc[key] = out.set(f"{prefix}{key}", hostile, key)
+        doc[key] = out.set(key, hostile, key)
 
 
 def modular_robot(folder: Path, hostile: str) -> Hostile:
@@ -141,9 +140,6 @@ def terrain(folder: Path, hostile: str, shipped_name: str = "flat") -> Hostile:
     doc = shipped("terrain", shipped_name)
     out = Hostile(folder / f"{shipped_name}.yaml")
     _texts(doc, out, hostile)
-    for key in ("file",):  # a terrain that reads a file beside it (none of flat, stairs)
-        if key in doc:  # pragma: no cover
-            shutil.copy(data_dir("terrain") / doc[key], folder / doc[key])
     write_yaml(out.path, doc)
     return out
 
@@ -196,7 +192,3 @@ FORMATS: dict[str, Callable[[Path, str], Hostile]] = {
     "leg": leg_mechanism,
     "stances": stances_file,
 }
-
-
-def deep(doc: dict) -> dict:
-    return copy.deepcopy(doc)

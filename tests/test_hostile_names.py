@@ -27,7 +27,7 @@ from helpers import run_cli, shipped, write_yaml
 from hostile_outputs import read_outputs, scene_of_page, strict_json
 
 from legforce.limits import NAME_MAX_CHARS
-from legforce.text import csv_cell, csv_text, markdown_text
+from legforce.text import csv_cell, csv_text, file_stem, markdown_text
 from legforce.view.html import page_html, script_json
 
 Argv = Callable[[dict[str, hf.Hostile], Path], list[str]]
@@ -156,6 +156,8 @@ def check_run(case: Case, files: dict[str, hf.Hostile], out: Path, capsys) -> No
     assert code == case.code, f"legforce {' '.join(argv[:2])}: exit {code}: {stderr[-600:]}"
     written = read_outputs([out], stdout if "--json" in argv else "")
     assert written.kinds, "nothing written"
+    # a name is no path: every file in the output folder itself (size names one by the robot)
+    assert all(p.parent == out and p.is_file() for p in out.rglob("*")), sorted(out.rglob("*"))
     for role, groups in case.shown.items():
         for key, text in files[role].names.items():
             if any(SHOWN[g](key) for g in groups):
@@ -266,6 +268,15 @@ def test_markdown_text_escapes_markup(text, markdown):
 )  # fmt: skip
 def test_a_formula_cell_gets_an_apostrophe_and_a_number_does_not(cell, written):
     assert csv_cell(cell) == written
+
+
+@pytest.mark.parametrize(
+    ("name", "stem"),
+    [("hexapod", "hexapod"), ("stair_wmr-2.1", "stair_wmr-2.1"), ("../x", "_._x"),
+     (".hidden", "_hidden"), ("a/b\\c", "a_b_c"), ("Fuß", "Fu_")],
+)  # fmt: skip
+def test_a_file_stem_of_a_name_stays_in_its_folder(name, stem):
+    assert file_stem(name) == stem
 
 
 def test_csv_text_quotes_what_would_shift_a_column():

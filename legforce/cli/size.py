@@ -38,7 +38,7 @@ from legforce.cli.common import (
 )
 from legforce.description import Angle, Name, RobotLength, Strict
 from legforce.forces.methods import METHODS
-from legforce.text import markdown_text
+from legforce.text import file_stem, markdown_text
 
 #: the files ``size`` writes into its folder (the robot file named after the robot)
 SIZE_FILES = ("*_sized.yaml", "sizing.md", "sizing.json")
@@ -250,7 +250,7 @@ def _cmd_size(args: argparse.Namespace) -> int:
     report["stances"]["failed"] = unplaced | report["stances"]["failed"]  # type: ignore[index, operator]
     report["time_s"] = elapsed
     out = Path(args.output)
-    robot_file = out / f"{robot.name}_sized.yaml"
+    robot_file = out / f"{file_stem(robot.name)}_sized.yaml"
     _refuse_input(robot_file, source)
     report["output"] = str(robot_file)
     write_atomic(robot_file, _robot_yaml(result.document, source, args, report))
