@@ -31,6 +31,7 @@ from legforce.limits import (
     YAML_MAX_DEPTH,
     YAML_MAX_NODES,
 )
+from legforce.reads import read_input_text
 
 __all__ = [
     "Angle",
@@ -181,8 +182,8 @@ def _construct_mapping(loader: _Loader, node: yaml.MappingNode, deep: bool = Fal
 _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
-def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
-    """Read a YAML file safely.
+def load_yaml(path: Path | str, *, label: str | None = None, what: str = "a description") -> Any:
+    """Read a YAML file safely (noted as read by the run, :mod:`legforce.reads`).
 
     Parameters
     ----------
@@ -190,6 +191,8 @@ def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
         File to read.
     label
         Name used in error messages (defaults to ``path``).
+    what
+        What the file is, for the output guard's messages (``the robot description``).
 
     Raises
     ------
@@ -203,7 +206,7 @@ def load_yaml(path: Path | str, *, label: str | None = None) -> Any:
             raise DescriptionError(
                 source, "", f"file of {size} bytes; at most {DESCRIPTION_MAX_BYTES} bytes expected"
             )
-        text = Path(path).read_text(encoding="utf-8")
+        text = read_input_text(path, what)
     except FileNotFoundError:
         raise DescriptionError(source, "", "file not found") from None
     except (OSError, UnicodeDecodeError) as exc:

@@ -1,7 +1,15 @@
-"""Atomic output files and JSON encoding of results."""
+"""Atomic output files and JSON encoding of results.
+
+Every output is written atomically (a temporary file beside the target, then a rename) and
+never over a file the run read (:func:`legforce.reads.check_output`). An output path that is a
+symbolic link is written through: the file it points to is replaced, the link kept (as
+``open(path, "w")`` or a shell's ``>`` would), and the guard against the run's inputs applies
+to that file; a link that points nowhere or into a loop is refused (:func:`output_target`).
+"""
 
 from __future__ import annotations
 
+import errno
 import json
 import math
 import os
@@ -12,11 +20,13 @@ from typing import Any
 import numpy as np
 
 from legforce.errors import InputError, NonFiniteResultError
+from legforce.reads import check_output
 
 __all__ = [
     "OutputError",
     "finite_or_none",
     "first_non_finite",
+    "output_target",
     "save_figure_atomic",
     "to_json",
     "write_atomic",
@@ -29,18 +39,69 @@ class OutputError(InputError):
 
     def __init__(self, path: Path, error: OSError) -> None:
         self.path = path
-        reason = error.strerror or type(error).__name__
-        super().__init__(f"cannot write {path}: {reason}")
+        self.reason = error.strerror or type(error).__name__
+        super().__init__(f"cannot write {path}: {self.reason}")
 
 
-def _output_folder(target: Path) -> None:
-    """Create the folder of ``target``; :class:`OutputError` naming ``target`` if impossible."""
+def _broken(link: Path, last: bool) -> OSError | None:
+    """Why the symbolic link ``link`` (the output itself when ``last``, else a folder on its
+    path) leads nowhere, or None."""
+    try:
+        os.stat(link)
+    except OSError as e:
+        which = "" if last else f"its folder {link} is "
+        if e.errno == errno.ELOOP:
+            return OSError(errno.ELOOP, f"{which}a loop of symbolic links")
+        return OSError(
+            e.errno, f"{which}a symbolic link to {os.readlink(link)}, which does not exist"
+        )
+    return None
+
+
+def output_target(path: Path | str) -> Path:
+    """The file an output ``path`` replaces: ``path`` made absolute, each symbolic link on it
+    followed as it is met (a link is written through, the link itself kept) and ``..`` taken
+    as the parent of what precedes it.
+
+    Raises
+    ------
+    OutputError
+        ``path``, or a folder on it, is a symbolic link that points nowhere or into a loop.
+    """
+    given = Path(path)
+    current = Path(given.anchor) if given.is_absolute() else Path.cwd()
+    parts = given.parts[1:] if given.is_absolute() else given.parts
+    for k, part in enumerate(parts):
+        if part == "..":
+            current = current.parent
+            continue
+        current = current / part
+        if os.path.islink(current):
+            broken = _broken(current, k == len(parts) - 1)
+            if broken is not None:
+                raise OutputError(given, broken)
+            current = Path(os.path.realpath(current))
+    return current
+
+
+def _output_folder(target: Path, shown: Path) -> None:
+    """Create the folder of ``target``; :class:`OutputError` naming ``shown`` if impossible."""
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
     except OSError as e:  # a regular file where a folder should be, no permission
-        raise OutputError(target, e) from e
+        raise OutputError(shown, e) from e
     if target.is_dir():
-        raise OutputError(target, IsADirectoryError(21, "is a folder, expected a file"))
+        raise OutputError(shown, IsADirectoryError(21, "is a folder, expected a file"))
+
+
+def _prepare(path: Path | str) -> tuple[Path, Path]:
+    """``(target, shown)`` of an output ``path``: the file to replace (links followed), checked
+    against the run's inputs, its folder created; ``shown``, the path as given."""
+    shown = Path(path)
+    target = output_target(shown)
+    check_output(target, shown)
+    _output_folder(target, shown)
+    return target, shown
 
 
 def _default(value: Any) -> Any:
@@ -132,27 +193,34 @@ def _publish(tmp: str, target: Path) -> None:
     os.replace(tmp, target)
 
 
-def write_atomic(path: Path | str, text: str) -> None:
-    """Write ``text`` to ``path`` atomically: a temporary file in the same folder, then rename.
+def write_atomic(path: Path | str, data: str | bytes) -> None:
+    """Write ``data`` (text, as UTF-8, or bytes) to ``path`` atomically: a temporary file in the
+    same folder, then rename.
 
-    A reader sees either the old file or the complete new one, never a partial write.
-    A folder that cannot hold the file raises :class:`OutputError` naming ``path``.
+    A reader sees either the old file or the complete new one, never a partial write. A
+    symbolic link is written through (module notes).
+
+    Raises
+    ------
+    OutputError
+        A folder that cannot hold the file, a link to nowhere or a loop (naming ``path``).
+    legforce.reads.ReadFileOverwriteError
+        ``path`` is a file the run read (nothing is written).
     """
-    target = Path(path)
-    _output_folder(target)
+    target, shown = _prepare(path)
     try:
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     except OSError as e:
-        raise OutputError(target, e) from e
+        raise OutputError(shown, e) from e
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data.encode("utf-8") if isinstance(data, str) else data)
             handle.flush()
             os.fsync(handle.fileno())
         _publish(tmp, target)
     except OSError as e:
         Path(tmp).unlink(missing_ok=True)
-        raise OutputError(target, e) from e
+        raise OutputError(shown, e) from e
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -161,20 +229,22 @@ def write_atomic(path: Path | str, text: str) -> None:
 def save_figure_atomic(fig: Any, path: Path | str, dpi: int = 110) -> None:
     """Save a matplotlib figure as PNG atomically (temporary file, then rename) and close it.
 
-    A path that cannot be written raises :class:`OutputError` naming it (the figure is closed).
+    A path that cannot be written raises :class:`OutputError` naming it, a file the run read
+    :class:`~legforce.reads.ReadFileOverwriteError` (the figure is closed either way). A
+    symbolic link is written through (module notes).
     """
     import matplotlib.pyplot as plt
 
-    target = Path(path)
+    shown = Path(path)
     tmp = None
     try:
-        _output_folder(target)
+        target, shown = _prepare(path)
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp.png")
         os.close(fd)
         fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
         _publish(tmp, target)
     except OSError as e:
-        raise OutputError(target, e) from e
+        raise OutputError(shown, e) from e
     finally:
         if tmp is not None:
             Path(tmp).unlink(missing_ok=True)

@@ -73,6 +73,6 @@ def load_catalogue(name_or_path: str) -> tuple[TubeSize, ...]:
                 f"{', '.join(SHIPPED_CATALOGUES)})"
             )
         path = SHIPPED_CATALOGUES[name_or_path]
-    spec = validate(_CatalogueSpec, load_yaml(path), str(path))
+    spec = validate(_CatalogueSpec, load_yaml(path, what="the tube catalogue"), str(path))
     sizes = {TubeSize(float(s.outer_diameter), float(s.wall)) for s in spec.sizes}
     return tuple(sorted(sizes, key=lambda s: (s.area_m2, -s.outer_diameter_m)))

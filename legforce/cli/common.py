@@ -314,49 +314,89 @@ def input_file(item: str | None) -> Path | None:
     if not item or item == "-":
         return None
     if Path(item).is_file():
-        return Path(item).resolve()
+        return Path(os.path.realpath(item))
     from legforce.library import resolve
 
     for kind in ("robots", "terrain"):
         try:
-            return resolve(item, kind).resolve()
+            return Path(os.path.realpath(resolve(item, kind)))
         except (LegforceError, OSError):
             continue
     return None
 
 
+def _output_path(path: str | Path, option: str, shown: str | None = None) -> Path:
+    """The file or folder an output ``path`` writes, symbolic links followed (an output is
+    written through a link, :mod:`legforce.io`); a link to nowhere or a loop is refused."""
+    from legforce.io import OutputError, output_target
+
+    try:
+        return output_target(path)
+    except OutputError as exc:
+        where = f"{path} is " if shown is not None else ""
+        raise UsageError(f"{option} {shown or path}: {where}{exc.reason}") from None
+
+
 def guard_output(path: str | None, *inputs: str | None, option: str = "-o") -> None:
     """Refuse, before any work, an output file that is an input (given by path or by shipped
-    name), a folder, or not writable."""
+    name; a symbolic or hard link to one counts), a folder, a link to nowhere or a loop, or not
+    writable; then declare it to the run (:func:`legforce.reads.plan_output`), which refuses
+    it the moment a loader reads it (a URDF, a mesh, a grid a description names)."""
     if path is None or path == "-":
         return
-    target = Path(path).resolve()
+    from legforce.reads import plan_output, same_file
+
+    target = _output_path(path, option)
     for item in inputs:
-        if input_file(item) == target:
+        source = input_file(item)
+        if source is not None and same_file(source, target):
             raise UsageError(f"{option} {path}: refusing to overwrite the input file {item}")
     if target.is_dir():
         raise UsageError(f"{option} {path}: is a folder, expected a file name")
     _check_writable_folder(target.parent, option, path)
+    plan_output(option, path, target)
+
+
+def _written_entries(folder: Path, names: Sequence[str]) -> list[Path]:
+    """The existing entries of ``folder`` (links included) a folder output writing ``names``
+    (``*`` patterns allowed) would replace."""
+    if not folder.is_dir():
+        return []
+    return [
+        p
+        for p in sorted(folder.iterdir())
+        if any(fnmatch.fnmatch(p.name, n) for n in names) and os.path.lexists(p)
+    ]
 
 
 def guard_folder(
     folder: str, names: Sequence[str], *inputs: str | None, option: str = "-o"
 ) -> None:
     """Refuse, before any work, an output folder that would overwrite an input file (any file
-    the command writes, ``names``, may be a ``*`` pattern) or that cannot be written."""
-    target = Path(folder).resolve()
+    the command writes, ``names``, may be a ``*`` pattern; a link there to an input counts),
+    holds a link to nowhere under such a name, or cannot be written; then declare it to the
+    run (:func:`legforce.reads.plan_output`), which refuses it the moment a loader reads a file
+    it would replace."""
+    from legforce.reads import folder_targets, plan_output, same_file
+
+    target = _output_path(folder, option)
     if target.exists() and not target.is_dir():
         raise UsageError(f"{option} {folder}: exists and is not a folder")
+    for entry in _written_entries(target, names):
+        _output_path(entry, option, shown=folder)
+    written = folder_targets(target, names)
     for item in inputs:
         path = input_file(item)
         if path is None:
             continue
-        if path.parent == target and any(fnmatch.fnmatch(path.name, n) for n in names):
+        named = path.parent == target and any(fnmatch.fnmatch(path.name, n) for n in names)
+        if named or any(same_file(path, t) for t in written):
             raise UsageError(
                 f"{option} {folder}: would overwrite the input file {item} "
                 f"(the command writes {', '.join(names)})"
             )
     _check_writable_folder(target, option, folder)
+    plan_output(option, folder, target, names)
 
 
 def emit(text: str, output: str | None) -> None:

@@ -88,13 +88,14 @@ def gait_header(args: argparse.Namespace, robot, surface, plan, params) -> dict[
     }
 
 
-def walk(args: argparse.Namespace, command: str):
-    """Load the robot and terrain of ``args``, plan its gait and analyse every instant (with a
-    progress line for ``command``): ``(robot, surface, plan, params, instants)``, for ``gait``
-    and ``view --gait``."""
+def walk(args: argparse.Namespace, command: str, robot=None):
+    """Load the robot (unless given) and terrain of ``args``, plan its gait and analyse every
+    instant (with a progress line for ``command``): ``(robot, surface, plan, params,
+    instants)``, for ``gait`` and ``view --gait``."""
     from legforce.gait import analyse_plan, plan_gait
 
-    robot = load_robot_arg(args.robot, args.estimate_sections)
+    if robot is None:
+        robot = load_robot_arg(args.robot, args.estimate_sections)
     surface = load_terrain_arg(args.terrain)
     params = gait_parameters(args)
     plan = plan_gait(robot, surface, args.gait, params)

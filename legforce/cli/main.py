@@ -17,6 +17,7 @@ from legforce import __version__
 from legforce.cli import catalog, gait, leg, size, stance, view, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
 from legforce.errors import InputError, LegforceError, LegforceWarning
+from legforce.reads import reading
 
 __all__ = ["main"]
 
@@ -101,7 +102,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = _command_name(args)
     _configure_logging(args.verbose, command)
     try:
-        with warnings.catch_warnings():
+        with warnings.catch_warnings(), reading():  # a record of the files this command reads
             warnings.showwarning = _one_line_warning(command)
             return int(args.func(args))
     except InputError as exc:

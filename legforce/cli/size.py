@@ -82,12 +82,13 @@ def _load_robot_document(arg: str) -> tuple[dict, str, Path]:
     if arg == "-":
         return load_yaml_text(_read_stdin(), "<stdin>"), "<stdin>", Path.cwd()
     path = resolve(arg, "robots")
-    return load_yaml(path), str(path), path.parent
+    return load_yaml(path, what="the robot description"), str(path), path.parent
 
 
 def _read_stances(path: str) -> _StancesFile:
     from legforce.description import validate
     from legforce.limits import DESCRIPTION_MAX_BYTES
+    from legforce.reads import read_input_text
 
     file = Path(path)
     if not file.is_file():
@@ -95,7 +96,7 @@ def _read_stances(path: str) -> _StancesFile:
     if file.stat().st_size > DESCRIPTION_MAX_BYTES:
         raise UsageError(f"--stances {path}: larger than {DESCRIPTION_MAX_BYTES} bytes")
     try:
-        data = json.loads(file.read_text(encoding="utf-8"))
+        data = json.loads(read_input_text(file, "the stances file"))
     except (json.JSONDecodeError, UnicodeDecodeError) as exc:
         raise UsageError(f"--stances {path}: not JSON ({exc})") from None
     return validate(_StancesFile, data, path)

@@ -9,6 +9,7 @@ from legforce.cli.common import (
     UsageError,
     forces_parent,
     guard_output,
+    load_robot_arg,
     solve_options,
     stance_from_args,
     stance_parent,
@@ -46,23 +47,22 @@ def _check_output_name(path: str) -> None:
         raise UsageError(f"-o {path}: expected an .html file name (the scene is one HTML page)")
 
 
-def _stance_frames(args: argparse.Namespace):
+def _stance_frames(args: argparse.Namespace, robot):
     from legforce.forces import solve
     from legforce.view import frame_input_of_solution
 
-    placement = stance_from_args(args)
+    placement = stance_from_args(args, robot)
     solution = solve(placement, args.method, **solve_options(args))  # type: ignore[arg-type]
     title = f"{placement.robot.name} on {placement.surface.name}"
     return placement.robot, placement.surface, [frame_input_of_solution(placement, solution)], title
 
 
-def _gait_frames(args: argparse.Namespace):
-    from legforce.cli.gait import check_gait_budget, walk
+def _gait_frames(args: argparse.Namespace, robot):
+    from legforce.cli.gait import walk
     from legforce.errors import LegforceError
     from legforce.view import frame_input_of_instant
 
-    check_gait_budget(args)
-    robot, surface, _, _, instants = walk(args, "legforce view")
+    robot, surface, _, _, instants = walk(args, "legforce view", robot)
     frames = [frame_input_of_instant(i, args.method) for i in instants]
     if all(f.placement is None for f in frames):
         raise LegforceError(f"no instant of the gait could be placed: {instants[0].failure}")
@@ -75,10 +75,19 @@ def _cmd_view(args: argparse.Namespace) -> int:
     _check_output_name(args.output)
     guard_output(args.output, args.robot, args.terrain)
     if args.gait:
+        from legforce.cli.gait import check_gait_budget
+
         _check_gait_options(args)
-        robot, surface, frames, title = _gait_frames(args)
+        check_gait_budget(args)
+    robot = load_robot_arg(args.robot, args.estimate_sections)
+    if args.meshes:  # the meshes the page draws, noted before the work (an output among them)
+        from legforce.view.meshes import note_visual_meshes
+
+        note_visual_meshes(robot)
+    if args.gait:
+        robot, surface, frames, title = _gait_frames(args, robot)
     else:
-        robot, surface, frames, title = _stance_frames(args)
+        robot, surface, frames, title = _stance_frames(args, robot)
     scene = build_scene(robot, surface, frames, title, meshes=args.meshes)
     write_scene_html(scene, args.output)
     failed = sum(1 for f in frames if f.failure)

@@ -168,4 +168,4 @@ def leg_from_dict(data: object, source: str = "<leg>") -> LegMechanism:
 def load_leg(name_or_path: str | Path) -> LegMechanism:
     """Load a leg mechanism by shipped name (``leg_mechanism``) or path."""
     path = resolve(str(name_or_path), "robots")
-    return leg_from_dict(load_yaml(path), source=str(path))
+    return leg_from_dict(load_yaml(path, what="the leg mechanism"), source=str(path))

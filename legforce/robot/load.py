@@ -73,4 +73,6 @@ def load_robot(name_or_path: str | Path, estimate_sections: str | None = None) -
     """Load a shipped robot by name (``hexapod``) or a robot file by path; ``estimate_sections``
     (a material name) estimates a URDF robot's leg sections (:func:`robot_from_dict`)."""
     path = resolve(str(name_or_path), "robots")
-    return robot_from_dict(load_yaml(path), str(path), path.parent, estimate_sections)
+    return robot_from_dict(
+        load_yaml(path, what="the robot description"), str(path), path.parent, estimate_sections
+    )

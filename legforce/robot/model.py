@@ -21,6 +21,7 @@ import pydantic
 from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_inertia
 from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.library import data_package_dir
+from legforce.reads import read_input_bytes
 from legforce.robot.dh import pose_matrix
 from legforce.robot.joints import joint_motion, read_joint, write_joint
 from legforce.robot.resources import package_search_dirs, resolve_resource
@@ -32,7 +33,12 @@ from legforce.robot.spec import (
     SectionSpec,
     UrdfRobotSpec,
 )
-from legforce.robot.urdf_check import captured_stderr, check_urdf_file, check_urdf_model
+from legforce.robot.urdf_check import (
+    URDF_READ,
+    captured_stderr,
+    check_urdf_file,
+    check_urdf_model,
+)
 
 __all__ = ["Foot", "RobotModel", "build_modular_model", "build_urdf_model"]
 
@@ -387,7 +393,7 @@ def _read_urdf(urdf_path: Path, source: str, label: str) -> pin.Model:
     """Pinocchio's model of the URDF (free-flyer root, its own world joint removed)."""
     check_urdf_file(urdf_path, source)
     try:
-        text, dropped = _root_joint_removed(urdf_path.read_bytes())
+        text, dropped = _root_joint_removed(read_input_bytes(urdf_path, URDF_READ))
     except ValueError as exc:
         raise DescriptionError(source, "urdf", f"{urdf_path.name}: {exc}") from None
     if dropped is not None:
@@ -549,7 +555,7 @@ def urdf_location(spec: UrdfRobotSpec, source: str, source_dir: Path) -> tuple[P
 def urdf_model_text(urdf_path: Path) -> bytes:
     """The URDF text legforce builds its model from: the file without its own world joint
     (:func:`_root_joint_removed`; raises ``ValueError`` where that joint is not allowed)."""
-    return _root_joint_removed(urdf_path.read_bytes())[0]
+    return _root_joint_removed(read_input_bytes(urdf_path, URDF_READ))[0]
 
 
 def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> RobotModel:

@@ -16,6 +16,7 @@ from pathlib import Path
 from xml.etree import ElementTree
 
 from legforce.errors import DescriptionError
+from legforce.reads import read_input_bytes
 
 __all__ = ["MeshRef", "package_search_dirs", "resolve_resource", "urdf_meshes"]
 
@@ -112,7 +113,9 @@ def urdf_meshes(
         ``strict`` and a mesh cannot be found (one line, as :func:`resolve_resource`).
     """
     out = []
-    root = ElementTree.parse(urdf_path).getroot()
+    from legforce.robot.urdf_check import URDF_READ
+
+    root = ElementTree.fromstring(read_input_bytes(urdf_path, URDF_READ))
     for link in root.findall("link"):
         for role in ("visual", "collision"):
             for element in link.findall(role):

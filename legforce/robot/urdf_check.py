@@ -36,8 +36,12 @@ from legforce.limits import (
     ROBOT_MAX_JOINTS,
     URDF_MAX_BYTES,
 )
+from legforce.reads import read_input_bytes
 
-__all__ = ["captured_stderr", "check_urdf_file", "check_urdf_model"]
+#: What a robot's URDF is, in the output guard's messages (:mod:`legforce.reads`).
+URDF_READ = "the robot's URDF"
+
+__all__ = ["URDF_READ", "captured_stderr", "check_urdf_file", "check_urdf_model"]
 
 _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 #: element -> attribute -> (number count, lowest, highest)
@@ -144,7 +148,7 @@ def check_urdf_file(path: Path, source: str) -> None:
     parser.StartElementHandler = reader.start
     parser.EndElementHandler = reader.end
     try:
-        parser.Parse(path.read_bytes(), True)
+        parser.Parse(read_input_bytes(path, URDF_READ), True)
     except expat.ExpatError as exc:
         raise DescriptionError(
             source, "urdf", f"{path.name} is not well-formed XML ({exc})"

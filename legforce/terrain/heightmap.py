@@ -32,11 +32,15 @@ from legforce.limits import (
     SCALE_MIN,
     TERRAIN_EXTENT_MAX_M,
 )
+from legforce.reads import note_input, read_input_text
 from legforce.terrain.graph import graph_normal, graph_query
 from legforce.terrain.spec import Interval, TerrainSpecBase
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
+
+#: What a height map's grid file is, in the output guard's messages (:mod:`legforce.reads`).
+GRID_READ = "the height-map grid"
 
 
 class Spec(TerrainSpecBase):
@@ -149,6 +153,7 @@ def read_grid(path: Path, source: str) -> np.ndarray:
         raise DescriptionError(
             source, "file", f"{path.name}: {size} bytes; at most {HEIGHTMAP_MAX_BYTES} expected"
         )
+    note_input(path, GRID_READ)
     grid = _read_npy(path, source) if path.suffix.lower() == ".npy" else _read_csv(path, source)
     if grid.ndim != 2 or min(grid.shape) < HEIGHTMAP_MIN_POINTS:
         raise DescriptionError(
@@ -188,7 +193,7 @@ def _read_npy(path: Path, source: str) -> np.ndarray:
 
 def _read_csv(path: Path, source: str) -> np.ndarray:
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_input_text(path, GRID_READ)
     except (OSError, UnicodeDecodeError) as exc:
         raise DescriptionError(source, "file", f"cannot read {path.name} ({exc})") from None
     rows: list[list[float]] = []

@@ -62,4 +62,6 @@ def terrain_from_dict(
 def load_terrain(name_or_path: str | Path) -> Surface:
     """Load a shipped terrain by name (``slope-10deg``) or a terrain file by path."""
     path = resolve(str(name_or_path), "terrain")
-    return terrain_from_dict(load_yaml(path), source=str(path), source_dir=path.parent)
+    return terrain_from_dict(
+        load_yaml(path, what="a terrain description"), source=str(path), source_dir=path.parent
+    )

@@ -54,6 +54,7 @@ from legforce.limits import (
     SCALE_MIN,
     TERRAIN_EXTENT_MAX_M,
 )
+from legforce.reads import ReadFileOverwriteError, note_input
 from legforce.terrain.spec import TerrainSpecBase, Vec3
 from legforce.terrain.surface import Surface, SurfaceQuery
 
@@ -217,6 +218,21 @@ class TriangleMesh(Surface):
 
 
 # -- reading ------------------------------------------------------------------------------------
+def _noting_resolver(path: Path):
+    """trimesh's resolver of the files a mesh names (an OBJ's materials and their textures),
+    each file it opens noted as read by the run (:mod:`legforce.reads`)."""
+    from trimesh.resolvers import FilePathResolver
+
+    class NotingResolver(FilePathResolver):
+        def absolute(self, name: str) -> Path:
+            found = Path(super().absolute(name))
+            if found.is_file():  # trimesh reads the first candidate name that exists
+                note_input(found, "a file the terrain mesh names")
+            return found
+
+    return NotingResolver(str(path))
+
+
 def read_mesh(path: Path, source: str) -> tuple[np.ndarray, np.ndarray]:
     """(V, 3) vertices and (F, 3) faces of a mesh file, degenerate faces removed.
 
@@ -241,8 +257,11 @@ def read_mesh(path: Path, source: str) -> tuple[np.ndarray, np.ndarray]:
     def not_a_mesh(why: str) -> DescriptionError:
         return DescriptionError(source, "file", f"{path.name} is not a triangle mesh ({why})")
 
+    note_input(path, "the terrain mesh")
     try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+        loaded = trimesh.load(path, force="mesh", process=True, resolver=_noting_resolver(path))
+    except ReadFileOverwriteError:  # a material or texture file the mesh names is an output
+        raise
     except Exception as exc:  # trimesh's loaders raise many unrelated types on a bad file
         raise not_a_mesh(f"{type(exc).__name__}: {exc}") from None
     if not isinstance(loaded, trimesh.Trimesh):

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from legforce.io import write_atomic
+from legforce.reads import read_input_text
 from legforce.view.scene import DIGITS
 
 __all__ = ["THREE_VERSION", "page_html", "scene_json", "write_scene_html"]
@@ -48,7 +49,10 @@ def scene_json(scene: dict[str, object]) -> str:
 
 
 def _asset(name: str) -> str:
-    return resources.files("legforce.view").joinpath("assets", name).read_text(encoding="utf-8")
+    asset = resources.files("legforce.view").joinpath("assets", name)
+    if isinstance(asset, Path):  # installed as files (not in a zip): noted as read by the run
+        return read_input_text(asset, "a page asset of legforce")
+    return asset.read_text(encoding="utf-8")
 
 
 def _inline_script(text: str) -> str:

@@ -16,14 +16,23 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
 
 from legforce.errors import LegforceError
+from legforce.reads import ReadFileOverwriteError, note_input
 from legforce.robot.model import RobotModel
 
-__all__ = ["CELL_SPAN_FRACTION", "VisualMesh", "cluster_decimate", "visual_meshes", "visual_poses"]
+__all__ = [
+    "CELL_SPAN_FRACTION",
+    "VisualMesh",
+    "cluster_decimate",
+    "note_visual_meshes",
+    "visual_meshes",
+    "visual_poses",
+]
 
 log = logging.getLogger(__name__)
 
@@ -97,17 +106,52 @@ def cluster_decimate(
     return merged[used], remap[faces]
 
 
-def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
-    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in
-    (``None``: not a URDF robot)."""
-    from legforce.robot.model import urdf_location, urdf_model_text
+def _urdf_and_dirs(robot: RobotModel) -> tuple[Path, list[Path]] | None:
+    """The URDF file legforce built ``robot`` from and the folders its meshes resolve in
+    (``package://`` and relative paths; ``None``: not a URDF robot)."""
+    from legforce.robot.model import urdf_location
 
     if getattr(robot.spec, "kind", None) != "urdf":
         return None
     source_dir = Path(robot.source).parent if robot.source not in ("", "-") else Path.cwd()
     path, search = urdf_location(robot.spec, robot.source, source_dir)
-    dirs = [str(d) for d in search] + [str(path.parent)]
-    return urdf_model_text(path).decode("utf-8"), dirs
+    return path, [*search, path.parent]
+
+
+def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
+    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in
+    (``None``: not a URDF robot)."""
+    from legforce.robot.model import urdf_model_text
+
+    found = _urdf_and_dirs(robot)
+    if found is None:
+        return None
+    path, dirs = found
+    return urdf_model_text(path).decode("utf-8"), [str(d) for d in dirs]
+
+
+def note_visual_meshes(robot: RobotModel) -> None:
+    """Note every visual mesh file of the robot's URDF as read by the run
+    (:mod:`legforce.reads`): the view reads them, through Pinocchio, which opens them itself.
+    A URDF that cannot be read notes nothing (:func:`visual_meshes` logs why).
+
+    Raises
+    ------
+    legforce.reads.ReadFileOverwriteError
+        An output of the run is one of the meshes.
+    """
+    from legforce.robot.resources import urdf_meshes
+
+    try:
+        found = _urdf_and_dirs(robot)
+        refs = urdf_meshes(*found, robot.source) if found is not None else []
+    except ReadFileOverwriteError:
+        raise
+    except (LegforceError, OSError, ValueError, ElementTree.ParseError):
+        return
+    for ref in refs:
+        if ref.role == "visual" and ref.path is not None:
+            note_input(ref.path, "a visual mesh of the robot's URDF")
 
 
 def _triangles_of(geometry) -> tuple[np.ndarray, np.ndarray] | None:
@@ -178,6 +222,7 @@ def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
     if found is None:
         return None
     text, dirs = found
+    note_visual_meshes(robot)
     try:
         raw = _read_visuals(robot, text, dirs)
     except (RuntimeError, ValueError) as exc:

@@ -189,7 +189,7 @@ def wmr_pose(
 def load_wmr(name_or_path: str | Path) -> WmrDesign:
     """Load a stair-WMR design by shipped name or path."""
     path = resolve(str(name_or_path), "robots")
-    data = load_yaml(path)
+    data = load_yaml(path, what="the stair-WMR design")
     if not isinstance(data, dict) or data.get("kind") != "stair_wmr":
         raise DescriptionError(
             str(path), "kind", "expected kind: stair_wmr (a stair-climbing WMR design)"

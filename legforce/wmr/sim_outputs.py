@@ -7,12 +7,11 @@ from __future__ import annotations
 import csv
 import io
 import logging
-import os
 from pathlib import Path
 
 import numpy as np
 
-from legforce.io import OutputError, save_figure_atomic, to_json, write_atomic
+from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.plots import LINK_SEGMENTS
@@ -206,13 +205,7 @@ def _render_gif(result: SimulationResult, path: Path) -> bool:
         renderer.close()
     buffer = io.BytesIO()
     frames[0].save(buffer, format="GIF", save_all=True, append_images=frames[1:], duration=150)
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:  # atomic: a temporary file beside it, then rename
-        tmp.write_bytes(buffer.getvalue())
-        os.replace(tmp, path)
-    except OSError as error:
-        tmp.unlink(missing_ok=True)
-        raise OutputError(path, error) from error
+    write_atomic(path, buffer.getvalue())
     return True
 
 
