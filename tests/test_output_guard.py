@@ -460,6 +460,14 @@ def test_an_output_through_a_symbolic_link_replaces_its_target_and_keeps_the_lin
     assert sorted(p.name for p in runs.iterdir()) == ["plot.png", "run-42.json"]  # no temp
 
 
+def test_write_atomic_writes_bytes_as_given(tmp_path):
+    target = tmp_path / "animation.gif"
+    write_atomic(target, b"GIF89a\x00\r\n\xff")  # the GIF of wmr simulate
+    assert target.read_bytes() == b"GIF89a\x00\r\n\xff"
+    write_atomic(target, "text, é\n")
+    assert target.read_bytes() == "text, é\n".encode()
+
+
 def test_links_that_lead_nowhere_are_output_errors(tmp_path):
     (tmp_path / "a").symlink_to("b")
     (tmp_path / "b").symlink_to("a")
