@@ -10,7 +10,9 @@ source for file reads that bypass the record."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
+import importlib
 import json
 import os
 import re
@@ -116,7 +118,7 @@ RECIPES: dict[str, tuple[tuple[str, ...], tuple[str, ...], dict[str, tuple[str, 
     "solve": (STANCE, STANCE_READS, {"-o": None}),
     "stability": (STANCE, STANCE_READS, {"-o": None}),
     "overturn": (STANCE, STANCE_READS, {"-o": None}),
-    "report": (STANCE, STANCE_READS, {"-o": REPORT_FILES}),
+    "report": (STANCE, (*STANCE_READS, "visual_mesh"), {"-o": REPORT_FILES}),
     "gait": (
         (*STANCE, "--gait", "wave", "--instants", "4"),
         STANCE_READS,
@@ -136,7 +138,11 @@ RECIPES: dict[str, tuple[tuple[str, ...], tuple[str, ...], dict[str, tuple[str, 
     "wmr optimize": (WMR, ("design", "stairs"), {"-o": OPTIMIZE_FILES}),
     "wmr robust": (("{design}",), ("design",), {"-o": None}),
     "wmr simulate": (WMR, ("design", "stairs"), {"-o": SIMULATE_FILES}),
-    "leg step": (("{leg}", "--terrain", "{ground}"), ("leg", "ground"), {"-o": STEP_FILES}),
+    "leg step": (
+        ("{leg}", "--terrain", "{ground}", "--instants", "5"),
+        ("leg", "ground"),
+        {"-o": STEP_FILES},
+    ),
     "leg sole-design": (("{leg}",), ("leg", "ground"), {"-o": SOLE_FILES}),
     "leg cam": (("{leg}",), ("leg",), {"-o": CAM_FILES}),
 }
@@ -270,6 +276,45 @@ def test_every_output_option_has_a_recipe_and_every_recipe_an_option():
     assert ("view", "-o") in found and ("wmr forces", "--plot") in found
     listed = {(c, o) for c, (_, _, outputs) in RECIPES.items() for o in outputs}
     assert set(found) == listed  # a new output option, or a stale recipe, fails here by name
+
+
+#: commands cheap enough to run whole, each on the rock (terrain mesh) or the hill (grid); the
+#: others take 10 s to minutes, and their reads are those of the loaders these share
+WHOLE = [("place", "terrain"), ("place", "grid"), ("solve", "terrain"), ("stability", "grid")]
+WHOLE += [("overturn", "terrain"), ("report", "grid"), ("view", "terrain"), ("gait", "grid")]
+WHOLE += [("size", "terrain"), ("export-urdf", ""), ("wmr forces", ""), ("wmr climb", "")]
+WHOLE += [("leg step", ""), ("leg cam", "")]
+
+
+@pytest.mark.parametrize("command, variant", WHOLE)
+def test_each_recipe_names_every_file_its_command_reads(
+    capsys, tmp_path, monkeypatch, command, variant
+):
+    """Run the command whole, output elsewhere: the files of the world it noted as read are
+    the recipe's roles (a role missing from a recipe would leave a read file out of the
+    matrix above)."""
+    cli_main = importlib.import_module("legforce.cli.main")
+    _, roles, outputs = RECIPES[command]
+    world = build_world(tmp_path / "in")
+    records = []
+    real = cli_main.reading
+
+    @contextlib.contextmanager
+    def kept():
+        with real() as record:
+            records.append(record)
+            yield record
+
+    monkeypatch.setattr(cli_main, "reading", kept)
+    option, names = next(iter(outputs.items()))
+    given = tmp_path / "out" / ("scene.html" if names is None else "folder")
+    run_cli(capsys, *_argv(command, variant, world), option, str(given))  # exit 1 is fine
+    noted = {r.path for r in records[0].reads if r.path.is_relative_to(tmp_path)}
+    if variant == "grid":
+        claimed = set(roles) - {"terrain", "terrain_mesh"} | {"hill"}
+    else:
+        claimed = set(roles) - {"grid"}
+    assert noted == {world[r] for r in claimed}
 
 
 # -- the command line: links that lead nowhere, a mesh's own files --------------------------------

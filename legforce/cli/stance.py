@@ -16,6 +16,7 @@ from legforce.cli.common import (
     emit,
     guard_folder,
     guard_output,
+    load_robot_arg,
     log,
     solve_options,
     stance_from_args,
@@ -138,10 +139,13 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from legforce.report import compare_methods, write_report
+    from legforce.view.meshes import note_visual_meshes
 
     folder = Path(args.output)
     guard_folder(args.output, REPORT_FILES, args.robot, args.terrain)
-    comparison = compare_methods(stance_from_args(args), **solve_options(args))
+    robot = load_robot_arg(args.robot, args.estimate_sections)
+    note_visual_meshes(robot)  # the report's 3-D scene draws them: noted before the work
+    comparison = compare_methods(stance_from_args(args, robot), **solve_options(args))
     written = write_report(comparison, folder, args.method)
     for path in written:
         log.info("wrote %s", path)
