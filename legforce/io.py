@@ -52,9 +52,8 @@ def _broken(link: Path, last: bool) -> OSError | None:
         which = "" if last else f"its folder {link} is "
         if e.errno == errno.ELOOP:
             return OSError(errno.ELOOP, f"{which}a loop of symbolic links")
-        return OSError(
-            e.errno, f"{which}a symbolic link to {os.readlink(link)}, which does not exist"
-        )
+        why = "which does not exist" if e.errno == errno.ENOENT else f"unreachable ({e.strerror})"
+        return OSError(e.errno, f"{which}a symbolic link to {os.readlink(link)}, {why}")
     return None
 
 

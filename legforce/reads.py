@@ -2,10 +2,11 @@
 
 A *run* (one command of the CLI, or any code inside ``with reading():``) records every file
 its loaders open: robot, terrain and other YAML descriptions, a URDF robot's URDF, the visual
-meshes the 3-D view reads, terrain meshes, height-map grids, stances files and catalogues. A
-folder that another package reads files from on its own (the folder of a mesh, whose textures
-or materials assimp and trimesh may open) is recorded as a folder, with the suffixes of the
-files read there.
+meshes the 3-D view reads (Pinocchio opens them; they are noted from the URDF's list), terrain
+meshes and the material files an OBJ names (noted through trimesh's resolver), height-map
+grids, stances files and catalogues. A reader that opens files of a folder without naming them
+would note the folder (:func:`note_input_folder`, with the suffixes of the files it reads
+there); no loader of legforce needs that today.
 
 The outputs are declared to the run (:func:`plan_output`, by the CLI before any work). A file
 noted as read that is a declared output raises :class:`ReadFileOverwriteError` the moment it
