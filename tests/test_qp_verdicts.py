@@ -22,7 +22,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 from legforce import ExternalLoad, InfeasibleError, LegforceError, load_robot, load_terrain, place
-from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
+from legforce.forces import QpOptions, certificate, contact_set, installed_solvers, stance_load
 from legforce.forces.certificate import farkas_bound, verdict
 from legforce.forces.qp import _problem, solve_qp
 
@@ -449,3 +449,44 @@ def test_a_certificate_that_proves_nothing_is_refused(flat_stance):
     assert farkas_bound(pushed, z) >= 1e6
     assert verdict(pushed).feasible is False
     assert farkas_bound(problem, z) <= largest
+
+
+def _least_friction_case():
+    """Three feet on the rubble, a friction coefficient of 3 (about 0.6 of it is needed)."""
+    placement = place(ROBOTS["quadruped"], TERRAINS["rubble"], support=["LF", "LH", "RF"])
+    return dataclasses.replace(contact_set(placement), mu=np.full(3, 3.0)), stance_load(placement)
+
+
+def test_the_quick_bracket_is_proved_at_both_ends(monkeypatch):
+    """The least friction starts from a bisection on the backend's answers; two proofs then
+    close it (a checked distribution above, a certificate just below), and the figure is the
+    one the bisection on proofs alone finds."""
+    contacts, load = _least_friction_case()
+    options = QpOptions(objective="min-friction")
+    slow = certificate.least_friction_scale(lambda s: _problem(contacts, load, options, s), 1.0)
+    calls = []
+    real = certificate.verdict
+    monkeypatch.setattr(certificate, "verdict", lambda p: calls.append(p) or real(p))
+    _, diagnostics = solve_qp(contacts, load, options)
+    assert len(calls) == 1  # the certificate below; the point above is the backend's own
+    assert 0.0 < slow.low < slow.high < 1.0
+    assert diagnostics["friction_scale_proved_infeasible"] < diagnostics["friction_scale"]
+    assert math.isclose(diagnostics["friction_scale"], slow.high, rel_tol=2e-7)  # twice SCALE_RTOL
+
+
+def test_a_backend_wrong_about_the_least_friction_does_not_move_it(monkeypatch):
+    """A backend that says "infeasible" below twice the least friction: its bracket's lower end
+    is not proved, and the proofs alone find the figure."""
+    from legforce.forces import qp
+
+    contacts, load = _least_friction_case()
+    options = QpOptions(objective="min-friction")
+    _, honest = solve_qp(contacts, load, options)
+    real = qp._backend_x
+    limit = 2.0 * honest["friction_scale"]
+    monkeypatch.setattr(
+        qp, "_backend_x", lambda c, ld, o, s: real(c, ld, o, s) if s >= limit else None
+    )
+    forces, diagnostics = solve_qp(contacts, load, options)
+    assert math.isclose(diagnostics["friction_scale"], honest["friction_scale"], rel_tol=2e-7)
+    assert_forces_admissible(contacts, load, forces, "inner", 8)

@@ -46,6 +46,7 @@ __all__ = [
     "Verdict",
     "conic_problem",
     "least_friction_scale",
+    "point_verdict",
     "proved_scale",
     "solve_conic",
     "verdict",
@@ -449,24 +450,18 @@ def verdict(problem: ConicProblem) -> Verdict:
     bound = farkas_bound(problem, z)
     if bound >= CERTIFICATE_MIN_BOUND:
         return Verdict(False, bound=bound)
-    x = _polish_point(problem, x)
-    residual, worst = violations(problem, x)
-    if (
-        residual <= FEASIBILITY_TOL
-        and _other_violation(problem, x) <= STRICT_TOL
-        and math.isfinite(scale := proved_scale(problem, x))
-    ):
-        return Verdict(True, x=x, violation=max(residual, worst), scale=scale)
-    log.debug("no proof: violations %.3g, %.3g; certificate bound %.3g", residual, worst, bound)
-    return Verdict(None)
+    found = point_verdict(problem, x)
+    if found.feasible is None:
+        log.debug("no proof: violation %.3g; certificate bound %.3g", violation(problem, x), bound)
+    return found
 
 
 def least_friction_scale(
     build,
     upper: float = SCALE_MAX,
-    q: np.ndarray | None = None,
     low: Verdict | None = None,
     low_scale: float = 0.0,
+    guess: tuple[float, float, np.ndarray] | None = None,
 ) -> FrictionScale:
     """The least common friction scale of a stance in ``(0, upper]``, bracketed by proofs.
 
@@ -479,6 +474,10 @@ def least_friction_scale(
         The largest scale searched.
     low, low_scale
         A verdict already proved infeasible at ``low_scale`` (skips the search below it).
+    guess
+        ``(low, high, x)``: a bracket found quickly on a QP backend's answers (unproved, ``x``
+        its distribution at ``high``). Where its ends are proved (``x`` checked at ``high``, a
+        certificate at ``low``), the search starts from it: two checks instead of a bisection.
 
     Returns
     -------
@@ -487,6 +486,10 @@ def least_friction_scale(
         proved feasible (``low`` the best proved); ``high = SCALE_FLOOR`` where the floor is
         feasible (no friction needed).
     """
+    if guess is not None:
+        start = _proved_guess(build, guess, low_scale, low)
+        if start is not None:
+            return _bisect(build, *start)
     top = verdict(build(upper))
     if top.feasible is False:
         return FrictionScale(upper, math.inf, None, top.bound)
@@ -501,9 +504,39 @@ def least_friction_scale(
     return _bisect(build, low_scale, low.bound, upper, top.x)
 
 
+def point_verdict(problem: ConicProblem, x: np.ndarray) -> Verdict:
+    """``x`` checked as a proof of feasibility (as :func:`verdict` checks its own point):
+    ``feasible=True`` at its proved scale, else ``feasible=None``."""
+    x = _polish_point(problem, x)
+    residual, worst = violations(problem, x)
+    if residual <= FEASIBILITY_TOL and _other_violation(problem, x) <= STRICT_TOL:
+        scale = proved_scale(problem, x)
+        if math.isfinite(scale):
+            return Verdict(True, x=x, violation=max(residual, worst), scale=scale)
+    return Verdict(None)
+
+
+def _proved_guess(build, guess, low_scale: float, low: Verdict | None):
+    """``(low, bound, high, x)`` for :func:`_bisect` from a guessed bracket whose ends are both
+    proved, or None."""
+    guess_low, guess_high, x = guess
+    top = point_verdict(build(guess_high), x)
+    if not top.feasible:
+        return None
+    # a certificate needs a margin from the boundary: half the bracket's tolerance below it
+    guess_low = min(guess_low, top.scale * (1.0 - 0.5 * SCALE_RTOL))
+    if guess_low <= low_scale and (low_scale == 0.0 or (low is not None and low.feasible is False)):
+        return low_scale, math.nan if low is None else low.bound, top.scale, top.x
+    bottom = verdict(build(guess_low))
+    if bottom.feasible is not False:
+        return None
+    return guess_low, bottom.bound, top.scale, top.x
+
+
 def _bisect(build, low: float, bound: float, high: float, x: np.ndarray | None):
-    """Narrow ``(low, high]`` (``low`` proved infeasible, ``high`` feasible with ``x``)."""
-    while high - low > SCALE_RTOL * high:
+    """Narrow ``(low, high]`` (``low`` proved infeasible, ``high`` feasible with ``x``), down to
+    the floor at most."""
+    while high - low > SCALE_RTOL * high and high > SCALE_FLOOR * (1 + SCALE_RTOL):
         # geometric steps over decades, then halving
         mid = math.sqrt(low * high) if high > 4.0 * low > 0 else 0.5 * (low + high)
         found = verdict(build(mid))

@@ -32,6 +32,7 @@ import numpy as np
 from legforce.errors import AnalysisError, InfeasibleError, InputError
 from legforce.forces.certificate import (
     FEASIBILITY_TOL,
+    SCALE_FLOOR,
     SCALE_MAX,
     ConicProblem,
     Verdict,
@@ -470,15 +471,59 @@ def _least_friction(
     contacts: ContactSet, load: StanceLoad, options: QpOptions, diagnostics: dict[str, object]
 ) -> np.ndarray:
     """Scaled forces at the least common friction scale ``s* <= 1`` (its bracket in
-    ``diagnostics``): the backend's distribution there where it checks, else clarabel's."""
-    q = _reference_term(contacts, options, load.weight_N)
-    bracket = least_friction_scale(lambda s: _problem(contacts, load, options, s), upper=1.0, q=q)
+    ``diagnostics``): the backend's distribution there where it checks, else clarabel's
+    answer to the QP there, else the proof's distribution (at the least friction the
+    distribution is nearly unique)."""
+    bracket = least_friction_scale(
+        _builder(contacts, load, options),
+        upper=1.0,
+        guess=_guess(contacts, load, options, 0.0, 1.0),
+    )
     if not math.isfinite(bracket.high):
         raise _infeasible(contacts, load, options, bracket.low)
     diagnostics["friction_scale"] = bracket.high
     diagnostics["friction_scale_proved_infeasible"] = bracket.low
-    x, _, _ = _checked_backend(contacts, load, options, bracket.high)
-    return bracket.x if x is None else x  # type: ignore[return-value]
+    x, problem, _ = _checked_backend(contacts, load, options, bracket.high)
+    if x is None:
+        x = solve_conic(problem, _reference_term(contacts, options, load.weight_N))
+        if x is None or violation(problem, x) > FEASIBILITY_TOL:
+            x = bracket.x
+    return x  # type: ignore[return-value]
+
+
+def _builder(contacts: ContactSet, load: StanceLoad, options: QpOptions):
+    """``scale -> ConicProblem`` of the stance (:func:`_problem`)."""
+    return lambda scale: _problem(contacts, load, options, scale)
+
+
+#: the relative width of the quick bracket on the backend's answers (:func:`_guess`)
+GUESS_RTOL = 1e-9
+
+
+def _guess(
+    contacts: ContactSet, load: StanceLoad, options: QpOptions, low: float, high: float
+) -> tuple[float, float, np.ndarray] | None:
+    """A quick, unproved bracket ``(low, high, x)`` of the least friction scale in
+    ``(low, high]`` by bisection on the chosen backend's answers (a pyramid backend answers in
+    tens of microseconds; the proofs then check only its two ends); None for the exact cone or
+    where the backend has no answer at ``high``."""
+    if options.cone == "exact":
+        return None
+    x = _backend_x(contacts, load, options, high)
+    if x is None:
+        return None
+    floor = _backend_x(contacts, load, options, SCALE_FLOOR)
+    if floor is not None:
+        return 0.0, SCALE_FLOOR, floor
+    low = max(low, SCALE_FLOOR)
+    while high - low > GUESS_RTOL * high:
+        mid = math.sqrt(low * high) if high > 4.0 * low else 0.5 * (low + high)
+        trial = _backend_x(contacts, load, options, mid)
+        if trial is None:
+            low = mid
+        else:
+            high, x = mid, trial
+    return low, high, x
 
 
 def _infeasible(
@@ -486,8 +531,14 @@ def _infeasible(
 ) -> InfeasibleError:
     """The proved report of an infeasible stance (``proved_low``: a scale already proved
     infeasible): the least friction that makes it feasible, or that none does."""
-    build = lambda s: _problem(contacts, load, options, s)  # noqa: E731
-    bracket = least_friction_scale(build, upper=SCALE_MAX, low=Verdict(False), low_scale=proved_low)
+    build = _builder(contacts, load, options)
+    bracket = least_friction_scale(
+        build,
+        upper=SCALE_MAX,
+        low=Verdict(False),
+        low_scale=proved_low,
+        guess=_guess(contacts, load, options, proved_low, SCALE_MAX),
+    )
     cone = f"{options.cone} cone" + (
         f", {options.facets} facets" if options.cone != "exact" else ""
     )
