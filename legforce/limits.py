@@ -1,5 +1,7 @@
 """Limits on what a description may hold: sizes (so that every load and analysis ends in bounded
-time and memory) and physical ranges (so that every number is finite and far from overflow).
+time and memory) and physical ranges (so that every number is finite and far from overflow); and
+the ranges of an analysis's own inputs that the command line gives (a load, terrain springs, an
+overturning swing; the other bounds of the command line are in :mod:`legforce.cli.numbers`).
 
 Every limit is checked once, at load, and a description outside it is refused with a
 :class:`~legforce.errors.DescriptionError` naming the key. The README's "Descriptions" section
@@ -64,6 +66,25 @@ MU_MAX = 10.0
 #: Smallest and largest magnitude of the gravity vector [m/s^2] (Ceres 0.28, the Sun 274).
 GRAVITY_MIN_MPS2 = 1e-3
 GRAVITY_MAX_MPS2 = 1e3
+
+# -- an analysis's inputs (the command line's --load, --terrain-stiffness, overturn) ------------
+#: Largest |component| of an external force [N]: the weight of MASS_MAX_KG on Earth (9.8e6 N).
+#: The forces, moments (with points within TERRAIN_EXTENT_MAX_M) and their squares in the QPs
+#: stay below 1e30, far from overflow.
+LOAD_MAX_N = 1e7
+#: Smallest and largest terrain spring stiffness at a contact [N/m]: 1e3 N/m is a foot sinking
+#: 1 cm under 10 N (soft mud, snow); 1e12 N/m is stiffer than a steel contact (Hertz, a 1 cm
+#: steel sphere on steel at 1 kN: about 1e8 N/m); the compliances 1/k then stay within the leg
+#: segments' (1e-15 .. 1e15).
+TERRAIN_STIFFNESS_MIN_N_M = 1e3
+TERRAIN_STIFFNESS_MAX_N_M = 1e12
+#: Longest swing of the overturning analysis (step length / speed) [s]: a slow walking robot
+#: swings a leg in a few seconds; the motion is integrated over 10 swings (DOP853, rtol 1e-12),
+#: which took 3 s for a 10 s swing and 76 s for a 1000 s one.
+OVERTURN_SWING_MAX_S = 10.0
+#: Largest displacement of a foothold (the elastic methods' foothold errors) [m]: the linear
+#: (small-displacement) model; a foot 5 cm off its foothold stands in another stance.
+FOOTHOLD_ERROR_MAX_M = 0.05
 
 # -- terrain size and ranges ---------------------------------------------------------------------
 #: Largest |coordinate| of a terrain (domains, origins, offsets, friction regions, mesh vertices,

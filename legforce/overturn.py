@@ -26,6 +26,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from legforce.errors import AnalysisError, InputError
+from legforce.limits import OVERTURN_SWING_MAX_S
 from legforce.placement import Placement
 from legforce.stability import stance_stability
 
@@ -119,7 +120,8 @@ def overturn(
     Raises
     ------
     InputError
-        Non-positive step, speed or tilt limit.
+        Non-positive step, speed or tilt limit, or a swing (step / speed) longer than
+        :data:`~legforce.limits.OVERTURN_SWING_MAX_S`.
     AnalysisError
         The stance is statically stable (no overturning), or the tilt limit is never reached
         (the robot would need to be slower than any walking speed to notice).
@@ -131,6 +133,12 @@ def overturn(
     ):
         if not value > 0:
             raise InputError(f"overturn: {name} must be positive, got {value}")
+    swing = step_length_m / speed_m_s
+    if not swing <= OVERTURN_SWING_MAX_S:
+        raise InputError(
+            f"overturn: a swing of {swing:.4g} s (step length / speed); at most "
+            f"{OVERTURN_SWING_MAX_S:g} s expected"
+        )
     report = stance_stability(placement)
     if report.stable:
         raise AnalysisError(
@@ -151,19 +159,21 @@ def overturn(
     alpha0 = float(np.arcsin(np.clip(height / AG, -1.0, 1.0)))
     mass = placement.robot.mass
     inertia = _axis_inertia(placement, axis)
-    swing = step_length_m / speed_m_s
     horizon = max(10 * swing, 2.0)
     motion = _integrate(mass, inertia, AG, alpha0, g, horizon)  # one integration for everything
-    alpha, rate = motion(np.linspace(0.0, horizon, 2001))
+    times = np.linspace(0.0, horizon, 2001)
+    alpha, rate = motion(times)
     J = inertia + mass * AG * AG
     energy = 0.5 * J * rate**2 + mass * g * AG * np.sin(alpha)
     drift = float(np.max(np.abs(energy - energy[0])) / (mass * g * AG))
     tilt = alpha0 - alpha
     tilt_at = float(alpha0 - motion(swing)[0])  # swing <= horizon by construction
-    if tilt[-1] < tilt_limit_rad:
+    reached = np.flatnonzero(tilt >= tilt_limit_rad)  # the robot swings back and forth after
+    if reached.size == 0:
         raise AnalysisError(f"the tilt stays below {tilt_limit_rad:g} rad for {horizon:g} s")
+    first = float(times[reached[0]])
     t_limit = float(
-        brentq(lambda t: alpha0 - motion(t)[0] - tilt_limit_rad, 0.0, horizon, xtol=1e-14)
+        brentq(lambda t: alpha0 - motion(t)[0] - tilt_limit_rad, 0.0, first, xtol=1e-14)
     )
     return Overturn(
         axis_feet=(a, b), mass=mass, inertia=inertia, AG=AG, alpha0=alpha0, swing_time=swing,

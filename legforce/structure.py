@@ -30,6 +30,7 @@ import pinocchio as pin
 from legforce.beams.materials import Material
 from legforce.beams.sections import Section
 from legforce.errors import InputError
+from legforce.limits import TERRAIN_STIFFNESS_MAX_N_M, TERRAIN_STIFFNESS_MIN_N_M
 from legforce.modules import CompliantJoint, compliant_joints, foot_joint_columns, foot_modules
 from legforce.placement import Placement
 from legforce.robot.joints import joint_motion
@@ -127,9 +128,10 @@ class TerrainCompliance:
     k_t: float
 
     def __post_init__(self) -> None:
-        if not (self.k_n > 0 and self.k_t > 0 and np.isfinite(self.k_n) and np.isfinite(self.k_t)):
+        low, high = TERRAIN_STIFFNESS_MIN_N_M, TERRAIN_STIFFNESS_MAX_N_M
+        if not all(low <= k <= high for k in (self.k_n, self.k_t)):  # NaN fails too
             raise InputError(
-                "terrain stiffness must be positive and finite [N/m], got "
+                f"terrain stiffness must be in [{low:g}, {high:g}] N/m (legforce.limits), got "
                 f"k_n = {self.k_n:g}, k_t = {self.k_t:g}"
             )
 

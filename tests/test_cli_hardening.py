@@ -50,11 +50,6 @@ def test_every_value_option_takes_a_value_starting_with_minus():
         (["place", "hexapod", "--terrain", "flat", "--at", "-0.1,0.2"], "at", "-0.1,0.2"),
         (["place", "hexapod", "--terrain", "flat", "--yaw", "-1e-3"], "yaw", -1e-3),
         (["solve", "hexapod", "--terrain", "flat", "--load", "-5,0,0@0,0,0"], "load", None),
-        (
-            ["solve", "hexapod", "--terrain", "flat", "--terrain-stiffness", "-1,2"],
-            "terrain_stiffness",
-            "-1,2",
-        ),
         (["place", "hexapod", "--terrain", "flat", "--joints", "-x=1"], "joints", "-x=1"),
         (
             ["wmr", "forces", "d", "--stair", "s", "--state", "1", "--theta1", "-30:0:5"],
@@ -62,11 +57,6 @@ def test_every_value_option_takes_a_value_starting_with_minus():
             "-30:0:5",
         ),
         (["gait", "hexapod", "--terrain", "flat", "--gait", "wave", "-o", "-d"], "output", "-d"),
-        (
-            ["solve", "hexapod", "--terrain", "flat", "--terrain-stiff", "-1,2"],
-            "terrain_stiffness",
-            "-1,2",
-        ),
     ],
 )
 def test_negative_values_reach_their_option(argv, attribute, expected):
@@ -74,6 +64,14 @@ def test_negative_values_reach_their_option(argv, attribute, expected):
     args = parser.parse_args(common.join_option_values(parser, argv))
     value = getattr(args, attribute)
     assert value == (expected if expected is not None else argv[-1])
+
+
+@pytest.mark.parametrize("option", ["--terrain-stiffness", "--terrain-stiff"])
+def test_a_negative_value_reaches_its_option_and_is_refused_there(capsys, option):
+    # a stiffness is positive: the option's type refuses -1 (not argparse's "expected one
+    # argument", which a value starting with '-' would get without the joining)
+    code, out, err = run_cli(capsys, "solve", *STANCE_ARGS, option, "-1,2")
+    one_line_error(code, out, err, "argument --terrain-stiffness: terrain stiffness", "'-1'")
 
 
 def test_stdout_dash_and_missing_values_are_left_to_argparse(capsys):
@@ -113,6 +111,9 @@ def test_a_negative_theta1_range_runs(capsys):
     )
     assert code == 0, err
     assert np.allclose([r["theta1"] for r in json.loads(out)], np.radians([-10, -5, 0]))
+
+
+STANCE_ARGS = ["hexapod", "--terrain", "flat"]
 
 
 # -- 2. non-finite and out-of-range numbers, empty values -----------------------------------------
@@ -208,7 +209,7 @@ def test_count_products_are_checked_before_loading_anything(capsys):
     code, out, err = run_cli(capsys, *OPTIMIZE, "--population", "1000", "--generations", "1000")
     one_line_error(code, out, err, "--population", str(common.MAX_EVALUATIONS))
     argv = ["wmr", "forces", "no-such-design", "--stair", "stairs", "--state", "1"]
-    code, out, err = run_cli(capsys, *argv, "--theta1", "0:1e18:1")
+    code, out, err = run_cli(capsys, *argv, "--theta1", "0:720:0.01")  # 72001 samples
     one_line_error(code, out, err, "--theta1", str(common.MAX_THETA_SAMPLES))
 
 

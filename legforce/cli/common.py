@@ -7,15 +7,37 @@ import argparse
 import dataclasses
 import fnmatch
 import logging
-import math
 import os
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
 
+from legforce.cli.numbers import (  # noqa: F401 (the argparse types, for the commands)
+    ANGLE,
+    ANGLE_BOUND,
+    FOOTHOLD,
+    FOOTHOLD_ERROR,
+    FORCE,
+    JOINTS,
+    LOAD,
+    POSITION,
+    ROBOT_LENGTH,
+    STIFFNESS,
+    TERRAIN_STIFFNESS,
+    XY,
+    angle_deg,
+    bounded_int,
+    finite_float,
+    parse_foothold_error,
+    parse_joints,
+    parse_stiffness,
+    parse_xy,
+    to_degrees,
+    usage_error,
+)
 from legforce.errors import InputError, LegforceError
 
 log = logging.getLogger("legforce")
@@ -73,115 +95,6 @@ class Parser(argparse.ArgumentParser):
 
 class UsageError(InputError):
     pass
-
-
-# -- argparse types ------------------------------------------------------------------------------
-def finite_float(
-    low: float | None = None,
-    high: float | None = None,
-    *,
-    low_inclusive: bool = False,
-    high_inclusive: bool = False,
-) -> Callable[[str], float]:
-    """An argparse ``type``: a finite number, optionally within ``low``..``high``.
-
-    The bounds are exclusive unless ``low_inclusive`` / ``high_inclusive``; argparse reports a
-    refused value as ``argument --OPTION: ...`` (exit code 2).
-    """
-    parts = []
-    if low is not None:
-        parts.append(f"{'>=' if low_inclusive else '>'} {low:g}")
-    if high is not None:
-        parts.append(f"{'<=' if high_inclusive else '<'} {high:g}")
-    expected = "a finite number" + (f" {' and '.join(parts)}" if parts else "")
-
-    def convert(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        ok = math.isfinite(value)
-        if ok and low is not None:
-            ok = value >= low if low_inclusive else value > low
-        if ok and high is not None:
-            ok = value <= high if high_inclusive else value < high
-        if not ok:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-        return value
-
-    convert.__name__ = "finite_float"
-    return convert
-
-
-def bounded_int(low: int, high: int | None = None) -> Callable[[str], int]:
-    """An argparse ``type``: an integer in ``low``..``high`` (both included)."""
-    expected = f"an integer >= {low}" + (f" and <= {high}" if high is not None else "")
-
-    def convert(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        if value < low or (high is not None and value > high):
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-        return value
-
-    convert.__name__ = "bounded_int"
-    return convert
-
-
-POSITIVE = finite_float(0.0)
-FINITE = finite_float()
-
-#: The unit suffixes an angle may carry on the command line; a bare number is degrees.
-ANGLE_UNITS = {"deg": 1.0, "rad": 180.0 / math.pi}
-
-
-def to_degrees(text: str) -> float:
-    """An angle as a person types it -> degrees: ``35`` and ``35deg`` are degrees, ``0.6rad``
-    radians (every angle option of the command line reads this way). ``ValueError`` if it is
-    not a finite number with an optional unit."""
-    body = text.strip()
-    scale = 1.0
-    for unit, factor in ANGLE_UNITS.items():
-        if body.endswith(unit):
-            body, scale = body[: -len(unit)].strip(), factor
-            break
-    value = float(body) * scale
-    if not math.isfinite(value):
-        raise ValueError(text)
-    return value
-
-
-def angle_deg(
-    low: float | None = None, high: float | None = None, *, low_inclusive: bool = False
-) -> Callable[[str], float]:
-    """An argparse ``type``: an angle in degrees (bare, ``deg`` or ``rad`` suffix, see
-    :func:`to_degrees`), optionally within ``low``..``high`` degrees (``high`` exclusive)."""
-    parts = []
-    if low is not None:
-        parts.append(f"{'>=' if low_inclusive else '>'} {low:g} deg")
-    if high is not None:
-        parts.append(f"< {high:g} deg")
-    expected = "an angle (degrees, or with a unit: 10deg, 0.17rad)" + (
-        f" {' and '.join(parts)}" if parts else ""
-    )
-
-    def convert(text: str) -> float:
-        try:
-            value = to_degrees(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        ok = low is None or (value >= low if low_inclusive else value > low)
-        ok = ok and (high is None or value < high)
-        if not ok:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-        return value
-
-    return convert
-
-
-ANGLE = angle_deg()
 
 
 # -- the command line before argparse ------------------------------------------------------------
@@ -254,17 +167,6 @@ def join_option_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> 
 
 
 # -- argument helpers ----------------------------------------------------------------------------
-def floats(text: str, count: int, what: str) -> tuple[float, ...]:
-    parts = text.split(",")
-    try:
-        values = tuple(float(p) for p in parts)
-    except ValueError:
-        values = ()
-    if len(values) != count or not all(np.isfinite(values)):
-        raise UsageError(f"{what}: expected {count} comma-separated numbers, got {text!r}")
-    return values
-
-
 def _read_stdin() -> str:
     """The description on stdin, read no further than one character past the size limit (the
     limit's check then refuses it without the rest ever being held in memory)."""
@@ -378,7 +280,7 @@ def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
         robot = load_robot_arg(args.robot, getattr(args, "estimate_sections", None))
     surface = surface if surface is not None else load_terrain_arg(args.terrain)
     support = names_list(args.support, "--support") if args.support is not None else None
-    at_xy = floats(args.at, 2, "--at") if args.at is not None else (0.0, 0.0)
+    at_xy = usage_error(parse_xy, "--at", args.at) if args.at is not None else (0.0, 0.0)
     return place(
         robot,
         surface,
@@ -403,16 +305,9 @@ def joint_angles(text: str, robot) -> dict[str, float]:
     """``NAME=ANGLE,...`` (degrees, or with a unit: ``0.6rad``) -> joint name -> angle [rad]
     (names checked against the robot)."""
     out = {}
-    for item in text.split(","):
-        name, _, value = item.partition("=")
-        try:
-            angle = to_degrees(value)
-        except ValueError:
-            raise UsageError(
-                f"--joints: expected NAME=ANGLE pairs (degrees, or 0.6rad), got {item!r}"
-            ) from None
-        robot.joint_q_index(name.strip())
-        out[name.strip()] = float(np.radians(angle))
+    for name, degrees in usage_error(parse_joints, "--joints", text):
+        robot.joint_q_index(name)
+        out[name] = float(np.radians(degrees))
     return out
 
 
@@ -433,7 +328,7 @@ def solve_options(args: argparse.Namespace) -> dict[str, object]:
     if args.foothold_error:
         options["foothold_errors"] = _foothold_errors(args.foothold_error)
     if args.terrain_stiffness is not None:
-        k_n, k_t = floats(args.terrain_stiffness, 2, "--terrain-stiffness")
+        k_n, k_t = usage_error(parse_stiffness, "--terrain-stiffness", args.terrain_stiffness)
         try:
             options["terrain_compliance"] = TerrainCompliance(k_n=k_n, k_t=k_t)
         except InputError as e:  # the library's rule, named after the option
@@ -445,12 +340,10 @@ def _foothold_errors(values: list[str]) -> dict[str, tuple[float, ...]]:
     """``--foothold-error FOOT=T1,T2,N`` (repeatable) as foot -> (3,) [m]."""
     errors: dict[str, tuple[float, ...]] = {}
     for value in values:
-        foot, sep, numbers = value.partition("=")
-        if not sep or not foot:
-            raise UsageError(f"--foothold-error {value!r}: expected FOOT=T1,T2,N [m]")
+        foot, numbers = usage_error(parse_foothold_error, "--foothold-error", value)
         if foot in errors:
             raise UsageError(f"--foothold-error: foot {foot} given twice")
-        errors[foot] = floats(numbers, 3, f"--foothold-error {foot}")
+        errors[foot] = numbers
     return errors
 
 
@@ -466,8 +359,10 @@ def add_load_option(parser: argparse.ArgumentParser) -> None:
     """``--load FX,FY,FZ@X,Y,Z``: an external force at a point."""
     parser.add_argument(
         "--load",
+        type=LOAD,
         metavar="FX,FY,FZ@X,Y,Z",
-        help="external force [N] at a point [m] (default: none)",
+        help=f"external force [N], each component {FORCE}, at a point [m], each coordinate "
+        f"{POSITION} (default: none)",
     )
 
 
@@ -483,27 +378,31 @@ def stance_parent() -> argparse.ArgumentParser:
     )
     stance.add_argument(
         "--at",
+        type=XY,
         metavar="X,Y",
-        help="where the support-feet centroid stands [m] (default 0,0)",
+        help=f"where the support-feet centroid stands [m], each {POSITION} (default 0,0)",
     )
     stance.add_argument(
         "--yaw",
         type=ANGLE,
         default=0.0,
-        help="heading of the base [deg; or 0.5rad] (default 0)",
+        help=f"heading of the base [deg; or 0.5rad], {ANGLE_BOUND} (default 0)",
     )
     stance.add_argument(
         "--base-height",
-        type=POSITIVE,
-        help="base height above the mean foothold [m] (default: the robot's nominal stance)",
+        type=ROBOT_LENGTH,
+        help=f"base height above the mean foothold [m], {ROBOT_LENGTH.numeric.bounds[0]} "
+        "(default: the robot's nominal stance)",
     )
     stance.add_argument(
         "--keep-joints", action="store_true", help="keep joint angles, solve base pose"
     )
     stance.add_argument(
         "--joints",
+        type=JOINTS,
         metavar="NAME=DEG,...",
-        help="joint angles overriding the stance [deg; or 0.6rad] (default: the nominal stance's)",
+        help=f"joint angles overriding the stance [deg; or 0.6rad], each {ANGLE_BOUND} "
+        "(default: the nominal stance's)",
     )
     return stance
 
@@ -541,15 +440,19 @@ def forces_parent() -> argparse.ArgumentParser:
     )
     forces.add_argument(
         "--terrain-stiffness",
+        type=TERRAIN_STIFFNESS,
         metavar="KN,KT",
-        help="terrain springs at every contact, normal and tangential [N/m] (default: rigid)",
+        help=f"terrain springs at every contact, normal and tangential, each {STIFFNESS} "
+        "(default: rigid)",
     )
     forces.add_argument(
         "--foothold-error",
+        type=FOOTHOLD,
         metavar="FOOT=T1,T2,N",
         action="append",
         default=[],
-        help="displacement of a foot's foothold in its contact frame [m] (repeatable; "
+        help=f"displacement of a foot's foothold in its contact frame, each {FOOTHOLD_ERROR} "
+        "(repeatable; "
         "LF=0,0,-0.002: LF stands 2 mm low); the elastic methods only",
     )
     forces.add_argument(

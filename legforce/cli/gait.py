@@ -11,15 +11,24 @@ import numpy as np
 from legforce.cli.common import (
     ANGLE,
     MAX_GAIT_INSTANTS,
-    POSITIVE,
     UsageError,
     angle_deg,
     bounded_int,
     finite_float,
-    floats,
     guard_folder,
     load_robot_arg,
     load_terrain_arg,
+)
+from legforce.cli.numbers import (
+    ANGLE_BOUND,
+    GAIT_LENGTH,
+    GAIT_LENGTH_MAX_M,
+    POSITION,
+    ROBOT_LENGTH,
+    SPEED,
+    XY,
+    parse_xy,
+    usage_error,
 )
 from legforce.forces.methods import METHODS
 from legforce.progress import cli_progress
@@ -49,7 +58,7 @@ def gait_parameters(args: argparse.Namespace):
     from legforce.gait import GaitParameters
 
     at = getattr(args, "at", None)
-    at_xy = floats(at, 2, "--at") if at is not None else (0.0, 0.0)
+    at_xy = usage_error(parse_xy, "--at", at) if at is not None else (0.0, 0.0)
     return GaitParameters(
         step_length=args.step_length,
         step_height=args.step_height,
@@ -166,19 +175,22 @@ def add_parsers(sub) -> None:
     add_gait_options(p)
     p.add_argument(
         "--base-height",
-        type=POSITIVE,
-        help="body height above the footholds [m] (default: the nominal stance's)",
+        type=ROBOT_LENGTH,
+        help=f"body height above the footholds [m], {ROBOT_LENGTH.numeric.bounds[0]} "
+        "(default: the nominal stance's)",
     )
     p.add_argument(
         "--at",
+        type=XY,
         metavar="X,Y",
-        help="where the nominal feet's centroid stands at t = 0 [m] (default 0,0)",
+        help=f"where the nominal feet's centroid stands at t = 0 [m], each {POSITION} "
+        "(default 0,0)",
     )
     p.add_argument(
         "--yaw",
         type=ANGLE,
         default=0.0,
-        help="heading of the base and the walk [deg; or 0.5rad] (default 0)",
+        help=f"heading of the base and the walk [deg; or 0.5rad], {ANGLE_BOUND} (default 0)",
     )
     p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
     p.add_argument(
@@ -212,14 +224,24 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
         default=48,
         help=f"instants per cycle (default 48; instants x steps <= {MAX_GAIT_INSTANTS})",
     )
-    p.add_argument("--step-length", type=POSITIVE, default=0.10, help="stride [m] (default 0.10)")
-    p.add_argument("--step-height", type=POSITIVE, default=0.04, help="swing height [m]")
+    length = GAIT_LENGTH.numeric.bounds[0]
+    p.add_argument(
+        "--step-length", type=GAIT_LENGTH, default=0.10, help=f"stride [m], {length} (default 0.10)"
+    )
+    p.add_argument(
+        "--step-height", type=GAIT_LENGTH, default=0.04, help=f"swing height [m], {length}"
+    )
     p.add_argument(
         "--duty",
         type=finite_float(0.5, 1.0, low_inclusive=True),
         help="duty factor, in [0.5, 1) (default: the gait's)",
     )
-    p.add_argument("--speed", type=POSITIVE, default=0.05, help="body speed [m/s] (default 0.05)")
+    p.add_argument(
+        "--speed",
+        type=SPEED,
+        default=0.05,
+        help=f"body speed [m/s], {SPEED.numeric.bounds[0]} (default 0.05)",
+    )
     p.add_argument(
         "--body-shift",
         action=argparse.BooleanOptionalAction,
@@ -229,9 +251,10 @@ def add_gait_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument(
         "--shift-margin",
-        type=finite_float(0.0, low_inclusive=True),
+        type=finite_float(0.0, GAIT_LENGTH_MAX_M, low_inclusive=True, high_inclusive=True),
         help="distance of the centre of mass inside the support polygon that the body shift or "
-        "the swinging tilt aims at [m] (default 0.02, legforce's choice)",
+        f"the swinging tilt aims at [m], in [0, {GAIT_LENGTH_MAX_M:g}] (default 0.02, "
+        "legforce's choice)",
     )
     p.add_argument(
         "--tilt",

@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 from legforce.cli.common import (
-    FINITE,
     Parser,
     bounded_int,
     emit,
@@ -18,6 +17,7 @@ from legforce.cli.common import (
     load_terrain_arg,
 )
 from legforce.cli.leg_cam import add_cam_parser
+from legforce.cli.numbers import SPEED
 
 #: Files ``leg step -o DIR`` writes.
 STEP_FILES = ("step.json", "step.csv", "step.png")
@@ -158,7 +158,11 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("robot", help="leg mechanism: shipped name (leg_mechanism) or YAML path")
     p.add_argument("--terrain", required=True, help="plane or stairs terrain: name or YAML path")
-    p.add_argument("--speed", type=FINITE, help="mean hip speed [m/s] (default: the file's)")
+    p.add_argument(
+        "--speed",
+        type=SPEED,
+        help=f"mean hip speed [m/s], {SPEED.numeric.bounds[0]} (default: the file's)",
+    )
     p.add_argument(
         "--instants",
         type=bounded_int(2, MAX_LEG_INSTANTS),

@@ -25,15 +25,26 @@ import yaml
 
 from legforce.cli.common import (
     MAX_GAIT_INSTANTS,
-    POSITIVE,
     UsageError,
     finite_float,
-    floats,
     guard_folder,
     load_terrain_arg,
     log,
     solve_options,
     stance_from_args,
+)
+from legforce.cli.numbers import (
+    DIAMETER_MAX_M,
+    DIAMETER_MIN_M,
+    ROBOT_LENGTH,
+    SAFETY_MAX,
+    WALL_MIN_M,
+    WALL_RATIO_MAX,
+    Bound,
+    Numeric,
+    checked_text,
+    parse_numbers,
+    usage_error,
 )
 from legforce.description import Angle, Name, RobotLength, Strict
 from legforce.forces.methods import METHODS
@@ -195,12 +206,12 @@ def _options(args: argparse.Namespace):
         raise UsageError("--catalogue gives the sizes: no --wall, --wall-ratio or --diameter-range")
     bounds = DIAMETER_RANGE_M
     if args.diameter_range is not None:
-        bounds = floats(args.diameter_range, 2, "--diameter-range")  # type: ignore[assignment]
-        if not 0 < bounds[0] < bounds[1]:
-            raise UsageError(
-                f"--diameter-range: expected MIN,MAX [m] with 0 < MIN < MAX, got "
-                f"{args.diameter_range!r}"
-            )
+        bounds = usage_error(parse_diameter_range, "--diameter-range", args.diameter_range)
+    if args.wall is not None and args.wall >= bounds[1] / 2:
+        raise UsageError(
+            f"--wall {args.wall:g}: expected less than the largest outer radius (--diameter-range "
+            f"MAX / 2 = {bounds[1] / 2:g} m)"
+        )
     return SizingOptions(
         material=material(args.material),
         safety=args.safety,
@@ -214,6 +225,18 @@ def _options(args: argparse.Namespace):
         method=args.method,
         solve_options=solve_options(args),
     )
+
+
+#: An outer diameter of ``--diameter-range`` [m].
+DIAMETER = Bound(DIAMETER_MIN_M, DIAMETER_MAX_M, unit="m")
+
+
+def parse_diameter_range(text: str) -> tuple[float, float]:
+    """``MIN,MAX`` [m] (``--diameter-range``), each within :data:`DIAMETER`, MIN < MAX."""
+    low, high = parse_numbers(text, ("MIN", "MAX"), (DIAMETER, DIAMETER))
+    if not low < high:
+        raise ValueError(f"expected MIN,MAX [m] with MIN < MAX, got {text!r}")
+    return low, high
 
 
 def _cmd_size(args: argparse.Namespace) -> int:
@@ -440,13 +463,17 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
     )
     p.add_argument("--shape", choices=["tube"], default="tube", help="section shape")
     p.add_argument(
-        "--safety", type=finite_float(0.0), required=True, help="least safety factor [-]"
+        "--safety",
+        type=finite_float(0.0, SAFETY_MAX, high_inclusive=True),
+        required=True,
+        help=f"least safety factor [-], > 0 and <= {SAFETY_MAX:g}",
     )
     p.add_argument(
         "--max-deflection",
-        type=POSITIVE,
+        type=ROBOT_LENGTH,
         metavar="M",
-        help="largest support-foot deflection relative to its hip [m] (default: no limit)",
+        help=f"largest support-foot deflection relative to its hip [m], "
+        f"{ROBOT_LENGTH.numeric.bounds[0]} (default: no limit)",
     )
     p.add_argument(
         "--catalogue",
@@ -456,18 +483,27 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
     )
     p.add_argument(
         "--wall-ratio",
-        type=finite_float(2.0),
+        type=finite_float(2.0, WALL_RATIO_MAX, high_inclusive=True, example="10"),
         metavar="D/T",
-        help="fixed outer diameter over wall (default: each segment's own where it is a tube, "
-        "else 10)",
+        help=f"fixed outer diameter over wall, > 2 and <= {WALL_RATIO_MAX:g} (default: each "
+        "segment's own where it is a tube, else 10)",
     )
     p.add_argument(
-        "--wall", type=POSITIVE, metavar="M", help="fixed wall thickness [m] (default: none)"
+        "--wall",
+        type=finite_float(
+            WALL_MIN_M, DIAMETER_MAX_M / 2, low_inclusive=True, unit="m", example="0.001"
+        ),
+        metavar="M",
+        help=f"fixed wall thickness [m], >= {WALL_MIN_M:g} and less than the largest outer "
+        "radius (default: none)",
     )
     p.add_argument(
         "--diameter-range",
+        type=checked_text(
+            parse_diameter_range, Numeric("{},{}", ("0.002", "0.1"), (DIAMETER, DIAMETER))
+        ),
         metavar="MIN,MAX",
-        help="bounds of the outer diameter [m] (default 0.002,0.1)",
+        help=f"bounds of the outer diameter [m], each {DIAMETER}, MIN < MAX (default 0.002,0.1)",
     )
     p.add_argument(
         "--group",

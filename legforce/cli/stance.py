@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from legforce.cli.common import (
-    POSITIVE,
+    UsageError,
     add_json_output,
     add_load_option,
     angle_deg,
@@ -20,7 +20,9 @@ from legforce.cli.common import (
     solve_options,
     stance_from_args,
 )
+from legforce.cli.numbers import GAIT_LENGTH, SPEED
 from legforce.forces.methods import METHODS
+from legforce.limits import OVERTURN_SWING_MAX_S
 
 #: Files ``report`` writes into its folder (the plots' names depend on the stance).
 REPORT_FILES = ("report.md", "report.json", "forces.csv", "scene.html", "*.png")
@@ -200,6 +202,12 @@ def _cmd_overturn(args: argparse.Namespace) -> int:
     from legforce.io import to_json
     from legforce.overturn import overturn
 
+    swing = args.step / args.speed
+    if swing > OVERTURN_SWING_MAX_S:
+        raise UsageError(
+            f"--step {args.step:g} m / --speed {args.speed:g} m/s: a swing of {swing:.4g} s; at "
+            f"most {OVERTURN_SWING_MAX_S:g} s (see the README, Command-line limits)"
+        )
     guard_output(args.output, args.robot, args.terrain)
     tilt_limit_rad = float(np.radians(args.tilt_limit))
     result = overturn(stance_from_args(args), args.step, args.speed, tilt_limit_rad)
@@ -262,9 +270,18 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         "10-13): the tilt at the end of a swing at --speed, and the least speed that crosses "
         "the unstable phase before the tilt reaches --tilt-limit.",
     )
-    p.add_argument("--step", type=POSITIVE, default=0.2, help="step length [m] (default 0.2)")
     p.add_argument(
-        "--speed", type=POSITIVE, default=3.63, help="forward speed [m/s] (default 3.63)"
+        "--step",
+        type=GAIT_LENGTH,
+        default=0.2,
+        help=f"step length [m], {GAIT_LENGTH.numeric.bounds[0]} (default 0.2)",
+    )
+    p.add_argument(
+        "--speed",
+        type=SPEED,
+        default=3.63,
+        help=f"forward speed [m/s], {SPEED.numeric.bounds[0]}; --step / --speed at most "
+        f"{OVERTURN_SWING_MAX_S:g} s (default 3.63)",
     )
     p.add_argument(
         "--tilt-limit",

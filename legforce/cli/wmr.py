@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from legforce.cli.common import (
-    FINITE,
     MAX_EVALUATIONS,
     MAX_THETA_SAMPLES,
     MAX_WEIGHTS,
@@ -25,10 +24,25 @@ from legforce.cli.common import (
     guard_output,
     load_terrain_arg,
 )
+from legforce.cli.numbers import (
+    ANGLE_BOUND,
+    MU,
+    SEED_MAX,
+    Bound,
+    Numeric,
+    checked_text,
+    list_type,
+    parse_list,
+    parse_numbers,
+    usage_error,
+)
 from legforce.constants import DE_MIN_POPULATION as MIN_POPULATION
 from legforce.errors import AnalysisError
+from legforce.limits import ANGLE_MAX
 from legforce.progress import cli_progress
 
+#: The bound of ``--mu`` as the help says it.
+MU_TEXT = str(MU.numeric.bounds[0])  # type: ignore[attr-defined]
 #: Files ``wmr optimize`` writes into its folder.
 OPTIMIZE_FILES = (
     "compromise.yaml",
@@ -39,23 +53,40 @@ OPTIMIZE_FILES = (
 )
 
 
-def _theta_range(text: str) -> np.ndarray:
-    """``START:STOP:STEP`` in degrees (STOP included when on the grid) -> radians."""
-    parts = text.split(":")
-    try:
-        start, stop, step = (float(v) for v in parts)
-    except ValueError:
-        raise UsageError(f"--theta1: expected START:STOP:STEP in degrees, got {text!r}") from None
-    if step <= 0 or stop < start or not all(np.isfinite([start, stop, step])):
-        raise UsageError(f"--theta1: need STEP > 0 and STOP >= START, got {text!r}")
+#: The step of ``--theta1`` [deg]: positive, at most the range of any angle.
+THETA_STEP = Bound(0.0, 2 * ANGLE_MAX, low_open=True, unit="deg")
+
+
+def theta_range(text: str) -> np.ndarray:
+    """``START:STOP:STEP`` in degrees (STOP included when on the grid) -> radians; each within
+    its bound, at most :data:`MAX_THETA_SAMPLES` samples (``ValueError`` otherwise)."""
+    if len(text.split(":")) != 3:
+        raise ValueError(f"expected START:STOP:STEP in degrees, got {text!r}")
+    start, stop, step = parse_numbers(
+        text, ("START", "STOP", "STEP"), (ANGLE_BOUND, ANGLE_BOUND, THETA_STEP), sep=":"
+    )
+    if stop < start:
+        raise ValueError(f"need STEP > 0 and STOP >= START, got {text!r}")
     samples = np.floor((stop - start) / step + 1e-9) + 1
     if samples > MAX_THETA_SAMPLES:
-        raise UsageError(
-            f"--theta1 {text}: {samples:.3g} samples, at most {MAX_THETA_SAMPLES} "
+        raise ValueError(
+            f"{text}: {samples:.3g} samples, at most {MAX_THETA_SAMPLES} "
             "(a larger STEP or a shorter range)"
         )
-    count = int(samples)
-    return np.radians(start + step * np.arange(count))
+    return np.radians(start + step * np.arange(int(samples)))
+
+
+THETA = checked_text(
+    theta_range, Numeric("{}:{}:{}", ("0", "10", "5"), (ANGLE_BOUND, ANGLE_BOUND, THETA_STEP))
+)
+#: The stair set of ``wmr optimize`` and ``wmr robust``: risers in wheel radii R, treads [m] and
+#: friction coefficients. The ranges are legforce's choice since the set was added (commit
+#: 5957650; 1.05 R was max-step's lowest riser then), around the seed's 2-3 R and 0.22-0.30 m.
+RISER_R = Bound(1.05, 6.0, unit="R")
+TREAD_M = Bound(0.1, 1.0, unit="m")
+SET_MU = Bound(0.05, 2.0)
+#: Most values of each list of the stair set (the set is their product).
+MAX_SET_VALUES = 20
 
 
 def _cmd_wmr_forces(args: argparse.Namespace) -> int:
@@ -77,7 +108,7 @@ def _cmd_wmr_forces(args: argparse.Namespace) -> int:
         )
     if state.progress is not None and args.theta1 is None:
         raise UsageError(f"--theta1: state {state.name} needs a range START:STOP:STEP [deg]")
-    thetas = _theta_range(args.theta1) if args.theta1 is not None else None
+    thetas = None if args.theta1 is None else usage_error(theta_range, "--theta1", args.theta1)
     design, profile, _ = _wmr_inputs(args)
     if state.progress is None:
         from legforce.wmr.kinematics import solve_point_state
@@ -115,9 +146,7 @@ def _wmr_inputs(args: argparse.Namespace, apply_steps: bool = True):
     from legforce.wmr.design import load_wmr
 
     design = load_wmr(args.robot)
-    if getattr(args, "mu", None) is not None:
-        if not args.mu > 0:
-            raise UsageError(f"--mu: the friction coefficient must be > 0, got {args.mu}")
+    if getattr(args, "mu", None) is not None:  # bounded by its type (legforce.cli.numbers.MU)
         design = design.replace(mu=args.mu)
     surface = load_terrain_arg(args.stair)
     profile = getattr(surface, "profile", None)
@@ -340,33 +369,33 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     return 0
 
 
-def _float_list(text: str, option: str, low: float, high: float) -> tuple[float, ...]:
-    """A comma-separated list of numbers in [low, high]."""
-    try:
-        values = tuple(float(v) for v in text.split(","))
-    except ValueError:
-        raise UsageError(f"{option}: expected comma-separated numbers, got {text!r}") from None
-    if not values or len(values) > 20 or not all(low <= v <= high for v in values):
-        raise UsageError(f"{option}: expected 1 to 20 numbers in [{low:g}, {high:g}], got {text!r}")
-    return values
-
-
 def _robust_cases_arg(args: argparse.Namespace, design):
     """The stairs of ``--risers`` (in R), ``--treads`` [m], ``--mus`` and ``--flight-steps``."""
     from legforce.wmr.climb import robust_cases
 
-    risers = _float_list(args.risers, "--risers", 1.05, 6.0)
-    treads = _float_list(args.treads, "--treads", 0.1, 1.0)
-    mus = _float_list(args.mus, "--mus", 0.05, 2.0)
+    risers, treads, mus = (
+        usage_error(lambda text, b=bound: parse_list(text, b, MAX_SET_VALUES), option, text)
+        for option, text, bound in (
+            ("--risers", args.risers, RISER_R),
+            ("--treads", args.treads, TREAD_M),
+            ("--mus", args.mus, SET_MU),
+        )
+    )
     return robust_cases(design.R, risers, treads, mus, steps=args.flight_steps)
 
 
 def _add_robust_set_options(p, risers: str, treads: str, mus: str, steps: int) -> None:
-    p.add_argument(
-        "--risers", default=risers, help="riser heights of the stair set, in wheel radii R"
-    )
-    p.add_argument("--treads", default=treads, help="tread lengths of the stair set [m]")
-    p.add_argument("--mus", default=mus, help="friction coefficients of the stair set")
+    for option, default, bound, text in (
+        ("--risers", risers, RISER_R, "riser heights of the stair set, in wheel radii R"),
+        ("--treads", treads, TREAD_M, "tread lengths of the stair set [m]"),
+        ("--mus", mus, SET_MU, "friction coefficients of the stair set"),
+    ):
+        p.add_argument(
+            option,
+            type=list_type(bound, tuple(default.split(","))[:2], MAX_SET_VALUES),
+            default=default,
+            help=f"{text}: 1 to {MAX_SET_VALUES} comma-separated numbers, each {bound}",
+        )
     p.add_argument(
         "--flight-steps",
         type=bounded_int(1, 10),
@@ -551,11 +580,12 @@ def add_parsers(sub) -> None:
     p.add_argument("--state", required=True, help="climbing state: 1, 3-1, 3-2, 4, 7, 10")
     p.add_argument(
         "--theta1",
+        type=THETA,
         metavar="START:STOP:STEP",
         help="progress angle [deg]: theta1 in states 1, 3-2 and 4, theta2 in states 7 and 10; "
         "not for 3-1, which has one configuration (no default: required by the other states)",
     )
-    p.add_argument("--mu", type=FINITE, help="friction coefficient > 0 (default: the design's)")
+    p.add_argument("--mu", type=MU, help=f"friction coefficient, {MU_TEXT} (default: the design's)")
     p.add_argument(
         "--plot", metavar="PNG", help="also plot forces and margin against theta1 (default: no)"
     )
@@ -579,7 +609,7 @@ def add_parsers(sub) -> None:
         p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
         p.add_argument("--stair", required=True, help="stairs terrain: shipped name or YAML path")
         p.add_argument(
-            "--mu", type=FINITE, help="friction coefficient > 0 (default: the stair file's mu)"
+            "--mu", type=MU, help=f"friction coefficient, {MU_TEXT} (default: the stair file's mu)"
         )
         if name in ("climb", "max-step"):
             p.add_argument(
@@ -643,7 +673,12 @@ def add_parsers(sub) -> None:
         default=0.35,
         help="bounds: base value +- spread (fraction), in (0, 1) (default 0.35)",
     )
-    p.add_argument("--seed", type=bounded_int(0), default=0, help="random seed >= 0 (reproducible)")
+    p.add_argument(
+        "--seed",
+        type=bounded_int(0, SEED_MAX),
+        default=0,
+        help=f"random seed, 0..{SEED_MAX} (reproducible)",
+    )
     p.add_argument(
         "--initial",
         type=bounded_int(2, MAX_EVALUATIONS),
@@ -696,7 +731,7 @@ def add_parsers(sub) -> None:
         type=bounded_int(1, 1000),
         help="climbs when wheel 3 reaches tread N (default: the top landing)",
     )
-    p.add_argument("--mu", type=FINITE, help="friction coefficient > 0 (default: the design's)")
+    p.add_argument("--mu", type=MU, help=f"friction coefficient, {MU_TEXT} (default: the design's)")
     p.add_argument(
         "--duration",
         type=finite_float(0.0, 3600.0),

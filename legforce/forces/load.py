@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 
 from legforce.errors import InputError
+from legforce.limits import LOAD_MAX_N, TERRAIN_EXTENT_MAX_M
 from legforce.modules import (
     ModuleLoad,
     compliant_joints,
@@ -34,10 +35,20 @@ class ExternalLoad:
     module: str | None = None
 
     def __post_init__(self) -> None:
-        for name in ("force", "point", "moment"):
+        limits = {  # legforce.limits: far from overflow in the QPs and the moments
+            "force": (LOAD_MAX_N, "N"),
+            "point": (TERRAIN_EXTENT_MAX_M, "m"),
+            "moment": (LOAD_MAX_N * TERRAIN_EXTENT_MAX_M, "N m"),
+        }
+        for name, (limit, unit) in limits.items():
             value = np.asarray(getattr(self, name), dtype=float)
             if value.shape != (3,) or not np.all(np.isfinite(value)):
                 raise InputError(f"external load {name} must be 3 finite numbers, got {value!r}")
+            if np.abs(value).max() > limit:
+                raise InputError(
+                    f"external load {name} {value.tolist()}: each component within "
+                    f"[-{limit:g}, {limit:g}] {unit} expected"
+                )
             object.__setattr__(self, name, value)
 
     def to_dict(self) -> dict[str, object]:

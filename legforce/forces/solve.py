@@ -20,6 +20,7 @@ from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
 from legforce.forces.stick_slip import solve_stick_slip
 from legforce.forces.stiffness import solve_stiffness
+from legforce.limits import FOOTHOLD_ERROR_MAX_M
 from legforce.modules import load_joint
 from legforce.placement import Placement
 from legforce.structure import StanceStructure, TerrainCompliance, build_structure
@@ -39,8 +40,6 @@ log = logging.getLogger(__name__)
 
 #: a solution whose relative equilibrium residual exceeds this is an error, not an answer
 RESIDUAL_LIMIT = 1e-6
-#: the largest foothold error the linear (small-displacement) model takes [m]
-FOOTHOLD_ERROR_MAX_M = 0.05
 
 
 @single_blas_thread()
