@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import load_terrain_tool
+from helpers import load_terrain_tool, run_cli
 
 from legforce.errors import DescriptionError, TerrainInputError
 from legforce.library import data_dir
@@ -200,3 +202,52 @@ def test_shipped_rubble_vertices_match_the_generator(rubble):
     for i, j in [(0, 0), (7, 30), (40, 12), (20, 20), (13, 1)]:
         x, y, z = vertices[i, j]
         assert rubble.height(x, y) == pytest.approx(z, abs=1e-7)  # float32 in the STL
+
+
+def _binary_stl(path: Path, corner: float) -> None:
+    """Two triangles of a unit square, one vertex's z at ``corner`` (float32, as exported)."""
+    import trimesh
+
+    vertices = np.array([(0, 0, 0), (1, 0, 0), (1, 1, 0), (0, 1, corner)], dtype=float)
+    with np.errstate(invalid="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the exporter's normals of inf
+        trimesh.Trimesh(vertices, [(0, 1, 2), (0, 2, 3)], process=False).export(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("v 0 0 0\nv 1 0 0\nv 1 1 nan\nv 0 1 0\nf 1 2 3\nf 1 3 4\n", "non-finite vertex"),
+        ("v 0 0 0\nv 1 0 0\nv 1 1 inf\nv 0 1 0\nf 1 2 3\nf 1 3 4\n", "non-finite vertex"),
+        ("v 0 0 0\nv 1 0 0\nv 1 1 1e300\nv 0 1 0\nf 1 2 3\nf 1 3 4\n", "|coordinate| = 1e+300"),
+        ("stl", "non-finite vertex"),
+        ("stl 3e38", "|coordinate| = 3e+38"),
+    ],
+    ids=["obj-nan", "obj-inf", "obj-1e300", "stl-inf", "stl-3e38"],
+)
+def test_a_mesh_with_non_finite_or_overflowing_vertices_is_one_line(capsys, tmp_path, text, needle):
+    # trimesh drops non-finite vertices while merging (a hole in the ground) and rounds
+    # overflowing ones to integers (a RuntimeWarning): both are refused before
+    if text.startswith("stl"):
+        name = "m.stl"
+        _binary_stl(tmp_path / name, float(text.split()[1]) if " " in text else math.inf)
+    else:
+        name = "m.obj"
+        (tmp_path / name).write_text(text)
+    (tmp_path / "t.yaml").write_text(f"kind: mesh\nfile: {name}\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        code, out, err = run_cli(capsys, "place", "hexapod", "--terrain", str(tmp_path / "t.yaml"))
+    assert (code, out) == (2, "") and len(err.splitlines()) == 1, err
+    assert f"{tmp_path / 't.yaml'}: file: {name}" in err and needle in err, err
+    assert "Warning" not in err
+
+
+@pytest.mark.parametrize(
+    ("scale", "needle"), [("1e30", "scale: must be less than"), ("1e6", "scale: the scaled")]
+)
+def test_a_huge_mesh_scale_is_one_line(capsys, tmp_path, scale, needle):
+    write_obj(tmp_path / "m.obj", [(0, 0, 0), (1, 0, 0), (1, 1, 0)], [(0, 1, 2)])
+    (tmp_path / "t.yaml").write_text(f"kind: mesh\nfile: m.obj\nscale: {scale}\n")
+    code, out, err = run_cli(capsys, "place", "hexapod", "--terrain", str(tmp_path / "t.yaml"))
+    assert (code, out) == (2, "") and len(err.splitlines()) == 1 and needle in err, err

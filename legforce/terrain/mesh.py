@@ -241,29 +241,52 @@ def read_mesh(path: Path, source: str) -> tuple[np.ndarray, np.ndarray]:
     def not_a_mesh(why: str) -> DescriptionError:
         return DescriptionError(source, "file", f"{path.name} is not a triangle mesh ({why})")
 
-    try:
-        loaded = trimesh.load(path, force="mesh", process=True)
+    try:  # processed (vertices merged) once checked: trimesh drops non-finite ones silently
+        loaded = trimesh.load(path, force="mesh", process=False)
     except Exception as exc:  # trimesh's loaders raise many unrelated types on a bad file
         raise not_a_mesh(f"{type(exc).__name__}: {exc}") from None
     if not isinstance(loaded, trimesh.Trimesh):
         raise not_a_mesh(f"trimesh read a {type(loaded).__name__}")
-    vertices = np.asarray(loaded.vertices, dtype=float)
-    faces = np.asarray(loaded.faces, dtype=np.int64)
-    if len(faces) == 0:
+    if len(loaded.faces) == 0:
         raise not_a_mesh("no faces")
-    if len(faces) > MESH_MAX_FACES:
+    if len(loaded.faces) > MESH_MAX_FACES:
         raise DescriptionError(
             source,
             "file",
-            f"{path.name} has {len(faces)} triangles; at most {MESH_MAX_FACES} are supported "
-            "(load time and memory grow with the triangles)",
+            f"{path.name} has {len(loaded.faces)} triangles; at most {MESH_MAX_FACES} are "
+            "supported (load time and memory grow with the triangles)",
         )
-    if not np.all(np.isfinite(vertices)):
-        raise not_a_mesh("non-finite vertex coordinates")
+    _check_raw_vertices(np.asarray(loaded.vertices, dtype=float), path, source)
+    loaded.process()
+    vertices = np.asarray(loaded.vertices, dtype=float)
+    faces = np.asarray(loaded.faces, dtype=np.int64)
     faces = _non_degenerate(vertices, faces)
     if len(faces) == 0:
         raise not_a_mesh("every face is degenerate")
     return vertices, faces
+
+
+#: Largest |coordinate| of a mesh file's vertices [file units]: those the smallest ``scale``
+#: (SCALE_MIN) brings within TERRAIN_EXTENT_MAX_M; larger ones (a float overflow of the
+#: exporter) are refused before trimesh merges them (it rounds them to integers).
+RAW_EXTENT_MAX = TERRAIN_EXTENT_MAX_M / SCALE_MIN
+
+
+def _check_raw_vertices(vertices: np.ndarray, path: Path, source: str) -> None:
+    """Refuse (key ``file``) a mesh file with non-finite vertices or beyond RAW_EXTENT_MAX."""
+    if not np.all(np.isfinite(vertices)):
+        raise DescriptionError(
+            source, "file", f"{path.name} is not a triangle mesh (non-finite vertex coordinates)"
+        )
+    highest = float(np.abs(vertices).max(initial=0.0))
+    if highest > RAW_EXTENT_MAX:
+        raise DescriptionError(
+            source,
+            "file",
+            f"{path.name}: a vertex reaches |coordinate| = {highest:.6g}; at most "
+            f"{RAW_EXTENT_MAX:g} expected (the terrain extent {TERRAIN_EXTENT_MAX_M:g} m at the "
+            f"smallest scale {SCALE_MIN:g})",
+        )
 
 
 def _non_degenerate(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
