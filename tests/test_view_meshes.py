@@ -4,6 +4,9 @@ text), the vertex-clustering thinning's invariants, and the capsule fallback."""
 
 from __future__ import annotations
 
+import json
+import re
+import warnings
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -11,9 +14,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import trimesh
+from helpers import run_cli, run_installed
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from view_fixtures import VISUALS, dress_minipod
+from view_fixtures import VISUALS, dress_minipod, meshed_minipod
 
 from legforce import load_robot, load_terrain
 from legforce.forces import solve
@@ -108,3 +112,58 @@ def test_thinning_invariants(seed, n_vertices, n_triangles, cell):
     # each new vertex lies in a cell that held an old vertex
     old_cells = {tuple(k) for k in np.floor(vertices / cell).astype(int)}
     assert all(tuple(k) in old_cells for k in np.floor(out_v / cell).astype(int))
+
+
+def test_a_readable_mesh_is_drawn(tmp_path):
+    meshes = visual_meshes(load_robot(meshed_minipod(tmp_path)), 0.3)
+    assert meshes is not None and len(meshes) == 1
+    assert np.abs(meshes[0].vertices_m).max() == pytest.approx(0.05, rel=1e-6)
+
+
+@pytest.mark.parametrize(
+    ("scale", "vertex", "needle"),
+    [
+        ("1 1 1", float("inf"), "non-finite vertex coordinates"),
+        ("1 1 1", float("nan"), "non-finite vertex coordinates"),
+        ("1 1 1", 3.0e38, "a vertex 3e+38 m from its frame"),  # float32's largest
+        ("1e30 1e30 1e30", None, "scale 1e+30 1e+30 1e+30): a vertex 5e+28 m"),
+        ("1e300 1 1", None, "scale 1e+300 1 1): a vertex 5e+298 m"),
+        ("1e300 1 1", 3.0e38, "non-finite vertex coordinates"),  # the scaling overflows
+    ],
+)
+def test_a_mesh_with_overflowing_vertices_is_drawn_as_capsules(
+    capsys, tmp_path, scale, vertex, needle
+):
+    robot = meshed_minipod(tmp_path, scale, vertex)
+    page = tmp_path / "scene.html"
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")  # an overflow warning would reach stderr
+        code, out, err = run_cli(capsys, "view", str(robot), "--terrain", "flat", "-o", str(page))
+    assert code == 0 and "wrote" in out, err
+    assert len(err.splitlines()) == 1, err  # the warning, nothing else
+    assert "URDF visuals not read (visual base_0 (part.stl" in err, err
+    assert needle in err and "drawn as capsules" in err
+    scene = json.loads(
+        re.search(r'id="legforce-scene">(.*?)</script>', page.read_text(), re.S)
+        .group(1)
+        .replace("<\\/", "</"),
+        parse_constant=lambda name: pytest.fail(f"non-finite {name} in the scene"),
+    )
+    assert scene["meshes"] == [] and scene["frames"][0]["robot"]["capsules"]
+
+
+def test_what_the_cpp_readers_print_is_not_shown(tmp_path):
+    # urdfdom prints "Error: ... at line 93 in /project/urdfdom/..." on stderr for a malformed
+    # colour, and reads the URDF all the same: the run succeeds and says nothing of it
+    robot = meshed_minipod(tmp_path)
+    urdf = tmp_path / "minipod.urdf"
+    text = urdf.read_text().replace(
+        'scale="1 1 1" />',
+        'scale="1 1 1" /></geometry><material name="m"><color rgba="1 x" /></material><geometry>',
+    )
+    assert 'rgba="1 x"' in text
+    urdf.write_text(text.replace("<geometry></geometry>", ""))
+    result = run_installed("view", str(robot), "--terrain", "flat", "-o", str(tmp_path / "v.html"))
+    assert result.returncode == 0, result.stderr
+    assert "Error:" not in result.stderr and "urdfdom" not in result.stderr, result.stderr
+    assert "wrote" in result.stdout

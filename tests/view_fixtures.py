@@ -46,3 +46,26 @@ def dress_minipod(folder: Path) -> Path:
     tree.write(folder / "minipod.urdf")
     shutil.copy(robots / "minipod.yaml", folder / "minipod.yaml")
     return folder / "minipod.yaml"
+
+
+def meshed_minipod(folder: Path, scale: str = "1 1 1", vertex: float | None = None) -> Path:
+    """The shipped minipod with one mesh visual on its base: a 10 x 5 x 2 cm box written as
+    ``part.stl`` (its first vertex's x set to ``vertex`` when given, as an exporter that
+    overflowed would write it) at the URDF ``<mesh scale>``; returns the sidecar."""
+    import numpy as np
+    import trimesh
+
+    box = trimesh.creation.box(extents=(0.10, 0.05, 0.02))
+    vertices = np.array(box.vertices)
+    if vertex is not None:
+        vertices[0, 0] = vertex
+    with np.errstate(invalid="ignore"):  # the exporter's face normals of a non-finite vertex
+        trimesh.Trimesh(vertices, box.faces, process=False).export(folder / "part.stl")
+    robots = data_dir("robots")
+    tree = ElementTree.parse(robots / "minipod.urdf")
+    base = next(link for link in tree.getroot().findall("link") if link.get("name") == "base")
+    geometry = ElementTree.SubElement(ElementTree.SubElement(base, "visual"), "geometry")
+    ElementTree.SubElement(geometry, "mesh", filename="part.stl", scale=scale)
+    tree.write(folder / "minipod.urdf")
+    shutil.copy(robots / "minipod.yaml", folder / "minipod.yaml")
+    return folder / "minipod.yaml"

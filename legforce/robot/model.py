@@ -401,7 +401,7 @@ def _read_urdf(urdf_path: Path, source: str, label: str) -> pin.Model:
         except (RuntimeError, ValueError, UnicodeDecodeError) as exc:
             failure = " ".join(str(exc).split()) or type(exc).__name__
     for line in parser_output:
-        log.info("URDF parser: %s", line)
+        log.debug("URDF parser: %s", line)
     if failure is not None:
         detail = parser_output[0] if parser_output else failure
         detail = detail.removeprefix("Error:").strip()

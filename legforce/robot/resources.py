@@ -6,6 +6,13 @@
 prefixes whose ``share/PKG`` is the package). In a directory ``D`` the package is ``D/PKG`` or,
 when ``D`` itself is named ``PKG``, ``D``. A relative path is relative to the file that names it
 (the sidecar for ``urdf:``, the URDF for a mesh); ``file://`` is stripped.
+
+A ``package://`` URI names a file inside its package: ``REST`` may not climb out of the package
+folder with ``..`` (``package://pkg/../../etc/passwd``), nor be absolute, nor ``PKG`` be ``.``
+or ``..``; such a URI is refused (:func:`check_package_uri`), as a mesh's is in the URDFs the
+view reads (:func:`check_mesh_uris`). A plain or ``file://`` path is taken as written, ``..``
+and absolute paths included: like a path on the command line, it is the description's author's
+choice (``urdf: ../urdf/robot.urdf`` is usual), and it promises no folder.
 """
 
 from __future__ import annotations
@@ -17,7 +24,14 @@ from xml.etree import ElementTree
 
 from legforce.errors import DescriptionError
 
-__all__ = ["MeshRef", "package_search_dirs", "resolve_resource", "urdf_meshes"]
+__all__ = [
+    "MeshRef",
+    "check_mesh_uris",
+    "check_package_uri",
+    "package_search_dirs",
+    "resolve_resource",
+    "urdf_meshes",
+]
 
 PACKAGE = "package://"
 
@@ -59,6 +73,46 @@ def _searched(search_dirs: list[Path], base_dir: Path) -> str:
     return " or ".join(parts)
 
 
+def check_package_uri(uri: str, source: str, key: str) -> tuple[str, str]:
+    """The package and the path inside it of a ``package://PKG/REST`` URI.
+
+    Raises
+    ------
+    DescriptionError
+        (key ``key``) not ``package://PACKAGE/PATH``, or a path that leaves the package folder
+        (``..`` climbing above it, an absolute path, a package named ``.`` or ``..``).
+    """
+    package, _, rest = uri.removeprefix(PACKAGE).partition("/")
+    if not package or not rest:
+        raise DescriptionError(source, key, f"{uri!r}: expected package://PACKAGE/PATH")
+    depth, climbs = 0, package in (".", "..") or rest.startswith("/")
+    for part in rest.split("/"):
+        depth += -1 if part == ".." else 0 if part in ("", ".") else 1
+        climbs = climbs or depth < 0
+    if climbs:
+        raise DescriptionError(
+            source,
+            key,
+            f"{uri}: climbs out of package {package!r} (expected a path inside the package, "
+            "without '..' above it)",
+        )
+    return package, rest
+
+
+def check_mesh_uris(urdf_text: str, urdf_name: str, source: str) -> None:
+    """Refuse a URDF (its text) whose ``<mesh filename>`` is a ``package://`` URI leaving its
+    package (:func:`check_package_uri`; the key names the URDF and the link)."""
+    try:
+        root = ElementTree.fromstring(urdf_text)
+    except ElementTree.ParseError:
+        return  # the URDF reader reports it
+    for link in root.iter("link"):
+        for mesh in link.iterfind("./*/geometry/mesh"):
+            uri = mesh.get("filename", "")
+            if uri.startswith(PACKAGE):
+                check_package_uri(uri, source, f"urdf {urdf_name}: link {link.get('name')}")
+
+
 def resolve_resource(
     uri: str, base_dir: Path, search_dirs: list[Path], source: str, key: str
 ) -> Path:
@@ -67,7 +121,8 @@ def resolve_resource(
     Raises
     ------
     DescriptionError
-        (key ``key``) no such file: the URI and the directories searched, shortened.
+        (key ``key``) no such file: the URI and the directories searched, shortened; or a
+        ``package://`` URI that leaves its package (:func:`check_package_uri`).
     """
     if uri.startswith("file://"):
         uri = uri.removeprefix("file://")
@@ -76,9 +131,7 @@ def resolve_resource(
         if not path.is_file():
             raise DescriptionError(source, key, f"file {uri} not found (relative to {base_dir})")
         return path
-    package, _, rest = uri.removeprefix(PACKAGE).partition("/")
-    if not package or not rest:
-        raise DescriptionError(source, key, f"{uri!r}: expected package://PACKAGE/PATH")
+    package, rest = check_package_uri(uri, source, key)
     for d in search_dirs:
         for root in (d / package, d) if d.name == package else (d / package,):
             if (root / rest).is_file():

@@ -8,12 +8,17 @@ thousand triangles; a view needs a few thousand) and sent once, in its joint's f
 frame of the scene then carries only each mesh's world pose.
 
 A robot without a URDF (the modular ones) or whose visuals cannot be read is drawn as capsules
-(:func:`legforce.view.scene.robot_solids`); the reason is logged.
+(:func:`legforce.view.scene.robot_solids`); the reason is logged. A mesh whose vertices are not
+finite or lie farther than :data:`VISUAL_EXTENT_MAX_M` from their frame (a broken file, a
+``<mesh scale>`` of 1e30) counts as unreadable. What the C++ readers (urdfdom, assimp) print on
+the process's stderr is captured: logged at debug level when the visuals are read, the first
+line joined to the warning when they are not.
 """
 
 from __future__ import annotations
 
 import logging
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +26,10 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.errors import LegforceError
+from legforce.limits import ROBOT_LENGTH_MAX_M
 from legforce.robot.model import RobotModel
+from legforce.robot.resources import check_mesh_uris
+from legforce.robot.urdf_check import captured_stderr
 
 __all__ = ["CELL_SPAN_FRACTION", "VisualMesh", "cluster_decimate", "visual_meshes", "visual_poses"]
 
@@ -31,6 +39,9 @@ log = logging.getLogger(__name__)
 CELL_SPAN_FRACTION = 1.0 / 150.0
 #: Most triangles of all the meshes of a robot (the cell grows until they fit).
 MAX_TRIANGLES = 40_000
+#: Farthest a visual's vertex may lie from its frame [m]: a robot's lengths are within
+#: ROBOT_LENGTH_MAX_M (legforce.limits); beyond, the mesh file or its URDF scale is wrong.
+VISUAL_EXTENT_MAX_M = ROBOT_LENGTH_MAX_M
 
 
 @dataclass(frozen=True)
@@ -97,9 +108,9 @@ def cluster_decimate(
     return merged[used], remap[faces]
 
 
-def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
-    """The URDF text legforce built ``robot`` from and the folders ``package://`` resolves in
-    (``None``: not a URDF robot)."""
+def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str], Path] | None:
+    """The URDF text legforce built ``robot`` from, the folders ``package://`` resolves in and
+    the URDF file (``None``: not a URDF robot)."""
     from legforce.robot.model import urdf_location, urdf_model_text
 
     if getattr(robot.spec, "kind", None) != "urdf":
@@ -107,7 +118,7 @@ def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str]] | None:
     source_dir = Path(robot.source).parent if robot.source not in ("", "-") else Path.cwd()
     path, search = urdf_location(robot.spec, robot.source, source_dir)
     dirs = [str(d) for d in search] + [str(path.parent)]
-    return urdf_model_text(path).decode("utf-8"), dirs
+    return urdf_model_text(path).decode("utf-8"), dirs, path
 
 
 def _triangles_of(geometry) -> tuple[np.ndarray, np.ndarray] | None:
@@ -152,24 +163,81 @@ def _remember(cache: dict, key, value):
     return value
 
 
+def _build_geometry(robot: RobotModel, text: str, dirs: list[str]):
+    """Pinocchio's visual geometry of the URDF text, the C++ readers' stderr captured: logged
+    (debug) on success, its first line in the ``RuntimeError`` on failure."""
+    failure = None
+    with captured_stderr() as printed:
+        try:
+            geometry = pin.buildGeomFromUrdfString(
+                robot.model, text, pin.GeometryType.VISUAL, None, dirs
+            )
+        except (RuntimeError, ValueError) as exc:
+            failure = exc
+    for line in printed:
+        log.debug("robot %s: URDF visuals reader: %s", robot.name, line)
+    if failure is not None:
+        said = f"; {_cpp_message(printed[0])}" if printed else ""
+        raise RuntimeError(f"{_cpp_message(str(failure))}{said}") from None
+    return geometry
+
+
+def _cpp_message(text: str) -> str:
+    """A C++ library's message without its build location (coal's ``From file: ...; in
+    function: ...; at line: ...; message: WHAT``, urdfdom's ``Error: WHAT at line N in FILE``),
+    on one line."""
+    text = " ".join(text.split())
+    found = re.search(r"\bmessage: (.*)", text)
+    text = found.group(1) if found else text
+    text = re.sub(r"\s*at line \d+ in \S+", "", text)
+    return text.removeprefix("Error:").strip(" ;")
+
+
+def _unusable(obj, vertices: np.ndarray) -> str | None:
+    """Why a visual's vertices cannot be drawn (None: they can)."""
+    scale = " ".join(f"{v:g}" for v in np.asarray(obj.meshScale, dtype=float))
+    mesh = Path(obj.meshPath).name if getattr(obj, "meshPath", "") else "a primitive"
+    if not np.all(np.isfinite(vertices)):
+        return f"visual {obj.name} ({mesh}, scale {scale}): non-finite vertex coordinates"
+    far = float(np.abs(vertices).max(initial=0.0))
+    if far > VISUAL_EXTENT_MAX_M:
+        return (
+            f"visual {obj.name} ({mesh}, scale {scale}): a vertex {far:.3g} m from its frame, "
+            f"at most {VISUAL_EXTENT_MAX_M:g} m expected (the mesh's units or its scale)"
+        )
+    return None
+
+
 def _read_visuals(robot: RobotModel, text: str, dirs: list[str]) -> list:
+    """Every drawable visual: (geometry object, (vertices, triangles)); ``ValueError`` for a
+    visual whose vertices are not finite or too far (:func:`_unusable`)."""
     key = (text, tuple(dirs))
     if key in _READ:
         return _READ[key]
-    geometry = pin.buildGeomFromUrdfString(robot.model, text, pin.GeometryType.VISUAL, None, dirs)
+    geometry = _build_geometry(robot, text, dirs)
     raw = []
     for obj in geometry.geometryObjects:
         shape = _triangles_of(obj.geometry)
         if shape is None or len(shape[1]) == 0:
             log.info("robot %s: visual %s (%s) not drawn", robot.name, obj.name, type(obj.geometry))
             continue
+        why = _unusable(obj, shape[0])
+        if why is not None:
+            raise ValueError(why)
         raw.append((obj.copy(), shape))
     return _remember(_READ, key, raw)
 
 
 def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
     """The robot's URDF visuals, thinned for the view (``None``: the robot has no URDF, or its
-    visuals cannot be read; the reason is logged)."""
+    visuals cannot be read; the reason is logged).
+
+    Raises
+    ------
+    DescriptionError
+        A mesh's ``package://`` URI leaves its package (``package://pkg/../../x``): refused,
+        not read (:func:`legforce.robot.resources.check_mesh_uris`).
+    """
     try:
         found = _urdf_text_and_dirs(robot)
     except (LegforceError, OSError, ValueError) as exc:
@@ -177,7 +245,8 @@ def visual_meshes(robot: RobotModel, span_m: float) -> list[VisualMesh] | None:
         return None
     if found is None:
         return None
-    text, dirs = found
+    text, dirs, path = found
+    check_mesh_uris(text, path.name, robot.source)
     try:
         raw = _read_visuals(robot, text, dirs)
     except (RuntimeError, ValueError) as exc:
