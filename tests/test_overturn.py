@@ -96,3 +96,28 @@ def test_axis_inertia_is_the_sum_of_the_bodies_about_the_centre_of_mass(quadrupe
         total += R @ body.inertia @ R.T + body.mass * (c @ c * np.eye(3) - np.outer(c, c))
     axis = np.array([0.3, 0.8, 0.1]) / np.linalg.norm([0.3, 0.8, 0.1])
     assert _axis_inertia(turned, axis) == pytest.approx(axis @ total @ axis, rel=1e-12)
+
+
+def test_the_tilt_limit_is_found_whatever_the_horizon(unstable):
+    # the robot swings about the support line (tilt 0 .. 5.5 rad, period about 70 s here): at
+    # a horizon of 10 swings = 70 s it is back near its start, where the tilt at the horizon's
+    # end is below the limit although the limit was passed long before
+    short = overturn(unstable, 0.2, 3.63, 0.174533)
+    long = overturn(unstable, 0.7, 0.1, 0.174533)  # a 7 s swing: horizon 70 s
+    _, alpha, _ = tilt_history(long.mass, long.inertia, long.AG, long.alpha0, 9.81, 70.0)
+    assert long.alpha0 - alpha[-1] < 0.174533  # the case the end sample alone misses
+    assert long.time_to_limit == pytest.approx(short.time_to_limit, rel=1e-9)
+
+
+@pytest.mark.parametrize(("step", "speed"), [("0.2", "0.001"), ("10", "0.5"), ("1e-3", "1e-6")])
+def test_a_swing_longer_than_its_bound_is_refused_before_any_work(capsys, step, speed):
+    from legforce.errors import InputError
+    from legforce.limits import OVERTURN_SWING_MAX_S
+
+    argv = ["overturn", "no-such-robot", "--terrain", "flat", "--step", step, "--speed", speed]
+    code, out, err = run_cli(capsys, *argv)
+    assert (code, out) == (2, "") and len(err.splitlines()) == 1, err
+    assert f"--step {float(step):g} m / --speed {float(speed):g} m/s" in err
+    assert f"at most {OVERTURN_SWING_MAX_S:g} s" in err
+    with pytest.raises(InputError, match="a swing of"):
+        overturn(None, float(step), float(speed), 0.1)  # the library refuses it too
