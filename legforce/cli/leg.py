@@ -23,7 +23,8 @@ from legforce.cli.numbers import SPEED
 STEP_FILES = ("step.json", "step.csv", "step.png")
 #: Files ``leg sole-design -o DIR`` writes.
 SOLE_FILES = ("sole_design.json", "sole_ranking.csv", "sole_margins.png")
-#: Largest ``--instants``.
+#: Largest ``--instants``: 100000 instants of the shipped leg on flat ground took 36 s and
+#: 1.6 GB (``leg step --json``; 10000: 7 s, 360 MB).
 MAX_LEG_INSTANTS = 100000
 #: Columns of the ``leg step`` table (a subset of the rows; the CSV and JSON have all).
 #: (the driven joints' moments M01, M12, M23 follow).
