@@ -5,11 +5,15 @@ The parser tree of ``legforce.cli.main`` is walked: an option that takes a value
 numeric type of :mod:`legforce.cli.numbers` (its ``numeric`` attribute: template, example,
 bounds) or is listed in :data:`NOT_NUMERIC` with the reason it holds no number; a new option
 is therefore covered, or this file fails naming it. Each number of each option (each position
-of a comma or colon list) is tried at every value of :data:`VALUES` and at its bound's ends,
-the other numbers at their example. Each run, in-process on the cheapest robot and terrain:
-exit code 0, 1 or 2; exit 2 is one stderr line naming the option; no traceback, no Python
-warning (overflow, invalid value) on stderr; and an exit 0 writes only finite numbers (its
-JSON, strictly parsed). A refused value never loads anything, so most runs take milliseconds.
+of a comma or colon list) is tried at every value of :data:`VALUES` (an angle's also in
+radians: ``1e300rad``) and at its bound's ends, the other numbers at their example. Each run is
+in-process, on the cheapest robot and terrain: exit code 0, 1 or 2; a value the option's type
+refuses gets argparse's one stderr line naming the option (exit 2); a value it takes may still
+be refused by the analysis (a base height the legs cannot reach), in one line; no traceback and
+no Python warning (overflow, invalid value) on stderr; and an exit 0 writes only finite numbers
+(its JSON, strictly parsed). A refused value never loads anything, so most runs take
+milliseconds; the legal values of slow commands run on cheaper ones (:data:`RUNNERS`,
+:data:`OWNERS`).
 """
 
 from __future__ import annotations
@@ -214,7 +218,8 @@ def _cases(parser: argparse.ArgumentParser) -> Iterator[tuple[argparse.Action, s
     seen = set()
     for action, numeric in _numeric_options(parser):
         for k, bound in enumerate(numeric.bounds):
-            for value in (*VALUES, *_edges(bound, numeric.integer)):
+            radians = tuple(f"{v}rad" for v in VALUES) if numeric.angle else ()
+            for value in (*VALUES, *radians, *_edges(bound, numeric.integer)):
                 values = list(numeric.example)
                 values[k] = value
                 text = _text(numeric, tuple(values))
