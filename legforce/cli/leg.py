@@ -10,7 +10,6 @@ import sys
 from pathlib import Path
 
 from legforce.cli.common import (
-    FINITE,
     Parser,
     bounded_int,
     emit,
@@ -18,12 +17,14 @@ from legforce.cli.common import (
     load_terrain_arg,
 )
 from legforce.cli.leg_cam import add_cam_parser
+from legforce.cli.numbers import SPEED
 
 #: Files ``leg step -o DIR`` writes.
 STEP_FILES = ("step.json", "step.csv", "step.png")
 #: Files ``leg sole-design -o DIR`` writes.
 SOLE_FILES = ("sole_design.json", "sole_ranking.csv", "sole_margins.png")
-#: Largest ``--instants``.
+#: Largest ``--instants``: 100000 instants of the shipped leg on flat ground took 36 s and
+#: 1.6 GB (``leg step --json``; 10000: 7 s, 360 MB).
 MAX_LEG_INSTANTS = 100000
 #: Columns of the ``leg step`` table (a subset of the rows; the CSV and JSON have all).
 #: (the driven joints' moments M01, M12, M23 follow).
@@ -160,7 +161,11 @@ def add_parsers(sub) -> None:
     )
     p.add_argument("robot", help="leg mechanism: shipped name (leg_mechanism) or YAML path")
     p.add_argument("--terrain", required=True, help="plane or stairs terrain: name or YAML path")
-    p.add_argument("--speed", type=FINITE, help="mean hip speed [m/s] (default: the file's)")
+    p.add_argument(
+        "--speed",
+        type=SPEED,
+        help=f"mean hip speed [m/s], {SPEED.numeric.bounds[0]} (default: the file's)",
+    )
     p.add_argument(
         "--instants",
         type=bounded_int(2, MAX_LEG_INSTANTS),
