@@ -46,21 +46,43 @@ import copy
 import dataclasses
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
 
 from legforce.beams.catalogue import TubeSize
-from legforce.beams.internal import segment_forces, von_mises
-from legforce.beams.materials import Material
+from legforce.beams.internal import segment_forces
 from legforce.beams.sections import Section
+from legforce.beams.sizing_core import (
+    _SECTION_KEYS,
+    DIAMETER_RANGE_M,
+    WALL_RATIO,
+    SizingOptions,
+    SizingStance,
+    _bounds,
+    _deflections,
+    _Evaluation,
+    _flex_of,
+    _flexibilities,
+    _flexibility_basis,
+    _Foot,
+    _Group,
+    _Member,
+    _min_safety,
+    _Rows,
+    _rows,
+    _rule_text,
+    _safeties,
+    _tube_of,
+    _worst,
+)
+from legforce.beams.sizing_deflection import _deflection_size
 from legforce.errors import AnalysisError, InfeasibleError, InputError, LegforceError
 from legforce.io import finite_or_none
-from legforce.placement import Placement
 from legforce.robot.model import RobotModel
-from legforce.structure import Segment, build_structure, skew
+from legforce.structure import build_structure
 
 __all__ = [
     "DIAMETER_RANGE_M",
@@ -74,154 +96,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-#: default bounds of the outer diameter [m] (module notes: legforce's choice)
-DIAMETER_RANGE_M = (0.002, 0.100)
-#: default D/t of a segment whose section is not a tube (the shipped hexapod's femur 20 x 2 mm)
-WALL_RATIO = 10.0
-#: a converged group's least safety factor lies in [S, S (1 + band)]
-SAFETY_BAND = 1e-3
-#: relative change of every diameter below which the sizing has converged
-DIAMETER_TOLERANCE = 1e-4
-#: fixed-point iterations at most (the shipped hexapod converges in 2-4)
-MAX_ITERATIONS = 30
-#: keys of a segment that describe its section (replaced by the sized tube)
-_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x",
-                 "EA")  # fmt: skip
-
-
-@dataclass(frozen=True)
-class SizingStance:
-    """A stance to size for: a label (``stance``, ``t = 0.25 s``, ``stances[2]``) and its
-    placement (of the input robot)."""
-
-    label: str
-    placement: Placement
-
-
-@dataclass(frozen=True)
-class SizingOptions:
-    """What the sizing asks for (module notes).
-
-    Attributes
-    ----------
-    material
-        Material of every sized tube.
-    safety
-        Least safety factor ``S`` (allowable over von Mises) over every stance [-].
-    max_deflection_m
-        Largest deflection of a support foot relative to its hip [m] (``None``: no limit).
-    wall_ratio, wall_m
-        The wall rule of the continuous sizing: a fixed ``D/t`` (> 2) or a fixed thickness [m]
-        (neither: each segment's own ``D/t`` where it is a tube, else :data:`WALL_RATIO`).
-    diameter_range_m
-        Bounds of the outer diameter [m] (continuous sizing).
-    catalogue
-        The sizes to choose from, lightest first (``None``: continuous sizing).
-    grouping
-        ``name`` (one section per segment name) or ``leg`` (each leg's segment apart).
-    mass_from_section
-        The sized segments' masses follow from the section (``mass: from_section``).
-    method, solve_options
-        The force method and the keyword options of :func:`legforce.forces.solve`
-        (``terrain_compliance`` goes to the structure).
-    band, tolerance, max_iterations
-        The fixed point's safety band, diameter tolerance (relative) and iteration limit.
-    """
-
-    material: Material
-    safety: float
-    max_deflection_m: float | None = None
-    wall_ratio: float | None = None
-    wall_m: float | None = None
-    diameter_range_m: tuple[float, float] = DIAMETER_RANGE_M
-    catalogue: tuple[TubeSize, ...] | None = None
-    grouping: str = "name"
-    mass_from_section: bool = False
-    method: str = "flexibility"
-    solve_options: dict[str, object] = field(default_factory=dict)
-    band: float = SAFETY_BAND
-    tolerance: float = DIAMETER_TOLERANCE
-    max_iterations: int = MAX_ITERATIONS
-
-    def __post_init__(self) -> None:
-        if not (np.isfinite(self.safety) and self.safety > 0):
-            raise InputError(f"safety factor must be a positive number, got {self.safety!r}")
-        limit = self.max_deflection_m
-        if limit is not None and not (np.isfinite(limit) and limit > 0):
-            raise InputError(f"max deflection must be a positive length [m], got {limit!r}")
-        if self.wall_ratio is not None and self.wall_m is not None:
-            raise InputError("give the wall as a ratio D/t or as a thickness, not both")
-        if self.wall_ratio is not None and not (
-            np.isfinite(self.wall_ratio) and self.wall_ratio > 2
-        ):
-            raise InputError(f"wall ratio D/t must be above 2 (a tube), got {self.wall_ratio!r}")
-        if self.wall_m is not None and not (np.isfinite(self.wall_m) and self.wall_m > 0):
-            raise InputError(f"wall thickness must be a positive length [m], got {self.wall_m!r}")
-        lo, hi = self.diameter_range_m
-        if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
-            raise InputError(
-                f"diameter range must be 0 < MIN < MAX [m], got {lo!r}, {hi!r}"
-            )  # fmt: skip
-        if self.wall_m is not None and self.wall_m >= hi / 2:
-            raise InputError(
-                f"wall {self.wall_m!r} m must be less than the largest outer radius {hi / 2!r} m"
-            )
-        if self.catalogue is not None and not self.catalogue:
-            raise InputError("the catalogue holds no sizes")
-        if self.grouping not in ("name", "leg"):
-            raise InputError(f"grouping must be name or leg, got {self.grouping!r}")
-        if not 0 < self.band <= 0.01 or not 0 < self.tolerance <= 0.01:
-            raise InputError("the sizing's band and tolerance must be in (0, 0.01]")
-
-
-@dataclass(frozen=True)
-class _Member:
-    """One segment of the description: legs[leg].segments[index]."""
-
-    leg: int
-    index: int
-    foot: str
-    name: str
-    length_m: float
-
-
-@dataclass
-class _Group:
-    key: str
-    members: list[_Member]
-    sized: bool
-    wall_ratio: float | None = None  # the continuous sizing's D/t (None: the fixed wall)
-
-
-@dataclass(frozen=True)
-class _Rows:
-    """A group's internal forces over every stance: (m, 6) resultants and where each row is."""
-
-    resultants: np.ndarray
-    stance: tuple[str, ...]
-    foot: tuple[str, ...]
-    s_m: np.ndarray
-
-
-@dataclass(frozen=True)
-class _Foot:
-    """A support foot's deflection relative to its hip, linear in the segments' flexibilities:
-    ``fixed + sum_g [1/GI_x, 1/EI_y, 1/EI_z, 1/EA] @ basis[g]`` [m]."""
-
-    stance: str
-    foot: str
-    fixed: np.ndarray
-    basis: dict[str, np.ndarray]
-
-
-@dataclass
-class _Evaluation:
-    rows: dict[str, _Rows]
-    feet: list[_Foot]
-    failed: dict[str, str]
-    mass_kg: float
-    solved: int
 
 
 @dataclass(frozen=True)
@@ -339,7 +213,6 @@ class SizingResult:
         }
 
 
-# -- the description -----------------------------------------------------------------------------
 def _groups(robot: RobotModel, options: SizingOptions) -> list[_Group]:
     """The groups of the modular robot's segments (module notes: grouping, no section)."""
     from legforce.robot.spec import ModularRobotSpec, segment_ends
@@ -410,33 +283,6 @@ def sized_document(
     return out
 
 
-# -- forces and deflections ----------------------------------------------------------------------
-def _flexibility_basis(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
-    """(4, 3, 3): the segment's foot compliance per unit ``1/GI_x, 1/EI_y, 1/EI_z, 1/EA``
-    (:func:`legforce.structure.segment_compliance`'s Simpson rule, term by term)."""
-    axes, length = segment.axes, segment.length
-    stations = (segment.start, 0.5 * (segment.start + segment.end), segment.end)
-    weights = (length / 6.0, 4.0 * length / 6.0, length / 6.0)
-    out = np.zeros((4, 3, 3))
-    for station, weight in zip(stations, weights, strict=True):
-        local = axes @ skew(foot_point - station)
-        for k in range(3):
-            out[k] += weight * np.outer(local[k], local[k])
-    out[3] = length * np.outer(axes[0], axes[0])
-    return out
-
-
-def _flexibilities(EI_y: float, EI_z: float, GI_x: float, EA: float | None) -> np.ndarray:
-    return np.array([1 / GI_x, 1 / EI_y, 1 / EI_z, 0.0 if EA is None else 1 / EA])
-
-
-def _tube_flexibilities(section: Section, material: Material) -> np.ndarray:
-    E, G = material.E_Pa, material.G_Pa
-    return _flexibilities(
-        E * section.I_y_m4, E * section.I_z_m4, G * section.J_m4, E * section.A_m2
-    )
-
-
 def _evaluate(
     robot: RobotModel,
     stances: list[SizingStance],
@@ -491,60 +337,6 @@ def _evaluate(
     return _Evaluation(stacked, feet, failed, robot.mass, solved)
 
 
-_NO_ROWS = _Rows(np.zeros((0, 6)), (), (), np.zeros(0))
-
-
-def _rows(evaluation: _Evaluation, key: str) -> _Rows:
-    """The group's rows (none where no leg of the group ever supports)."""
-    return evaluation.rows.get(key, _NO_ROWS)
-
-
-def _safeties(section: Section, material: Material, rows: _Rows) -> np.ndarray:
-    if not len(rows.resultants):
-        return np.array([np.inf])
-    sigma = von_mises(section, rows.resultants)
-    with np.errstate(divide="ignore"):
-        return np.where(sigma > 0, material.allowable_Pa / sigma, np.inf)
-
-
-def _min_safety(section: Section, material: Material, rows: _Rows) -> float:
-    return float(np.min(_safeties(section, material, rows)))
-
-
-def _deflections(
-    evaluation: _Evaluation, flex: dict[str, np.ndarray]
-) -> tuple[float, _Foot | None]:
-    """The largest support-foot deflection [m] with the groups' flexibilities ``flex``."""
-    worst, where = 0.0, None
-    for foot in evaluation.feet:
-        u = foot.fixed + sum((flex[k] @ b for k, b in foot.basis.items()), np.zeros(3))
-        value = float(np.linalg.norm(u))
-        if value > worst:
-            worst, where = value, foot
-    return worst, where
-
-
-# -- one sizing step -----------------------------------------------------------------------------
-def _tube_of(group: _Group, D: float, options: SizingOptions) -> TubeSize:
-    wall = options.wall_m if group.wall_ratio is None else D / group.wall_ratio
-    return TubeSize(D, float(wall))  # type: ignore[arg-type]
-
-
-def _bounds(options: SizingOptions) -> tuple[float, float]:
-    lo, hi = options.diameter_range_m
-    if options.wall_m is not None:
-        lo = max(lo, 2 * options.wall_m * (1 + 1e-9))
-    return lo, hi
-
-
-def _rule_text(group: _Group, options: SizingOptions) -> str:
-    if options.catalogue is not None:
-        return "catalogue"
-    if group.wall_ratio is None:
-        return f"wall {options.wall_m * 1e3:g} mm"  # type: ignore[operator]
-    return f"D/t {group.wall_ratio:.4g}"
-
-
 def _infeasible(group: _Group, best: float, where: tuple[str, str], options: SizingOptions,
                 size: TubeSize) -> InfeasibleError:  # fmt: skip
     if options.catalogue is not None:
@@ -558,13 +350,6 @@ def _infeasible(group: _Group, best: float, where: tuple[str, str], options: Siz
         f"{size.wall_m * 1e3:.4g} mm, {where[0]}, foot {where[1]}; a stronger material, a "
         "larger --diameter-range or a lower --safety)"
     )
-
-
-def _worst(section: Section, options: SizingOptions, rows: _Rows) -> tuple[float, tuple[str, str]]:
-    safety = _safeties(section, options.material, rows)
-    k = int(np.argmin(safety))
-    where = (rows.stance[k], rows.foot[k]) if rows.stance else ("no stance", "-")
-    return float(safety[k]), where
 
 
 def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[TubeSize, str]:
@@ -598,102 +383,6 @@ def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[Tu
         return top, "stress"
     D = brentq(margin, lo, hi, xtol=1e-12 * hi, rtol=1e-12)
     return _tube_of(group, float(D), options), "stress"
-
-
-def _flex_of(design: dict[str, TubeSize], material: Material) -> dict[str, np.ndarray]:
-    return {k: _tube_flexibilities(s.section(), material) for k, s in design.items()}
-
-
-def _deflection_size(
-    groups: list[_Group],
-    design: dict[str, TubeSize],
-    governed: dict[str, str],
-    evaluation: _Evaluation,
-    options: SizingOptions,
-) -> dict[str, TubeSize]:
-    """``design`` stiffened until every support foot deflects at most the limit (module
-    notes), ``governed`` updated; :class:`InfeasibleError` where no design within the bounds
-    does."""
-    limit = options.max_deflection_m
-    if limit is None:
-        return design
-    worst, _ = _deflections(evaluation, _flex_of(design, options.material))
-    if worst <= limit:
-        return design
-    by_key = {g.key: g for g in groups if g.sized}
-    if options.catalogue is not None:
-        return _catalogue_stiffen(by_key, design, governed, evaluation, options)
-    _, hi = _bounds(options)
-    target = limit * (1 - options.band / 2)
-
-    def scaled(factor: float) -> dict[str, TubeSize]:
-        return {
-            k: _tube_of(by_key[k], min(factor * s.outer_diameter_m, hi), options)
-            for k, s in design.items()
-        }
-
-    def excess(factor: float) -> float:
-        return _deflections(evaluation, _flex_of(scaled(factor), options.material))[0] - target
-
-    top = hi / min(s.outer_diameter_m for s in design.values())
-    least, foot = _deflections(evaluation, _flex_of(scaled(top), options.material))
-    if least > limit:
-        raise _deflection_infeasible(least, foot, options, f"every sized tube at D {hi * 1e3:g} mm")
-    factor = top if excess(top) > 0 else brentq(excess, 1.0, top, xtol=1e-12, rtol=1e-12)
-    out = scaled(float(factor))
-    for k in out:
-        if out[k].outer_diameter_m > design[k].outer_diameter_m * (1 + 1e-12):
-            governed[k] = "deflection"
-    return out
-
-
-def _deflection_infeasible(
-    least: float, foot: _Foot | None, options: SizingOptions, how: str
-) -> InfeasibleError:
-    where = "" if foot is None else f" ({foot.stance}, foot {foot.foot})"
-    return InfeasibleError(
-        f"infeasible sizing: no sizing keeps the feet within {options.max_deflection_m:g} m of "
-        f"their hips: {how} the largest deflection is {least:.4g} m{where}"
-    )
-
-
-def _catalogue_stiffen(
-    by_key: dict[str, _Group],
-    design: dict[str, TubeSize],
-    governed: dict[str, str],
-    evaluation: _Evaluation,
-    options: SizingOptions,
-) -> dict[str, TubeSize]:
-    """One catalogue step up at a time (the group whose step removes the most deflection per
-    kilogram added), until the limit is met."""
-    assert options.catalogue is not None and options.max_deflection_m is not None
-    sizes, material = options.catalogue, options.material
-    design = dict(design)
-    rho = material.density_kg_m3
-    while True:
-        worst, foot = _deflections(evaluation, _flex_of(design, material))
-        if worst <= options.max_deflection_m:
-            return design
-        best = None
-        for key, size in design.items():
-            stiffer = [s for s in sizes if s.section().I_y_m4 > size.section().I_y_m4]
-            if not stiffer:
-                continue
-            step = min(stiffer, key=lambda s: (s.area_m2, -s.outer_diameter_m))
-            trial = {**design, key: step}
-            after, _ = _deflections(evaluation, _flex_of(trial, material))
-            length = sum(m.length_m for m in by_key[key].members)
-            added = max(rho * (step.area_m2 - size.area_m2) * length, 1e-12)
-            score = (worst - after) / added
-            if best is None or score > best[0]:
-                best = (score, key, step)
-        if best is None or best[0] <= 0:
-            raise _deflection_infeasible(
-                worst, foot, options, "with the catalogue's stiffest sizes"
-            )
-        _, key, step = best
-        design[key] = step
-        governed[key] = "deflection"
 
 
 def _resize(
@@ -742,7 +431,6 @@ def _verified(groups: list[_Group], evaluation: _Evaluation, design: dict[str, T
     return True
 
 
-# -- the fixed point -----------------------------------------------------------------------------
 def size_robot(
     document: dict[str, object],
     stances: list[SizingStance],
