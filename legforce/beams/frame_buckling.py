@@ -1,0 +1,447 @@
+"""Linear elastic buckling of a stance's leg frame (issue 22, part 1).
+
+The frame is the flexibility method's own structure (:mod:`legforce.structure`): every support
+leg a chain of the same Euler-Bernoulli segments, clamped at its hip to the rigid platform (or
+to its module, where inter-module joints are compliant springs), its foot pinned on the terrain
+(three translations held, or held by the terrain springs; rotations free). The platform's six
+rigid-body motions (and the springs' rotations) are free: the frame may sway, as a robot's legs
+do over their feet.
+
+Each segment is divided into :data:`ELEMENTS_PER_SEGMENT` space-frame elements with the
+standard elastic stiffness ``K_e`` (12 x 12, cubic Hermite bending, linear axial and torsion)
+and the consistent geometric stiffness ``K_g`` of its axial force ``N`` (tension positive;
+Przemieniecki, *Theory of Matrix Structural Analysis*, 1968, section 15.3; McGuire, Gallagher
+and Ziemian, *Matrix Structural Analysis*, 2nd ed., 2000, eq. 9.19 without the end-moment
+terms), with the torsional term ``N I_p / A`` where the section is known. ``N = x . f`` is the
+segment's axial force under the stance's foot force ``f`` (the legs' weight is not in the
+structural model, as in :mod:`legforce.beams.internal`), constant along the segment.
+
+The buckling load factor ``lambda`` is the least positive ``lambda`` with
+``(K_e + lambda K_g) phi = 0``: every load of the stance times ``lambda`` makes the frame
+neutrally stable (the linear, bifurcation estimate). It is found as the largest eigenvalue
+``mu = 1 / lambda`` of ``-K_g phi = mu K_e phi`` (``K_e`` positive definite on a frame that is
+not a mechanism); ``lambda = inf`` where no segment is compressed enough to have one.
+
+Four cubic elements per segment put a pinned-pinned column's Euler load within 0.05 % above
+the exact value (the tests check the closed forms of a pinned-pinned column and of a sway frame
+of vertical legs, and an independent eigenvalue analysis with PyNite's matrices). An axially
+rigid segment (``EA`` not given) gets an axial stiffness :data:`AXIAL_PENALTY` times its
+element's bending stiffness ``12 EI / L^2``: the rigid limit to about 1e-6.
+
+Not modelled: the second-order terms of the rigid platform itself (a load high above the hips
+tipping it: the overturning margin of :mod:`legforce.stability` covers tipping as a rigid body),
+the end moments' share of ``K_g`` (lateral-torsional effects), and buckling of the walls
+(:mod:`legforce.beams.modes` checks local wall buckling per section).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+from scipy import sparse
+
+from legforce.errors import MechanismError
+from legforce.structure import LegStructure, Segment, StanceStructure, skew
+
+__all__ = [
+    "AXIAL_PENALTY",
+    "ELEMENTS_PER_SEGMENT",
+    "FrameBuckling",
+    "SegmentMode",
+    "element_stiffness",
+    "frame_buckling",
+    "geometric_stiffness",
+]
+
+#: space-frame elements per segment (module notes: 0.05 % on a pinned-pinned column)
+ELEMENTS_PER_SEGMENT = 4
+#: axial stiffness of an axially rigid element, times its bending stiffness 12 EI / L^2
+AXIAL_PENALTY = 1e6
+#: a segment whose share of the mode's strain energy is at least this is "in the mode"
+MODE_SHARE_MIN = 0.05
+
+
+@dataclass(frozen=True)
+class SegmentMode:
+    """One segment in the frame's buckling analysis.
+
+    Attributes
+    ----------
+    foot, segment
+        The leg (foot name) and the segment's name.
+    axial_N
+        The segment's axial force in the stance [N] (tension positive).
+    share
+        Its share of the buckling mode's elastic strain energy [-] (the segments' shares sum
+        to 1): where the mode bends.
+    effective_length_m
+        ``pi sqrt(E I_min / (lambda |N|))`` [m]: the length of a pinned-pinned column of the
+        segment's least bending stiffness whose Euler load is the segment's force at the
+        frame's buckling (``None``: not compressed, or no buckling).
+    """
+
+    foot: str
+    segment: str
+    axial_N: float
+    share: float
+    effective_length_m: float | None
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "foot": self.foot,
+            "segment": self.segment,
+            "axial_N": self.axial_N,
+            "mode_share": self.share,
+            "effective_length_m": self.effective_length_m,
+        }
+
+
+@dataclass(frozen=True)
+class FrameBuckling:
+    """The buckling analysis of a stance's leg frame.
+
+    Attributes
+    ----------
+    factor
+        The least positive buckling load factor ``lambda`` [-] (``inf``: no compression).
+    segments
+        Every support segment, legs in the structure's order.
+    elements_per_segment
+        The discretisation.
+    """
+
+    factor: float
+    segments: tuple[SegmentMode, ...]
+    elements_per_segment: int = ELEMENTS_PER_SEGMENT
+
+    def in_mode(self, share: float = MODE_SHARE_MIN) -> list[SegmentMode]:
+        """The segments that bend in the mode (share at least ``share``), most first."""
+        moving = [s for s in self.segments if s.share >= share]
+        return sorted(moving, key=lambda s: -s.share)
+
+    def location(self) -> str:
+        """``LF.lower 31 %, RF.lower 30 %, ...`` (``-`` where there is no mode)."""
+        if not math.isfinite(self.factor):
+            return "-"
+        return ", ".join(f"{s.foot}.{s.segment} {100 * s.share:.0f} %" for s in self.in_mode())
+
+    def to_dict(self) -> dict[str, object]:
+        finite = math.isfinite(self.factor)
+        return {
+            "factor": self.factor if finite else None,
+            "buckles": finite,
+            "mode": self.location() if finite else None,
+            "elements_per_segment": self.elements_per_segment,
+            "segments": [s.to_dict() for s in self.segments],
+        }
+
+
+# -- element matrices ----------------------------------------------------------------------------
+def element_stiffness(
+    L: np.ndarray, EA: np.ndarray, EI_y: np.ndarray, EI_z: np.ndarray, GJ: np.ndarray
+) -> np.ndarray:
+    """(m, 12, 12) elastic stiffness of space-frame elements in their local axes.
+
+    DOFs ``(u, v, w, theta_x, theta_y, theta_z)`` at each end; ``EI_y`` resists bending in the
+    local x-z plane (deflection ``w``), ``EI_z`` in the x-y plane (deflection ``v``).
+    """
+    L = np.asarray(L, dtype=float)
+    k = np.zeros((len(L), 12, 12))
+    a, t = EA / L, GJ / L
+    k[:, 0, 0] = k[:, 6, 6] = a
+    k[:, 0, 6] = k[:, 6, 0] = -a
+    k[:, 3, 3] = k[:, 9, 9] = t
+    k[:, 3, 9] = k[:, 9, 3] = -t
+    for EI, (v1, r1, v2, r2), sign in ((EI_z, (1, 5, 7, 11), 1.0), (EI_y, (2, 4, 8, 10), -1.0)):
+        b = _bending(L)
+        b[:, [0, 2], 1] *= sign
+        b[:, [0, 2], 3] *= sign
+        b[:, 1, [0, 2]] *= sign
+        b[:, 3, [0, 2]] *= sign
+        index = np.array([v1, r1, v2, r2])
+        k[:, index[:, None], index[None, :]] += (EI / L**3)[:, None, None] * b
+    return k
+
+
+def _bending(L: np.ndarray) -> np.ndarray:
+    """(m, 4, 4) ``[v1, r1, v2, r2]`` bending stiffness over ``EI / L^3``."""
+    one = np.ones_like(L)
+    return np.stack(
+        [
+            np.stack([12 * one, 6 * L, -12 * one, 6 * L], -1),
+            np.stack([6 * L, 4 * L**2, -6 * L, 2 * L**2], -1),
+            np.stack([-12 * one, -6 * L, 12 * one, -6 * L], -1),
+            np.stack([6 * L, 2 * L**2, -6 * L, 4 * L**2], -1),
+        ],
+        -2,
+    )
+
+
+def geometric_stiffness(L: np.ndarray, N: np.ndarray, polar_over_area: np.ndarray) -> np.ndarray:
+    """(m, 12, 12) consistent geometric stiffness of space-frame elements (local axes) under
+    their axial forces ``N`` [N] (tension positive; module notes), with the torsional term
+    ``N I_p / A / L`` (``polar_over_area`` ``I_p / A`` [m^2], 0 where unknown)."""
+    L, N = np.asarray(L, dtype=float), np.asarray(N, dtype=float)
+    k = np.zeros((len(L), 12, 12))
+    for (v1, r1, v2, r2), sign in (((1, 5, 7, 11), 1.0), ((2, 4, 8, 10), -1.0)):
+        one = np.ones_like(L)
+        g = np.stack(
+            [
+                np.stack([6 / 5 * one, sign * L / 10, -6 / 5 * one, sign * L / 10], -1),
+                np.stack([sign * L / 10, 2 * L**2 / 15, -sign * L / 10, -(L**2) / 30], -1),
+                np.stack([-6 / 5 * one, -sign * L / 10, 6 / 5 * one, -sign * L / 10], -1),
+                np.stack([sign * L / 10, -(L**2) / 30, -sign * L / 10, 2 * L**2 / 15], -1),
+            ],
+            -2,
+        )
+        index = np.array([v1, r1, v2, r2])
+        k[:, index[:, None], index[None, :]] += (N / L)[:, None, None] * g
+    torsion = N * polar_over_area / L
+    k[:, 3, 3] += torsion
+    k[:, 9, 9] += torsion
+    k[:, 3, 9] -= torsion
+    k[:, 9, 3] -= torsion
+    return k
+
+
+# -- the frame -----------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class _Elements:
+    """The frame's elements as arrays (m elements) and their world nodes."""
+
+    start: np.ndarray  # (m,) node index of each end
+    end: np.ndarray
+    rotation: np.ndarray  # (m, 3, 3) rows: local x, y, z in world
+    k_e: np.ndarray  # (m, 12, 12) local
+    k_g: np.ndarray  # (m, 12, 12) local, per the stance's axial forces
+    segment: np.ndarray  # (m,) index into the segment list
+
+
+def _segment_elements(segment: Segment, axial_N: float, parts: int):
+    """The ``parts`` elements of one segment: lengths and local matrices."""
+    L = np.full(parts, segment.length / parts)
+    EI_y, EI_z = np.full(parts, segment.EI_y), np.full(parts, segment.EI_z)
+    if segment.EA is None:
+        EA = AXIAL_PENALTY * 12.0 * max(segment.EI_y, segment.EI_z) / L**2
+    else:
+        EA = np.full(parts, segment.EA)
+    section = segment.section
+    polar = 0.0 if section is None else (section.I_y_m4 + section.I_z_m4) / section.A_m2
+    k_e = element_stiffness(L, EA, EI_y, EI_z, np.full(parts, segment.GI_x))
+    k_g = geometric_stiffness(L, np.full(parts, axial_N), np.full(parts, polar))
+    return k_e, k_g
+
+
+def _leg_nodes(leg: LegStructure, parts: int) -> np.ndarray:
+    """(k, 3) the leg's nodes from the hip to the foot [m]."""
+    points = [leg.segments[0].start]
+    for segment in leg.segments:
+        for j in range(1, parts + 1):
+            points.append(segment.start + (j / parts) * (segment.end - segment.start))
+    return np.array(points)
+
+
+def _transfer(structure: StanceStructure, hip: np.ndarray, module: str | None, reference):
+    """(6, 6 + nc) motion of a hip node (translation, rotation) per platform DOF."""
+    nc = len(structure.joints)
+    out = np.zeros((6, 6 + nc))
+    out[:3, :3] = np.eye(3)
+    out[:3, 3:6] = -skew(hip - reference)
+    out[3:, 3:6] = np.eye(3)
+    for j, joint in enumerate(structure.joints):
+        if module is not None and module in joint.distal_modules:
+            out[:3, 6 + j] = np.cross(joint.axis, hip - joint.origin)
+            out[3:, 6 + j] = joint.axis
+    return out
+
+
+def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
+    """The reduced ``K_e``, ``K_g`` (dense, platform DOFs first) and the element data."""
+    reference = np.mean([leg.segments[0].start for leg in structure.legs], axis=0)
+    nc = len(structure.joints)
+    columns = 6 + nc
+    transfer_blocks = []
+    starts, ends, rotations, k_es, k_gs, seg_index = [], [], [], [], [], []
+    segments: list[tuple[LegStructure, Segment, float]] = []
+    node = 0
+    springs = []
+    for leg, force in zip(structure.legs, forces_world, strict=True):
+        nodes = _leg_nodes(leg, parts)
+        first = node
+        for k in range(len(nodes)):
+            if k == 0:
+                transfer_blocks.append(
+                    ("hip", _transfer(structure, nodes[0], leg.module, reference))
+                )
+            elif k == len(nodes) - 1:
+                free = leg.terrain is not None
+                transfer_blocks.append(("foot_spring" if free else "foot", None))
+                if free:
+                    R = leg.contact_rotation
+                    kt, kn = leg.terrain.k_t, leg.terrain.k_n  # type: ignore[union-attr]
+                    springs.append((first + k, R @ np.diag([kt, kt, kn]) @ R.T))
+            else:
+                transfer_blocks.append(("free", None))
+        for s, segment in enumerate(leg.segments):
+            axial = float(segment.axes[0] @ force)
+            segments.append((leg, segment, axial))
+            k_e, k_g = _segment_elements(segment, axial, parts)
+            for j in range(parts):
+                a = first + s * parts + j
+                starts.append(a)
+                ends.append(a + 1)
+                rotations.append(segment.axes)
+                k_es.append(k_e[j])
+                k_gs.append(k_g[j])
+                seg_index.append(len(segments) - 1)
+        node += len(nodes)
+    T = _transfer_matrix(transfer_blocks, columns)
+    elements = _Elements(
+        np.array(starts), np.array(ends), np.array(rotations), np.array(k_es), np.array(k_gs),
+        np.array(seg_index),
+    )  # fmt: skip
+    K_e = _global(elements, elements.k_e, node, springs)
+    K_g = _global(elements, elements.k_g, node, [])
+    K_e_red = (T.T @ K_e @ T).toarray()
+    K_g_red = (T.T @ K_g @ T).toarray()
+    K_e_red[6:columns, 6:columns] += np.diag([j.stiffness_Nm_per_rad for j in structure.joints])
+    return K_e_red, K_g_red, elements, segments, T
+
+
+def _transfer_matrix(blocks, columns: int):
+    """(6 nodes, ndof) sparse map from the reduced DOFs to every node's six DOFs."""
+    rows, cols, vals = [], [], []
+    ndof = columns
+    for n, (kind, block) in enumerate(blocks):
+        base = 6 * n
+        if kind == "hip":
+            r, c = np.nonzero(block)
+            rows.extend(base + r)
+            cols.extend(c)
+            vals.extend(block[r, c])
+            continue
+        local = range(3, 6) if kind == "foot" else range(6)
+        for i in local:
+            rows.append(base + i)
+            cols.append(ndof)
+            vals.append(1.0)
+            ndof += 1
+    return sparse.csr_matrix((vals, (rows, cols)), shape=(6 * len(blocks), ndof))
+
+
+def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> sparse.csr_matrix:
+    """The unreduced (6 nodes)^2 matrix of the elements' ``local`` matrices (and springs)."""
+    Lambda = np.zeros((len(local), 12, 12))
+    for b in range(4):
+        Lambda[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = elements.rotation
+    world = np.einsum("mji,mjk,mkl->mil", Lambda, local, Lambda)
+    dofs = np.concatenate(
+        [6 * elements.start[:, None] + np.arange(6), 6 * elements.end[:, None] + np.arange(6)],
+        axis=1,
+    )
+    rows = np.broadcast_to(dofs[:, :, None], world.shape).ravel()
+    cols = np.broadcast_to(dofs[:, None, :], world.shape).ravel()
+    vals = world.ravel()
+    for n, k in springs:
+        r, c = np.meshgrid(6 * n + np.arange(3), 6 * n + np.arange(3), indexing="ij")
+        rows = np.concatenate([rows, r.ravel()])
+        cols = np.concatenate([cols, c.ravel()])
+        vals = np.concatenate([vals, k.ravel()])
+    size = 6 * nodes
+    return sparse.csr_matrix((vals, (rows, cols)), shape=(size, size))
+
+
+def frame_buckling(
+    structure: StanceStructure,
+    forces_world: np.ndarray,
+    elements_per_segment: int = ELEMENTS_PER_SEGMENT,
+) -> FrameBuckling:
+    """The buckling load factor of the stance's leg frame and where its mode bends (module
+    notes).
+
+    Parameters
+    ----------
+    structure
+        The stance's structure (:func:`legforce.structure.build_structure`).
+    forces_world
+        (n, 3) terrain forces on the support feet, world [N], legs in the structure's order.
+    elements_per_segment
+        Elements per segment.
+
+    Raises
+    ------
+    MechanismError
+        The frame's elastic stiffness is singular (fewer than three feet, or collinear ones).
+    """
+    forces_world = np.asarray(forces_world, dtype=float).reshape(len(structure.legs), 3)
+    K_e, K_g, elements, segments, T = _assemble(structure, forces_world, elements_per_segment)
+    K_e = 0.5 * (K_e + K_e.T)
+    K_g = 0.5 * (K_g + K_g.T)
+    scale = np.sqrt(np.abs(np.diag(K_e)))  # unit diagonal: the platform's and the legs' DOFs
+    scale[scale == 0] = 1.0
+    K_e = K_e / np.outer(scale, scale)
+    K_g = K_g / np.outer(scale, scale)
+    try:
+        cholesky = scipy.linalg.cholesky(K_e, lower=True)
+    except np.linalg.LinAlgError:
+        raise MechanismError(
+            f"support {', '.join(structure.feet)}: the leg frame is a mechanism (its elastic "
+            "stiffness is singular): no buckling analysis"
+        ) from None
+    if np.min(np.diag(cholesky)) ** 2 < 1e-13 * np.max(np.diag(cholesky)) ** 2:
+        raise MechanismError(
+            f"support {', '.join(structure.feet)}: the leg frame is (nearly) a mechanism: no "
+            "buckling analysis"
+        )
+    n = len(K_e)
+    mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1])
+    largest = float(mu[0])
+    factor = 1.0 / largest if largest > _rounding(K_g) else math.inf
+    mode = T @ (phi[:, 0] / scale)
+    shares = _shares(elements, mode, len(segments)) if math.isfinite(factor) else None
+    return FrameBuckling(
+        factor=factor,
+        segments=tuple(
+            SegmentMode(
+                foot=leg.foot,
+                segment=segment.name,
+                axial_N=axial,
+                share=0.0 if shares is None else float(shares[k]),
+                effective_length_m=_effective_length(segment, axial, factor),
+            )
+            for k, (leg, segment, axial) in enumerate(segments)
+        ),
+        elements_per_segment=elements_per_segment,
+    )
+
+
+def _rounding(K_g: np.ndarray) -> float:
+    """The least ``mu`` (of the unit-diagonal problem) taken for a buckling mode: below it
+    ``mu`` is the rounding of a geometric stiffness with no compression that matters."""
+    return 1e-10 * max(float(np.abs(K_g).max()), 1e-300)
+
+
+def _shares(elements: _Elements, mode: np.ndarray, count: int) -> np.ndarray:
+    """Each segment's share of the mode's elastic strain energy."""
+    Lambda = np.zeros((len(elements.k_e), 12, 12))
+    for b in range(4):
+        Lambda[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = elements.rotation
+    dofs = np.concatenate(
+        [6 * elements.start[:, None] + np.arange(6), 6 * elements.end[:, None] + np.arange(6)],
+        axis=1,
+    )
+    local = np.einsum("mij,mj->mi", Lambda, mode[dofs])
+    energy = np.einsum("mi,mij,mj->m", local, elements.k_e, local)
+    per_segment = np.bincount(elements.segment, weights=np.maximum(energy, 0.0), minlength=count)
+    total = per_segment.sum()
+    return per_segment / total if total > 0 else per_segment
+
+
+def _effective_length(segment: Segment, axial_N: float, factor: float) -> float | None:
+    """``pi sqrt(EI_min / (lambda |N|))`` for a compressed segment (class notes)."""
+    if not (math.isfinite(factor) and axial_N < 0):
+        return None
+    return math.pi * math.sqrt(min(segment.EI_y, segment.EI_z) / (factor * -axial_N))

@@ -1,0 +1,181 @@
+"""The leg frame's buckling load factor (issue 22, part 1): closed forms, an independent
+eigenvalue analysis with PyNite's matrices, and properties.
+
+Closed forms: Euler's pinned-pinned column ``pi^2 EI / L^2`` and cantilever
+``pi^2 EI / (4 L^2)`` from the element matrices; a platform on vertical legs, feet pinned and
+hips clamped, sways over its feet as cantilevers do (effective length 2 L).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from legforce import MechanismError, load_robot, load_terrain, place, solve
+from legforce.beams.frame_buckling import (
+    element_stiffness,
+    frame_buckling,
+    geometric_stiffness,
+)
+from legforce.structure import LegStructure, Segment, StanceStructure, build_structure
+
+#: four cubic elements per segment put a column's Euler load this much above the exact one
+DISCRETISATION_RTOL = 1e-3
+
+
+def _column_factor(parts: int, support: str, EI: float = 2.0, L: float = 0.5) -> float:
+    """The Euler load of a column along x from the element matrices, one plane of bending
+    (DOFs v, theta_z), for a unit compression."""
+    Le = np.full(parts, L / parts)
+    one = np.ones(parts)
+    k_e = element_stiffness(Le, one, one * EI, one * EI, one)
+    k_g = geometric_stiffness(Le, -one, 0 * one)
+    size = 2 * (parts + 1)
+    K, G = np.zeros((size, size)), np.zeros((size, size))
+    plane = [1, 5, 7, 11]
+    for e in range(parts):
+        index = np.arange(2 * e, 2 * e + 4)
+        K[np.ix_(index, index)] += k_e[e][np.ix_(plane, plane)]
+        G[np.ix_(index, index)] += k_g[e][np.ix_(plane, plane)]
+    held = {"pinned-pinned": [0, size - 2], "cantilever": [0, 1]}[support]
+    free = [i for i in range(size) if i not in held]
+    mu = np.linalg.eigvals(np.linalg.solve(K[np.ix_(free, free)], -G[np.ix_(free, free)]))
+    return 1.0 / float(np.max(mu.real))
+
+
+@pytest.mark.parametrize(("support", "length_factor"), [("pinned-pinned", 1), ("cantilever", 2)])
+def test_a_column_buckles_at_eulers_load(support, length_factor):
+    EI, L = 2.0, 0.5
+    exact = math.pi**2 * EI / (length_factor * L) ** 2
+    found = _column_factor(4, support, EI, L)
+    assert exact <= found <= exact * (1 + DISCRETISATION_RTOL)
+    assert abs(_column_factor(16, support, EI, L) / exact - 1) < 1e-5  # converges as 1/n^4
+
+
+def _vertical_legs(EI_y=3.0, EI_z=3.0, L=0.3, count=4, EA=None) -> StanceStructure:
+    legs = []
+    for k in range(count):
+        angle = 2 * math.pi * k / count
+        hip = np.array([0.4 * math.cos(angle), 0.4 * math.sin(angle), L])
+        foot = hip - np.array([0.0, 0.0, L])
+        y = np.array([-math.sin(angle), math.cos(angle), 0.0])
+        segment = Segment("lower", hip, foot, y, EI_y, EI_z, 5.0, EA)
+        legs.append(LegStructure(f"F{k}", (segment,), foot, np.eye(3)))
+    return StanceStructure(tuple(legs))
+
+
+@pytest.mark.parametrize(("EI_y", "EI_z"), [(3.0, 3.0), (3.0, 7.0), (9.0, 2.0)])
+def test_a_platform_on_vertical_legs_sways_as_cantilevers(EI_y, EI_z):
+    """Each leg a column clamped to a platform that may sway, pinned at its foot: the sway
+    mode's load is the cantilever's, ``pi^2 EI / (4 L^2)``, in the legs' weaker plane (the
+    platform cannot turn in the symmetric sway: every leg bends alike)."""
+    L, W = 0.3, 40.0
+    structure = _vertical_legs(EI_y, EI_z, L)
+    forces = np.tile([0.0, 0.0, W / 4], (4, 1))
+    found = frame_buckling(structure, forces)
+    # the legs' weak planes turn with them: a sway along any direction bends some legs about
+    # their stiff axis; the least mode bends every leg about a combination
+    exact_weak = math.pi**2 * min(EI_y, EI_z) / (4 * L**2) / (W / 4)
+    exact_mean = math.pi**2 * 0.5 * (EI_y + EI_z) / (4 * L**2) / (W / 4)
+    assert exact_weak <= found.factor * (1 + 1e-12)
+    assert found.factor <= exact_mean * (1 + DISCRETISATION_RTOL)
+    if EI_y == EI_z:
+        assert found.factor == pytest.approx(exact_weak, rel=DISCRETISATION_RTOL)
+        for segment in found.segments:
+            assert segment.share == pytest.approx(0.25, rel=1e-4)  # two equal sway modes mix
+            assert segment.effective_length_m == pytest.approx(2 * L, rel=DISCRETISATION_RTOL)
+    assert all(s.axial_N == pytest.approx(-W / 4) for s in found.segments)
+
+
+def test_tension_everywhere_cannot_buckle():
+    structure = _vertical_legs()
+    found = frame_buckling(structure, np.tile([0.0, 0.0, -10.0], (4, 1)))
+    assert found.factor == math.inf
+    assert found.to_dict()["factor"] is None and found.location() == "-"
+
+
+def test_two_feet_are_a_mechanism():
+    structure = _vertical_legs(count=2)
+    with pytest.raises(MechanismError, match="mechanism"):
+        frame_buckling(structure, np.tile([0.0, 0.0, 10.0], (2, 1)))
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    load=st.floats(0.1, 1e4),
+    stiffness=st.floats(1e-2, 1e3),
+    lean=st.floats(-0.3, 0.3),
+)
+def test_the_factor_scales_with_stiffness_over_load(load, stiffness, lean):
+    """Linear buckling: ``lambda`` is inversely proportional to the loads and proportional to
+    every stiffness scaled alike (axially rigid legs)."""
+    base = _vertical_legs(EI_y=1.0, EI_z=1.5)
+    forces = np.tile([lean, 0.5 * lean, 1.0], (4, 1))
+    reference = frame_buckling(base, forces).factor
+    stiffer = StanceStructure(
+        tuple(
+            dataclasses.replace(
+                leg,
+                segments=tuple(
+                    dataclasses.replace(
+                        s, EI_y=s.EI_y * stiffness, EI_z=s.EI_z * stiffness, GI_x=s.GI_x * stiffness
+                    )
+                    for s in leg.segments
+                ),
+            )
+            for leg in base.legs
+        )
+    )
+    scaled = frame_buckling(stiffer, load * forces).factor
+    assert scaled == pytest.approx(reference * stiffness / load, rel=1e-6)
+
+
+# -- against PyNite ------------------------------------------------------------------------------
+STANCES = [("hexapod", "slope-10deg", {}), ("quadruped", "flat", {}),
+           ("hexapod", "stairs", {"at_xy": (0.7, 0.0)})]  # fmt: skip
+#: legforce against PyNite: the star of stiff members that is PyNite's platform adds the rigid
+#: platform's second-order terms legforce leaves out (tests/pynite_frame.py), at most 0.2 % here
+PYNITE_RTOL = 3e-3
+
+
+@pytest.mark.parametrize(("robot", "terrain", "where"), STANCES)
+def test_the_factor_matches_an_eigenvalue_analysis_with_pynites_matrices(robot, terrain, where):
+    pytest.importorskip("Pynite", reason="PyNiteFEA (a test extra) is not installed")
+    from pynite_frame import pynite_buckling
+
+    placement = place(load_robot(robot), load_terrain(terrain), **where)
+    solution = solve(placement, "flexibility")
+    structure = build_structure(placement)
+    forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+    found = frame_buckling(structure, forces)
+    reference = pynite_buckling(structure.to_dict(), solution.load.reference, solution.load.wrench)
+    np.testing.assert_allclose(
+        reference["reactions"], forces, atol=1e-3 * solution.load.weight_N
+    )  # PyNite's own forces: the same stance
+    assert found.factor == pytest.approx(reference["factor"], rel=PYNITE_RTOL)
+    assert found.in_mode(), "the mode bends somewhere"
+
+
+def test_compliant_module_joints_lower_the_factor_towards_the_rigid_platform():
+    """Springs between the modules let the platform bend: a lower factor than the rigid
+    platform's, and the rigid one's as the springs stiffen."""
+    placement = place(load_robot("hexapod_compliant"), load_terrain("flat"))
+    structure = build_structure(placement)
+    solution = solve(placement, "flexibility", structure=structure)
+    forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+    compliant = frame_buckling(structure, forces).factor
+    rigid = frame_buckling(dataclasses.replace(structure, joints=()), forces).factor
+    stiff = dataclasses.replace(
+        structure,
+        joints=tuple(
+            dataclasses.replace(j, stiffness_Nm_per_rad=j.stiffness_Nm_per_rad * 1e8)
+            for j in structure.joints
+        ),
+    )
+    assert compliant < rigid
+    assert frame_buckling(stiff, forces).factor == pytest.approx(rigid, rel=1e-5)
