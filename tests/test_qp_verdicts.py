@@ -370,10 +370,12 @@ def test_horizontal_push_on_flat_ground_needs_its_closed_form_friction(
 
 
 def test_a_friction_beyond_the_search_is_reported_as_such(flat_stance):
-    """A push of 1e7 W in the plane of the soles (no tipping moment) needs 1.7e7 mu."""
+    """A push of 10 W in the plane of the soles (no tipping moment) on soles of mu 1e-6 needs
+    the friction 1e7 times larger (the load itself stays within the command line's bound)."""
     placement, contacts = flat_stance
+    contacts = dataclasses.replace(contacts, mu=np.full(len(contacts), 1e-6))
     weight = stance_load(placement).weight_N
-    push = np.array([1e7 * weight, 0.0, 0.0])
+    push = np.array([10.0 * weight, 0.0, 0.0])
     load = stance_load(placement, ExternalLoad(force=push, point=contacts.points.mean(axis=0)))
     with pytest.raises(InfeasibleError, match="more than 1e\\+06 times"):
         solve_qp(contacts, load, QpOptions())
