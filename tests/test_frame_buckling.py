@@ -21,6 +21,7 @@ from legforce.beams.frame_buckling import (
     element_stiffness,
     frame_buckling,
     geometric_stiffness,
+    load_point,
 )
 from legforce.structure import LegStructure, Segment, StanceStructure, build_structure
 
@@ -77,7 +78,7 @@ def test_a_platform_on_vertical_legs_sways_as_cantilevers(EI_y, EI_z):
     L, W = 0.3, 40.0
     structure = _vertical_legs(EI_y, EI_z, L)
     forces = np.tile([0.0, 0.0, W / 4], (4, 1))
-    found = frame_buckling(structure, forces)
+    found = frame_buckling(structure, forces, np.array([0.0, 0.0, L]))  # load at the hips
     # the legs' weak planes turn with them: a sway along any direction bends some legs about
     # their stiff axis; the least mode bends every leg about a combination
     exact_weak = math.pi**2 * min(EI_y, EI_z) / (4 * L**2) / (W / 4)
@@ -152,7 +153,7 @@ def test_the_factor_matches_an_eigenvalue_analysis_with_pynites_matrices(robot, 
     solution = solve(placement, "flexibility")
     structure = build_structure(placement)
     forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
-    found = frame_buckling(structure, forces)
+    found = frame_buckling(structure, forces, load_point(solution.load))
     reference = pynite_buckling(structure.to_dict(), solution.load.reference, solution.load.wrench)
     np.testing.assert_allclose(
         reference["reactions"], forces, atol=1e-3 * solution.load.weight_N
@@ -179,3 +180,19 @@ def test_compliant_module_joints_lower_the_factor_towards_the_rigid_platform():
     )
     assert compliant < rigid
     assert frame_buckling(stiff, forces).factor == pytest.approx(rigid, rel=1e-5)
+
+
+def test_a_load_high_above_the_hips_lowers_the_factor():
+    """The rigid platform's own second-order term: nothing with the load in the hips' plane
+    (the closed forms above), less stability the higher the load acts (an inverted pendulum
+    on the legs' bending)."""
+    L = 0.3
+    structure = _vertical_legs(L=L)
+    forces = np.tile([0.0, 0.0, 10.0], (4, 1))
+    without = frame_buckling(structure, forces).factor
+    level = frame_buckling(structure, forces, np.array([0.0, 0.0, L])).factor
+    assert level == pytest.approx(without, rel=1e-12)
+    heights = [0.1, 0.5, 2.0]
+    factors = [frame_buckling(structure, forces, np.array([0.0, 0.0, L + h])).factor
+               for h in heights]  # fmt: skip
+    assert without > factors[0] > factors[1] > factors[2]

@@ -23,9 +23,12 @@ from helpers import ROOT, run_cli, shipped, write_yaml
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.catalogue import load_catalogue
 from legforce.beams.deflections import deflections
+from legforce.beams.frame_buckling import frame_buckling, load_point
 from legforce.beams.internal import internal_forces, von_mises
 from legforce.beams.materials import MATERIALS
+from legforce.beams.modes import MIN_WALL_M, mode_safeties
 from legforce.beams.sections import tube
+from legforce.beams.sizing_frame import FRAME_RTOL
 from legforce.errors import DescriptionError
 from legforce.robot.load import robot_from_dict
 from legforce.structure import build_structure
@@ -67,6 +70,34 @@ def _resolved(sized: Path, stances: list[dict]) -> list:
         forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
         out.append((placement, solution, structure, internal_forces(structure, forces)))
     return out
+
+
+def _least_all_modes(solved: list) -> dict[str, float]:
+    """Least safety factor per segment name over every mode (legforce.beams.modes), from the
+    re-solve: each stance's frame buckling factor, each segment's rows with it."""
+    rows: dict[str, list] = {}
+    sections = {}
+    for _, solution, structure, internal in solved:
+        forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+        factor = frame_buckling(structure, forces, load_point(solution.load)).factor
+        for leg in structure.legs:
+            for seg in leg.segments:
+                if seg.section is not None:
+                    sections[seg.name] = (seg.section, seg.material)
+        for seg in internal.segments:
+            rows.setdefault(seg.segment, []).append((seg.resultants, factor))
+    least = {}
+    for name, (section, material) in sections.items():
+        resultants = np.vstack([r for r, _ in rows[name]])
+        lam = np.concatenate([np.full(len(r), f) for r, f in rows[name]])
+        least[name] = mode_safeties(section, material, resultants, lam).governing[1]
+    return least
+
+
+def _sized_tube(segment: dict):
+    """The sized tube of a report's segment."""
+    dims = segment["section_after"]["dimensions_m"]
+    return tube(dims["outer_diameter"], dims["wall"])
 
 
 def _least_safety(solved: list) -> dict[str, float]:
@@ -169,32 +200,33 @@ def test_sizing_converges_and_the_sized_robot_meets_the_safety_factor(
     solved = _resolved(sized, STANCES["stances"])
     least = _least_safety(solved)
     assert set(least) == {"middle", "lower"}  # the coxa has no section: no stresses
-    assert min(least.values()) >= SAFETY * (1 - 1e-9)
-    assert min(least.values()) <= SAFETY * 1.01  # the critical segment within 1 % of S
+    assert min(least.values()) >= SAFETY * (1 - 1e-9)  # first-order yield
     by_key = {s["key"]: s for s in report["segments"]}
     assert by_key["upper"]["governed_by"] == "no section" and not by_key["upper"]["sized"]
-    for name, value in least.items():  # the report's figures are the re-solve's
-        assert by_key[name]["safety_after"] == pytest.approx(value, rel=1e-9)
-        assert by_key[name]["section_after"]["shape"] == "tube"
-    # the buckling figures (information only): the re-solve's compression, Euler's load
+    # every mode, from the re-solve: the frame's buckling of each stance and each segment's
+    # modes with its stance's factor
+    factors = {}
+    for _, solution, structure, internal in solved:
+        forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+        factors[id(internal)] = frame_buckling(structure, forces, load_point(solution.load)).factor
+        assert factors[id(internal)] >= SAFETY * (1 + FRAME_RTOL) * (1 - 1e-9)
+    reported = sorted(b["factor"] for b in report["frame_buckling"])
+    assert reported == pytest.approx(sorted(factors.values()), rel=1e-9)
     for name in least:
-        dims = by_key[name]["section_after"]["dimensions_m"]
-        D, t = dims["outer_diameter"], dims["wall"]
-        I_area = math.pi / 64 * (D**4 - (D - 2 * t) ** 4)
-        length = {"middle": FEMUR_M, "lower": TIBIA_M}[name]
-        euler = math.pi**2 * MATERIALS[MATERIAL].E_Pa * I_area / length**2
-        assert by_key[name]["euler_load_N"] == pytest.approx(euler, rel=1e-12)
-        compression = max(
-            max(0.0, -float(seg.resultants[:, 0].min()))
-            for *_, internal in solved
-            for seg in internal.segments
-            if seg.segment == name
-        )
+        rows = [(seg.resultants, factors[id(internal)]) for *_, internal in solved
+                for seg in internal.segments if seg.segment == name]  # fmt: skip
+        resultants = np.vstack([r for r, _ in rows])
+        lam = np.concatenate([np.full(len(r), f) for r, f in rows])
+        modes = mode_safeties(_sized_tube(by_key[name]), MATERIALS[MATERIAL], resultants, lam)
+        mode, value = modes.governing
+        assert value >= SAFETY * (1 - 1e-9), (name, modes)
+        assert by_key[name]["governing_mode"] == mode
+        assert by_key[name]["safety_after"] == pytest.approx(value, rel=1e-9)
+        assert by_key[name]["wall_m"] >= MIN_WALL_M
+        compression = max(0.0, float(-resultants[:, 0].min()))
         assert by_key[name]["compression_N"] == pytest.approx(compression, rel=1e-9, abs=1e-9)
-    stress_governed = [k for k, s in by_key.items() if s["governed_by"] == "stress"]
-    assert stress_governed
-    for key in stress_governed:
-        assert least[key] == pytest.approx(SAFETY, rel=2e-3)
+    # the critical segment within 1 % of S, in its governing mode
+    assert min(s["safety_after"] for s in by_key.values() if s["sized"]) <= SAFETY * 1.01
     # the iterations converge: the last two diameters agree to the tolerance
     history = report["history"]
     if len(history) > 1:
@@ -210,15 +242,15 @@ def test_gait_sizing_meets_the_safety_factor_at_every_instant(capsys, tmp_path):
     robot = load_robot(tmp_path / "hexapod_sized.yaml")
     flat = load_terrain("flat")
     instants = analyse_gait(robot, flat, "tripod", GaitParameters(instants=8), batched=False)
-    least = np.inf
+    solved = []
     for instant in instants:
         assert instant.placement is not None
         solution = solve(instant.placement, "flexibility")
         structure = build_structure(instant.placement)
         forces = dict(zip(solution.contacts.names, solution.forces_world, strict=True))
-        critical = internal_forces(structure, forces).critical()
-        seg, k = critical
-        least = min(least, float(seg.safety[k]))
+        solved.append((instant.placement, solution, structure, internal_forces(structure, forces)))
+    assert min(_least_safety(solved).values()) >= SAFETY * (1 - 1e-9)  # first-order yield
+    least = min(_least_all_modes(solved).values())  # every mode: the critical one at S
     assert SAFETY * (1 - 1e-9) <= least <= SAFETY * 1.01
 
 
@@ -241,8 +273,9 @@ def test_catalogue_picks_the_lightest_size_that_passes(capsys, tmp_path, stances
     )
     assert code == 0, err
     sized = tmp_path / "hexapod_sized.yaml"
-    least = _least_safety(_resolved(sized, STANCES["stances"]))
-    assert min(least.values()) >= SAFETY
+    solved = _resolved(sized, STANCES["stances"])
+    report = json.loads((tmp_path / "sizing.json").read_text())
+    assert min(_least_all_modes(solved).values()) >= SAFETY
     sizes = load_catalogue("round_tubes")
     areas = [s.area_m2 for s in sizes]
     assert areas == sorted(areas)
@@ -260,7 +293,14 @@ def test_catalogue_picks_the_lightest_size_that_passes(capsys, tmp_path, stances
             continue
         step = lighter[-1]  # the next lighter size fails on its own robot's forces
         trial = _with_size(sized, name, step.outer_diameter_m, step.wall_m, tmp_path)
-        assert _least_safety(_resolved(trial, STANCES["stances"]))[name] < SAFETY
+        lighter_least = _least_all_modes(_resolved(trial, STANCES["stances"]))
+        by_key = {s["key"]: s for s in report["segments"]}
+        if by_key[name]["governed_by"] == "frame buckling":
+            # the frame step steps every group up together (a heuristic, not the least mass):
+            # a lighter size of one group may pass; the robot's least safety still falls
+            assert min(lighter_least.values()) < min(_least_all_modes(solved).values())
+        else:
+            assert lighter_least[name] < SAFETY
         checked += 1
     assert checked >= 1
 
@@ -279,7 +319,7 @@ def test_deflection_limit_is_active_and_met(capsys, tmp_path, stances_file):
     solved = _resolved(limited / "hexapod_sized.yaml", STANCES["stances"])
     worst = _max_deflection(solved)
     assert limit * (1 - 2e-3) <= worst <= limit * (1 + 1e-9)  # active: at the limit
-    assert min(_least_safety(solved).values()) >= SAFETY * (1 - 1e-9)
+    assert min(_least_all_modes(solved).values()) >= SAFETY * (1 - 1e-9)
     report = json.loads((limited / "sizing.json").read_text())
     assert report["deflection"]["max_m"] == pytest.approx(worst, rel=1e-9)
     assert "deflection" in {s["governed_by"] for s in report["segments"]}
@@ -303,7 +343,7 @@ def test_mass_from_section_feeds_the_weight(capsys, tmp_path, stances_file):
     assert report["mass_before_kg"] == pytest.approx(
         PLATFORMS_KG + 6 * (COXA_KG + FEMUR_KG + TIBIA_KG)
     )
-    least = _least_safety(_resolved(sized, STANCES["stances"]))
+    least = _least_all_modes(_resolved(sized, STANCES["stances"]))
     assert SAFETY * (1 - 1e-9) <= min(least.values()) <= SAFETY * 1.01
 
 

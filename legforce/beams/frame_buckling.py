@@ -28,10 +28,15 @@ of vertical legs, and an independent eigenvalue analysis with PyNite's matrices)
 rigid segment (``EA`` not given) gets an axial stiffness :data:`AXIAL_PENALTY` times its
 element's bending stiffness ``12 EI / L^2``: the rigid limit to about 1e-6.
 
-Not modelled: the second-order terms of the rigid platform itself (a load high above the hips
-tipping it: the overturning margin of :mod:`legforce.stability` covers tipping as a rigid body),
-the end moments' share of ``K_g`` (lateral-torsional effects), and buckling of the walls
-(:mod:`legforce.beams.modes` checks local wall buckling per section).
+The rigid platform has its own second-order term: the forces on it (each leg's ``f_i`` at its
+hip, the load at a point of its line of action) do work ``F . (theta x (theta x r)) / 2`` as
+it turns by ``theta``, a geometric stiffness ``sum (r . F) I - sym(r F^T)`` on its rotations (a
+load high above the hips lowers the factor, as an inverted pendulum). Left out where the caller
+gives no load point, and on a platform of compliant modules (each module's term is not
+modelled).
+
+Not modelled: the end moments' share of ``K_g`` (lateral-torsional effects), and buckling of
+the walls (:mod:`legforce.beams.modes` checks local wall buckling per section).
 """
 
 from __future__ import annotations
@@ -42,9 +47,11 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 from scipy import sparse
+from scipy.sparse.linalg import splu
 
 from legforce.errors import MechanismError
 from legforce.structure import LegStructure, Segment, StanceStructure, skew
+from legforce.threads import single_blas_thread
 
 __all__ = [
     "AXIAL_PENALTY",
@@ -54,6 +61,7 @@ __all__ = [
     "element_stiffness",
     "frame_buckling",
     "geometric_stiffness",
+    "load_point",
 ]
 
 #: space-frame elements per segment (module notes: 0.05 % on a pinned-pinned column)
@@ -62,6 +70,8 @@ ELEMENTS_PER_SEGMENT = 4
 AXIAL_PENALTY = 1e6
 #: a segment whose share of the mode's strain energy is at least this is "in the mode"
 MODE_SHARE_MIN = 0.05
+#: segments named in a mode's location (the rest counted)
+MODE_SHOWN = 4
 
 
 @dataclass(frozen=True)
@@ -123,10 +133,16 @@ class FrameBuckling:
         return sorted(moving, key=lambda s: -s.share)
 
     def location(self) -> str:
-        """``LF.lower 31 %, RF.lower 30 %, ...`` (``-`` where there is no mode)."""
+        """``LF.lower 31 %, RF.lower 30 %, ...``: the :data:`MODE_SHOWN` segments that bend
+        most (``-`` where there is no mode)."""
         if not math.isfinite(self.factor):
             return "-"
-        return ", ".join(f"{s.foot}.{s.segment} {100 * s.share:.0f} %" for s in self.in_mode())
+        moving = self.in_mode()
+        shown = ", ".join(
+            f"{s.foot}.{s.segment} {100 * s.share:.0f} %" for s in moving[:MODE_SHOWN]
+        )
+        more = len(moving) - MODE_SHOWN
+        return shown + (f" and {more} more" if more > 0 else "")
 
     def to_dict(self) -> dict[str, object]:
         finite = math.isfinite(self.factor)
@@ -220,19 +236,16 @@ class _Elements:
     segment: np.ndarray  # (m,) index into the segment list
 
 
-def _segment_elements(segment: Segment, axial_N: float, parts: int):
-    """The ``parts`` elements of one segment: lengths and local matrices."""
-    L = np.full(parts, segment.length / parts)
-    EI_y, EI_z = np.full(parts, segment.EI_y), np.full(parts, segment.EI_z)
+def _segment_properties(segment: Segment, axial_N: float, parts: int) -> list[float]:
+    """``L, EA, EI_y, EI_z, GJ, N, I_p / A`` of each of a segment's ``parts`` elements."""
+    L = segment.length / parts
     if segment.EA is None:
         EA = AXIAL_PENALTY * 12.0 * max(segment.EI_y, segment.EI_z) / L**2
     else:
-        EA = np.full(parts, segment.EA)
+        EA = segment.EA
     section = segment.section
     polar = 0.0 if section is None else (section.I_y_m4 + section.I_z_m4) / section.A_m2
-    k_e = element_stiffness(L, EA, EI_y, EI_z, np.full(parts, segment.GI_x))
-    k_g = geometric_stiffness(L, np.full(parts, axial_N), np.full(parts, polar))
-    return k_e, k_g
+    return [L, EA, segment.EI_y, segment.EI_z, segment.GI_x, axial_N, polar]
 
 
 def _leg_nodes(leg: LegStructure, parts: int) -> np.ndarray:
@@ -260,11 +273,11 @@ def _transfer(structure: StanceStructure, hip: np.ndarray, module: str | None, r
 
 def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
     """The reduced ``K_e``, ``K_g`` (dense, platform DOFs first) and the element data."""
-    reference = np.mean([leg.segments[0].start for leg in structure.legs], axis=0)
+    reference = _reference(structure)
     nc = len(structure.joints)
     columns = 6 + nc
     transfer_blocks = []
-    starts, ends, rotations, k_es, k_gs, seg_index = [], [], [], [], [], []
+    starts, ends, rotations, properties, seg_index = [], [], [], [], []
     segments: list[tuple[LegStructure, Segment, float]] = []
     node = 0
     springs = []
@@ -288,27 +301,28 @@ def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
         for s, segment in enumerate(leg.segments):
             axial = float(segment.axes[0] @ force)
             segments.append((leg, segment, axial))
-            k_e, k_g = _segment_elements(segment, axial, parts)
-            for j in range(parts):
-                a = first + s * parts + j
-                starts.append(a)
-                ends.append(a + 1)
-                rotations.append(segment.axes)
-                k_es.append(k_e[j])
-                k_gs.append(k_g[j])
-                seg_index.append(len(segments) - 1)
+            a = first + s * parts
+            starts.extend(range(a, a + parts))
+            ends.extend(range(a + 1, a + parts + 1))
+            rotations.extend([segment.axes] * parts)
+            properties.extend([_segment_properties(segment, axial, parts)] * parts)
+            seg_index.extend([len(segments) - 1] * parts)
         node += len(nodes)
     T = _transfer_matrix(transfer_blocks, columns)
+    L, EA, EI_y, EI_z, GJ, N, polar = np.array(properties).T
     elements = _Elements(
-        np.array(starts), np.array(ends), np.array(rotations), np.array(k_es), np.array(k_gs),
+        np.array(starts), np.array(ends), np.array(rotations),
+        element_stiffness(L, EA, EI_y, EI_z, GJ), geometric_stiffness(L, N, polar),
         np.array(seg_index),
     )  # fmt: skip
     K_e = _global(elements, elements.k_e, node, springs)
     K_g = _global(elements, elements.k_g, node, [])
-    K_e_red = (T.T @ K_e @ T).toarray()
-    K_g_red = (T.T @ K_g @ T).toarray()
-    K_e_red[6:columns, 6:columns] += np.diag([j.stiffness_Nm_per_rad for j in structure.joints])
-    return K_e_red, K_g_red, elements, segments, T
+    K_e_red = T.T @ K_e @ T
+    if nc:
+        springs_diag = np.zeros(K_e_red.shape[0])
+        springs_diag[6 : 6 + nc] = [j.stiffness_Nm_per_rad for j in structure.joints]
+        K_e_red = K_e_red + sparse.diags(springs_diag)
+    return K_e_red.tocsc(), (T.T @ K_g @ T).tocsc(), elements, segments, T
 
 
 def _transfer_matrix(blocks, columns: int):
@@ -332,12 +346,18 @@ def _transfer_matrix(blocks, columns: int):
     return sparse.csr_matrix((vals, (rows, cols)), shape=(6 * len(blocks), ndof))
 
 
-def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> sparse.csr_matrix:
-    """The unreduced (6 nodes)^2 matrix of the elements' ``local`` matrices (and springs)."""
-    Lambda = np.zeros((len(local), 12, 12))
+def _lambda(elements: _Elements) -> np.ndarray:
+    """(m, 12, 12) world to local: the elements' axes four times on the diagonal."""
+    Lambda = np.zeros((len(elements.rotation), 12, 12))
     for b in range(4):
         Lambda[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = elements.rotation
-    world = np.einsum("mji,mjk,mkl->mil", Lambda, local, Lambda)
+    return Lambda
+
+
+def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> sparse.csr_matrix:
+    """The unreduced (6 nodes)^2 matrix of the elements' ``local`` matrices (and springs)."""
+    Lambda = _lambda(elements)
+    world = Lambda.transpose(0, 2, 1) @ local @ Lambda
     dofs = np.concatenate(
         [6 * elements.start[:, None] + np.arange(6), 6 * elements.end[:, None] + np.arange(6)],
         axis=1,
@@ -354,9 +374,11 @@ def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> spar
     return sparse.csr_matrix((vals, (rows, cols)), shape=(size, size))
 
 
+@single_blas_thread()
 def frame_buckling(
     structure: StanceStructure,
     forces_world: np.ndarray,
+    load_point: np.ndarray | None = None,
     elements_per_segment: int = ELEMENTS_PER_SEGMENT,
 ) -> FrameBuckling:
     """The buckling load factor of the stance's leg frame and where its mode bends (module
@@ -368,6 +390,10 @@ def frame_buckling(
         The stance's structure (:func:`legforce.structure.build_structure`).
     forces_world
         (n, 3) terrain forces on the support feet, world [N], legs in the structure's order.
+    load_point
+        (3,) a point on the line of action of the load the feet carry [m] (:func:`load_point`
+        of a :class:`~legforce.forces.load.StanceLoad`): the rigid platform's own second-order
+        term (module notes) needs it; ``None`` leaves that term out.
     elements_per_segment
         Elements per segment.
 
@@ -378,27 +404,21 @@ def frame_buckling(
     """
     forces_world = np.asarray(forces_world, dtype=float).reshape(len(structure.legs), 3)
     K_e, K_g, elements, segments, T = _assemble(structure, forces_world, elements_per_segment)
+    if load_point is not None and not structure.joints:
+        K_g = K_g + _platform_term(structure, forces_world, np.asarray(load_point, dtype=float),
+                                   K_g.shape[0])  # fmt: skip
     K_e = 0.5 * (K_e + K_e.T)
     K_g = 0.5 * (K_g + K_g.T)
-    scale = np.sqrt(np.abs(np.diag(K_e)))  # unit diagonal: the platform's and the legs' DOFs
+    scale = np.sqrt(np.abs(K_e.diagonal()))  # unit diagonal: the platform's and the legs' DOFs
     scale[scale == 0] = 1.0
-    K_e = K_e / np.outer(scale, scale)
-    K_g = K_g / np.outer(scale, scale)
-    try:
-        cholesky = scipy.linalg.cholesky(K_e, lower=True)
-    except np.linalg.LinAlgError:
-        raise MechanismError(
-            f"support {', '.join(structure.feet)}: the leg frame is a mechanism (its elastic "
-            "stiffness is singular): no buckling analysis"
-        ) from None
-    if np.min(np.diag(cholesky)) ** 2 < 1e-13 * np.max(np.diag(cholesky)) ** 2:
-        raise MechanismError(
-            f"support {', '.join(structure.feet)}: the leg frame is (nearly) a mechanism: no "
-            "buckling analysis"
-        )
-    n = len(K_e)
-    mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1])
-    largest = float(mu[0])
+    unit = sparse.diags(1.0 / scale)
+    K_e = (unit @ K_e @ unit).tocsc()
+    K_g = (unit @ K_g @ unit).tocsc()
+    _check_not_a_mechanism(K_e, structure)
+    if all(axial >= 0 for *_, axial in segments):  # no compression: no buckling
+        largest, phi = 0.0, np.zeros((K_e.shape[0], 1))
+    else:
+        largest, phi = _largest_mu(K_e, K_g)
     factor = 1.0 / largest if largest > _rounding(K_g) else math.inf
     mode = T @ (phi[:, 0] / scale)
     shares = _shares(elements, mode, len(segments)) if math.isfinite(factor) else None
@@ -418,17 +438,82 @@ def frame_buckling(
     )
 
 
-def _rounding(K_g: np.ndarray) -> float:
+def _platform_term(structure: StanceStructure, forces_world: np.ndarray, load_point: np.ndarray,
+                   size: int) -> sparse.csc_matrix:  # fmt: skip
+    """The rigid platform's geometric stiffness on its rotation DOFs: the second-order work of
+    the forces on it, the legs' ``f_i`` at the hips and the load ``-sum f_i`` at
+    ``load_point``, under a rotation ``theta`` (each point moving by
+    ``theta x (theta x r) / 2``): ``sum_k (r_k . F_k) I - sym(r_k F_k^T)`` (module notes)."""
+    reference = _reference(structure)
+    points = [leg.segments[0].start for leg in structure.legs] + [load_point]
+    forces = [*forces_world, -forces_world.sum(axis=0)]
+    block = np.zeros((3, 3))
+    for point, force in zip(points, forces, strict=True):
+        r = point - reference
+        outer = np.outer(r, force)
+        block += (r @ force) * np.eye(3) - 0.5 * (outer + outer.T)
+    out = sparse.lil_matrix((size, size))
+    out[3:6, 3:6] = block
+    return out.tocsc()
+
+
+def load_point(load) -> np.ndarray:
+    """(3,) the point of the load's central axis nearest its reference [m]: the load force
+    acts along that axis (a couple along the force is left out), ``reference + F x M / |F|^2``
+    for a :class:`~legforce.forces.load.StanceLoad` (force ``F``, moment ``M`` about its
+    reference, the centre of mass)."""
+    force, moment = np.asarray(load.force, dtype=float), np.asarray(load.moment, dtype=float)
+    square = float(force @ force)
+    reference = np.asarray(load.reference, dtype=float)
+    return reference if square == 0 else reference + np.cross(force, moment) / square
+
+
+def _reference(structure: StanceStructure) -> np.ndarray:
+    """The platform's reference point: the hips' centroid."""
+    return np.mean([leg.segments[0].start for leg in structure.legs], axis=0)
+
+
+def _rounding(K_g) -> float:
     """The least ``mu`` (of the unit-diagonal problem) taken for a buckling mode: below it
     ``mu`` is the rounding of a geometric stiffness with no compression that matters."""
-    return 1e-10 * max(float(np.abs(K_g).max()), 1e-300)
+    return 1e-10 * max(float(abs(K_g).max()), 1e-300)
+
+
+#: a pivot of the unit-diagonal elastic stiffness below this (relative) is a mechanism
+_MECHANISM_PIVOT = 1e-13
+
+
+def _check_not_a_mechanism(K_e: sparse.csc_matrix, structure: StanceStructure) -> None:
+    """:class:`MechanismError` where the unit-diagonal ``K_e`` is singular or nearly so (its
+    sparse LU factors' pivots)."""
+    feet = ", ".join(structure.feet)
+    try:
+        lu = splu(K_e)
+    except RuntimeError:
+        lu = None
+    pivots = None if lu is None else np.abs(lu.U.diagonal())
+    if pivots is None or pivots.min() < _MECHANISM_PIVOT * pivots.max():
+        raise MechanismError(
+            f"support {feet}: the leg frame is a mechanism (its elastic stiffness is singular): "
+            "no buckling analysis"
+        )
+
+
+def _largest_mu(K_e, K_g) -> tuple[float, np.ndarray]:
+    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its mode, by LAPACK's dense
+    symmetric-definite solver (``sygvx``, the one eigenvalue asked for): exact to rounding,
+    where Lanczos (ARPACK) on the sparse matrices was seen to stop 1e-5 short on a pair of
+    nearly equal sway modes. A few hundred DOFs: about 15 ms on one BLAS thread."""
+    n = K_e.shape[0]
+    mu, phi = scipy.linalg.eigh(
+        -K_g.toarray(), K_e.toarray(), subset_by_index=[n - 1, n - 1], driver="gvx"
+    )
+    return float(mu[0]), phi
 
 
 def _shares(elements: _Elements, mode: np.ndarray, count: int) -> np.ndarray:
     """Each segment's share of the mode's elastic strain energy."""
-    Lambda = np.zeros((len(elements.k_e), 12, 12))
-    for b in range(4):
-        Lambda[:, 3 * b : 3 * b + 3, 3 * b : 3 * b + 3] = elements.rotation
+    Lambda = _lambda(elements)
     dofs = np.concatenate(
         [6 * elements.start[:, None] + np.arange(6), 6 * elements.end[:, None] + np.arange(6)],
         axis=1,

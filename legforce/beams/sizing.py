@@ -45,15 +45,16 @@ from __future__ import annotations
 import copy
 import dataclasses
 import logging
-import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
 
 from legforce.beams.catalogue import TubeSize
+from legforce.beams.frame_buckling import FrameBuckling, frame_buckling, load_point
 from legforce.beams.internal import segment_forces
+from legforce.beams.modes import mode_safeties
 from legforce.beams.sections import Section
 from legforce.beams.sizing_core import (
     _SECTION_KEYS,
@@ -61,6 +62,7 @@ from legforce.beams.sizing_core import (
     WALL_RATIO,
     SizingOptions,
     SizingStance,
+    StanceFrame,
     _bounds,
     _deflections,
     _Evaluation,
@@ -75,10 +77,12 @@ from legforce.beams.sizing_core import (
     _rows,
     _rule_text,
     _safeties,
+    _sizes,
     _tube_of,
     _worst,
 )
 from legforce.beams.sizing_deflection import _deflection_size
+from legforce.beams.sizing_frame import frame_size, frame_verified
 from legforce.errors import AnalysisError, InfeasibleError, InputError, LegforceError
 from legforce.io import finite_or_none
 from legforce.robot.model import RobotModel
@@ -96,6 +100,12 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
+
+#: the failure modes the sizing does not check (:mod:`legforce.beams.modes`' module notes)
+NOT_CHECKED = (
+    "fatigue, welds, fasteners, bearings' ratings, transverse shear, joint housings; segments "
+    "without a section by shape (kept as given) are in the frame's buckling only"
+)
 
 
 @dataclass(frozen=True)
@@ -125,10 +135,18 @@ class SegmentSizing:
         support in any stance: the lightest size) or ``no section``.
     rule
         How its tube was chosen: ``D/t 10``, ``wall 1 mm`` or ``catalogue`` (``None``: kept).
-    compression_N, euler_load_N
-        The sized group's largest axial compression over every stance [N] and the Euler load
-        ``pi^2 E I / L^2`` of its tube pinned at both ends over its longest segment [N]: for
-        information, buckling is not part of the sizing (``None`` where not sized).
+    compression_N
+        The sized group's largest axial compression over every stance [N] (``None`` where not
+        sized).
+    modes
+        The sized robot's least safety factor of the group in each mode of
+        :mod:`legforce.beams.modes` over every stance (``None``: unchecked for the section;
+        ``None`` as a whole: not sized or never in support), ``frame_buckling`` the least
+        factor of the frames it stands in.
+    governing_mode
+        The mode of the least of them (``safety_after`` is its factor).
+    wall_m, min_wall_m
+        The sized tube's wall and the least wall [m].
     """
 
     key: str
@@ -149,7 +167,10 @@ class SegmentSizing:
     governed_by: str
     rule: str | None
     compression_N: float | None = None
-    euler_load_N: float | None = None
+    modes: dict[str, float | None] | None = None
+    governing_mode: str | None = None
+    wall_m: float | None = None
+    min_wall_m: float | None = None
 
     def to_dict(self) -> dict[str, object]:
         return dataclasses.asdict(self) | {"feet": list(self.feet)}
@@ -190,6 +211,7 @@ class SizingResult:
     failed: dict[str, str]
     deflection: dict[str, object] | None
     rules: dict[str, object]
+    frame_buckling: list[dict[str, object]] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, object]:
         return {
@@ -208,6 +230,8 @@ class SizingResult:
             "mass_after_kg": self.mass_after_kg,
             "segments": [s.to_dict() for s in self.segments],
             "deflection": self.deflection,
+            "frame_buckling": self.frame_buckling,
+            "not_checked": NOT_CHECKED,
             "stances": {"solved": list(self.stances), "failed": self.failed},
             "history": self.history,
         }
@@ -299,6 +323,8 @@ def _evaluate(
     rows: dict[str, list] = {}
     feet: list[_Foot] = []
     failed: dict[str, str] = {}
+    frames: list[StanceFrame] = []
+    buckling: dict[str, FrameBuckling] = {}
     solved = 0
     for stance in stances:
         placement = dataclasses.replace(stance.placement, robot=robot)
@@ -310,6 +336,19 @@ def _evaluate(
             continue
         solved += 1
         forces = solution.forces_world_by_foot
+        frame = StanceFrame(
+            stance.label,
+            structure,
+            np.array([forces[leg.foot] for leg in structure.legs]),
+            load_point(solution.load),
+        )
+        try:
+            buckling[stance.label] = frame_buckling(structure, frame.forces_world, frame.load_point)
+        except LegforceError as exc:  # a mechanism: the force method would have failed too
+            failed[stance.label] = str(exc)
+            solved -= 1
+            continue
+        frames.append(frame)
         for leg in structure.legs:
             force = np.asarray(forces[leg.foot], dtype=float)
             fixed, basis = np.zeros(3), {}
@@ -333,23 +372,29 @@ def _evaluate(
             tuple(label for label, _, s, _ in items for _ in s),
             tuple(foot for _, foot, s, _ in items for _ in s),
             np.concatenate([s for _, _, s, _ in items]),
+            np.array([buckling[label].factor for label, _, s, _ in items for _ in s]),
         )
-    return _Evaluation(stacked, feet, failed, robot.mass, solved)
+    return _Evaluation(stacked, feet, failed, robot.mass, solved, frames, buckling)
 
 
 def _infeasible(group: _Group, best: float, where: tuple[str, str], options: SizingOptions,
                 size: TubeSize) -> InfeasibleError:  # fmt: skip
     if options.catalogue is not None:
-        scope = f"no catalogue size ({len(options.catalogue)} sizes)"
+        scope = f"no catalogue size ({len(_sizes(options))} sizes of wall >= the least wall)"
     else:
-        lo, hi = _bounds(options)
+        lo, hi = _bounds(options, group)
         scope = f"no tube of D {lo * 1e3:g}-{hi * 1e3:g} mm ({_rule_text(group, options)})"
     return InfeasibleError(
         f"infeasible sizing: segment {group.key}: {scope} reaches safety factor "
-        f"{options.safety:g}; the best is {best:.4g} (D {size.outer_diameter_m * 1e3:.4g} mm x "
+        f"{options.safety:g} in yield (second order) and local wall buckling"
+        f"; the best is {best:.4g} (D {size.outer_diameter_m * 1e3:.4g} mm x "
         f"{size.wall_m * 1e3:.4g} mm, {where[0]}, foot {where[1]}; a stronger material, a "
         "larger --diameter-range or a lower --safety)"
     )
+
+
+#: the stress step's frame factor: first order (the frame step amplifies the moments)
+FIRST = np.inf
 
 
 def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[TubeSize, str]:
@@ -357,26 +402,29 @@ def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[Tu
     governs it (``stress`` or ``lower bound``)."""
     S, material = options.safety, options.material
     if options.catalogue is not None and not len(rows.resultants):
-        return options.catalogue[0], "unloaded"
+        return _sizes(options)[0], "unloaded"
     if options.catalogue is not None:
-        for size in options.catalogue:
-            if _min_safety(size.section(), material, rows) >= S:
+        for size in _sizes(options):
+            if _min_safety(size.section(), material, rows, FIRST) >= S:
                 return size, "stress"
-        strongest = max(options.catalogue, key=lambda s: _min_safety(s.section(), material, rows))
-        best, where = _worst(strongest.section(), options, rows)
+        strongest = max(
+            _sizes(options), key=lambda s: _min_safety(s.section(), material, rows, FIRST)
+        )
+        best, where = _worst(strongest.section(), options, rows, FIRST)
         raise _infeasible(group, best, where, options, strongest)
-    lo, hi = _bounds(options)
+    lo, hi = _bounds(options, group)
+    floor = "least wall" if lo > _bounds(options)[0] else "lower bound"
     if not len(rows.resultants):  # no leg of the group supports in any stance
         return _tube_of(group, lo, options), "unloaded"
     target = S * (1 + options.band / 2)
 
-    def margin(D: float) -> float:
-        return _min_safety(_tube_of(group, D, options).section(), material, rows) - target
+    def margin(D: float) -> float:  # first order: the frame step amplifies (sizing_frame)
+        return _min_safety(_tube_of(group, D, options).section(), material, rows, FIRST) - target
 
     if margin(lo) >= 0:
-        return _tube_of(group, lo, options), "lower bound"
+        return _tube_of(group, lo, options), floor
     top = _tube_of(group, hi, options)
-    best, where = _worst(top.section(), options, rows)
+    best, where = _worst(top.section(), options, rows, FIRST)
     if best < S:
         raise _infeasible(group, best, where, options, top)
     if best < target:
@@ -386,9 +434,14 @@ def _stress_size(group: _Group, rows: _Rows, options: SizingOptions) -> tuple[Tu
 
 
 def _resize(
-    groups: list[_Group], evaluation: _Evaluation, options: SizingOptions
+    groups: list[_Group],
+    evaluation: _Evaluation,
+    options: SizingOptions,
+    key_of: dict[tuple[str, str], str],
 ) -> tuple[dict[str, TubeSize], dict[str, str]]:
-    """The next design from this evaluation's forces."""
+    """The next design from this evaluation's forces: each section on its own (yield with the
+    evaluation's second-order moments, local walls), then the feet's deflection, then the
+    frame's and the members' buckling (:mod:`legforce.beams.sizing_frame`)."""
     design, governed = {}, {}
     for group in groups:
         if group.sized:
@@ -396,6 +449,7 @@ def _resize(
                 group, _rows(evaluation, group.key), options
             )
     design = _deflection_size(groups, design, governed, evaluation, options)
+    design = frame_size(groups, design, governed, evaluation, options, key_of)
     return design, governed
 
 
@@ -416,7 +470,13 @@ def _changed(old: dict[str, TubeSize] | None, new: dict[str, TubeSize], toleranc
 
 def _verified(groups: list[_Group], evaluation: _Evaluation, design: dict[str, TubeSize],
               options: SizingOptions) -> bool:  # fmt: skip
-    """The design meets the safety factor and deflection under its own robot's forces."""
+    """The design meets the safety factor in every mode (yield with second-order moments, local
+    walls, the least wall, the frame's and the members' buckling) and the deflection limit,
+    under its own robot's forces and buckling factors."""
+    if not frame_verified(groups, design, evaluation, options):
+        return False
+    if any(s.wall_m < options.min_wall_m * (1 - 1e-12) for s in design.values()):
+        return False
     for group in groups:
         if group.sized:
             section = design[group.key].section()
@@ -468,7 +528,7 @@ def size_robot(
     evaluation, design, governed = before, None, {}
     history: list[dict[str, object]] = []
     for iteration in range(1, options.max_iterations + 1):
-        new, new_governed = _resize(groups, evaluation, options)
+        new, new_governed = _resize(groups, evaluation, options, key_of)
         converged = (
             design is not None
             and _changed(design, new, options.tolerance) < options.tolerance
@@ -486,7 +546,7 @@ def size_robot(
         log.info("sizing iteration %d: %s", iteration, history[-1]["least_safety"])
     raise AnalysisError(
         f"sizing did not converge in {options.max_iterations} iterations (the diameters still "
-        f"change by {_changed(design, _resize(groups, evaluation, options)[0], 0):.2g}); "
+        f"change by {_changed(design, _resize(groups, evaluation, options, key_of)[0], 0):.2g}); "
         "a catalogue choice may alternate between two sizes"
     )
 
@@ -557,6 +617,10 @@ def _result(
         "catalogue_sizes": None if options.catalogue is None else len(options.catalogue),
         "masses": "from_section" if options.mass_from_section else "kept as given",
         "safety_band": options.band,
+        "min_wall_m": options.min_wall_m,
+        "modes": "yield (von Mises, second-order moments, AISC 360-16 App. 8), member buckling "
+        "(Johnson parabola on the frame's effective length), local wall buckling (NASA SP-8007 "
+        "round tubes, plate k = 4 rectangular), frame buckling (linear eigenvalue), least wall",
         "diameter_tolerance": options.tolerance,
     }  # fmt: skip
     return SizingResult(
@@ -570,6 +634,10 @@ def _result(
         stances=tuple(dict.fromkeys(f.stance for f in after.feet)),
         failed=failed,
         deflection=deflection,
+        frame_buckling=[
+            {"stance": label, "factor": finite_or_none(b.factor), "mode": b.location()}
+            for label, b in after.buckling.items()
+        ],
         rules=rules,
     )
 
@@ -595,7 +663,7 @@ def _group_result(
             for s, m in zip(old_specs, group.members, strict=True)
         )
     safety_before = safety_after = critical = None
-    section_after = tube_after = euler = compression = None
+    section_after = tube_after = compression = modes = governing = None
     if group.sized:
         safety_before = _min_safety(section, material, _rows(before, group.key))
         size = design[group.key]
@@ -608,10 +676,12 @@ def _group_result(
         section_after = _section_dict(size.section())
         length = sum(m.length_m for m in group.members)
         tube_after = options.material.density_kg_m3 * size.area_m2 * length
-        longest = max(m.length_m for m in group.members)
-        bending = options.material.E_Pa * min(size.section().I_y_m4, size.section().I_z_m4)
-        euler = math.pi**2 * bending / longest**2
         compression = max(0.0, -float(rows.resultants[:, 0].min())) if rows.stance else 0.0
+        if rows.stance:
+            found = mode_safeties(size.section(), options.material, rows.resultants,
+                                  rows.factors(), options.min_wall_m)  # fmt: skip
+            governing, safety_after = found.governing
+            modes = {k: finite_or_none(v) for k, v in found.by_mode.items()}
     return SegmentSizing(
         key=group.key,
         segment=group.members[0].name,
@@ -631,5 +701,8 @@ def _group_result(
         governed_by=governed.get(group.key, "no section") if group.sized else "no section",
         rule=_rule_text(group, options) if group.sized else None,
         compression_N=compression,
-        euler_load_N=euler,
+        modes=modes,
+        governing_mode=governing,
+        wall_m=design[group.key].wall_m if group.sized else None,
+        min_wall_m=options.min_wall_m if group.sized else None,
     )

@@ -8,12 +8,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from legforce.beams.catalogue import TubeSize
-from legforce.beams.internal import von_mises
+from legforce.beams.frame_buckling import FrameBuckling
 from legforce.beams.materials import Material
+from legforce.beams.modes import MIN_WALL_M, local_wall_safety, yield_safeties
 from legforce.beams.sections import Section
 from legforce.errors import InputError
 from legforce.placement import Placement
-from legforce.structure import Segment, skew
+from legforce.structure import Segment, StanceStructure, skew
 
 #: default bounds of the outer diameter [m] (module notes: legforce's choice)
 DIAMETER_RANGE_M = (0.002, 0.100)
@@ -72,6 +73,8 @@ class SizingOptions:
         (``terrain_compliance`` goes to the structure).
     band, tolerance, max_iterations
         The fixed point's safety band, diameter tolerance (relative) and iteration limit.
+    min_wall_m
+        The least wall of a sized tube [m] (:data:`legforce.beams.modes.MIN_WALL_M`).
     """
 
     material: Material
@@ -88,8 +91,22 @@ class SizingOptions:
     band: float = SAFETY_BAND
     tolerance: float = DIAMETER_TOLERANCE
     max_iterations: int = MAX_ITERATIONS
+    min_wall_m: float = MIN_WALL_M
 
     def __post_init__(self) -> None:
+        if not (np.isfinite(self.min_wall_m) and self.min_wall_m > 0):
+            raise InputError(f"least wall must be a positive length [m], got {self.min_wall_m!r}")
+        if self.wall_m is not None and self.wall_m < self.min_wall_m:
+            raise InputError(
+                f"wall {self.wall_m:g} m is below the least wall {self.min_wall_m:g} m (--min-wall)"
+            )
+        if self.catalogue is not None and not any(
+            s.wall_m >= self.min_wall_m * (1 - 1e-12) for s in self.catalogue
+        ):
+            raise InputError(
+                f"no catalogue size has a wall of at least the least wall {self.min_wall_m:g} m "
+                "(--min-wall)"
+            )
         if not (np.isfinite(self.safety) and self.safety > 0):
             raise InputError(f"safety factor must be a positive number, got {self.safety!r}")
         limit = self.max_deflection_m
@@ -147,6 +164,14 @@ class _Rows:
     stance: tuple[str, ...]
     foot: tuple[str, ...]
     s_m: np.ndarray
+    #: (m,) the frame buckling factor of each row's stance (:mod:`legforce.beams.frame_buckling`)
+    frame_factor: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+    def factors(self) -> np.ndarray:
+        """(m,) each row's frame buckling factor (``inf`` where none was computed)."""
+        if len(self.frame_factor) == len(self.resultants):
+            return self.frame_factor
+        return np.full(len(self.resultants), np.inf)
 
 
 @dataclass(frozen=True)
@@ -160,6 +185,17 @@ class _Foot:
     basis: dict[str, np.ndarray]
 
 
+@dataclass(frozen=True)
+class StanceFrame:
+    """A solved stance's structure and its (n, 3) foot forces, world [N]."""
+
+    label: str
+    structure: StanceStructure
+    forces_world: np.ndarray
+    #: a point of the load's line of action [m] (:func:`~legforce.beams.frame_buckling.load_point`)
+    load_point: np.ndarray
+
+
 @dataclass
 class _Evaluation:
     rows: dict[str, _Rows]
@@ -167,6 +203,10 @@ class _Evaluation:
     failed: dict[str, str]
     mass_kg: float
     solved: int
+    #: per solved stance: its structure and foot forces, for the frame's buckling
+    frames: list[StanceFrame] = field(default_factory=list)
+    #: per solved stance label: the frame's buckling under its own forces
+    buckling: dict[str, FrameBuckling] = field(default_factory=dict)
 
 
 def _flexibility_basis(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
@@ -203,16 +243,24 @@ def _rows(evaluation: _Evaluation, key: str) -> _Rows:
     return evaluation.rows.get(key, _NO_ROWS)
 
 
-def _safeties(section: Section, material: Material, rows: _Rows) -> np.ndarray:
+def _safeties(
+    section: Section, material: Material, rows: _Rows, frame_factor: np.ndarray | None = None
+) -> np.ndarray:
+    """(m,) each row's least safety factor in yield and local wall buckling
+    (:mod:`legforce.beams.modes`), with the moments amplified by each row's frame buckling
+    factor ``frame_factor`` (default: the rows' own; ``inf``: first order)."""
     if not len(rows.resultants):
         return np.array([np.inf])
-    sigma = von_mises(section, rows.resultants)
-    with np.errstate(divide="ignore"):
-        return np.where(sigma > 0, material.allowable_Pa / sigma, np.inf)
+    factors = rows.factors() if frame_factor is None else frame_factor
+    _, amplified = yield_safeties(section, material, rows.resultants, factors)
+    local = local_wall_safety(section, material, rows.resultants, factors)
+    return amplified if local is None else np.minimum(amplified, local)
 
 
-def _min_safety(section: Section, material: Material, rows: _Rows) -> float:
-    return float(np.min(_safeties(section, material, rows)))
+def _min_safety(
+    section: Section, material: Material, rows: _Rows, frame_factor: np.ndarray | None = None
+) -> float:
+    return float(np.min(_safeties(section, material, rows, frame_factor)))
 
 
 def _deflections(
@@ -233,11 +281,21 @@ def _tube_of(group: _Group, D: float, options: SizingOptions) -> TubeSize:
     return TubeSize(D, float(wall))  # type: ignore[arg-type]
 
 
-def _bounds(options: SizingOptions) -> tuple[float, float]:
+def _bounds(options: SizingOptions, group: _Group | None = None) -> tuple[float, float]:
+    """The outer diameter's bounds [m]: the range, above twice a fixed wall, and (for a
+    group of fixed D/t) above the D whose wall is the least wall."""
     lo, hi = options.diameter_range_m
     if options.wall_m is not None:
         lo = max(lo, 2 * options.wall_m * (1 + 1e-9))
+    if group is not None and group.wall_ratio is not None:
+        lo = max(lo, group.wall_ratio * options.min_wall_m)
     return lo, hi
+
+
+def _sizes(options: SizingOptions) -> tuple[TubeSize, ...]:
+    """The catalogue's sizes whose wall is at least the least wall."""
+    assert options.catalogue is not None
+    return tuple(s for s in options.catalogue if s.wall_m >= options.min_wall_m * (1 - 1e-12))
 
 
 def _rule_text(group: _Group, options: SizingOptions) -> str:
@@ -248,8 +306,11 @@ def _rule_text(group: _Group, options: SizingOptions) -> str:
     return f"D/t {group.wall_ratio:.4g}"
 
 
-def _worst(section: Section, options: SizingOptions, rows: _Rows) -> tuple[float, tuple[str, str]]:
-    safety = _safeties(section, options.material, rows)
+def _worst(
+    section: Section, options: SizingOptions, rows: _Rows, frame_factor: float | None = None
+) -> tuple[float, tuple[str, str]]:
+    factors = None if frame_factor is None else np.full(len(rows.resultants), frame_factor)
+    safety = _safeties(section, options.material, rows, factors)
     k = int(np.argmin(safety))
     where = (rows.stance[k], rows.foot[k]) if rows.stance else ("no stance", "-")
     return float(safety[k]), where
@@ -257,3 +318,14 @@ def _worst(section: Section, options: SizingOptions, rows: _Rows) -> tuple[float
 
 def _flex_of(design: dict[str, TubeSize], material: Material) -> dict[str, np.ndarray]:
     return {k: _tube_flexibilities(s.section(), material) for k, s in design.items()}
+
+
+def _all_up(design: dict[str, TubeSize], sizes) -> dict[str, TubeSize] | None:
+    """Every group at its next stiffer (lightest such) size; None where none has one."""
+    out, moved = dict(design), False
+    for key, size in design.items():
+        stiffer = [s for s in sizes if s.section().I_y_m4 > size.section().I_y_m4]
+        if stiffer:
+            out[key] = min(stiffer, key=lambda s: (s.area_m2, -s.outer_diameter_m))
+            moved = True
+    return out if moved else None

@@ -8,12 +8,14 @@ from scipy.optimize import brentq
 from legforce.beams.catalogue import TubeSize
 from legforce.beams.sizing_core import (
     SizingOptions,
+    _all_up,
     _bounds,
     _deflections,
     _Evaluation,
     _flex_of,
     _Foot,
     _Group,
+    _sizes,
     _tube_of,
 )
 from legforce.errors import InfeasibleError
@@ -82,7 +84,7 @@ def _catalogue_stiffen(
     """One catalogue step up at a time (the group whose step removes the most deflection per
     kilogram added), until the limit is met."""
     assert options.catalogue is not None and options.max_deflection_m is not None
-    sizes, material = options.catalogue, options.material
+    sizes, material = _sizes(options), options.material  # walls at least the least wall
     design = dict(design)
     rho = material.density_kg_m3
     while True:
@@ -102,10 +104,17 @@ def _catalogue_stiffen(
             score = (worst - after) / added
             if best is None or score > best[0]:
                 best = (score, key, step)
-        if best is None or best[0] <= 0:
+        if best is not None and best[0] > 0:
+            _, key, step = best
+            design[key] = step
+            governed[key] = "deflection"
+            continue
+        # no single step helps (two groups' deflections partly cancel): every group one up
+        stepped = _all_up(design, sizes)
+        if stepped is None:
             raise _deflection_infeasible(
                 worst, foot, options, "with the catalogue's stiffest sizes"
             )
-        _, key, step = best
-        design[key] = step
-        governed[key] = "deflection"
+        design = stepped
+        for key in design:
+            governed[key] = "deflection"

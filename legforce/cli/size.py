@@ -227,6 +227,7 @@ def _options(args: argparse.Namespace):
         mass_from_section=args.mass == "from-section",
         method=args.method,
         solve_options=solve_options(args),
+        **({} if args.min_wall is None else {"min_wall_m": args.min_wall}),
     )
 
 
@@ -282,8 +283,6 @@ def _cmd_size(args: argparse.Namespace) -> int:
     write_atomic(out / "sizing.md", _markdown(report))
     for path in (robot_file, out / "sizing.json", out / "sizing.md"):
         log.info("wrote %s", path)
-    for note in _buckling_notes(report):
-        log.warning(note)
     sys.stdout.write(_table(report) + f"wrote {robot_file}, sizing.md and sizing.json\n")
     return 0
 
@@ -362,6 +361,7 @@ def _rows(report: dict, text: Callable[[object], str] = _plain) -> list[list[str
                 f"{_num(seg['tube_mass_after_kg'], '.4f')}",
                 f"{seg['mass_before_kg']:.4f} -> {seg['mass_after_kg']:.4f}",
                 f"{_num(seg['safety_before'])} -> {_num(seg['safety_after'])}",
+                (seg["governing_mode"] or "-").replace("_", " "),
                 seg["governed_by"],
                 where,
             ]
@@ -377,6 +377,7 @@ _HEADER = [
     "tube mass, all legs [kg]",
     "segment mass, all legs [kg]",
     "safety [-]",
+    "governing mode",
     "governed by",
     "critical (stance, foot, s [m])",
 ]
@@ -406,21 +407,31 @@ def _summary(report: dict, text: Callable[[object], str] = _plain) -> list[str]:
     return lines
 
 
-def _buckling_notes(report: dict, text: Callable[[object], str] = _plain) -> list[str]:
-    """A line per sized segment whose compression exceeds its tube's Euler load."""
-    return [
-        f"segment {text(seg['key'])} carries {seg['compression_N']:.4g} N of compression, above "
-        f"its tube's Euler load {seg['euler_load_N']:.4g} N (pinned-pinned): buckling is not part "
-        "of the sizing"
-        for seg in report["segments"]
-        if seg["compression_N"] and seg["compression_N"] > seg["euler_load_N"]
-    ]
+#: the modes of the sizing's table (legforce.beams.modes.MODES)
+MODE_NAMES = ("yield", "yield_2nd_order", "member_buckling", "local_wall", "frame_buckling")
+
+
+def _frame_lines(report: dict, text: Callable[[object], str] = _plain) -> list[str]:
+    """The leg frame's least buckling factor, where its mode bends, and what is not checked."""
+    frames = [b for b in report["frame_buckling"] if b["factor"] is not None]
+    lines = []
+    if frames:
+        least = min(frames, key=lambda b: b["factor"])
+        lines.append(
+            f"leg frame buckling factor {least['factor']:.4g} [-] at least "
+            f"({text(least['stance'])}; the mode bends {text(least['mode'])}), >= safety "
+            f"{report['rules']['safety']:g}"
+        )
+    else:
+        lines.append("leg frame buckling: no stance compresses its legs")
+    lines.append(f"checked: {report['rules']['modes']}; not checked: {report['not_checked']}")
+    return lines
 
 
 def _table(report: dict) -> str:
     rows = [_HEADER, *_rows(report)]
     widths = [max(len(r[k]) for r in rows) for k in range(len(_HEADER))]
-    lines = [*_summary(report), ""]
+    lines = [*_summary(report), *_frame_lines(report), ""]
     for row in rows:
         lines.append("  ".join(c.ljust(w) for c, w in zip(row, widths, strict=True)).rstrip())
     return "\n".join(lines) + "\n"
@@ -438,13 +449,20 @@ def _markdown(report: dict) -> str:
         "",
         "Rules: " + "; ".join(f"{k} {v}" for k, v in rules.items() if v is not None) + ".",
         "Tube mass: density x area x length of the sections; segment mass: the robot's "
-        "segments (kept as given unless from_section). Safety: allowable / von Mises at the "
-        "critical fibre, least over every stance, leg and station (before: the input robot "
-        "under its own forces; after: the sized robot under its own).",
+        "segments (kept as given unless from_section). Safety before: the least over every "
+        "stance, leg and station of yield (von Mises, moments amplified by the input robot's "
+        "frame buckling factors) and local wall buckling, of the input robot under its own "
+        "forces; after: the sized robot's least safety factor over every mode below (the "
+        "governing mode), under its own forces and frame buckling factors.",
     ]
-    notes = _buckling_notes(report, md)
-    if notes:
-        lines += ["", "## Not checked: buckling", "", *(f"* {n}" for n in notes)]
+    lines += ["", "## Failure modes", "", *(f"* {n}" for n in _frame_lines(report, md))]
+    lines += ["", "| segment | " + " | ".join(f"{m} [-]" for m in MODE_NAMES) + " | wall [mm] |",
+              "|---|" + "---|" * (len(MODE_NAMES) + 1)]  # fmt: skip
+    for seg in report["segments"]:
+        modes = seg["modes"] or {}
+        wall = "-" if seg["wall_m"] is None else f"{1e3 * seg['wall_m']:.3f}"
+        cells = [_num(modes.get(m), ".4g") if m in modes else "-" for m in MODE_NAMES]
+        lines.append(f"| {md(seg['key'])} | " + " | ".join(cells) + f" | {wall} |")
     failed = report["stances"]["failed"]
     if failed:
         lines += ["", "## Stances that failed", ""]
@@ -512,6 +530,16 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         metavar="M",
         help=f"fixed wall thickness [m], >= {WALL_MIN_M:g} and less than the largest outer "
         "radius (default: none)",
+    )
+    p.add_argument(
+        "--min-wall",
+        type=finite_float(
+            WALL_MIN_M, DIAMETER_MAX_M / 2, low_inclusive=True, unit="m", example="0.0005"
+        ),
+        default=None,
+        metavar="M",
+        help=f"least wall of a sized tube [m], >= {WALL_MIN_M:g} (default 0.0005: about the "
+        "thinnest drawn aluminium tube a workshop machines and joins)",
     )
     p.add_argument(
         "--diameter-range",
