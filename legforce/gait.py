@@ -22,6 +22,7 @@ from legforce.errors import LegforceError, PlacementError, ReachError
 from legforce.forces import solve
 from legforce.gait_plan import GAITS, GaitParameters, GaitPlan, gait_phases, plan_gait
 from legforce.io import finite_or_none
+from legforce.joint_loads import JointLoadEnvelope, JointLoads, joint_load_envelope
 from legforce.placement import Placement, place_feet
 from legforce.progress import Progress, no_progress
 from legforce.robot.model import RobotModel
@@ -38,6 +39,7 @@ __all__ = [
     "analyse_instant",
     "analyse_plan",
     "gait_csv",
+    "gait_joint_load_envelope",
     "gait_phases",
     "gait_summary",
     "instant_flags",
@@ -76,6 +78,9 @@ class GaitInstant:
     failure: str | None = None
     #: contact force of every support foot, world [N]
     forces_world_N: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    #: what every joint transmits (:mod:`legforce.joint_loads`; empty for a failed instant);
+    #: gait.json carries their envelope, not each instant's
+    joint_loads: JointLoads = field(default_factory=JointLoads)
 
     def center_of_mass(self) -> np.ndarray | None:
         """(3,) centre of mass, world [m]: the one carried, else Pinocchio's at the placement
@@ -255,6 +260,7 @@ def analyse_instant(
         tuple(instant_flags(ssm, slips, ratio, lifts, (utilisation, critical))),
         dict(solution.joint_torques), utilisation=utilisation, critical_segment=critical,
         forces_world_N={n: tuple(map(float, f)) for n, f in solution.forces_world_by_foot.items()},
+        joint_loads=solution.joint_loads,
     )  # fmt: skip
     return instant, placement.q
 
@@ -352,6 +358,12 @@ def gait_summary(instants: list[GaitInstant]) -> dict[str, object]:
     }
 
 
+def gait_joint_load_envelope(instants: list[GaitInstant]) -> list[JointLoadEnvelope]:
+    """Per joint, its largest axial, radial, tilting and torque load over the analysed instants
+    and where each occurs (:func:`legforce.joint_loads.joint_load_envelope`)."""
+    return joint_load_envelope([i.time for i in instants], [i.joint_loads for i in instants])
+
+
 def write_gait_report(
     instants: list[GaitInstant],
     folder,
@@ -367,7 +379,8 @@ def write_gait_report(
 
     ``gait.json`` is one object: ``units``, ``robot`` (name, source, feet, joints, mass),
     ``header``'s entries (the CLI adds the terrain, gait, method, parameters and lift-off
-    phases), ``summary`` (:func:`gait_summary`) and ``instants`` (:meth:`GaitInstant.to_row`:
+    phases), ``summary`` (:func:`gait_summary`), ``joint_load_envelope``
+    (:func:`gait_joint_load_envelope`) and ``instants`` (:meth:`GaitInstant.to_row`:
     each with its status, failure reason, numbers, flags, and pose). A failed instant has
     ``null`` numbers in gait.json and empty cells in gait.csv.
 
@@ -390,6 +403,7 @@ def write_gait_report(
         },
         **(header or {}),
         "summary": gait_summary(instants),
+        "joint_load_envelope": [e.to_dict() for e in gait_joint_load_envelope(instants)],
         "instants": [i.to_row() for i in instants],
     }
     write_atomic(folder / "gait.json", to_json(document))

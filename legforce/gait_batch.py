@@ -8,9 +8,10 @@ For each chunk of instants of a :class:`~legforce.gait.GaitPlan`:
 3. per support set, the flexibility method (:func:`~legforce.forces.batch.flexibility_solve`),
    the equilibrium residual, the friction state and the margins ``ssm`` and ``energy``
    (:func:`~legforce.stability.support_margins_batch`);
-4. the joint torques ``tau = g(q) - sum J^T f``
-   (:meth:`~legforce.kinematics_batch.LegChains.static_torques`) and, per support segment with
-   a section, the utilisation (:func:`~legforce.beams.utilisation.segment_utilisation_many`);
+4. the joint loads and torques ``tau = g(q) - sum J^T f``
+   (:meth:`~legforce.kinematics_batch.LegChains.static_wrenches`, split by
+   :func:`~legforce.joint_loads.split_wrench`) and, per support segment with a section, the
+   utilisation (:func:`~legforce.beams.utilisation.segment_utilisation_many`);
 
 then one :class:`~legforce.gait.GaitInstant` per instant, with the fields, flags and numbers of
 the one-instant path. An instant that does not clear every test of that path by a margin (the
@@ -50,6 +51,7 @@ from legforce.forces.batch import StanceArrays, flexibility_solve
 from legforce.forces.flexibility import MECHANISM_RCOND, SINGULAR_RCOND
 from legforce.forces.solution import UNLOADED_FORCE_REL, contact_states
 from legforce.gait import GaitInstant, GaitPlan, analyse_instant, instant_flags
+from legforce.joint_loads import JointLoads, split_wrench
 from legforce.kinematics_batch import LegChains, LegPoses, leg_chains
 from legforce.placement import FootPlacement, Placement
 from legforce.progress import Progress
@@ -198,9 +200,10 @@ def _analyse_chunk(
         _support_set(model, surface, kin, rows, np.flatnonzero(mask), contacts, statics)
     gravity_base = np.einsum("mji,j->mi", kin.rotation, surface.gravity)
     forces_base = np.einsum("mji,mfj->mfi", kin.rotation, statics.forces)
-    torques = model.chains.static_torques(kin.poses, forces_base, gravity_base)
-    good = statics.good & np.all(np.isfinite(torques), axis=1)
-    return _instants(model, surface, plan, kin, contacts, statics, torques, good)
+    force, moment = model.chains.static_wrenches(kin.poses, forces_base, gravity_base)
+    parts = np.stack(split_wrench(force, moment, kin.poses.joint_axis), axis=-1)  # (M, J, 4)
+    good = statics.good & np.all(np.isfinite(parts), axis=(1, 2))
+    return _instants(model, surface, plan, kin, contacts, statics, parts, good)
 
 
 def _base_rotations(quaternions: np.ndarray) -> np.ndarray:
@@ -449,11 +452,15 @@ def _instants(
     kin: _Kinematics,
     contacts: _Contacts,
     statics: _Statics,
-    torques: np.ndarray,
+    parts: np.ndarray,
     good: np.ndarray,
 ) -> dict[int, tuple[GaitInstant, np.ndarray]]:
-    """The :class:`GaitInstant` (and configuration) of every ``good`` placed instant."""
+    """The :class:`GaitInstant` (and configuration) of every ``good`` placed instant; ``parts``
+    (M, J, 4) the joint loads (axial, radial, tilting, torque: the joint torque, ``a . M_j`` as
+    :meth:`~legforce.kinematics_batch.LegChains.static_torques`)."""
     support = plan.support[kin.rows]
+    torques = parts[..., 3]
+    kinds = ("revolute",) * len(model.joint_names)  # the batch's joints (leg_chains)
     effort = np.abs(torques[:, model.effort_index]) / model.effort_limit_Nm
     ratio = effort.max(axis=1) if effort.shape[1] else np.zeros(len(torques))
     signed, terrain_mu, mu = (
@@ -494,6 +501,7 @@ def _instants(
                 tuple(kin.com_m[m].tolist()), utilisation=use, critical_segment=critical,
                 forces_world_N={n: tuple(statics.forces[m, i].tolist())
                                 for i, n in enumerate(model.foot_names) if on[i]},
+                joint_loads=JointLoads(model.joint_names, kinds, parts[m]),
             ),
             kin.q[m],
         )  # fmt: skip

@@ -301,7 +301,18 @@ class LegChains:
         For a revolute joint with axis ``a`` through ``o``, ``g_j = -a . sum_b (c_b - o) x m_b g``
         over the bodies it moves and ``(J_i^T f_i)_j = a . ((p_i - o) x f_i)`` for the feet it
         moves: ``tau_j = -a . ((S_j - M_j o) x g + sum_i (p_i - o) x f_i)`` with ``S_j`` the
-        subtree's ``sum m_b c_b`` and ``M_j`` its mass.
+        subtree's ``sum m_b c_b`` and ``M_j`` its mass, i.e. ``a . M_j`` of
+        :meth:`static_wrenches` (same parameters).
+        """
+        _, moment = self.static_wrenches(poses, forces_N, gravity)
+        return np.einsum("njk,njk->nj", poses.joint_axis, moment)
+
+    def static_wrenches(
+        self, poses: LegPoses, forces_N: np.ndarray, gravity: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """(N, J, 3) force [N] and moment about the joint origin [N m] that each joint's parent
+        exerts on the bodies it moves (:mod:`legforce.joint_loads`), base frame:
+        ``F_j = -(M_j g + sum_i f_i)``, ``M_j = -((S_j - M_j o) x g + sum_i (p_i - o) x f_i)``.
 
         Parameters
         ----------
@@ -320,7 +331,8 @@ class LegChains:
         moved_moment = np.einsum("jf,nfk->njk", S, foot_moment)
         moved_force = np.einsum("jf,nfk->njk", S, forces_N)
         total = gravity_moment + moved_moment - np.cross(o, moved_force)
-        return -np.einsum("njk,njk->nj", poses.joint_axis, total)
+        weight = self.subtree_mass_kg[None, :, None] * gravity[:, None, :]
+        return -(weight + moved_force), -total
 
 
 def leg_chains(robot: RobotModel) -> LegChains | None:

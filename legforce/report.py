@@ -175,6 +175,7 @@ def _markdown(
         out.append(f"\n*{method}* not applicable: {md(reason)}")
     out += ["", "## Joint torques by the main method [N m]", "", "| joint | torque |", "|---|---|"]
     out += [f"| {md(name)} | {tau:.4f} |" for name, tau in main.joint_torques.items()]
+    out += _markdown_joint_loads(main)
     out.append("")
     if isinstance(legs, str):
         out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {md(legs)}"]
@@ -190,6 +191,34 @@ def _markdown(
     ]
     out += ["", "## Plots", ""] + [f"![{name}]({name})" for name in plots]
     return "\n".join(out) + "\n"
+
+
+def _markdown_joint_loads(solution: ForceSolution) -> list[str]:
+    """The report's table of joint loads (:mod:`legforce.joint_loads`); none without them."""
+    if not solution.joint_loads:
+        return []
+
+    def cell(value: float) -> str:  # rounded first, so never -0.0000; "-" for none
+        return f"{round(value, 4) + 0.0:.4f}" if np.isfinite(value) else "-"
+
+    out = [
+        "",
+        "## Joint loads by the main method",
+        "",
+        "What each joint transmits from its parent to the bodies it moves: the force along its "
+        "axis (axial, + when the parent pushes along the axis) and normal to it (radial), the "
+        "moment about the axes normal to it at the joint origin (tilting) and about the axis "
+        "(torque: a revolute joint's motor torque, as above; a prismatic joint's actuator holds "
+        "the axial force).",
+        "",
+        "| joint | kind | axial [N] | radial [N] | tilting [N m] | torque [N m] |",
+        "|---|---|---|---|---|---|",
+    ]
+    for load in solution.joint_loads:
+        parts = (load.axial_N, load.radial_N, load.tilting_Nm, load.torque_Nm)
+        out.append(f"| {markdown_text(load.joint)} | {load.kind} | "
+                   + " | ".join(cell(v) for v in parts) + " |")  # fmt: skip
+    return out
 
 
 def _markdown_load(solution: ForceSolution) -> str:

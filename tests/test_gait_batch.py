@@ -37,6 +37,10 @@ def assert_same_instants(batched, reference, weight_N):
         torque_scale = max([1.0, *(abs(v) for v in r.joint_torques.values())])
         for name, value in r.joint_torques.items():
             assert b.joint_torques[name] == pytest.approx(value, abs=TOL * torque_scale)
+        assert b.joint_loads.joints == r.joint_loads.joints  # and their loads (axial, ... [N])
+        assert b.joint_loads.kinds == r.joint_loads.kinds
+        np.testing.assert_allclose(b.joint_loads.parts, r.joint_loads.parts, rtol=0,
+                                   atol=TOL * max(weight_N, torque_scale))  # fmt: skip
         for got, want, tol in (
             (b.ssm, r.ssm, TOL),
             (b.energy, r.energy, TOL * weight_N),

@@ -10,6 +10,7 @@ import numpy as np
 from legforce.forces.contacts import ContactSet, equilibrium_matrix
 from legforce.forces.load import StanceLoad
 from legforce.io import finite_or_none
+from legforce.joint_loads import JointLoads
 
 #: foot-force components smaller than this fraction of the load (the weight, or the sum of the
 #: foot forces' magnitudes if larger) are rounding, counted as zero: a QP leaves unloaded feet at
@@ -200,6 +201,9 @@ class ForceSolution:
         Joint name -> torque [N m] (``tau = g(q) - sum J^T f``), when a placement was given.
     diagnostics
         Method-specific: redundant count and components, condition numbers, solver, cone, ...
+    joint_loads
+        What every joint transmits, axial, radial, tilting and torque
+        (:mod:`legforce.joint_loads`), in ``joint_torques``' order, when a placement was given.
     """
 
     method: str
@@ -210,6 +214,7 @@ class ForceSolution:
     residual: EquilibriumResidual
     joint_torques: dict[str, float] = field(default_factory=dict)
     diagnostics: dict[str, object] = field(default_factory=dict)
+    joint_loads: JointLoads = field(default_factory=JointLoads)
 
     @classmethod
     def build(
@@ -220,6 +225,8 @@ class ForceSolution:
         load: StanceLoad,
         joint_torques: dict[str, float] | None = None,
         diagnostics: dict[str, object] | None = None,
+        *,
+        joint_loads: JointLoads | None = None,
     ) -> ForceSolution:
         """Derive normal and tangential parts, friction use and the residual from the forces."""
         forces_world = np.asarray(forces_world, dtype=float).reshape(len(contacts), 3)
@@ -268,6 +275,7 @@ class ForceSolution:
             residual=equilibrium_residual(contacts, forces_world, load),
             joint_torques=dict(joint_torques or {}),
             diagnostics=dict(diagnostics or {}),
+            joint_loads=joint_loads or JointLoads(),
         )
 
     @property
@@ -301,6 +309,7 @@ class ForceSolution:
             "feet": [f.to_dict() for f in self.feet],
             "equilibrium_residual": self.residual.to_dict(),
             "joint_torques": self.joint_torques,
+            "joint_loads": self.joint_loads.to_list(),
             "diagnostics": self.diagnostics,
         }
         if self.load.parts:  # compliant inter-module joints: the load split by module

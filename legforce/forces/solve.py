@@ -20,6 +20,7 @@ from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
 from legforce.forces.stick_slip import solve_stick_slip
 from legforce.forces.stiffness import solve_stiffness
+from legforce.joint_loads import BodyWrench, joint_loads
 from legforce.limits import FOOTHOLD_ERROR_MAX_M
 from legforce.modules import load_joint
 from legforce.placement import Placement
@@ -78,13 +79,19 @@ def solve_contacts(
     return solve_qp(contacts, load, qp)
 
 
-def _external_torque(placement: Placement, load: ExternalLoad | None) -> np.ndarray | None:
-    """``J_e^T w_e`` of the external load on the body carrying it (None without a load)."""
+def _external_wrench(placement: Placement, load: ExternalLoad | None) -> BodyWrench | None:
+    """The external load on the body carrying it (None without a load)."""
     if load is None:
         return None
-    robot, q = placement.robot, placement.q
-    joint_id = load_joint(robot, q, load.point, load.module)
-    return external_generalized_force(robot, q, joint_id, load.force, load.point, load.moment)
+    joint_id = load_joint(placement.robot, placement.q, load.point, load.module)
+    return BodyWrench(joint_id, load.force, load.point, load.moment)
+
+
+def _external_torque(placement: Placement, wrench: BodyWrench | None) -> np.ndarray | None:
+    """``J_e^T w_e`` of the external load ``wrench`` (None without a load)."""
+    if wrench is None:
+        return None
+    return external_generalized_force(placement.robot, placement.q, *wrench)
 
 
 def torque_limits(
@@ -134,7 +141,8 @@ def solve(
     limit_torques: bool = False,
     foothold_errors: dict[str, Sequence[float]] | None = None,
 ) -> ForceSolution:
-    """Foot forces of a placed stance by ``method``, with friction state and joint torques.
+    """Foot forces of a placed stance by ``method``, with friction state, joint torques and
+    joint loads (:mod:`legforce.joint_loads`).
 
     Parameters
     ----------
@@ -177,7 +185,8 @@ def solve(
     )
     if needs_structure and structure is None:
         structure = build_structure(placement, terrain_compliance)
-    external = _external_torque(placement, load)
+    wrench = _external_wrench(placement, load)
+    external = _external_torque(placement, wrench)
     if method == "qp":
         qp = qp or QpOptions()
         if qp.objective == "closest" and qp.reference_forces is None:
@@ -205,11 +214,22 @@ def solve(
         for n in names
     }
     diagnostics["base_wrench_residual"] = float(np.linalg.norm(tau[:6]))
+    loads = joint_loads(
+        placement.robot,
+        placement.q,
+        contacts.names,
+        forces,
+        contacts.points,
+        placement.surface.gravity,
+        wrench,
+    )
     if foothold_errors:  # what the forces were solved with (reports, deflections)
         diagnostics["foothold_errors_m"] = {
             name: [float(v) for v in value] for name, value in foothold_errors.items()
         }
-    solution = ForceSolution.build(method, contacts, forces, applied, torques, diagnostics)
+    solution = ForceSolution.build(
+        method, contacts, forces, applied, torques, diagnostics, joint_loads=loads
+    )
     if not solution.residual.relative <= RESIDUAL_LIMIT:
         raise AnalysisError(
             f"{method}: equilibrium residual {solution.residual.relative:.3g} of the weight "

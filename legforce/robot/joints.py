@@ -11,12 +11,13 @@ the joint type, so every 1-DOF kind is handled alike.
 
 from __future__ import annotations
 
+import math
 from typing import Literal
 
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["is_angle_pair", "joint_motion", "read_joint", "write_joint"]
+__all__ = ["is_angle_pair", "joint_motion", "read_joint", "subspace_motion", "write_joint"]
 
 
 def joint_motion(
@@ -34,15 +35,30 @@ def joint_motion(
         raise ValueError(f"joint {model.names[joint_id]} has {joint.nv} degrees of freedom")
     data = joint.createData()
     joint.calc(data, pin.neutral(model))
-    s = np.asarray(data.S, dtype=float).reshape(6, -1)[
-        :, 0
-    ]  # (linear, angular) of a unit joint rate
-    linear, angular = s[:3], s[3:]
-    if np.linalg.norm(angular) > 1e-12 and np.linalg.norm(linear) > 1e-12:
-        raise ValueError(f"joint {model.names[joint_id]} is helical (rotates and translates)")
-    if np.linalg.norm(angular) > 1e-12:
-        return "revolute", angular / np.linalg.norm(angular)
-    return "prismatic", linear / np.linalg.norm(linear)
+    return subspace_motion(model.names[joint_id], data.S)
+
+
+def subspace_motion(
+    name: str, subspace: np.ndarray
+) -> tuple[Literal["revolute", "prismatic"], np.ndarray]:
+    """Kind and unit axis (joint frame) of a joint named ``name`` from its motion subspace ``S``
+    (6 x nv: linear, angular; e.g. ``data.joints[j].S`` after forward kinematics).
+
+    Raises
+    ------
+    ValueError
+        Not exactly one degree of freedom, or a helical (screw) motion.
+    """
+    s = np.asarray(subspace, dtype=float).reshape(6, -1)
+    if s.shape[1] != 1:
+        raise ValueError(f"joint {name} has {s.shape[1]} degrees of freedom")
+    linear, angular = s[:3, 0], s[3:, 0]  # of a unit joint rate
+    turn, slide = math.hypot(*angular), math.hypot(*linear)
+    if turn > 1e-12 and slide > 1e-12:
+        raise ValueError(f"joint {name} is helical (rotates and translates)")
+    if turn > 1e-12:
+        return "revolute", angular / turn
+    return "prismatic", linear / slide
 
 
 def is_angle_pair(model: pin.Model, joint_id: int) -> bool:
