@@ -6,7 +6,7 @@ For flat ground and the wavy terrain, the median over several runs of
 * ``analyse_plan``, batched (the default) and one instant at a time (``batched=False``);
 * the stages of the batched analysis: leg inverse kinematics and forward kinematics, contact
   frames on the terrain, forces (flexibility method), residuals and margins per support set,
-  joint torques, and building the ``GaitInstant`` objects (the private functions of
+  joint loads and torques, and building the ``GaitInstant`` objects (the private functions of
   :mod:`legforce.gait_batch`, called in the order ``analyse_plan`` calls them);
 
 and ``legforce gait hexapod --terrain flat --gait tripod --instants 1000 -o DIR`` end to end in a
@@ -33,6 +33,7 @@ from probe import fresh_process
 import legforce.gait_batch as gb
 from legforce import load_robot, load_terrain
 from legforce.gait import GaitParameters, analyse_plan, plan_gait
+from legforce.joint_loads import split_wrench
 
 RESULTS = Path(__file__).parent / "results" / "gait.json"
 INSTANTS = 1000
@@ -54,7 +55,8 @@ def stages(robot, surface, plan) -> dict[str, float]:
     model = gb.batch_model(robot)
     index = np.arange(len(plan.times_s))
     names = ("kinematics (IK, FK, centre of mass)", "contact frames",
-             "forces, residuals, margins", "joint torques", "GaitInstant objects")  # fmt: skip
+             "forces, residuals, margins", "joint loads and torques",
+             "GaitInstant objects")  # fmt: skip
     out = dict.fromkeys(names, 0.0)
     for chunk in np.array_split(index, int(np.ceil(len(index) / gb.CHUNK))):
         marks = [time.perf_counter()]
@@ -70,9 +72,10 @@ def stages(robot, surface, plan) -> dict[str, float]:
         marks.append(time.perf_counter())
         gravity = np.einsum("mji,j->mi", kin.rotation, surface.gravity)
         forces_base = np.einsum("mji,mfj->mfi", kin.rotation, statics.forces)
-        tau = model.chains.static_torques(kin.poses, forces_base, gravity)
+        force, moment = model.chains.static_wrenches(kin.poses, forces_base, gravity)
+        parts = np.stack(split_wrench(force, moment, kin.poses.joint_axis), axis=-1)
         marks.append(time.perf_counter())
-        gb._instants(model, surface, plan, kin, contacts, statics, tau, statics.good)
+        gb._instants(model, surface, plan, kin, contacts, statics, parts, statics.good)
         marks.append(time.perf_counter())
         for name, start, stop in zip(names, marks, marks[1:], strict=False):
             out[name] += stop - start
