@@ -15,7 +15,13 @@ from legforce.forces import METHODS, FootForce, ForceSolution, solve
 from legforce.forces.solve import imposed_displacements
 from legforce.io import save_figure_atomic, to_json, write_atomic
 from legforce.placement import Placement
-from legforce.report_structure import moments_figure, utilisation_document, utilisation_markdown
+from legforce.report_structure import (
+    failure_modes_document,
+    failure_modes_markdown,
+    moments_figure,
+    utilisation_document,
+    utilisation_markdown,
+)
 from legforce.structure import StanceStructure, build_structure
 from legforce.text import csv_text, markdown_text
 
@@ -63,11 +69,12 @@ def solution_document(
     try:
         structure = build_structure(placement) if structure is None else structure
     except LegforceError as exc:
-        for key in ("structure", "internal", "deflections"):
+        for key in ("structure", "internal", "deflections", "failure_modes"):
             doc[key] = {"unavailable": str(exc)}
         return doc
     doc["structure"] = structure.to_dict()
     doc["internal"] = internal_forces(structure, solution.forces_world_by_foot).to_dict()
+    doc["failure_modes"] = failure_modes_document(structure, solution)
     doc["deflections"] = deflections(
         structure,
         solution.contacts,
@@ -126,7 +133,11 @@ def comparison_table(comparison: Comparison) -> str:
 
 
 def _markdown(
-    comparison: Comparison, main: ForceSolution, plots: list[str], legs: _Legs | str
+    comparison: Comparison,
+    main: ForceSolution,
+    plots: list[str],
+    legs: _Legs | str,
+    document_modes: dict[str, object] | None = None,
 ) -> str:
     p = comparison.placement
     md = markdown_text
@@ -181,6 +192,7 @@ def _markdown(
         out += ["## Leg segments: internal forces and utilisation", "", f"unavailable: {md(legs)}"]
     else:
         out += utilisation_markdown(legs.rows)
+        out += failure_modes_markdown(document_modes)
     out += [
         "",
         "## 3-D scene",
@@ -503,7 +515,8 @@ def write_report(
     write_atomic(folder / "report.json", to_json(document))
     write_atomic(folder / "forces.csv", _csv(comparison))
     _write_scene(comparison, main, folder / SCENE_FILE)
-    write_atomic(folder / "report.md", _markdown(comparison, main, plots, legs))
+    modes = document.get("failure_modes")
+    write_atomic(folder / "report.md", _markdown(comparison, main, plots, legs, modes))  # type: ignore[arg-type]
     return [folder / n for n in ("report.md", "report.json", "forces.csv", SCENE_FILE, *plots)]
 
 

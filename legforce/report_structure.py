@@ -125,6 +125,59 @@ def utilisation_document(rows: list[SegmentUtilisation]) -> dict[str, object]:
     }
 
 
+def failure_modes_document(structure: StanceStructure, solution) -> dict[str, object]:
+    """The JSON's ``failure_modes``: the leg frame's buckling and every segment's modes
+    (:mod:`legforce.beams.stance_modes`), or why they are unavailable."""
+    from legforce.beams.frame_buckling import load_point
+    from legforce.beams.stance_modes import stance_modes
+    from legforce.errors import LegforceError
+
+    try:
+        found = stance_modes(structure, solution.forces_world_by_foot, load_point(solution.load))
+    except LegforceError as exc:
+        return {"unavailable": str(exc)}
+    return found.to_dict()
+
+
+def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
+    """The report's failure-mode section (Markdown lines) from ``failure_modes_document``."""
+    if not document:
+        return []
+    out = ["", "## Leg segments: every failure mode (safety factors [-])", ""]
+    if "unavailable" in document:
+        return [*out, f"unavailable: {markdown_text(str(document['unavailable']))}"]
+    frame = document["frame_buckling"]
+    assert isinstance(frame, dict)
+    if frame["factor"] is None:
+        out.append("Leg frame buckling: no compression that buckles it.")
+    else:
+        out.append(
+            f"Leg frame buckling factor {frame['factor']:.4g} [-] (linear eigenvalue, the "
+            f"loads times it make the frame neutrally stable); the mode bends "
+            f"{markdown_text(str(frame['mode']))}."
+        )
+    modes = list(document["modes"])  # type: ignore[call-overload]
+    out += ["", "| foot | segment | " + " | ".join(f"{m} [-]" for m in modes)
+            + " | governing | wall [mm] |", "|---|---|" + "---|" * (len(modes) + 2)]  # fmt: skip
+    for seg in document["segments"]:  # type: ignore[union-attr]
+        name = f"| {markdown_text(seg['foot'])} | {markdown_text(seg['segment'])} | "
+        if not seg["checked"]:
+            out.append(name + " | ".join("-" for _ in modes) + " | no section: unchecked | - |")
+            continue
+        cells = [
+            "n/a" if m in seg["unchecked_modes"]
+            else "inf" if seg["modes"][m] is None else f"{seg['modes'][m]:.2f}"
+            for m in modes
+        ]  # fmt: skip
+        wall = "-" if seg["wall_m"] is None else f"{1e3 * seg['wall_m']:.3f}"
+        out.append(name + " | ".join(cells) + f" | {seg['governing_mode']} | {wall} |")
+    out += ["", "inf: never reached (a segment in tension cannot buckle); n/a: unchecked for the "
+            f"section (local walls of a section given by its constants). Not checked: "
+            f"{document['not_checked']}; segments without a section by shape are in the frame's "
+            "buckling only."]  # fmt: skip
+    return out
+
+
 # ----------------------------------------------------------------------------- the diagrams
 
 

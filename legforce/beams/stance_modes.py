@@ -1,0 +1,127 @@
+"""Every failure mode of a stance's leg segments (issue 22, part 3): the leg frame's buckling
+(:mod:`legforce.beams.frame_buckling`) and each segment's modes with it
+(:mod:`legforce.beams.modes`), for ``solve --json`` and the report.
+
+A segment given by stiffnesses only (no section by shape and material) has no stresses: it is
+listed as unchecked by name, and is in the frame's buckling only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from legforce.beams.frame_buckling import FrameBuckling, frame_buckling
+from legforce.beams.internal import segment_forces
+from legforce.beams.modes import MIN_WALL_M, MODES, mode_safeties
+from legforce.io import finite_or_none
+from legforce.structure import StanceStructure
+
+__all__ = ["SegmentModes", "StanceModes", "stance_modes"]
+
+
+@dataclass(frozen=True)
+class SegmentModes:
+    """One segment's safety factor in each mode (``None``: the mode is unchecked for its
+    section; ``modes`` ``None``: no section by shape, every mode unchecked)."""
+
+    foot: str
+    segment: str
+    modes: dict[str, float | None] | None
+    governing_mode: str | None
+    safety: float | None
+    wall_m: float | None
+    wall_ok: bool | None
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "foot": self.foot,
+            "segment": self.segment,
+            "checked": self.modes is not None,
+            # null: never reached (inf), unless the mode is in unchecked_modes
+            "modes": None
+            if self.modes is None
+            else {k: finite_or_none(v) if v is not None else None for k, v in self.modes.items()},
+            "unchecked_modes": list(MODES)
+            if self.modes is None
+            else [k for k, v in self.modes.items() if v is None],
+            "governing_mode": self.governing_mode,
+            "safety": finite_or_none(self.safety) if self.safety is not None else None,
+            "wall_m": self.wall_m,
+            "wall_ok": self.wall_ok,
+        }
+
+
+@dataclass(frozen=True)
+class StanceModes:
+    """The frame's buckling and every support segment's modes."""
+
+    frame: FrameBuckling
+    segments: tuple[SegmentModes, ...]
+    min_wall_m: float
+
+    @property
+    def unchecked(self) -> list[str]:
+        """``LF.upper``, ...: the segments without a section by shape."""
+        return [f"{s.foot}.{s.segment}" for s in self.segments if s.modes is None]
+
+    def governing(self) -> SegmentModes | None:
+        """The checked segment of least safety factor (``None``: none is checked)."""
+        checked = [s for s in self.segments if s.safety is not None]
+        return min(checked, key=lambda s: s.safety) if checked else None  # type: ignore[arg-type, return-value]
+
+    def to_dict(self) -> dict[str, object]:
+        worst = self.governing()
+        return {
+            "units": {"safety": "-", "wall_m": "m", "factor": "-"},
+            "modes": list(MODES),
+            "min_wall_m": self.min_wall_m,
+            "frame_buckling": self.frame.to_dict(),
+            "segments": [s.to_dict() for s in self.segments],
+            "governing": None if worst is None else worst.to_dict(),
+            "unchecked": self.unchecked,
+            "not_checked": "fatigue, welds, fasteners, bearings' ratings, transverse shear, "
+            "joint housings",
+        }
+
+
+def stance_modes(
+    structure: StanceStructure,
+    forces_world: dict[str, np.ndarray],
+    load_point: np.ndarray | None,
+    min_wall_m: float = MIN_WALL_M,
+) -> StanceModes:
+    """The frame's buckling under the stance's foot forces and every support segment's modes
+    (module notes).
+
+    Raises
+    ------
+    MechanismError
+        The leg frame is a mechanism (:func:`~legforce.beams.frame_buckling.frame_buckling`).
+    """
+    forces = np.array([forces_world[leg.foot] for leg in structure.legs], dtype=float)
+    frame = frame_buckling(structure, forces, load_point)
+    out = []
+    for leg, force in zip(structure.legs, forces, strict=True):
+        for segment in leg.segments:
+            if segment.section is None or segment.material is None:
+                out.append(SegmentModes(leg.foot, segment.name, None, None, None, None, None))
+                continue
+            rows = segment_forces(leg.foot, segment, leg.foot_point, force).resultants
+            found = mode_safeties(segment.section, segment.material, rows, frame.factor,
+                                  min_wall_m)  # fmt: skip
+            mode, safety = found.governing
+            out.append(
+                SegmentModes(
+                    leg.foot,
+                    segment.name,
+                    dict(found.by_mode),
+                    mode,
+                    safety if math.isfinite(safety) else math.inf,
+                    found.wall_m,
+                    found.wall_ok,
+                )
+            )
+    return StanceModes(frame, tuple(out), min_wall_m)

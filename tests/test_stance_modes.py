@@ -1,0 +1,69 @@
+"""Every failure mode in `solve --json` and the report (issue 22, part 3)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from helpers import run_cli
+
+from legforce import load_robot, load_terrain, place, solve
+from legforce.beams.frame_buckling import frame_buckling, load_point
+from legforce.beams.modes import MODES
+from legforce.structure import build_structure
+
+
+def test_solve_json_carries_the_frame_and_every_segments_modes(capsys):
+    code, out, err = run_cli(capsys, "solve", "hexapod", "--terrain", "slope-10deg", "--json")
+    assert code == 0, err
+    document = json.loads(out)
+    json.dumps(document, allow_nan=False)  # every number finite
+    modes = document["failure_modes"]
+    placement = place(load_robot("hexapod"), load_terrain("slope-10deg"))
+    solution = solve(placement, "flexibility")
+    structure = build_structure(placement)
+    forces = np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+    factor = frame_buckling(structure, forces, load_point(solution.load)).factor
+    assert modes["frame_buckling"]["factor"] == pytest.approx(factor, rel=1e-9)
+    assert modes["modes"] == list(MODES)
+    assert len(modes["segments"]) == 18
+    assert sorted(modes["unchecked"]) == sorted(f"{leg}.upper" for leg in
+                                                ("LF", "RF", "LM", "RM", "LH", "RH"))  # fmt: skip
+    checked = [s for s in modes["segments"] if s["checked"]]
+    assert all(s["unchecked_modes"] == ["local_wall"] for s in checked)  # direct sections
+    worst = min(checked, key=lambda s: s["safety"])
+    assert modes["governing"] == worst
+    for seg in checked:  # the governing mode is the least of the checked ones
+        values = [v for k, v in seg["modes"].items() if v is not None]
+        assert seg["safety"] == pytest.approx(min(values))
+        assert seg["safety"] <= seg["modes"]["yield"]
+
+
+def test_the_report_shows_every_mode_and_what_is_unchecked(capsys, tmp_path):
+    code, _, err = run_cli(capsys, "report", "hexapod", "--terrain", "flat", "-o", str(tmp_path))
+    assert code == 0, err
+    text = (tmp_path / "report.md").read_text()
+    assert "## Leg segments: every failure mode (safety factors [-])" in text
+    assert "Leg frame buckling factor" in text
+    assert "no section: unchecked" in text and "Not checked: fatigue" in text
+    document = json.loads((tmp_path / "report.json").read_text())
+    assert document["failure_modes"]["frame_buckling"]["factor"] > 1
+
+
+def test_a_sized_robot_solves_to_its_sizing_safety(capsys, tmp_path):
+    """`size`'s verdict and `solve`'s modes agree: the sized robot's least safety over every
+    mode is the sizing's safety factor, within its band."""
+    code, _, err = run_cli(
+        capsys, "size", "hexapod", "--terrain", "flat", "--material", "aluminium-6061-t6",
+        "--shape", "tube", "--safety", "2", "-o", str(tmp_path),
+    )  # fmt: skip
+    assert code == 0, err
+    sized = str(tmp_path / "hexapod_sized.yaml")
+    code, out, err = run_cli(capsys, "solve", sized, "--terrain", "flat", "--json")
+    assert code == 0, err
+    governing = json.loads(out)["failure_modes"]["governing"]
+    assert 2.0 * (1 - 1e-9) <= governing["safety"] <= 2.0 * 1.01
+    report = json.loads((tmp_path / "sizing.json").read_text())
+    by_key = {s["key"]: s for s in report["segments"]}
+    assert governing["governing_mode"] == by_key[governing["segment"]]["governing_mode"]
