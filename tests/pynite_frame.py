@@ -30,6 +30,47 @@ RIGID_AXIAL_RATIO = 1e6
 def pynite_buckling(structure: dict, load_point, load_wrench, parts: int = 8) -> dict:
     """``{"factor", "reactions"}`` of the frame ``structure`` (a ``StanceStructure.to_dict()``)
     under the wrench ``load_wrench`` (force [N], moment [N m] about ``load_point``)."""
+    model, feet = _model(structure, load_point, load_wrench, parts)
+    model.analyze_linear(check_stability=False)
+    reactions = np.array(
+        [[model.nodes[f].RxnFX["Combo 1"], model.nodes[f].RxnFY["Combo 1"],
+          model.nodes[f].RxnFZ["Combo 1"]] for f in feet]
+    )  # fmt: skip
+    K = np.asarray(model.Ke("Combo 1", sparse=False, check_stability=False))
+    Kg = np.asarray(model.Kg("Combo 1", sparse=False, first_step=False))
+    fixed = set()
+    for foot in feet:
+        ID = model.nodes[foot].ID
+        fixed.update(6 * ID + k for k in range(3))
+    free = np.array([i for i in range(len(K)) if i not in fixed])
+    K, Kg = K[np.ix_(free, free)], Kg[np.ix_(free, free)]
+    scale = np.sqrt(np.diag(K))
+    K, Kg = K / np.outer(scale, scale), Kg / np.outer(scale, scale)
+    mu = scipy.linalg.eigh(-0.5 * (Kg + Kg.T), 0.5 * (K + K.T), eigvals_only=True)
+    largest = float(mu.max())
+    return {"factor": 1.0 / largest if largest > 0 else math.inf, "reactions": reactions}
+
+
+def pynite_hip_moments(structure: dict, load_point, load_wrench, parts: int = 8) -> dict:
+    """``{"first", "second"}``: each leg's bending moment at its hip [N m] by PyNite's linear
+    analysis and by its P-Delta analysis (iterated geometric stiffness), same model."""
+    out = {}
+    for name in ("first", "second"):
+        model, _ = _model(structure, load_point, load_wrench, parts)
+        if name == "first":
+            model.analyze_linear(check_stability=False)
+        else:
+            model.analyze_PDelta(check_stability=False)
+        out[name] = np.array([
+            math.hypot(model.members[f"L{n}S0E1"].moment("My", 0.0, "Combo 1"),
+                       model.members[f"L{n}S0E1"].moment("Mz", 0.0, "Combo 1"))
+            for n in range(len(structure["legs"]))
+        ])  # fmt: skip
+    return out
+
+
+def _model(structure: dict, load_point, load_wrench, parts: int):
+    """PyNite's model of the frame (module notes) and its feet's node names."""
     from Pynite import FEModel3D
 
     model = FEModel3D()
@@ -66,24 +107,7 @@ def pynite_buckling(structure: dict, load_point, load_wrench, parts: int = 8) ->
     for value, direction in zip(load_wrench, ("FX", "FY", "FZ", "MX", "MY", "MZ"), strict=True):
         model.add_node_load("P", direction, float(value))
     model.add_load_combo("Combo 1", {"Case 1": 1.0})
-    model.analyze_linear(check_stability=False)
-    reactions = np.array(
-        [[model.nodes[f].RxnFX["Combo 1"], model.nodes[f].RxnFY["Combo 1"],
-          model.nodes[f].RxnFZ["Combo 1"]] for f in feet]
-    )  # fmt: skip
-    K = np.asarray(model.Ke("Combo 1", sparse=False, check_stability=False))
-    Kg = np.asarray(model.Kg("Combo 1", sparse=False, first_step=False))
-    fixed = set()
-    for foot in feet:
-        ID = model.nodes[foot].ID
-        fixed.update(6 * ID + k for k in range(3))
-    free = np.array([i for i in range(len(K)) if i not in fixed])
-    K, Kg = K[np.ix_(free, free)], Kg[np.ix_(free, free)]
-    scale = np.sqrt(np.diag(K))
-    K, Kg = K / np.outer(scale, scale), Kg / np.outer(scale, scale)
-    mu = scipy.linalg.eigh(-0.5 * (Kg + Kg.T), 0.5 * (K + K.T), eigvals_only=True)
-    largest = float(mu.max())
-    return {"factor": 1.0 / largest if largest > 0 else math.inf, "reactions": reactions}
+    return model, feet
 
 
 def _align(model, member: str, y_axis: np.ndarray) -> None:

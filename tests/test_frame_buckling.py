@@ -196,3 +196,34 @@ def test_a_load_high_above_the_hips_lowers_the_factor():
     factors = [frame_buckling(structure, forces, np.array([0.0, 0.0, L + h])).factor
                for h in heights]  # fmt: skip
     assert without > factors[0] > factors[1] > factors[2]
+
+
+@pytest.mark.parametrize("factor", [1.5, 3.0, 10.0])
+def test_amplified_hip_moments_bound_pynites_p_delta_analysis(factor):
+    """A platform on four vertical legs pushed sideways: the hip moments amplified by
+    ``1 / (1 - 1 / lambda)`` (legforce.beams.modes, AISC's B2) lie above PyNite's P-Delta
+    analysis of the same frame, and close to it (the exact beam-column factor of a sway
+    cantilever, ``tan(kL) / kL``, is 1.41 at lambda 3 against B2's 1.5: B2 errs high, the more
+    so the nearer lambda is to 1)."""
+    pytest.importorskip("Pynite", reason="PyNiteFEA (a test extra) is not installed")
+    from pynite_frame import pynite_buckling, pynite_hip_moments
+
+    EI, L = 3.0, 0.3
+    structure = _vertical_legs(EI, EI, L, EA=1e7)
+    critical = math.pi**2 * EI / (4 * L**2)  # per leg
+    V = 4 * critical / factor
+    wrench = np.array([0.05 * V, 0.0, -V, 0.0, 0.0, 0.0])
+    point = np.array([0.0, 0.0, L])  # the hips' plane: no platform term
+    first = pynite_buckling(structure.to_dict(), point, wrench)
+    forces = first["reactions"]  # PyNite's first-order foot forces
+    found = frame_buckling(structure, forces, point)
+    assert found.factor == pytest.approx(first["factor"], rel=PYNITE_RTOL)
+    moments = pynite_hip_moments(structure.to_dict(), point, wrench)
+    for leg, force, M1, M2 in zip(structure.legs, forces, moments["first"], moments["second"],
+                                  strict=True):  # fmt: skip
+        hip = leg.segments[0].start
+        ours = float(np.linalg.norm(np.cross(leg.foot_point - hip, force)))
+        assert ours == pytest.approx(M1, rel=1e-6)  # the same first-order moment
+        amplified = ours / (1 - 1 / found.factor)
+        assert M2 > M1  # P-Delta amplifies
+        assert M2 * (1 - 1e-3) <= amplified <= (1 + 0.5 / factor) * M2  # B2 errs high
