@@ -47,6 +47,7 @@ __all__ = [
     "JointLoad",
     "JointLoadEnvelope",
     "JointLoads",
+    "foot_carriers",
     "joint_load_envelope",
     "joint_loads",
     "split_wrench",
@@ -198,6 +199,16 @@ def transmitted_wrenches(
         An external load on one body, if any.
     """
     return _wrenches(robot, q, feet, forces_world, points_world, gravity, external)[:4]
+
+
+def foot_carriers(robot: RobotModel, q: np.ndarray, feet: Sequence[str]) -> np.ndarray:
+    """(J, n) ``carried[j, i]``: joint ``j`` (``robot.joint_names`` order) carries foot ``i``'s
+    force (the foot's body moves with it): the wrench of :func:`transmitted_wrenches` is linear
+    in the foot forces through this mask and the arms from the joint origins."""
+    model = robot.model
+    inside = _subtrees(model)[2:]
+    parents = [model.frames[robot.foot(name).frame_id].parentJoint for name in feet]
+    return inside[:, parents]
 
 
 def _wrenches(

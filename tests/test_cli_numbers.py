@@ -83,6 +83,7 @@ COMMANDS: dict[str, tuple[list[str], tuple[str, ...]]] = {
             ("sizing.json",),
         ),
         ("view", "view hexapod --terrain flat -o {out}/scene.html", ("scene.html",)),
+        ("envelope", "envelope quadruped --terrain flat --json", ()),
         (
             "wmr forces",
             "wmr forces stair_wmr --stair stairs --state 1 --theta1 0:10:5 --json",

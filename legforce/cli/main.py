@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from legforce import __version__
-from legforce.cli import catalog, gait, leg, size, stance, view, wmr
+from legforce.cli import catalog, envelope, gait, leg, size, stance, view, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
 from legforce.errors import InputError, LegforceError, LegforceWarning
 from legforce.reads import reading
@@ -40,6 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     stance.add_parsers(sub, stance_args, forces_args)
     gait.add_parsers(sub)
     size.add_parsers(sub, stance_args, forces_args)
+    envelope.add_parsers(sub, stance_args)
     view.add_parsers(sub, stance_args, forces_args)
     wmr.add_parsers(sub)
     leg.add_parsers(sub)

@@ -333,6 +333,49 @@ def _sensitivity(unit_cases: np.ndarray, delta: np.ndarray) -> np.ndarray:
     return -1e-3 * normal @ np.linalg.solve(delta, normal.T)
 
 
+def _canonical(contacts: ContactSet, load: StanceLoad, structure: StanceStructure, redundants):
+    """The basic system, its unit cases, eq. (9)'s ``delta`` and ``delta_0`` (spring terms
+    added), ``delta``'s condition number and the springs' moments per case (``None`` on a
+    rigid platform)."""
+    system, cases = _basic_system_cases(contacts, load, redundants)
+    spring_cases = None
+    if structure.joints:
+        spring_cases, spring_mohr = _spring_terms(structure, contacts, load, cases)
+    if len(system.redundant) == 0:
+        return system, cases, np.zeros((0, 0)), np.zeros(0), 1.0, spring_cases
+    mohr = mohr_matrices(structure, contacts, cases)
+    if structure.joints:
+        mohr = mohr + spring_mohr
+    delta, delta_0 = mohr[1:, 1:], mohr[1:, 0]
+    delta_condition = _condition(delta)
+    if not math.isfinite(delta_condition) or 1.0 / delta_condition < SINGULAR_RCOND:
+        raise SingularFlexibilityError(
+            f"the flexibility matrix of support {', '.join(contacts.names)} is singular "
+            f"(condition {delta_condition:.3g}): some redundant reactions meet no compliance; "
+            "give the legs' axial stiffness EA (or terrain compliance)"
+        )
+    return system, cases, delta, delta_0, delta_condition, spring_cases
+
+
+def foothold_sensitivity(
+    contacts: ContactSet,
+    load: StanceLoad,
+    structure: StanceStructure,
+    redundants: Sequence[str] | None = None,
+) -> np.ndarray:
+    """(3n, 3n) ``d f / d d``: the world foot forces [N] per metre of foothold displacement
+    ``d`` (contact frames, ``t1, t2, n`` per foot), ``R U delta^-1 U^T`` (:func:`solve_flexibility`
+    [I]); the forces are linear in ``d``, so ``f(d) = f(0) + S d`` exactly."""
+    system, _, delta, _, _, _ = _canonical(contacts, load, structure, redundants)
+    n = len(contacts)
+    if delta.shape[0] == 0:
+        return np.zeros((3 * n, 3 * n))
+    U = system.unit_cases
+    contact = U @ np.linalg.solve(delta, U.T)  # (3n, 3n) contact-frame reactions per d
+    blocks = contact.reshape(n, 3, 3 * n)
+    return np.einsum("nij,njk->nik", contacts.rotations, blocks).reshape(3 * n, 3 * n)
+
+
 def solve_flexibility(
     contacts: ContactSet,
     load: StanceLoad,
@@ -362,27 +405,14 @@ def solve_flexibility(
     SingularFlexibilityError
         The canonical equations are singular (e.g. axially rigid collinear legs: give ``EA``).
     """
-    system, cases = _basic_system_cases(contacts, load, redundants)
+    system, _, delta, delta_0, delta_condition, spring_cases = _canonical(
+        contacts, load, structure, redundants
+    )
     r = len(system.redundant)
     names = contacts.component_names()
-    if structure.joints:
-        spring_cases, spring_mohr = _spring_terms(structure, contacts, load, cases)
     if r == 0:
-        delta = np.zeros((0, 0))
         x = np.zeros(0)
-        delta_condition = 1.0
     else:
-        mohr = mohr_matrices(structure, contacts, cases)
-        if structure.joints:
-            mohr = mohr + spring_mohr
-        delta, delta_0 = mohr[1:, 1:], mohr[1:, 0]
-        delta_condition = _condition(delta)
-        if not math.isfinite(delta_condition) or 1.0 / delta_condition < SINGULAR_RCOND:
-            raise SingularFlexibilityError(
-                f"the flexibility matrix of support {', '.join(contacts.names)} is singular "
-                f"(condition {delta_condition:.3g}): some redundant reactions meet no compliance; "
-                "give the legs' axial stiffness EA (or terrain compliance)"
-            )
         rhs = -delta_0
         if imposed is not None:
             rhs = rhs + system.unit_cases.T @ np.asarray(imposed, dtype=float).reshape(-1)
@@ -398,7 +428,7 @@ def solve_flexibility(
         "redundant_values": x.tolist(),
         "sensitivity_N_per_mm": _sensitivity(system.unit_cases, delta).tolist(),
     }
-    if structure.joints:
+    if spring_cases is not None:
         moment_Nm = spring_cases[:, 0] + spring_cases[:, 1:] @ x
         diagnostics["joint_rotations_rad"] = {
             j.name: float(m / j.stiffness_Nm_per_rad)
