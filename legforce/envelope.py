@@ -49,10 +49,12 @@ from legforce.structure import TerrainCompliance, build_structure
 __all__ = [
     "DYNAMIC_FACTOR",
     "MAX_VERTICES",
+    "Case",
     "Envelope",
     "EnvelopeOptions",
     "Peak",
     "envelope",
+    "envelope_cases",
 ]
 
 #: default dynamic load factor of walking: legforce's choice, not a measured or cited value.
@@ -189,6 +191,35 @@ def _vertices(n: int, tolerance: tuple[float, float, float]) -> np.ndarray:
     for v, signs in enumerate(itertools.product((-1.0, 1.0), repeat=len(active))):
         for (i, k), sign in zip(active, signs, strict=True):
             out[v, i, k] = sign * tolerance[k]
+    return out
+
+
+@dataclass(frozen=True)
+class Case:
+    """One case of the envelope: a stance, every support foot's offset [m] (contact frame), the
+    payload carried (or ``None``) and the factor on every load."""
+
+    label: str
+    placement: Placement
+    offsets_m: dict[str, tuple[float, float, float]]
+    payload: ExternalLoad | None
+    dynamic_factor: float
+
+
+def envelope_cases(stances: list[tuple[str, Placement]], options: EnvelopeOptions) -> list[Case]:
+    """Every case of the envelope one by one (``size --envelope`` solves each): the stances x
+    the vertices of the tolerance box x the payload carried or not, at the dynamic factor."""
+    out = []
+    carried = (None, options.payload) if options.payload is not None else (None,)
+    for label, placement in stances:
+        feet = placement.support
+        vertices = _vertices(len(feet), options.foothold_tolerance_m)
+        for k, vertex in enumerate(vertices):
+            offsets = {f: tuple(float(v) for v in vertex[i]) for i, f in enumerate(feet)}
+            for payload in carried:
+                name = f"{label}, vertex {k + 1}/{len(vertices)}" if len(vertices) > 1 else label
+                name += ", payload" if payload is not None else ""
+                out.append(Case(name, placement, offsets, payload, options.dynamic_factor))
     return out
 
 

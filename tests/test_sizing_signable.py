@@ -87,3 +87,34 @@ def test_sized_legs_stand_over_the_tripod_gait(capsys, tmp_path):
     placements = [i.placement for i in instants if i.placement is not None]
     assert len(placements) == 8
     _check_stances(robot, placements, independent=2)
+
+
+def test_sizing_over_an_envelope_meets_every_case(capsys, tmp_path):
+    """`size --envelope`: every case (here a tripod's 2^3 foothold vertices at factor 1.5),
+    re-solved on its own with the sized robot, meets the safety factor in every mode; the tubes
+    are at least those of the nominal stance's sizing."""
+    from legforce.beams.frame_buckling import load_point
+
+    nominal = _size(capsys, tmp_path / "nominal", "flat", "--support", "LF,RM,LH")
+    robot = _size(capsys, tmp_path / "envelope", "flat", "--support", "LF,RM,LH", "--envelope",
+                  "--foothold-tolerance", "0,0,0.00005", "--dynamic-factor", "1.5")  # fmt: skip
+    placement = place(robot, load_terrain("flat"), support=["LF", "RM", "LH"])
+    least = np.inf
+    for signs in np.array(np.meshgrid(*[[-1.0, 1.0]] * 3)).T.reshape(-1, 3):
+        errors = {f: (0.0, 0.0, s * 5e-5 / 1.5) for f, s in zip(placement.support, signs,
+                                                                 strict=True)}  # fmt: skip
+        solution = solve(placement, "flexibility", foothold_errors=errors)
+        structure = build_structure(placement)
+        forces = 1.5 * np.array([solution.forces_world_by_foot[leg.foot] for leg in structure.legs])
+        frame = frame_buckling(structure, forces, load_point(solution.load))
+        assert frame.factor >= SAFETY
+        for leg, force in zip(structure.legs, forces, strict=True):
+            for seg in leg.segments:
+                if seg.section is not None:
+                    rows = segment_forces(leg.foot, seg, leg.foot_point, force).resultants
+                    safety = mode_safeties(seg.section, seg.material, rows, frame.factor)
+                    least = min(least, safety.governing[1])
+    assert SAFETY * (1 - 1e-9) <= least <= SAFETY * 1.01
+    for k in (1, 2):
+        before = nominal.spec.legs[0].segments[k].section["outer_diameter"]
+        assert robot.spec.legs[0].segments[k].section["outer_diameter"] >= before * (1 - 1e-6)

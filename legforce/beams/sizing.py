@@ -330,12 +330,13 @@ def _evaluate(
         placement = dataclasses.replace(stance.placement, robot=robot)
         try:
             structure = build_structure(placement, terrain)  # type: ignore[arg-type]
-            solution = solve(placement, options.method, structure=structure, **opts)  # type: ignore[arg-type]
+            solution = solve(placement, options.method, structure=structure,
+                             **opts, **stance.solve_options())  # type: ignore[arg-type]  # fmt: skip
         except LegforceError as exc:
             failed[stance.label] = str(exc)
             continue
         solved += 1
-        forces = solution.forces_world_by_foot
+        forces = {k: stance.load_factor * f for k, f in solution.forces_world_by_foot.items()}
         frame = StanceFrame(
             stance.label,
             structure,

@@ -13,6 +13,7 @@ from legforce.beams.materials import Material
 from legforce.beams.modes import MIN_WALL_M, local_wall_safety, yield_safeties
 from legforce.beams.sections import Section
 from legforce.errors import InputError
+from legforce.forces.load import ExternalLoad
 from legforce.placement import Placement
 from legforce.structure import Segment, StanceStructure, skew
 
@@ -39,10 +40,27 @@ _SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y"
 @dataclass(frozen=True)
 class SizingStance:
     """A stance to size for: a label (``stance``, ``t = 0.25 s``, ``stances[2]``) and its
-    placement (of the input robot)."""
+    placement (of the input robot); for a case of a design envelope (:mod:`legforce.envelope`)
+    also its footholds' offsets [m] (contact frames), the payload it carries and the factor on
+    every load (the forces are ``F f(d / F)``: the loads times ``F``, the offsets ``d``)."""
 
     label: str
     placement: Placement
+    foothold_offsets_m: dict[str, tuple[float, float, float]] | None = None
+    payload: ExternalLoad | None = None
+    load_factor: float = 1.0
+
+    def solve_options(self) -> dict[str, object]:
+        """The keyword options of :func:`legforce.forces.solve` for this case."""
+        out: dict[str, object] = {}
+        if self.foothold_offsets_m:
+            F = self.load_factor
+            out["foothold_errors"] = {
+                foot: tuple(v / F for v in d) for foot, d in self.foothold_offsets_m.items()
+            }
+        if self.payload is not None:
+            out["load"] = self.payload
+        return out
 
 
 @dataclass(frozen=True)

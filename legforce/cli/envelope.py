@@ -88,7 +88,9 @@ def _stances(args: argparse.Namespace) -> list:
     return [(s.label, s.placement) for s in stances]
 
 
-def _options(args: argparse.Namespace):
+def envelope_options(args: argparse.Namespace):
+    """The :class:`~legforce.envelope.EnvelopeOptions` of the envelope's options
+    (:func:`add_envelope_options`)."""
     import numpy as np
 
     from legforce.envelope import EnvelopeOptions
@@ -123,7 +125,7 @@ def _cmd_envelope(args: argparse.Namespace) -> int:
     guard_output(args.output, args.robot, args.terrain)
     if args.gait is not None and (args.support is not None or args.at is not None):
         raise UsageError("--support, --at: the placed stance's options do not apply with --gait")
-    options = _options(args)
+    options = envelope_options(args)
     stances = _stances(args)
     found = envelope(stances, options)
     document = {"robot": stances[0][1].robot.name, "terrain": stances[0][1].surface.name,
@@ -190,22 +192,8 @@ def _table(document: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def add_parsers(sub, stance: argparse.ArgumentParser) -> None:
-    """The ``envelope`` sub-parser."""
-    from legforce.cli.gait import add_gait_options
-
-    p = sub.add_parser(
-        "envelope",
-        parents=[stance],
-        help="the worst of every segment, foot and joint over a design's cases",
-        description="Design envelope: the worst utilisation, compression and moment of every "
-        "segment, the least normal force and largest friction use of every foot, the largest "
-        "load of every joint, each with its governing case, over the placed stance (or every "
-        "instant of --gait) x each support foot anywhere within --foothold-tolerance x the "
-        "friction range x the payload carried or not x the dynamic factor. Exact (every vertex "
-        "of the tolerance box enumerated; the flexibility method's forces are linear in the "
-        "footholds). Exit 1 where a foot would pull the ground within the tolerance.",
-    )
+def add_envelope_options(p: argparse.ArgumentParser) -> None:
+    """The case ranges (shared with ``size --envelope``)."""
     p.add_argument(
         "--foothold-tolerance",
         type=TOLERANCE_TYPE,
@@ -236,6 +224,25 @@ def add_parsers(sub, stance: argparse.ArgumentParser) -> None:
         help=f"every load times F, {DYNAMIC_BOUND} (default 1.5: legforce's choice, see "
         "legforce/envelope.py; give a measured one)",
     )
+
+
+def add_parsers(sub, stance: argparse.ArgumentParser) -> None:
+    """The ``envelope`` sub-parser."""
+    from legforce.cli.gait import add_gait_options
+
+    p = sub.add_parser(
+        "envelope",
+        parents=[stance],
+        help="the worst of every segment, foot and joint over a design's cases",
+        description="Design envelope: the worst utilisation, compression and moment of every "
+        "segment, the least normal force and largest friction use of every foot, the largest "
+        "load of every joint, each with its governing case, over the placed stance (or every "
+        "instant of --gait) x each support foot anywhere within --foothold-tolerance x the "
+        "friction range x the payload carried or not x the dynamic factor. Exact (every vertex "
+        "of the tolerance box enumerated; the flexibility method's forces are linear in the "
+        "footholds). Exit 1 where a foot would pull the ground within the tolerance.",
+    )
+    add_envelope_options(p)
     p.add_argument(
         "--terrain-stiffness",
         type=TERRAIN_STIFFNESS,

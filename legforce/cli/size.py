@@ -171,6 +171,32 @@ def _gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[
     return stances, failed
 
 
+def _envelope_stances(args: argparse.Namespace, stances: list) -> tuple[list, dict]:
+    """Every case of the envelope of ``stances`` (``--envelope``: legforce.envelope), as
+    sizing stances, and the ranges."""
+    from legforce.beams.sizing import SizingStance
+    from legforce.cli.envelope import envelope_options
+    from legforce.envelope import envelope_cases
+
+    if args.load is not None or args.foothold_error:
+        raise UsageError("--envelope: its --payload and --foothold-tolerance replace --load and "
+                         "--foothold-error")  # fmt: skip
+    options = envelope_options(args)
+    cases = envelope_cases([(s.label, s.placement) for s in stances], options)
+    ranges = {
+        "foothold_tolerance_m": list(options.foothold_tolerance_m),
+        "payload": None if options.payload is None else {
+            "force_N": options.payload.force.tolist(), "point_m": options.payload.point.tolist()},
+        "dynamic_factor": options.dynamic_factor,
+        "cases": len(cases),
+        "note": "every vertex of the foothold box, the payload carried or not, every load times "
+        "the dynamic factor; the friction range does not change the structure's forces",
+    }  # fmt: skip
+    return [
+        SizingStance(c.label, c.placement, c.offsets_m, c.payload, c.dynamic_factor) for c in cases
+    ], ranges
+
+
 def _check_modes(args: argparse.Namespace) -> None:
     """``--gait`` and ``--stances`` replace the placed stance's options."""
     if args.gait is not None and args.stances is not None:
@@ -267,6 +293,9 @@ def _cmd_size(args: argparse.Namespace) -> int:
 
         listed = "; ".join(f"{k}: {v}" for k, v in list(unplaced.items())[:3])
         raise AnalysisError(f"no stance could be placed ({listed})")
+    ranges = None
+    if args.envelope:
+        stances, ranges = _envelope_stances(args, stances)
     result = size_robot(document, stances, options, source, folder)
     elapsed = time.perf_counter() - started
     report = result.to_dict()
@@ -274,6 +303,7 @@ def _cmd_size(args: argparse.Namespace) -> int:
     report["input"] = source
     report["stances"]["failed"] = unplaced | report["stances"]["failed"]  # type: ignore[index, operator]
     report["time_s"] = elapsed
+    report["envelope"] = ranges
     out = Path(args.output)
     robot_file = out / f"{file_stem(robot.name)}_sized.yaml"
     _refuse_input(robot_file, source)
@@ -477,6 +507,7 @@ def _markdown(report: dict) -> str:
 
 def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentParser) -> None:
     """The ``size`` sub-parser."""
+    from legforce.cli.envelope import add_envelope_options
     from legforce.cli.gait import add_gait_options
 
     p = sub.add_parser(
@@ -567,6 +598,14 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         "options below (default: none, the placed stance)",
     )
     add_gait_options(p)
+    p.add_argument(
+        "--envelope",
+        action="store_true",
+        help="size over every case of the design envelope of the stances: each support foot "
+        "anywhere within --foothold-tolerance, the --payload carried or not, every load times "
+        "--dynamic-factor (see legforce envelope)",
+    )
+    add_envelope_options(p)
     p.add_argument(
         "--stances",
         metavar="FILE.json",
