@@ -121,11 +121,18 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     robot, surface, plan, params, instants = walk(args, "legforce gait")
     title = f"{robot.name} on {surface.name}: {args.gait} gait, {args.method} method"
     header = gait_header(args, robot, surface, plan, params)
+    modes_line = ""
+    if args.modes:
+        from legforce.gait_modes import gait_modes, modes_text
+
+        header["failure_modes"] = gait_modes(instants)
+        modes_line = f"; {modes_text(header['failure_modes'])}"  # type: ignore[arg-type]
     written = write_gait_report(instants, Path(args.output), robot, title=title, header=header)
     summary = gait_summary(instants)
     sys.stdout.write(
         f"{summary['instants']} instants, {summary['flagged']} flagged, {summary['failed']} "
-        f"failed; {_worst_text(instants)}; wrote {len(written)} files to {args.output}\n"
+        f"failed; {_worst_text(instants)}{modes_line}; wrote {len(written)} files to "
+        f"{args.output}\n"
     )
     first = summary["first_failure"]
     if first is None:
@@ -199,6 +206,13 @@ def add_parsers(sub) -> None:
         metavar="MATERIAL",
         help="estimate each leg segment of a URDF robot as a round tube of this shipped "
         "material (as solve's option; default: the sidecar's sections)",
+    )
+    p.add_argument(
+        "--modes",
+        action="store_true",
+        help="also every failure mode at every instant (the leg frame's buckling factor, the "
+        "governing segment and mode) into gait.json's failure_modes; one buckling analysis per "
+        "instant, 10-30 ms each",
     )
     p.add_argument(
         "-o",
