@@ -249,7 +249,11 @@ def add_parsers(sub, stance: argparse.ArgumentParser) -> None:
         metavar="KN,KT",
         help="terrain springs at every contact, normal and tangential [N/m] (default: rigid)",
     )
-    p.add_argument("--gait", help="every instant of this gait (tripod, wave, swinging)")
+    p.add_argument(
+        "--gait",
+        help="every instant of this gait (tripod, wave, swinging) with the gait options below "
+        "(default: none, the placed stance)",
+    )
     add_gait_options(p)
     add_json_output(p, "the envelope as JSON")
     p.set_defaults(func=_cmd_envelope)
