@@ -505,9 +505,15 @@ def _largest_mu(K_e, K_g) -> tuple[float, np.ndarray]:
     where Lanczos (ARPACK) on the sparse matrices was seen to stop 1e-5 short on a pair of
     nearly equal sway modes. A few hundred DOFs: about 15 ms on one BLAS thread."""
     n = K_e.shape[0]
-    mu, phi = scipy.linalg.eigh(
-        -K_g.toarray(), K_e.toarray(), subset_by_index=[n - 1, n - 1], driver="gvx"
-    )
+    try:
+        mu, phi = scipy.linalg.eigh(
+            -K_g.toarray(), K_e.toarray(), subset_by_index=[n - 1, n - 1], driver="gvx"
+        )
+    except (np.linalg.LinAlgError, ValueError) as exc:  # K_e not positive definite after all
+        raise MechanismError(
+            f"the leg frame's elastic stiffness is not positive definite ({exc}): no buckling "
+            "analysis"
+        ) from None
     return float(mu[0]), phi
 
 
