@@ -89,6 +89,10 @@ def _robot_cases(robot: str) -> dict[str, Case]:
             lambda f, out: [*stance("stability")(f, out), "--json"], 0, {robot: ("feet",)}
         ),
         "gait -o": Case(lambda f, out: [*stance("gait")(f, out), *gait, "-o", str(out)], 0, every),
+        "gait --modes -o": Case(
+            lambda f, out: [*stance("gait")(f, out), *gait, "--modes", "-o", str(out)], 0, every
+        ),
+        "envelope --json": Case(lambda f, out: [*stance("envelope")(f, out), "--json"], 0, every),
     }
     return {f"{robot} {k}": v for k, v in cases.items()}
 

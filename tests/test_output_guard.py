@@ -125,6 +125,7 @@ RECIPES: dict[str, tuple[tuple[str, ...], tuple[str, ...], dict[str, tuple[str, 
         {"-o": GAIT_FILES},
     ),
     "size": ((*STANCE, *SIZE), (*STANCE_READS, "stances", "catalogue"), {"-o": SIZE_FILES}),
+    "envelope": (STANCE, STANCE_READS, {"-o": None}),
     "view": (STANCE, (*STANCE_READS, "visual_mesh"), {"-o": None}),
     "export-urdf": (("{robot}",), ("robot", "urdf"), {"-o": None}),
     "schema": (("robot",), (), {"-o": None}),
@@ -283,7 +284,7 @@ def test_every_output_option_has_a_recipe_and_every_recipe_an_option():
 WHOLE = [("place", "terrain"), ("place", "grid"), ("solve", "terrain"), ("stability", "grid")]
 WHOLE += [("overturn", "terrain"), ("report", "grid"), ("view", "terrain"), ("gait", "grid")]
 WHOLE += [("size", "terrain"), ("export-urdf", ""), ("wmr forces", ""), ("wmr climb", "")]
-WHOLE += [("leg step", ""), ("leg cam", "")]
+WHOLE += [("leg step", ""), ("leg cam", ""), ("envelope", "terrain")]
 
 
 @pytest.mark.parametrize("command, variant", WHOLE)
