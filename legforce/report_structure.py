@@ -157,10 +157,10 @@ def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
             f"{markdown_text(str(frame['mode']))}."
         )
     modes = list(document["modes"])  # type: ignore[call-overload]
-    out += ["", "| foot | segment | " + " | ".join(f"{m} [-]" for m in modes)
-            + " | governing | wall [mm] |", "|---|---|" + "---|" * (len(modes) + 2)]  # fmt: skip
+    out += ["", "| leg.segment | " + " | ".join(f"{m} [-]" for m in modes)
+            + " | governing | wall [mm] |", "|---|" + "---|" * (len(modes) + 2)]  # fmt: skip
     for seg in document["segments"]:  # type: ignore[union-attr]
-        name = f"| {markdown_text(seg['foot'])} | {markdown_text(seg['segment'])} | "
+        name = f"| {markdown_text(seg['foot'])}.{markdown_text(seg['segment'])} | "
         if not seg["checked"]:
             out.append(name + " | ".join("-" for _ in modes) + " | no section: unchecked | - |")
             continue
