@@ -184,18 +184,22 @@ def test_compliant_module_joints_lower_the_factor_towards_the_rigid_platform():
 
 def test_a_load_high_above_the_hips_lowers_the_factor():
     """The rigid platform's own second-order term: nothing with the load in the hips' plane
-    (the closed forms above), less stability the higher the load acts (an inverted pendulum
-    on the legs' bending)."""
-    L = 0.3
-    structure = _vertical_legs(L=L)
+    (the closed forms above), less stability the higher the load acts. On axially soft legs
+    the platform rocks as an inverted pendulum: at height ``h`` the factor approaches
+    ``k_rock / (W h)`` from below (``k_rock = sum EA / L r^2`` about a horizontal axis; the
+    legs' bending softens it further)."""
+    L, EA = 0.3, 100.0
+    structure = _vertical_legs(L=L, EA=EA)
     forces = np.tile([0.0, 0.0, 10.0], (4, 1))
     without = frame_buckling(structure, forces).factor
     level = frame_buckling(structure, forces, np.array([0.0, 0.0, L])).factor
     assert level == pytest.approx(without, rel=1e-12)
-    heights = [0.1, 0.5, 2.0]
+    heights = [0.5, 2.0, 5.0]
     factors = [frame_buckling(structure, forces, np.array([0.0, 0.0, L + h])).factor
                for h in heights]  # fmt: skip
     assert without > factors[0] > factors[1] > factors[2]
+    rocking = 2 * EA / L * 0.4**2 / (40.0 * heights[-1])  # two legs off each horizontal axis
+    assert 0.8 * rocking <= factors[-1] <= rocking
 
 
 @pytest.mark.parametrize("factor", [1.5, 3.0, 10.0])

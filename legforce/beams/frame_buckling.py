@@ -47,7 +47,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 from scipy import sparse
-from scipy.sparse.linalg import splu
 
 from legforce.errors import MechanismError
 from legforce.structure import LegStructure, Segment, StanceStructure, skew
@@ -315,14 +314,12 @@ def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
         element_stiffness(L, EA, EI_y, EI_z, GJ), geometric_stiffness(L, N, polar),
         np.array(seg_index),
     )  # fmt: skip
-    K_e = _global(elements, elements.k_e, node, springs)
-    K_g = _global(elements, elements.k_g, node, [])
-    K_e_red = T.T @ K_e @ T
-    if nc:
-        springs_diag = np.zeros(K_e_red.shape[0])
-        springs_diag[6 : 6 + nc] = [j.stiffness_Nm_per_rad for j in structure.joints]
-        K_e_red = K_e_red + sparse.diags(springs_diag)
-    return K_e_red.tocsc(), (T.T @ K_g @ T).tocsc(), elements, segments, T
+    K_e = (T.T @ _global(elements, elements.k_e, node, springs) @ T).toarray()
+    K_g = (T.T @ _global(elements, elements.k_g, node, []) @ T).toarray()
+    K_e[np.arange(6, 6 + nc), np.arange(6, 6 + nc)] += [
+        j.stiffness_Nm_per_rad for j in structure.joints
+    ]
+    return K_e, K_g, elements, segments, T
 
 
 def _transfer_matrix(blocks, columns: int):
@@ -405,15 +402,14 @@ def frame_buckling(
     forces_world = np.asarray(forces_world, dtype=float).reshape(len(structure.legs), 3)
     K_e, K_g, elements, segments, T = _assemble(structure, forces_world, elements_per_segment)
     if load_point is not None and not structure.joints:
-        K_g = K_g + _platform_term(structure, forces_world, np.asarray(load_point, dtype=float),
-                                   K_g.shape[0])  # fmt: skip
-    K_e = 0.5 * (K_e + K_e.T)
-    K_g = 0.5 * (K_g + K_g.T)
-    scale = np.sqrt(np.abs(K_e.diagonal()))  # unit diagonal: the platform's and the legs' DOFs
+        K_g[3:6, 3:6] += _platform_term(
+            structure, forces_world, np.asarray(load_point, dtype=float)
+        )
+    scale = np.sqrt(np.abs(np.diag(K_e)))  # unit diagonal: the platform's and the legs' DOFs
     scale[scale == 0] = 1.0
-    unit = sparse.diags(1.0 / scale)
-    K_e = (unit @ K_e @ unit).tocsc()
-    K_g = (unit @ K_g @ unit).tocsc()
+    unit = np.outer(scale, scale)
+    K_e = 0.5 * (K_e + K_e.T) / unit
+    K_g = 0.5 * (K_g + K_g.T) / unit
     _check_not_a_mechanism(K_e, structure)
     if all(axial >= 0 for *_, axial in segments):  # no compression: no buckling
         largest, phi = 0.0, np.zeros((K_e.shape[0], 1))
@@ -438,12 +434,14 @@ def frame_buckling(
     )
 
 
-def _platform_term(structure: StanceStructure, forces_world: np.ndarray, load_point: np.ndarray,
-                   size: int) -> sparse.csc_matrix:  # fmt: skip
+def _platform_term(
+    structure: StanceStructure, forces_world: np.ndarray, load_point: np.ndarray
+) -> np.ndarray:
     """The rigid platform's geometric stiffness on its rotation DOFs: the second-order work of
     the forces on it, the legs' ``f_i`` at the hips and the load ``-sum f_i`` at
     ``load_point``, under a rotation ``theta`` (each point moving by
-    ``theta x (theta x r) / 2``): ``sum_k (r_k . F_k) I - sym(r_k F_k^T)`` (module notes)."""
+    ``theta x (theta x r) / 2``): ``sum_k (r_k . F_k) I - sym(r_k F_k^T)`` (module notes),
+    (3, 3) on the platform's rotations."""
     reference = _reference(structure)
     points = [leg.segments[0].start for leg in structure.legs] + [load_point]
     forces = [*forces_world, -forces_world.sum(axis=0)]
@@ -452,9 +450,7 @@ def _platform_term(structure: StanceStructure, forces_world: np.ndarray, load_po
         r = point - reference
         outer = np.outer(r, force)
         block += (r @ force) * np.eye(3) - 0.5 * (outer + outer.T)
-    out = sparse.lil_matrix((size, size))
-    out[3:6, 3:6] = block
-    return out.tocsc()
+    return block
 
 
 def load_point(load) -> np.ndarray:
@@ -473,7 +469,7 @@ def _reference(structure: StanceStructure) -> np.ndarray:
     return np.mean([leg.segments[0].start for leg in structure.legs], axis=0)
 
 
-def _rounding(K_g) -> float:
+def _rounding(K_g: np.ndarray) -> float:
     """The least ``mu`` (of the unit-diagonal problem) taken for a buckling mode: below it
     ``mu`` is the rounding of a geometric stiffness with no compression that matters."""
     return 1e-10 * max(float(abs(K_g).max()), 1e-300)
@@ -483,19 +479,17 @@ def _rounding(K_g) -> float:
 _MECHANISM_PIVOT = 1e-13
 
 
-def _check_not_a_mechanism(K_e: sparse.csc_matrix, structure: StanceStructure) -> None:
+def _check_not_a_mechanism(K_e: np.ndarray, structure: StanceStructure) -> None:
     """:class:`MechanismError` where the unit-diagonal ``K_e`` is singular or nearly so (its
-    sparse LU factors' pivots)."""
-    feet = ", ".join(structure.feet)
+    Cholesky factor's pivots)."""
     try:
-        lu = splu(K_e)
-    except RuntimeError:
-        lu = None
-    pivots = None if lu is None else np.abs(lu.U.diagonal())
+        pivots = np.diag(scipy.linalg.cholesky(K_e, lower=True)) ** 2
+    except np.linalg.LinAlgError:
+        pivots = None
     if pivots is None or pivots.min() < _MECHANISM_PIVOT * pivots.max():
         raise MechanismError(
-            f"support {feet}: the leg frame is a mechanism (its elastic stiffness is singular): "
-            "no buckling analysis"
+            f"support {', '.join(structure.feet)}: the leg frame is a mechanism (its elastic "
+            "stiffness is singular): no buckling analysis"
         )
 
 
@@ -506,9 +500,7 @@ def _largest_mu(K_e, K_g) -> tuple[float, np.ndarray]:
     nearly equal sway modes. A few hundred DOFs: about 15 ms on one BLAS thread."""
     n = K_e.shape[0]
     try:
-        mu, phi = scipy.linalg.eigh(
-            -K_g.toarray(), K_e.toarray(), subset_by_index=[n - 1, n - 1], driver="gvx"
-        )
+        mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1], driver="gvx")
     except (np.linalg.LinAlgError, ValueError) as exc:  # K_e not positive definite after all
         raise MechanismError(
             f"the leg frame's elastic stiffness is not positive definite ({exc}): no buckling "
