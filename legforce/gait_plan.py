@@ -61,7 +61,8 @@ from legforce.gait_shift import (
     swings,
     tilt_vector,
 )
-from legforce.placement import _wheel_rows, feet_in_base, level_rotation
+from legforce.placement import feet_in_base, level_rotation
+from legforce.placement_ik import _wheel_rows
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 

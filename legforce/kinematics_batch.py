@@ -23,7 +23,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.constants import MAX_NEWTON_ITER
-from legforce.placement import _SOLVE_TOL_M
+from legforce.placement_ik import _SOLVE_TOL_M
 from legforce.robot.joints import joint_motion
 from legforce.robot.model import ZERO_SEGMENT_M, RobotModel
 

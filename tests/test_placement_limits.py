@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 
 from legforce import PlacementError, ReachError, load_robot, load_terrain, place
 from legforce.constants import PLACEMENT_TOL_M
-from legforce.placement import JointLimitError, _origin_targets, _solve_ik, place_feet
+from legforce.placement import JointLimitError, place_feet
+from legforce.placement_ik import _origin_targets, _solve_ik
 from legforce.robot.model import RobotModel
 
 #: joints within their limits to this [rad] (the bounded IK clips onto the limit exactly)
