@@ -9,7 +9,7 @@ import numpy as np
 
 from legforce.description import load_yaml, validate
 from legforce.errors import DescriptionError, InputError
-from legforce.leg.cam import CamSpec, parse_cam
+from legforce.leg.cam_spec import CamSpec, parse_cam
 from legforce.leg.laws import TimeLaw, build_law
 from legforce.leg.sole import Sole, build_sole
 from legforce.leg.spec import LegMechanismSpec
