@@ -349,7 +349,7 @@ def _joints(out: Envelope, placement: Placement, contacts, forces0, forces, F: f
         robot, q, contacts.names, forces0, points, placement.surface.gravity, wrench
     )
     change = forces - F * forces0[None]  # (V, n, 3)
-    carried = foot_carriers(robot, q, contacts.names).astype(float)  # (J, n)
+    carried = foot_carriers(robot, contacts.names).astype(float)  # (J, n)
     arms = points[None] - origins[:, None]  # (J, n, 3)
     force = F * force0[None] - np.einsum("ji,vik->vjk", carried, change)
     moment = F * moment0[None] - np.einsum(

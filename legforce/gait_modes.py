@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from legforce.beams.frame_buckling import load_point
+from legforce.beams.modes import NOT_CHECKED
 from legforce.beams.stance_modes import stance_modes
 from legforce.errors import LegforceError
 from legforce.forces import stance_load
@@ -56,8 +57,7 @@ def gait_modes(instants: list[GaitInstant]) -> dict[str, object]:
         "least_safety": None
         if least_safety is None
         else {"time": least_safety[1], **least_safety[2]},
-        "not_checked": "fatigue, welds, fasteners, bearings' ratings, transverse shear, "
-        "joint housings; segments without a section by shape are in the frame's buckling only",
+        "not_checked": NOT_CHECKED,
         "units": {"frame_buckling_factor": "-", "safety": "-", "time": "s"},
     }
 

@@ -201,14 +201,14 @@ def transmitted_wrenches(
     return _wrenches(robot, q, feet, forces_world, points_world, gravity, external)[:4]
 
 
-def foot_carriers(robot: RobotModel, q: np.ndarray, feet: Sequence[str]) -> np.ndarray:
+def foot_carriers(robot: RobotModel, feet: Sequence[str]) -> np.ndarray:
     """(J, n) ``carried[j, i]``: joint ``j`` (``robot.joint_names`` order) carries foot ``i``'s
-    force (the foot's body moves with it): the wrench of :func:`transmitted_wrenches` is linear
-    in the foot forces through this mask and the arms from the joint origins."""
+    force (the foot's body moves with it; the tree alone decides it, not the configuration):
+    the wrench of :func:`transmitted_wrenches` is linear in the foot forces through this mask
+    and the arms from the joint origins."""
     model = robot.model
-    inside = _subtrees(model)[2:]
     parents = [model.frames[robot.foot(name).frame_id].parentJoint for name in feet]
-    return inside[:, parents]
+    return _subtrees(model)[2:][:, parents]
 
 
 def _wrenches(
@@ -244,9 +244,7 @@ def _wrenches(
     forces_world = np.asarray(forces_world, dtype=float).reshape(-1, 3)
     points_world = np.asarray(points_world, dtype=float).reshape(-1, 3)
     if len(feet):
-        frames = model.frames
-        parents = [frames[robot.foot(name).frame_id].parentJoint for name in feet]
-        carried = inside[:, parents, None]  # (J, n_feet, 1)
+        carried = foot_carriers(robot, feet)[:, :, None]  # (J, n_feet, 1)
         force += np.where(carried, forces_world, 0.0).sum(axis=1)
         arms = points_world[None] - origins[:, None]
         moment += np.where(carried, np.cross(arms, forces_world), 0.0).sum(axis=1)

@@ -173,8 +173,7 @@ def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
         out.append(name + " | ".join(cells) + f" | {seg['governing_mode']} | {wall} |")
     out += ["", "inf: never reached (a segment in tension cannot buckle); n/a: unchecked for the "
             f"section (local walls of a section given by its constants). Not checked: "
-            f"{document['not_checked']}; segments without a section by shape are in the frame's "
-            "buckling only."]  # fmt: skip
+            f"{document['not_checked']}."]  # fmt: skip
     return out
 
 

@@ -22,7 +22,7 @@ import pinocchio as pin
 import pytest
 from fe_frame import solve_stance
 from helpers import run_cli
-from test_urdf_any import LEGS, URDF, joint_block, write_robot
+from test_urdf_any import URDF, prismatic_shank_robot, write_robot
 
 from legforce import ExternalLoad, load_robot, load_terrain, place, solve
 from legforce.forces.contacts import contact_set
@@ -249,25 +249,6 @@ def test_massless_legs_equal_the_fe_frame_member_end_forces(robot_name, terrain,
             assert got.torque_Nm == pytest.approx(a @ ends[3:6], abs=1e-6 * weight * arm)
             checked += 1
     assert checked == 3 * len(structure["legs"])
-
-
-def prismatic_shank_robot(tmp_path):
-    """The minipod with a telescopic shank below each knee (test_urdf_any's variant)."""
-    from helpers import shipped
-
-    text = URDF
-    for leg in LEGS:
-        start, end = joint_block(text, f"{leg}_foot_fixed")
-        slide = (f'<link name="{leg}_tube"/>\n  <joint name="{leg}_slide" type="prismatic">'
-                 f'<parent link="{leg}_shank"/><child link="{leg}_tube"/>'
-                 '<origin xyz="0 0 -0.06"/><axis xyz="0 0 -1"/>'
-                 '<limit lower="-0.03" upper="0.03" effort="50" velocity="1"/></joint>\n  '
-                 f'<joint name="{leg}_foot_fixed" type="fixed"><parent link="{leg}_tube"/>'
-                 f'<child link="{leg}_foot"/><origin xyz="0 0 -0.06"/></joint>')  # fmt: skip
-        text = text[:start] + slide + text[end:]
-    data = shipped("robots", "minipod")
-    legs = [dict(leg, segments=[*leg["segments"], leg["segments"][-1]]) for leg in data["legs"]]
-    return load_robot(write_robot(tmp_path, text, legs=legs))
 
 
 def test_prismatic_joint_actuator_holds_the_axial_force(tmp_path):

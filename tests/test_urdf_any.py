@@ -497,9 +497,9 @@ def test_ball_feet_gait_soles_on_the_terrain(tmp_path):
             assert abs(wavy.signed_distance(foot.position)) < 1e-9
 
 
-def test_prismatic_shank_equilibrium_and_rnea(tmp_path):
-    """A telescopic shank (prismatic joint along the thigh below each knee): a 4-joint leg
-    whose prismatic joint carries a force; equilibrium and RNEA as for the revolute joints."""
+def prismatic_shank_robot(tmp_path):
+    """The minipod with a telescopic shank (a prismatic joint along the thigh) below each
+    knee: 4-joint legs (also tests/test_joint_loads.py)."""
     text = URDF
     for leg in LEGS:
         start, end = joint_block(text, f"{leg}_foot_fixed")
@@ -512,7 +512,13 @@ def test_prismatic_shank_equilibrium_and_rnea(tmp_path):
         text = text[:start] + slide + text[end:]
     data = shipped("robots", "minipod")
     legs = [dict(leg, segments=[*leg["segments"], leg["segments"][-1]]) for leg in data["legs"]]
-    robot = load_robot(write_robot(tmp_path, text, legs=legs))
+    return load_robot(write_robot(tmp_path, text, legs=legs))
+
+
+def test_prismatic_shank_equilibrium_and_rnea(tmp_path):
+    """A telescopic shank (prismatic joint along the thigh below each knee): a 4-joint leg
+    whose prismatic joint carries a force; equilibrium and RNEA as for the revolute joints."""
+    robot = prismatic_shank_robot(tmp_path)
     placement = place(robot, load_terrain("slope-10deg"))
     weight = robot.mass * 9.81
     for method in METHODS:

@@ -57,6 +57,7 @@ from legforce.beams.sections import Section
 __all__ = [
     "MIN_WALL_M",
     "MODES",
+    "NOT_CHECKED",
     "compressed_fibre_stress",
     "local_wall_stress",
     "member_buckling_safety",
@@ -65,6 +66,11 @@ __all__ = [
     "wall_thickness",
 ]
 
+#: what no check of legforce covers (module notes), as the outputs say it
+NOT_CHECKED = (
+    "fatigue, welds, fasteners, bearings' ratings, transverse shear, joint housings; segments "
+    "without a section by shape are in the frame's buckling only"
+)
 #: the least wall of a tube [m] (module notes: legforce's choice)
 MIN_WALL_M = 0.5e-3
 #: the modes with a safety factor, in the order they are shown

@@ -54,7 +54,7 @@ from scipy.optimize import brentq
 from legforce.beams.catalogue import TubeSize
 from legforce.beams.frame_buckling import FrameBuckling, frame_buckling, load_point
 from legforce.beams.internal import segment_forces
-from legforce.beams.modes import mode_safeties
+from legforce.beams.modes import NOT_CHECKED, mode_safeties
 from legforce.beams.sections import Section
 from legforce.beams.sizing_core import (
     _SECTION_KEYS,
@@ -100,12 +100,6 @@ __all__ = [
 ]
 
 log = logging.getLogger(__name__)
-
-#: the failure modes the sizing does not check (:mod:`legforce.beams.modes`' module notes)
-NOT_CHECKED = (
-    "fatigue, welds, fasteners, bearings' ratings, transverse shear, joint housings; segments "
-    "without a section by shape (kept as given) are in the frame's buckling only"
-)
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ import numpy as np
 
 from legforce.beams.frame_buckling import FrameBuckling, frame_buckling
 from legforce.beams.internal import segment_forces
-from legforce.beams.modes import MIN_WALL_M, MODES, mode_safeties
+from legforce.beams.modes import MIN_WALL_M, MODES, NOT_CHECKED, mode_safeties
 from legforce.io import finite_or_none
 from legforce.structure import StanceStructure
 
@@ -82,8 +82,7 @@ class StanceModes:
             "segments": [s.to_dict() for s in self.segments],
             "governing": None if worst is None else worst.to_dict(),
             "unchecked": self.unchecked,
-            "not_checked": "fatigue, welds, fasteners, bearings' ratings, transverse shear, "
-            "joint housings",
+            "not_checked": NOT_CHECKED,
         }
 
 
