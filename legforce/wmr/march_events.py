@@ -1,0 +1,200 @@
+"""The events of a march: which contacts open, close, slip or collide along a step, and
+where each happens (:class:`~legforce.wmr.march._Marcher`)."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from legforce.wmr.march_types import (
+    _AXLE,
+    _FAILURE_EVENTS,
+    _GEOMETRIC_EVENTS,
+    CONTACT_TOL_M,
+    EVENT_TIE_M,
+    EVENT_TOL_M,
+    JUMP_MIN,
+    REVERSAL_TOL,
+    ClimbSample,
+    Contact,
+    ContactSet,
+    _contact_value,
+)
+
+log = logging.getLogger(__name__)
+
+
+class _EventSteps:
+    """Methods of :class:`~legforce.wmr.march._Marcher` (its state is set there)."""
+
+    # -- event functions --------------------------------------------------------------------
+    def _events(self, sample: ClimbSample, tangent=None) -> list[tuple[str, float, object]]:
+        """Event functions at a sample: (kind, value, what); an event fires when value < 0."""
+        out: list[tuple[str, float, object]] = []
+        if tangent is not None:
+            local = self._tangent(sample.q, sample.contact_set, tangent)
+            if local is not None:
+                jac = self.linkage.jacobian(sample.q)
+                out.append(
+                    ("reverse", self._drive(sample.points, jac, sample.contact_set, local), None)
+                )
+        cset, pts, f = sample.contact_set, sample.points, sample.forces
+        cone = f.law == "cone"
+        for i, contact in enumerate(cset.contacts):
+            axle = pts[_AXLE[contact.wheel]]
+            out.append(("handover", self.faces.extent(contact.face, axle), contact))
+            if not cone:
+                out.append(("lift-off", f.normal_N[i] + self.force_zero, contact))
+        if cone:  # one event for every force condition: the best distribution's margin
+            # (fired at t* < 0, not -force_zero: the programme's polish moves the forces by
+            # ~1e-11 N, so a pose at the threshold keeps every normal force above -force_zero)
+            out.append(("cone", f.cone_margin_N, None))
+        out.extend(self._contact_events(sample.gaps_m, cset))
+        out.append(("collision", self._collision_value(pts), None))
+        if cset.stop and not cone:
+            out.append(("stop-release", -f.stop_moment_Nm + self.moment_zero, None))
+        elif not cset.stop:
+            out.append(("stop-engage", self._engage_value(sample.q), None))
+        if f.climber is not None and not cone:
+            out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
+        if f.law == "drive" and f.speeds is not None:  # a wheel's slip reverses
+            r = f.climber
+            for j, contact in enumerate(cset.contacts):
+                if j != r:
+                    sign = cset.signs[j]
+                    value = sign * (f.speeds[r] - f.speeds[j]) + REVERSAL_TOL
+                    out.append(("reversal", float(value), contact))
+        return out
+
+    def _masks(self, cset: ContactSet) -> tuple[np.ndarray, np.ndarray]:
+        """(3, n_faces) boolean masks of ``cset``: the faces each wheel touches, and those
+        plus their smooth joins (reached by a handover, not by a new contact). Cached."""
+        cached = self._mask_cache.get(cset)
+        if cached is None:
+            touched = np.zeros((3, len(self.faces.faces)), dtype=bool)
+            joined = touched.copy()
+            for contact in cset.contacts:
+                touched[contact.wheel - 1, self.faces.slot(contact.face)] = True
+                joined[contact.wheel - 1, self.faces.slot(contact.face)] = True
+                for face in self.faces.adjacent(contact.face):
+                    joined[contact.wheel - 1, self.faces.slot(face)] = True
+            cached = self._mask_cache[cset] = (touched, joined)
+        return cached
+
+    def _contact_events(self, all_gaps: np.ndarray, cset: ContactSet):
+        """The gap (plus :data:`CONTACT_TOL_M`) of every wheel to every face it does not touch
+        (the nearest per wheel, and every one already below zero)."""
+        out = []
+        gaps = np.where(self._masks(cset)[1], np.inf, all_gaps) + CONTACT_TOL_M
+        for w in range(3):
+            row = gaps[w]
+            j_min = int(np.argmin(row))
+            if not np.isfinite(row[j_min]):
+                continue
+            picks = np.flatnonzero(row < 0.0) if row[j_min] < 0 else (j_min,)
+            for j in picks:
+                out.append(("contact", float(row[j]), Contact(w + 1, self.faces.faces[j])))
+        return out
+
+    def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
+        if kind == "contact":
+            return _contact_value(sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)])
+        for k, value, w in self._events(sample, tangent if kind == "reverse" else None):
+            if k == kind and w == what:
+                return float(value)
+        return -1.0
+
+    def _first_event(self, sample: ClimbSample, tangent=None) -> tuple[str, object] | None:
+        fired = [(kind, what) for kind, value, what in self._events(sample, tangent) if value < 0]
+        return fired[0] if fired else None
+
+    def _locate(self, u0, q0, tangent, ds, end: ClimbSample, cset):
+        """The first event inside the step to the sample ``end``: regula falsi (Illinois) on
+        each fired event's function over the step's arclength, to :data:`EVENT_TOL_M`; returns
+        the last pose before it as ``(delta, q, sample, event)``."""
+        start = self.climb.samples[-1]  # the step's start pose, accepted
+        if start.contact_set != cset or not np.array_equal(start.q, q0):
+            start = self._sample(u0, q0, cset)
+        q1 = end.q
+        fired = [(k, w) for k, v, w in self._events(end, tangent) if v < 0]
+        # failures first: a slip crossing zero at the same pose as a handover is a slip
+        fired.sort(key=lambda e: e[0] not in _FAILURE_EVENTS)
+        located = []  # (arclength, q, event, jumps): each fired event's last pose before it
+        for kind, what in fired:
+            lo = (0.0, q0, self._event_value(start, kind, what, tangent))
+            hi = (ds, q1, self._event_value(end, kind, what, tangent))
+            if lo[2] < 0:  # already fired at the start (a set entered on its boundary)
+                return 0.0, q0, start, (kind, what)
+            value_at = self._value_function(kind, what, tangent, cset)
+            f_lo, f_hi, last = lo[2], hi[2], 0
+            while hi[0] - lo[0] > EVENT_TOL_M:
+                mid = lo[0] + (hi[0] - lo[0]) * f_lo / (f_lo - f_hi)
+                if not np.isfinite(mid):
+                    mid = 0.5 * (lo[0] + hi[0])
+                mid = min(max(mid, lo[0] + 0.4 * EVENT_TOL_M), hi[0] - 0.4 * EVENT_TOL_M)
+                weight = (mid - lo[0]) / (hi[0] - lo[0])
+                guess = lo[1] + weight * (hi[1] - lo[1])
+                q_mid = self._solve(guess, cset, self._arc(q0, tangent, mid))
+                if q_mid is None:
+                    break
+                value = value_at(u0 + mid, q_mid)
+                if value < 0:
+                    hi, f_hi = (mid, q_mid, value), value
+                    if last == -1:
+                        f_lo *= 0.5  # Illinois: the kept end's value halved
+                    last = -1
+                else:
+                    lo, f_lo = (mid, q_mid, value), value
+                    if last == 1:
+                        f_hi *= 0.5
+                    last = 1
+            jumps = hi[0] - lo[0] <= 2 * EVENT_TOL_M and lo[2] - hi[2] > JUMP_MIN
+            located.append((lo[0], lo[1], (kind, what), (lo[2], hi[2]) if jumps else None))
+        delta, q_event, event, jumps = min(located, key=lambda e: e[0])
+        if jumps and event[0] != "handover":
+            # the function jumps rather than crosses zero: the set's own law changes there.
+            # At a handover's pose that is the handover's doing (on a nosing's end the normal
+            # turns vertical and the climber is lost): take the handover, at the last pose
+            # before the jump (the two are within EVENT_TIE_M; the smooth join's faces agree
+            # there to second order); the new set's forces are then checked (the chained
+            # resolution in :meth:`_advance`)
+            at = [e for e in located if e[2][0] == "handover" and e[0] - delta <= EVENT_TIE_M]
+            if at:
+                event = at[0][2]
+            else:  # said in the event's detail: its function did not pass through zero
+                self._jump_note = (
+                    f" (located on a jump of its function, from {jumps[0]:.3g} to "
+                    f"{jumps[1]:.3g}, not through zero: the set's forces or motion are "
+                    "discontinuous here)"
+                )
+        sample = start if delta == 0.0 else self._sample(u0 + delta, q_event, cset)
+        return delta, q_event, sample, event
+
+    def _value_function(self, kind: str, what: object, tangent, cset: ContactSet):
+        """``value(s, q)`` of one event's function along the step: from the pose's geometry
+        alone where the event is geometric (no force solve), else from its sample."""
+        if kind not in _GEOMETRIC_EVENTS:
+            return lambda s, q: self._event_value(self._sample(s, q, cset), kind, what, tangent)
+        return lambda s, q: self._geometric_value(kind, what, q, self.linkage.points(q))
+
+    def _geometric_value(self, kind: str, what, q: np.ndarray, pts: np.ndarray) -> float:
+        """The function of a geometric event (:data:`_GEOMETRIC_EVENTS`) at the pose ``q``."""
+        if kind == "contact":
+            gap = self.faces.gaps(pts[_AXLE[what.wheel]])[self.faces.slot(what.face)]
+            return _contact_value(gap)
+        if kind == "handover":
+            return self.faces.extent(what.face, pts[_AXLE[what.wheel]])
+        if kind == "collision":
+            return self._collision_value(pts)
+        return self._engage_value(q)
+
+    def _collision_value(self, pts: np.ndarray) -> float:
+        """Distance of wheels 2 (on link 1) and 3 (on link 2) less 2 R [m]: they must not
+        overlap."""
+        bc = pts[1] - pts[2]
+        return float(np.hypot(bc[0], bc[1])) - 2 * self.design.R
+
+    def _engage_value(self, q: np.ndarray) -> float:
+        """``theta_max`` less the pin angle [rad]: the stop engages at zero."""
+        return self.design.theta_max - float(q[2] - q[5])
