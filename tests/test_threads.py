@@ -10,7 +10,7 @@ import pytest
 import scipy.linalg  # noqa: F401 (loads scipy's BLAS too: every loaded BLAS is limited)
 from threadpoolctl import threadpool_info, threadpool_limits
 
-import legforce.placement as placement_module
+import legforce.placement_ik as placement_ik
 from legforce import place, solve
 from legforce import threads as legforce_threads
 from legforce.threads import single_blas_thread
@@ -62,7 +62,7 @@ def test_solve_runs_on_one_blas_thread_and_restores_the_callers_setting(
 
 def test_place_runs_on_one_blas_thread(hexapod, slope, monkeypatch, two_blas_threads):
     seen: list[list[int]] = []
-    monkeypatch.setattr(placement_module, "_solve_ik", recording(placement_module._solve_ik, seen))
+    monkeypatch.setattr(placement_ik, "_solve_ik", recording(placement_ik._solve_ik, seen))
     place(hexapod, slope)
     assert seen and all(set(threads) == {1} for threads in seen)
     assert set(blas_threads()) == {OUTSIDE}
