@@ -22,7 +22,7 @@ from pathlib import Path
 from probe import fresh_process
 
 from legforce import load_robot, load_terrain
-from legforce.cli.size import _gait_stances
+from legforce.cli.gait import gait_stances
 from legforce.envelope import EnvelopeOptions, envelope
 from legforce.structure import TerrainCompliance
 
@@ -36,7 +36,7 @@ def _instants():
 
     args = build_parser().parse_args(["envelope", "hexapod", "--terrain", "flat", "--gait",
                                       "tripod", "--instants", "48"])  # fmt: skip
-    stances, failed = _gait_stances(args, load_robot("hexapod"), load_terrain("flat"))
+    stances, failed = gait_stances(args, load_robot("hexapod"), load_terrain("flat"))
     assert not failed, failed
     return [(s.label, s.placement) for s in stances]
 

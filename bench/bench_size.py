@@ -27,7 +27,7 @@ from legforce import load_robot, load_terrain, place
 from legforce.beams.catalogue import load_catalogue
 from legforce.beams.materials import material
 from legforce.beams.sizing import SizingOptions, SizingStance, size_robot
-from legforce.cli.size import _gait_stances
+from legforce.cli.gait import gait_stances
 from legforce.description import load_yaml
 from legforce.library import resolve
 
@@ -58,7 +58,7 @@ def main() -> None:
     document = load_yaml(path)
     robot, flat = load_robot("hexapod"), load_terrain("flat")
     placed = [SizingStance("stance", place(robot, flat))]
-    gait, failed = _gait_stances(gait_args(), robot, flat)
+    gait, failed = gait_stances(gait_args(), robot, flat)
     assert not failed, failed
     alu = material("aluminium-6061-t6")
     catalogue = load_catalogue("round_tubes")

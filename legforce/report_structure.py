@@ -177,6 +177,42 @@ def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
     return out
 
 
+def failure_modes_text(document: dict[str, object] | None) -> list[str]:
+    """``solve --modes``: the failure-mode table as plain text (the same cells as
+    :func:`failure_modes_markdown`, one line per segment)."""
+    if not document:
+        return []
+    if "unavailable" in document:
+        return [f"failure modes unavailable: {document['unavailable']}"]
+    frame = document["frame_buckling"]
+    assert isinstance(frame, dict)
+    out = [
+        "leg frame buckling: no compression that buckles it" if frame["factor"] is None
+        else f"leg frame buckling factor {frame['factor']:.4g} [-] (linear eigenvalue); the "
+        f"mode bends {frame['mode']}",
+    ]  # fmt: skip
+    modes = list(document["modes"])  # type: ignore[call-overload]
+    widths = [max(len(m), 7) for m in modes]
+    out += ["", "safety factors [-] by mode (inf: never reached, n/a: unchecked for the section)",
+            f"{'segment':<12} " + " ".join(f"{m:>{w}}" for m, w in zip(modes, widths, strict=True))
+            + "  governing"]  # fmt: skip
+    for seg in document["segments"]:  # type: ignore[union-attr]
+        name = f"{seg['foot']}.{seg['segment']}"
+        if not seg["checked"]:
+            cells = ["-" for _ in modes]
+            governing = "no section: unchecked"
+        else:
+            cells = [
+                "n/a" if m in seg["unchecked_modes"]
+                else "inf" if seg["modes"][m] is None else f"{seg['modes'][m]:.2f}"
+                for m in modes
+            ]  # fmt: skip
+            governing = str(seg["governing_mode"])
+        row = " ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
+        out.append(f"{name:<12} {row}  {governing}")
+    return [*out, f"not checked: {document['not_checked']}"]
+
+
 # ----------------------------------------------------------------------------- the diagrams
 
 

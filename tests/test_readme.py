@@ -1,6 +1,9 @@
-"""The README is a test: every command its fenced code blocks show runs here, as a user would.
+"""The README and the docs pages are tests: every command their fenced code blocks show runs
+here, as a user would.
 
-What is extracted (`parse_readme`): every fenced code block of README.md.
+What is extracted (`parse_readme`): every fenced code block of README.md and of every
+``docs/**/*.md`` page (the same rules and tables for all; a docs command's test id starts with
+its page).
 
 * Shell blocks (no language, or sh/bash/shell/console): each logical line (``\\`` continuations
   joined, trailing ``# comments`` stripped, a ``$ `` prompt dropped) that starts with
@@ -154,11 +157,14 @@ class ReadmeCommand:
     comment: str = ""  # the shell line's trailing comment, without "#"
     line: int = 0  # README line where the command (or the python block) starts
     setup_prefix: str = ""  # the `pip install ...` part dropped before `&&`
+    page: str = "README"  # the page that shows it: README or docs/<page>.md
 
     @property
     def ident(self) -> str:
         """Pytest id: the command text, shortened."""
-        text = self.text if self.kind == "shell" else f"python block @ README:{self.line}"
+        text = self.text if self.kind == "shell" else f"python block @ {self.page}:{self.line}"
+        if self.page != "README":
+            text = f"{self.page}: {text}"
         return text if len(text) <= 80 else f"{text[:50]} ... {text[-25:]}"
 
 
@@ -219,7 +225,7 @@ def _logical_lines(lines: list[str], first: int) -> list[tuple[int, str]]:
     return joined
 
 
-def _shell_commands(lines: list[str], first: int, parsed: ParsedReadme) -> None:
+def _shell_commands(lines: list[str], first: int, parsed: ParsedReadme, page: str) -> None:
     logical = [(n, line[2:] if line.startswith("$ ") else line) for n, line in
                _logical_lines(lines, first)]  # fmt: skip
     if not any(line.split(" ", 1)[0] in COMMAND_WORDS for _, line in logical):
@@ -231,36 +237,45 @@ def _shell_commands(lines: list[str], first: int, parsed: ParsedReadme) -> None:
             continue  # blank or comment-only
         words = command.split(" ", 1)[0]
         if words not in COMMAND_WORDS:
-            parsed.problems.append(f"README:{number}: not a recognised command: {line!r}")
+            parsed.problems.append(f"{page}:{number}: not a recognised command: {line!r}")
             continue
         setup = ""
         if "&&" in shlex.split(command):
             head, _, tail = command.partition("&&")
             if not head.strip().startswith("pip install"):
-                parsed.problems.append(f"README:{number}: '&&' after other than pip: {line!r}")
+                parsed.problems.append(f"{page}:{number}: '&&' after other than pip: {line!r}")
                 continue
             setup, command = head.strip(), tail.strip()
         elif command.startswith("pip install"):
             continue  # a bare set-up line: the package under test is installed already
         text = " ".join(shlex.split(command))  # one space between words, as the tables spell it
-        parsed.commands.append(ReadmeCommand("shell", text, comment, number, setup))
+        parsed.commands.append(ReadmeCommand("shell", text, comment, number, setup, page))
 
 
-def parse_readme(text: str) -> ParsedReadme:
-    """Every command of the README's fenced code blocks (see the module docstring)."""
-    parsed = ParsedReadme()
+def parse_readme(
+    text: str, page: str = "README", parsed: ParsedReadme | None = None
+) -> ParsedReadme:
+    """Every command of a page's fenced code blocks (see the module docstring), added to
+    ``parsed`` when given."""
+    parsed = ParsedReadme() if parsed is None else parsed
     for language, first, lines in _fenced_blocks(text):
         if language in PYTHON_LANGUAGES:
-            parsed.commands.append(ReadmeCommand("python", "\n".join(lines) + "\n", "", first))
+            source = "\n".join(lines) + "\n"
+            parsed.commands.append(ReadmeCommand("python", source, "", first, "", page))
         elif language in SHELL_LANGUAGES:
-            _shell_commands(lines, first, parsed)
+            _shell_commands(lines, first, parsed, page)
         else:
             parsed.skipped_blocks.append((first, language))  # yaml, json, ...: data excerpts
     return parsed
 
 
 README_TEXT = README.read_text(encoding="utf-8")
+# The docs pages are tests too: their commands run exactly as the README's (same tables).
+DOC_PAGES = sorted((ROOT / "docs").rglob("*.md"))
 PARSED = parse_readme(README_TEXT)
+for _page in DOC_PAGES:
+    parse_readme(_page.read_text(encoding="utf-8"), _page.relative_to(ROOT).as_posix(), PARSED)
+PAGES_TEXT = "\n".join([README_TEXT, *(p.read_text(encoding="utf-8") for p in DOC_PAGES)])
 
 
 # --- the parser itself, on a README-like sample --------------------------------------------------
@@ -327,7 +342,7 @@ def test_tables_name_only_readme_commands():
     blocks = [c.text for c in PARSED.commands if c.kind == "python"]
     for marker, pattern, _, why in PYTHON_CLAIMS:
         assert sum(marker in b for b in blocks) == 1, f"{why}: no single block has {marker!r}"
-        assert re.search(pattern, README_TEXT), f"{why}: the README no longer says {pattern!r}"
+        assert re.search(pattern, PAGES_TEXT), f"{why}: the README no longer says {pattern!r}"
     for shown, (run, _) in SHRUNK.items():  # the same command and outputs, smaller budgets
         shown_words, run_words = shlex.split(shown), shlex.split(run)
         head = next(k for k, w in enumerate(shown_words) if w.startswith("-"))
@@ -519,7 +534,7 @@ def _check_python_claims(command: ReadmeCommand, stdout: str) -> None:
     for marker, pattern, columns, why in PYTHON_CLAIMS:
         if marker not in command.text:
             continue
-        stated = [s.strip() for s in re.search(pattern, README_TEXT).group(1).split(",")]
+        stated = [s.strip() for s in re.search(pattern, PAGES_TEXT).group(1).split(",")]
         rows = [ast.literal_eval(line.split(" ", 1)[1]) for line in stdout.splitlines() if line]
         assert len(rows) == len(stated), f"{why}: {len(rows)} rows printed, {len(stated)} stated"
         for value, row in zip(stated, rows, strict=True):
@@ -545,7 +560,7 @@ def test_readme_command_runs(command, inputs_dir, same_legforce, tmp_path):
     if command.kind == "python":
         script = work / "readme_block.py"
         script.write_text(command.text, encoding="utf-8")
-        argv, text = [sys.executable, str(script)], f"python block at README:{command.line}"
+        argv, text = [sys.executable, str(script)], f"python block at {command.page}:{command.line}"
     else:
         text = SHRUNK[command.text][0] if command.text in SHRUNK else command.text
         argv = _argv(text)
@@ -553,7 +568,7 @@ def test_readme_command_runs(command, inputs_dir, same_legforce, tmp_path):
     expected = _expected_exit(command)
     assert "Traceback" not in done.stderr, done.stderr
     assert done.returncode == expected, (
-        f"README:{command.line}: {text}\nexit {done.returncode}, expected {expected}\n"
+        f"{command.page}:{command.line}: {text}\nexit {done.returncode}, expected {expected}\n"
         f"stderr: {done.stderr[-2000:]}"
     )
     if command.kind == "python":

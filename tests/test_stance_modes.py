@@ -40,6 +40,35 @@ def test_solve_json_carries_the_frame_and_every_segments_modes(capsys):
         assert seg["safety"] <= seg["modes"]["yield"]
 
 
+@pytest.mark.parametrize("flag", ["--modes", "--internal"])
+def test_solve_modes_prints_the_json_safety_factors(capsys, flag):
+    """``solve --modes`` (alias ``--internal``): one row per segment whose cells are the JSON's
+    safety factors, rounded as printed; the unchecked coxae and the unchecked modes named."""
+    code, out, err = run_cli(capsys, "solve", "hexapod", "--terrain", "rubble", flag)
+    assert code == 0, err
+    code, js, err = run_cli(capsys, "solve", "hexapod", "--terrain", "rubble", "--json")
+    assert code == 0, err
+    modes = json.loads(js)["failure_modes"]
+    rows = {line.split()[0]: line.split() for line in out.splitlines() if "." in line[:10]}
+    frame = modes["frame_buckling"]["factor"]
+    assert f"leg frame buckling factor {frame:.4g} [-]" in out
+    for seg in modes["segments"]:
+        row = rows[f"{seg['foot']}.{seg['segment']}"]
+        if not seg["checked"]:
+            assert row[1:] == ["-"] * len(modes["modes"]) + ["no", "section:", "unchecked"]
+            continue
+        for k, mode in enumerate(modes["modes"], start=1):
+            value = seg["modes"][mode]
+            if mode in seg["unchecked_modes"]:
+                assert row[k] == "n/a"
+            elif value is None:
+                assert row[k] == "inf"
+            else:
+                assert float(row[k]) == pytest.approx(value, abs=0.006)
+        assert row[-1] == seg["governing_mode"]
+    assert "not checked: fatigue" in out
+
+
 def test_the_report_shows_every_mode_and_what_is_unchecked(capsys, tmp_path):
     code, _, err = run_cli(capsys, "report", "hexapod", "--terrain", "flat", "-o", str(tmp_path))
     assert code == 0, err

@@ -76,10 +76,10 @@ def _stances(args: argparse.Namespace) -> list:
     """(label, placement) of the placed stance or of every instant of ``--gait``."""
     if args.gait is None:
         return [("stance", stance_from_args(args))]
-    from legforce.cli.size import _gait_stances
+    from legforce.cli.gait import gait_stances
 
     robot, surface = load_robot_arg(args.robot), load_terrain_arg(args.terrain)
-    stances, failed = _gait_stances(args, robot, surface)
+    stances, failed = gait_stances(args, robot, surface)
     if failed:
         from legforce.errors import AnalysisError
 

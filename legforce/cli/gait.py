@@ -113,6 +113,31 @@ def walk(args: argparse.Namespace, command: str, robot=None):
     return robot, surface, plan, params, instants
 
 
+def gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
+    """Every instant of the gait, placed as ``legforce gait`` places them (the legs start
+    from the last placed instant); an instant that cannot be placed is reported."""
+    from legforce.beams.sizing import SizingStance
+    from legforce.errors import PlacementError
+    from legforce.gait import plan_gait
+    from legforce.placement import place_feet
+
+    check_gait_budget(args)
+    plan = plan_gait(robot, surface, args.gait, gait_parameters(args))
+    stances, failed, angles = [], {}, None
+    for k, t in enumerate(plan.times_s):
+        label = f"{args.gait} t = {float(t):.6g} s"
+        targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
+        q = robot.configuration(plan.base_world_m[k], plan.base_rotation[k], angles)
+        try:
+            placement = place_feet(robot, surface, targets, plan.support_names(k), q)
+        except PlacementError as exc:
+            failed[label] = str(exc)
+            continue
+        angles = robot.joint_angles(placement.q)
+        stances.append(SizingStance(label, placement))
+    return stances, failed
+
+
 def _cmd_gait(args: argparse.Namespace) -> int:
     from legforce.gait import gait_summary, write_gait_report
 

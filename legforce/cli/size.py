@@ -141,34 +141,10 @@ def _placed_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dic
                 failed[label] = str(exc)
         return stances, failed
     if args.gait is not None:
-        return _gait_stances(args, robot, surface)
+        from legforce.cli.gait import gait_stances
+
+        return gait_stances(args, robot, surface)
     return [SizingStance("stance", stance_from_args(args, robot, surface))], {}
-
-
-def _gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
-    """Every instant of the gait, placed as ``legforce gait`` places them (the legs start
-    from the last placed instant); an instant that cannot be placed is reported."""
-    from legforce.beams.sizing import SizingStance
-    from legforce.cli.gait import check_gait_budget, gait_parameters
-    from legforce.errors import PlacementError
-    from legforce.gait import plan_gait
-    from legforce.placement import place_feet
-
-    check_gait_budget(args)
-    plan = plan_gait(robot, surface, args.gait, gait_parameters(args))
-    stances, failed, angles = [], {}, None
-    for k, t in enumerate(plan.times_s):
-        label = f"{args.gait} t = {float(t):.6g} s"
-        targets = dict(zip(plan.foot_names, plan.targets_world_m[k], strict=True))
-        q = robot.configuration(plan.base_world_m[k], plan.base_rotation[k], angles)
-        try:
-            placement = place_feet(robot, surface, targets, plan.support_names(k), q)
-        except PlacementError as exc:
-            failed[label] = str(exc)
-            continue
-        angles = robot.joint_angles(placement.q)
-        stances.append(SizingStance(label, placement))
-    return stances, failed
 
 
 def _envelope_stances(args: argparse.Namespace, stances: list) -> tuple[list, dict]:

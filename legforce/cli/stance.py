@@ -51,9 +51,24 @@ def _cmd_solve(args: argparse.Namespace) -> int:
     solution = solve(placement, args.method, **solve_options(args))  # type: ignore[arg-type]
     if args.json or args.output:
         emit(to_json(solution_document(placement, solution)), args.output)
-    else:
-        sys.stdout.write(_solution_table(placement, solution))
+        return 0
+    sys.stdout.write(_solution_table(placement, solution))
+    if args.modes:
+        sys.stdout.write(_modes_table(placement, solution))
     return 0
+
+
+def _modes_table(placement, solution) -> str:
+    """``--modes``: every segment's safety factor by failure mode and the frame's buckling."""
+    from legforce.errors import LegforceError
+    from legforce.report_structure import failure_modes_document, failure_modes_text
+    from legforce.structure import build_structure
+
+    try:
+        document = failure_modes_document(build_structure(placement), solution)
+    except LegforceError as exc:
+        document = {"unavailable": str(exc)}
+    return "\n" + "\n".join(failure_modes_text(document)) + "\n"
 
 
 def _solution_table(placement, solution) -> str:
@@ -250,6 +265,13 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         description="Place the stance, then distribute the load over the support feet.",
     )
     p.add_argument("--method", choices=list(METHODS), default="flexibility", help="force method")
+    p.add_argument(
+        "--modes",
+        "--internal",
+        action="store_true",
+        help="also print every segment's safety factor by failure mode (yield, second-order "
+        "yield, member and frame buckling, local walls; in --json always, as failure_modes)",
+    )
     add_json_output(p)
     p.set_defaults(func=_cmd_solve)
 
