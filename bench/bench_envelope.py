@@ -3,7 +3,8 @@
 Issue 22's case: the 48-instant tripod gait x every support foot within +-0.05 mm in t1 and n
 (3 feet x 2 components: 2^6 vertices per instant) x a friction range (3 values asked; the
 forces do not depend on mu, the friction use is largest at the least) on 1e6 N/m terrain
-springs, dynamic factor 1.5. Times :func:`legforce.envelope.envelope` (the instants placed
+springs, dynamic factor 1.5. Times :func:`legforce.design.design_envelope.envelope` (the
+instants placed
 once, outside the timing): median and best of the runs, wall and CPU time, with the load
 average (the machine may be shared); and the whole command in a fresh process.
 
@@ -22,9 +23,9 @@ from pathlib import Path
 from probe import fresh_process
 
 from legforce import load_robot, load_terrain
+from legforce.beams.structure import TerrainCompliance
 from legforce.cli.gait import gait_stances
-from legforce.envelope import EnvelopeOptions, envelope
-from legforce.structure import TerrainCompliance
+from legforce.design.design_envelope import EnvelopeOptions, envelope
 
 RESULTS = Path(__file__).resolve().parent / "results" / "envelope.json"
 REPEAT = 5

@@ -29,6 +29,7 @@ import numpy as np
 from probe import fresh_process
 
 from legforce import load_robot, place, solve
+from legforce.beams.structure import build_structure
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
 from legforce.forces.batch import flexibility_batch, stack_stances
 from legforce.forces.flexibility import solve_flexibility
@@ -40,7 +41,6 @@ from legforce.forces.qp import (
     _workspace_for,
     solve_qp,
 )
-from legforce.structure import build_structure
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 

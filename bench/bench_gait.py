@@ -7,7 +7,7 @@ For flat ground and the wavy terrain, the median over several runs of
 * the stages of the batched analysis: leg inverse kinematics and forward kinematics, contact
   frames on the terrain, forces (flexibility method), residuals and margins per support set,
   joint loads and torques, and building the ``GaitInstant`` objects (the private functions of
-  :mod:`legforce.gait_batch`, called in the order ``analyse_plan`` calls them);
+  :mod:`legforce.gait.batch`, called in the order ``analyse_plan`` calls them);
 
 and ``legforce gait hexapod --terrain flat --gait tripod --instants 1000 -o DIR`` end to end in a
 fresh process (imports, analysis, ``gait.json``, ``gait.csv`` and the two plots): wall time and
@@ -30,10 +30,10 @@ from pathlib import Path
 import numpy as np
 from probe import fresh_process
 
-import legforce.gait_batch as gb
+import legforce.gait.batch as gb
 from legforce import load_robot, load_terrain
 from legforce.gait import GaitParameters, analyse_plan, plan_gait
-from legforce.joint_loads import split_wrench
+from legforce.robot.joint_loads import split_wrench
 
 RESULTS = Path(__file__).parent / "results" / "gait.json"
 INSTANTS = 1000

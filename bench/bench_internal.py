@@ -34,10 +34,10 @@ from legforce.beams.internal_batch import (
     internal_stations,
     stack_sections,
 )
+from legforce.beams.structure import build_structure
+from legforce.core.io import write_atomic
 from legforce.forces import contact_set, stance_load
 from legforce.forces.batch import flexibility_batch, stack_stances
-from legforce.io import write_atomic
-from legforce.structure import build_structure
 
 RESULTS = Path(__file__).parent / "results" / "internal.json"
 ROUNDS = 5

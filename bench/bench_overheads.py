@@ -21,11 +21,11 @@ from collections.abc import Callable
 from pathlib import Path
 
 from legforce import load_robot, load_terrain, place
+from legforce.core.io import first_non_finite, to_json, write_atomic
+from legforce.core.threads import single_blas_thread
 from legforce.forces import QpOptions, contact_set, stance_load
 from legforce.forces.qp import solve_qp
 from legforce.gait import GaitParameters, analyse_gait
-from legforce.io import first_non_finite, to_json, write_atomic
-from legforce.threads import single_blas_thread
 
 RESULTS = Path(__file__).parent / "results" / "overheads.json"
 

@@ -18,7 +18,7 @@ from pathlib import Path
 from probe import fresh_process
 
 import legforce
-from legforce.library import list_shipped
+from legforce.core.library import list_shipped
 
 RESULTS = Path(__file__).parent / "results" / "place.json"
 

@@ -24,12 +24,12 @@ import numpy as np
 from probe import fresh_process
 
 from legforce import load_robot, load_terrain, place
-from legforce.beams.catalogue import load_catalogue
-from legforce.beams.materials import material
-from legforce.beams.sizing import SizingOptions, SizingStance, size_robot
 from legforce.cli.gait import gait_stances
-from legforce.description import load_yaml
-from legforce.library import resolve
+from legforce.core.description import load_yaml
+from legforce.core.library import resolve
+from legforce.design.sizing import SizingOptions, SizingStance, size_robot
+from legforce.sections.catalogue import load_catalogue
+from legforce.sections.materials import material
 
 RESULTS = Path(__file__).resolve().parent / "results" / "size.json"
 INSTANTS = 48

@@ -7,10 +7,10 @@ cores, the BLAS libraries and their default thread counts, the ``OPENBLAS_*`` va
   ``np.linalg.solve`` 6x6 with one and 13, 12x12) with the BLAS's default threads and one;
 * the one-stance flexibility solve (``solve_flexibility`` on a freshly built structure: basic
   system, Mohr integrals, canonical equations, as ``bench_forces.py``'s one-at-a-time figure)
-  with ``legforce.threads.CALL_LIMIT = None`` (the BLAS's default threads) and ``= 1`` (the
+  with ``legforce.core.threads.CALL_LIMIT = None`` (the BLAS's default threads) and ``= 1`` (the
   default), and its parts (basic system, Mohr integrals, the rest); likewise ``solve()``
   (torques and residual) and ``place()``;
-* the cost of the limit itself: :class:`legforce.threads.single_blas_thread` entered and left
+* the cost of the limit itself: :class:`legforce.core.threads.single_blas_thread` entered and left
   (outermost and nested), against threadpoolctl's ``ThreadpoolController.limit`` and
   ``threadpool_limits`` (which re-scans the loaded libraries on every call);
 * ``flexibility_batch`` over 100,000 stances with default threads and one thread;
@@ -45,13 +45,13 @@ import scipy.linalg
 from bench_forces import stances  # the same 200 random slope stances as bench_forces.py
 from threadpoolctl import ThreadpoolController, threadpool_info, threadpool_limits
 
-import legforce.threads
+import legforce.core.threads
 from legforce import load_robot, load_terrain, place, solve
+from legforce.beams.structure import build_structure
+from legforce.core.threads import single_blas_thread
 from legforce.forces import contact_set, stance_load
 from legforce.forces.batch import flexibility_batch, stack_stances
 from legforce.forces.flexibility import basic_system, mohr_matrices, solve_flexibility
-from legforce.structure import build_structure
-from legforce.threads import single_blas_thread
 
 RESULTS = Path(__file__).parent / "results" / "threads.json"
 CLI = ["solve", "hexapod", "--terrain", "slope-10deg", "--json"]
@@ -109,15 +109,16 @@ def blas_default_vs_one(call: Callable[[], object], count: int, rounds: int):
 
 
 def with_call_limit(limit: int | None, run: Callable[[], object]) -> Callable[[], object]:
-    """``run`` with ``legforce.threads.CALL_LIMIT = limit`` (None: the BLAS's default threads)."""
+    """``run`` with ``legforce.core.threads.CALL_LIMIT = limit`` (None: the BLAS's default
+    threads)."""
 
     def wrapped():
-        saved = legforce.threads.CALL_LIMIT
-        legforce.threads.CALL_LIMIT = limit
+        saved = legforce.core.threads.CALL_LIMIT
+        legforce.core.threads.CALL_LIMIT = limit
         try:
             run()
         finally:
-            legforce.threads.CALL_LIMIT = saved
+            legforce.core.threads.CALL_LIMIT = saved
 
     return wrapped
 
@@ -164,19 +165,19 @@ def one_stance(placements, revision: str | None, rounds: int) -> dict[str, objec
         solvers[f"previous_{revision}_one_thread"] = (single_blas_thread()(previous), 1)
     wall: dict[str, list[float]] = {name: [] for name in solvers}
     cpu: dict[str, list[float]] = {name: [] for name in solvers}
-    saved = legforce.threads.CALL_LIMIT
+    saved = legforce.core.threads.CALL_LIMIT
     try:
         for _ in range(rounds + 1):  # the first round warms up
             for name, (solver, limit) in solvers.items():
                 structures = fresh()
-                legforce.threads.CALL_LIMIT = limit
+                legforce.core.threads.CALL_LIMIT = limit
                 start, start_cpu = time.perf_counter(), time.process_time()
                 for contacts, load, structure in structures:
                     solver(contacts, load, structure)
                 wall[name].append((time.perf_counter() - start) / len(items) * 1e3)
                 cpu[name].append((time.process_time() - start_cpu) / len(items) * 1e3)
     finally:
-        legforce.threads.CALL_LIMIT = saved
+        legforce.core.threads.CALL_LIMIT = saved
     out: dict[str, object] = {
         name: {"wall_ms": median(wall[name][1:]), "cpu_ms": median(cpu[name][1:])}
         for name in solvers

@@ -26,8 +26,8 @@ import numpy as np
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import frame_buckling, load_point
+from legforce.beams.structure import build_structure
 from legforce.forces import QpOptions
-from legforce.structure import build_structure
 
 RESULTS = Path(__file__).resolve().parent / "results" / "verdicts.json"
 REPEAT = 30

@@ -21,10 +21,10 @@ from pathlib import Path
 from timing import time_rounds
 
 from legforce import load_robot, load_terrain
+from legforce.core.library import data_package_available
 from legforce.forces import solve
 from legforce.gait import GaitParameters, analyse_plan, plan_gait
-from legforce.library import data_package_available
-from legforce.placement import place
+from legforce.stance.placement import place
 from legforce.view import build_scene, frame_input_of_instant, frame_input_of_solution, page_html
 from legforce.view import meshes as view_meshes
 

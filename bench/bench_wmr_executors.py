@@ -24,7 +24,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
-from legforce.io import write_atomic
+from legforce.core.io import write_atomic
 from legforce.wmr.executors import make_executor
 from legforce.wmr.optimize import Evaluation, optimize
 

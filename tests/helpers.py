@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 
 from legforce.cli import main
-from legforce.description import load_yaml
-from legforce.library import data_dir
+from legforce.core.description import load_yaml
+from legforce.core.library import data_dir
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -13,8 +13,8 @@ from xml.etree import ElementTree
 
 from helpers import shipped, write_yaml
 
-from legforce.library import data_dir
-from legforce.limits import NAME_MAX_CHARS
+from legforce.core.library import data_dir
+from legforce.core.limits import NAME_MAX_CHARS
 
 #: Hostile strings every name field is tried with (the issue's, and a few more kinds).
 HOSTILE = {

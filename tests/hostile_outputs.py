@@ -12,7 +12,7 @@ import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from legforce.text import FORMULA_PREFIXES, csv_cell, markdown_text
+from legforce.core.text import FORMULA_PREFIXES, csv_cell, markdown_text
 from legforce.view.html import page_html
 
 #: The page's script element of data.
@@ -121,7 +121,8 @@ class Written:
 
     def holds(self, name: str) -> bool:
         """Whether ``name`` is written as itself: a JSON string, a CSV cell (or part of a header
-        cell, ``N_<foot>``) guarded like :func:`legforce.text.csv_cell`, or escaped Markdown."""
+        cell, ``N_<foot>``) guarded like :func:`legforce.core.text.csv_cell`, or escaped
+        Markdown."""
         cell = str(csv_cell(name))
         return (
             name in self.json_strings

@@ -21,7 +21,7 @@ import pytest
 import yaml
 from helpers import ROOT, run_cli, shipped
 
-from legforce.limits import (
+from legforce.core.limits import (
     HEIGHTMAP_MAX_CELLS,
     MODULAR_MAX_MODULES,
     STAIRS_MAX_STEPS,
@@ -421,7 +421,7 @@ def test_largest_stair_is_accepted(tmp_path, capsys):
             "12 moving joints; at most 5",
         ),
         (
-            "legforce.description",
+            "legforce.core.description",
             "DESCRIPTION_MAX_BYTES",
             100,
             ("place", "hexapod", "--terrain", "flat"),
@@ -433,7 +433,7 @@ def test_size_limits_refuse_shipped_data_when_lowered(
     monkeypatch, capsys, module, constant, value, argv, needle
 ):
     """Each size check refuses a shipped description once its limit is set below it (the limits
-    themselves were chosen by the measurements in legforce/limits.py)."""
+    themselves were chosen by the measurements in legforce/core/limits.py)."""
     monkeypatch.setattr(f"{module}.{constant}", value)
     code, out, err = run_cli(capsys, *argv)
     assert code == 2 and out == "" and "Traceback" not in err, err
@@ -441,8 +441,8 @@ def test_size_limits_refuse_shipped_data_when_lowered(
 
 
 def test_json_output_refuses_non_finite_numbers_naming_the_key():
-    from legforce.errors import NonFiniteResultError
-    from legforce.io import first_non_finite, to_json
+    from legforce.core.errors import NonFiniteResultError
+    from legforce.core.io import first_non_finite, to_json
 
     document = {"robot": "x", "feet": [{"force": [1.0, 2.0]}, {"force": np.array([0.0, np.inf])}]}
     assert first_non_finite(document) == ("feet[1].force[1]", float("inf"))
@@ -456,7 +456,7 @@ def test_json_output_refuses_non_finite_numbers_naming_the_key():
 
 
 def test_error_text_is_one_line_whatever_it_quotes():
-    from legforce.errors import DescriptionError, InputError
+    from legforce.core.errors import DescriptionError, InputError
 
     error = DescriptionError("a\nb.yaml", "legs[0].name", "bad\r\nname\t")
     assert str(error) == "a\\nb.yaml: legs[0].name: bad\\r\\nname\\t"

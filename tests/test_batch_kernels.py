@@ -9,17 +9,17 @@ import pytest
 from helpers import shipped
 
 from legforce import load_terrain, robot_from_dict
+from legforce.beams.structure import build_structure
+from legforce.core.library import data_dir
 from legforce.forces import contact_set, stance_load
 from legforce.forces.batch import flexibility_solve, stack_stances
 from legforce.forces.flexibility import MECHANISM_RCOND, basic_system
-from legforce.gait_batch import batch_model
-from legforce.kinematics_batch import leg_chains
-from legforce.library import data_dir
-from legforce.placement import place
-from legforce.stability import stability_margins, support_margins_batch
-from legforce.structure import build_structure
+from legforce.gait.batch import batch_model
+from legforce.robot.torques import joint_torques
+from legforce.stability.margins import stability_margins, support_margins_batch
+from legforce.stance.kinematics_batch import leg_chains
+from legforce.stance.placement import place
 from legforce.terrain.surface import tangent_frames
-from legforce.torques import joint_torques
 
 
 def _random_leg_angles(robot, chains, count, seed):

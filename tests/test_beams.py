@@ -19,10 +19,10 @@ from helpers import run_cli
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.internal import internal_forces, segment_forces
-from legforce.beams.materials import MATERIALS, material
-from legforce.beams.sections import rect, rect_tube, round_bar, section_from_shape, tube
-from legforce.errors import InputError
-from legforce.structure import Segment, build_structure, segment_compliance
+from legforce.beams.structure import Segment, build_structure, segment_compliance
+from legforce.core.errors import InputError
+from legforce.sections.materials import MATERIALS, material
+from legforce.sections.shapes import rect, rect_tube, round_bar, section_from_shape, tube
 
 ROOT = Path(__file__).resolve().parents[1]
 

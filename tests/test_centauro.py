@@ -17,7 +17,7 @@ Pinocchio's RNEA with each contact force at its rim point, and the geometry of a
   on the 165 x 280 mm stairs with a 10 mm stride: no flagged instant, the same identities;
 * the legs' spare motion resolved towards the stance (orthogonal to the self-motions, by scipy's
   null space) and no drift of the posture along a gait;
-* the body shift's centre-of-mass gain :func:`legforce.gait_plan.com_gain` against finite
+* the body shift's centre-of-mass gain :func:`legforce.gait.plan.com_gain` against finite
   differences of the placement IK (also on the shipped minipod, always run);
 * bad input, one line and exit 2: a wheel without a radius, a wheel frame off its joint's axle,
   a wheel placed where it would enter a riser.
@@ -37,14 +37,14 @@ import pytest
 from helpers import ROOT, run_cli, shipped, write_yaml
 
 from legforce import load_robot, load_terrain
-from legforce.errors import LegforceWarning
+from legforce.core.errors import LegforceWarning
+from legforce.core.library import data_package_available, data_package_dir
 from legforce.forces import solve
 from legforce.gait import analyse_gait
-from legforce.gait_plan import GaitParameters, com_gain
-from legforce.library import data_package_available, data_package_dir
-from legforce.placement import place, place_feet
+from legforce.gait.plan import GaitParameters, com_gain
 from legforce.robot.joints import joint_motion
-from legforce.stability import stance_stability
+from legforce.stability.margins import stance_stability
+from legforce.stance.placement import place, place_feet
 
 INSTALLED = data_package_available("example-robot-data")
 REASON = (
@@ -228,7 +228,7 @@ def test_wave_gait_on_stairs(centauro):
     """The front wheels on the first tread, the hind ones on the floor; a 0.05 m stride, and the
     default 0.1 m, where a 0.248 m wheel on a 0.26 m tread would enter the next riser at its
     nominal foothold: the foothold then fits the wheel (lowered over the nominal point until it
-    touches, legforce.footholds), and the wheel rests on the second step's nosing."""
+    touches, legforce.stance.footholds), and the wheel rests on the second step's nosing."""
     surface = load_terrain("stairs")
     params = GaitParameters(instants=16, step_length=0.05, start_xy_m=STAIRS_AT)
     instants = analyse_gait(centauro, surface, "wave", params, "qp")
@@ -334,7 +334,8 @@ def test_wheel_without_radius_or_off_its_axle_exit_2(tmp_path, capsys):
 def test_wheel_before_a_riser_rests_on_it(centauro, capsys):
     """The front wheels' nominal soles on the first tread but less than a radius before the
     second riser (x = 1.06 m): at its nominal foothold the wheel would enter the riser by
-    ``r - (1.06 - x_centre)``; the foothold fits the wheel instead (legforce.footholds: lowered
+    ``r - (1.06 - x_centre)``; the foothold fits the wheel instead (legforce.stance.footholds:
+    lowered
     over the nominal point until it touches), so the wheel rests on the riser's nosing, its
     centre exactly a radius from the terrain, nothing of it inside."""
     flat = place(centauro, load_terrain("flat")).feet

@@ -12,8 +12,8 @@ import jsonschema
 import pytest
 from helpers import ROOT, run_cli, run_installed, shipped, write_yaml
 
-from legforce.description import load_yaml
-from legforce.library import data_dir, list_shipped
+from legforce.core.description import load_yaml
+from legforce.core.library import data_dir, list_shipped
 
 
 def test_help_and_version(capsys):

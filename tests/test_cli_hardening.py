@@ -20,8 +20,8 @@ from helpers import run_cli, shipped, write_yaml
 
 from legforce.cli import common
 from legforce.cli.main import build_parser
-from legforce.errors import InputError, LegforceWarning
-from legforce.library import data_dir
+from legforce.core.errors import InputError, LegforceWarning
+from legforce.core.library import data_dir
 
 
 def one_line_error(code: int, out: str, err: str, *needles: str) -> None:
@@ -345,12 +345,12 @@ def test_no_permission_is_refused_before_the_work(capsys, tmp_path, monkeypatch)
 
 
 def test_an_error_while_writing_is_one_line_naming_the_path(capsys, tmp_path, monkeypatch):
-    import legforce.io
+    import legforce.core.io
 
     def refuse(src, dst):
         raise PermissionError(13, "Permission denied", str(dst))
 
-    monkeypatch.setattr(legforce.io.os, "replace", refuse)
+    monkeypatch.setattr(legforce.core.io.os, "replace", refuse)
     target = tmp_path / "x.json"
     code, out, err = run_cli(capsys, "place", *STANCE, "-o", str(target))
     one_line_error(code, out, err, str(target), "Permission denied")
@@ -363,7 +363,7 @@ def test_write_atomic_and_save_figure_raise_output_error(tmp_path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from legforce.io import OutputError, save_figure_atomic, write_atomic
+    from legforce.core.io import OutputError, save_figure_atomic, write_atomic
 
     blocker = tmp_path / "file"
     blocker.write_text("keep")
@@ -405,7 +405,7 @@ class FakeClock:
 
 
 def test_line_progress_writes_every_interval_and_at_the_end():
-    from legforce.progress import line_progress
+    from legforce.core.progress import line_progress
 
     clock, out = FakeClock(), io.StringIO()
     report = line_progress("legforce wmr optimize", "designs", out, interval_s=10.0, clock=clock)
@@ -421,7 +421,7 @@ def test_line_progress_writes_every_interval_and_at_the_end():
 
 
 def test_line_progress_is_silent_for_a_short_run():
-    from legforce.progress import line_progress
+    from legforce.core.progress import line_progress
 
     clock, out = FakeClock(), io.StringIO()
     report = line_progress("legforce gait", "instants", out, interval_s=10.0, clock=clock)
@@ -432,7 +432,7 @@ def test_line_progress_is_silent_for_a_short_run():
 
 
 def test_cli_progress_is_a_bar_on_a_terminal_and_lines_elsewhere(monkeypatch):
-    import legforce.progress as progress
+    import legforce.core.progress as progress
 
     class Tty(io.StringIO):
         def isatty(self) -> bool:
@@ -478,7 +478,7 @@ def test_max_step_reports_progress_to_the_end(fake_climb):
 
 
 def test_max_step_prints_progress_lines_off_a_terminal(capsys, monkeypatch, fake_climb):
-    import legforce.progress as progress
+    import legforce.core.progress as progress
 
     monkeypatch.setattr(progress, "PROGRESS_INTERVAL_S", 0.0)
     code, out, err = run_cli(capsys, "wmr", "max-step", "stair_wmr", "--stair", "stairs")
@@ -490,7 +490,7 @@ def test_max_step_prints_progress_lines_off_a_terminal(capsys, monkeypatch, fake
 
 
 def test_optimize_and_gait_wire_the_progress_lines(capsys, monkeypatch, tmp_path):
-    import legforce.progress as progress
+    import legforce.core.progress as progress
 
     monkeypatch.setattr(progress, "PROGRESS_INTERVAL_S", 0.0)
 
@@ -557,7 +557,7 @@ def test_warnings_and_log_lines_share_one_style(capsys, monkeypatch):
     from legforce.cli import stance
 
     def chatty(args):
-        logging.getLogger("legforce.placement").warning("a foot is far\nfrom its foothold")
+        logging.getLogger("legforce.stance.placement").warning("a foot is far\nfrom its foothold")
         warnings.warn("springs turn far", LegforceWarning, stacklevel=1)
         warnings.warn("overflow in exp", RuntimeWarning, stacklevel=1)
         return 0

@@ -22,12 +22,12 @@ from legforce import (
     solve,
 )
 from legforce import robot_from_dict as _robot_from_dict
+from legforce.beams.structure import build_structure
 from legforce.forces.batch import flexibility_many, stack_stances
-from legforce.forces.contacts import contact_set
 from legforce.forces.flexibility import applied_spring_moments
-from legforce.forces.load import stance_load
-from legforce.gait_batch import batch_model
-from legforce.structure import build_structure
+from legforce.gait.batch import batch_model
+from legforce.stance.contacts import contact_set
+from legforce.stance.load import stance_load
 
 #: a payload [N] at a point [m] off the quadruped's rear module centre line
 PAYLOAD_N = np.array([0.0, 0.0, -20.0])
@@ -334,7 +334,7 @@ def test_cli_warns_in_one_line_beyond_small_rotations(capsys):
     import re
     import warnings
 
-    from legforce.constants import SMALL_ROTATION_RAD
+    from legforce.core.constants import SMALL_ROTATION_RAD
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", LegforceWarning)

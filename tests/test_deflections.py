@@ -12,8 +12,8 @@ from fe_frame import solve_stance
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.deflections import deflections
-from legforce.report import solution_document
-from legforce.structure import TerrainCompliance, build_structure
+from legforce.beams.structure import TerrainCompliance, build_structure
+from legforce.report.stance import solution_document
 
 
 @pytest.mark.parametrize(

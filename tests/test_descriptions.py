@@ -6,7 +6,7 @@ import pytest
 from helpers import run_cli, shipped, write_yaml
 
 from legforce import DescriptionError, UnknownNameError, load_robot, robot_from_dict
-from legforce.description import load_yaml
+from legforce.core.description import load_yaml
 
 
 def robot_error(data: dict) -> str:

@@ -18,13 +18,13 @@ from test_foothold_errors import _vertical_legs
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.deflections import deflections
-from legforce.errors import AnalysisError, LegforceError
-from legforce.forces.contacts import contact_set
+from legforce.beams.structure import build_structure
+from legforce.core.errors import AnalysisError, LegforceError
+from legforce.forces.distribute import imposed_displacements
 from legforce.forces.elastic_friction import elastic_problem, solve_elastic_friction
-from legforce.forces.load import stance_load
-from legforce.forces.solve import imposed_displacements
 from legforce.forces.stick_slip import solve_stick_slip
-from legforce.structure import build_structure
+from legforce.stance.contacts import contact_set
+from legforce.stance.load import stance_load
 
 #: the README's stairs stance: the pinned front feet need T / (mu N) = 1.299
 STAIRS = ("stairs", (0.7, 0.0))

@@ -16,10 +16,10 @@ from hypothesis import strategies as st
 
 from legforce import AnalysisError, load_robot, load_terrain, place, solve
 from legforce.beams.internal import internal_forces
-from legforce.envelope import EnvelopeOptions, envelope
-from legforce.errors import InputError
+from legforce.beams.structure import TerrainCompliance, build_structure
+from legforce.core.errors import InputError
+from legforce.design.design_envelope import EnvelopeOptions, envelope
 from legforce.forces import ExternalLoad
-from legforce.structure import TerrainCompliance, build_structure
 
 ROBOT = load_robot("hexapod")
 SPRINGS = TerrainCompliance(2e5, 2e5)  # N/m: a soft ground, so that mm tolerances stay pressing

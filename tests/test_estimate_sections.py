@@ -3,7 +3,7 @@
 
 Checks: the estimated tube against a hand calculation (thick tube matching a link's mass and
 axial inertia), its mass and axial inertia recomputed from the section's own area and second
-moments (legforce.beams.sections, an independent formula), the two fallbacks (solid bar,
+moments (legforce.sections.shapes, an independent formula), the two fallbacks (solid bar,
 diameter capped at the length), the segment axis taken from the joint origins on an oblique
 synthetic link, and the flexibility method on the minipod with estimated sections against the
 stiffness method. Bad input: one line, exit 2.
@@ -22,12 +22,12 @@ from hypothesis import given, seed, settings
 from hypothesis import strategies as st
 
 from legforce import load_terrain, place, solve
-from legforce.beams.estimate import MAX_DIAMETER_TO_LENGTH, estimate_tube, link_axial_inertia
-from legforce.beams.materials import material
-from legforce.beams.sections import section_from_shape
-from legforce.errors import DescriptionError, InputError, LegforceWarning
-from legforce.library import data_dir
+from legforce.core.errors import DescriptionError, InputError, LegforceWarning
+from legforce.core.library import data_dir
 from legforce.robot.load import robot_from_dict
+from legforce.sections.estimate import MAX_DIAMETER_TO_LENGTH, estimate_tube, link_axial_inertia
+from legforce.sections.materials import material
+from legforce.sections.shapes import section_from_shape
 
 AL = material("aluminium-6061-t6")  # density 2700 kg/m^3
 ESTIMATE = {"estimate": {"material": "aluminium-6061-t6"}}
@@ -43,7 +43,7 @@ def _estimated(data: dict, source: str = "estimated.yaml", folder: Path | None =
 
 
 def _tube_mass_and_axial_inertia(shape: dict, length_m: float) -> tuple[float, float]:
-    """rho A L and rho L (I_y + I_z) of a section built by legforce.beams.sections."""
+    """rho A L and rho L (I_y + I_z) of a section built by legforce.sections.shapes."""
     section = section_from_shape(shape)
     rho = AL.density_kg_m3
     return rho * section.A_m2 * length_m, rho * length_m * (section.I_y_m4 + section.I_z_m4)
@@ -165,7 +165,7 @@ def _synthetic_robot(
 def test_oblique_link_uses_the_inertia_along_its_segment(tmp_path, transverse):
     robot, messages = _estimated(_synthetic_robot(tmp_path, transverse), folder=tmp_path)
     length = float(np.linalg.norm(KNEE_XYZ))
-    # by hand, independent of legforce.beams.estimate: A = m / (rho L), g^2 = I_a / m
+    # by hand, independent of legforce.sections.estimate: A = m / (rho L), g^2 = I_a / m
     area = THIGH["mass"] / (2700.0 * length)
     g2 = THIGH["I_axial"] / THIGH["mass"]
     outer = 2 * math.sqrt(g2 + area / (2 * math.pi))
@@ -272,7 +272,7 @@ def test_flag_on_a_modular_robot_is_one_line(capsys):
     assert "not a URDF robot" in err
 
 
-@pytest.mark.filterwarnings("always::legforce.errors.LegforceWarning")
+@pytest.mark.filterwarnings("always::legforce.core.errors.LegforceWarning")
 def test_flag_solves_by_flexibility_with_one_warning_line(capsys):
     argv = ("solve", "minipod", "--terrain", "flat", "--estimate-sections", "aluminium-6061-t6")
     code, out, err = run_cli(capsys, *argv, "--method", "flexibility")
@@ -295,7 +295,7 @@ def test_schema_accepts_the_estimate_and_refuses_extra_keys():
         jsonschema.validate(data, schema)
 
 
-@pytest.mark.filterwarnings("always::legforce.errors.LegforceWarning")
+@pytest.mark.filterwarnings("always::legforce.core.errors.LegforceWarning")
 def test_gait_takes_the_estimate_and_walks_every_instant(tmp_path, capsys):
     """`gait --estimate-sections`: the minipod without hand-written sections walks its wave gait
     with the flexibility method at every instant, in equilibrium, with one warning line."""

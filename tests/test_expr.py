@@ -7,7 +7,7 @@ import time
 import numpy as np
 import pytest
 
-from legforce.errors import DescriptionError
+from legforce.core.errors import DescriptionError
 from legforce.terrain.expr import FUNCTIONS, Expression, parse_expression
 
 RNG_SEED = 20240611

@@ -13,17 +13,17 @@ from fe_frame import solve_stance
 from helpers import run_cli
 
 from legforce import load_robot, load_terrain, place, solve
-from legforce.forces.contacts import ContactSet
-from legforce.forces.flexibility import solve_flexibility
-from legforce.forces.load import StanceLoad
-from legforce.forces.stiffness import solve_stiffness
-from legforce.structure import (
+from legforce.beams.structure import (
     LegStructure,
     Segment,
     StanceStructure,
     TerrainCompliance,
     build_structure,
 )
+from legforce.forces.flexibility import solve_flexibility
+from legforce.forces.stiffness import solve_stiffness
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 
 @pytest.mark.parametrize(

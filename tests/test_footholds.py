@@ -1,4 +1,5 @@
-"""Footholds of ball feet (legforce/footholds.py): the ball fits where the vertical projection
+"""Footholds of ball feet (legforce/stance/footholds.py): the ball fits where the vertical
+projection
 is kept, is lowered over the nominal point beside a riser (and for planar legs), and a swing
 foot's ball clears the stairs; a support sole off the terrain is refused, never returned.
 
@@ -12,17 +13,17 @@ import numpy as np
 import pytest
 from helpers import run_cli, shipped, write_yaml
 
-import legforce.placement as placement_module
+import legforce.stance.placement as placement_module
 from legforce import load_robot, load_terrain
-from legforce.errors import PlacementError, ReachError
-from legforce.footholds import (
+from legforce.core.errors import PlacementError, ReachError
+from legforce.core.library import data_dir
+from legforce.stance.footholds import (
     ball_foothold,
     centred_swing_sole,
     planar_feet,
     swing_sole_height,
 )
-from legforce.library import data_dir
-from legforce.placement import place
+from legforce.stance.placement import place
 
 TOL_M = 1e-9
 STAIRS = shipped("terrain", "stairs")
@@ -137,7 +138,7 @@ def test_a_support_sole_in_the_riser_is_refused_never_returned(tmp_path, monkeyp
 def test_a_straight_3_joint_leg_is_not_planar(tmp_path):
     """The minipod with every joint at 0 (legs straight: each foot Jacobian singular there) is not
     taken for planar: its legs move the foot in every direction away from that pose."""
-    from legforce.footholds import _rank_deficient_feet
+    from legforce.stance.footholds import _rank_deficient_feet
 
     data = shipped("robots", "minipod")
     data["urdf"] = str(data_dir("robots") / "minipod.urdf")

@@ -20,9 +20,9 @@ from legforce import (
     place_on_terrain,
     robot_from_dict,
 )
+from legforce.beams.structure import LegStructure, Segment, StanceStructure, build_structure
 from legforce.forces import ContactSet, ExternalLoad, QpOptions, solve, solve_contacts, stance_load
-from legforce.forces.load import StanceLoad
-from legforce.structure import LegStructure, Segment, StanceStructure, build_structure
+from legforce.stance.load import StanceLoad
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap, tangent_frame
 
@@ -201,7 +201,7 @@ def test_joint_torques_equal_rnea_with_contact_forces(hexapod, slope):
     """tau = RNEA(q, 0, 0, f_ext) with the foot forces and the payload as external forces (the
     payload on the module nearest its point, the force methods' convention); the base rows of
     RNEA then vanish, since the forces balance weight and payload."""
-    from legforce.modules import load_joint
+    from legforce.robot.platform import load_joint
 
     payload = ExternalLoad(np.array([5.0, -2.0, -10.0]), np.array([-0.3, 0.05, 0.2]))
     placement = place(hexapod, slope)

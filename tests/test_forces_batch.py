@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from legforce import ExternalLoad, load_terrain, place
+from legforce.beams.structure import TerrainCompliance, build_structure
 from legforce.forces import contact_set, solve, stance_load
 from legforce.forces.batch import (
     compliance_world,
@@ -14,7 +15,6 @@ from legforce.forces.batch import (
     stack_stances,
 )
 from legforce.forces.flexibility import solve_flexibility
-from legforce.structure import TerrainCompliance, build_structure
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 

@@ -15,7 +15,7 @@ from fe_frame import solve_stance
 from helpers import run_cli
 
 from legforce import ExternalLoad, LegforceWarning, load_robot, load_terrain, place, solve
-from legforce.structure import build_structure
+from legforce.beams.structure import build_structure
 
 
 def fe_result(structure_json, solution):

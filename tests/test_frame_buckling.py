@@ -23,7 +23,7 @@ from legforce.beams.frame_buckling import (
     geometric_stiffness,
     load_point,
 )
-from legforce.structure import LegStructure, Segment, StanceStructure, build_structure
+from legforce.beams.structure import LegStructure, Segment, StanceStructure, build_structure
 
 #: four cubic elements per segment put a column's Euler load this much above the exact one
 DISCRETISATION_RTOL = 1e-3

@@ -9,7 +9,7 @@ import pytest
 from helpers import run_cli, run_installed
 
 from legforce import load_terrain
-from legforce.errors import InputError, UnknownNameError
+from legforce.core.errors import InputError, UnknownNameError
 from legforce.gait import GaitParameters, analyse_gait, analyse_plan, plan_gait
 
 
@@ -52,7 +52,7 @@ def test_wave_gait_flags_match_the_conditions(quadruped):
     appears exactly when the recomputed margin is negative, a slip flag exactly when a foot's
     friction use exceeds 1 by the same force method."""
     from legforce import solve
-    from legforce.stability import stance_stability
+    from legforce.stability.margins import stance_stability
 
     instants = analyse_gait(quadruped, load_terrain("flat"), "wave", GaitParameters(instants=16))
     for instant in instants:
@@ -174,7 +174,7 @@ def test_minimal_shift_matches_a_general_optimiser():
     direction and along a given axis."""
     from scipy.optimize import minimize
 
-    from legforce.gait_plan import minimal_shift
+    from legforce.gait.plan import minimal_shift
 
     rng = np.random.default_rng(5)
     for _ in range(20):

@@ -18,7 +18,7 @@ import pytest
 
 from legforce import load_terrain
 from legforce.gait import GaitParameters, analyse_plan, gait_phases, plan_gait
-from legforce.gait_plan import gait_order
+from legforce.gait.plan import gait_order
 from legforce.robot.load import load_robot
 from tests.helpers import ROOT, run_cli, run_installed, shipped, write_yaml
 
@@ -132,7 +132,7 @@ def _positioned(monkeypatch, names, xy):
     """A stand-in robot whose nominal feet stand at ``xy`` (base frame, x forward, y left)."""
     from types import SimpleNamespace
 
-    import legforce.gait_plan as gait_plan
+    import legforce.gait.plan as gait_plan
 
     points = np.column_stack([np.asarray(xy, dtype=float), np.full(len(names), -0.2)])
     monkeypatch.setattr(gait_plan, "feet_in_base", lambda robot, q: points)
@@ -158,7 +158,7 @@ def test_eight_legs_order_each_side_rear_to_front(monkeypatch):
     ],
 )
 def test_an_order_positions_cannot_give_asks_for_gait_order(monkeypatch, xy, needle):
-    from legforce.errors import InputError
+    from legforce.core.errors import InputError
 
     robot = _positioned(monkeypatch, ["a", "b", "c", "d"], xy)
     with pytest.raises(InputError, match="gait_order") as info:

@@ -14,11 +14,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import legforce.gait_batch as gait_batch
+import legforce.gait.batch as gait_batch
 from legforce import PlacementError, ReachError, load_terrain, place
+from legforce.core.progress import terminal_progress
 from legforce.gait import GaitParameters, GaitPlan, analyse_gait, analyse_plan, plan_gait
-from legforce.placement import level_rotation
-from legforce.progress import terminal_progress
+from legforce.stance.placement import level_rotation
 
 #: agreement asked of the two paths: metres, radians, and relative for forces and torques
 TOL = 1e-9

@@ -10,10 +10,10 @@ from helpers import run_cli
 
 from legforce import load_robot, load_terrain
 from legforce.beams.frame_buckling import frame_buckling, load_point
+from legforce.beams.structure import build_structure
 from legforce.forces import stance_load
 from legforce.gait import GaitParameters, analyse_gait
-from legforce.gait_modes import gait_modes
-from legforce.structure import build_structure
+from legforce.gait.modes import gait_modes
 
 
 def test_each_instants_frame_factor_and_the_least_over_the_gait():

@@ -26,8 +26,8 @@ import pytest
 from helpers import run_cli, shipped, write_yaml
 from hostile_outputs import read_outputs, scene_of_page, strict_json
 
-from legforce.limits import NAME_MAX_CHARS
-from legforce.text import csv_cell, csv_text, file_stem, markdown_text
+from legforce.core.limits import NAME_MAX_CHARS
+from legforce.core.text import csv_cell, csv_text, file_stem, markdown_text
 from legforce.view.html import page_html, script_json
 
 Argv = Callable[[dict[str, hf.Hostile], Path], list[str]]
@@ -311,7 +311,7 @@ def _urdf_named(folder: Path, tag: str, old: str, new: str) -> Path:
     """The minipod with its URDF ``tag`` ``old`` renamed ``new`` (the sidecar following)."""
     from xml.etree import ElementTree
 
-    from legforce.library import data_dir
+    from legforce.core.library import data_dir
 
     tree = ElementTree.parse(data_dir("robots") / "minipod.urdf")
     for element in tree.getroot().iter():

@@ -7,7 +7,7 @@ import stat
 
 import pytest
 
-from legforce.io import save_figure_atomic, write_atomic
+from legforce.core.io import save_figure_atomic, write_atomic
 
 
 @pytest.fixture

@@ -25,19 +25,19 @@ from helpers import run_cli
 from test_urdf_any import URDF, prismatic_shank_robot, write_robot
 
 from legforce import ExternalLoad, load_robot, load_terrain, place, solve
-from legforce.forces.contacts import contact_set
+from legforce.beams.structure import build_structure
+from legforce.core.library import data_package_available, list_library
 from legforce.gait import GaitParameters, analyse_gait, gait_joint_load_envelope
-from legforce.joint_loads import (
+from legforce.robot.joint_loads import (
     PARTS,
     JointLoads,
     joint_load_envelope,
     joint_loads,
     transmitted_wrenches,
 )
-from legforce.library import data_package_available, list_library
-from legforce.modules import load_joint
 from legforce.robot.joints import joint_motion
-from legforce.structure import build_structure
+from legforce.robot.platform import load_joint
+from legforce.stance.contacts import contact_set
 
 #: rounding allowed, relative to the stance's force (weight plus payload) and moment scales
 REL = 1e-12

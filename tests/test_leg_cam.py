@@ -24,9 +24,8 @@ from scipy.optimize import brentq
 
 from legforce.cli.common import Parser
 from legforce.cli.leg_cam import add_cam_parser
-from legforce.errors import DescriptionError
+from legforce.core.errors import DescriptionError
 from legforce.leg.cam import (
-    CAM_FILES,
     RESIDUAL_SHARE_MAX,
     SHIPPED_CAM_YAML,
     CamError,
@@ -34,8 +33,8 @@ from legforce.leg.cam import (
     drive_moment_by_forces,
     parse_cam,
     solve_cam,
-    write_cam_outputs,
 )
+from legforce.leg.cam_outputs import CAM_FILES, write_cam_outputs
 
 SHIPPED = yaml.safe_load(SHIPPED_CAM_YAML)["cam"]
 

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import yaml
 
-from legforce.description import load_yaml
-from legforce.errors import DescriptionError
+from legforce.core.description import load_yaml
+from legforce.core.errors import DescriptionError
 from legforce.leg.model import leg_from_dict
 from legforce.robot.load import robot_from_dict
 from tests.helpers import ROOT, run_cli, write_yaml

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from legforce.errors import DescriptionError
+from legforce.core.errors import DescriptionError
 from legforce.leg.design import design_sole, write_design
 from legforce.leg.model import leg_from_dict
 from legforce.leg.sole import build_sole

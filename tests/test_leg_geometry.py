@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from legforce.errors import TerrainInputError
+from legforce.core.errors import TerrainInputError
 from legforce.leg.ground import ground_of_terrain
 from legforce.leg.sole import build_sole
 from legforce.leg.spec import (

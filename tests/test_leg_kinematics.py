@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from legforce.errors import DescriptionError, MechanismError
+from legforce.core.errors import DescriptionError, MechanismError
 from legforce.leg.kinematics import solve_kinematics
 from tests.leg_fixtures import SOLES, TERRAINS, ground, make_leg
 

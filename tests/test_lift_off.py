@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from helpers import run_cli
 
-from legforce.forces.contacts import ContactSet
-from legforce.forces.load import StanceLoad
 from legforce.forces.solution import ForceSolution
 from legforce.gait import instant_flags
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 WEIGHT_N = 100.0
 MU = 0.5

@@ -9,7 +9,6 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from legforce.beams.materials import MATERIALS
 from legforce.beams.modes import (
     local_wall_stress,
     member_buckling_safety,
@@ -18,7 +17,8 @@ from legforce.beams.modes import (
     second_order_safety,
     yield_safeties,
 )
-from legforce.beams.sections import rect, rect_tube, tube
+from legforce.sections.materials import MATERIALS
+from legforce.sections.shapes import rect, rect_tube, tube
 
 ALU = MATERIALS["aluminium-6061-t6"]
 

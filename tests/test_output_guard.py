@@ -4,7 +4,7 @@ description, its URDF, a visual mesh, a terrain description, its mesh, a height-
 stances file, a catalogue, a stair-WMR design, a stair, a leg mechanism and the terrains it
 names), directly, by a relative path through ``..``, by a symbolic link and by a hard link:
 exit 2, one stderr line naming the file, nothing written. Then the record of reads itself
-(:mod:`legforce.reads`), the symbolic-link policy of the atomic writers, and a scan of the
+(:mod:`legforce.core.reads`), the symbolic-link policy of the atomic writers, and a scan of the
 source for file reads that bypass the record."""
 
 from __future__ import annotations
@@ -29,9 +29,8 @@ from legforce.cli.main import build_parser
 from legforce.cli.size import SIZE_FILES
 from legforce.cli.stance import REPORT_FILES
 from legforce.cli.wmr import OPTIMIZE_FILES
-from legforce.io import OutputError, save_figure_atomic, write_atomic
-from legforce.leg.cam import CAM_FILES
-from legforce.reads import (
+from legforce.core.io import OutputError, save_figure_atomic, write_atomic
+from legforce.core.reads import (
     ReadFileOverwriteError,
     current_reads,
     note_input,
@@ -40,6 +39,7 @@ from legforce.reads import (
     read_input_text,
     reading,
 )
+from legforce.leg.cam_outputs import CAM_FILES
 from legforce.wmr.sim_outputs import SIMULATE_FILES
 
 # -- the files a run reads ------------------------------------------------------------------------
@@ -95,7 +95,7 @@ def build_world(folder: Path, **renamed: str) -> dict[str, Path]:
     path["hill"].write_text(_replace(hill, "file: heightmap_grid.csv", f"file: {names['grid']}"))
     shutil.copy(terrains / "heightmap_grid.csv", path["grid"])
     path["stances"].write_text(json.dumps({"stances": [{"name": "centre"}]}))
-    shutil.copy(ROOT / "legforce" / "beams" / "data" / "round_tubes.yaml", path["catalogue"])
+    shutil.copy(ROOT / "legforce" / "sections" / "data" / "round_tubes.yaml", path["catalogue"])
     shutil.copy(robots / "stair_wmr.yaml", path["design"])
     shutil.copy(terrains / "stairs.yaml", path["stairs"])
     shutil.copy(terrains / "flat.yaml", path["ground"])
@@ -542,8 +542,8 @@ _READERS |= {
 _READERS |= {("Image", "open"), ("mujoco.MjModel", "from_xml_path"), ("imageio", "imread")}
 #: the reads left in legforce/ that do not go through read_input_text / read_input_bytes
 RAW_READS = {
-    "legforce/reads.py": 2,  # read_input_text and read_input_bytes themselves
-    "legforce/io.py": 1,  # /proc/self/status for the umask: not an input
+    "legforce/core/reads.py": 2,  # read_input_text and read_input_bytes themselves
+    "legforce/core/io.py": 1,  # /proc/self/status for the umask: not an input
     "legforce/terrain/heightmap.py": 2,  # np.load of the grid read_grid has just noted
     "legforce/terrain/mesh.py": 1,  # trimesh.load: the mesh noted, its own files by the resolver
     "legforce/view/meshes.py": 1,  # Pinocchio reads the meshes note_visual_meshes has noted

@@ -9,7 +9,7 @@ import pytest
 from helpers import run_cli
 
 from legforce import AnalysisError, load_terrain, place
-from legforce.overturn import overturn, tilt_history
+from legforce.stability.overturning import overturn, tilt_history
 
 LIFTED = {"LH_hip": np.radians(35.0), "RH_hip": np.radians(-35.0)}
 
@@ -79,7 +79,7 @@ def test_axis_inertia_is_the_sum_of_the_bodies_about_the_centre_of_mass(quadrupe
     import pinocchio as pin
 
     from legforce import load_terrain, place
-    from legforce.overturn import _axis_inertia
+    from legforce.stability.overturning import _axis_inertia
 
     placement = place(quadruped, load_terrain("flat"))
     q = placement.q.copy()
@@ -111,8 +111,8 @@ def test_the_tilt_limit_is_found_whatever_the_horizon(unstable):
 
 @pytest.mark.parametrize(("step", "speed"), [("0.2", "0.001"), ("10", "0.5"), ("1e-3", "1e-6")])
 def test_a_swing_longer_than_its_bound_is_refused_before_any_work(capsys, step, speed):
-    from legforce.errors import InputError
-    from legforce.limits import OVERTURN_SWING_MAX_S
+    from legforce.core.errors import InputError
+    from legforce.core.limits import OVERTURN_SWING_MAX_S
 
     argv = ["overturn", "no-such-robot", "--terrain", "flat", "--step", step, "--speed", speed]
     code, out, err = run_cli(capsys, *argv)

@@ -11,7 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from legforce import PlacementError, ReachError, UnknownNameError, place, place_on_terrain
-from legforce.library import list_shipped
+from legforce.core.library import list_shipped
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 
@@ -114,7 +114,7 @@ def test_support_set_errors(hexapod, flat):
 def test_a_base_height_below_the_knee_limits_gives_way(minipod, flat, caplog):
     """0.06 m asks the knees past their limit (the unbounded IK reaches, bent the wrong way):
     the base rises just enough, logged, instead of refusing (test_placement_limits.py)."""
-    with caplog.at_level("WARNING", logger="legforce.placement"):
+    with caplog.at_level("WARNING", logger="legforce.stance.placement"):
         placement = place(minipod, flat, base_height_m=0.06)
     assert placement.base_position[2] > 0.06 and placement.residual_m <= 1e-12
     assert "within the joint limits" in caplog.text

@@ -16,10 +16,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from legforce import PlacementError, ReachError, load_robot, load_terrain, place
-from legforce.constants import PLACEMENT_TOL_M
-from legforce.placement import JointLimitError, place_feet
-from legforce.placement_ik import _origin_targets, _solve_ik
+from legforce.core.constants import PLACEMENT_TOL_M
 from legforce.robot.model import RobotModel
+from legforce.stance.placement import JointLimitError, place_feet
+from legforce.stance.placement_ik import _origin_targets, _solve_ik
 
 #: joints within their limits to this [rad] (the bounded IK clips onto the limit exactly)
 LIMIT_TOL_RAD = 1e-12
@@ -47,7 +47,7 @@ def _unbounded_footholds(robot, surface, at_xy=(0.0, 0.0)):
         captured.update(footholds=footholds, q=q_guess)
         raise _Stop
 
-    import legforce.placement as module
+    import legforce.stance.placement as module
 
     original = module.place_on_footholds
     module.place_on_footholds = spy
@@ -99,7 +99,7 @@ def test_a_requested_height_gives_way_to_the_limits_logged(caplog):
     """Hexapod on the stairs at x = 0.8 m, base 0.12 m up: the front knees would pass 90 deg;
     the base rises (and tilts within 5 deg) instead of refusing."""
     robot, surface = load_robot("hexapod"), load_terrain("stairs")
-    with caplog.at_level("WARNING", logger="legforce.placement"):
+    with caplog.at_level("WARNING", logger="legforce.stance.placement"):
         placement = place(robot, surface, at_xy=(0.8, 0.0), base_height_m=0.12)
     _assert_within_limits_on_terrain(placement)
     assert "within the joint limits" in caplog.text

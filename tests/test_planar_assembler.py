@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from wmr_reference import closed_form, coefficients, link3_length
 
-from legforce.errors import AnalysisError, InputError, MechanismError, PlanarMechanismError
+from legforce.core.errors import AnalysisError, InputError, MechanismError, PlanarMechanismError
 from legforce.planar import Body, Contact, Load, Pin, PlanarSystem
 
 G = 9.81

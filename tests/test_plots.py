@@ -20,10 +20,12 @@ from matplotlib.patches import Rectangle
 from matplotlib.quiver import Quiver, QuiverKey
 
 from legforce import load_terrain
-from legforce.gait import GaitParameters, analyse_gait, gait_figures
-from legforce.placement import place
-from legforce.plotting import foot_label_offsets, reference_value
-from legforce.report import compare_methods, foot_state, report_figures
+from legforce.core.plotting import foot_label_offsets, reference_value
+from legforce.forces.solution import foot_state
+from legforce.gait import GaitParameters, analyse_gait
+from legforce.report.gait import gait_figures
+from legforce.report.stance import compare_methods, report_figures
+from legforce.stance.placement import place
 
 UNIT = re.compile(r"\[[^\]]+\]")  # "[N]", "[m]", "[N m]", "[-]"
 
@@ -272,16 +274,16 @@ def test_gait_top_view_keys_polygons_footholds_and_time(tripod, hexapod):
 
 
 def test_cli_gait_passes_robot_terrain_and_gait_to_the_plots(tmp_path, capsys, monkeypatch):
-    import legforce.gait
+    import legforce.report.gait
 
     titles = []
-    original = legforce.gait.gait_figures
+    original = legforce.report.gait.gait_figures
 
     def spy(instants, robot, title=None):
         titles.append(title)
         return original(instants, robot, title)
 
-    monkeypatch.setattr(legforce.gait, "gait_figures", spy)
+    monkeypatch.setattr(legforce.report.gait, "gait_figures", spy)
     code, _, err = run_cli(capsys, "gait", "hexapod", "--terrain", "wavy", "--gait", "tripod",
                            "--instants", "8", "-o", str(tmp_path / "g"))  # fmt: skip
     assert code == 0, err

@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 
 from legforce import InfeasibleError, load_terrain, place
+from legforce.beams.structure import skew
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
+from legforce.forces.distribute import torque_limits
 from legforce.forces.qp import TorqueLimits, solve_qp
-from legforce.forces.solve import torque_limits
-from legforce.structure import skew
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 

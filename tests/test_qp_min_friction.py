@@ -14,7 +14,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from legforce import load_robot, load_terrain, place, solve
-from legforce.errors import InfeasibleError
+from legforce.core.errors import InfeasibleError
 from legforce.forces import ExternalLoad, QpOptions
 
 

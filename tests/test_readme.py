@@ -73,6 +73,8 @@ PYTHON_LANGUAGES = ("python", "py", "python3")
 # that this test does not run, with the reason.
 NOT_RUN = {
     "python -m pytest -q": "the test suite itself (it contains this test): it would recurse",
+    "python -m pytest -q tests/test_layering.py": "docs/architecture.md: a test of this suite, "
+    "run there (the working directory here holds no tests/)",
 }
 
 # README commands that need an optional extra's package, not in the test extra: README text ->
@@ -110,8 +112,12 @@ SHRUNK = {
 
 # Files a command writes into its `-o` folder (the folder is the output whatever its spelling).
 FOLDER_OUTPUTS = {
-    ("report",): ("report.md", "report.json", "forces.csv"),  # + PNGs, see legforce/report.py
-    ("gait",): (  # legforce/gait.py write_gait_report
+    ("report",): (
+        "report.md",
+        "report.json",
+        "forces.csv",
+    ),  # + PNGs, see legforce/report/stance.py
+    ("gait",): (  # legforce/report/gait.py write_gait_report
         "gait.json",
         "gait.csv",
         "gait_time_series.png",
@@ -122,7 +128,11 @@ FOLDER_OUTPUTS = {
     ("size",): ("sizing.md", "sizing.json"),  # cli/size.py, and <robot>_sized.yaml
     ("leg", "step"): ("step.json", "step.csv", "step.png"),  # cli/leg.py STEP_FILES
     ("leg", "sole-design"): ("sole_design.json", "sole_ranking.csv", "sole_margins.png"),
-    ("leg", "cam"): ("cam_profile.csv", "cam.json", "cam.png"),  # legforce/leg/cam.py CAM_FILES
+    ("leg", "cam"): (
+        "cam_profile.csv",
+        "cam.json",
+        "cam.png",
+    ),  # legforce/leg/cam_outputs.py CAM_FILES
 }
 FOLDERS_WITH_PLOTS = {
     ("report",),

@@ -22,14 +22,14 @@ from test_plots import assert_legends_outside, assert_units, heading
 
 from legforce import load_terrain
 from legforce.beams.internal import segment_forces
-from legforce.beams.sections import section_from_shape
+from legforce.beams.structure import Segment, build_structure
 from legforce.beams.utilisation import segment_utilisation, segment_utilisation_many
 from legforce.forces import solve
 from legforce.gait import GaitParameters, analyse_gait, instant_flags
-from legforce.placement import place
-from legforce.report import Comparison, write_report
-from legforce.report_structure import moments_figure
-from legforce.structure import Segment, build_structure
+from legforce.report.stance import Comparison, write_report
+from legforce.report.structure import moments_figure
+from legforce.sections.shapes import section_from_shape
+from legforce.stance.placement import place
 
 STATIONS = np.linspace(0.0, 1.0, 5)
 

@@ -16,12 +16,12 @@ import pytest
 from helpers import run_cli, run_installed
 
 from legforce import load_robot, load_terrain
+from legforce.core.library import data_package_available, list_library
 from legforce.forces import solve
 from legforce.gait import analyse_gait
-from legforce.gait_plan import GaitParameters
-from legforce.library import data_package_available, list_library
-from legforce.placement import place
-from legforce.stability import stance_stability
+from legforce.gait.plan import GaitParameters
+from legforce.stability.margins import stance_stability
+from legforce.stance.placement import place
 
 LIBRARY = list_library()
 METHODS = ("flexibility", "stiffness", "qp")

@@ -28,12 +28,12 @@ import yaml
 from helpers import run_cli, shipped
 
 from legforce import load_robot, load_terrain
-from legforce.footholds import planar_feet
+from legforce.core.library import data_dir, data_package_available, list_library
 from legforce.forces import solve
 from legforce.gait import analyse_gait
-from legforce.gait_plan import GaitParameters, plan_gait
-from legforce.library import data_dir, data_package_available, list_library
-from legforce.placement import feet_in_base, place
+from legforce.gait.plan import GaitParameters, plan_gait
+from legforce.stance.footholds import planar_feet
+from legforce.stance.placement import feet_in_base, place
 
 LIBRARY = list_library()
 TERRAINS = ("flat", "slope-10deg", "wavy", "stairs")

@@ -21,17 +21,17 @@ import pytest
 from helpers import ROOT, run_cli, shipped, write_yaml
 
 from legforce import load_robot, load_terrain, place, solve
-from legforce.beams.catalogue import load_catalogue
 from legforce.beams.deflections import deflections
 from legforce.beams.frame_buckling import frame_buckling, load_point
 from legforce.beams.internal import internal_forces, von_mises
-from legforce.beams.materials import MATERIALS
 from legforce.beams.modes import MIN_WALL_M, mode_safeties
-from legforce.beams.sections import tube
-from legforce.beams.sizing_frame import FRAME_RTOL
-from legforce.errors import DescriptionError
+from legforce.beams.structure import build_structure
+from legforce.core.errors import DescriptionError
+from legforce.design.sizing_frame import FRAME_RTOL
 from legforce.robot.load import robot_from_dict
-from legforce.structure import build_structure
+from legforce.sections.catalogue import load_catalogue
+from legforce.sections.materials import MATERIALS
+from legforce.sections.shapes import tube
 
 MATERIAL = "aluminium-6061-t6"
 RHO = MATERIALS[MATERIAL].density_kg_m3
@@ -257,7 +257,7 @@ def test_gait_sizing_meets_the_safety_factor_at_every_instant(capsys, tmp_path):
 # -- catalogue ------------------------------------------------------------------------------------
 def _with_size(sized: Path, segment: str, D: float, t: float, folder: Path) -> Path:
     """A copy of the sized robot with every ``segment`` a D x t tube."""
-    from legforce.description import load_yaml
+    from legforce.core.description import load_yaml
 
     data = json.loads(json.dumps(load_yaml(sized)))
     for leg in data["legs"]:

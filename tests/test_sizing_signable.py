@@ -17,7 +17,7 @@ from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import frame_buckling, load_point
 from legforce.beams.internal import segment_forces
 from legforce.beams.modes import MIN_WALL_M, mode_safeties
-from legforce.structure import build_structure
+from legforce.beams.structure import build_structure
 
 SAFETY = 2.0
 CASES = {

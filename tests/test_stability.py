@@ -9,8 +9,8 @@ import pytest
 from helpers import run_cli, run_installed
 
 from legforce import place
-from legforce.errors import AnalysisError, PlacementError
-from legforce.stability import stability_margins, stance_stability
+from legforce.core.errors import AnalysisError, PlacementError
+from legforce.stability.margins import stability_margins, stance_stability
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 

@@ -11,7 +11,7 @@ from helpers import run_cli
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import frame_buckling, load_point
 from legforce.beams.modes import MODES
-from legforce.structure import build_structure
+from legforce.beams.structure import build_structure
 
 
 def test_solve_json_carries_the_frame_and_every_segments_modes(capsys):

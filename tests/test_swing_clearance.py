@@ -12,9 +12,9 @@ import pytest
 from helpers import run_cli, shipped, write_yaml
 
 from legforce import PlacementError, load_robot, load_terrain, place
-from legforce.constants import PLACEMENT_TOL_M, SWING_CLEARANCE_M
-from legforce.placement import SwingClearanceError
-from legforce.stability import stance_stability
+from legforce.core.constants import PLACEMENT_TOL_M, SWING_CLEARANCE_M
+from legforce.stability.margins import stance_stability
+from legforce.stance.placement import SwingClearanceError
 
 CLEARANCE = SWING_CLEARANCE_M
 #: the lift solves to 1e-12 m; a foot counts as at the clearance within this [m]
@@ -173,7 +173,7 @@ def test_negative_clearance_is_refused(hexapod, flat):
 
 
 def test_without_a_clearance_the_old_placement_warns(hexapod, slope, caplog):
-    with caplog.at_level(logging.WARNING, logger="legforce.placement"):
+    with caplog.at_level(logging.WARNING, logger="legforce.stance.placement"):
         placement = place(hexapod, slope, ["LF", "RM", "LH"], swing_clearance_m=None)
     rf = placement.feet[hexapod.foot_names.index("RF")]
     assert rf.contact.signed_distance < -0.06

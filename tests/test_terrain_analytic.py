@@ -15,7 +15,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from legforce.errors import DescriptionError, TerrainInputError
+from legforce.core.errors import DescriptionError, TerrainInputError
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.explicit import ExplicitSurface
 from legforce.terrain.implicit import ImplicitSurface

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from helpers import load_terrain_tool
 
-from legforce.errors import DescriptionError, TerrainInputError
-from legforce.library import data_dir
+from legforce.core.errors import DescriptionError, TerrainInputError
+from legforce.core.library import data_dir
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.heightmap import HeightMap
 

@@ -12,7 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from legforce.errors import DescriptionError, InputError
+from legforce.core.errors import DescriptionError, InputError
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.stairs import StairProfile, Stairs
 

@@ -1,4 +1,4 @@
-"""The BLAS thread limit around legforce's public calls (legforce.threads): in force inside,
+"""The BLAS thread limit around legforce's public calls (legforce.core.threads): in force inside,
 restored after, also on errors and nested calls. No timing here (bench/bench_threads.py)."""
 
 from __future__ import annotations
@@ -10,13 +10,13 @@ import pytest
 import scipy.linalg  # noqa: F401 (loads scipy's BLAS too: every loaded BLAS is limited)
 from threadpoolctl import threadpool_info, threadpool_limits
 
-import legforce.placement_ik as placement_ik
+import legforce.stance.placement_ik as placement_ik
 from legforce import place, solve
-from legforce import threads as legforce_threads
-from legforce.threads import single_blas_thread
+from legforce.core import threads as legforce_threads
+from legforce.core.threads import single_blas_thread
 
-#: the module (``legforce.forces.solve`` is also the name of the function)
-solve_module = importlib.import_module("legforce.forces.solve")
+#: the module (``legforce.forces.distribute`` is also the name of the function)
+solve_module = importlib.import_module("legforce.forces.distribute")
 
 OUTSIDE = 2
 

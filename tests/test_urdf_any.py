@@ -18,13 +18,13 @@ import pytest
 from helpers import run_cli, shipped, write_yaml
 
 from legforce import load_robot, load_terrain
-from legforce.errors import DescriptionError
+from legforce.beams.structure import build_structure
+from legforce.core.errors import DescriptionError
 from legforce.forces import solve
 from legforce.gait import analyse_gait
-from legforce.gait_plan import GaitParameters
-from legforce.placement import place
+from legforce.gait.plan import GaitParameters
 from legforce.robot.resources import package_search_dirs, urdf_meshes
-from legforce.structure import build_structure
+from legforce.stance.placement import place
 
 ROOT = Path(__file__).resolve().parent.parent
 URDF = (ROOT / "robots" / "minipod.urdf").read_text()
@@ -382,7 +382,7 @@ def gait_sidecar() -> dict[str, object]:
 def test_flipped_axes_batched_gait_equals_one_instant_at_a_time(tmp_path):
     """The batched gait kinematics turn about -e_k for a flipped axis: same normal forces and
     torques as Pinocchio one instant at a time, on wavy ground."""
-    from legforce.gait_batch import batch_model
+    from legforce.gait.batch import batch_model
 
     robot = load_robot(
         write_robot(tmp_path, flipped_knees(URDF), stance=flipped_stance(), **gait_sidecar())

@@ -12,7 +12,7 @@ import trimesh
 from helpers import run_cli, shipped, write_yaml
 
 from legforce import load_robot
-from legforce.library import data_dir
+from legforce.core.library import data_dir
 
 URDF = data_dir("robots") / "minipod.urdf"
 

@@ -18,8 +18,8 @@ from helpers import run_cli
 
 from legforce import load_robot, load_terrain
 from legforce.forces import solve
-from legforce.placement import place
-from legforce.stability import stance_stability
+from legforce.stability.margins import stance_stability
+from legforce.stance.placement import place
 from legforce.view import build_scene, frame_input_of_solution, page_html
 from legforce.view.scene import ARROW_SOLE_RADII, ARROW_SPAN_FRACTION, DIGITS
 from legforce.view.terrain_patch import terrain_patch

@@ -21,7 +21,7 @@ from view_fixtures import VISUALS, dress_minipod, meshed_minipod
 
 from legforce import load_robot, load_terrain
 from legforce.forces import solve
-from legforce.placement import place
+from legforce.stance.placement import place
 from legforce.view import build_scene, frame_input_of_solution
 from legforce.view.meshes import cluster_decimate, visual_meshes
 

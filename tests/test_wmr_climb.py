@@ -143,7 +143,7 @@ def test_cli_climb_refuses_a_stair_the_wheels_cannot_meet(capsys, tmp_path):
 
 def test_a_failed_flight_still_writes_finite_json(climber, stair_profile):
     """A jammed 5-step climb: every number finite (no inf clearance, no -inf objective)."""
-    from legforce.io import to_json
+    from legforce.core.io import to_json
 
     result = climb(climber, stair_profile, 0.6)
     assert not result.climbs

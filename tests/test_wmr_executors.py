@@ -23,7 +23,7 @@ from helpers import run_cli, run_installed
 
 pytest.importorskip("distributed", reason="dask.distributed not installed (legforce[dask])")
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.wmr.executors import make_executor
 from legforce.wmr.optimize import Evaluation, optimize
 

@@ -9,8 +9,8 @@ import pytest
 from helpers import STATE_DRIVEN_WMR, run_cli, run_installed, write_yaml
 from wmr_reference import closed_form, coefficients
 
-from legforce.description import load_yaml
-from legforce.library import data_dir
+from legforce.core.description import load_yaml
+from legforce.core.library import data_dir
 
 DESIGN = load_yaml(data_dir("robots") / "stair_wmr.yaml")
 

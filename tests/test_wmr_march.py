@@ -18,7 +18,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import event as note_outcome
 from hypothesis import strategies as st
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.planar import Body, Contact, Load, Pin, PlanarSystem
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr import march as march_module

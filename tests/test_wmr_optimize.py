@@ -24,8 +24,8 @@ import numpy as np
 import pytest
 from scipy.spatial import ConvexHull
 
-from legforce.errors import InputError
-from legforce.progress import terminal_progress
+from legforce.core.errors import InputError
+from legforce.core.progress import terminal_progress
 from legforce.wmr.optimize import Evaluation, optimize
 from legforce.wmr.pareto import pareto_mask, weight_vectors
 

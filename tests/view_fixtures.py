@@ -7,7 +7,7 @@ import shutil
 from pathlib import Path
 from xml.etree import ElementTree
 
-from legforce.library import data_dir
+from legforce.core.library import data_dir
 
 #: visuals added: link -> (geometry element, origin xyz, origin rpy, rgba or None)
 VISUALS = {

@@ -23,12 +23,12 @@ import time
 import numpy as np
 
 from legforce import load_robot, load_terrain, place
-from legforce.errors import LegforceError
+from legforce.beams.structure import build_structure
+from legforce.core.errors import LegforceError
 from legforce.forces import contact_set, stance_load
+from legforce.forces.distribute import imposed_displacements
 from legforce.forces.elastic_friction import solve_elastic_friction
-from legforce.forces.solve import imposed_displacements
 from legforce.forces.stick_slip import solve_stick_slip
-from legforce.structure import build_structure
 
 ROBOTS = ("hexapod", "quadruped")
 TERRAINS = ("flat", "slope-10deg", "wavy", "stairs")

@@ -15,7 +15,7 @@ import copy
 import itertools
 from pathlib import Path
 
-from legforce.description import load_yaml
+from legforce.core.description import load_yaml
 from legforce.leg import analyse_step, ground_of_terrain, leg_from_dict
 from legforce.terrain.load import load_terrain
 

@@ -20,8 +20,8 @@ import time
 from pathlib import Path
 
 from legforce.cli import main
-from legforce.description import load_yaml
-from legforce.library import data_dir, data_package_available, list_library, list_shipped
+from legforce.core.description import load_yaml
+from legforce.core.library import data_dir, data_package_available, list_library, list_shipped
 
 PATTERN = re.compile(r'id="legforce-scene">(.*?)</script>', re.S)
 

@@ -27,7 +27,7 @@ import time
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import robust_cases
 from legforce.wmr.design import WmrDesign, load_wmr

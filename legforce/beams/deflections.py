@@ -3,7 +3,7 @@ relative to its hip, the platform's rigid-body motion, and the terrain springs' 
 
 Under its foot force ``f_i`` (the terrain's force on the foot, world) a leg clamped at its hip
 deflects its foot by ``C_i f_i`` relative to the hip carried rigidly by the platform, ``C_i``
-the leg's foot compliance (the Mohr integrals of :mod:`legforce.structure`, the terrain
+the leg's foot compliance (the Mohr integrals of :mod:`legforce.beams.structure`, the terrain
 springs' ``R diag(1/k_t, 1/k_t, 1/k_n) R^T`` included, reported apart). The foot stays on its
 foothold (displaced by ``d_i``, a foothold error, else fixed), so the platform's motion ``u``
 (translation of the load's reference point and small rotation; with compliant inter-module
@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from legforce.forces.contacts import ContactSet
-from legforce.structure import StanceStructure, skew
+from legforce.beams.structure import StanceStructure, skew
+from legforce.stance.contacts import ContactSet
 
 __all__ = ["deflections"]
 

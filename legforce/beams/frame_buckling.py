@@ -1,6 +1,6 @@
 """Linear elastic buckling of a stance's leg frame (issue 22, part 1).
 
-The frame is the flexibility method's own structure (:mod:`legforce.structure`): every support
+The frame is the flexibility method's own structure (:mod:`legforce.beams.structure`): every support
 leg a chain of the same Euler-Bernoulli segments, clamped at its hip to the rigid platform (or
 to its module, where inter-module joints are compliant springs), its foot pinned on the terrain
 (three translations held, or held by the terrain springs; rotations free). The platform's six
@@ -48,9 +48,9 @@ import numpy as np
 import scipy.linalg
 from scipy import sparse
 
-from legforce.errors import MechanismError
-from legforce.structure import LegStructure, Segment, StanceStructure, skew
-from legforce.threads import single_blas_thread
+from legforce.beams.structure import LegStructure, Segment, StanceStructure, skew
+from legforce.core.errors import MechanismError
+from legforce.core.threads import single_blas_thread
 
 __all__ = [
     "AXIAL_PENALTY",
@@ -384,12 +384,12 @@ def frame_buckling(
     Parameters
     ----------
     structure
-        The stance's structure (:func:`legforce.structure.build_structure`).
+        The stance's structure (:func:`legforce.beams.structure.build_structure`).
     forces_world
         (n, 3) terrain forces on the support feet, world [N], legs in the structure's order.
     load_point
         (3,) a point on the line of action of the load the feet carry [m] (:func:`load_point`
-        of a :class:`~legforce.forces.load.StanceLoad`): the rigid platform's own second-order
+        of a :class:`~legforce.stance.load.StanceLoad`): the rigid platform's own second-order
         term (module notes) needs it; ``None`` leaves that term out.
     elements_per_segment
         Elements per segment.
@@ -456,7 +456,7 @@ def _platform_term(
 def load_point(load) -> np.ndarray:
     """(3,) the point of the load's central axis nearest its reference [m]: the load force
     acts along that axis (a couple along the force is left out), ``reference + F x M / |F|^2``
-    for a :class:`~legforce.forces.load.StanceLoad` (force ``F``, moment ``M`` about its
+    for a :class:`~legforce.stance.load.StanceLoad` (force ``F``, moment ``M`` about its
     reference, the centre of mass)."""
     force, moment = np.asarray(load.force, dtype=float), np.asarray(load.moment, dtype=float)
     square = float(force @ force)

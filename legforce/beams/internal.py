@@ -4,13 +4,13 @@ Once the foot forces are known (by any method), each support leg is a cantilever
 loaded by its foot force ``f`` (the terrain's force on the foot, world axes) at the foot point
 ``p``: at a section point ``s`` of a segment, the distal part of the leg transmits to the
 proximal part the force ``f`` and the moment ``(p - s) x f`` (the structure's moment diagram,
-:mod:`legforce.structure`; the legs' own weight is not in the structural model and not here).
+:mod:`legforce.beams.structure`; the legs' own weight is not in the structural model and not here).
 In the segment's local axes (x along it, hip to foot; y the proximal joint's axis made
 perpendicular; z = x cross y) these are the axial force ``N = x . f`` (tension positive), the
 shear forces ``V_y, V_z``, the torsion ``T`` and the bending moments ``M_y, M_z``.
 
 Stresses at the critical fibre, for a segment with a section and material
-(:mod:`legforce.beams.sections`): the normal stress ``|N| / A`` plus bending, on a circular
+(:mod:`legforce.sections.shapes`): the normal stress ``|N| / A`` plus bending, on a circular
 section ``sqrt(M_y^2 + M_z^2) c / I`` (one fibre), else ``|M_y| c_z / I_y + |M_z| c_y / I_z``
 (the corner); the torsional shear ``|T| / W_t``; von Mises ``sqrt(sigma^2 + 3 tau^2)`` (on a
 rectangle the largest torsional shear is at mid-side, not at the corner: combining them is
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.beams.sections import Section
-from legforce.io import finite_or_none
-from legforce.structure import LegStructure, Segment, StanceStructure
+from legforce.beams.structure import LegStructure, Segment, StanceStructure
+from legforce.core.io import finite_or_none
+from legforce.sections.shapes import Section
 
 __all__ = ["SegmentForces", "StanceInternalForces", "internal_forces", "segment_forces"]
 

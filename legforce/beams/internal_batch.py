@@ -28,9 +28,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from legforce.beams.internal import STATIONS
-from legforce.forces.batch import StanceArrays
-from legforce.structure import StanceStructure
-from legforce.vec import cross3
+from legforce.beams.stacked import StanceArrays
+from legforce.beams.structure import StanceStructure
+from legforce.core.vec import cross3
 
 __all__ = [
     "CHUNK",

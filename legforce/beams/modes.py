@@ -51,8 +51,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from legforce.beams.internal import von_mises
-from legforce.beams.materials import Material
-from legforce.beams.sections import Section
+from legforce.sections.materials import Material
+from legforce.sections.shapes import Section
 
 __all__ = [
     "MIN_WALL_M",

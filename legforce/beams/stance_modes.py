@@ -16,8 +16,8 @@ import numpy as np
 from legforce.beams.frame_buckling import FrameBuckling, frame_buckling
 from legforce.beams.internal import segment_forces
 from legforce.beams.modes import MIN_WALL_M, MODES, NOT_CHECKED, mode_safeties
-from legforce.io import finite_or_none
-from legforce.structure import StanceStructure
+from legforce.beams.structure import StanceStructure
+from legforce.core.io import finite_or_none
 
 __all__ = ["SegmentModes", "StanceModes", "stance_modes"]
 

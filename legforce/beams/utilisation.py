@@ -6,7 +6,7 @@ by shape and its material (without them: ``None``, "no section"). The stance's (
 instant's) worst utilisation is the largest over its support legs' segments.
 
 :func:`segment_utilisation_many` gives the same numbers for many stances at once from the
-segments as arrays (the batched gait analysis, :mod:`legforce.gait_batch`), with the
+segments as arrays (the batched gait analysis, :mod:`legforce.gait.batch`), with the
 resultants and stresses of :mod:`legforce.beams.internal` at the same stations.
 """
 
@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from legforce.beams.internal import STATIONS, SegmentForces, StanceInternalForces, von_mises
-from legforce.beams.sections import Section
-from legforce.structure import StanceStructure
+from legforce.beams.structure import StanceStructure
+from legforce.sections.shapes import Section
 
 __all__ = [
     "SegmentUtilisation",

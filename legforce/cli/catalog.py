@@ -11,14 +11,14 @@ from legforce.cli.common import (
     guard_output,
     load_robot_arg,
 )
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 
 
 def _row(path: Path, name: str, library: bool) -> dict:
     """One catalogue row: name, kind, description; a library robot also whether its data
     package is installed (``available``)."""
-    from legforce.description import load_yaml
-    from legforce.library import data_package_available
+    from legforce.core.description import load_yaml
+    from legforce.core.library import data_package_available
 
     try:
         data = load_yaml(path)
@@ -35,14 +35,14 @@ def _row(path: Path, name: str, library: bool) -> dict:
 
 
 def _cmd_list(kind: str, args: argparse.Namespace) -> int:
-    from legforce.library import EXTRA, LIBRARY_FOLDER, data_dir, list_library, list_shipped
+    from legforce.core.library import EXTRA, LIBRARY_FOLDER, data_dir, list_library, list_shipped
 
     rows = [_row(data_dir(kind) / f"{name}.yaml", name, False) for name in list_shipped(kind)]
     if kind == "robots":
         folder = data_dir(kind) / LIBRARY_FOLDER
         rows += [_row(folder / f"{name}.yaml", name, True) for name in list_library()]
     if args.json:
-        from legforce.io import to_json
+        from legforce.core.io import to_json
 
         sys.stdout.write(to_json(rows))
         return 0
@@ -74,7 +74,7 @@ def _cmd_export_urdf(args: argparse.Namespace) -> int:
 
 
 def _cmd_schema(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
     from legforce.schema import robot_schema, terrain_schema
 
     guard_output(args.output)

@@ -38,7 +38,7 @@ from legforce.cli.numbers import (  # noqa: F401 (the argparse types, for the co
     to_degrees,
     usage_error,
 )
-from legforce.errors import InputError, LegforceError
+from legforce.core.errors import InputError, LegforceError
 
 log = logging.getLogger("legforce")
 
@@ -173,7 +173,7 @@ def join_option_values(parser: argparse.ArgumentParser, argv: Sequence[str]) -> 
 def _read_stdin() -> str:
     """The description on stdin, read no further than one character past the size limit (the
     limit's check then refuses it without the rest ever being held in memory)."""
-    from legforce.limits import DESCRIPTION_MAX_BYTES
+    from legforce.core.limits import DESCRIPTION_MAX_BYTES
 
     return sys.stdin.read(DESCRIPTION_MAX_BYTES + 1)
 
@@ -181,7 +181,7 @@ def _read_stdin() -> str:
 def load_robot_arg(arg: str, estimate_sections: str | None = None):
     """The robot ``arg`` names (``-``: stdin); ``estimate_sections``: a material whose tubes
     estimate a URDF robot's leg sections (``--estimate-sections``)."""
-    from legforce.description import load_yaml_text
+    from legforce.core.description import load_yaml_text
     from legforce.robot.load import load_robot, robot_from_dict
 
     if arg == "-":
@@ -191,7 +191,7 @@ def load_robot_arg(arg: str, estimate_sections: str | None = None):
 
 
 def load_terrain_arg(arg: str):
-    from legforce.description import load_yaml_text
+    from legforce.core.description import load_yaml_text
     from legforce.terrain.load import load_terrain, terrain_from_dict
 
     if arg == "-":
@@ -220,7 +220,7 @@ def input_file(item: str | None) -> Path | None:
         return None
     if Path(item).is_file():
         return Path(os.path.realpath(item))
-    from legforce.library import resolve
+    from legforce.core.library import resolve
 
     for kind in ("robots", "terrain"):
         try:
@@ -232,8 +232,8 @@ def input_file(item: str | None) -> Path | None:
 
 def _output_path(path: str | Path, option: str, shown: str | None = None) -> Path:
     """The file or folder an output ``path`` writes, symbolic links followed (an output is
-    written through a link, :mod:`legforce.io`); a link to nowhere or a loop is refused."""
-    from legforce.io import OutputError, output_target
+    written through a link, :mod:`legforce.core.io`); a link to nowhere or a loop is refused."""
+    from legforce.core.io import OutputError, output_target
 
     try:
         return output_target(path)
@@ -245,11 +245,11 @@ def _output_path(path: str | Path, option: str, shown: str | None = None) -> Pat
 def guard_output(path: str | None, *inputs: str | None, option: str = "-o") -> None:
     """Refuse, before any work, an output file that is an input (given by path or by shipped
     name; a symbolic or hard link to one counts), a folder, a link to nowhere or a loop, or not
-    writable; then declare it to the run (:func:`legforce.reads.plan_output`), which refuses
+    writable; then declare it to the run (:func:`legforce.core.reads.plan_output`), which refuses
     it the moment a loader reads it (a URDF, a mesh, a grid a description names)."""
     if path is None or path == "-":
         return
-    from legforce.reads import plan_output, same_file
+    from legforce.core.reads import plan_output, same_file
 
     target = _output_path(path, option)
     for item in inputs:
@@ -280,9 +280,9 @@ def guard_folder(
     """Refuse, before any work, an output folder that would overwrite an input file (any file
     the command writes, ``names``, may be a ``*`` pattern; a link there to an input counts),
     holds a link to nowhere under such a name, or cannot be written; then declare it to the
-    run (:func:`legforce.reads.plan_output`), which refuses it the moment a loader reads a file
+    run (:func:`legforce.core.reads.plan_output`), which refuses it the moment a loader reads a file
     it would replace."""
-    from legforce.reads import folder_targets, plan_output, same_file
+    from legforce.core.reads import folder_targets, plan_output, same_file
 
     target = _output_path(folder, option)
     if target.exists() and not target.is_dir():
@@ -305,7 +305,7 @@ def guard_folder(
 
 
 def emit(text: str, output: str | None) -> None:
-    from legforce.io import write_atomic
+    from legforce.core.io import write_atomic
 
     if output is None or output == "-":
         sys.stdout.write(text)
@@ -317,7 +317,7 @@ def emit(text: str, output: str | None) -> None:
 def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
     """The placement the stance options of ``args`` ask for (``robot`` and ``surface``:
     already loaded, else from ``args.robot`` and ``args.terrain``)."""
-    from legforce.placement import place
+    from legforce.stance.placement import place
 
     if robot is None:
         robot = load_robot_arg(args.robot, getattr(args, "estimate_sections", None))
@@ -355,8 +355,8 @@ def joint_angles(text: str, robot) -> dict[str, float]:
 
 
 def solve_options(args: argparse.Namespace) -> dict[str, object]:
+    from legforce.beams.structure import TerrainCompliance
     from legforce.forces import QpOptions, parse_load
-    from legforce.structure import TerrainCompliance
 
     options: dict[str, object] = {
         "qp": QpOptions(

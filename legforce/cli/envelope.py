@@ -1,6 +1,6 @@
 """``envelope``: the worst of every segment, foot and joint over stances (a gait's instants) x
 foothold tolerances x a friction range x a payload x a dynamic factor
-(:mod:`legforce.envelope`)."""
+(:mod:`legforce.design.design_envelope`)."""
 
 from __future__ import annotations
 
@@ -27,9 +27,9 @@ from legforce.cli.numbers import (
     parse_stiffness,
     usage_error,
 )
-from legforce.limits import FOOTHOLD_ERROR_MAX_M, LOAD_MAX_N, MU_MAX
+from legforce.core.limits import FOOTHOLD_ERROR_MAX_M, LOAD_MAX_N, MU_MAX
 
-#: A foothold tolerance [m]: within the linear model's foothold errors (legforce.limits).
+#: A foothold tolerance [m]: within the linear model's foothold errors (legforce.core.limits).
 TOLERANCE = Bound(0.0, FOOTHOLD_ERROR_MAX_M, unit="m")
 #: A friction coefficient of the range [-].
 MU_BOUND = Bound(0.0, MU_MAX, low_open=True)
@@ -81,7 +81,7 @@ def _stances(args: argparse.Namespace) -> list:
     robot, surface = load_robot_arg(args.robot), load_terrain_arg(args.terrain)
     stances, failed = gait_stances(args, robot, surface)
     if failed:
-        from legforce.errors import AnalysisError
+        from legforce.core.errors import AnalysisError
 
         label, reason = next(iter(failed.items()))
         raise AnalysisError(f"{len(failed)} instant(s) could not be placed ({label}: {reason})")
@@ -89,13 +89,13 @@ def _stances(args: argparse.Namespace) -> list:
 
 
 def envelope_options(args: argparse.Namespace):
-    """The :class:`~legforce.envelope.EnvelopeOptions` of the envelope's options
+    """The :class:`~legforce.design.design_envelope.EnvelopeOptions` of the envelope's options
     (:func:`add_envelope_options`)."""
     import numpy as np
 
-    from legforce.envelope import EnvelopeOptions
+    from legforce.beams.structure import TerrainCompliance
+    from legforce.design.design_envelope import EnvelopeOptions
     from legforce.forces import ExternalLoad
-    from legforce.structure import TerrainCompliance
 
     payload = None
     if args.payload is not None:
@@ -119,8 +119,8 @@ def envelope_options(args: argparse.Namespace):
 
 
 def _cmd_envelope(args: argparse.Namespace) -> int:
-    from legforce.envelope import envelope
-    from legforce.io import to_json
+    from legforce.core.io import to_json
+    from legforce.design.design_envelope import envelope
 
     guard_output(args.output, args.robot, args.terrain)
     if args.gait is not None and (args.support is not None or args.at is not None):
@@ -222,7 +222,7 @@ def add_envelope_options(p: argparse.ArgumentParser) -> None:
         default=1.5,
         metavar="F",
         help=f"every load times F, {DYNAMIC_BOUND} (default 1.5: legforce's choice, see "
-        "legforce/envelope.py; give a measured one)",
+        "legforce/design/design_envelope.py; give a measured one)",
     )
 
 

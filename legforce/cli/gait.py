@@ -30,8 +30,8 @@ from legforce.cli.numbers import (
     parse_xy,
     usage_error,
 )
+from legforce.core.progress import cli_progress
 from legforce.forces.methods import METHODS
-from legforce.progress import cli_progress
 
 #: Files ``gait`` writes into its folder.
 GAIT_FILES = (
@@ -53,7 +53,8 @@ def check_gait_budget(args: argparse.Namespace) -> None:
 
 
 def gait_parameters(args: argparse.Namespace):
-    """The :class:`~legforce.gait.GaitParameters` of the gait options (:func:`add_gait_options`,
+    """The :class:`~legforce.gait.plan.GaitParameters` of the gait options
+    (:func:`add_gait_options`,
     ``--base-height`` and, for ``gait``, ``--at`` and ``--yaw``)."""
     from legforce.gait import GaitParameters
 
@@ -116,10 +117,10 @@ def walk(args: argparse.Namespace, command: str, robot=None):
 def gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
     """Every instant of the gait, placed as ``legforce gait`` places them (the legs start
     from the last placed instant); an instant that cannot be placed is reported."""
-    from legforce.beams.sizing import SizingStance
-    from legforce.errors import PlacementError
+    from legforce.core.errors import PlacementError
+    from legforce.design.sizing import SizingStance
     from legforce.gait import plan_gait
-    from legforce.placement import place_feet
+    from legforce.stance.placement import place_feet
 
     check_gait_budget(args)
     plan = plan_gait(robot, surface, args.gait, gait_parameters(args))
@@ -139,7 +140,8 @@ def gait_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[s
 
 
 def _cmd_gait(args: argparse.Namespace) -> int:
-    from legforce.gait import gait_summary, write_gait_report
+    from legforce.gait import gait_summary
+    from legforce.report.gait import write_gait_report
 
     check_gait_budget(args)
     guard_folder(args.output, GAIT_FILES, args.robot, args.terrain)
@@ -148,7 +150,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     header = gait_header(args, robot, surface, plan, params)
     modes_line = ""
     if args.modes:
-        from legforce.gait_modes import gait_modes, modes_text
+        from legforce.gait.modes import gait_modes, modes_text
 
         header["failure_modes"] = gait_modes(instants)
         modes_line = f"; {modes_text(header['failure_modes'])}"  # type: ignore[arg-type]

@@ -42,7 +42,7 @@ def _step_result(args: argparse.Namespace):
 
 
 def _csv(rows: list[dict[str, float]], units: dict[str, str]) -> str:
-    from legforce.text import csv_text
+    from legforce.core.text import csv_text
 
     keys = list(rows[0])
     return csv_text(
@@ -51,7 +51,7 @@ def _csv(rows: list[dict[str, float]], units: dict[str, str]) -> str:
 
 
 def _cmd_leg_step(args: argparse.Namespace) -> int:
-    from legforce.io import to_json, write_atomic
+    from legforce.core.io import to_json, write_atomic
     from legforce.leg.kinetostatics import DRIVE_NAMES
     from legforce.leg.step import ROW_UNITS
 

@@ -48,10 +48,10 @@ def run_cam(args: argparse.Namespace) -> int:
 
     Returns 0 when the cam keeps the static drive moment within 1 % of that without it, else 1
     (a cam that cannot be made raises :class:`~legforce.leg.cam.CamError`, exit 1; bad input
-    raises :class:`~legforce.errors.DescriptionError`, exit 2).
+    raises :class:`~legforce.core.errors.DescriptionError`, exit 2).
     """
-    from legforce.errors import DescriptionError
-    from legforce.leg.cam import CAM_FILES, write_cam_outputs
+    from legforce.core.errors import DescriptionError
+    from legforce.leg.cam_outputs import CAM_FILES, write_cam_outputs
     from legforce.leg.model import load_leg
 
     guard_folder(args.output, CAM_FILES, args.robot)

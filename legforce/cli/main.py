@@ -16,8 +16,8 @@ from typing import TextIO
 from legforce import __version__
 from legforce.cli import catalog, envelope, gait, leg, size, stance, view, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
-from legforce.errors import InputError, LegforceError, LegforceWarning
-from legforce.reads import reading
+from legforce.core.errors import InputError, LegforceError, LegforceWarning
+from legforce.core.reads import reading
 
 __all__ = ["main"]
 

@@ -10,7 +10,8 @@ walks the parser tree with it (0, -1, tiny, huge, infinite and NaN in every numb
 on an option that holds numbers without one.
 
 The bounds are physical and far from where the computations overflow. Each is a named constant
-below, or one of :mod:`legforce.limits` (the descriptions' ranges, used where an option gives the
+below, or one of :mod:`legforce.core.limits` (the descriptions' ranges, used where an option gives
+the
 same quantity), with its reason; the README's "Command-line limits" lists them. A text option's
 type checks the text and keeps it as typed: the command parses it again with the same function
 where it uses it (:func:`usage_error` names the option there).
@@ -24,8 +25,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TypeVar
 
-from legforce.errors import InputError
-from legforce.limits import (
+from legforce.core.errors import InputError
+from legforce.core.limits import (
     ANGLE_MAX,
     FOOTHOLD_ERROR_MAX_M,
     LOAD_MAX_N,
@@ -298,7 +299,7 @@ def checked_text(parse: Callable[[str], object], numeric: Numeric) -> Callable[[
 
 
 def usage_error(parse: Callable[[str], T], option: str, text: str) -> T:
-    """``parse(text)``, its ``ValueError`` as an :class:`~legforce.errors.InputError` naming
+    """``parse(text)``, its ``ValueError`` as an :class:`~legforce.core.errors.InputError` naming
     ``option`` (a command parsing a checked text, or a value from a file)."""
     try:
         return parse(text)
@@ -312,7 +313,7 @@ POSITION = symmetric(TERRAIN_EXTENT_MAX_M, "m")
 FORCE = symmetric(LOAD_MAX_N, "N")
 #: A terrain spring's stiffness [N/m].
 STIFFNESS = Bound(TERRAIN_STIFFNESS_MIN_N_M, TERRAIN_STIFFNESS_MAX_N_M, unit="N/m")
-#: A component of a foothold's displacement [m]: the linear model's (legforce.limits).
+#: A component of a foothold's displacement [m]: the linear model's (legforce.core.limits).
 FOOTHOLD_ERROR = symmetric(FOOTHOLD_ERROR_MAX_M, "m")
 #: A heading or joint angle [deg].
 ANGLE_BOUND = symmetric(ANGLE_MAX, "deg")

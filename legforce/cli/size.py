@@ -9,23 +9,18 @@ Stances: the placed stance of ``solve`` (its placement options), every instant o
 each entry with any of ``name``, ``at [x, y]`` [m], ``yaw`` [deg], ``base_height`` [m],
 ``support`` (feet), ``keep_joints`` and ``joints {NAME: deg}``, the options of ``legforce
 solve``; the command line's load and solver options apply to every stance. The rules of the
-sizing are in :mod:`legforce.beams.sizing`.
+sizing are in :mod:`legforce.design.sizing`.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from collections.abc import Callable
 from pathlib import Path
 
-import pydantic
-import yaml
-
 from legforce.cli.common import (
-    MAX_GAIT_INSTANTS,
     UsageError,
     finite_float,
     guard_folder,
@@ -47,50 +42,18 @@ from legforce.cli.numbers import (
     parse_numbers,
     usage_error,
 )
-from legforce.description import Angle, Name, RobotLength, Strict
+from legforce.core.text import file_stem, markdown_text
 from legforce.forces.methods import METHODS
-from legforce.text import file_stem, markdown_text
 
 #: the files ``size`` writes into its folder (the robot file named after the robot)
 SIZE_FILES = ("*_sized.yaml", "sizing.md", "sizing.json")
 
 
-class _StanceEntry(Strict):
-    """One stance of a stances file: the placement options of ``legforce solve``."""
-
-    name: Name | None = pydantic.Field(None, description="label in the report")
-    at: tuple[RobotLength, RobotLength] = pydantic.Field(
-        (0.0, 0.0), description="where the support-feet centroid stands [m]"
-    )
-    yaw: Angle = pydantic.Field(0.0, description="heading of the base [deg]")
-    base_height: RobotLength | None = pydantic.Field(
-        None, description="base height above the mean foothold [m]"
-    )
-    support: list[Name] | None = pydantic.Field(None, description="support feet (default all)")
-    keep_joints: bool = pydantic.Field(False, description="keep joint angles, solve base pose")
-    joints: dict[Name, Angle] | None = pydantic.Field(None, description="joint angles [deg]")
-
-
-class _StancesFile(Strict):
-    stances: list[_StanceEntry] = pydantic.Field(
-        min_length=1, max_length=MAX_GAIT_INSTANTS, description="the stances"
-    )
-
-    @pydantic.model_validator(mode="after")
-    def _unique_names(self) -> _StancesFile:
-        seen: set[str] = set()
-        for k, entry in enumerate(self.stances):
-            if entry.name is not None and entry.name in seen:
-                raise ValueError(f"stances[{k}].name {entry.name!r} is used twice")
-            seen.add(entry.name or "")
-        return self
-
-
 def _load_robot_document(arg: str) -> tuple[dict, str, Path]:
     """The robot description as parsed (a mapping), its source label and folder."""
     from legforce.cli.common import _read_stdin
-    from legforce.description import load_yaml, load_yaml_text
-    from legforce.library import resolve
+    from legforce.core.description import load_yaml, load_yaml_text
+    from legforce.core.library import resolve
 
     if arg == "-":
         return load_yaml_text(_read_stdin(), "<stdin>"), "<stdin>", Path.cwd()
@@ -98,31 +61,15 @@ def _load_robot_document(arg: str) -> tuple[dict, str, Path]:
     return load_yaml(path, what="the robot description"), str(path), path.parent
 
 
-def _read_stances(path: str) -> _StancesFile:
-    from legforce.description import validate
-    from legforce.limits import DESCRIPTION_MAX_BYTES
-    from legforce.reads import read_input_text
-
-    file = Path(path)
-    if not file.is_file():
-        raise UsageError(f"--stances {path}: no such file")
-    if file.stat().st_size > DESCRIPTION_MAX_BYTES:
-        raise UsageError(f"--stances {path}: larger than {DESCRIPTION_MAX_BYTES} bytes")
-    try:
-        data = json.loads(read_input_text(file, "the stances file"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise UsageError(f"--stances {path}: not JSON ({exc})") from None
-    return validate(_StancesFile, data, path)
-
-
 def _placed_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dict[str, str]]:
     """The stances to size for, and those that could not be placed (label -> reason)."""
-    from legforce.beams.sizing import SizingStance
-    from legforce.errors import PlacementError
+    from legforce.cli.stances_file import read_stances
+    from legforce.core.errors import PlacementError
+    from legforce.design.sizing import SizingStance
 
     if args.stances is not None:
         stances, failed = [], {}
-        for k, entry in enumerate(_read_stances(args.stances).stances):
+        for k, entry in enumerate(read_stances(args.stances).stances):
             label = entry.name or f"stances[{k}]"
             options = argparse.Namespace(
                 at=",".join(repr(v) for v in entry.at),
@@ -148,11 +95,12 @@ def _placed_stances(args: argparse.Namespace, robot, surface) -> tuple[list, dic
 
 
 def _envelope_stances(args: argparse.Namespace, stances: list) -> tuple[list, dict]:
-    """Every case of the envelope of ``stances`` (``--envelope``: legforce.envelope), as
+    """Every case of the envelope of ``stances`` (``--envelope``:
+    legforce.design.design_envelope), as
     sizing stances, and the ranges."""
-    from legforce.beams.sizing import SizingStance
     from legforce.cli.envelope import envelope_options
-    from legforce.envelope import envelope_cases
+    from legforce.design.design_envelope import envelope_cases
+    from legforce.design.sizing import SizingStance
 
     if args.load is not None or args.foothold_error:
         raise UsageError("--envelope: its --payload and --foothold-tolerance replace --load and "
@@ -201,9 +149,9 @@ def _check_modes(args: argparse.Namespace) -> None:
 
 
 def _options(args: argparse.Namespace):
-    from legforce.beams.catalogue import load_catalogue
-    from legforce.beams.materials import material
-    from legforce.beams.sizing import DIAMETER_RANGE_M, SizingOptions
+    from legforce.design.sizing import DIAMETER_RANGE_M, SizingOptions
+    from legforce.sections.catalogue import load_catalogue
+    from legforce.sections.materials import material
 
     if args.catalogue is not None and (
         args.wall is not None or args.wall_ratio is not None or args.diameter_range is not None
@@ -246,8 +194,8 @@ def parse_diameter_range(text: str) -> tuple[float, float]:
 
 
 def _cmd_size(args: argparse.Namespace) -> int:
-    from legforce.beams.sizing import size_robot
-    from legforce.io import to_json, write_atomic
+    from legforce.core.io import to_json, write_atomic
+    from legforce.design.sizing import size_robot
     from legforce.robot.load import robot_from_dict
 
     _check_modes(args)
@@ -265,7 +213,7 @@ def _cmd_size(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     stances, unplaced = _placed_stances(args, robot, surface)
     if not stances:
-        from legforce.errors import AnalysisError
+        from legforce.core.errors import AnalysisError
 
         listed = "; ".join(f"{k}: {v}" for k, v in list(unplaced.items())[:3])
         raise AnalysisError(f"no stance could be placed ({listed})")
@@ -298,14 +246,15 @@ def _refuse_input(target: Path, source: str) -> None:
         raise UsageError(f"-o: refusing to overwrite the input robot file {source}")
 
 
-class _NoAliases(yaml.SafeDumper):
-    """Every mapping and list written out in full (no YAML anchors)."""
-
-    def ignore_aliases(self, data: object) -> bool:
-        return True
-
-
 def _robot_yaml(document: dict, source: str, args: argparse.Namespace, report: dict) -> str:
+    import yaml
+
+    class _NoAliases(yaml.SafeDumper):
+        """Every mapping and list written out in full (no YAML anchors)."""
+
+        def ignore_aliases(self, data: object) -> bool:
+            return True
+
     doc = dict(document)
     note = (
         f"Legs sized by legforce size for safety {args.safety:g} "

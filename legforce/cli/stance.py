@@ -22,15 +22,15 @@ from legforce.cli.common import (
     stance_from_args,
 )
 from legforce.cli.numbers import GAIT_LENGTH, SPEED
+from legforce.core.limits import OVERTURN_SWING_MAX_S
 from legforce.forces.methods import METHODS
-from legforce.limits import OVERTURN_SWING_MAX_S
 
 #: Files ``report`` writes into its folder (the plots' names depend on the stance).
 REPORT_FILES = ("report.md", "report.json", "forces.csv", "scene.html", "*.png")
 
 
 def _cmd_place(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
 
     guard_output(args.output, args.robot, args.terrain)
     placement = stance_from_args(args)
@@ -42,9 +42,9 @@ def _cmd_place(args: argparse.Namespace) -> int:
 
 
 def _cmd_solve(args: argparse.Namespace) -> int:
+    from legforce.core.io import to_json
     from legforce.forces import solve
-    from legforce.io import to_json
-    from legforce.report import solution_document
+    from legforce.report.stance import solution_document
 
     guard_output(args.output, args.robot, args.terrain)
     placement = stance_from_args(args)
@@ -60,9 +60,9 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
 def _modes_table(placement, solution) -> str:
     """``--modes``: every segment's safety factor by failure mode and the frame's buckling."""
-    from legforce.errors import LegforceError
-    from legforce.report_structure import failure_modes_document, failure_modes_text
-    from legforce.structure import build_structure
+    from legforce.beams.structure import build_structure
+    from legforce.core.errors import LegforceError
+    from legforce.report.structure import failure_modes_document, failure_modes_text
 
     try:
         document = failure_modes_document(build_structure(placement), solution)
@@ -72,7 +72,7 @@ def _modes_table(placement, solution) -> str:
 
 
 def _solution_table(placement, solution) -> str:
-    from legforce.report import format_mm
+    from legforce.report.stance import format_mm
 
     lines = [
         f"robot {placement.robot.name} on terrain {placement.surface.name}: {solution.method}",
@@ -141,8 +141,8 @@ def _vector(v) -> str:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
-    from legforce.report import compare_methods, comparison_table
+    from legforce.core.io import to_json
+    from legforce.report.stance import compare_methods, comparison_table
 
     comparison = compare_methods(stance_from_args(args), **solve_options(args))
     if args.json:
@@ -155,7 +155,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_report(args: argparse.Namespace) -> int:
-    from legforce.report import compare_methods, write_report
+    from legforce.report.stance import compare_methods, write_report
     from legforce.view.meshes import note_visual_meshes
 
     folder = Path(args.output)
@@ -193,9 +193,9 @@ def _placement_table(placement) -> str:
 
 
 def _cmd_stability(args: argparse.Namespace) -> int:
+    from legforce.core.io import to_json
     from legforce.forces import parse_load
-    from legforce.io import to_json
-    from legforce.stability import stance_stability
+    from legforce.stability.margins import stance_stability
 
     guard_output(args.output, args.robot, args.terrain)
     placement = stance_from_args(args)
@@ -218,8 +218,8 @@ def _cmd_stability(args: argparse.Namespace) -> int:
 
 
 def _cmd_overturn(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
-    from legforce.overturn import overturn
+    from legforce.core.io import to_json
+    from legforce.stability.overturning import overturn
 
     swing = args.step / args.speed
     if swing > OVERTURN_SWING_MAX_S:

@@ -59,7 +59,7 @@ def _stance_frames(args: argparse.Namespace, robot):
 
 def _gait_frames(args: argparse.Namespace, robot):
     from legforce.cli.gait import walk
-    from legforce.errors import LegforceError
+    from legforce.core.errors import LegforceError
     from legforce.view import frame_input_of_instant
 
     robot, surface, _, _, instants = walk(args, "legforce view", robot)

@@ -36,10 +36,10 @@ from legforce.cli.numbers import (
     parse_numbers,
     usage_error,
 )
-from legforce.constants import DE_MIN_POPULATION as MIN_POPULATION
-from legforce.errors import AnalysisError
-from legforce.limits import ANGLE_MAX
-from legforce.progress import cli_progress
+from legforce.core.constants import DE_MIN_POPULATION as MIN_POPULATION
+from legforce.core.errors import AnalysisError
+from legforce.core.limits import ANGLE_MAX
+from legforce.core.progress import cli_progress
 
 #: The bound of ``--mu`` as the help says it.
 MU_TEXT = str(MU.numeric.bounds[0])  # type: ignore[attr-defined]
@@ -90,7 +90,7 @@ MAX_SET_VALUES = 20
 
 
 def _cmd_wmr_forces(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
     from legforce.wmr.kinematics import STATES
     from legforce.wmr.kinetics import sweep_forces
 
@@ -215,7 +215,7 @@ def _label_after(result, event) -> str:
 
 
 def _cmd_wmr_climb(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
     from legforce.wmr.climb import climb, climb_to_dict
 
     guard_output(args.output, args.robot, args.stair)
@@ -229,7 +229,7 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
 
 
 def _cmd_wmr_max_step(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
     from legforce.wmr.climb import max_step
 
     guard_output(args.output, args.robot, args.stair)
@@ -271,7 +271,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
 
     import yaml
 
-    from legforce.io import to_json, write_atomic
+    from legforce.core.io import to_json, write_atomic
     from legforce.wmr.climb import climb, climb_poses, climb_to_dict
     from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
     from legforce.wmr.executors import make_executor
@@ -405,7 +405,7 @@ def _add_robust_set_options(p, risers: str, treads: str, mus: str, steps: int) -
 
 
 def _cmd_wmr_robust(args: argparse.Namespace) -> int:
-    from legforce.io import to_json
+    from legforce.core.io import to_json
     from legforce.wmr.climb import objectives
     from legforce.wmr.design import load_wmr
     from legforce.wmr.march import march

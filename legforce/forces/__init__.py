@@ -1,25 +1,24 @@
 """Foot-force distribution: flexibility (seed 001), stiffness, least-norm, determinate, QP."""
 
-from legforce.forces.contacts import ContactSet, contact_set, equilibrium_matrix
-from legforce.forces.load import ExternalLoad, StanceLoad, parse_load, stance_load
-from legforce.forces.qp import QpOptions, installed_solvers
-from legforce.forces.solution import EquilibriumResidual, FootForce, ForceSolution
-from legforce.forces.solve import METHODS, solve, solve_contacts
+from legforce.core.lazy import lazy_exports
 
-__all__ = [
-    "METHODS",
-    "ContactSet",
-    "EquilibriumResidual",
-    "ExternalLoad",
-    "FootForce",
-    "ForceSolution",
-    "QpOptions",
-    "StanceLoad",
-    "contact_set",
-    "equilibrium_matrix",
-    "installed_solvers",
-    "parse_load",
-    "solve",
-    "solve_contacts",
-    "stance_load",
-]
+#: public name -> the module that defines it (loaded on first use)
+EXPORTS = {
+    "METHODS": "legforce.forces.distribute",
+    "ContactSet": "legforce.stance.contacts",
+    "EquilibriumResidual": "legforce.forces.solution",
+    "ExternalLoad": "legforce.stance.load",
+    "FootForce": "legforce.forces.solution",
+    "ForceSolution": "legforce.forces.solution",
+    "QpOptions": "legforce.forces.qp",
+    "StanceLoad": "legforce.stance.load",
+    "contact_set": "legforce.stance.contacts",
+    "equilibrium_matrix": "legforce.stance.contacts",
+    "installed_solvers": "legforce.forces.qp",
+    "parse_load": "legforce.stance.load",
+    "solve": "legforce.forces.distribute",
+    "solve_contacts": "legforce.forces.distribute",
+    "stance_load": "legforce.stance.load",
+}
+__all__ = sorted(EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

@@ -16,11 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import InputError
-from legforce.forces.contacts import ContactSet
-from legforce.forces.load import StanceLoad
-from legforce.structure import StanceStructure, skew
-from legforce.vec import cross3
+from legforce.beams.stacked import StanceArrays, stack_stances
+from legforce.beams.structure import skew
+from legforce.core.vec import cross3
 
 __all__ = [
     "FlexibilityBatch",
@@ -34,95 +32,6 @@ __all__ = [
 ]
 
 _SIMPSON = np.array([1.0, 4.0, 1.0]) / 6.0
-
-
-@dataclass(frozen=True)
-class StanceArrays:
-    """A batch of N stances of one robot with n support feet and s segments per leg.
-
-    Attributes
-    ----------
-    foot_points
-        (N, n, 3) foot points [m].
-    rotations
-        (N, n, 3, 3) contact frames (columns t1, t2, n).
-    starts, ends, y_axes
-        (N, n, s, 3) segment ends [m] and unit local y axes.
-    flexibility
-        (n, s, 3) ``1/GI_x, 1/EI_y, 1/EI_z`` [1/(N m^2)].
-    axial
-        (n, s) ``1/EA`` [1/N] (0 for axially rigid).
-    terrain
-        (n, 3) ``1/k_t, 1/k_t, 1/k_n`` [m/N] (0 for rigid terrain).
-    wrench
-        (N, 6) applied force and moment about ``reference``.
-    reference
-        (N, 3) moment reference points [m].
-    """
-
-    foot_points: np.ndarray
-    rotations: np.ndarray
-    starts: np.ndarray
-    ends: np.ndarray
-    y_axes: np.ndarray
-    flexibility: np.ndarray
-    axial: np.ndarray
-    terrain: np.ndarray
-    wrench: np.ndarray
-    reference: np.ndarray
-
-    def __len__(self) -> int:
-        return self.foot_points.shape[0]
-
-
-def stack_stances(
-    items: list[tuple[ContactSet, StanceLoad, StanceStructure]],
-) -> StanceArrays:
-    """Stack stances of one robot (same support feet and segment sections) into arrays.
-
-    Raises
-    ------
-    InputError
-        A stance has compliant inter-module joints: the batch models a rigid platform only
-        (solve such stances one at a time,
-        :func:`~legforce.forces.flexibility.solve_flexibility`).
-    """
-    if any(structure.joints for _, _, structure in items):
-        raise InputError(
-            "the batched flexibility method models a rigid platform only; stances with "
-            "compliant inter-module joints are solved one at a time"
-        )
-    first = items[0][2]
-    flexibility = np.array(
-        [[[1 / s.GI_x, 1 / s.EI_y, 1 / s.EI_z] for s in leg.segments] for leg in first.legs]
-    )
-    axial = np.array(
-        [[0.0 if s.EA is None else 1 / s.EA for s in leg.segments] for leg in first.legs]
-    )
-    terrain = np.array(
-        [
-            [0.0, 0.0, 0.0]
-            if leg.terrain is None
-            else [1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n]
-            for leg in first.legs
-        ]
-    )
-    return StanceArrays(
-        foot_points=np.array([c.points for c, _, _ in items]),
-        rotations=np.array([c.rotations for c, _, _ in items]),
-        starts=np.array(
-            [[[s.start for s in leg.segments] for leg in st.legs] for _, _, st in items]
-        ),
-        ends=np.array([[[s.end for s in leg.segments] for leg in st.legs] for _, _, st in items]),
-        y_axes=np.array(
-            [[[s.y_axis for s in leg.segments] for leg in st.legs] for _, _, st in items]
-        ),
-        flexibility=flexibility,
-        axial=axial,
-        terrain=terrain,
-        wrench=np.array([load.wrench for _, load, _ in items]),
-        reference=np.array([load.reference for _, load, _ in items]),
-    )
 
 
 def _soa(vectors: np.ndarray) -> np.ndarray:
@@ -325,14 +234,14 @@ def flexibility_many(placements: list, load: object | None = None) -> np.ndarray
     """(N, n, 3) flexibility forces of many stances of one robot with the same support feet.
 
     A convenience over :func:`stack_stances` and :func:`flexibility_batch` for a gait or a
-    parameter sweep; ``load`` is an optional :class:`~legforce.forces.load.ExternalLoad` applied
+    parameter sweep; ``load`` is an optional :class:`~legforce.stance.load.ExternalLoad` applied
     to every stance. Robots with compliant inter-module joints fall back to one
     :func:`~legforce.forces.flexibility.solve_flexibility` per stance (the batch assumes a rigid
     platform).
     """
-    from legforce.forces.contacts import contact_set
-    from legforce.forces.load import stance_load
-    from legforce.structure import build_structure
+    from legforce.beams.structure import build_structure
+    from legforce.stance.contacts import contact_set
+    from legforce.stance.load import stance_load
 
     items = [(contact_set(p), stance_load(p, load), build_structure(p)) for p in placements]
     if any(structure.joints for _, _, structure in items):  # compliant joints: not batched

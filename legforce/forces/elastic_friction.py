@@ -11,7 +11,7 @@ statically admissible foot forces ``f`` (contact-frame components, stacked), min
     Pi*(f) = 1/2 f^T P f + q^T f    subject to    A f + w = 0,   ||T_i|| <= mu_i N_i,
 
 with ``P = blockdiag(R_i^T C_i R_i) + G k^-1 G^T`` the legs' foot compliances (Mohr integrals,
-:meth:`~legforce.structure.LegStructure.compliance`, terrain springs included) plus the
+:meth:`~legforce.beams.structure.LegStructure.compliance`, terrain springs included) plus the
 compliant joints' ``M_J^2 / (2 k_J)``, ``q = G k^-1 Q - d`` (``d`` the foothold errors, ``Q`` the
 load's generalised forces on the joints), ``A`` the platform equilibrium (seed 001, eq. 8) in
 contact components. Without the cones the minimiser is the flexibility (= stiffness) solution:
@@ -34,12 +34,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import AnalysisError, InfeasibleError, SingularFlexibilityError
-from legforce.forces.contacts import ContactSet
+from legforce.beams.structure import StanceStructure
+from legforce.core.errors import AnalysisError, InfeasibleError, SingularFlexibilityError
 from legforce.forces.flexibility import _equilibrium_contact
-from legforce.forces.load import StanceLoad
 from legforce.forces.qp import QpOptions, proved_infeasibility
-from legforce.structure import StanceStructure
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 __all__ = ["ElasticProblem", "elastic_problem", "solve_elastic_friction"]
 

@@ -15,7 +15,8 @@
 4. Canonical equations ``sum_j delta_ij X_j = -delta_i0`` (eq. 9); all reactions rebuilt
    from the basic system.
 
-Compliant inter-module joints (optional; :mod:`legforce.modules`): the platform is then a chain
+Compliant inter-module joints (optional; :mod:`legforce.robot.platform`): the platform is then a
+chain
 of rigid modules joined by rotational springs of stiffness ``k_J``. A spring is one more elastic
 member of the structure; its complementary energy ``M_J^2 / (2 k_J)`` adds to the legs' and
 eq. (9)'s coefficients (seed-math 2.4's Maxwell-Mohr integrals) gain
@@ -35,10 +36,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import InputError, MechanismError, SingularFlexibilityError
-from legforce.forces.contacts import ContactSet
-from legforce.forces.load import StanceLoad
-from legforce.structure import StanceStructure, skew
+from legforce.beams.structure import StanceStructure, skew
+from legforce.core.errors import InputError, MechanismError, SingularFlexibilityError
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 __all__ = [
     "BasicSystem",
@@ -87,7 +88,7 @@ class BasicSystem:
 def _equilibrium_contact(contacts: ContactSet, load: StanceLoad) -> np.ndarray:
     """(6, 3n) equilibrium matrix acting on contact-frame components: the column of foot i's
     component k is ``(R_i e_k, r_i x R_i e_k)`` with ``r_i`` the foot's arm about the reference
-    (the world matrix of :func:`~legforce.forces.contacts.equilibrium_matrix` times the
+    (the world matrix of :func:`~legforce.stance.contacts.equilibrium_matrix` times the
     block-diagonal contact frames)."""
     frames = contacts.rotations  # (n, 3 world, 3 contact)
     moments = skew(contacts.points - load.reference) @ frames

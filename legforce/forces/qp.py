@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from legforce.errors import AnalysisError, InfeasibleError, InputError
+from legforce.core.errors import AnalysisError, InfeasibleError, InputError
 from legforce.forces.certificate import (
     FEASIBILITY_TOL,
     SCALE_FLOOR,
@@ -42,9 +42,9 @@ from legforce.forces.certificate import (
     verdict,
     violation,
 )
-from legforce.forces.contacts import ContactSet
-from legforce.forces.load import StanceLoad
 from legforce.forces.qp_buffers import Workspace, workspace
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 __all__ = [
     "CONES",

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from legforce.errors import InputError, MechanismError
-from legforce.forces.contacts import ContactSet, equilibrium_matrix
-from legforce.forces.load import StanceLoad
+from legforce.core.errors import InputError, MechanismError
+from legforce.stance.contacts import ContactSet, equilibrium_matrix
+from legforce.stance.load import StanceLoad
 
 __all__ = ["solve_determinate", "solve_least_norm"]
 

@@ -7,10 +7,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from legforce.forces.contacts import ContactSet, equilibrium_matrix
-from legforce.forces.load import StanceLoad
-from legforce.io import finite_or_none
-from legforce.joint_loads import JointLoads
+from legforce.core.io import finite_or_none
+from legforce.robot.joint_loads import JointLoads
+from legforce.stance.contacts import ContactSet, equilibrium_matrix
+from legforce.stance.load import StanceLoad
 
 #: foot-force components smaller than this fraction of the load (the weight, or the sum of the
 #: foot forces' magnitudes if larger) are rounding, counted as zero: a QP leaves unloaded feet at
@@ -24,6 +24,7 @@ __all__ = [
     "FootForce",
     "ForceSolution",
     "contact_states",
+    "foot_state",
 ]
 
 
@@ -203,7 +204,8 @@ class ForceSolution:
         Method-specific: redundant count and components, condition numbers, solver, cone, ...
     joint_loads
         What every joint transmits, axial, radial, tilting and torque
-        (:mod:`legforce.joint_loads`), in ``joint_torques``' order, when a placement was given.
+        (:mod:`legforce.robot.joint_loads`), in ``joint_torques``' order, when a placement was
+        given.
     """
 
     method: str
@@ -328,3 +330,11 @@ def equilibrium_residual(
     force_n, moment_nm = float(np.linalg.norm(imbalance[:3])), float(np.linalg.norm(imbalance[3:]))
     scale = max(load.weight_N, float(np.linalg.norm(load.force)), 1e-300)
     return EquilibriumResidual(force_n, moment_nm, max(force_n, moment_nm / arm) / scale)
+
+
+def foot_state(foot: FootForce) -> str:
+    """``"lift-off"`` (the foot in tension), ``"slip"`` (``T > mu N``) or ``"ok"`` (holding, or
+    unloaded) for a foot result: the colour classes of the friction-use plot."""
+    if foot.lift_off:
+        return "lift-off"
+    return "slip" if foot.slip else "ok"

@@ -26,11 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import AnalysisError
-from legforce.forces.contacts import ContactSet
+from legforce.beams.structure import StanceStructure
+from legforce.core.errors import AnalysisError
 from legforce.forces.elastic_friction import ElasticProblem, elastic_problem
-from legforce.forces.load import StanceLoad
-from legforce.structure import StanceStructure
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 __all__ = ["StickSlipResult", "solve_stick_slip", "stick_slip"]
 

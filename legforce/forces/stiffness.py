@@ -6,7 +6,7 @@ stiffness ``K_i = C_i^-1``. A platform twist ``u = (t, theta)`` about the refere
 the hip of leg i rigidly, so the pinned foot is held by ``f_i = -K_i T_i u`` with
 ``T_i = [I, -skew(r_i)]``; platform equilibrium gives ``(sum T_i^T K_i T_i) u = w``.
 
-Compliant inter-module joints (:mod:`legforce.modules`): the platform DOFs become the base
+Compliant inter-module joints (:mod:`legforce.robot.platform`): the platform DOFs become the base
 twist plus the springs' rotations ``phi``, ``u = (t, theta, phi)``. A leg's hip, hence its
 pinned foot, moves by ``B_i u`` with ``B_i = [T_i, G_i]`` and ``G_i`` the compliant joints'
 columns of the foot's Pinocchio frame Jacobian; the springs add ``diag(0_6, k)`` and the
@@ -18,10 +18,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from legforce.errors import InputError, MechanismError, SingularFlexibilityError
-from legforce.forces.contacts import ContactSet
-from legforce.forces.load import StanceLoad
-from legforce.structure import StanceStructure, skew
+from legforce.beams.structure import StanceStructure, skew
+from legforce.core.errors import InputError, MechanismError, SingularFlexibilityError
+from legforce.stance.contacts import ContactSet
+from legforce.stance.load import StanceLoad
 
 __all__ = ["solve_stiffness"]
 

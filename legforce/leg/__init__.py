@@ -11,27 +11,23 @@ phase, the choice of the sole's shape, and the gravity-compensation cam
 True
 """
 
-from __future__ import annotations
+from legforce.core.lazy import lazy_exports
 
-from legforce.leg.ground import Ground, ground_of_terrain
-from legforce.leg.kinematics import LegKinematics, solve_kinematics
-from legforce.leg.kinetostatics import LegForces, solve_forces
-from legforce.leg.model import LegMechanism, leg_from_dict, load_leg
-from legforce.leg.sole import Sole, build_sole
-from legforce.leg.step import StepResult, analyse_step
-
-__all__ = [
-    "Ground",
-    "LegForces",
-    "LegKinematics",
-    "LegMechanism",
-    "Sole",
-    "StepResult",
-    "analyse_step",
-    "build_sole",
-    "ground_of_terrain",
-    "leg_from_dict",
-    "load_leg",
-    "solve_forces",
-    "solve_kinematics",
-]
+#: public name -> the module that defines it (loaded on first use)
+EXPORTS = {
+    "Ground": "legforce.leg.ground",
+    "LegForces": "legforce.leg.kinetostatics",
+    "LegKinematics": "legforce.leg.kinematics",
+    "LegMechanism": "legforce.leg.model",
+    "Sole": "legforce.leg.sole",
+    "StepResult": "legforce.leg.step",
+    "analyse_step": "legforce.leg.step",
+    "build_sole": "legforce.leg.sole",
+    "ground_of_terrain": "legforce.leg.ground",
+    "leg_from_dict": "legforce.leg.model",
+    "load_leg": "legforce.leg.model",
+    "solve_forces": "legforce.leg.kinetostatics",
+    "solve_kinematics": "legforce.leg.kinematics",
+}
+__all__ = sorted(EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

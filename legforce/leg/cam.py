@@ -73,15 +73,12 @@ import io
 import logging
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.interpolate import CubicSpline
 
-from legforce.errors import NonFiniteResultError
-from legforce.io import first_non_finite, to_json, write_atomic
 from legforce.leg.cam_spec import (
     SHIPPED_CAM_YAML,
     CamError,
@@ -91,7 +88,6 @@ from legforce.leg.cam_spec import (
 )
 
 __all__ = [
-    "CAM_FILES",
     "SHIPPED_CAM_YAML",
     "CamError",
     "CamModel",
@@ -100,13 +96,10 @@ __all__ = [
     "drive_moment_by_forces",
     "parse_cam",
     "solve_cam",
-    "write_cam_outputs",
 ]
 
 log = logging.getLogger(__name__)
 
-#: Files :func:`write_cam_outputs` writes into its folder.
-CAM_FILES = ("cam_profile.csv", "cam.json", "cam.png")
 
 #: Largest residual drive moment with the cam, as a share of the largest without (issue 12).
 RESIDUAL_SHARE_MAX = 0.01
@@ -660,27 +653,3 @@ def cam_summary(spec: CamSpec, profile: CamProfile) -> dict[str, Any]:
         "ode": {"method": "DOP853", "rtol": ODE_RTOL, "atol_m": ODE_ATOL_M},
         "ode_evaluations": profile.ode_evaluations,
     }
-
-
-def write_cam_outputs(spec: CamSpec, out_dir: Path | str) -> dict[str, Any]:
-    """Solve the cam and write ``cam_profile.csv``, ``cam.json`` (the summary) and ``cam.png``
-    into ``out_dir`` atomically; returns the summary.
-
-    Raises
-    ------
-    CamError
-        The cam fails (undercut, stroke, slack spring, pressure angle), naming the angle.
-    """
-    from legforce.leg.cam_plots import plot_cam
-
-    profile = solve_cam(spec)
-    summary = cam_summary(spec, profile)
-    bad = first_non_finite(summary)
-    if bad is not None:
-        raise NonFiniteResultError(f"cam summary: {bad[0]} = {bad[1]}")
-    folder = Path(out_dir)
-    write_atomic(folder / "cam_profile.csv", profile_csv(profile))
-    write_atomic(folder / "cam.json", to_json(summary))
-    plot_cam(spec, profile, folder / "cam.png")
-    log.info("wrote %s", ", ".join(str(folder / name) for name in CAM_FILES))
-    return summary

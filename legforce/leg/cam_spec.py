@@ -7,8 +7,8 @@ from typing import Annotated, Any, Literal
 
 import pydantic
 
-from legforce.constants import STANDARD_GRAVITY
-from legforce.description import (
+from legforce.core.constants import STANDARD_GRAVITY
+from legforce.core.description import (
     Angle,
     PositiveRobotLength,
     RobotLength,
@@ -16,8 +16,8 @@ from legforce.description import (
     real,
     validate,
 )
-from legforce.errors import AnalysisError, DescriptionError
-from legforce.limits import GRAVITY_MAX_MPS2, GRAVITY_MIN_MPS2, MASS_MAX_KG, ROBOT_LENGTH_MAX_M
+from legforce.core.errors import AnalysisError, DescriptionError
+from legforce.core.limits import GRAVITY_MAX_MPS2, GRAVITY_MIN_MPS2, MASS_MAX_KG, ROBOT_LENGTH_MAX_M
 
 __all__ = [
     "SHIPPED_CAM_YAML",

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from legforce.errors import DescriptionError, LegforceError
+from legforce.core.errors import DescriptionError, LegforceError
 from legforce.leg.ground import ground_of_terrain
 from legforce.leg.model import LegMechanism
 from legforce.leg.sole import build_sole
@@ -296,9 +296,9 @@ def _neighbourhood(
 def write_design(design: SoleDesign, folder: Path) -> None:
     """``sole_design.json``, ``sole_ranking.csv`` and ``sole_margins.png`` (slip margins over
     the step for the best and the worst analysable soles) into ``folder``."""
-    from legforce.io import save_figure_atomic, to_json, write_atomic
+    from legforce.core.io import save_figure_atomic, to_json, write_atomic
+    from legforce.core.text import csv_text
     from legforce.leg.plots import margins_figure
-    from legforce.text import csv_text
 
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "sole_design.json", to_json(design.to_json()))
@@ -319,7 +319,7 @@ def write_design(design: SoleDesign, folder: Path) -> None:
             shown[f"worst: {complete[-1].label}"] = complete[-1].results
         save_figure_atomic(margins_figure(shown), folder / "sole_margins.png")
     else:
-        from legforce.plotting import pyplot
+        from legforce.core.plotting import pyplot
 
         fig = pyplot().figure()
         fig.text(0.1, 0.5, "no sole could be analysed on every terrain")

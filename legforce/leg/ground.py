@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import TerrainInputError
+from legforce.core.errors import TerrainInputError
 
 __all__ = ["Ground", "ground_of_terrain"]
 

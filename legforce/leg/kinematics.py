@@ -30,7 +30,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import DescriptionError, MechanismError
+from legforce.core.errors import DescriptionError, MechanismError
+from legforce.core.roots import bracketed_root
 from legforce.leg.ground import Ground
 from legforce.leg.model import LegMechanism
 
@@ -211,10 +212,10 @@ def _place(leg: LegMechanism, ground: Ground, t0: float) -> float:
             f"the linkage cannot close at t = {t0:.6g} s with the sole at lam = "
             f"{leg.lam_start:g} on terrain {ground.name}: gap {np.min(np.abs(g)):.4g} m",
         )
-    from scipy.optimize import brentq
-
     roots = [
-        brentq(lambda a: float(gap(np.array([a]))[0]), anchors[i], anchors[i + 1], xtol=1e-15)
+        bracketed_root(
+            lambda a: float(gap(np.array([a]))[0]), anchors[i], anchors[i + 1], xtol=1e-15
+        )
         for i in idx
     ]
     return float(min(roots, key=lambda a: abs(a + X0 - P[0])))

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.leg.kinematics import LegKinematics
 from legforce.leg.model import LegMechanism
 from legforce.planar import Body, Contact, Load, Pin, PlanarSystem

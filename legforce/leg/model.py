@@ -7,13 +7,13 @@ from pathlib import Path
 
 import numpy as np
 
-from legforce.description import load_yaml, validate
-from legforce.errors import DescriptionError, InputError
+from legforce.core.description import load_yaml, validate
+from legforce.core.errors import DescriptionError, InputError
+from legforce.core.library import resolve
 from legforce.leg.cam_spec import CamSpec, parse_cam
 from legforce.leg.laws import TimeLaw, build_law
 from legforce.leg.sole import Sole, build_sole
 from legforce.leg.spec import LegMechanismSpec
-from legforce.library import resolve
 
 __all__ = ["Body", "LegMechanism", "leg_from_dict", "load_leg"]
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from legforce.io import save_figure_atomic
+from legforce.core.io import save_figure_atomic
 from legforce.leg.kinetostatics import DRIVE_NAMES
 from legforce.leg.step import StepResult
 
@@ -15,7 +15,7 @@ __all__ = ["margins_figure", "plot_step", "step_figure"]
 
 def step_figure(result: StepResult):
     """Three panels: angles [deg], forces [N] and drive moments [N m], margins."""
-    from legforce.plotting import pyplot
+    from legforce.core.plotting import pyplot
 
     plt = pyplot()
     k, f = result.kinematics, result.forces
@@ -53,7 +53,7 @@ def plot_step(result: StepResult, path: str | Path) -> None:
 
 def margins_figure(results: dict[str, list[StepResult]]):
     """Slip margins over the step for each labelled sole, one panel per terrain."""
-    from legforce.plotting import pyplot
+    from legforce.core.plotting import pyplot
 
     plt = pyplot()
     labels = list(results)

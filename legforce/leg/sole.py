@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy
 
-from legforce.errors import DescriptionError
+from legforce.core.errors import DescriptionError
 from legforce.leg.spec import (
     CircularSoleSpec,
     ExpressionSoleSpec,

@@ -21,7 +21,7 @@ from typing import Annotated, Any, Literal
 
 import pydantic
 
-from legforce.description import (
+from legforce.core.description import (
     Angle,
     Mass,
     Mu,
@@ -31,7 +31,7 @@ from legforce.description import (
     Strict,
     real,
 )
-from legforce.limits import INERTIA_MAX_KG_M2
+from legforce.core.limits import INERTIA_MAX_KG_M2
 
 __all__ = [
     "CircularSoleSpec",

@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.leg.ground import Ground
 from legforce.leg.kinematics import LegKinematics, solve_kinematics
 from legforce.leg.kinetostatics import DRIVE_NAMES, LegForces, solve_forces

@@ -14,18 +14,18 @@ and the walking robot's leg mechanism of seed 001 are both built on it.
 24.525
 """
 
-from __future__ import annotations
+from legforce.core.lazy import lazy_exports
 
-from legforce.planar.assembler import PlanarSolution, PlanarSystem
-from legforce.planar.elements import FRICTION_LAWS, Body, Contact, FrictionLaw, Load, Pin
-
-__all__ = [
-    "FRICTION_LAWS",
-    "Body",
-    "Contact",
-    "FrictionLaw",
-    "Load",
-    "Pin",
-    "PlanarSolution",
-    "PlanarSystem",
-]
+#: public name -> the module that defines it (loaded on first use)
+EXPORTS = {
+    "FRICTION_LAWS": "legforce.planar.elements",
+    "Body": "legforce.planar.elements",
+    "Contact": "legforce.planar.elements",
+    "FrictionLaw": "legforce.planar.elements",
+    "Load": "legforce.planar.elements",
+    "Pin": "legforce.planar.elements",
+    "PlanarSolution": "legforce.planar.assembler",
+    "PlanarSystem": "legforce.planar.assembler",
+}
+__all__ = sorted(EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

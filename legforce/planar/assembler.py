@@ -17,8 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from legforce.constants import PLANAR_RESIDUAL_RTOL, PLANAR_SINGULAR_RTOL
-from legforce.errors import AnalysisError, InputError, PlanarMechanismError
+from legforce.core.constants import PLANAR_RESIDUAL_RTOL, PLANAR_SINGULAR_RTOL
+from legforce.core.errors import AnalysisError, InputError, PlanarMechanismError
 from legforce.planar.elements import Body, Contact, Load, Pin, Vector2
 
 __all__ = ["PlanarSolution", "PlanarSystem"]
@@ -242,7 +242,7 @@ class PlanarSystem:
         InputError
             The numbers of unknowns and equations differ.
         PlanarMechanismError
-            (a :class:`~legforce.errors.MechanismError`) The matrix is rank-deficient: the
+            (a :class:`~legforce.core.errors.MechanismError`) The matrix is rank-deficient: the
             error names a free motion and an undetermined combination of unknowns.
         AnalysisError
             The solution leaves a body out of equilibrium (an ill-conditioned system).

@@ -11,8 +11,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from legforce.constants import PLANAR_UNIT_TOL, STANDARD_GRAVITY
-from legforce.errors import InputError
+from legforce.core.constants import PLANAR_UNIT_TOL, STANDARD_GRAVITY
+from legforce.core.errors import InputError
 
 __all__ = ["FRICTION_LAWS", "Body", "Contact", "FrictionLaw", "Load", "Pin", "Vector2"]
 

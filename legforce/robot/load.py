@@ -4,12 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from legforce.beams.materials import material
-from legforce.description import check_kind, load_yaml, validate
-from legforce.errors import DescriptionError, InputError
-from legforce.library import resolve
+from legforce.core.description import check_kind, load_yaml, validate
+from legforce.core.errors import DescriptionError, InputError
+from legforce.core.library import resolve
 from legforce.robot.model import RobotModel, build_modular_model, build_urdf_model
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
+from legforce.sections.materials import material
 
 __all__ = ["ROBOT_KINDS", "load_robot", "robot_from_dict"]
 

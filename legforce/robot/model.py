@@ -18,10 +18,9 @@ import numpy as np
 import pinocchio as pin
 import pydantic
 
-from legforce.beams.estimate import EstimatedTube, estimate_tube, link_axial_inertia
-from legforce.errors import DescriptionError, LegforceWarning, UnknownNameError
-from legforce.library import data_package_dir
-from legforce.reads import read_input_bytes
+from legforce.core.errors import DescriptionError, LegforceWarning, UnknownNameError
+from legforce.core.library import data_package_dir
+from legforce.core.reads import read_input_bytes
 from legforce.robot.dh import pose_matrix
 from legforce.robot.joints import joint_motion, read_joint, write_joint
 from legforce.robot.resources import package_search_dirs, resolve_resource
@@ -39,6 +38,7 @@ from legforce.robot.urdf_check import (
     check_urdf_file,
     check_urdf_model,
 )
+from legforce.sections.estimate import EstimatedTube, estimate_tube, link_axial_inertia
 
 __all__ = ["Foot", "RobotModel", "build_modular_model", "build_urdf_model"]
 
@@ -480,7 +480,7 @@ def _estimated_sections(
     foot: str,
     source: str,
 ) -> tuple[tuple[SectionSpec, ...], list[EstimatedTube]]:
-    """One estimated tube per joint of the leg (:mod:`legforce.beams.estimate`): from the body
+    """One estimated tube per joint of the leg (:mod:`legforce.sections.estimate`): from the body
     on the joint (mass, inertia about its centre of mass) and the segment's axis; a zero-length
     segment takes the section of the nearest segment of nonzero length."""
     assert spec.section_estimate is not None

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
 
-from legforce.errors import DescriptionError
-from legforce.reads import read_input_bytes
+from legforce.core.errors import DescriptionError
+from legforce.core.reads import read_input_bytes
 
 __all__ = [
     "MeshRef",

@@ -17,7 +17,7 @@ from typing import Annotated, Literal
 import numpy as np
 import pydantic
 
-from legforce.description import (
+from legforce.core.description import (
     Angle,
     FileName,
     Mass,
@@ -28,7 +28,7 @@ from legforce.description import (
     Strict,
     real,
 )
-from legforce.limits import (
+from legforce.core.limits import (
     EFFORT_MAX_NM,
     INERTIA_MAX_KG_M2,
     MODULAR_MAX_MODULES,
@@ -58,7 +58,7 @@ __all__ = [
     "segment_ends",
 ]
 
-# Every number of a robot description: finite, within the physical ranges of legforce.limits
+# Every number of a robot description: finite, within the physical ranges of legforce.core.limits
 # (README, "Descriptions"); ints are accepted for floats, booleans and strings are not.
 InertiaComponent = real(ge=-INERTIA_MAX_KG_M2, le=INERTIA_MAX_KG_M2)
 Modulus = real(gt=0, le=MODULUS_MAX_PA)
@@ -132,7 +132,7 @@ class SectionSpec(Strict):
 
     Give the ``section`` by shape (``{shape: tube, outer_diameter, wall}``, ``rect_tube {b, h,
     wall}``, ``round {d}``, ``rect {b, h}``, or ``direct {A, I_y, I_z, J, c_y, c_z}``; see
-    :mod:`legforce.beams.sections`) with a ``material`` (a shipped name or ``{E, G, density,
+    :mod:`legforce.sections.shapes`) with a ``material`` (a shipped name or ``{E, G, density,
     allowable}``): stiffnesses, axial stiffness and stresses follow. Or, without stresses, the
     material and geometry ``E, G, I_y, I_z, J`` (optionally ``A``) or the stiffnesses ``EI_y,
     EI_z, GI_x`` directly (optionally ``EA``). Local axes (architecture.md): x from proximal to
@@ -202,9 +202,9 @@ class SectionSpec(Strict):
             raise ValueError(f"give either section and material or {', '.join(others)}, not both")
         if self.section is None or self.material is None:
             raise ValueError("section and material go together (a section needs E and G)")
-        from legforce.beams.materials import inline_material, material
-        from legforce.beams.sections import section_from_shape
-        from legforce.errors import InputError
+        from legforce.core.errors import InputError
+        from legforce.sections.materials import inline_material, material
+        from legforce.sections.shapes import section_from_shape
 
         try:
             shaped = section_from_shape(self.section)
@@ -217,11 +217,11 @@ class SectionSpec(Strict):
         return self
 
     def beam_section(self):
-        """The :class:`~legforce.beams.sections.Section` (``None`` without a shape)."""
+        """The :class:`~legforce.sections.shapes.Section` (``None`` without a shape)."""
         return None if self._shape is None else self._shape[0]
 
     def beam_material(self):
-        """The :class:`~legforce.beams.materials.Material` (``None`` without one)."""
+        """The :class:`~legforce.sections.materials.Material` (``None`` without one)."""
         return None if self._shape is None else self._shape[1]
 
     def stiffness(self) -> dict[str, float | None]:
@@ -500,7 +500,7 @@ class ModularRobotSpec(Strict):
     gait_order: list[Name] | None = pydantic.Field(
         None,
         description="every foot once, in the wave gait's lift-off order (default: from the "
-        "feet's positions, legforce.gait_plan.gait_order)",
+        "feet's positions, legforce.gait.plan.gait_order)",
     )
 
     @pydantic.field_validator("modules", mode="before")
@@ -610,7 +610,7 @@ class UrdfLegSpec(Strict):
 
 class SectionEstimateSpec(Strict):
     """``legs: {estimate: {material: NAME}}``: every leg segment a round tube of ``material``
-    with its URDF link's mass and axial inertia (:mod:`legforce.beams.estimate`)."""
+    with its URDF link's mass and axial inertia (:mod:`legforce.sections.estimate`)."""
 
     material: str | dict[str, float | str] = pydantic.Field(
         description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
@@ -620,8 +620,8 @@ class SectionEstimateSpec(Strict):
     @pydantic.field_validator("material")
     @classmethod
     def _known(cls, value: str | dict[str, float | str]) -> str | dict[str, float | str]:
-        from legforce.beams.materials import inline_material, material
-        from legforce.errors import InputError
+        from legforce.core.errors import InputError
+        from legforce.sections.materials import inline_material, material
 
         try:
             material(value) if isinstance(value, str) else inline_material(value)
@@ -630,8 +630,8 @@ class SectionEstimateSpec(Strict):
         return value
 
     def beam_material(self):
-        """The :class:`~legforce.beams.materials.Material` of the estimated tubes."""
-        from legforce.beams.materials import inline_material, material
+        """The :class:`~legforce.sections.materials.Material` of the estimated tubes."""
+        from legforce.sections.materials import inline_material, material
 
         named = isinstance(self.material, str)
         return material(self.material) if named else inline_material(self.material)  # type: ignore[arg-type]
@@ -650,7 +650,7 @@ def _legs_estimate(data: object) -> object:
         )
     if "section_estimate" in data:
         raise ValueError("give legs: {estimate: ...} or section_estimate, not both")
-    from legforce.description import _describe
+    from legforce.core.description import _describe
 
     try:
         estimate = SectionEstimateSpec.model_validate(legs["estimate"])
@@ -725,7 +725,7 @@ class UrdfRobotSpec(Strict):
     gait_order: list[Name] | None = pydantic.Field(
         None,
         description="every foot once, in the wave gait's lift-off order (default: from the "
-        "feet's positions, legforce.gait_plan.gait_order)",
+        "feet's positions, legforce.gait.plan.gait_order)",
     )
 
     _estimate_in_legs = pydantic.model_validator(mode="before")(_legs_estimate)

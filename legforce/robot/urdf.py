@@ -13,7 +13,7 @@ from xml.sax.saxutils import quoteattr
 import numpy as np
 import pinocchio as pin
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.robot.joints import is_angle_pair, joint_motion
 from legforce.robot.model import RobotModel
 

@@ -5,7 +5,7 @@ lines each, and carries on with a default where a number does not parse (``<mass
 becomes a warning and a model). So legforce reads the XML itself first (:mod:`xml.parsers.expat`,
 which reports the line of each element): well-formed XML, a ``<robot>`` root, names without
 control characters, every numeric attribute a finite number within the physical ranges of
-:mod:`legforce.limits`, masses >= 0, and at most ``ROBOT_MAX_JOINTS`` moving joints. Pinocchio
+:mod:`legforce.core.limits`, masses >= 0, and at most ``ROBOT_MAX_JOINTS`` moving joints. Pinocchio
 then runs with the C-level stderr captured (:func:`captured_stderr`), and the model it built is
 checked again (total mass > 0, inertias finite and positive semidefinite).
 """
@@ -25,8 +25,8 @@ from xml.parsers import expat
 import numpy as np
 import pinocchio as pin
 
-from legforce.errors import CONTROL_CHARACTERS, DescriptionError
-from legforce.limits import (
+from legforce.core.errors import CONTROL_CHARACTERS, DescriptionError
+from legforce.core.limits import (
     ANGLE_MAX,
     EFFORT_MAX_NM,
     INERTIA_MAX_KG_M2,
@@ -36,9 +36,9 @@ from legforce.limits import (
     ROBOT_MAX_JOINTS,
     URDF_MAX_BYTES,
 )
-from legforce.reads import read_input_bytes
+from legforce.core.reads import read_input_bytes
 
-#: What a robot's URDF is, in the output guard's messages (:mod:`legforce.reads`).
+#: What a robot's URDF is, in the output guard's messages (:mod:`legforce.core.reads`).
 URDF_READ = "the robot's URDF"
 
 __all__ = ["URDF_READ", "captured_stderr", "check_urdf_file", "check_urdf_model"]

@@ -2,7 +2,7 @@
 
 Description types for expressions, parameters and ``[min, max]`` ranges, and the domain check
 that turns a query outside a terrain's declared domain into a
-:class:`~legforce.errors.TerrainInputError`.
+:class:`~legforce.core.errors.TerrainInputError`.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from typing import Annotated
 import numpy as np
 import pydantic
 
-from legforce.description import real
-from legforce.errors import TerrainInputError
-from legforce.limits import EXPRESSION_PARAM_MAX
+from legforce.core.description import real
+from legforce.core.errors import TerrainInputError
+from legforce.core.limits import EXPRESSION_PARAM_MAX
 from legforce.terrain.spec import Coordinate, Interval
 
 __all__ = ["ExpressionText", "Interval", "Params", "check_in_box", "params_field"]

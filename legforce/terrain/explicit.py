@@ -26,7 +26,7 @@ from typing import Literal
 import numpy as np
 import pydantic
 
-from legforce.errors import TerrainInputError
+from legforce.core.errors import TerrainInputError
 from legforce.terrain.analytic import ExpressionText, Interval, Params, check_in_box, params_field
 from legforce.terrain.expr import Expression
 from legforce.terrain.graph import graph_query, graph_query_many

@@ -11,10 +11,10 @@ these constructs are accepted:
 * calls, by name and with positional arguments only, of the functions in :data:`FUNCTIONS`.
 
 Anything else (attribute access, subscripts, lambdas, comparisons, conditionals, strings,
-unknown names, keyword arguments, ...) raises :class:`~legforce.errors.DescriptionError` naming
+unknown names, keyword arguments, ...) raises :class:`~legforce.core.errors.DescriptionError` naming
 the construct and listing what is allowed.
 
-Bounds (:mod:`legforce.limits`): at most ``EXPRESSION_MAX_CHARS`` characters,
+Bounds (:mod:`legforce.core.limits`): at most ``EXPRESSION_MAX_CHARS`` characters,
 ``EXPRESSION_MAX_NODES`` syntax-tree nodes nested at most ``EXPRESSION_MAX_DEPTH`` deep; every
 first derivative at most ``EXPRESSION_MAX_GRADIENT_NODES`` sympy nodes and every second one at
 most ``EXPRESSION_MAX_DERIVATIVE_NODES`` (the cost of differentiating and compiling grows with
@@ -25,7 +25,7 @@ Real values only. An expression that sympy reduces to a non-real or infinite con
 Where the expression depends on the variables its domain is checked where it is evaluated: a
 value or derivative outside its real domain at the evaluated point (``sqrt(x - 100)`` at
 ``x = 0``) comes out of numpy as NaN (real inputs, real constants: never complex) or infinite,
-and the terrain raises :class:`~legforce.errors.TerrainInputError`
+and the terrain raises :class:`~legforce.core.errors.TerrainInputError`
 naming the expression and the point (exit code 2 from the CLI). Sampling the domain at load
 instead would refuse surfaces that are fine where the robot stands and still miss narrow bad
 regions, so it is not done.
@@ -47,9 +47,9 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 import sympy
 
-from legforce.constants import EXPRESSION_MAX_CHARS, EXPRESSION_MAX_INTEGER_EXPONENT
-from legforce.errors import DescriptionError
-from legforce.limits import (
+from legforce.core.constants import EXPRESSION_MAX_CHARS, EXPRESSION_MAX_INTEGER_EXPONENT
+from legforce.core.errors import DescriptionError
+from legforce.core.limits import (
     EXPRESSION_MAX_DEPTH,
     EXPRESSION_MAX_DERIVATIVE_NODES,
     EXPRESSION_MAX_GRADIENT_NODES,

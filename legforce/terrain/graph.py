@@ -12,8 +12,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from legforce.constants import MAX_NEWTON_ITER, SURFACE_TOL_M
-from legforce.errors import TerrainError
+from legforce.core.constants import MAX_NEWTON_ITER, SURFACE_TOL_M
+from legforce.core.errors import TerrainError
 from legforce.terrain.surface import SurfaceQuery
 
 __all__ = [
@@ -45,7 +45,7 @@ def graph_query(point_world: np.ndarray, evaluate: GraphDerivatives, name: str) 
         (3,) query point [m].
     evaluate
         Returns f and its first and second derivatives at (x, y); may raise
-        :class:`~legforce.errors.TerrainInputError` outside its domain.
+        :class:`~legforce.core.errors.TerrainInputError` outside its domain.
     name
         Terrain name for error messages.
     """

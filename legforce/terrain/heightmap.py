@@ -8,7 +8,7 @@ The grid file (CSV or ``.npy``) holds heights [m] (times ``z_scale``): row ``i``
 derivatives feed the Newton closest-point search of :mod:`legforce.terrain.graph`.
 
 The surface exists only over the grid's xy extent: a query point outside it raises
-:class:`~legforce.errors.TerrainInputError`, and so does a query whose closest point would lie
+:class:`~legforce.core.errors.TerrainInputError`, and so does a query whose closest point would lie
 outside (near the border of the map).
 """
 
@@ -22,24 +22,24 @@ import numpy as np
 import pydantic
 from scipy.interpolate import RectBivariateSpline
 
-from legforce.constants import HEIGHTMAP_MIN_POINTS
-from legforce.description import FileName, real
-from legforce.errors import DescriptionError, TerrainInputError
-from legforce.limits import (
+from legforce.core.constants import HEIGHTMAP_MIN_POINTS
+from legforce.core.description import FileName, real
+from legforce.core.errors import DescriptionError, TerrainInputError
+from legforce.core.limits import (
     HEIGHTMAP_MAX_BYTES,
     HEIGHTMAP_MAX_CELLS,
     SCALE_MAX,
     SCALE_MIN,
     TERRAIN_EXTENT_MAX_M,
 )
-from legforce.reads import note_input, read_input_text
+from legforce.core.reads import note_input, read_input_text
 from legforce.terrain.graph import graph_normal, graph_query
 from legforce.terrain.spec import Interval, TerrainSpecBase
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
 
-#: What a height map's grid file is, in the output guard's messages (:mod:`legforce.reads`).
+#: What a height map's grid file is, in the output guard's messages (:mod:`legforce.core.reads`).
 GRID_READ = "the height-map grid"
 
 

@@ -4,7 +4,7 @@ The surface is the zero set of a whitelisted expression ``F`` (:mod:`legforce.te
 the air is where ``F > 0`` (``air: positive``, the default) or ``F < 0`` (``air: negative``).
 With ``G = +F`` or ``-F`` accordingly (``G > 0`` in the air), the outward normal is
 ``grad G / |grad G|``; where ``grad F`` vanishes on the surface no contact frame exists and the
-query raises :class:`~legforce.errors.TerrainInputError`.
+query raises :class:`~legforce.core.errors.TerrainInputError`.
 
 Closest point of ``p``, in three stages:
 
@@ -12,14 +12,15 @@ Closest point of ``p``, in three stages:
    ``c <- c - G(c) grad G(c) / |grad G(c)|^2``;
 2. tangent-plane iteration: project ``p`` onto the tangent plane at ``c`` and back onto the
    surface, until the tangential part of ``p - c`` is below
-   :data:`~legforce.constants.IMPLICIT_HANDOVER_TOL_M`;
+   :data:`~legforce.core.constants.IMPLICIT_HANDOVER_TOL_M`;
 3. Newton on the Lagrange conditions ``c - p + lambda grad G(c) = 0``, ``G(c) = 0`` with the
    exact Hessian of ``G``: ``[[I + lambda H, grad G], [grad G^T, 0]] [dc, dlambda] = -residual``.
 
 The signed distance is ``|p - c|`` with the sign of ``G(p)``.
 
 An optional box ``x, y, z: [min, max]`` bounds the terrain: a query point or a closest point
-outside it raises :class:`~legforce.errors.TerrainInputError` (the box keeps out other sheets of
+outside it raises :class:`~legforce.core.errors.TerrainInputError` (the box keeps out other sheets
+of
 ``F = 0``, such as the ceiling of a spherical bowl).
 
 Example
@@ -44,13 +45,13 @@ from typing import Literal
 import numpy as np
 import pydantic
 
-from legforce.constants import (
+from legforce.core.constants import (
     IMPLICIT_HANDOVER_TOL_M,
     MAX_NEWTON_ITER,
     NORMAL_VANISH_TOL,
     SURFACE_TOL_M,
 )
-from legforce.errors import TerrainError, TerrainInputError
+from legforce.core.errors import TerrainError, TerrainInputError
 from legforce.terrain.analytic import (
     ExpressionText,
     Interval,

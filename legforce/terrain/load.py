@@ -12,9 +12,9 @@ import importlib
 from pathlib import Path
 from types import ModuleType
 
-from legforce.description import check_kind, load_yaml, validate
-from legforce.errors import DescriptionError
-from legforce.library import resolve
+from legforce.core.description import check_kind, load_yaml, validate
+from legforce.core.errors import DescriptionError
+from legforce.core.library import resolve
 from legforce.terrain.surface import Surface
 
 __all__ = ["KINDS", "kind_module", "load_terrain", "terrain_from_dict"]

@@ -44,17 +44,17 @@ import numpy as np
 import pydantic
 from scipy.spatial import cKDTree
 
-from legforce.constants import MESH_BARYCENTRIC_TOL, MESH_TIE_TOL_M
-from legforce.description import FileName, real
-from legforce.errors import DescriptionError, TerrainInputError
-from legforce.limits import (
+from legforce.core.constants import MESH_BARYCENTRIC_TOL, MESH_TIE_TOL_M
+from legforce.core.description import FileName, real
+from legforce.core.errors import DescriptionError, TerrainInputError
+from legforce.core.limits import (
     MESH_MAX_BYTES,
     MESH_MAX_FACES,
     SCALE_MAX,
     SCALE_MIN,
     TERRAIN_EXTENT_MAX_M,
 )
-from legforce.reads import ReadFileOverwriteError, note_input
+from legforce.core.reads import ReadFileOverwriteError, note_input
 from legforce.terrain.spec import TerrainSpecBase, Vec3
 from legforce.terrain.surface import Surface, SurfaceQuery
 
@@ -220,7 +220,7 @@ class TriangleMesh(Surface):
 # -- reading ------------------------------------------------------------------------------------
 def _noting_resolver(path: Path):
     """trimesh's resolver of the files a mesh names (an OBJ's materials and their textures),
-    each file it opens noted as read by the run (:mod:`legforce.reads`)."""
+    each file it opens noted as read by the run (:mod:`legforce.core.reads`)."""
     from trimesh.resolvers import FilePathResolver
 
     class NotingResolver(FilePathResolver):

@@ -11,7 +11,7 @@ The surface is the patch ``r(u, v) = (xi, eta, zeta)`` over the rectangle ``u in
 i.e. ``(A, B, C) = r_u x r_v``; the outward normal is ``(A, B, C) / sqrt(A^2 + B^2 + C^2)``, or its
 opposite with ``flip_normal: true``. Where A = B = C = 0 the surface is singular and no contact
 frame exists; a query whose closest point lies there raises
-:class:`~legforce.errors.TerrainInputError`.
+:class:`~legforce.core.errors.TerrainInputError`.
 
 Closest point: the best points of a coarse grid over the rectangle start a projected Newton
 method on ``phi(u, v) = |r(u, v) - p|^2 / 2`` with the exact Hessian (second derivatives of the
@@ -43,7 +43,7 @@ from typing import Annotated, Literal
 import numpy as np
 import pydantic
 
-from legforce.constants import (
+from legforce.core.constants import (
     MAX_NEWTON_ITER,
     NORMAL_VANISH_TOL,
     PARAMETER_BOUND_TOL,
@@ -51,7 +51,7 @@ from legforce.constants import (
     PARAMETRIC_STARTS,
     SURFACE_TOL_M,
 )
-from legforce.errors import DescriptionError, TerrainError, TerrainInputError
+from legforce.core.errors import DescriptionError, TerrainError, TerrainInputError
 from legforce.terrain.analytic import ExpressionText, Interval, Params, params_field
 from legforce.terrain.expr import Expression
 from legforce.terrain.spec import TerrainSpecBase
@@ -244,7 +244,8 @@ class ParametricSurface(Surface):
     def closest_parameters(self, point_world: np.ndarray) -> tuple[np.ndarray, bool]:
         """(2,) parameters ``(u, v)`` of the closest point and whether it lies on an edge.
 
-        Starts :data:`~legforce.constants.PARAMETRIC_STARTS` Newton runs from the nearest points
+        Starts :data:`~legforce.core.constants.PARAMETRIC_STARTS` Newton runs from the nearest
+        points
         of a coarse grid and keeps the nearest result.
         """
         grid_uv, grid_r = self._start_grid

@@ -9,8 +9,8 @@ from typing import Literal
 import numpy as np
 import pydantic
 
-from legforce.description import real
-from legforce.errors import DescriptionError, TerrainInputError
+from legforce.core.description import real
+from legforce.core.errors import DescriptionError, TerrainInputError
 from legforce.terrain.spec import Angle, TerrainSpecBase, Vec3
 from legforce.terrain.surface import Surface, SurfaceQuery
 

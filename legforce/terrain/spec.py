@@ -8,9 +8,9 @@ from typing import Annotated
 import numpy as np
 import pydantic
 
-from legforce.constants import GRAVITY_WORLD
-from legforce.description import Angle, Mu, Name, Strict, real
-from legforce.limits import (
+from legforce.core.constants import GRAVITY_WORLD
+from legforce.core.description import Angle, Mu, Name, Strict, real
+from legforce.core.limits import (
     GRAVITY_MAX_MPS2,
     GRAVITY_MIN_MPS2,
     TERRAIN_EXTENT_MAX_M,
@@ -28,7 +28,7 @@ __all__ = [
     "Vec3",
 ]
 
-# Every number of a terrain description: finite, within the ranges of legforce.limits (README,
+# Every number of a terrain description: finite, within the ranges of legforce.core.limits (README,
 # "Descriptions"); ints are accepted for floats, booleans and strings are not.
 #: A world coordinate or offset [m].
 Coordinate = real(ge=-TERRAIN_EXTENT_MAX_M, le=TERRAIN_EXTENT_MAX_M)

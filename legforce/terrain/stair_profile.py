@@ -19,8 +19,8 @@ from typing import Literal
 
 import numpy as np
 
-from legforce.constants import EDGE_NORMAL_TOL_M
-from legforce.errors import InputError
+from legforce.core.constants import EDGE_NORMAL_TOL_M
+from legforce.core.errors import InputError
 
 __all__ = ["FeatureKind", "ProfileQuery", "StairProfile"]
 

@@ -36,10 +36,10 @@ from typing import Annotated, Literal
 import numpy as np
 import pydantic
 
-from legforce.constants import EDGE_NORMAL_TOL_M
-from legforce.description import real
-from legforce.errors import DescriptionError
-from legforce.limits import STAIRS_MAX_STEPS, TERRAIN_EXTENT_MAX_M
+from legforce.core.constants import EDGE_NORMAL_TOL_M
+from legforce.core.description import real
+from legforce.core.errors import DescriptionError
+from legforce.core.limits import STAIRS_MAX_STEPS, TERRAIN_EXTENT_MAX_M
 from legforce.terrain.spec import Angle, Coordinate, PositiveLength, TerrainSpecBase, Vec3
 from legforce.terrain.stair_profile import ProfileQuery, StairProfile
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection

@@ -14,9 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legforce.constants import GRAVITY_WORLD, HEIGHT_SEARCH_START_Z_M
-from legforce.errors import TerrainError, TerrainInputError
-from legforce.vec import cross3
+from legforce.core.constants import GRAVITY_WORLD, HEIGHT_SEARCH_START_Z_M
+from legforce.core.errors import TerrainError, TerrainInputError
+from legforce.core.roots import bracketed_root
+from legforce.core.vec import cross3
 
 __all__ = [
     "ContactFrame",
@@ -277,8 +278,6 @@ class Surface(ABC):
         TerrainInputError
             The vertical line does not meet the surface within ``max_travel_m``.
         """
-        from scipy.optimize import brentq  # lazy: scipy.optimize costs ~0.35 s to import
-
         p = _as_point(point_world)
         f = self._vertical_function() or self.signed_distance
 
@@ -296,7 +295,7 @@ class Surface(ABC):
             if g_b == 0.0:
                 return np.array([p[0], p[1], z_b])
             if np.sign(g_b) != np.sign(g_a):
-                z = brentq(
+                z = bracketed_root(
                     g, min(z_a, z_b), max(z_a, z_b), xtol=1e-15, rtol=4 * np.finfo(float).eps
                 )
                 return np.array([p[0], p[1], z])

@@ -2,20 +2,17 @@
 page rendered by three.js. :mod:`legforce.view.scene` builds the scene's data,
 :mod:`legforce.view.terrain_patch` the terrain's triangles, :mod:`legforce.view.html` the page."""
 
-from legforce.view.html import page_html, scene_json, write_scene_html
-from legforce.view.scene import (
-    FrameInput,
-    build_scene,
-    frame_input_of_instant,
-    frame_input_of_solution,
-)
+from legforce.core.lazy import lazy_exports
 
-__all__ = [
-    "FrameInput",
-    "build_scene",
-    "frame_input_of_instant",
-    "frame_input_of_solution",
-    "page_html",
-    "scene_json",
-    "write_scene_html",
-]
+#: public name -> the module that defines it (loaded on first use)
+EXPORTS = {
+    "FrameInput": "legforce.view.scene",
+    "build_scene": "legforce.view.scene",
+    "frame_input_of_instant": "legforce.view.scene",
+    "frame_input_of_solution": "legforce.view.scene",
+    "page_html": "legforce.view.html",
+    "scene_json": "legforce.view.html",
+    "write_scene_html": "legforce.view.html",
+}
+__all__ = sorted(EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from legforce.io import write_atomic
-from legforce.reads import read_input_text
+from legforce.core.io import write_atomic
+from legforce.core.reads import read_input_text
 from legforce.view.scene import DIGITS
 
 __all__ = ["THREE_VERSION", "page_html", "scene_json", "script_json", "write_scene_html"]

@@ -26,9 +26,9 @@ from xml.etree import ElementTree
 import numpy as np
 import pinocchio as pin
 
-from legforce.errors import LegforceError
-from legforce.limits import ROBOT_LENGTH_MAX_M
-from legforce.reads import ReadFileOverwriteError, note_input
+from legforce.core.errors import LegforceError
+from legforce.core.limits import ROBOT_LENGTH_MAX_M
+from legforce.core.reads import ReadFileOverwriteError, note_input
 from legforce.robot.model import RobotModel
 from legforce.robot.resources import check_mesh_uris
 from legforce.robot.urdf_check import captured_stderr
@@ -49,7 +49,7 @@ CELL_SPAN_FRACTION = 1.0 / 150.0
 #: Most triangles of all the meshes of a robot (the cell grows until they fit).
 MAX_TRIANGLES = 40_000
 #: Farthest a visual's vertex may lie from its frame [m]: a robot's lengths are within
-#: ROBOT_LENGTH_MAX_M (legforce.limits); beyond, the mesh file or its URDF scale is wrong.
+#: ROBOT_LENGTH_MAX_M (legforce.core.limits); beyond, the mesh file or its URDF scale is wrong.
 VISUAL_EXTENT_MAX_M = ROBOT_LENGTH_MAX_M
 
 
@@ -143,12 +143,12 @@ def _urdf_text_and_dirs(robot: RobotModel) -> tuple[str, list[str], Path] | None
 
 def note_visual_meshes(robot: RobotModel) -> None:
     """Note every visual mesh file of the robot's URDF as read by the run
-    (:mod:`legforce.reads`): the view reads them, through Pinocchio, which opens them itself.
+    (:mod:`legforce.core.reads`): the view reads them, through Pinocchio, which opens them itself.
     A URDF that cannot be read notes nothing (:func:`visual_meshes` logs why).
 
     Raises
     ------
-    legforce.reads.ReadFileOverwriteError
+    legforce.core.reads.ReadFileOverwriteError
         An output of the run is one of the meshes.
     """
     from legforce.robot.resources import urdf_meshes

@@ -15,7 +15,7 @@ terrain patch once and one *frame* per stance (one for ``view``, one per instant
 * the equilibrium residual of the forces.
 
 The arrow scale (metres per newton) is one for the whole scene, so arrows of different
-instants compare; a scale bar of a round force (:func:`legforce.plotting.reference_value`)
+instants compare; a scale bar of a round force (:func:`legforce.core.plotting.reference_value`)
 says how long ``R`` newtons are.
 """
 
@@ -29,10 +29,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from legforce.errors import LegforceError
-from legforce.placement import Placement
-from legforce.plotting import reference_value
+from legforce.core.errors import LegforceError
+from legforce.core.plotting import reference_value
 from legforce.robot.model import RobotModel
+from legforce.stance.placement import Placement
 from legforce.terrain.surface import Surface
 
 __all__ = [
@@ -101,7 +101,7 @@ class FrameInput:
 
 def frame_input_of_solution(placement: Placement, solution, label: str = "") -> FrameInput:
     """The frame of one solved stance (a :class:`~legforce.forces.solution.ForceSolution`)."""
-    from legforce.report import foot_state
+    from legforce.forces.solution import foot_state
 
     return FrameInput(
         placement=placement,
@@ -113,7 +113,7 @@ def frame_input_of_solution(placement: Placement, solution, label: str = "") -> 
 
 
 def frame_input_of_instant(instant, method: str) -> FrameInput:
-    """The frame of one gait instant (a :class:`~legforce.gait.GaitInstant`)."""
+    """The frame of one gait instant (a :class:`~legforce.gait.instant.GaitInstant`)."""
     states = {}
     for name in instant.support:
         if instant.slip.get(name):
@@ -260,7 +260,7 @@ def _contacts(frame: FrameInput) -> list[dict[str, object]]:
 def _support(frame: FrameInput) -> dict[str, object]:
     """Support polygon (counter-clockwise seen from above), centre of mass, its projection along
     gravity onto the polygon's mean plane, and the static stability margin [m]."""
-    from legforce.stability import stance_stability
+    from legforce.stability.margins import stance_stability
 
     placement = frame.placement
     assert placement is not None

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from legforce.errors import LegforceError
+from legforce.core.errors import LegforceError
 from legforce.terrain.implicit import ImplicitSurface
 from legforce.terrain.mesh import TriangleMesh
 from legforce.terrain.parametric import ParametricSurface

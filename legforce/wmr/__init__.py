@@ -1,22 +1,22 @@
 """The stair-climbing wheeled mobile robot of seed 000: design, climbing states, kinetics,
 multi-objective optimisation of the passive linkage."""
 
-from legforce.wmr.design import WmrDesign, WmrPose, load_wmr, wmr_pose
-from legforce.wmr.kinematics import STATES, ContactSpec, StateSpec, solve_configuration, sweep
-from legforce.wmr.optimize import Evaluation, OptimizationResult, ParetoPoint, optimize
+from legforce.core.lazy import lazy_exports
 
-__all__ = [
-    "STATES",
-    "ContactSpec",
-    "Evaluation",
-    "OptimizationResult",
-    "ParetoPoint",
-    "StateSpec",
-    "WmrDesign",
-    "WmrPose",
-    "load_wmr",
-    "optimize",
-    "solve_configuration",
-    "sweep",
-    "wmr_pose",
-]
+#: public name -> the module that defines it (loaded on first use)
+EXPORTS = {
+    "STATES": "legforce.wmr.kinematics",
+    "ContactSpec": "legforce.wmr.kinematics",
+    "Evaluation": "legforce.wmr.optimize",
+    "OptimizationResult": "legforce.wmr.optimize",
+    "ParetoPoint": "legforce.wmr.optimize",
+    "StateSpec": "legforce.wmr.kinematics",
+    "WmrDesign": "legforce.wmr.design",
+    "WmrPose": "legforce.wmr.design",
+    "load_wmr": "legforce.wmr.design",
+    "solve_configuration": "legforce.wmr.kinematics",
+    "sweep": "legforce.wmr.kinematics",
+    "wmr_pose": "legforce.wmr.design",
+}
+__all__ = sorted(EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from legforce.progress import Progress, no_progress
+from legforce.core.progress import Progress, no_progress
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign, WmrPose
 from legforce.wmr.march import Climb, march

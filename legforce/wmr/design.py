@@ -26,8 +26,8 @@ from typing import Literal
 import numpy as np
 import pydantic
 
-from legforce.constants import STANDARD_GRAVITY
-from legforce.description import (
+from legforce.core.constants import STANDARD_GRAVITY
+from legforce.core.description import (
     Angle,
     Mass,
     Mu,
@@ -38,8 +38,8 @@ from legforce.description import (
     load_yaml,
     validate,
 )
-from legforce.errors import DescriptionError
-from legforce.library import resolve
+from legforce.core.errors import DescriptionError
+from legforce.core.library import resolve
 
 __all__ = ["WmrDesign", "WmrPose", "WmrSpec", "load_wmr", "rot", "wmr_pose"]
 

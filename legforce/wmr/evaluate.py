@@ -20,7 +20,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import StairCase, objectives
 from legforce.wmr.design import WmrDesign

@@ -27,7 +27,7 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from contextlib import contextmanager
 from typing import Any
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 
 __all__ = [
     "CONNECT_TIMEOUT_S",

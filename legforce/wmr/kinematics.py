@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import root
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign, WmrPose, wmr_pose
 

@@ -54,9 +54,9 @@ import logging
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
+from legforce.core.threads import single_blas_thread
 from legforce.terrain.stair_profile import StairProfile
-from legforce.threads import single_blas_thread
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.faces import Face, StairFaces
 from legforce.wmr.kinematics import check_stair

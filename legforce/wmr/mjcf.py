@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.kinematics import check_stair, rest_guess

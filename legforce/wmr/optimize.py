@@ -52,9 +52,9 @@ import numpy as np
 from scipy.optimize import differential_evolution
 from scipy.stats import qmc
 
-from legforce.constants import DE_MIN_POPULATION
-from legforce.errors import InputError
-from legforce.progress import Progress, no_progress
+from legforce.core.constants import DE_MIN_POPULATION
+from legforce.core.errors import InputError
+from legforce.core.progress import Progress, no_progress
 from legforce.wmr.pareto import pareto_mask, weight_vectors
 
 __all__ = [
@@ -376,7 +376,7 @@ def optimize(
         here. See :func:`legforce.wmr.executors.make_executor`.
     progress
         ``progress(done, total)`` after each batch of evaluations; see
-        :func:`legforce.progress.terminal_progress`.
+        :func:`legforce.core.progress.terminal_progress`.
     start_design
         A design to evaluate with the initial sample (e.g. the base design), so that the result
         is never worse than it: it joins the archive and, when feasible, the Pareto front.

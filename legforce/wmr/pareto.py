@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 
 __all__ = ["pareto_mask", "weight_vectors"]
 

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from legforce.io import save_figure_atomic
+from legforce.core.io import save_figure_atomic
 from legforce.wmr.design import WmrDesign
 
 __all__ = [
@@ -31,7 +31,7 @@ def plot_forces(
 
 def forces_figure(rows: list[dict[str, object]], design: WmrDesign, progress: str = "theta1"):
     """The figure of :func:`plot_forces` (the caller saves or closes it)."""
-    from legforce.plotting import legend_outside, pyplot
+    from legforce.core.plotting import legend_outside, pyplot
 
     plt = pyplot()
     theta = np.degrees([float(r[progress]) for r in rows])  # type: ignore[arg-type]
@@ -71,7 +71,7 @@ def plot_pareto(
 def pareto_figure(objectives: np.ndarray, compromise: np.ndarray | None, title: str = "stair WMR"):
     """The figure of :func:`plot_pareto` (the caller saves or closes it); one key for all
     panels, below them."""
-    from legforce.plotting import LEGEND_FONTSIZE, pyplot
+    from legforce.core.plotting import LEGEND_FONTSIZE, pyplot
 
     plt = pyplot()
     k = objectives.shape[1]
@@ -128,7 +128,7 @@ def plot_pose_strip(design: WmrDesign, profile, poses, path: str | Path) -> None
 
 def pose_strip_figure(design: WmrDesign, profile, poses):
     """The figure of :func:`plot_pose_strip` (the caller saves or closes it)."""
-    from legforce.plotting import legend_outside, pyplot
+    from legforce.core.plotting import legend_outside, pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(11, 4), layout="constrained")

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from legforce.io import save_figure_atomic, to_json, write_atomic
+from legforce.core.io import save_figure_atomic, to_json, write_atomic
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.plots import LINK_SEGMENTS
@@ -100,7 +100,7 @@ def _csv_text(result: SimulationResult) -> str:
 
 
 def _contacts_figure(result: SimulationResult, comparison: dict[str, object]):
-    from legforce.plotting import legend_outside, pyplot
+    from legforce.core.plotting import legend_outside, pyplot
 
     plt = pyplot()
     t = result.times()
@@ -150,7 +150,7 @@ def _extent(result: SimulationResult, radius: float) -> tuple[float, float]:
 
 
 def _poses_figure(result: SimulationResult, design: WmrDesign, profile: StairProfile):
-    from legforce.plotting import legend_outside, pyplot
+    from legforce.core.plotting import legend_outside, pyplot
 
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(11, 4.5), layout="constrained")
@@ -212,7 +212,7 @@ def _render_gif(result: SimulationResult, path: Path) -> bool:
 def _matplotlib_frames(
     result: SimulationResult, design: WmrDesign, profile: StairProfile, folder: Path
 ) -> list[str]:
-    from legforce.plotting import pyplot
+    from legforce.core.plotting import pyplot
 
     plt = pyplot()
     x_from, x_to = _extent(result, design.R)

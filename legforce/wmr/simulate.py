@@ -34,7 +34,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from legforce.errors import InputError
+from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
 from legforce.wmr.mjcf import TIMESTEP_S, StairGeom, build_mjcf, mjcf_layout

@@ -1,0 +1,385 @@
+"""Leg structural model: each support leg a chain of Euler-Bernoulli beams (seed 001, section 4).
+
+Each support leg is a chain of straight beam segments between consecutive joint origins
+(hip, knee, ankle) and the foot, with the section stiffnesses of the description. The platform
+is rigid (inter-module joints locked), unless the description gives inter-module joints a
+rotational ``stiffness``: it is then a chain of rigid modules joined by those rotational springs
+(:mod:`legforce.robot.platform`), each leg clamped to its module. The foot is pinned on the terrain
+(3
+reactions, no moment), optionally through terrain springs.
+
+Local segment axes (architecture.md): x from the proximal to the distal end, y the axis of the
+segment's proximal joint made perpendicular to x, z = x cross y. ``EI_y`` resists the moment
+component along y, ``EI_z`` along z, ``GI_x`` the torsion along x, ``EA`` (optional, else
+axially rigid) the axial force.
+
+The foot compliance of a leg is the matrix ``C`` with ``delta = f_a^T C f_b`` the Maxwell-Mohr
+integral of the moment (and axial) diagrams of two foot forces ``f_a``, ``f_b`` (seed 001,
+eq. 9's delta_ij, seed-math 2.4). A foot force ``f`` at ``p`` gives the moment
+``M(s) = (p - s) x f`` at a section point ``s``: linear along each straight segment, so
+Simpson's rule integrates the products exactly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import pinocchio as pin
+
+from legforce.core.errors import InputError
+from legforce.core.limits import TERRAIN_STIFFNESS_MAX_N_M, TERRAIN_STIFFNESS_MIN_N_M
+from legforce.core.vec import cross3
+from legforce.robot.joints import joint_motion
+from legforce.robot.model import ZERO_SEGMENT_M
+from legforce.robot.platform import (
+    CompliantJoint,
+    compliant_joints,
+    foot_joint_columns,
+    foot_modules,
+)
+from legforce.sections.materials import Material
+from legforce.sections.shapes import Section
+from legforce.stance.placement import Placement
+
+__all__ = [
+    "LegStructure",
+    "Segment",
+    "StanceStructure",
+    "TerrainCompliance",
+    "build_structure",
+    "segment_compliance",
+    "segment_name",
+    "skew",
+]
+
+
+#: ``skew(v).ravel() == v @ _SKEW``: the cross-product matrices of many vectors in one product
+_SKEW = np.zeros((3, 9))
+for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+    # (v x b)_i = v_j b_k - v_k b_j
+    _SKEW[_j, 3 * _i + _k], _SKEW[_k, 3 * _i + _j] = 1.0, -1.0
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) cross-product matrices: ``skew(a) @ b == a x b`` (one matrix product for
+    any number of vectors)."""
+    v = np.asarray(v, dtype=float)
+    return (v @ _SKEW).reshape(*v.shape[:-1], 3, 3)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """A straight leg segment (Euler-Bernoulli beam), world coordinates.
+
+    Attributes
+    ----------
+    name
+        ``upper``, ``middle``, ``lower`` (or ``segment<k>`` for URDF legs).
+    start, end
+        (3,) proximal and distal end [m].
+    y_axis
+        (3,) unit local y (proximal joint axis made perpendicular to x).
+    EI_y, EI_z, GI_x
+        Bending and torsional stiffnesses [N m^2].
+    EA
+        Axial stiffness [N], ``None`` for axially rigid.
+    section, material
+        The section by shape and its material (:mod:`legforce.beams`), when the description
+        gives them (stresses need both), else ``None``.
+    """
+
+    name: str
+    start: np.ndarray
+    end: np.ndarray
+    y_axis: np.ndarray
+    EI_y: float
+    EI_z: float
+    GI_x: float
+    EA: float | None
+    section: Section | None = None
+    material: Material | None = None
+
+    @cached_property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.end - self.start))
+
+    @cached_property
+    def axes(self) -> np.ndarray:
+        """(3, 3) rows: local x, y, z in world coordinates."""
+        x = (self.end - self.start) / self.length
+        return np.array([x, self.y_axis, cross3(x, self.y_axis)])
+
+    def to_dict(self) -> dict[str, object]:
+        return {
+            "name": self.name,
+            "start": self.start.tolist(),
+            "end": self.end.tolist(),
+            "EI_y": self.EI_y,
+            "EI_z": self.EI_z,
+            "GI_x": self.GI_x,
+            "EA": self.EA,
+            "y_axis": self.y_axis.tolist(),
+            **({"section": self.section.to_dict()} if self.section is not None else {}),
+            **({"material": self.material.to_dict()} if self.material is not None else {}),
+        }
+
+
+@dataclass(frozen=True)
+class TerrainCompliance:
+    """Terrain springs at a contact: normal ``k_n`` and tangential ``k_t`` stiffness [N/m]."""
+
+    k_n: float
+    k_t: float
+
+    def __post_init__(self) -> None:
+        low, high = TERRAIN_STIFFNESS_MIN_N_M, TERRAIN_STIFFNESS_MAX_N_M
+        if not all(low <= k <= high for k in (self.k_n, self.k_t)):  # NaN fails too
+            raise InputError(
+                f"terrain stiffness must be in [{low:g}, {high:g}] N/m (legforce.core.limits), got "
+                f"k_n = {self.k_n:g}, k_t = {self.k_t:g}"
+            )
+
+
+@dataclass(frozen=True)
+class LegStructure:
+    """A support leg: segments hip to foot, the foot point and its contact frame.
+
+    Attributes
+    ----------
+    foot
+        Foot name.
+    segments
+        Segments from the hip to the foot.
+    foot_point
+        (3,) foot point, world [m] (the distal end of the last segment).
+    contact_rotation
+        (3, 3) contact frame to world, columns ``t1, t2, n``.
+    terrain
+        Optional terrain springs at the contact.
+    module
+        The module the hip is clamped to, where inter-module joints are compliant (else
+        ``None``: one rigid platform).
+    """
+
+    foot: str
+    segments: tuple[Segment, ...]
+    foot_point: np.ndarray
+    contact_rotation: np.ndarray
+    terrain: TerrainCompliance | None = None
+    module: str | None = None
+
+    def compliance(self) -> np.ndarray:
+        """(3, 3) foot compliance [m/N] relative to the rigid platform (Mohr integrals)."""
+        total = sum(segment_compliance(s, self.foot_point) for s in self.segments)
+        if self.terrain is not None:
+            R = self.contact_rotation
+            total = (
+                total
+                + R
+                @ np.diag([1 / self.terrain.k_t, 1 / self.terrain.k_t, 1 / self.terrain.k_n])
+                @ R.T
+            )
+        return np.asarray(total)
+
+    def to_dict(self) -> dict[str, object]:
+        out: dict[str, object] = {
+            "foot": self.foot,
+            "foot_point": self.foot_point.tolist(),
+            "segments": [s.to_dict() for s in self.segments],
+        }
+        if self.terrain is not None:
+            out["terrain"] = {"k_n": self.terrain.k_n, "k_t": self.terrain.k_t}
+        if self.module is not None:
+            out["module"] = self.module
+        return out
+
+
+@dataclass(frozen=True)
+class StanceStructure:
+    """The hyperstatic structure of a stance: a platform on its support legs.
+
+    Attributes
+    ----------
+    legs
+        The support legs.
+    joints
+        The compliant inter-module joints (empty: one rigid platform, the seed's model).
+    modules
+        Module names front to rear where ``joints`` is not empty (else empty).
+    foot_joint_columns
+        (n, 3, nc) foot-point motion per unit rotation of each compliant joint [m/rad]
+        (Pinocchio frame Jacobians), for the displacement method.
+    """
+
+    legs: tuple[LegStructure, ...]
+    extras: dict[str, object] = field(default_factory=dict)
+    joints: tuple[CompliantJoint, ...] = ()
+    modules: tuple[str, ...] = ()
+    foot_joint_columns: np.ndarray = field(default_factory=lambda: np.zeros((0, 3, 0)))
+
+    @property
+    def feet(self) -> tuple[str, ...]:
+        return tuple(leg.foot for leg in self.legs)
+
+    def foot_points(self) -> np.ndarray:
+        """(n, 3) foot points [m]."""
+        return np.array([leg.foot_point for leg in self.legs])
+
+    def compliance_blocks(self) -> np.ndarray:
+        """(n, 3, 3) foot compliance matrices [m/N]."""
+        return np.array([leg.compliance() for leg in self.legs])
+
+    def to_dict(self) -> dict[str, object]:
+        legs = [leg.to_dict() for leg in self.legs]
+        if not self.joints:
+            return {"platform": "rigid", "feet": "pinned", "legs": legs}
+        return {
+            "platform": "rigid modules joined by rotational springs",
+            "feet": "pinned",
+            "modules": [
+                {"name": m, "parent": self.modules[k - 1] if k else None}
+                for k, m in enumerate(self.modules)
+            ],
+            "springs": [j.to_dict() for j in self.joints],
+            "legs": legs,
+        }
+
+
+def segment_compliance(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
+    """(3, 3) contribution of one segment to the foot compliance, by Simpson's rule.
+
+    ``C = sum_k (1 / S_k) int_0^L S(s)^T e_k e_k^T S(s) ds`` with ``S(s) = skew(p - s)`` the map
+    from the foot force to the moment at ``s``, ``e_k`` the local axes and ``S_k`` = GI_x, EI_y,
+    EI_z; plus ``L / EA e_x e_x^T`` when EA is given. Simpson's rule
+    ``int f g = L/6 [f_a g_a + 4 f_m g_m + f_b g_b]`` is exact for the linear diagrams
+    (seed-math 2.4).
+    """
+    axes = segment.axes
+    length = segment.length
+    stations = (segment.start, 0.5 * (segment.start + segment.end), segment.end)
+    weights = (length / 6.0, 4.0 * length / 6.0, length / 6.0)
+    flexibility = np.array([1.0 / segment.GI_x, 1.0 / segment.EI_y, 1.0 / segment.EI_z])
+    total = np.zeros((3, 3))
+    for station, weight in zip(stations, weights, strict=True):
+        local = axes @ skew(foot_point - station)  # (3 local moment components) x (3 force)
+        total += weight * local.T @ (flexibility[:, None] * local)
+    if segment.EA is not None:
+        total += (length / segment.EA) * np.outer(axes[0], axes[0])
+    return total
+
+
+def _y_axis(joint_axis: np.ndarray, x_axis: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """The joint axis made perpendicular to the segment axis (fallback if they are parallel)."""
+    for candidate in (joint_axis, fallback, np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
+        y = candidate - candidate.dot(x_axis) * x_axis
+        if np.linalg.norm(y) > 1e-6:
+            return y / np.linalg.norm(y)
+    raise AssertionError("unreachable: two of the candidate axes are independent")
+
+
+def segment_name(robot, k: int) -> str:
+    """The name of segment ``k`` (from the hip) of a leg of ``robot``: ``upper``, ``middle``,
+    ``lower`` on a modular robot's three segments, else ``segment<k>``."""
+    modular = getattr(robot.spec, "kind", "") == "modular"
+    return ("upper", "middle", "lower")[k] if modular and k < 3 else f"segment{k}"
+
+
+def build_structure(
+    placement: Placement,
+    terrain: dict[str, TerrainCompliance] | TerrainCompliance | None = None,
+) -> StanceStructure:
+    """The beam model of ``placement``'s support legs.
+
+    Parameters
+    ----------
+    placement
+        A placed stance.
+    terrain
+        Terrain springs, one for all contacts or per foot name (default: rigid terrain).
+
+    Raises
+    ------
+    InputError
+        A support leg has no beam sections in its description, or no segment of nonzero length
+        (a zero-length segment, two joint origins at one point, carries no beam: it is merged
+        with its neighbours).
+    """
+    robot = placement.robot
+    model, data = robot.model, robot.model.createData()
+    pin.forwardKinematics(model, data, placement.q)
+    pin.updateFramePlacements(model, data)
+    legs = []
+    for contact in placement.support_contacts:
+        foot = robot.foot(contact.name)
+        if len(foot.sections) != len(foot.leg_joints):
+            raise InputError(
+                f"robot {robot.name}: leg {foot.name} has no beam sections "
+                f"(give legs[...].segments in the description)"
+            )
+        joint_ids = [model.getJointId(j) for j in foot.leg_joints]
+        points = [data.oMi[j].translation.copy() for j in joint_ids] + [contact.position.copy()]
+        axes = [_joint_axis_world(model, data, j) for j in joint_ids]
+        segments = []
+        for k, section in enumerate(foot.sections):
+            start, end = points[k], points[k + 1]
+            length = np.linalg.norm(end - start)
+            if length < ZERO_SEGMENT_M:
+                continue  # two joints (or a joint and the foot) at one point: no beam between
+            x_axis = (end - start) / length
+            distal_axis = axes[k + 1] if k + 1 < len(axes) else axes[k]
+            stiff = section.stiffness()
+            segments.append(
+                Segment(
+                    name=segment_name(robot, k),
+                    start=start,
+                    end=end,
+                    y_axis=_y_axis(axes[k], x_axis, distal_axis),
+                    EI_y=float(stiff["EI_y"]),
+                    EI_z=float(stiff["EI_z"]),
+                    GI_x=float(stiff["GI_x"]),
+                    EA=None if stiff["EA"] is None else float(stiff["EA"]),
+                    section=section.beam_section(),
+                    material=section.beam_material(),
+                )
+            )
+        if not segments:
+            raise InputError(
+                f"robot {robot.name}: leg {foot.name} has no segment of nonzero length (its "
+                "joints and foot are at one point)"
+            )
+        springs = terrain.get(foot.name) if isinstance(terrain, dict) else terrain
+        legs.append(
+            LegStructure(
+                foot=foot.name,
+                segments=tuple(segments),
+                foot_point=contact.position.copy(),
+                contact_rotation=contact.contact.rotation,
+                terrain=springs,
+                module=foot_modules(robot).get(foot.name),
+            )
+        )
+    joints = compliant_joints(robot, placement.q)
+    if not joints:
+        return StanceStructure(tuple(legs))
+    feet = tuple(leg.foot for leg in legs)
+    return StanceStructure(
+        tuple(legs),
+        joints=joints,
+        modules=tuple(m.name for m in robot.spec.modules),  # type: ignore[union-attr]
+        foot_joint_columns=foot_joint_columns(robot, placement.q, feet, joints),
+    )
+
+
+def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:
+    """Unit motion axis of a 1-DOF leg joint in world coordinates: the rotation axis of a
+    revolute or continuous joint about any axis (its sign kept), the sliding direction of a
+    prismatic one (:func:`legforce.robot.joints.joint_motion`)."""
+    try:
+        _, local = joint_motion(model, joint_id)
+    except ValueError as exc:
+        raise InputError(
+            f"leg joint {model.names[joint_id]}: {exc}; 1-DOF joints are modelled"
+        ) from None
+    return data.oMi[joint_id].rotation @ local
