@@ -7,7 +7,7 @@ load for both): ``flexibility_batch`` (the foot forces) and ``internal_batch`` o
 (N, V_y, V_z, T, M_y, M_z at five stations of every segment of every leg, von Mises, safety
 factors, each segment's extremes and each stance's critical point), best and median of the
 rounds; the goal is an internal-forces throughput of at least half the forces'. Also the
-chunk size of ``internal_batch`` (the default :data:`~legforce.beams.internal_batch.CHUNK`
+chunk size of ``internal_batch`` (the default :data:`~legforce.beams.internal.CHUNK`
 is the best of these), every station's arrays for one chunk (``internal_stations``), and
 memory: the peak of numpy's allocations during each call (tracemalloc, in a separate untimed
 run) and the process's peak RSS.
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 from bench_forces import stances
 
-from legforce.beams.internal_batch import (
+from legforce.beams.internal import (
     CHUNK,
     internal_batch,
     internal_stations,

@@ -1,4 +1,4 @@
-"""The batched internal forces and stresses (legforce/beams/internal_batch.py) against the
+"""The batched internal forces and stresses (legforce/beams/internal.py) against the
 per-stance ones (legforce.beams.internal.internal_forces, themselves checked against the FE
 frame in tests/test_beams.py), stance by stance, on random stances and forces: a robot with
 round and rectangular sections of three materials, the shipped hexapod (its coxa without a
@@ -15,9 +15,10 @@ import pytest
 import yaml
 
 from legforce import load_robot, place
-from legforce.beams.internal import STATIONS, internal_forces
-from legforce.beams.internal_batch import (
+from legforce.beams.internal import (
+    STATIONS,
     internal_batch,
+    internal_forces,
     internal_stations,
     stack_sections,
 )
@@ -156,6 +157,48 @@ def test_round_and_rectangular_sections_match_internal_forces(mixed_hexapod):
     extremes = assert_matches_per_stance(items, forces)
     assert np.all(extremes.safety_min[0, 2] == np.inf)
     assert np.all(np.isfinite(extremes.min_safety))
+
+
+def _plain_segment(segment, foot_point, force, stations=STATIONS):
+    """The plainly written model, independent of the library's kernel: the moment at each
+    station ``(p - point) x f`` in world axes, projected on the segment's axes; von Mises from
+    the section's constants, by its shape's formula (legforce/beams/internal.py notes)."""
+    weights = np.linspace(0.0, 1.0, stations)
+    points = segment.start + np.outer(weights, segment.end - segment.start)
+    moments = np.cross(foot_point - points, force)
+    rows = np.empty((stations, 6))
+    rows[:, :3] = segment.axes @ force
+    rows[:, 3:] = moments @ segment.axes.T
+    section = segment.section
+    if section is None:
+        return rows, None
+    N, T, My, Mz = rows[:, 0], rows[:, 3], rows[:, 4], rows[:, 5]
+    if section.round:
+        bending = np.hypot(My, Mz) * section.c_y_m / section.I_y_m4
+    else:
+        bending = (
+            np.abs(My) * section.c_z_m / section.I_y_m4
+            + np.abs(Mz) * section.c_y_m / section.I_z_m4
+        )
+    sigma = np.abs(N) / section.A_m2 + bending
+    return rows, np.sqrt(sigma**2 + 3 * (np.abs(T) / section.W_t_m3) ** 2)
+
+
+def test_the_kernel_against_the_plain_model(mixed_hexapod):
+    """internal_forces (the batch kernel on one stance) against :func:`_plain_segment`, on
+    random stances and forces of every sign, round and rectangular sections."""
+    items = random_items(mixed_hexapod, 6, seed=7)
+    rng = np.random.default_rng(8)
+    for _, _, structure in items:
+        forces = {leg.foot: rng.normal(scale=60.0, size=3) for leg in structure.legs}
+        found = {(s.foot, s.segment): s for s in internal_forces(structure, forces).segments}
+        for leg in structure.legs:
+            for segment in leg.segments:
+                rows, sigma = _plain_segment(segment, leg.foot_point, forces[leg.foot])
+                got = found[(leg.foot, segment.name)]
+                scale = np.abs(rows).max()
+                np.testing.assert_allclose(got.resultants, rows, rtol=0, atol=1e-12 * scale)
+                np.testing.assert_allclose(got.sigma_vm_Pa, sigma, rtol=0, atol=1e-12 * sigma.max())
 
 
 def test_the_shipped_hexapod_with_its_flexibility_forces(hexapod):

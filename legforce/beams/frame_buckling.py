@@ -45,8 +45,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg
-from scipy import sparse
 
 from legforce.beams.structure import LegStructure, Segment, StanceStructure, skew
 from legforce.core.errors import MechanismError
@@ -314,16 +312,17 @@ def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
         element_stiffness(L, EA, EI_y, EI_z, GJ), geometric_stiffness(L, N, polar),
         np.array(seg_index),
     )  # fmt: skip
-    K_e = (T.T @ _global(elements, elements.k_e, node, springs) @ T).toarray()
-    K_g = (T.T @ _global(elements, elements.k_g, node, []) @ T).toarray()
+    K_e = T.T @ _global(elements, elements.k_e, node, springs) @ T
+    K_g = T.T @ _global(elements, elements.k_g, node, []) @ T
     K_e[np.arange(6, 6 + nc), np.arange(6, 6 + nc)] += [
         j.stiffness_Nm_per_rad for j in structure.joints
     ]
     return K_e, K_g, elements, segments, T
 
 
-def _transfer_matrix(blocks, columns: int):
-    """(6 nodes, ndof) sparse map from the reduced DOFs to every node's six DOFs."""
+def _transfer_matrix(blocks, columns: int) -> np.ndarray:
+    """(6 nodes, ndof) map from the reduced DOFs to every node's six DOFs (dense: a few
+    hundred rows, and no scipy.sparse to import)."""
     rows, cols, vals = [], [], []
     ndof = columns
     for n, (kind, block) in enumerate(blocks):
@@ -340,7 +339,9 @@ def _transfer_matrix(blocks, columns: int):
             cols.append(ndof)
             vals.append(1.0)
             ndof += 1
-    return sparse.csr_matrix((vals, (rows, cols)), shape=(6 * len(blocks), ndof))
+    out = np.zeros((6 * len(blocks), ndof))
+    out[np.asarray(rows, dtype=int), np.asarray(cols, dtype=int)] = vals
+    return out
 
 
 def _lambda(elements: _Elements) -> np.ndarray:
@@ -351,7 +352,7 @@ def _lambda(elements: _Elements) -> np.ndarray:
     return Lambda
 
 
-def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> sparse.csr_matrix:
+def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> np.ndarray:
     """The unreduced (6 nodes)^2 matrix of the elements' ``local`` matrices (and springs)."""
     Lambda = _lambda(elements)
     world = Lambda.transpose(0, 2, 1) @ local @ Lambda
@@ -368,7 +369,8 @@ def _global(elements: _Elements, local: np.ndarray, nodes: int, springs) -> spar
         cols = np.concatenate([cols, c.ravel()])
         vals = np.concatenate([vals, k.ravel()])
     size = 6 * nodes
-    return sparse.csr_matrix((vals, (rows, cols)), shape=(size, size))
+    flat = np.bincount(rows * size + cols, weights=vals, minlength=size * size)
+    return flat.reshape(size, size)
 
 
 @single_blas_thread()
@@ -483,7 +485,7 @@ def _check_not_a_mechanism(K_e: np.ndarray, structure: StanceStructure) -> None:
     """:class:`MechanismError` where the unit-diagonal ``K_e`` is singular or nearly so (its
     Cholesky factor's pivots)."""
     try:
-        pivots = np.diag(scipy.linalg.cholesky(K_e, lower=True)) ** 2
+        pivots = np.diag(np.linalg.cholesky(K_e)) ** 2
     except np.linalg.LinAlgError:
         pivots = None
     if pivots is None or pivots.min() < _MECHANISM_PIVOT * pivots.max():
@@ -498,6 +500,8 @@ def _largest_mu(K_e, K_g) -> tuple[float, np.ndarray]:
     symmetric-definite solver (``sygvx``, the one eigenvalue asked for): exact to rounding,
     where Lanczos (ARPACK) on the sparse matrices was seen to stop 1e-5 short on a pair of
     nearly equal sway modes. A few hundred DOFs: about 15 ms on one BLAS thread."""
+    import scipy.linalg  # lazy: only where a frame is analysed (a fifth of a CLI start)
+
     n = K_e.shape[0]
     try:
         mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1], driver="gvx")

@@ -1,7 +1,7 @@
 """A batch of stances of one robot as stacked arrays of their leg frames: foot points, contact
 frames, segment ends and axes, the segments' compliances, the terrain's, and each stance's
 applied wrench. The batched kernels (:mod:`legforce.forces.batch`,
-:mod:`legforce.beams.internal_batch`) work on it."""
+:mod:`legforce.beams.internal`) work on it."""
 
 from __future__ import annotations
 

@@ -1,0 +1,127 @@
+"""Benchmark: what a user waits for (figures, not assertions), measured in one run.
+
+* The CLI's cost: ``legforce solve hexapod --terrain slope-10deg --json`` against
+  ``python -c "import numpy, scipy, pinocchio, yaml"`` (the libraries any such tool loads), in
+  alternating pairs of fresh processes; each process's CPU time (user + sys, from the kernel's
+  accounting of the finished child) and wall time; the figure is the median of the per-pair
+  ratios, which holds when the machine's speed drifts.
+* One stance through ``legforce.solve`` (the placed stance given, the flexibility method):
+  contacts, load, structure, forces, torques, joint loads, residual; median and best over
+  rounds of the 20 distinct stances.
+* The batched flexibility method: 100,000 hexapod stances (500 distinct on random slopes and
+  headings, tiled), stances per second, median and best of 3.
+
+Run: ``python bench/bench_cli.py``; writes ``bench/results/cli.json``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from legforce import load_robot, place, solve
+from legforce.beams.structure import build_structure
+from legforce.forces import contact_set, stance_load
+from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.terrain.plane import Plane, normal_from_slope
+from legforce.terrain.surface import FrictionMap
+
+RESULTS = Path(__file__).resolve().parent / "results" / "cli.json"
+PAIRS = 9
+COMMAND = [sys.executable, "-m", "legforce", "solve", "hexapod", "--terrain", "slope-10deg",
+           "--json"]  # fmt: skip
+BASELINE = [sys.executable, "-c", "import numpy, scipy, pinocchio, yaml"]
+
+
+def _child(command: list[str]) -> tuple[float, float]:
+    """(CPU [s], wall [s]) of one fresh process running ``command``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    start = time.perf_counter()
+    subprocess.run(command, check=True, capture_output=True)
+    wall = time.perf_counter() - start
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return cpu, wall
+
+
+def cli_cost() -> dict[str, object]:
+    _child(COMMAND), _child(BASELINE)  # warm the file cache and the bytecode
+    rows = [(_child(COMMAND), _child(BASELINE)) for _ in range(PAIRS)]
+    cpu_ratio = [a[0] / b[0] for a, b in rows]
+    wall_ratio = [a[1] / b[1] for a, b in rows]
+    return {
+        "command": " ".join(COMMAND[2:]),
+        "baseline": 'python -c "import numpy, scipy, pinocchio, yaml"',
+        "pairs": PAIRS,
+        "command_cpu_s_median": statistics.median(a[0] for a, _ in rows),
+        "baseline_cpu_s_median": statistics.median(b[0] for _, b in rows),
+        "cpu_ratio_median": statistics.median(cpu_ratio),
+        "cpu_ratio_range": [min(cpu_ratio), max(cpu_ratio)],
+        "wall_ratio_median": statistics.median(wall_ratio),
+    }
+
+
+def _stances(count: int, seed: int = 0) -> list:
+    robot = load_robot("hexapod")
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        surface = Plane(
+            name="plane",
+            friction=FrictionMap(0.7),
+            point=np.zeros(3),
+            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
+        )
+        out.append(place(robot, surface, yaw_rad=rng.uniform(-np.pi, np.pi)))
+    return out
+
+
+def one_stance(placements: list, rounds: int = 25) -> dict[str, float]:
+    for p in placements:
+        solve(p, "flexibility")  # warm-up
+    per_round = []
+    for _ in range(rounds):
+        start = time.perf_counter()
+        for p in placements:
+            solve(p, "flexibility")
+        per_round.append((time.perf_counter() - start) / len(placements))
+    return {"median_ms": 1e3 * statistics.median(per_round), "best_ms": 1e3 * min(per_round)}
+
+
+def batched(placements: list, count: int = 100_000) -> dict[str, float]:
+    items = [(contact_set(p), stance_load(p), build_structure(p)) for p in placements]
+    arrays = stack_stances(items * (count // len(items)))
+    flexibility_batch(arrays)  # warm-up
+    rates = []
+    for _ in range(3):
+        start = time.perf_counter()
+        flexibility_batch(arrays)
+        rates.append(len(arrays) / (time.perf_counter() - start))
+    return {"median_per_s": statistics.median(rates), "best_per_s": max(rates)}
+
+
+def main() -> int:
+    load_before = os.getloadavg()[0]
+    placements = _stances(500)
+    result = {
+        "date": time.strftime("%Y-%m-%d"),
+        "cli": cli_cost(),
+        "one_stance_solve": one_stance(placements[:20]),
+        "batched_flexibility": batched(placements),
+        "load_average": [load_before, os.getloadavg()[0]],
+    }
+    RESULTS.write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
