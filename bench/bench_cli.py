@@ -4,7 +4,11 @@
   ``python -c "import numpy, scipy, pinocchio, yaml"`` (the libraries any such tool loads), in
   alternating pairs of fresh processes; each process's CPU time (user + sys, from the kernel's
   accounting of the finished child) and wall time; the figure is the median of the per-pair
-  ratios, which holds when the machine's speed drifts.
+  ratios, which holds when the machine's speed drifts. Both run with their bytecode cached, as
+  after ``pip install``: ``PYTHONDONTWRITEBYTECODE`` (set on some machines, this one
+  included) is removed from the children's environment, so that the warm-up writes
+  legforce's ``__pycache__`` where it is missing (else every start of a fresh checkout
+  compiles legforce's sources again, about 0.3 s, which an installed package never pays).
 * One stance through ``legforce.solve`` (the placed stance given, the flexibility method):
   contacts, load, structure, forces, torques, joint loads, residual; median and best over
   rounds of the 20 distinct stances.
@@ -41,11 +45,17 @@ COMMAND = [sys.executable, "-m", "legforce", "solve", "hexapod", "--terrain", "s
 BASELINE = [sys.executable, "-c", "import numpy, scipy, pinocchio, yaml"]
 
 
-def _child(command: list[str]) -> tuple[float, float]:
+def _environment() -> dict[str, str]:
+    env = dict(os.environ)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    return env
+
+
+def _child(command: list[str], env: dict[str, str]) -> tuple[float, float]:
     """(CPU [s], wall [s]) of one fresh process running ``command``."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
-    subprocess.run(command, check=True, capture_output=True)
+    subprocess.run(command, check=True, capture_output=True, env=env)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -53,8 +63,9 @@ def _child(command: list[str]) -> tuple[float, float]:
 
 
 def cli_cost() -> dict[str, object]:
-    _child(COMMAND), _child(BASELINE)  # warm the file cache and the bytecode
-    rows = [(_child(COMMAND), _child(BASELINE)) for _ in range(PAIRS)]
+    env = _environment()
+    _child(COMMAND, env), _child(BASELINE, env)  # warm the file cache (and the bytecode)
+    rows = [(_child(COMMAND, env), _child(BASELINE, env)) for _ in range(PAIRS)]
     cpu_ratio = [a[0] / b[0] for a, b in rows]
     wall_ratio = [a[1] / b[1] for a, b in rows]
     return {
