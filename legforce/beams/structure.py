@@ -320,7 +320,7 @@ def build_structure(
             )
         joint_ids = [model.getJointId(j) for j in foot.leg_joints]
         points = [data.oMi[j].translation.copy() for j in joint_ids] + [contact.position.copy()]
-        axes = [_joint_axis_world(model, data, j) for j in joint_ids]
+        axes = [_joint_axis_world(robot, data, j) for j in joint_ids]
         segments = []
         for k, section in enumerate(foot.sections):
             start, end = points[k], points[k + 1]
@@ -372,14 +372,16 @@ def build_structure(
     )
 
 
-def _joint_axis_world(model: pin.Model, data: pin.Data, joint_id: int) -> np.ndarray:
+def _joint_axis_world(robot, data: pin.Data, joint_id: int) -> np.ndarray:
     """Unit motion axis of a 1-DOF leg joint in world coordinates: the rotation axis of a
     revolute or continuous joint about any axis (its sign kept), the sliding direction of a
-    prismatic one (:func:`legforce.robot.joints.joint_motion`)."""
-    try:
-        _, local = joint_motion(model, joint_id)
-    except ValueError as exc:
-        raise InputError(
-            f"leg joint {model.names[joint_id]}: {exc}; 1-DOF joints are modelled"
-        ) from None
-    return data.oMi[joint_id].rotation @ local
+    prismatic one (:attr:`~legforce.robot.model.RobotModel.joint_motions`)."""
+    motion = robot.joint_motions.get(joint_id)
+    if motion is None:  # not one axis: say why, in the joint's words
+        try:
+            joint_motion(robot.model, joint_id)
+        except ValueError as exc:
+            raise InputError(
+                f"leg joint {robot.model.names[joint_id]}: {exc}; 1-DOF joints are modelled"
+            ) from None
+    return data.oMi[joint_id].rotation @ motion[1]

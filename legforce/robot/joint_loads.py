@@ -227,7 +227,8 @@ def _wrenches(
     pin.forwardKinematics(model, data, q)
     n = model.njoints
     oMi = data.oMi
-    motions = [_motion(model, data, j) for j in range(2, n)]
+    known = robot.joint_motions  # 1-DOF joints' axes, computed once for the model
+    motions = [known.get(j) or _motion(model, data, j) for j in range(2, n)]
     rotations = np.array([oMi[j].rotation for j in range(1, n)])  # bodies 1.., base first
     positions = np.array([oMi[j].translation for j in range(1, n)])
     origins = positions[1:]

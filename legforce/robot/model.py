@@ -11,6 +11,7 @@ import difflib
 import logging
 import warnings
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from xml.etree import ElementTree
 
@@ -122,6 +123,22 @@ class RobotModel:
     @property
     def foot_names(self) -> tuple[str, ...]:
         return tuple(f.name for f in self.feet)
+
+    @cached_property
+    def joint_motions(self) -> dict[int, tuple[str, np.ndarray]]:
+        """Joint id -> kind (``revolute`` or ``prismatic``) and unit motion axis in the joint's
+        own frame of each 1-DOF joint (the rotation axis of a revolute joint, its sign kept; the
+        sliding direction of a prismatic one: :func:`legforce.robot.joints.joint_motion`; a
+        1-DOF joint's axis does not depend on the configuration), computed once."""
+        out: dict[int, tuple[str, np.ndarray]] = {}
+        for joint_id in range(1, self.model.njoints):
+            if self.model.joints[joint_id].nv != 1:
+                continue
+            try:
+                out[joint_id] = joint_motion(self.model, joint_id)
+            except ValueError:  # a helical joint: no one axis (the legs refuse it by name)
+                continue
+        return out
 
     def foot(self, name: str) -> Foot:
         for f in self.feet:

@@ -144,6 +144,7 @@ class SectionSpec(Strict):
     )
     #: the section and material built from ``section`` and ``material`` (validation)
     _shape: tuple | None = pydantic.PrivateAttr(None)
+    _stiffness: dict | None = pydantic.PrivateAttr(None)  # stiffness(), computed once
     material: str | dict[str, float | str] | None = pydantic.Field(
         None,
         description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
@@ -225,7 +226,13 @@ class SectionSpec(Strict):
         return None if self._shape is None else self._shape[1]
 
     def stiffness(self) -> dict[str, float | None]:
-        """Effective ``EI_y, EI_z, GI_x`` [N m^2] and ``EA`` [N] (``None`` if not given)."""
+        """Effective ``EI_y, EI_z, GI_x`` [N m^2] and ``EA`` [N] (``None`` if not given);
+        computed once (every stance's structure asks for it)."""
+        if self._stiffness is None:
+            self._stiffness = self._effective_stiffness()
+        return dict(self._stiffness)
+
+    def _effective_stiffness(self) -> dict[str, float | None]:
         if self._shape is not None:
             sec, mat = self._shape
             return {
