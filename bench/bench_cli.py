@@ -29,14 +29,12 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
+from bench_forces import stances
 
-from legforce import load_robot, place, solve
+from legforce import solve
 from legforce.beams.structure import build_structure
 from legforce.forces import contact_set, stance_load
 from legforce.forces.batch import flexibility_batch, stack_stances
-from legforce.terrain.plane import Plane, normal_from_slope
-from legforce.terrain.surface import FrictionMap
 
 RESULTS = Path(__file__).resolve().parent / "results" / "cli.json"
 PAIRS = 9
@@ -80,21 +78,6 @@ def cli_cost() -> dict[str, object]:
     }
 
 
-def _stances(count: int, seed: int = 0) -> list:
-    robot = load_robot("hexapod")
-    rng = np.random.default_rng(seed)
-    out = []
-    for _ in range(count):
-        surface = Plane(
-            name="plane",
-            friction=FrictionMap(0.7),
-            point=np.zeros(3),
-            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
-        )
-        out.append(place(robot, surface, yaw_rad=rng.uniform(-np.pi, np.pi)))
-    return out
-
-
 def one_stance(placements: list, rounds: int = 25) -> dict[str, float]:
     for p in placements:
         solve(p, "flexibility")  # warm-up
@@ -121,7 +104,7 @@ def batched(placements: list, count: int = 100_000) -> dict[str, float]:
 
 def main() -> int:
     load_before = os.getloadavg()[0]
-    placements = _stances(500)
+    placements = stances(500)  # bench_forces.py's: the same 500 distinct stances
     result = {
         "date": time.strftime("%Y-%m-%d"),
         "cli": cli_cost(),
