@@ -19,7 +19,7 @@ from helpers import run_cli
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.internal import internal_forces, segment_forces
-from legforce.beams.structure import Segment, build_structure, segment_compliance
+from legforce.beams.structure import LegStructure, Segment, build_structure
 from legforce.core.errors import InputError
 from legforce.sections.materials import MATERIALS, material
 from legforce.sections.shapes import rect, rect_tube, round_bar, section_from_shape, tube
@@ -183,7 +183,8 @@ def test_cantilever_with_a_tip_load():
     np.testing.assert_allclose(forces.resultants[:, 4], F * (L - forces.s_m), atol=1e-12)
     np.testing.assert_allclose(forces.resultants[:, 2], -F)
     np.testing.assert_allclose(forces.resultants[:, [0, 1, 3, 5]], 0.0, atol=1e-12)
-    tip = segment_compliance(segment, segment.end)[2, 2] * F
+    leg = LegStructure("LF", (segment,), segment.end, np.eye(3))
+    tip = leg.compliance()[2, 2] * F  # the closed-form Mohr integral of the tip
     assert tip == pytest.approx(F * L**3 / (3 * segment.EI_y), rel=1e-12)
     assert forces.sigma_vm_Pa[0] == pytest.approx(F * L * sec.c_y_m / sec.I_y_m4, rel=1e-12)
     assert forces.safety[0] == pytest.approx(mat.allowable_Pa / forces.sigma_vm_Pa[0])

@@ -41,14 +41,42 @@ def random_stances(robot, count, seed, support=None, terrain=None, payload=False
     return items
 
 
+def _simpson_compliance(leg) -> np.ndarray:
+    """The plainly written Mohr integrals of one leg, independent of the library's closed-form
+    kernel: ``C = sum_k (1 / S_k) int S(s)^T e_k e_k^T S(s) ds`` by Simpson's rule at each
+    segment's ends and middle (exact for the linear moment diagrams), ``S(s) = skew(p - s)``,
+    plus ``L / EA x x^T`` and the terrain springs (seed-math 2.4)."""
+    total = np.zeros((3, 3))
+    for seg in leg.segments:
+        stations = (seg.start, 0.5 * (seg.start + seg.end), seg.end)
+        weights = np.array([1.0, 4.0, 1.0]) * seg.length / 6.0
+        flexibility = np.array([1.0 / seg.GI_x, 1.0 / seg.EI_y, 1.0 / seg.EI_z])
+        for station, weight in zip(stations, weights, strict=True):
+            d = leg.foot_point - station
+            arm = np.array([[0.0, -d[2], d[1]], [d[2], 0.0, -d[0]], [-d[1], d[0], 0.0]])
+            local = seg.axes @ arm
+            total += weight * local.T @ (flexibility[:, None] * local)
+        if seg.EA is not None:
+            total += (seg.length / seg.EA) * np.outer(seg.axes[0], seg.axes[0])
+    if leg.terrain is not None:
+        R, t = leg.contact_rotation, leg.terrain
+        total += R @ np.diag([1 / t.k_t, 1 / t.k_t, 1 / t.k_n]) @ R.T
+    return total
+
+
 def test_closed_form_compliance_equals_simpson_per_segment(hexapod):
-    items = random_stances(hexapod, 5, seed=1)
-    closed = compliance_world(stack_stances(items))
-    for k, (_, _, structure) in enumerate(items):
-        simpson = np.array([leg.compliance() for leg in structure.legs])
-        np.testing.assert_allclose(
-            closed[k], simpson, rtol=1e-12, atol=1e-12 * np.abs(simpson).max()
-        )
+    """The one compliance kernel (batched, and per stance through the structure) against the
+    plain Simpson sums, on random stances with and without terrain springs."""
+    for terrain in (None, TerrainCompliance(k_n=2e4, k_t=1e4)):
+        items = random_stances(hexapod, 5, seed=1, terrain=terrain)
+        closed = compliance_world(stack_stances(items))
+        for k, (_, _, structure) in enumerate(items):
+            simpson = np.array([_simpson_compliance(leg) for leg in structure.legs])
+            scale = np.abs(simpson).max()
+            np.testing.assert_allclose(structure.compliance_blocks(), simpson, rtol=0,
+                                       atol=1e-12 * scale)  # fmt: skip
+            if terrain is None:  # compliance_world is the legs' alone (the batch adds springs)
+                np.testing.assert_allclose(closed[k], simpson, rtol=0, atol=1e-12 * scale)
 
 
 @pytest.mark.parametrize(

@@ -49,7 +49,8 @@ __all__ = [
     "StanceStructure",
     "TerrainCompliance",
     "build_structure",
-    "segment_compliance",
+    "foot_compliance",
+    "legs_compliance",
     "segment_name",
     "skew",
 ]
@@ -171,17 +172,9 @@ class LegStructure:
     module: str | None = None
 
     def compliance(self) -> np.ndarray:
-        """(3, 3) foot compliance [m/N] relative to the rigid platform (Mohr integrals)."""
-        total = sum(segment_compliance(s, self.foot_point) for s in self.segments)
-        if self.terrain is not None:
-            R = self.contact_rotation
-            total = (
-                total
-                + R
-                @ np.diag([1 / self.terrain.k_t, 1 / self.terrain.k_t, 1 / self.terrain.k_n])
-                @ R.T
-            )
-        return np.asarray(total)
+        """(3, 3) foot compliance [m/N] relative to the rigid platform (Mohr integrals,
+        :func:`foot_compliance`), terrain springs included."""
+        return legs_compliance((self,))[0]
 
     def to_dict(self) -> dict[str, object]:
         out: dict[str, object] = {
@@ -228,8 +221,8 @@ class StanceStructure:
         return np.array([leg.foot_point for leg in self.legs])
 
     def compliance_blocks(self) -> np.ndarray:
-        """(n, 3, 3) foot compliance matrices [m/N]."""
-        return np.array([leg.compliance() for leg in self.legs])
+        """(n, 3, 3) foot compliance matrices [m/N] (:func:`legs_compliance`)."""
+        return legs_compliance(self.legs)
 
     def to_dict(self) -> dict[str, object]:
         legs = [leg.to_dict() for leg in self.legs]
@@ -247,26 +240,101 @@ class StanceStructure:
         }
 
 
-def segment_compliance(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
-    """(3, 3) contribution of one segment to the foot compliance, by Simpson's rule.
+_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
 
-    ``C = sum_k (1 / S_k) int_0^L S(s)^T e_k e_k^T S(s) ds`` with ``S(s) = skew(p - s)`` the map
-    from the foot force to the moment at ``s``, ``e_k`` the local axes and ``S_k`` = GI_x, EI_y,
-    EI_z; plus ``L / EA e_x e_x^T`` when EA is given. Simpson's rule
-    ``int f g = L/6 [f_a g_a + 4 f_m g_m + f_b g_b]`` is exact for the linear diagrams
-    (seed-math 2.4).
+
+def foot_compliance(
+    start: np.ndarray,
+    end: np.ndarray,
+    y_axis: np.ndarray,
+    foot_point: np.ndarray,
+    flexibility: np.ndarray,
+    axial: np.ndarray,
+) -> np.ndarray:
+    """Foot compliances in world axes [m/N] of legs of segments: the Mohr integrals in closed
+    form (seed-math 2.4), the one kernel of every foot compliance (one leg, one stance, a batch
+    of stances).
+
+    A foot force ``f`` at ``p`` gives the local moment ``m_k(xi) = a_k . ((p - s(xi)) x f)
+    = (a_k x (p - s(xi))) . f`` at ``s(xi) = start + xi x``, so with ``r = p - start``:
+    torsion ``u_x = x x r`` is constant, bending about y ``y x r + xi z`` and about z
+    ``z x r - xi y`` are linear in ``xi``. The integral ``int u u^T d xi / S_k`` over the
+    segment is ``[u0 v] Q [u0 v]^T`` with ``Q = [[L, L^2/2], [L^2/2, L^3/3]] / S_k``
+    (``u = u0 + xi v``): exactly what Simpson's rule gives for these linear diagrams. Factoring
+    ``Q`` (Cholesky) writes each leg's compliance as ``E^T E`` with six vectors per segment
+    (torsion, two per bending axis, axial ``sqrt(L / EA) x``).
+
+    Parameters
+    ----------
+    start, end, y_axis
+        (3, s, ...) component-major: each segment's ends [m] and unit local y axis, the
+        segments of a leg along the second axis, any legs and stances after it.
+    foot_point
+        (3, 1, ...) the legs' foot points [m].
+    flexibility
+        (s, ..., 3) ``1/GI_x, 1/EI_y, 1/EI_z`` [1/(N m^2)] (0: a padding segment).
+    axial
+        (s, ...) ``1/EA`` [1/N] (0 for axially rigid).
+
+    Returns
+    -------
+    (..., 3, 3) each leg's foot compliance (the segments summed).
     """
-    axes = segment.axes
-    length = segment.length
-    stations = (segment.start, 0.5 * (segment.start + segment.end), segment.end)
-    weights = (length / 6.0, 4.0 * length / 6.0, length / 6.0)
-    flexibility = np.array([1.0 / segment.GI_x, 1.0 / segment.EI_y, 1.0 / segment.EI_z])
-    total = np.zeros((3, 3))
-    for station, weight in zip(stations, weights, strict=True):
-        local = axes @ skew(foot_point - station)  # (3 local moment components) x (3 force)
-        total += weight * local.T @ (flexibility[:, None] * local)
-    if segment.EA is not None:
-        total += (length / segment.EA) * np.outer(axes[0], axes[0])
+    axis_vector = end - start
+    L = np.sqrt(axis_vector[0] ** 2 + axis_vector[1] ** 2 + axis_vector[2] ** 2)  # (s, ...)
+    x = axis_vector / L
+    z = cross3(x, y_axis)
+    arm = foot_point - start
+    sqrt_L = np.sqrt(L)
+    # Cholesky of [[L, L^2/2], [L^2/2, L^3/3]]: [[sqrt L, 0], [sqrt(L) L/2, L sqrt(L/12)]]
+    tail = L * np.sqrt(L / 12.0)
+    vectors = [np.sqrt(flexibility[..., 0]) * sqrt_L * cross3(x, arm)]
+    for local, other, sign, k in ((y_axis, z, 1.0, 1), (z, y_axis, -1.0, 2)):
+        scale = np.sqrt(flexibility[..., k])
+        u0 = cross3(local, arm)
+        vectors.append(scale * sqrt_L * (u0 + sign * 0.5 * L * other))
+        vectors.append(scale * sign * tail * other)
+    vectors.append(np.sqrt(axial * L) * x)
+    stacked = np.concatenate(vectors, axis=1)  # (3, 6 s, ...)
+    out = np.empty((*L.shape[1:], 3, 3))
+    for i, j in _PAIRS:
+        out[..., i, j] = out[..., j, i] = np.einsum("k...,k...->...", stacked[i], stacked[j])
+    return out
+
+
+def _leg_arrays(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, ...]:
+    """:func:`foot_compliance`'s arguments for ``legs`` (component-major, (3, s, n)); a leg of
+    fewer segments is padded with segments of no flexibility (they add exactly 0)."""
+    count = max(len(leg.segments) for leg in legs)
+    n = len(legs)
+    start, end, y_axis = np.zeros((3, 3, count, n))
+    flexibility, axial = np.zeros((count, n, 3)), np.zeros((count, n))
+    for j, leg in enumerate(legs):
+        for k in range(count):
+            if k < len(leg.segments):
+                seg = leg.segments[k]
+                start[:, k, j], end[:, k, j], y_axis[:, k, j] = seg.start, seg.end, seg.y_axis
+                flexibility[k, j] = (1 / seg.GI_x, 1 / seg.EI_y, 1 / seg.EI_z)
+                axial[k, j] = 0.0 if seg.EA is None else 1 / seg.EA
+            else:  # a unit segment at the foot, flexibility 0
+                start[:, k, j], end[:, k, j] = (
+                    leg.foot_point,
+                    leg.foot_point + np.array([1.0, 0.0, 0.0]),
+                )
+                y_axis[:, k, j] = (0.0, 1.0, 0.0)
+    feet = np.array([leg.foot_point for leg in legs]).T[:, None]  # (3, 1, n)
+    return start, end, y_axis, feet, flexibility, axial
+
+
+def legs_compliance(legs: tuple[LegStructure, ...]) -> np.ndarray:
+    """(n, 3, 3) the legs' foot compliances [m/N] relative to the rigid platform (the Mohr
+    integrals, :func:`foot_compliance`), terrain springs included."""
+    total = foot_compliance(*_leg_arrays(legs))
+    for j, leg in enumerate(legs):
+        if leg.terrain is not None:
+            R = leg.contact_rotation
+            springs = np.array([1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n])
+            total[j] += (R * springs) @ R.T
     return total
 
 

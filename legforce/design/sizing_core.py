@@ -9,7 +9,7 @@ import numpy as np
 
 from legforce.beams.frame_buckling import FrameBuckling
 from legforce.beams.modes import MIN_WALL_M, local_wall_safety, yield_safeties
-from legforce.beams.structure import Segment, StanceStructure, skew
+from legforce.beams.structure import Segment, StanceStructure, foot_compliance
 from legforce.core.errors import InputError
 from legforce.sections.catalogue import TubeSize
 from legforce.sections.materials import Material
@@ -228,19 +228,21 @@ class _Evaluation:
     buckling: dict[str, FrameBuckling] = field(default_factory=dict)
 
 
+#: unit flexibilities ``1/GI_x, 1/EI_y, 1/EI_z`` and ``1/EA``, one term at a time
+_UNIT_TERMS = np.vstack([np.eye(3), np.zeros((1, 3))]), np.array([0.0, 0.0, 0.0, 1.0])
+
+
 def _flexibility_basis(segment: Segment, foot_point: np.ndarray) -> np.ndarray:
     """(4, 3, 3): the segment's foot compliance per unit ``1/GI_x, 1/EI_y, 1/EI_z, 1/EA``
-    (:func:`legforce.beams.structure.segment_compliance`'s Simpson rule, term by term)."""
-    axes, length = segment.axes, segment.length
-    stations = (segment.start, 0.5 * (segment.start + segment.end), segment.end)
-    weights = (length / 6.0, 4.0 * length / 6.0, length / 6.0)
-    out = np.zeros((4, 3, 3))
-    for station, weight in zip(stations, weights, strict=True):
-        local = axes @ skew(foot_point - station)
-        for k in range(3):
-            out[k] += weight * np.outer(local[k], local[k])
-    out[3] = length * np.outer(axes[0], axes[0])
-    return out
+    (:func:`legforce.beams.structure.foot_compliance`, the one compliance kernel, term by
+    term: the four terms as four copies of the segment)."""
+    flexibility, axial = _UNIT_TERMS
+    column = np.column_stack  # (3,) -> (3, 1): one segment, the four terms along the last axis
+    start = np.repeat(column([segment.start]), 4, axis=1)[:, None]  # (3, 1, 4)
+    end = np.repeat(column([segment.end]), 4, axis=1)[:, None]
+    y_axis = np.repeat(column([segment.y_axis]), 4, axis=1)[:, None]
+    foot = np.repeat(column([foot_point]), 4, axis=1)[:, None]
+    return foot_compliance(start, end, y_axis, foot, flexibility[None], axial[None])
 
 
 def _flexibilities(EI_y: float, EI_z: float, GI_x: float, EA: float | None) -> np.ndarray:

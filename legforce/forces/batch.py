@@ -17,8 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from legforce.beams.stacked import StanceArrays, stack_stances
-from legforce.beams.structure import skew
-from legforce.core.vec import cross3
+from legforce.beams.structure import foot_compliance, skew
 
 __all__ = [
     "FlexibilityBatch",
@@ -39,47 +38,16 @@ def _soa(vectors: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(np.transpose(vectors, (3, 2, 0, 1)))
 
 
-_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
-
-
 def compliance_world(arrays: StanceArrays) -> np.ndarray:
-    """(N, n, 3, 3) foot compliances in world axes [m/N]: the Mohr integrals in closed form.
-
-    A foot force ``f`` at ``p`` gives the local moment ``m_k(xi) = a_k . ((p - s(xi)) x f)
-    = (a_k x (p - s(xi))) . f`` at ``s(xi) = start + xi x``, so with ``r = p - start``:
-    torsion ``u_x = x x r`` is constant, bending about y ``y x r + xi z`` and about z
-    ``z x r - xi y`` are linear in ``xi``. The integral ``int u u^T d xi / S_k`` over the
-    segment is ``[u0 v] Q [u0 v]^T`` with ``Q = [[L, L^2/2], [L^2/2, L^3/3]] / S_k``
-    (``u = u0 + xi v``): exactly what Simpson's rule gives for these linear diagrams
-    (seed-math 2.4). Factoring ``Q`` (Cholesky) writes each leg's compliance as ``E^T E`` with
-    six vectors per segment (torsion, two per bending axis, axial ``sqrt(L / EA) x``).
-    The kernel works on component-major arrays (3, segments, N, n) so that every operation is
-    one long elementwise loop.
-    """
-    start = _soa(arrays.starts)  # (3, s, N, n)
-    axis_vector = _soa(arrays.ends) - start
-    L = np.sqrt(axis_vector[0] ** 2 + axis_vector[1] ** 2 + axis_vector[2] ** 2)  # (s, N, n)
-    x = axis_vector / L
-    y = _soa(arrays.y_axes)
-    z = cross3(x, y)
+    """(N, n, 3, 3) foot compliances in world axes [m/N]: the Mohr integrals in closed form
+    (:func:`~legforce.beams.structure.foot_compliance`, on component-major arrays
+    (3, segments, N, n) so that every operation is one long elementwise loop)."""
+    flexibility = np.transpose(arrays.flexibility, (1, 0, 2))[:, None]  # (s, 1, n, 3)
+    axial = np.transpose(arrays.axial)[:, None]  # (s, 1, n)
     foot = np.transpose(arrays.foot_points, (2, 0, 1))[:, None]  # (3, 1, N, n)
-    arm = foot - start
-    flex = np.transpose(arrays.flexibility, (1, 0, 2))[:, None]  # (s, 1, n, 3)
-    sqrt_L = np.sqrt(L)
-    # Cholesky of [[L, L^2/2], [L^2/2, L^3/3]]: [[sqrt L, 0], [sqrt(L) L/2, L sqrt(L/12)]]
-    tail = L * np.sqrt(L / 12.0)
-    vectors = [np.sqrt(flex[..., 0]) * sqrt_L * cross3(x, arm)]
-    for axis, other, sign, k in ((y, z, 1.0, 1), (z, y, -1.0, 2)):
-        scale = np.sqrt(flex[..., k])
-        u0 = cross3(axis, arm)
-        vectors.append(scale * sqrt_L * (u0 + sign * 0.5 * L * other))
-        vectors.append(scale * sign * tail * other)
-    vectors.append(np.sqrt(np.transpose(arrays.axial)[:, None] * L) * x)
-    stacked = np.concatenate(vectors, axis=1)  # (3, 6 s, N, n)
-    out = np.empty((*L.shape[1:], 3, 3))
-    for i, j in _PAIRS:
-        out[:, :, i, j] = out[:, :, j, i] = np.einsum("k...,k...->...", stacked[i], stacked[j])
-    return out
+    return foot_compliance(
+        _soa(arrays.starts), _soa(arrays.ends), _soa(arrays.y_axes), foot, flexibility, axial
+    )
 
 
 def _terrain_world(arrays: StanceArrays) -> np.ndarray:

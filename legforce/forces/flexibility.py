@@ -205,17 +205,13 @@ def _component_index(names: list[str], component: str) -> int:
 def mohr_matrices(
     structure: StanceStructure, contacts: ContactSet, cases: np.ndarray
 ) -> np.ndarray:
-    """Mohr integrals ``int m_i m_j / EI`` between load cases, by Simpson's rule.
+    """Mohr integrals ``int m_i m_j / EI`` between load cases (seed-math 2.4).
 
-    For every segment the moment diagrams of the load cases are evaluated in the segment's
-    local axes (torsion ``m_x``, bending ``m_y``, ``m_z``) at its two ends and its middle, and
-    ``int M m ds = L/6 (M_a m_a + 4 M_m m_m + M_b m_b)`` (exact for linear diagrams,
-    seed-math 2.4) is summed over segments and legs, with ``n N / EA`` where EA is given and
-    the terrain springs where there are any.
-
-    Every segment of every leg is one row of the same arrays (legs may have different segment
-    counts), so the whole sum is a handful of array operations: the weighted moment and axial
-    values stacked as ``G`` (rows: segment, station, component) give ``delta = G^T G``.
+    ``delta_ij = sum_feet f_i^T C f_j``: ``f_i`` the world foot force of load case i and ``C``
+    the foot's compliance (:meth:`~legforce.beams.structure.StanceStructure.compliance_blocks`:
+    the Mohr integrals of its segments in closed form, torsion, bending, ``n N / EA`` where EA
+    is given and the terrain springs where there are any), the same kernel as the batched
+    method's.
 
     Parameters
     ----------
@@ -231,44 +227,9 @@ def mohr_matrices(
     (c, c) matrix of ``delta_ij``.
     """
     n, c = len(contacts), cases.shape[1]
-    legs = structure.legs
-    segments = [s for leg in legs for s in leg.segments]
-    leg_of = [k for k, leg in enumerate(legs) for _ in leg.segments]
-    geometry = np.array([(s.start, s.end, s.y_axis) for s in segments])  # (S, 3, 3)
-    # flexibilities 1 / (GI_x, EI_y, EI_z, EA), 1 / EA = 0 for axially rigid
-    flexibility = 1.0 / np.array(
-        [(s.GI_x, s.EI_y, s.EI_z, math.inf if s.EA is None else s.EA) for s in segments]
-    )
-    starts, y_axes = geometry[:, 0], geometry[:, 2]
-    span = geometry[:, 1] - starts
-    lengths = np.sqrt((span * span).sum(axis=1))
-    x = span / lengths[:, None]
-    z = (skew(x) @ y_axes[:, :, None])[..., 0]
-    axes = np.stack([x, y_axes, z], axis=1)  # (S, 3 local, 3 world)
-    # the local moment of a foot force f at station s = start + t x (t in [0, L]) is
-    # a_k . ((r - t x) x f), r = foot - start: rows axes @ skew(r) + t (0, z, -y)
-    # (x x x = 0, y x x = -z, z x x = y); forces (S, 3, c) world
-    forces = (contacts.rotations @ cases.reshape(n, 3, c))[leg_of]
-    at_start = axes @ (skew(structure.foot_points()[leg_of] - starts) @ forces)
-    slope = np.stack([z, -y_axes], axis=1) @ forces  # (S, 2 bending, c) per unit t
-    moments = np.repeat(at_start[:, None], 3, axis=1)  # (S, 3 stations, 3 local, c)
-    moments[:, :, 1:] += (lengths[:, None] * _STATIONS)[..., None, None] * slope[:, None]
-    # Simpson's weights over the stiffnesses: delta = sum (scale m)^T (scale m)
-    scale = np.sqrt((lengths[:, None, None] * _SIMPSON[:, None]) * flexibility[:, None, :3])
-    moments *= scale[..., None]
-    axial = np.sqrt(flexibility[:, 3] * lengths)[:, None] * np.einsum("sj,sjc->sc", x, forces)
-    rows = [moments.reshape(-1, c), axial]
-    sprung = [k for k, leg in enumerate(legs) if leg.terrain is not None]
-    if sprung:  # terrain springs: the contact-frame reactions over the springs' stiffness
-        frames = np.array([legs[k].contact_rotation for k in sprung])
-        compliance = 1.0 / np.array(
-            [(t.k_t, t.k_t, t.k_n) for t in (legs[k].terrain for k in sprung)]
-        )
-        world = contacts.rotations[sprung] @ cases.reshape(n, 3, c)[sprung]
-        local = np.swapaxes(frames, 1, 2) @ world  # (legs, 3, c)
-        rows.append((np.sqrt(compliance)[..., None] * local).reshape(-1, c))
-    stacked = np.concatenate(rows)
-    return stacked.T @ stacked
+    forces = contacts.rotations @ cases.reshape(n, 3, c)  # (n, 3, c) world
+    compliance = structure.compliance_blocks()
+    return np.einsum("nia,nij,njb->ab", forces, compliance, forces)
 
 
 def spring_moments(
