@@ -18,6 +18,7 @@ import numpy as np
 
 from legforce.beams.stacked import StanceArrays, stack_stances
 from legforce.beams.structure import foot_compliance, skew
+from legforce.forces.flexibility import canonical_solve, load_cases, mohr_of_cases
 
 __all__ = [
     "FlexibilityBatch",
@@ -166,24 +167,15 @@ def _flexibility_chunk(
     arrays: StanceArrays, basic: np.ndarray, conditioning: bool
 ) -> tuple[np.ndarray, ...]:
     A = equilibrium_batch(arrays)
-    N, _, n3 = A.shape
-    redundant = np.setdiff1d(np.arange(n3), basic)
-    r = len(redundant)
-    rhs = np.concatenate([arrays.wrench[:, :, None], A[:, :, redundant]], axis=2)  # (N, 6, 1 + r)
-    A_basic = A[:, :, basic]
-    solved = np.linalg.solve(A_basic, rhs)
-    cases = np.zeros((N, n3, 1 + r))  # load case S_0 in column 0, S_j (X_j = 1) in column j
-    cases[:, basic] = -solved
-    cases[:, redundant, 1 + np.arange(r)] = 1.0
+    N = A.shape[0]
+    r = A.shape[2] - 6
+    cases = load_cases(A, arrays.wrench, basic)  # the one-stance method's kernel, world components
     compliance = compliance_world(arrays)
     if np.any(arrays.terrain):
         compliance = compliance + _terrain_world(arrays)
-    per_foot = cases.reshape(N, n3 // 3, 3, 1 + r)
-    # Mohr integrals delta_ij (and delta_i0 in column 0) = B^T C B, foot by foot
-    flexed = (compliance @ per_foot).reshape(N, n3, 1 + r)
-    mohr = np.swapaxes(cases, 1, 2) @ flexed
-    x = np.linalg.solve(mohr[:, 1:, 1:], -mohr[:, 1:, :1])[..., 0]  # canonical equations (9)
-    reactions = cases[:, :, 0] + (cases[:, :, 1:] @ x[..., None])[..., 0]
+    mohr = mohr_of_cases(cases, compliance)  # delta_ij (and delta_i0 in column 0) = B^T C B
+    x, reactions = canonical_solve(cases, mohr)  # the canonical equations (9)
+    A_basic = A[:, :, basic]
     if not conditioning:
         nan = np.full(N, np.nan)
         return reactions.reshape(N, -1, 3), x, nan, nan, nan

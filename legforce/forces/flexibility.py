@@ -45,7 +45,10 @@ __all__ = [
     "BasicSystem",
     "applied_spring_moments",
     "basic_system",
+    "canonical_solve",
+    "load_cases",
     "mohr_matrices",
+    "mohr_of_cases",
     "solve_flexibility",
     "spring_moments",
 ]
@@ -94,6 +97,46 @@ def _equilibrium_contact(contacts: ContactSet, load: StanceLoad) -> np.ndarray:
     moments = skew(contacts.points - load.reference) @ frames
     # (n, 6, 3) -> (6, n, 3) -> (6, 3n)
     return np.concatenate([frames, moments], axis=1).transpose(1, 0, 2).reshape(6, -1)
+
+
+def load_cases(A: np.ndarray, wrench: np.ndarray, basic: np.ndarray) -> np.ndarray:
+    """(N, 3n, 1 + r) the basic system's load cases: ``S_0`` (the applied load, ``X = 0``) in
+    column 0 and ``S_j`` (``X_j = 1``) in column j, for N stances of (N, 6, 3n) equilibrium
+    matrices ``A f + w = 0`` (any components: world or contact frames) and (N, 6) wrenches
+    ``w``, the reaction components ``basic`` (6,) kept and the others redundant. The kernel of
+    the one-stance and the batched method alike (the one-stance path is a batch of one)."""
+    N, _, n3 = A.shape
+    redundant = np.setdiff1d(np.arange(n3), basic)
+    r = len(redundant)
+    rhs = np.concatenate([wrench[:, :, None], A[:, :, redundant]], axis=2)  # (N, 6, 1 + r)
+    solved = np.linalg.solve(A[:, :, basic], rhs)  # both cases' right-hand sides in one call
+    cases = np.zeros((N, n3, 1 + r))
+    cases[:, basic] = -solved
+    cases[:, redundant, 1 + np.arange(r)] = 1.0
+    return cases
+
+
+def mohr_of_cases(cases: np.ndarray, compliance: np.ndarray) -> np.ndarray:
+    """(N, 1 + r, 1 + r) Mohr integrals ``delta_ij = sum_feet f_i^T C f_j`` of the load cases
+    (N, 3n, 1 + r) with the feet's (N, n, 3, 3) compliances in the cases' components (seed-math
+    2.4: the closed-form integrals of :func:`~legforce.beams.structure.foot_compliance`)."""
+    N, n3, c = cases.shape
+    flexed = (compliance @ cases.reshape(N, n3 // 3, 3, c)).reshape(N, n3, c)
+    return np.swapaxes(cases, 1, 2) @ flexed
+
+
+def canonical_solve(
+    cases: np.ndarray, mohr: np.ndarray, imposed: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The canonical equations ``delta X = -delta_0 (+ U^T d)`` (eq. 9) of N stances and their
+    reactions: ``(X (N, r), reactions (N, 3n))`` in the cases' components; ``imposed`` (N, 3n)
+    displacements of the footholds in the same components (:func:`solve_flexibility`)."""
+    rhs = -mohr[:, 1:, 0]
+    if imposed is not None:
+        rhs = rhs + np.einsum("nkr,nk->nr", cases[:, :, 1:], imposed)
+    x = np.linalg.solve(mohr[:, 1:, 1:], rhs[..., None])[..., 0]
+    reactions = cases[:, :, 0] + (cases[:, :, 1:] @ x[..., None])[..., 0]
+    return x, reactions
 
 
 def _condition(matrix: np.ndarray) -> float:
@@ -184,12 +227,7 @@ def _basic_system_cases(
             f"redundants {list(redundants or [])} leave a singular basic system "
             f"(condition {condition:.3g})"
         )
-    # both load cases' right-hand sides in one LAPACK gesv call
-    solved = np.linalg.solve(A_b, np.column_stack([load.wrench, A[:, redundant]]))
-    r = len(redundant)
-    cases = np.zeros((n3, 1 + r))  # S_0 in column 0, S_j (X_j = 1) in column j
-    cases[basic] = -solved
-    cases[redundant, 1 + np.arange(r)] = 1.0
+    cases = load_cases(A[None], np.asarray(load.wrench, dtype=float)[None], basic)[0]
     return BasicSystem(basic, redundant, cases[:, 0], cases[:, 1:], condition), cases
 
 
@@ -226,10 +264,9 @@ def mohr_matrices(
     -------
     (c, c) matrix of ``delta_ij``.
     """
-    n, c = len(contacts), cases.shape[1]
-    forces = contacts.rotations @ cases.reshape(n, 3, c)  # (n, 3, c) world
-    compliance = structure.compliance_blocks()
-    return np.einsum("nia,nij,njb->ab", forces, compliance, forces)
+    R = contacts.rotations  # (n, 3 world, 3 contact)
+    compliance = np.swapaxes(R, 1, 2) @ structure.compliance_blocks() @ R  # contact frames
+    return mohr_of_cases(cases[None], compliance[None])[0]
 
 
 def spring_moments(
@@ -373,13 +410,13 @@ def solve_flexibility(
     r = len(system.redundant)
     names = contacts.component_names()
     if r == 0:
-        x = np.zeros(0)
+        x, reactions = np.zeros(0), system.f0
     else:
-        rhs = -delta_0
-        if imposed is not None:
-            rhs = rhs + system.unit_cases.T @ np.asarray(imposed, dtype=float).reshape(-1)
-        x = np.linalg.solve(delta, rhs)
-    reactions = system.f0 + system.unit_cases @ x
+        mohr = np.block([[np.zeros((1, 1)), delta_0[None]], [delta_0[:, None], delta]])
+        cases = np.column_stack([system.f0, system.unit_cases])
+        displaced = None if imposed is None else np.asarray(imposed, dtype=float).reshape(1, -1)
+        found = canonical_solve(cases[None], mohr[None], displaced)
+        x, reactions = found[0][0], found[1][0]
     forces = contacts.to_world(reactions.reshape(-1, 3))
     diagnostics = {
         "redundant_count": r,
