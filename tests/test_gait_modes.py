@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 
 import numpy as np
@@ -41,8 +42,22 @@ def test_gait_modes_is_opt_in(capsys, tmp_path):
                              "--instants", "4", "--modes", "-o", str(tmp_path / "m"))  # fmt: skip
     assert code == 0, err
     assert "least frame buckling factor" in out
-    assert "failure_modes" in json.loads((tmp_path / "m" / "gait.json").read_text())
+    document = json.loads((tmp_path / "m" / "gait.json").read_text())
+    modes = {row["time"]: row for row in document["failure_modes"]["instants"]}
+    with (tmp_path / "m" / "gait.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 4
+    for row in rows:  # gait.csv's four mode columns are gait.json's, rounded to 6 digits
+        found = modes[float(row["time"])]
+        worst = found["governing"]
+        assert float(row["frame_buckling_factor"]) == pytest.approx(
+            found["frame_buckling_factor"], rel=1e-5)  # fmt: skip
+        assert float(row["least_safety"]) == pytest.approx(worst["safety"], rel=1e-5)
+        assert row["governing_segment"] == f"{worst['foot']}.{worst['segment']}"
+        assert row["governing_mode"] == worst["governing_mode"]
     code, out, err = run_cli(capsys, "gait", "hexapod", "--terrain", "flat", "--gait", "tripod",
                              "--instants", "4", "-o", str(tmp_path / "plain"))  # fmt: skip
     assert code == 0, err
     assert "failure_modes" not in json.loads((tmp_path / "plain" / "gait.json").read_text())
+    header = (tmp_path / "plain" / "gait.csv").read_text().splitlines()[0]
+    assert "frame_buckling_factor" not in header

@@ -53,7 +53,8 @@ def write_gait_report(
         "instants": [i.to_row() for i in instants],
     }
     write_atomic(folder / "gait.json", to_json(document))
-    write_atomic(folder / "gait.csv", gait_csv(instants, robot))
+    modes = (header or {}).get("failure_modes")
+    write_atomic(folder / "gait.csv", gait_csv(instants, robot, modes))  # type: ignore[arg-type]
     names = ["gait.json", "gait.csv"]
     for name, fig in gait_figures(instants, robot, title).items():
         save_figure_atomic(fig, folder / name)
@@ -61,9 +62,14 @@ def write_gait_report(
     return [folder / n for n in names]
 
 
-def gait_csv(instants: list[GaitInstant], robot: RobotModel) -> str:
+def gait_csv(
+    instants: list[GaitInstant], robot: RobotModel, modes: dict[str, object] | None = None
+) -> str:
     """gait.csv's text: one row per instant, units in the column names; a number an instant
-    does not have (a failed instant, no section) is an empty cell, never NaN."""
+    does not have (a failed instant, no section) is an empty cell, never NaN. With ``modes``
+    (``gait --modes``: :func:`legforce.gait.modes.gait_modes`), each instant's leg-frame
+    buckling factor, its least safety factor over every mode and the segment and mode that
+    govern it."""
     from legforce.core.text import csv_text
 
     def cell(value: float | None) -> str:
@@ -74,6 +80,10 @@ def gait_csv(instants: list[GaitInstant], robot: RobotModel) -> str:
     rows: list[list[object]] = [["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
                                  "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints),
                                  "utilisation", "critical_segment", "status", "flags"]]  # fmt: skip
+    by_time = {}
+    if modes is not None:
+        rows[0] += ["frame_buckling_factor", "least_safety", "governing_segment", "governing_mode"]
+        by_time = {row["time"]: row for row in modes["instants"]}  # type: ignore[index, union-attr]
     for i in instants:
         ok = not i.failure
         normals = [cell(i.normal.get(f, 0.0) if ok else None) for f in feet]
@@ -82,7 +92,20 @@ def gait_csv(instants: list[GaitInstant], robot: RobotModel) -> str:
                      *normals, cell(i.max_torque_ratio), *torques, cell(i.utilisation),
                      i.critical_segment or "", "failed" if i.failure else "ok",
                      "; ".join(i.flags)])  # fmt: skip
+        if modes is not None:
+            rows[-1] += _modes_cells(by_time.get(i.time), cell)
     return csv_text(rows)
+
+
+def _modes_cells(row: dict | None, cell) -> list[str]:
+    """gait.csv's four failure-mode cells of one instant (empty where it has none)."""
+    if row is None or row.get("status") != "ok":
+        return ["", "", "", ""]
+    worst = row.get("governing")
+    if worst is None:
+        return [cell(row["frame_buckling_factor"]), "", "", ""]
+    return [cell(row["frame_buckling_factor"]), cell(worst["safety"]),
+            f"{worst['foot']}.{worst['segment']}", str(worst["governing_mode"])]  # fmt: skip
 
 
 _TORQUE_PLOT = "gait_joint_torques.png"
