@@ -18,7 +18,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from legforce.beams.structure import StanceStructure, skew
+from legforce.beams.structure import (
+    StanceStructure,
+    segments_compliance,
+    skew,
+    terrain_compliances,
+)
 from legforce.stance.contacts import ContactSet
 
 __all__ = ["deflections"]
@@ -33,7 +38,9 @@ def deflections(
 ) -> dict[str, object]:
     """The JSON block of the deflections (module notes); ``imposed`` (n, 3) the footholds'
     displacements in their contact frames [m]."""
-    by_name = {leg.foot: leg for leg in structure.legs}
+    index = {leg.foot: k for k, leg in enumerate(structure.legs)}
+    legs_C = segments_compliance(structure.legs)
+    terrain_C = terrain_compliances(structure.legs)
     n = len(contacts)
     settle = np.zeros((n, 3))
     if imposed is not None:
@@ -41,15 +48,11 @@ def deflections(
     feet: dict[str, object] = {}
     rows, rhs = [], []
     for k, name in enumerate(contacts.names):
-        leg = by_name[name]
+        j = index[name]
         force = np.asarray(forces_world[k], dtype=float)
-        total = leg.compliance() @ force
-        terrain = None
-        if leg.terrain is not None:
-            R = leg.contact_rotation
-            springs = np.array([1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n])
-            terrain = R @ (springs * (R.T @ force))
-        legs_only = total - (terrain if terrain is not None else 0.0)
+        legs_only = legs_C[j] @ force
+        terrain = None if structure.legs[j].terrain is None else terrain_C[j] @ force
+        total = legs_only if terrain is None else legs_only + terrain
         feet[name] = {
             "leg_m": legs_only.tolist(),
             "terrain_m": None if terrain is None else terrain.tolist(),

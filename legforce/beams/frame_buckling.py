@@ -46,7 +46,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.beams.structure import LegStructure, Segment, StanceStructure, skew
+from legforce.beams.structure import (
+    LegStructure,
+    Segment,
+    StanceStructure,
+    skew,
+    springs_world,
+)
 from legforce.core.errors import MechanismError
 from legforce.core.threads import single_blas_thread
 
@@ -292,7 +298,7 @@ def _assemble(structure: StanceStructure, forces_world: np.ndarray, parts: int):
                 if free:
                     R = leg.contact_rotation
                     kt, kn = leg.terrain.k_t, leg.terrain.k_n  # type: ignore[union-attr]
-                    springs.append((first + k, R @ np.diag([kt, kt, kn]) @ R.T))
+                    springs.append((first + k, springs_world(R, (kt, kt, kn))))
             else:
                 transfer_blocks.append(("free", None))
         for s, segment in enumerate(leg.segments):

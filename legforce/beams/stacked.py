@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.beams.structure import StanceStructure
+from legforce.beams.structure import StanceStructure, leg_flexibilities, terrain_diagonals
 from legforce.core.errors import InputError
 from legforce.stance.contacts import ContactSet
 from legforce.stance.load import StanceLoad
@@ -73,21 +73,8 @@ def stack_stances(
             "the batched flexibility method models a rigid platform only; stances with "
             "compliant inter-module joints are solved one at a time"
         )
-    first = items[0][2]
-    flexibility = np.array(
-        [[[1 / s.GI_x, 1 / s.EI_y, 1 / s.EI_z] for s in leg.segments] for leg in first.legs]
-    )
-    axial = np.array(
-        [[0.0 if s.EA is None else 1 / s.EA for s in leg.segments] for leg in first.legs]
-    )
-    terrain = np.array(
-        [
-            [0.0, 0.0, 0.0]
-            if leg.terrain is None
-            else [1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n]
-            for leg in first.legs
-        ]
-    )
+    legs = items[0][2].legs
+    flexibility, axial = leg_flexibilities(legs)
     return StanceArrays(
         foot_points=np.array([c.points for c, _, _ in items]),
         rotations=np.array([c.rotations for c, _, _ in items]),
@@ -100,7 +87,7 @@ def stack_stances(
         ),
         flexibility=flexibility,
         axial=axial,
-        terrain=terrain,
+        terrain=terrain_diagonals(legs),
         wrench=np.array([load.wrench for _, load, _ in items]),
         reference=np.array([load.reference for _, load, _ in items]),
     )

@@ -16,8 +16,8 @@ axially rigid) the axial force.
 The foot compliance of a leg is the matrix ``C`` with ``delta = f_a^T C f_b`` the Maxwell-Mohr
 integral of the moment (and axial) diagrams of two foot forces ``f_a``, ``f_b`` (seed 001,
 eq. 9's delta_ij, seed-math 2.4). A foot force ``f`` at ``p`` gives the moment
-``M(s) = (p - s) x f`` at a section point ``s``: linear along each straight segment, so
-Simpson's rule integrates the products exactly.
+``M(s) = (p - s) x f`` at a section point ``s``: linear along each straight segment, so the
+integrals have a closed form (:func:`foot_compliance`, equal to Simpson's rule on them).
 """
 
 from __future__ import annotations
@@ -50,9 +50,14 @@ __all__ = [
     "TerrainCompliance",
     "build_structure",
     "foot_compliance",
+    "leg_flexibilities",
     "legs_compliance",
     "segment_name",
+    "segments_compliance",
     "skew",
+    "springs_world",
+    "terrain_compliances",
+    "terrain_diagonals",
 ]
 
 
@@ -302,40 +307,72 @@ def foot_compliance(
     return out
 
 
+def springs_world(rotations: np.ndarray, diagonal: np.ndarray) -> np.ndarray:
+    """(..., 3, 3) ``R diag(d) R^T``: springs (compliances or stiffnesses) ``d`` (..., 3) along
+    the contact axes ``t1, t2, n`` of the frames ``R`` (..., 3, 3; columns the axes), in world
+    axes."""
+    R = np.asarray(rotations, dtype=float)
+    return (R * np.asarray(diagonal, dtype=float)[..., None, :]) @ np.swapaxes(R, -1, -2)
+
+
+def terrain_diagonals(legs: tuple[LegStructure, ...]) -> np.ndarray:
+    """(n, 3) the legs' terrain compliances ``1/k_t, 1/k_t, 1/k_n`` [m/N] (0: rigid ground)."""
+    return np.array([
+        (0.0, 0.0, 0.0) if leg.terrain is None
+        else (1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n)
+        for leg in legs
+    ])  # fmt: skip
+
+
+def leg_flexibilities(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """``(n, s, 3)`` ``1/GI_x, 1/EI_y, 1/EI_z`` [1/(N m^2)] and ``(n, s)`` ``1/EA`` [1/N] (0 for
+    axially rigid) of the legs' segments, a leg of fewer segments padded with zeros."""
+    count = max(len(leg.segments) for leg in legs)
+    flexibility, axial = np.zeros((len(legs), count, 3)), np.zeros((len(legs), count))
+    for j, leg in enumerate(legs):
+        for k, seg in enumerate(leg.segments):
+            flexibility[j, k] = (1 / seg.GI_x, 1 / seg.EI_y, 1 / seg.EI_z)
+            axial[j, k] = 0.0 if seg.EA is None else 1 / seg.EA
+    return flexibility, axial
+
+
 def _leg_arrays(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, ...]:
     """:func:`foot_compliance`'s arguments for ``legs`` (component-major, (3, s, n)); a leg of
-    fewer segments is padded with segments of no flexibility (they add exactly 0)."""
-    count = max(len(leg.segments) for leg in legs)
-    n = len(legs)
-    start, end, y_axis = np.zeros((3, 3, count, n))
-    flexibility, axial = np.zeros((count, n, 3)), np.zeros((count, n))
+    fewer segments is padded with unit segments at its foot of no flexibility (they add
+    exactly 0)."""
+    flexibility, axial = leg_flexibilities(legs)
+    count = flexibility.shape[1]
+    start, end, y_axis = np.zeros((3, 3, count, len(legs)))
     for j, leg in enumerate(legs):
         for k in range(count):
             if k < len(leg.segments):
                 seg = leg.segments[k]
                 start[:, k, j], end[:, k, j], y_axis[:, k, j] = seg.start, seg.end, seg.y_axis
-                flexibility[k, j] = (1 / seg.GI_x, 1 / seg.EI_y, 1 / seg.EI_z)
-                axial[k, j] = 0.0 if seg.EA is None else 1 / seg.EA
-            else:  # a unit segment at the foot, flexibility 0
-                start[:, k, j], end[:, k, j] = (
-                    leg.foot_point,
-                    leg.foot_point + np.array([1.0, 0.0, 0.0]),
-                )
+            else:
+                start[:, k, j] = leg.foot_point
+                end[:, k, j] = leg.foot_point + np.array([1.0, 0.0, 0.0])
                 y_axis[:, k, j] = (0.0, 1.0, 0.0)
     feet = np.array([leg.foot_point for leg in legs]).T[:, None]  # (3, 1, n)
-    return start, end, y_axis, feet, flexibility, axial
+    return start, end, y_axis, feet, np.swapaxes(flexibility, 0, 1), axial.T
+
+
+def segments_compliance(legs: tuple[LegStructure, ...]) -> np.ndarray:
+    """(n, 3, 3) the legs' own foot compliances [m/N] relative to the rigid platform (the Mohr
+    integrals of their segments, :func:`foot_compliance`), without the terrain springs."""
+    return foot_compliance(*_leg_arrays(legs))
+
+
+def terrain_compliances(legs: tuple[LegStructure, ...]) -> np.ndarray:
+    """(n, 3, 3) the terrain springs' compliances under the legs' feet [m/N], world axes (0 on
+    rigid ground)."""
+    frames = np.array([leg.contact_rotation for leg in legs])
+    return springs_world(frames, terrain_diagonals(legs))
 
 
 def legs_compliance(legs: tuple[LegStructure, ...]) -> np.ndarray:
-    """(n, 3, 3) the legs' foot compliances [m/N] relative to the rigid platform (the Mohr
-    integrals, :func:`foot_compliance`), terrain springs included."""
-    total = foot_compliance(*_leg_arrays(legs))
-    for j, leg in enumerate(legs):
-        if leg.terrain is not None:
-            R = leg.contact_rotation
-            springs = np.array([1 / leg.terrain.k_t, 1 / leg.terrain.k_t, 1 / leg.terrain.k_n])
-            total[j] += (R * springs) @ R.T
-    return total
+    """(n, 3, 3) the legs' foot compliances [m/N] relative to the rigid platform, terrain
+    springs included (:func:`segments_compliance` + :func:`terrain_compliances`)."""
+    return segments_compliance(legs) + terrain_compliances(legs)
 
 
 def _y_axis(joint_axis: np.ndarray, x_axis: np.ndarray, fallback: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from legforce.beams.stacked import StanceArrays, stack_stances
-from legforce.beams.structure import foot_compliance, skew
+from legforce.beams.structure import foot_compliance, skew, springs_world
 from legforce.forces.flexibility import canonical_solve, load_cases, mohr_of_cases
 
 __all__ = [
@@ -53,8 +53,7 @@ def compliance_world(arrays: StanceArrays) -> np.ndarray:
 
 def _terrain_world(arrays: StanceArrays) -> np.ndarray:
     """(N, n, 3, 3) terrain-spring compliances in world axes."""
-    R = arrays.rotations
-    return (R * arrays.terrain[None, :, None, :]) @ np.swapaxes(R, -1, -2)
+    return springs_world(arrays.rotations, arrays.terrain)
 
 
 def equilibrium_batch(arrays: StanceArrays) -> np.ndarray:
