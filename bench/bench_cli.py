@@ -32,9 +32,10 @@ from pathlib import Path
 from bench_forces import stances
 
 from legforce import solve
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.forces import contact_set, stance_load
-from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.batch import flexibility_batch
 
 RESULTS = Path(__file__).resolve().parent / "results" / "cli.json"
 PAIRS = 9

@@ -29,9 +29,10 @@ import numpy as np
 from probe import fresh_process
 
 from legforce import load_robot, place, solve
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.forces import QpOptions, contact_set, installed_solvers, stance_load
-from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.batch import flexibility_batch
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.qp import (
     _constraints,

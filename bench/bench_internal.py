@@ -34,10 +34,11 @@ from legforce.beams.internal import (
     internal_stations,
     stack_sections,
 )
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.core.io import write_atomic
 from legforce.forces import contact_set, stance_load
-from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.batch import flexibility_batch
 
 RESULTS = Path(__file__).parent / "results" / "internal.json"
 ROUNDS = 5

@@ -47,10 +47,11 @@ from threadpoolctl import ThreadpoolController, threadpool_info, threadpool_limi
 
 import legforce.core.threads
 from legforce import load_robot, load_terrain, place, solve
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.core.threads import single_blas_thread
 from legforce.forces import contact_set, stance_load
-from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.batch import flexibility_batch
 from legforce.forces.flexibility import basic_system, mohr_matrices, solve_flexibility
 
 RESULTS = Path(__file__).parent / "results" / "threads.json"

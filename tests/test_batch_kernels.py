@@ -9,10 +9,11 @@ import pytest
 from helpers import shipped
 
 from legforce import load_terrain, robot_from_dict
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.core.library import data_dir
 from legforce.forces import contact_set, stance_load
-from legforce.forces.batch import flexibility_solve, stack_stances
+from legforce.forces.batch import flexibility_solve
 from legforce.forces.flexibility import MECHANISM_RCOND, basic_system
 from legforce.gait.batch import batch_model
 from legforce.robot.torques import joint_torques

@@ -22,8 +22,9 @@ from legforce import (
     solve,
 )
 from legforce import robot_from_dict as _robot_from_dict
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
-from legforce.forces.batch import flexibility_many, stack_stances
+from legforce.forces.batch import flexibility_many
 from legforce.forces.flexibility import applied_spring_moments
 from legforce.gait.batch import batch_model
 from legforce.stance.contacts import contact_set

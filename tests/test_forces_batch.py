@@ -6,14 +6,10 @@ import numpy as np
 import pytest
 
 from legforce import ExternalLoad, load_terrain, place
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import TerrainCompliance, build_structure
 from legforce.forces import contact_set, solve, stance_load
-from legforce.forces.batch import (
-    compliance_world,
-    flexibility_batch,
-    flexibility_many,
-    stack_stances,
-)
+from legforce.forces.batch import compliance_world, flexibility_batch, flexibility_many
 from legforce.forces.flexibility import solve_flexibility
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap

@@ -22,9 +22,10 @@ from legforce.beams.internal import (
     internal_stations,
     stack_sections,
 )
+from legforce.beams.stacked import stack_stances
 from legforce.beams.structure import build_structure
 from legforce.forces import contact_set, stance_load
-from legforce.forces.batch import flexibility_batch, stack_stances
+from legforce.forces.batch import flexibility_batch
 from legforce.terrain.plane import Plane, normal_from_slope
 from legforce.terrain.surface import FrictionMap
 

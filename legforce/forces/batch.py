@@ -1,13 +1,12 @@
 """Vectorised flexibility method over many stances (seed 001, eq. 9), as numpy arrays.
 
 The Mohr integrals of two load cases on a leg are a bilinear form of their foot forces,
-``delta_ab = f_a^T C f_b``, with the leg's foot compliance
-``C = sum_segments sum_stations w (S^T diag(1/GI_x, 1/EI_y, 1/EI_z) S) (+ L/EA x x^T)``,
-``S = axes skew(p - s)`` the map from the foot force to the local moments at station ``s`` and
-``w`` Simpson's weights ``L/6 (1, 4, 1)`` (exact for the linear moment diagrams). So
-``delta = B^T C B`` with ``B`` the basic-system reactions of the unit load cases: the canonical
-equations of every stance in a batch are assembled and solved with a handful of einsums and
-batched LAPACK calls, with no Python loop over stances, legs or segments.
+``delta_ab = f_a^T C f_b``, with the leg's foot compliance ``C`` in closed form
+(:func:`~legforce.beams.structure.foot_compliance`). So ``delta = B^T C B`` with ``B`` the
+basic-system reactions of the unit load cases: the flexibility method's kernel
+(:func:`~legforce.forces.flexibility.load_cases`, ``mohr_of_cases``, ``canonical_solve``) runs
+over the stacked stances (:mod:`legforce.beams.stacked`) in chunks, with a handful of einsums and
+batched LAPACK calls and no Python loop over stances, legs or segments.
 """
 
 from __future__ import annotations
@@ -22,16 +21,12 @@ from legforce.forces.flexibility import canonical_solve, load_cases, mohr_of_cas
 
 __all__ = [
     "FlexibilityBatch",
-    "StanceArrays",
     "compliance_world",
     "equilibrium_batch",
     "flexibility_batch",
     "flexibility_many",
     "flexibility_solve",
-    "stack_stances",
 ]
-
-_SIMPSON = np.array([1.0, 4.0, 1.0]) / 6.0
 
 
 def _soa(vectors: np.ndarray) -> np.ndarray:

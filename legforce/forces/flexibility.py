@@ -9,11 +9,16 @@
    gives the foot forces of the basic system and hence the moment diagrams ``M`` and ``m_j``
    along every segment, in the segment's local axes (torsion, bending about y and z), and the
    axial force where ``EA`` is given.
-3. Mohr integrals by Simpson's rule (exact for linear diagrams):
-   ``delta_ij = sum_legs sum_segments int (m_xi m_xj / GI_x + m_yi m_yj / EI_y
-   + m_zi m_zj / EI_z + n_i n_j / EA) ds`` and ``delta_i0`` likewise with ``M``.
+3. Mohr integrals ``delta_ij = sum_legs sum_segments int (m_xi m_xj / GI_x + m_yi m_yj / EI_y
+   + m_zi m_zj / EI_z + n_i n_j / EA) ds`` and ``delta_i0`` likewise with ``M``, as
+   ``sum_feet f_i^T C f_j`` with each foot's compliance ``C`` in closed form (exact for the
+   linear diagrams, as Simpson's rule is: :func:`~legforce.beams.structure.foot_compliance`).
 4. Canonical equations ``sum_j delta_ij X_j = -delta_i0`` (eq. 9); all reactions rebuilt
    from the basic system.
+
+Steps 2 to 4 are one kernel batched over stances (:func:`load_cases`, :func:`mohr_of_cases`,
+:func:`canonical_solve`): :func:`solve_flexibility` runs it on one stance, in contact-frame
+components; :mod:`legforce.forces.batch` on many, in world components.
 
 Compliant inter-module joints (optional; :mod:`legforce.robot.platform`): the platform is then a
 chain
@@ -59,10 +64,6 @@ MECHANISM_RCOND = 1e-10
 SINGULAR_RCOND = 1e-13
 #: basic-system choice: reaction components whose remaining norms agree within this are tied
 PIVOT_TIE_RTOL = 1e-9
-
-#: Simpson's weights over a segment's length and the stations' positions along it
-_SIMPSON = np.array([1.0, 4.0, 1.0]) / 6.0
-_STATIONS = np.array([0.0, 0.5, 1.0])
 
 
 @dataclass(frozen=True)
@@ -333,27 +334,26 @@ def _sensitivity(unit_cases: np.ndarray, delta: np.ndarray) -> np.ndarray:
 
 
 def _canonical(contacts: ContactSet, load: StanceLoad, structure: StanceStructure, redundants):
-    """The basic system, its unit cases, eq. (9)'s ``delta`` and ``delta_0`` (spring terms
-    added), ``delta``'s condition number and the springs' moments per case (``None`` on a
-    rigid platform)."""
+    """The basic system, its (3n, 1 + r) load cases, their (1 + r, 1 + r) Mohr integrals
+    (spring terms added; ``delta = mohr[1:, 1:]``, ``delta_0 = mohr[1:, 0]``), ``delta``'s
+    condition number and the springs' moments per case (``None`` on a rigid platform)."""
     system, cases = _basic_system_cases(contacts, load, redundants)
     spring_cases = None
     if structure.joints:
         spring_cases, spring_mohr = _spring_terms(structure, contacts, load, cases)
     if len(system.redundant) == 0:
-        return system, cases, np.zeros((0, 0)), np.zeros(0), 1.0, spring_cases
+        return system, cases, np.zeros((1, 1)), 1.0, spring_cases
     mohr = mohr_matrices(structure, contacts, cases)
     if structure.joints:
         mohr = mohr + spring_mohr
-    delta, delta_0 = mohr[1:, 1:], mohr[1:, 0]
-    delta_condition = _condition(delta)
+    delta_condition = _condition(mohr[1:, 1:])
     if not math.isfinite(delta_condition) or 1.0 / delta_condition < SINGULAR_RCOND:
         raise SingularFlexibilityError(
             f"the flexibility matrix of support {', '.join(contacts.names)} is singular "
             f"(condition {delta_condition:.3g}): some redundant reactions meet no compliance; "
             "give the legs' axial stiffness EA (or terrain compliance)"
         )
-    return system, cases, delta, delta_0, delta_condition, spring_cases
+    return system, cases, mohr, delta_condition, spring_cases
 
 
 def foothold_sensitivity(
@@ -365,7 +365,8 @@ def foothold_sensitivity(
     """(3n, 3n) ``d f / d d``: the world foot forces [N] per metre of foothold displacement
     ``d`` (contact frames, ``t1, t2, n`` per foot), ``R U delta^-1 U^T`` (:func:`solve_flexibility`
     [I]); the forces are linear in ``d``, so ``f(d) = f(0) + S d`` exactly."""
-    system, _, delta, _, _, _ = _canonical(contacts, load, structure, redundants)
+    system, _, mohr, _, _ = _canonical(contacts, load, structure, redundants)
+    delta = mohr[1:, 1:]
     n = len(contacts)
     if delta.shape[0] == 0:
         return np.zeros((3 * n, 3 * n))
@@ -404,19 +405,18 @@ def solve_flexibility(
     SingularFlexibilityError
         The canonical equations are singular (e.g. axially rigid collinear legs: give ``EA``).
     """
-    system, _, delta, delta_0, delta_condition, spring_cases = _canonical(
+    system, cases, mohr, delta_condition, spring_cases = _canonical(
         contacts, load, structure, redundants
     )
     r = len(system.redundant)
     names = contacts.component_names()
+    delta = mohr[1:, 1:]
     if r == 0:
         x, reactions = np.zeros(0), system.f0
     else:
-        mohr = np.block([[np.zeros((1, 1)), delta_0[None]], [delta_0[:, None], delta]])
-        cases = np.column_stack([system.f0, system.unit_cases])
         displaced = None if imposed is None else np.asarray(imposed, dtype=float).reshape(1, -1)
-        found = canonical_solve(cases[None], mohr[None], displaced)
-        x, reactions = found[0][0], found[1][0]
+        xs, found = canonical_solve(cases[None], mohr[None], displaced)
+        x, reactions = xs[0], found[0]
     forces = contacts.to_world(reactions.reshape(-1, 3))
     diagnostics = {
         "redundant_count": r,
