@@ -385,17 +385,12 @@ def stack_sections(structure: StanceStructure) -> SectionArrays:
     stressed, rated = np.zeros(shape, dtype=bool), np.zeros(shape, dtype=bool)
     for i, leg in enumerate(legs):
         for j, segment in enumerate(leg.segments):
-            section = segment.section
-            if section is None:
+            if segment.section is None:
                 continue
             stressed[i, j] = True
-            out["inv_A"][i, j] = 1.0 / section.A_m2
-            out["inv_W_t"][i, j] = 1.0 / section.W_t_m3
-            if section.round:
-                out["bending_round"][i, j] = section.c_y_m / section.I_y_m4
-            else:
-                out["bending_y"][i, j] = section.c_z_m / section.I_y_m4
-                out["bending_z"][i, j] = section.c_y_m / section.I_z_m4
+            coefficients = FibreCoefficients.of(segment.section)  # one segment's, the same formulas
+            for name in ("inv_A", "inv_W_t", "bending_round", "bending_y", "bending_z"):
+                out[name][i, j] = getattr(coefficients, name)
             if segment.material is not None:
                 rated[i, j] = True
                 out["allowable_Pa"][i, j] = segment.material.allowable_Pa

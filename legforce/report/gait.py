@@ -80,11 +80,13 @@ def gait_csv(
     rows: list[list[object]] = [["time", "support", "ssm_m", "energy_J", *(f"N_{f}" for f in feet),
                                  "max_torque_ratio", *(f"tau_{j}_Nm" for j in joints),
                                  "utilisation", "critical_segment", "status", "flags"]]  # fmt: skip
-    by_time = {}
-    if modes is not None:
+    mode_rows = None
+    if modes is not None:  # gait_modes' rows are the instants', in order
         rows[0] += ["frame_buckling_factor", "least_safety", "governing_segment", "governing_mode"]
-        by_time = {row["time"]: row for row in modes["instants"]}  # type: ignore[index, union-attr]
-    for i in instants:
+        mode_rows = modes["instants"]  # type: ignore[index]
+        if len(mode_rows) != len(instants):  # type: ignore[arg-type]
+            raise ValueError("gait_csv: the failure modes are not those of these instants")
+    for k, i in enumerate(instants):
         ok = not i.failure
         normals = [cell(i.normal.get(f, 0.0) if ok else None) for f in feet]
         torques = [cell(i.joint_torques.get(j)) for j in joints]
@@ -92,14 +94,14 @@ def gait_csv(
                      *normals, cell(i.max_torque_ratio), *torques, cell(i.utilisation),
                      i.critical_segment or "", "failed" if i.failure else "ok",
                      "; ".join(i.flags)])  # fmt: skip
-        if modes is not None:
-            rows[-1] += _modes_cells(by_time.get(i.time), cell)
+        if mode_rows is not None:
+            rows[-1] += _modes_cells(mode_rows[k], cell)  # type: ignore[index]
     return csv_text(rows)
 
 
-def _modes_cells(row: dict | None, cell) -> list[str]:
+def _modes_cells(row: dict, cell) -> list[str]:
     """gait.csv's four failure-mode cells of one instant (empty where it has none)."""
-    if row is None or row.get("status") != "ok":
+    if row["status"] != "ok":
         return ["", "", "", ""]
     worst = row.get("governing")
     if worst is None:

@@ -139,6 +139,19 @@ def failure_modes_document(structure: StanceStructure, solution) -> dict[str, ob
     return found.to_dict()
 
 
+def _mode_cells(seg: dict, modes: list[str]) -> tuple[list[str], str]:
+    """One segment's safety-factor cells by mode (``n/a``: unchecked for its section; ``inf``:
+    never reached; ``-``: no section at all) and its governing mode, for both tables."""
+    if not seg["checked"]:
+        return ["-" for _ in modes], "no section: unchecked"
+    cells = [
+        "n/a" if m in seg["unchecked_modes"]
+        else "inf" if seg["modes"][m] is None else f"{seg['modes'][m]:.2f}"
+        for m in modes
+    ]  # fmt: skip
+    return cells, str(seg["governing_mode"])
+
+
 def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
     """The report's failure-mode section (Markdown lines) from ``failure_modes_document``."""
     if not document:
@@ -161,16 +174,9 @@ def failure_modes_markdown(document: dict[str, object] | None) -> list[str]:
             + " | governing | wall [mm] |", "|---|" + "---|" * (len(modes) + 2)]  # fmt: skip
     for seg in document["segments"]:  # type: ignore[union-attr]
         name = f"| {markdown_text(seg['foot'])}.{markdown_text(seg['segment'])} | "
-        if not seg["checked"]:
-            out.append(name + " | ".join("-" for _ in modes) + " | no section: unchecked | - |")
-            continue
-        cells = [
-            "n/a" if m in seg["unchecked_modes"]
-            else "inf" if seg["modes"][m] is None else f"{seg['modes'][m]:.2f}"
-            for m in modes
-        ]  # fmt: skip
+        cells, governing = _mode_cells(seg, modes)
         wall = "-" if seg["wall_m"] is None else f"{1e3 * seg['wall_m']:.3f}"
-        out.append(name + " | ".join(cells) + f" | {seg['governing_mode']} | {wall} |")
+        out.append(name + " | ".join(cells) + f" | {governing} | {wall} |")
     out += ["", "inf: never reached (a segment in tension cannot buckle); n/a: unchecked for the "
             f"section (local walls of a section given by its constants). Not checked: "
             f"{document['not_checked']}."]  # fmt: skip
@@ -198,16 +204,7 @@ def failure_modes_text(document: dict[str, object] | None) -> list[str]:
             + "  governing"]  # fmt: skip
     for seg in document["segments"]:  # type: ignore[union-attr]
         name = f"{seg['foot']}.{seg['segment']}"
-        if not seg["checked"]:
-            cells = ["-" for _ in modes]
-            governing = "no section: unchecked"
-        else:
-            cells = [
-                "n/a" if m in seg["unchecked_modes"]
-                else "inf" if seg["modes"][m] is None else f"{seg['modes'][m]:.2f}"
-                for m in modes
-            ]  # fmt: skip
-            governing = str(seg["governing_mode"])
+        cells, governing = _mode_cells(seg, modes)
         row = " ".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
         out.append(f"{name:<12} {row}  {governing}")
     return [*out, f"not checked: {document['not_checked']}"]
