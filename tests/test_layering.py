@@ -143,6 +143,28 @@ def test_each_face_names_its_public_api(name):
         assert getattr(package, exported) is not None
 
 
+def test_the_public_apis_three_lists_agree():
+    """legforce/__init__.py names its API three times (the lazy ``EXPORTS``, ``__all__``, and
+    the imports under ``TYPE_CHECKING`` that type checkers read): the same names, each from the
+    same module."""
+    tree = ast.parse((PACKAGE / "__init__.py").read_text(encoding="utf-8"))
+    exports = all_names = None
+    typed: dict[str, str] = {}
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and isinstance(node.targets[0], ast.Name):
+            if node.targets[0].id == "EXPORTS":
+                exports = ast.literal_eval(node.value)
+            elif node.targets[0].id == "__all__":
+                all_names = ast.literal_eval(node.value)
+        elif isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING":
+            for statement in node.body:
+                assert isinstance(statement, ast.ImportFrom)
+                typed.update({alias.name: statement.module for alias in statement.names})
+    assert exports and all_names
+    assert typed == exports
+    assert sorted(all_names) == sorted([*exports, "__version__"])
+
+
 def test_the_public_api_resolves_lazily():
     """``import legforce`` is cheap (no Pinocchio, no QP back end), and every name of
     ``legforce.__all__`` resolves to the object its module defines."""
