@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from legforce.beams.internal import von_mises
+from legforce.beams.internal import FibreCoefficients, FibreStress
 from legforce.sections.materials import Material
 from legforce.sections.shapes import Section
 
@@ -58,10 +58,13 @@ __all__ = [
     "MIN_WALL_M",
     "MODES",
     "NOT_CHECKED",
+    "RowSections",
     "compressed_fibre_stress",
+    "least_safeties",
     "local_wall_stress",
     "member_buckling_safety",
     "poisson_ratio",
+    "row_safeties",
     "second_order_safety",
     "wall_thickness",
 ]
@@ -114,16 +117,59 @@ def local_wall_stress(section: Section, material: Material) -> float | None:
     return None
 
 
+@dataclass(frozen=True)
+class RowSections:
+    """Each row's section for the mode checks: one segment's stations (:meth:`of`), or every
+    checked segment of a stance at once (:meth:`concatenate`), so that one bisection serves
+    them all. Fields are (k,) arrays."""
+
+    fibre: FibreCoefficients
+    area_m2: np.ndarray
+    allowable_Pa: np.ndarray
+    #: the wall's local buckling stress [Pa] (NaN: no wall, or unchecked)
+    wall_limit_Pa: np.ndarray
+
+    @classmethod
+    def of(cls, section: Section, material: Material, count: int) -> RowSections:
+        c = FibreCoefficients.of(section)
+        wall = local_wall_stress(section, material)
+        return cls(
+            FibreCoefficients(*(np.full(count, float(getattr(c, f))) for f in _FIBRE_FIELDS)),
+            np.full(count, section.A_m2),
+            np.full(count, material.allowable_Pa),
+            np.full(count, math.nan if wall is None else wall),
+        )
+
+    @classmethod
+    def concatenate(cls, parts: list[RowSections]) -> RowSections:
+        def join(get) -> np.ndarray:
+            return np.concatenate([get(p) for p in parts])
+
+        fibre = FibreCoefficients(
+            *(join(lambda p, f=f: getattr(p.fibre, f)) for f in _FIBRE_FIELDS)
+        )
+        return cls(fibre, join(lambda p: p.area_m2), join(lambda p: p.allowable_Pa),
+                   join(lambda p: p.wall_limit_Pa))  # fmt: skip
+
+
+_FIBRE_FIELDS = ("inv_A", "inv_W_t", "bending_round", "bending_y", "bending_z")
+
+
+def _bending_stress(c: FibreCoefficients, My: np.ndarray, Mz: np.ndarray) -> np.ndarray:
+    """The bending stress at the critical fibre [Pa] (:class:`FibreCoefficients`)."""
+    return np.hypot(My, Mz) * c.bending_round + np.abs(My) * c.bending_y + np.abs(Mz) * c.bending_z
+
+
 def compressed_fibre_stress(section: Section, resultants: np.ndarray) -> np.ndarray:
     """(k,) the most compressed fibre's stress [Pa] (compression positive, 0 where every fibre
     is in tension) from ``N, V_y, V_z, T, M_y, M_z`` rows."""
+    return _compressed(FibreCoefficients.of(section), resultants)
+
+
+def _compressed(c: FibreCoefficients, resultants: np.ndarray) -> np.ndarray:
+    """:func:`compressed_fibre_stress` of rows with their coefficients ``c``."""
     N, My, Mz = resultants[:, 0], resultants[:, 4], resultants[:, 5]
-    if section.round:
-        bending = np.hypot(My, Mz) * section.c_y_m / section.I_y_m4
-    else:
-        bending = np.abs(My) * section.c_z_m / section.I_y_m4
-        bending = bending + np.abs(Mz) * section.c_y_m / section.I_z_m4
-    return np.maximum(-N / section.A_m2 + bending, 0.0)
+    return np.maximum(-N * c.inv_A + _bending_stress(c, My, Mz), 0.0)
 
 
 def _amplified(resultants: np.ndarray, F: np.ndarray, frame_factor: np.ndarray) -> np.ndarray:
@@ -138,7 +184,7 @@ def _amplified(resultants: np.ndarray, F: np.ndarray, frame_factor: np.ndarray) 
 def second_order_safety(
     stress,
     resultants: np.ndarray,
-    limit_Pa: float,
+    limit_Pa: np.ndarray | float,
     frame_factor: np.ndarray | float,
 ) -> np.ndarray:
     """(k,) the load factor ``F`` at which ``stress(rows at F, moments amplified)`` reaches
@@ -147,31 +193,32 @@ def second_order_safety(
     Parameters
     ----------
     stress
-        ``(k, 6) rows -> (k,) stress [Pa]``: homogeneous of degree one and increasing in the
+        ``(rows (j, 6), which (j,) their indices in resultants) -> (j,) stress [Pa]`` (the
+        indices pick each row's section): homogeneous of degree one and increasing in the
         rows' magnitudes (von Mises, the compressed fibre's).
     resultants
         (k, 6) first-order ``N, V_y, V_z [N], T, M_y, M_z [N m]`` at load factor 1.
     limit_Pa
-        The stress of the limit [Pa].
+        (k,) or scalar: the stress of the limit [Pa].
     frame_factor
         (k,) or scalar: the frame's buckling factor of each row's stance (``inf``: none).
     """
     resultants = np.asarray(resultants, dtype=float)
     k = len(resultants)
     lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), (k,)).astype(float)
-    first = stress(resultants)
+    limit = np.broadcast_to(np.asarray(limit_Pa, dtype=float), (k,))
+    first = stress(resultants, np.arange(k))
     with np.errstate(divide="ignore"):
-        high = np.where(first > 0, limit_Pa / first, np.inf)  # first order: an upper bound
+        high = np.where(first > 0, limit / first, np.inf)  # first order: an upper bound
     high = np.minimum(high, lam)
-    low = np.zeros(k)
-    finite = np.isfinite(high)
-    if not finite.any():
+    finite = np.flatnonzero(np.isfinite(high))
+    if not len(finite):
         return high
-    hi, lo = high[finite], low[finite]
-    rows, lam_f = resultants[finite], lam[finite]
+    hi, lo = high[finite], np.zeros(len(finite))
+    rows, lam_f, limit_f = resultants[finite], lam[finite], limit[finite]
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        over = stress(_amplified(rows, mid, lam_f)) >= limit_Pa
+        over = stress(_amplified(rows, mid, lam_f), finite) >= limit_f
         hi = np.where(over, mid, hi)
         lo = np.where(over, lo, mid)
     out = high.copy()
@@ -179,47 +226,94 @@ def second_order_safety(
     return out
 
 
+def _member_buckling(
+    area_m2: np.ndarray | float, sigma_y: np.ndarray | float, axial_N: np.ndarray, lam
+) -> np.ndarray:
+    """(k,) the Johnson-parabola safety against member buckling (module notes)."""
+    axial_N = np.asarray(axial_N, dtype=float)
+    lam = np.broadcast_to(np.asarray(lam, dtype=float), axial_N.shape)
+    compression = np.maximum(-axial_N, 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sigma_E = lam * compression / area_m2
+        sigma_cr = np.where(
+            sigma_E <= 0.5 * sigma_y, sigma_E, sigma_y * (1.0 - sigma_y / (4.0 * sigma_E))
+        )
+        out = sigma_cr * area_m2 / compression
+    return np.where((compression > 0) & np.isfinite(lam), out, np.inf)
+
+
 def member_buckling_safety(
     section: Section, material: Material, axial_N: np.ndarray, frame_factor: np.ndarray | float
 ) -> np.ndarray:
     """(k,) the Johnson-parabola safety against member buckling (module notes; ``inf`` in
     tension or where the frame does not buckle)."""
-    axial_N = np.asarray(axial_N, dtype=float)
-    lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), axial_N.shape)
-    compression = np.maximum(-axial_N, 0.0)
-    sigma_y = material.allowable_Pa
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sigma_E = lam * compression / section.A_m2
-        sigma_cr = np.where(
-            sigma_E <= 0.5 * sigma_y, sigma_E, sigma_y * (1.0 - sigma_y / (4.0 * sigma_E))
-        )
-        out = sigma_cr * section.A_m2 / compression
-    return np.where((compression > 0) & np.isfinite(lam), out, np.inf)
+    return _member_buckling(section.A_m2, material.allowable_Pa, axial_N, frame_factor)
+
+
+def row_safeties(
+    sections: RowSections, resultants: np.ndarray, frame_factor: np.ndarray | float
+) -> dict[str, np.ndarray]:
+    """(k,) each row's safety factor in every mode but the frame's (``local_wall`` NaN where
+    the row's wall is unchecked), one bisection for all the rows' sections.
+
+    Parameters
+    ----------
+    sections
+        The rows' sections (:class:`RowSections`).
+    resultants
+        (k, 6) first-order ``N, V_y, V_z [N], T, M_y, M_z [N m]`` at load factor 1.
+    frame_factor
+        (k,) or scalar: the frame's buckling factor of each row's stance (``inf``: none).
+    """
+    resultants = np.asarray(resultants, dtype=float).reshape(-1, 6)
+    k = len(resultants)
+    lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), (k,))
+    c = sections.fibre
+
+    def von_mises(rows: np.ndarray, which: np.ndarray) -> np.ndarray:
+        fibre = FibreStress(_rows_of(c, which))
+        normal, shear = fibre.axial(rows[:, 0], rows[:, 3])
+        return fibre.von_mises(normal, shear, rows[:, 4], rows[:, 5])
+
+    first = von_mises(resultants, np.arange(k))
+    with np.errstate(divide="ignore"):
+        plain = np.where(first > 0, sections.allowable_Pa / first, np.inf)
+    amplified = second_order_safety(von_mises, resultants, sections.allowable_Pa, lam)
+    walled = np.flatnonzero(np.isfinite(sections.wall_limit_Pa))
+    local = np.full(k, math.nan)
+    if len(walled):
+        wall_c = _rows_of(c, walled)
+        local[walled] = second_order_safety(
+            lambda rows, which: _compressed(_rows_of(wall_c, which), rows),
+            resultants[walled], sections.wall_limit_Pa[walled], lam[walled],
+        )  # fmt: skip
+    member = _member_buckling(sections.area_m2, sections.allowable_Pa, resultants[:, 0], lam)
+    return {"yield": plain, "yield_2nd_order": amplified, "member_buckling": member,
+            "local_wall": local}  # fmt: skip
+
+
+def _rows_of(c: FibreCoefficients, which: np.ndarray) -> FibreCoefficients:
+    """The per-row coefficients ``c`` at the rows ``which``."""
+    return FibreCoefficients(*(getattr(c, f)[which] for f in _FIBRE_FIELDS))
 
 
 def yield_safeties(
     section: Section, material: Material, resultants: np.ndarray, frame_factor
 ) -> tuple[np.ndarray, np.ndarray]:
     """(k,) first- and second-order yield safety factors of the rows."""
-    first = von_mises(section, resultants)
-    with np.errstate(divide="ignore"):
-        plain = np.where(first > 0, material.allowable_Pa / first, np.inf)
-    amplified = second_order_safety(
-        lambda r: von_mises(section, r), resultants, material.allowable_Pa, frame_factor
-    )
-    return plain, amplified
+    found = row_safeties(RowSections.of(section, material, len(resultants)), resultants,
+                         frame_factor)  # fmt: skip
+    return found["yield"], found["yield_2nd_order"]
 
 
 def local_wall_safety(
     section: Section, material: Material, resultants: np.ndarray, frame_factor
 ) -> np.ndarray | None:
     """(k,) the second-order safety against local wall buckling (``None``: unchecked)."""
-    limit = local_wall_stress(section, material)
-    if limit is None:
+    if local_wall_stress(section, material) is None:
         return None
-    return second_order_safety(
-        lambda r: compressed_fibre_stress(section, r), resultants, limit, frame_factor
-    )
+    return row_safeties(RowSections.of(section, material, len(resultants)), resultants,
+                        frame_factor)["local_wall"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -255,19 +349,30 @@ def mode_safeties(
     """Every mode's least safety factor over the rows (each row with its stance's frame
     buckling factor)."""
     resultants = np.asarray(resultants, dtype=float).reshape(-1, 6)
-    lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), (len(resultants),))
-    plain, amplified = yield_safeties(section, material, resultants, lam)
-    local = local_wall_safety(section, material, resultants, lam)
-    member = member_buckling_safety(section, material, resultants[:, 0], lam)
+    sections = RowSections.of(section, material, len(resultants))
+    found = row_safeties(sections, resultants, frame_factor)
+    wall_checked = local_wall_stress(section, material) is not None
+    return least_safeties(found, frame_factor, wall_checked, wall_thickness(section), min_wall_m)
+
+
+def least_safeties(
+    found: dict[str, np.ndarray],
+    frame_factor: np.ndarray | float,
+    wall_checked: bool,
+    wall_m: float | None,
+    min_wall_m: float,
+) -> ModeSafeties:
+    """:class:`ModeSafeties` of one section's rows from their :func:`row_safeties`."""
 
     def least(values) -> float:
         return float(np.min(values, initial=math.inf))
 
+    local = found["local_wall"]
     by_mode: dict[str, float | None] = {
-        "yield": least(plain),
-        "yield_2nd_order": least(amplified),
-        "member_buckling": least(member),
-        "local_wall": None if local is None else least(local),
-        "frame_buckling": least(lam),
+        "yield": least(found["yield"]),
+        "yield_2nd_order": least(found["yield_2nd_order"]),
+        "member_buckling": least(found["member_buckling"]),
+        "local_wall": least(local) if wall_checked else None,
+        "frame_buckling": least(np.broadcast_to(frame_factor, local.shape)),
     }
-    return ModeSafeties(by_mode, wall_thickness(section), min_wall_m)
+    return ModeSafeties(by_mode, wall_m, min_wall_m)

@@ -15,7 +15,17 @@ import numpy as np
 
 from legforce.beams.frame_buckling import FrameBuckling, frame_buckling
 from legforce.beams.internal import segment_forces
-from legforce.beams.modes import MIN_WALL_M, MODES, NOT_CHECKED, mode_safeties
+from legforce.beams.modes import (
+    MIN_WALL_M,
+    MODES,
+    NOT_CHECKED,
+    ModeSafeties,
+    RowSections,
+    least_safeties,
+    local_wall_stress,
+    row_safeties,
+    wall_thickness,
+)
 from legforce.beams.structure import StanceStructure
 from legforce.core.io import finite_or_none
 
@@ -86,6 +96,24 @@ class StanceModes:
         }
 
 
+def _row_safeties(checked: list, frame_factor: float, min_wall_m: float) -> list[ModeSafeties]:
+    """Each checked segment's :class:`ModeSafeties`, every segment's stations in one
+    :func:`~legforce.beams.modes.row_safeties` (one bisection for the stance)."""
+    if not checked:
+        return []
+    parts = [RowSections.of(seg.section, seg.material, len(rows)) for _, seg, rows in checked]
+    rows = np.concatenate([r for *_, r in checked])
+    found = row_safeties(RowSections.concatenate(parts), rows, frame_factor)
+    ends = np.cumsum([len(r) for *_, r in checked])
+    out = []
+    for (_, seg, _), stop, count in zip(checked, ends, (len(r) for *_, r in checked), strict=True):
+        own = {mode: values[stop - count : stop] for mode, values in found.items()}
+        wall_checked = local_wall_stress(seg.section, seg.material) is not None
+        out.append(least_safeties(own, frame_factor, wall_checked, wall_thickness(seg.section),
+                                  min_wall_m))  # fmt: skip
+    return out
+
+
 def stance_modes(
     structure: StanceStructure,
     forces_world: dict[str, np.ndarray],
@@ -102,25 +130,30 @@ def stance_modes(
     """
     forces = np.array([forces_world[leg.foot] for leg in structure.legs], dtype=float)
     frame = frame_buckling(structure, forces, load_point)
+    checked = [
+        (leg, segment, segment_forces(leg.foot, segment, leg.foot_point, force).resultants)
+        for leg, force in zip(structure.legs, forces, strict=True)
+        for segment in leg.segments
+        if segment.section is not None and segment.material is not None
+    ]
+    found = _row_safeties(checked, frame.factor, min_wall_m)
     out = []
-    for leg, force in zip(structure.legs, forces, strict=True):
+    for leg in structure.legs:
         for segment in leg.segments:
             if segment.section is None or segment.material is None:
                 out.append(SegmentModes(leg.foot, segment.name, None, None, None, None, None))
                 continue
-            rows = segment_forces(leg.foot, segment, leg.foot_point, force).resultants
-            found = mode_safeties(segment.section, segment.material, rows, frame.factor,
-                                  min_wall_m)  # fmt: skip
-            mode, safety = found.governing
+            modes = found.pop(0)
+            mode, safety = modes.governing
             out.append(
                 SegmentModes(
                     leg.foot,
                     segment.name,
-                    dict(found.by_mode),
+                    dict(modes.by_mode),
                     mode,
                     safety if math.isfinite(safety) else math.inf,
-                    found.wall_m,
-                    found.wall_ok,
+                    modes.wall_m,
+                    modes.wall_ok,
                 )
             )
     return StanceModes(frame, tuple(out), min_wall_m)

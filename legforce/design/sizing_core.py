@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from legforce.beams.frame_buckling import FrameBuckling
-from legforce.beams.modes import MIN_WALL_M, local_wall_safety, yield_safeties
+from legforce.beams.modes import MIN_WALL_M, RowSections, row_safeties
 from legforce.beams.structure import Segment, StanceStructure, foot_compliance
 from legforce.core.errors import InputError
 from legforce.sections.catalogue import TubeSize
@@ -273,9 +273,9 @@ def _safeties(
     if not len(rows.resultants):
         return np.array([np.inf])
     factors = rows.factors() if frame_factor is None else frame_factor
-    _, amplified = yield_safeties(section, material, rows.resultants, factors)
-    local = local_wall_safety(section, material, rows.resultants, factors)
-    return amplified if local is None else np.minimum(amplified, local)
+    found = row_safeties(RowSections.of(section, material, len(rows.resultants)),
+                         rows.resultants, factors)  # fmt: skip
+    return np.fmin(found["yield_2nd_order"], found["local_wall"])  # NaN: no wall checked
 
 
 def _min_safety(
