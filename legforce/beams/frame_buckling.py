@@ -41,6 +41,7 @@ the walls (:mod:`legforce.beams.modes` checks local wall buckling per section).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -579,7 +580,7 @@ def _arrowhead_reduction(K: np.ndarray, M: np.ndarray, sizes: list[int]):
     s = len(K) - sum(sizes)
     g = slice(len(K) - s, len(K))
     bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-    legs = [slice(a, b) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+    legs = [slice(a, b) for a, b in itertools.pairwise(bounds)]
     D = [np.linalg.inv(np.linalg.cholesky(K[i, i])) for i in legs]
     W = [Di @ K[i, g] for Di, i in zip(D, legs, strict=True)]
     schur = K[g, g] - sum((Wi.T @ Wi for Wi in W), np.zeros((s, s)))
