@@ -231,31 +231,3 @@ def test_amplified_hip_moments_bound_pynites_p_delta_analysis(factor):
         amplified = ours / (1 - 1 / found.factor)
         assert M2 > M1  # P-Delta amplifies
         assert M2 * (1 - 1e-3) <= amplified <= (1 + 0.5 / factor) * M2  # B2 errs high
-
-
-@pytest.mark.parametrize("seed", range(5))
-def test_arrowhead_reduction_matches_lapack_generalized_solver(seed):
-    """The leg-by-leg Cholesky reduction of ``_largest_mu`` against scipy's ``sygvx`` on
-    random arrowhead pencils (legs of random sizes coupled only through a shared block)."""
-    import scipy.linalg
-
-    from legforce.beams.frame_buckling import _largest_mu
-
-    rng = np.random.default_rng(seed)
-    shared, sizes = 6 + seed, rng.integers(3, 12, size=4)
-    n = shared + int(sizes.sum())
-    K, M = np.zeros((n, n)), np.zeros((n, n))
-    start = shared
-    for m in sizes:
-        block = np.r_[np.arange(shared), np.arange(start, start + m)]
-        X = rng.normal(size=(len(block), len(block)))
-        K[np.ix_(block, block)] += X @ X.T + len(block) * np.eye(len(block))
-        Y = rng.normal(size=(len(block), len(block)))
-        M[np.ix_(block, block)] += Y + Y.T
-        start += m
-    mu, phi = _largest_mu(K, -M, shared)
-    reference = scipy.linalg.eigh(M, K, eigvals_only=True)[-1]
-    assert mu == pytest.approx(reference, rel=1e-10)
-    residual = M @ phi[:, 0] - mu * (K @ phi[:, 0])
-    assert np.linalg.norm(residual) <= 1e-9 * np.linalg.norm(K) * np.linalg.norm(phi)
-    assert float(phi[:, 0] @ K @ phi[:, 0]) == pytest.approx(1.0, rel=1e-9)

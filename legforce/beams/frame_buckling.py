@@ -41,7 +41,6 @@ the walls (:mod:`legforce.beams.modes` checks local wall buckling per section).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 
@@ -450,7 +449,7 @@ def frame_buckling(
     if all(axial >= 0 for *_, axial in segments):  # no compression: no buckling
         largest, phi = 0.0, np.zeros((K_e.shape[0], 1))
     else:
-        largest, phi = _largest_mu(K_e, K_g, 6 + len(structure.joints))
+        largest, phi = _largest_mu(K_e, K_g)
     factor = 1.0 / largest if largest > _rounding(K_g) else math.inf
     mode = T @ (phi[:, 0] / scale)
     shares = _shares(elements, mode, len(segments)) if math.isfinite(factor) else None
@@ -529,95 +528,23 @@ def _check_not_a_mechanism(K_e: np.ndarray, structure: StanceStructure) -> None:
         )
 
 
-def _largest_mu(K_e: np.ndarray, K_g: np.ndarray, shared: int) -> tuple[float, np.ndarray]:
-    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its mode (``phi^T K_e phi = 1``),
-    by the Cholesky reduction LAPACK's symmetric-definite solvers make: ``K_e = L L^T``,
-    ``C = L^-1 (-K_g) L^-T``, ``mu`` the largest eigenvalue of ``C`` (``eigvalsh``), its vector
-    by inverse iteration, ``phi = L^-T v``. Exact to rounding, where Lanczos (ARPACK) on the
-    sparse matrices was seen to stop 1e-5 short on a pair of nearly equal sway modes.
+def _largest_mu(K_e: np.ndarray, K_g: np.ndarray) -> tuple[float, np.ndarray]:
+    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its mode, by LAPACK's dense
+    symmetric-definite solver (``sygvx``, the one eigenvalue asked for): exact to rounding,
+    where Lanczos (ARPACK) on the sparse matrices was seen to stop 1e-5 short on a pair of
+    nearly equal sway modes. A few hundred DOFs: about 12 ms on one BLAS thread (the hexapod's
+    420 DOFs). scipy.linalg is imported here, lazily: only where a frame is analysed."""
+    import scipy.linalg
 
-    The frame's matrices are arrowheads: each leg's DOFs couple only with themselves and with
-    the ``shared`` first DOFs (the platform's and the joints'). Ordered legs first, the
-    Cholesky factor keeps that pattern, so ``L^-1`` and ``C`` are built leg by leg
-    (:func:`_arrowhead_reduction`) instead of by dense triangular solves, which numpy lacks:
-    about 20 ms for the hexapod's 420 DOFs on one BLAS thread, where LAPACK's ``sygvx``
-    through scipy.linalg takes 12 ms but its import alone is a fifth of a CLI start (0.17 s
-    of CPU; measured on this project's machine, 2026-12-25)."""
-    legs = _independent_blocks(K_e + np.abs(K_g), shared)
-    order = np.concatenate([*legs, np.arange(shared)])
-    C, to_mode = _arrowhead_reduction(K_e[np.ix_(order, order)], -K_g[np.ix_(order, order)],
-                                      [len(b) for b in legs])  # fmt: skip
-    mu = float(np.linalg.eigvalsh(C)[-1])
-    v = _inverse_iteration(C, mu)
-    phi = np.empty((len(order), 1))
-    phi[order, 0] = to_mode(v)
-    return mu, phi
-
-
-def _independent_blocks(pattern: np.ndarray, shared: int) -> list[np.ndarray]:
-    """The groups of DOFs after the ``shared`` first that couple only within their group (and
-    with the shared ones), as runs of consecutive DOFs: a run ends where no DOF in it couples
-    with a later one. One run where nothing separates them (correct, only slower)."""
-    inner = pattern[shared:, shared:] != 0
-    n = len(inner)
-    if n == 0:
-        return []
-    last = n - 1 - np.argmax(inner[:, ::-1], axis=1)  # each DOF's last coupled DOF
-    reach = np.maximum.accumulate(np.maximum(last, np.arange(n)))
-    ends = np.flatnonzero(reach == np.arange(n)) + 1
-    starts = np.concatenate([[0], ends[:-1]])
-    return [np.arange(shared + a, shared + b) for a, b in zip(starts, ends, strict=True)]
-
-
-def _arrowhead_reduction(K: np.ndarray, M: np.ndarray, sizes: list[int]):
-    """``C = L^-1 M L^-T`` for ``K = L L^T`` with ``K`` and ``M`` arrowheads (leg blocks of
-    ``sizes`` first, the shared block last), and the map ``v -> L^-T v``.
-
-    With ``K = [[A, B], [B^T, G]]`` (``A`` block diagonal): ``L = [[L_A, 0], [W^T, L_G]]``,
-    ``W = L_A^-1 B``, ``L_G L_G^T = G - W^T W``; ``L^-1 = [[D, 0], [R, R_G]]`` with
-    ``D = L_A^-1``, ``R_G = L_G^-1``, ``R = -R_G W^T D``: every product below is of one leg's
-    block or of the shared block."""
-    s = len(K) - sum(sizes)
-    g = slice(len(K) - s, len(K))
-    bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
-    legs = [slice(a, b) for a, b in itertools.pairwise(bounds)]
-    D = [np.linalg.inv(np.linalg.cholesky(K[i, i])) for i in legs]
-    W = [Di @ K[i, g] for Di, i in zip(D, legs, strict=True)]
-    schur = K[g, g] - sum((Wi.T @ Wi for Wi in W), np.zeros((s, s)))
-    R_G = np.linalg.inv(np.linalg.cholesky(schur))
-    R = [-R_G @ Wi.T @ Di for Wi, Di in zip(W, D, strict=True)]
-    C = np.zeros_like(K)
-    C_gg = R_G @ M[g, g] @ R_G.T
-    for i, Di, Ri in zip(legs, D, R, strict=True):
-        M_i, M_ig = M[i, i], M[i, g]
-        C[i, i] = Di @ M_i @ Di.T
-        C[i, g] = Di @ (M_i @ Ri.T + M_ig @ R_G.T)
-        cross = Ri @ M_ig @ R_G.T
-        C_gg += Ri @ M_i @ Ri.T + cross + cross.T
-    C[g, g] = C_gg
-    C[g, : g.start] = C[: g.start, g].T
-
-    def to_mode(v: np.ndarray) -> np.ndarray:
-        out = np.empty_like(v)
-        for i, Di, Ri in zip(legs, D, R, strict=True):
-            out[i] = Di.T @ v[i] + Ri.T @ v[g]
-        out[g] = R_G.T @ v[g]
-        return out
-
-    return 0.5 * (C + C.T), to_mode
-
-
-def _inverse_iteration(C: np.ndarray, mu: float, steps: int = 2) -> np.ndarray:
-    """The unit eigenvector of the symmetric ``C`` for its eigenvalue ``mu`` (LAPACK's
-    ``stein`` idea: a few solves with ``C - sigma I``, ``sigma`` just beside ``mu``)."""
-    n = len(C)
-    sigma = mu + 1e-10 * max(abs(mu), float(np.abs(C).max()), 1e-300)
-    shifted = C - sigma * np.eye(n)
-    v = np.cos(np.arange(n) + 1.0)  # a fixed start with no exact zero component
-    for _ in range(steps):
-        v = np.linalg.solve(shifted, v)
-        v /= np.linalg.norm(v)
-    return v
+    n = K_e.shape[0]
+    try:
+        mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1], driver="gvx")
+    except (np.linalg.LinAlgError, ValueError) as exc:  # K_e not positive definite after all
+        raise MechanismError(
+            f"the leg frame's elastic stiffness is not positive definite ({exc}): no buckling "
+            "analysis"
+        ) from None
+    return float(mu[0]), phi
 
 
 def _shares(elements: _Elements, mode: np.ndarray, count: int) -> np.ndarray:
