@@ -75,6 +75,8 @@ NOT_RUN = {
     "python -m pytest -q": "the test suite itself (it contains this test): it would recurse",
     "python -m pytest -q tests/test_layering.py": "docs/architecture.md: a test of this suite, "
     "run there (the working directory here holds no tests/)",
+    "python -m mkdocs build --strict": "docs/index.md: the site's build, which .ci/run runs in "
+    "the checkout (the working directory here holds no mkdocs.yml)",
 }
 
 # README commands that need an optional extra's package, not in the test extra: README text ->
