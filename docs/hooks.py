@@ -71,7 +71,8 @@ def api_reference() -> str:
     return "\n".join(lines)
 
 
-def on_page_markdown(markdown: str, page, config, files) -> str:  # noqa: ARG001 (hook signature)
+def on_page_markdown(markdown: str, page, config, files) -> str:
+    """The MkDocs hook: the reference markers replaced by their generated Markdown."""
     if CLI_MARKER in markdown:
         markdown = markdown.replace(CLI_MARKER, cli_reference())
     if API_MARKER in markdown:

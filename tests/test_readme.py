@@ -375,6 +375,29 @@ def test_readme_setup_installs_what_the_quick_tour_needs():
     assert missing == {}, f"README options whose backend is not a default dependency: {missing}"
 
 
+IMAGE_LINK = re.compile(r"!\[[^\]]*\]\(([^)\s]+)\)")
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg")
+
+
+def test_pages_show_only_images_that_exist():
+    """Every image the README or a docs page shows exists (relative to its page), and every
+    image in ``docs/`` is shown by some docs page (no orphaned figure)."""
+    missing, shown = [], set()
+    for page in [README, *DOC_PAGES]:
+        for target in IMAGE_LINK.findall(page.read_text(encoding="utf-8")):
+            if "://" in target:
+                continue
+            path = (page.parent / target).resolve()
+            if not path.is_file():
+                missing.append(f"{page.relative_to(ROOT)}: {target}")
+            if page != README:
+                shown.add(path)
+    assert missing == [], f"images shown but missing: {missing}"
+    images = {p.resolve() for p in (ROOT / "docs").rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES}
+    orphans = sorted(p.relative_to(ROOT).as_posix() for p in images - shown)
+    assert orphans == [], f"images in docs/ that no docs page shows: {orphans}"
+
+
 # --- running the commands -------------------------------------------------------------------------
 
 
