@@ -75,6 +75,8 @@ NOT_RUN = {
     "python -m pytest -q": "the test suite itself (it contains this test): it would recurse",
     "python -m pytest -q tests/test_layering.py": "docs/architecture.md: a test of this suite, "
     "run there (the working directory here holds no tests/)",
+    "python -m mkdocs build --strict": "docs/index.md: the site's build, which .ci/run runs in "
+    "the checkout (the working directory here holds no mkdocs.yml)",
 }
 
 # README commands that need an optional extra's package, not in the test extra: README text ->
@@ -371,6 +373,29 @@ def test_readme_setup_installs_what_the_quick_tour_needs():
     assert "--cone exact" in shown  # the README shows it (a quick-tour command)
     missing = {pkg: opt for pkg, opt in needs.items() if pkg not in names}
     assert missing == {}, f"README options whose backend is not a default dependency: {missing}"
+
+
+IMAGE_LINK = re.compile(r"!\[[^\]]*\]\(([^)\s]+)\)")
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".gif", ".svg")
+
+
+def test_pages_show_only_images_that_exist():
+    """Every image the README or a docs page shows exists (relative to its page), and every
+    image in ``docs/`` is shown by some docs page (no orphaned figure)."""
+    missing, shown = [], set()
+    for page in [README, *DOC_PAGES]:
+        for target in IMAGE_LINK.findall(page.read_text(encoding="utf-8")):
+            if "://" in target:
+                continue
+            path = (page.parent / target).resolve()
+            if not path.is_file():
+                missing.append(f"{page.relative_to(ROOT)}: {target}")
+            if page != README:
+                shown.add(path)
+    assert missing == [], f"images shown but missing: {missing}"
+    images = {p.resolve() for p in (ROOT / "docs").rglob("*") if p.suffix.lower() in IMAGE_SUFFIXES}
+    orphans = sorted(p.relative_to(ROOT).as_posix() for p in images - shown)
+    assert orphans == [], f"images in docs/ that no docs page shows: {orphans}"
 
 
 # --- running the commands -------------------------------------------------------------------------
