@@ -41,7 +41,9 @@ def test_without_a_frame_factor_the_second_order_is_the_first():
     rows = np.array([[-50.0, 1.0, 2.0, 0.3, 4.0, -1.0], [10.0, 0, 0, 0, 0, 0]])
     plain, amplified = yield_safeties(section, ALU, rows, np.inf)
     np.testing.assert_allclose(amplified, plain, rtol=1e-12)
-    none = second_order_safety(lambda r, _: np.abs(r[:, 0]), np.zeros((1, 6)), 1.0, np.inf)
+    none = second_order_safety(
+        lambda which: lambda r: np.abs(r[:, 0]), np.zeros((1, 6)), 1.0, np.inf
+    )
     assert none[0] == math.inf  # unloaded: never reached
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -12,6 +13,8 @@ from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import frame_buckling, load_point
 from legforce.beams.modes import MODES
 from legforce.beams.structure import build_structure
+
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 
 
 def test_solve_json_carries_the_frame_and_every_segments_modes(capsys):
@@ -96,3 +99,43 @@ def test_a_sized_robot_solves_to_its_sizing_safety(capsys, tmp_path):
     report = json.loads((tmp_path / "sizing.json").read_text())
     by_key = {s["key"]: s for s in report["segments"]}
     assert governing["governing_mode"] == by_key[governing["segment"]]["governing_mode"]
+
+
+def test_one_bisection_for_the_stance_equals_each_segment_on_its_own(tmp_path):
+    """`stance_modes` checks every segment's stations in one batch of mixed sections (the
+    hexapod's direct middle segments beside tube lower segments, with walls); each segment's
+    modes equal `mode_safeties` on that segment alone."""
+    from legforce.beams.internal import segment_forces
+    from legforce.beams.modes import mode_safeties
+    from legforce.beams.stance_modes import stance_modes
+
+    text = (ROBOTS / "hexapod.yaml").read_text()
+    direct = """section: {shape: direct, A: 6.833e-5, I_y: 1.815e-9, I_z: 1.815e-9, J: 3.630e-9,
+                   c_y: 0.008, c_z: 0.008}"""
+    assert direct in text
+    mixed = tmp_path / "hexapod_tubes.yaml"
+    mixed.write_text(
+        text.replace(direct, "section: {shape: tube, outer_diameter: 0.016, wall: 0.0015}")
+    )
+    placement = place(load_robot(str(mixed)), load_terrain("slope-10deg"))
+    solution = solve(placement, "flexibility")
+    structure = build_structure(placement)
+    found = stance_modes(structure, solution.forces_world_by_foot, load_point(solution.load))
+    shapes = set()
+    by_name = {(s.foot, s.segment): s for s in found.segments}
+    for leg in structure.legs:
+        force = solution.forces_world_by_foot[leg.foot]
+        for seg in leg.segments:
+            if seg.section is None:
+                assert by_name[leg.foot, seg.name].modes is None
+                continue
+            shapes.add(seg.section.shape)
+            rows = segment_forces(leg.foot, seg, leg.foot_point, force).resultants
+            alone = mode_safeties(seg.section, seg.material, rows, found.frame.factor)
+            batched = by_name[leg.foot, seg.name]
+            assert batched.modes.keys() == alone.by_mode.keys()
+            for mode, value in alone.by_mode.items():
+                assert batched.modes[mode] == (
+                    None if value is None else pytest.approx(value, rel=1e-12)
+                ), (leg.foot, seg.name, mode)
+    assert len(shapes) >= 2  # the batch mixed sections

@@ -258,14 +258,23 @@ class FibreStress:
     ) -> np.ndarray:
         sigma = np.zeros(np.broadcast_shapes(np.shape(normal), np.shape(My)))
         sigma += normal
+        self._add_bending(sigma, My, Mz)
+        sigma *= sigma
+        sigma += shear
+        return np.sqrt(sigma, out=sigma)
+
+    def bending(self, My: np.ndarray, Mz: np.ndarray) -> np.ndarray:
+        """The bending stress at the critical fibre [Pa] of moments ``M_y, M_z`` [N m]."""
+        shape = np.broadcast_shapes(np.shape(My), np.shape(self.c.bending_round))
+        return self._add_bending(np.zeros(shape), My, Mz)
+
+    def _add_bending(self, sigma: np.ndarray, My: np.ndarray, Mz: np.ndarray) -> np.ndarray:
         if self.any_round:
             sigma += np.hypot(My, Mz) * self.c.bending_round
         if self.any_corner:
             sigma += np.abs(My) * self.c.bending_y
             sigma += np.abs(Mz) * self.c.bending_z
-        sigma *= sigma
-        sigma += shear
-        return np.sqrt(sigma, out=sigma)
+        return sigma
 
 
 def von_mises(section: Section, resultants: np.ndarray) -> np.ndarray:

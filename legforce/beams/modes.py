@@ -45,6 +45,7 @@ buckling of open sections (legforce's sections are closed or solid), and the joi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -142,34 +143,47 @@ class RowSections:
 
     @classmethod
     def concatenate(cls, parts: list[RowSections]) -> RowSections:
-        def join(get) -> np.ndarray:
-            return np.concatenate([get(p) for p in parts])
-
         fibre = FibreCoefficients(
-            *(join(lambda p, f=f: getattr(p.fibre, f)) for f in _FIBRE_FIELDS)
+            *(np.concatenate([getattr(p.fibre, f) for p in parts]) for f in _FIBRE_FIELDS)
         )
-        return cls(fibre, join(lambda p: p.area_m2), join(lambda p: p.allowable_Pa),
-                   join(lambda p: p.wall_limit_Pa))  # fmt: skip
+        rest = (np.concatenate([getattr(p, f) for p in parts]) for f in _ROW_FIELDS)
+        return cls(fibre, *rest)
 
 
-_FIBRE_FIELDS = ("inv_A", "inv_W_t", "bending_round", "bending_y", "bending_z")
+_FIBRE_FIELDS = tuple(f.name for f in dataclasses.fields(FibreCoefficients))
+_ROW_FIELDS = ("area_m2", "allowable_Pa", "wall_limit_Pa")
 
 
-def _bending_stress(c: FibreCoefficients, My: np.ndarray, Mz: np.ndarray) -> np.ndarray:
-    """The bending stress at the critical fibre [Pa] (:class:`FibreCoefficients`)."""
-    return np.hypot(My, Mz) * c.bending_round + np.abs(My) * c.bending_y + np.abs(Mz) * c.bending_z
+def _rows_of(c: FibreCoefficients, which: np.ndarray) -> FibreCoefficients:
+    """The per-row coefficients ``c`` at the rows ``which``."""
+    return FibreCoefficients(*(getattr(c, f)[which] for f in _FIBRE_FIELDS))
+
+
+def _von_mises(fibre: FibreStress, rows: np.ndarray) -> np.ndarray:
+    normal, shear = fibre.axial(rows[:, 0], rows[:, 3])
+    return fibre.von_mises(normal, shear, rows[:, 4], rows[:, 5])
+
+
+def _compressed(fibre: FibreStress, rows: np.ndarray) -> np.ndarray:
+    """:func:`compressed_fibre_stress` of rows with their own coefficients."""
+    return np.maximum(-rows[:, 0] * fibre.c.inv_A + fibre.bending(rows[:, 4], rows[:, 5]), 0.0)
+
+
+def _stress_of(c: FibreCoefficients, stress):
+    """``which -> (rows -> stress)`` for :func:`second_order_safety`: ``stress(fibre, rows)``
+    with the coefficients of the rows ``which``, picked once, not at every bisection."""
+
+    def of(which: np.ndarray):
+        fibre = FibreStress(_rows_of(c, which))
+        return lambda rows: stress(fibre, rows)
+
+    return of
 
 
 def compressed_fibre_stress(section: Section, resultants: np.ndarray) -> np.ndarray:
     """(k,) the most compressed fibre's stress [Pa] (compression positive, 0 where every fibre
     is in tension) from ``N, V_y, V_z, T, M_y, M_z`` rows."""
-    return _compressed(FibreCoefficients.of(section), resultants)
-
-
-def _compressed(c: FibreCoefficients, resultants: np.ndarray) -> np.ndarray:
-    """:func:`compressed_fibre_stress` of rows with their coefficients ``c``."""
-    N, My, Mz = resultants[:, 0], resultants[:, 4], resultants[:, 5]
-    return np.maximum(-N * c.inv_A + _bending_stress(c, My, Mz), 0.0)
+    return _compressed(FibreStress(FibreCoefficients.of(section)), resultants)
 
 
 def _amplified(resultants: np.ndarray, F: np.ndarray, frame_factor: np.ndarray) -> np.ndarray:
@@ -182,7 +196,7 @@ def _amplified(resultants: np.ndarray, F: np.ndarray, frame_factor: np.ndarray) 
 
 
 def second_order_safety(
-    stress,
+    stress_of,
     resultants: np.ndarray,
     limit_Pa: np.ndarray | float,
     frame_factor: np.ndarray | float,
@@ -192,10 +206,10 @@ def second_order_safety(
 
     Parameters
     ----------
-    stress
-        ``(rows (j, 6), which (j,) their indices in resultants) -> (j,) stress [Pa]`` (the
-        indices pick each row's section): homogeneous of degree one and increasing in the
-        rows' magnitudes (von Mises, the compressed fibre's).
+    stress_of
+        ``which (j,) indices into resultants -> stress``, ``stress`` taking those rows (j, 6)
+        to their (j,) stress [Pa] (each row with its own section): homogeneous of degree one
+        and increasing in the rows' magnitudes (von Mises, the compressed fibre's).
     resultants
         (k, 6) first-order ``N, V_y, V_z [N], T, M_y, M_z [N m]`` at load factor 1.
     limit_Pa
@@ -207,7 +221,7 @@ def second_order_safety(
     k = len(resultants)
     lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), (k,)).astype(float)
     limit = np.broadcast_to(np.asarray(limit_Pa, dtype=float), (k,))
-    first = stress(resultants, np.arange(k))
+    first = stress_of(np.arange(k))(resultants)
     with np.errstate(divide="ignore"):
         high = np.where(first > 0, limit / first, np.inf)  # first order: an upper bound
     high = np.minimum(high, lam)
@@ -216,9 +230,10 @@ def second_order_safety(
         return high
     hi, lo = high[finite], np.zeros(len(finite))
     rows, lam_f, limit_f = resultants[finite], lam[finite], limit[finite]
+    stress = stress_of(finite)
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
-        over = stress(_amplified(rows, mid, lam_f), finite) >= limit_f
+        over = stress(_amplified(rows, mid, lam_f)) >= limit_f
         hi = np.where(over, mid, hi)
         lo = np.where(over, lo, mid)
     out = high.copy()
@@ -250,11 +265,38 @@ def member_buckling_safety(
     return _member_buckling(section.A_m2, material.allowable_Pa, axial_N, frame_factor)
 
 
+def _yield_rows(
+    sections: RowSections, resultants: np.ndarray, lam: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(k,) first- and second-order yield safety factors of rows of :class:`RowSections`."""
+    von_mises = _stress_of(sections.fibre, _von_mises)
+    first = von_mises(np.arange(len(resultants)))(resultants)
+    with np.errstate(divide="ignore"):
+        plain = np.where(first > 0, sections.allowable_Pa / first, np.inf)
+    return plain, second_order_safety(von_mises, resultants, sections.allowable_Pa, lam)
+
+
+def _wall_rows(sections: RowSections, resultants: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """(k,) second-order safety against local wall buckling (NaN where unchecked)."""
+    walled = np.flatnonzero(np.isfinite(sections.wall_limit_Pa))
+    local = np.full(len(resultants), math.nan)
+    if len(walled):
+        compressed = _stress_of(_rows_of(sections.fibre, walled), _compressed)
+        limit = sections.wall_limit_Pa[walled]
+        local[walled] = second_order_safety(compressed, resultants[walled], limit, lam[walled])
+    return local
+
+
+def _rows_input(resultants, frame_factor) -> tuple[np.ndarray, np.ndarray]:
+    resultants = np.asarray(resultants, dtype=float).reshape(-1, 6)
+    return resultants, np.broadcast_to(np.asarray(frame_factor, dtype=float), (len(resultants),))
+
+
 def row_safeties(
     sections: RowSections, resultants: np.ndarray, frame_factor: np.ndarray | float
 ) -> dict[str, np.ndarray]:
     """(k,) each row's safety factor in every mode but the frame's (``local_wall`` NaN where
-    the row's wall is unchecked), one bisection for all the rows' sections.
+    the row's wall is unchecked), one bisection per mode for all the rows' sections.
 
     Parameters
     ----------
@@ -265,45 +307,24 @@ def row_safeties(
     frame_factor
         (k,) or scalar: the frame's buckling factor of each row's stance (``inf``: none).
     """
-    resultants = np.asarray(resultants, dtype=float).reshape(-1, 6)
-    k = len(resultants)
-    lam = np.broadcast_to(np.asarray(frame_factor, dtype=float), (k,))
-    c = sections.fibre
-
-    def von_mises(rows: np.ndarray, which: np.ndarray) -> np.ndarray:
-        fibre = FibreStress(_rows_of(c, which))
-        normal, shear = fibre.axial(rows[:, 0], rows[:, 3])
-        return fibre.von_mises(normal, shear, rows[:, 4], rows[:, 5])
-
-    first = von_mises(resultants, np.arange(k))
-    with np.errstate(divide="ignore"):
-        plain = np.where(first > 0, sections.allowable_Pa / first, np.inf)
-    amplified = second_order_safety(von_mises, resultants, sections.allowable_Pa, lam)
-    walled = np.flatnonzero(np.isfinite(sections.wall_limit_Pa))
-    local = np.full(k, math.nan)
-    if len(walled):
-        wall_c = _rows_of(c, walled)
-        local[walled] = second_order_safety(
-            lambda rows, which: _compressed(_rows_of(wall_c, which), rows),
-            resultants[walled], sections.wall_limit_Pa[walled], lam[walled],
-        )  # fmt: skip
-    member = _member_buckling(sections.area_m2, sections.allowable_Pa, resultants[:, 0], lam)
-    return {"yield": plain, "yield_2nd_order": amplified, "member_buckling": member,
-            "local_wall": local}  # fmt: skip
-
-
-def _rows_of(c: FibreCoefficients, which: np.ndarray) -> FibreCoefficients:
-    """The per-row coefficients ``c`` at the rows ``which``."""
-    return FibreCoefficients(*(getattr(c, f)[which] for f in _FIBRE_FIELDS))
+    resultants, lam = _rows_input(resultants, frame_factor)
+    plain, amplified = _yield_rows(sections, resultants, lam)
+    return {
+        "yield": plain,
+        "yield_2nd_order": amplified,
+        "member_buckling": _member_buckling(
+            sections.area_m2, sections.allowable_Pa, resultants[:, 0], lam
+        ),
+        "local_wall": _wall_rows(sections, resultants, lam),
+    }
 
 
 def yield_safeties(
     section: Section, material: Material, resultants: np.ndarray, frame_factor
 ) -> tuple[np.ndarray, np.ndarray]:
     """(k,) first- and second-order yield safety factors of the rows."""
-    found = row_safeties(RowSections.of(section, material, len(resultants)), resultants,
-                         frame_factor)  # fmt: skip
-    return found["yield"], found["yield_2nd_order"]
+    resultants, lam = _rows_input(resultants, frame_factor)
+    return _yield_rows(RowSections.of(section, material, len(resultants)), resultants, lam)
 
 
 def local_wall_safety(
@@ -312,8 +333,8 @@ def local_wall_safety(
     """(k,) the second-order safety against local wall buckling (``None``: unchecked)."""
     if local_wall_stress(section, material) is None:
         return None
-    return row_safeties(RowSections.of(section, material, len(resultants)), resultants,
-                        frame_factor)["local_wall"]  # fmt: skip
+    resultants, lam = _rows_input(resultants, frame_factor)
+    return _wall_rows(RowSections.of(section, material, len(resultants)), resultants, lam)
 
 
 @dataclass(frozen=True)

@@ -96,22 +96,27 @@ class StanceModes:
         }
 
 
-def _row_safeties(checked: list, frame_factor: float, min_wall_m: float) -> list[ModeSafeties]:
-    """Each checked segment's :class:`ModeSafeties`, every segment's stations in one
-    :func:`~legforce.beams.modes.row_safeties` (one bisection for the stance)."""
+def _segments_safeties(checked: list, frame_factor: float, min_wall_m: float) -> list[ModeSafeties]:
+    """Each checked ``(leg, segment, rows)``'s :class:`ModeSafeties`, the stations of every
+    segment in one :func:`~legforce.beams.modes.row_safeties` (one bisection per mode for the
+    stance)."""
     if not checked:
         return []
     parts = [RowSections.of(seg.section, seg.material, len(rows)) for _, seg, rows in checked]
-    rows = np.concatenate([r for *_, r in checked])
-    found = row_safeties(RowSections.concatenate(parts), rows, frame_factor)
-    ends = np.cumsum([len(r) for *_, r in checked])
-    out = []
-    for (_, seg, _), stop, count in zip(checked, ends, (len(r) for *_, r in checked), strict=True):
-        own = {mode: values[stop - count : stop] for mode, values in found.items()}
-        wall_checked = local_wall_stress(seg.section, seg.material) is not None
-        out.append(least_safeties(own, frame_factor, wall_checked, wall_thickness(seg.section),
-                                  min_wall_m))  # fmt: skip
-    return out
+    stacked = np.concatenate([rows for *_, rows in checked])
+    found = row_safeties(RowSections.concatenate(parts), stacked, frame_factor)
+    splits = np.cumsum([len(rows) for *_, rows in checked])[:-1]
+    by_segment = {mode: np.split(values, splits) for mode, values in found.items()}
+    return [
+        least_safeties(
+            {mode: split[k] for mode, split in by_segment.items()},
+            frame_factor,
+            local_wall_stress(seg.section, seg.material) is not None,
+            wall_thickness(seg.section),
+            min_wall_m,
+        )
+        for k, (_, seg, _) in enumerate(checked)
+    ]
 
 
 def stance_modes(
@@ -136,14 +141,14 @@ def stance_modes(
         for segment in leg.segments
         if segment.section is not None and segment.material is not None
     ]
-    found = _row_safeties(checked, frame.factor, min_wall_m)
+    found = iter(_segments_safeties(checked, frame.factor, min_wall_m))
     out = []
     for leg in structure.legs:
         for segment in leg.segments:
             if segment.section is None or segment.material is None:
                 out.append(SegmentModes(leg.foot, segment.name, None, None, None, None, None))
                 continue
-            modes = found.pop(0)
+            modes = next(found)
             mode, safety = modes.governing
             out.append(
                 SegmentModes(
