@@ -41,7 +41,7 @@ plugins:
             show_root_full_path: false
             show_signature_annotations: true
             separate_signature: true
-            docstring_style: google
+            docstring_style: numpy
             show_if_no_docstring: true
             members_order: source
             filters: ["!^_"]

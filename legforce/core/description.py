@@ -307,15 +307,21 @@ def format_key_path(loc: tuple[Any, ...]) -> str:
 
 def _fields_at(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
     """Keys accepted by the mapping that holds ``loc[-1]`` (for 'unknown key' messages)."""
+    owner = _owner(model, loc)
+    return None if owner is None else [f.alias or name for name, f in owner.model_fields.items()]
+
+
+def _owner(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> Any:
+    """The model class whose field ``loc[-1]`` is (``None``: the path leaves the models)."""
     current: Any = model
     for part in loc[:-1]:
         current = _descend(current, part)
         if current is None:
             return None
     current = _unwrap(current)
-    if isinstance(current, type) and issubclass(current, pydantic.BaseModel):
-        return [f.alias or name for name, f in current.model_fields.items()]
-    return None
+    return (
+        current if isinstance(current, type) and issubclass(current, pydantic.BaseModel) else None
+    )
 
 
 def _unwrap(tp: Any) -> Any:
@@ -350,13 +356,8 @@ def _descend(tp: Any, part: Any) -> Any:
 
 def _field_description(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> str | None:
     """The ``description`` of the field at ``loc`` (for messages about union-typed values)."""
-    owner: Any = model
-    for part in loc[:-1]:
-        owner = _descend(owner, part)
-        if owner is None:
-            return None
-    owner = _unwrap(owner)
-    if isinstance(owner, type) and issubclass(owner, pydantic.BaseModel):
+    owner = _owner(model, loc)
+    if owner is not None:
         for name, field in owner.model_fields.items():
             if loc[-1] in (name, field.alias):
                 return field.description
