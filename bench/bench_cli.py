@@ -10,8 +10,8 @@
   legforce's ``__pycache__`` where it is missing (else every start of a fresh checkout
   compiles legforce's sources again, about 0.3 s, which an installed package never pays).
 * One stance through ``legforce.solve`` (the placed stance given, the flexibility method):
-  contacts, load, structure, forces, torques, joint loads, residual; median and best over
-  rounds of the 20 distinct stances.
+  contacts, load, structure, forces, torques, joint loads, residual; per stance, the median
+  and best wall time and the median CPU time over rounds of the 20 distinct stances.
 * The batched flexibility method: 100,000 hexapod stances (500 distinct on random slopes and
   headings, tiled), stances per second, median and best of 3.
 
@@ -20,7 +20,6 @@ Run: ``python bench/bench_cli.py``; writes ``bench/results/cli.json``.
 
 from __future__ import annotations
 
-import json
 import os
 import resource
 import statistics
@@ -30,6 +29,7 @@ import time
 from pathlib import Path
 
 from bench_forces import stances
+from timing import time_rounds, write_results
 
 from legforce import solve
 from legforce.beams.stacked import stack_stances
@@ -80,15 +80,11 @@ def cli_cost() -> dict[str, object]:
 
 
 def one_stance(placements: list, rounds: int = 25) -> dict[str, float]:
+    """Per stance: each round solves every placement once (after a warm-up round)."""
     for p in placements:
         solve(p, "flexibility")  # warm-up
-    per_round = []
-    for _ in range(rounds):
-        start = time.perf_counter()
-        for p in placements:
-            solve(p, "flexibility")
-        per_round.append((time.perf_counter() - start) / len(placements))
-    return {"median_ms": 1e3 * statistics.median(per_round), "best_ms": 1e3 * min(per_round)}
+    per_round = time_rounds(lambda: [solve(p, "flexibility") for p in placements], rounds)
+    return {key: value / len(placements) for key, value in per_round.items()}
 
 
 def batched(placements: list, count: int = 100_000) -> dict[str, float]:
@@ -111,11 +107,8 @@ def main() -> int:
         "cli": cli_cost(),
         "one_stance_solve": one_stance(placements[:20]),
         "batched_flexibility": batched(placements),
-        "load_average": [load_before, os.getloadavg()[0]],
     }
-    RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-    print(json.dumps(result, indent=2))
-    return 0
+    return write_results(RESULTS, result, load_before)
 
 
 if __name__ == "__main__":

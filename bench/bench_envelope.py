@@ -4,23 +4,21 @@ Issue 22's case: the 48-instant tripod gait x every support foot within +-0.05 m
 (3 feet x 2 components: 2^6 vertices per instant) x a friction range (3 values asked; the
 forces do not depend on mu, the friction use is largest at the least) on 1e6 N/m terrain
 springs, dynamic factor 1.5. Times :func:`legforce.design.design_envelope.envelope` (the
-instants placed
-once, outside the timing): median and best of the runs, wall and CPU time, with the load
-average (the machine may be shared); and the whole command in a fresh process.
+instants placed once, outside the timing): median and best wall time and median CPU time of
+the runs (``bench/timing.py``), with the load average (the machine may be shared); and the
+whole command in a fresh process.
 
 Run: ``python bench/bench_envelope.py``; writes ``bench/results/envelope.json``.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import statistics
 import sys
-import time
 from pathlib import Path
 
 from probe import fresh_process
+from timing import time_rounds, write_results
 
 from legforce import load_robot, load_terrain
 from legforce.beams.structure import TerrainCompliance
@@ -47,14 +45,9 @@ def main() -> int:
     options = EnvelopeOptions(foothold_tolerance_m=(5e-5, 0.0, 5e-5), mu_range=(0.4, 0.8),
                               dynamic_factor=1.5,
                               terrain_compliance=TerrainCompliance(1e6, 1e6))  # fmt: skip
-    envelope(instants, options)  # warm-up
+    found = envelope(instants, options)  # warm-up
     load_before = os.getloadavg()[0]
-    walls, cpus = [], []
-    for _ in range(REPEAT):
-        wall, cpu = time.perf_counter(), time.process_time()
-        found = envelope(instants, options)
-        walls.append(time.perf_counter() - wall)
-        cpus.append(time.process_time() - cpu)
+    library = time_rounds(lambda: envelope(instants, options), REPEAT)
     command = [sys.executable, "-m", "legforce", "envelope", "hexapod", "--terrain", "flat",
                "--gait", "tripod", "--instants", "48", "--foothold-tolerance", "5e-5,0,5e-5",
                "--mu-range", "0.4,0.8", "--terrain-stiffness", "1e6,1e6", "--json"]  # fmt: skip
@@ -63,14 +56,10 @@ def main() -> int:
         "case": "hexapod tripod, 48 instants x 2^6 foothold vertices x mu 0.4-0.8, F 1.5",
         "instants": len(instants),
         "cases": found.cases,
-        "library_wall_s": {"median": statistics.median(walls), "best": min(walls)},
-        "library_cpu_s": {"median": statistics.median(cpus), "best": min(cpus)},
+        "library": library,
         "command": {"wall_s": wall, "peak_rss_MB": rss},
-        "load_average": [load_before, os.getloadavg()[0]],
     }
-    RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-    print(json.dumps(result, indent=2))
-    return 0
+    return write_results(RESULTS, result, load_before)
 
 
 if __name__ == "__main__":

@@ -8,21 +8,20 @@
   and a Farkas certificate), with the inner pyramids (8 facets) and with the exact cone
   (clarabel), through ``legforce.solve`` on a placed stance.
 
-Each figure is the median and the best of the runs (wall clock), with the load average before
-and after (the machine may be shared: the other core busy doubles the eigenvalue's time).
+Each figure is the median and the best wall time and the median CPU time of the runs
+(``bench/timing.py``), with the load average before and after (the machine may be shared:
+the other core busy doubles the eigenvalue's time).
 
 Run: ``python bench/bench_verdicts.py``; writes ``bench/results/verdicts.json``.
 """
 
 from __future__ import annotations
 
-import json
 import os
-import statistics
-import time
 from pathlib import Path
 
 import numpy as np
+from timing import time_rounds, write_results
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import frame_buckling, load_point
@@ -35,12 +34,7 @@ REPEAT = 30
 
 def _timed(call, repeat: int = REPEAT) -> dict[str, float]:
     call()  # warm-up
-    walls = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        call()
-        walls.append(time.perf_counter() - start)
-    return {"median_ms": 1e3 * statistics.median(walls), "best_ms": 1e3 * min(walls)}
+    return time_rounds(call, repeat)
 
 
 def _frame_buckling() -> dict[str, object]:
@@ -70,11 +64,8 @@ def main() -> int:
         "frame_buckling_hexapod_flat": _frame_buckling(),
         "least_friction_quadruped_rubble_pyramid": _least_friction("inner"),
         "least_friction_quadruped_rubble_exact": _least_friction("exact"),
-        "load_average": [load_before, os.getloadavg()[0]],
     }
-    RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-    print(json.dumps(result, indent=2))
-    return 0
+    return write_results(RESULTS, result, load_before)
 
 
 if __name__ == "__main__":

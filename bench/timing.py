@@ -3,9 +3,12 @@ repository root: ``python bench/bench_leg_step.py``; this folder is then on ``sy
 
 from __future__ import annotations
 
+import json
+import os
 import statistics
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 
 def time_rounds(fn: Callable[[], object], rounds: int) -> dict[str, float]:
@@ -21,3 +24,12 @@ def time_rounds(fn: Callable[[], object], rounds: int) -> dict[str, float]:
         "wall_best_ms": 1e3 * min(wall),
         "cpu_median_ms": 1e3 * statistics.median(cpu),
     }
+
+
+def write_results(path: Path, result: dict[str, object], load_before: float) -> int:
+    """``result`` with the load average before (``load_before``) and after, written to ``path``
+    as JSON and printed; the exit code 0 of a benchmark's ``main``."""
+    result = {**result, "load_average": [load_before, os.getloadavg()[0]]}
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    print(json.dumps(result, indent=2))
+    return 0
