@@ -87,9 +87,9 @@ def _strongly_connected(graph: dict[str, set[str]]) -> list[list[str]]:
 
 
 def _module_graph() -> dict[str, set[str]]:
-    """Module -> the legforce modules it imports (a package's face counted as its
-    ``__init__``; an import of a package from inside it, e.g. of its face, is not a circle
-    of roles and is left out)."""
+    """Module -> the legforce modules it imports directly (a package's face is the package's
+    own name), every import counted: a module importing its package's face, which imports
+    the module back, is a circle like any other."""
     graph = grimp.build_graph("legforce", include_external_packages=False)
     return {m: set(graph.find_modules_directly_imported_by(m)) for m in graph.modules}
 

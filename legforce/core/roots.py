@@ -11,13 +11,14 @@ it fast enough, bisection otherwise), checked against ``brentq`` in ``tests/test
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable
 
 from legforce.core.errors import AnalysisError
 
 __all__ = ["EPS", "bracketed_root"]
 
-EPS = 2.220446049250313e-16  # double precision machine epsilon
+EPS = sys.float_info.epsilon  # double precision machine epsilon
 MAX_ITERATIONS = 200  # Brent's method needs at most ~(log2(bracket/xtol))^2 steps
 
 
