@@ -24,7 +24,11 @@ command's comment states, e.g. ``# exit 1 when the design does not climb``), no 
 stderr, every file and folder the command promises (``-o``, ``--plot``, the folder contents of
 ``report``, ``gait`` and ``wmr optimize``), JSON where JSON is promised, and the numbers a comment
 states (``# N = 20.33, 24.06, 20.36 N``, checked on a second run with ``--json``) or the prose
-states about a python block's output (`PYTHON_CLAIMS`), to half a unit of the last printed digit.
+states about a python block's output (`PYTHON_CLAIMS`), to half a unit of the last printed digit,
+and the output a page shows: a ``text`` block right after a command's block is what the command
+prints (`_check_shown_output`: every shown line in order, numbers to half a unit of the shown
+digit, measured durations and rounding-sized residuals free, ``...`` eliding lines or a line's
+end).
 
 Two explicit tables keep the test honest about what it does not run as printed: `NOT_RUN` (the
 test suite itself) and `SHRUNK` (long commands run with smaller budgets, each with its reason).
@@ -39,6 +43,7 @@ printed) and the shrunk ``wmr optimize`` (10-20 s).
 from __future__ import annotations
 
 import ast
+import dataclasses
 import importlib.metadata
 import json
 import os
@@ -170,6 +175,9 @@ class ReadmeCommand:
     line: int = 0  # README line where the command (or the python block) starts
     setup_prefix: str = ""  # the `pip install ...` part dropped before `&&`
     page: str = "README"  # the page that shows it: README or docs/<page>.md
+    #: the ``text`` block right after the command's block (nothing but blank lines between):
+    #: what the page says the command prints (`_check_shown_output`)
+    shown_output: str | None = None
 
     @property
     def ident(self) -> str:
@@ -270,7 +278,17 @@ def parse_readme(
     """Every command of a page's fenced code blocks (see the module docstring), added to
     ``parsed`` when given."""
     parsed = ParsedReadme() if parsed is None else parsed
+    page_lines = text.splitlines()
+    previous_end, previous_commands = -1, 0  # the last block's closing line; commands before it
     for language, first, lines in _fenced_blocks(text):
+        between = page_lines[previous_end + 1 : first - 2] if previous_end >= 0 else ["-"]
+        follows = previous_commands < len(parsed.commands) and not any(
+            line.strip() for line in between
+        )
+        if language == "text" and follows:  # the output of the block just before
+            last = parsed.commands[-1]
+            parsed.commands[-1] = dataclasses.replace(last, shown_output="\n".join(lines))
+        count = len(parsed.commands)
         if language in PYTHON_LANGUAGES:
             source = "\n".join(lines) + "\n"
             parsed.commands.append(ReadmeCommand("python", source, "", first, "", page))
@@ -278,6 +296,7 @@ def parse_readme(
             _shell_commands(lines, first, parsed, page)
         else:
             parsed.skipped_blocks.append((first, language))  # yaml, json, ...: data excerpts
+        previous_end, previous_commands = first - 1 + len(lines), count
     return parsed
 
 
@@ -580,6 +599,75 @@ def _check_python_claims(command: ReadmeCommand, stdout: str) -> None:
             )
 
 
+SHOWN_NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+#: printed numbers below this are rounding (equilibrium residuals): any such value matches
+ROUNDING = 1e-9
+
+
+def _same_number(shown: str, printed: str, unit: str) -> bool:
+    """A printed number against the page's, to half a unit of the page's last digit; wall
+    times (a number of seconds, ``9.60 s``) and rounding-sized values match any of their kind."""
+    a, b = float(shown), float(printed)
+    if unit.startswith(" s") and (unit[2:3] in ("", " ", ";", ",", ")")):
+        return True  # a duration the run measured
+    if abs(a) < ROUNDING and abs(b) < ROUNDING:
+        return True
+    mantissa, _, exponent = shown.lower().partition("e")
+    tolerance = 0.5 * 10.0 ** (int(exponent or 0) - _decimals(mantissa))
+    return abs(a - b) <= tolerance * (1 + 1e-9) + 1e-12 * abs(a)
+
+
+def _same_line(shown: str, printed: str) -> bool:
+    """Equal words and spacing-insensitive, numbers by :func:`_same_number`; a shown line that
+    ends in ``...`` is the printed line's beginning, word for word."""
+    if shown.rstrip().endswith("...") and shown.strip() != "...":
+        prefix = " ".join(shown.rstrip()[:-3].split())
+        return " ".join(printed.split()).startswith(prefix)
+    a, b = SHOWN_NUMBER.split(shown.strip()), SHOWN_NUMBER.split(printed.strip())
+    n_a, n_b = SHOWN_NUMBER.findall(shown.strip()), SHOWN_NUMBER.findall(printed.strip())
+    if len(n_a) != len(n_b) or [" ".join(t.split()) for t in a] != [" ".join(t.split()) for t in b]:
+        return False
+    return all(_same_number(x, y, a[k + 1]) for k, (x, y) in enumerate(zip(n_a, n_b, strict=True)))
+
+
+def _check_shown_output(command: ReadmeCommand, stdout: str) -> None:
+    """The page's ``text`` block after a command is what it prints: every shown line, in
+    order, matches a printed line (a shown ``...`` line elides; numbers by
+    :func:`_same_number`)."""
+    if command.shown_output is None:
+        return
+    printed = [line for line in stdout.splitlines() if line.strip()]
+    k = 0
+    for line in command.shown_output.splitlines():
+        if not line.strip() or line.strip() == "...":
+            continue
+        while k < len(printed) and not _same_line(line, printed[k]):
+            k += 1
+        assert k < len(printed), (
+            f"{command.page}:{command.line}: the page shows {line!r}, which the command does "
+            f"not print (in that order); it prints:\n{stdout[-3000:]}"
+        )
+        k += 1
+
+
+def test_shown_output_check_on_a_sample():
+    shown = ReadmeCommand("shell", "legforce x", shown_output="a 1.50 b\n...\nresidual 2e-17")
+    _check_shown_output(shown, "head\na 1.504 b\nmiddle\nresidual 7.3e-16\n")
+    for wrong in ("a 1.51 b\nresidual 2e-17\n", "residual 2e-17\na 1.50 b\n", "a 1.50 c\n"):
+        with pytest.raises(AssertionError):
+            _check_shown_output(shown, wrong)
+    timed = ReadmeCommand("shell", "legforce x", shown_output="converged in 9.60 s; mass 13.2 kg")
+    _check_shown_output(timed, "converged in 7.10 s; mass 13.2 kg\n")
+    with pytest.raises(AssertionError):
+        _check_shown_output(timed, "converged in 7.10 s; mass 13.3 kg\n")
+    elided = ReadmeCommand("shell", "legforce x", shown_output="flat   plane   Flat ...")
+    _check_shown_output(elided, "flat   plane   Flat horizontal ground.\n")
+    with pytest.raises(AssertionError):
+        _check_shown_output(elided, "flat   plane   Level ground.\n")
+    parsed = parse_readme("```\nlegforce a\n```\n\n```text\nout\n```\nprose\n```text\nno\n```\n")
+    assert parsed.commands[0].shown_output == "out"
+
+
 RUNNABLE = [c for c in PARSED.commands if not (c.kind == "shell" and c.text in NOT_RUN)]
 
 
@@ -606,6 +694,8 @@ def test_readme_command_runs(command, inputs_dir, same_legforce, tmp_path):
         f"{command.page}:{command.line}: {text}\nexit {done.returncode}, expected {expected}\n"
         f"stderr: {done.stderr[-2000:]}"
     )
+    if command.kind == "python" or command.text not in SHRUNK:  # a shrunk run prints otherwise
+        _check_shown_output(command, done.stdout)
     if command.kind == "python":
         _check_python_claims(command, done.stdout)
         return

@@ -76,6 +76,9 @@ MODE_SHARE_MIN = 0.05
 #: segments named in a mode's location (the rest counted)
 MODE_SHOWN = 4
 
+#: decimals to which two segments' mode shares are the same share (see FrameBuckling.in_mode)
+SHARE_DIGITS = 9
+
 
 @dataclass(frozen=True)
 class SegmentMode:
@@ -131,9 +134,11 @@ class FrameBuckling:
     elements_per_segment: int = ELEMENTS_PER_SEGMENT
 
     def in_mode(self, share: float = MODE_SHARE_MIN) -> list[SegmentMode]:
-        """The segments that bend in the mode (share at least ``share``), most first."""
+        """The segments that bend in the mode (share at least ``share``), most first; shares
+        equal to :data:`SHARE_DIGITS` decimals (mirror-image legs, whose shares differ by
+        rounding) keep the legs' order, so that the listing does not change with the last bits."""
         moving = [s for s in self.segments if s.share >= share]
-        return sorted(moving, key=lambda s: -s.share)
+        return sorted(moving, key=lambda s: -round(s.share, SHARE_DIGITS))
 
     def location(self) -> str:
         """``LF.lower 31 %, RF.lower 30 %, ...``: the :data:`MODE_SHOWN` segments that bend
