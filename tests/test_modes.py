@@ -10,17 +10,24 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from legforce.beams.modes import (
+    RowSections,
     local_wall_stress,
     member_buckling_safety,
     mode_safeties,
     poisson_ratio,
+    row_safeties,
     second_order_safety,
-    yield_safeties,
 )
 from legforce.sections.materials import MATERIALS
 from legforce.sections.shapes import rect, rect_tube, tube
 
 ALU = MATERIALS["aluminium-6061-t6"]
+
+
+def _yield(section, rows, frame):
+    """First- and second-order yield safety factors of ``rows`` of one section."""
+    found = row_safeties(RowSections.of(section, ALU, len(rows)), rows, frame)
+    return found["yield"], found["yield_2nd_order"]
 
 
 @settings(max_examples=40, deadline=None)
@@ -30,7 +37,7 @@ def test_pure_bending_amplified_yield_has_its_closed_form(moment, frame):
     ``F = S1 lambda / (lambda + S1)``, ``S1`` the first-order safety."""
     section = tube(0.02, 0.002)
     rows = np.array([[0.0, 0.0, 0.0, 0.0, moment, 0.0]])
-    plain, amplified = yield_safeties(section, ALU, rows, frame)
+    plain, amplified = _yield(section, rows, frame)
     S1 = float(plain[0])
     assert pytest.approx(ALU.allowable_Pa * section.I_y_m4 / (moment * section.c_y_m)) == S1
     assert float(amplified[0]) == pytest.approx(S1 * frame / (frame + S1), rel=1e-12)
@@ -39,7 +46,7 @@ def test_pure_bending_amplified_yield_has_its_closed_form(moment, frame):
 def test_without_a_frame_factor_the_second_order_is_the_first():
     section = tube(0.02, 0.002)
     rows = np.array([[-50.0, 1.0, 2.0, 0.3, 4.0, -1.0], [10.0, 0, 0, 0, 0, 0]])
-    plain, amplified = yield_safeties(section, ALU, rows, np.inf)
+    plain, amplified = _yield(section, rows, np.inf)
     np.testing.assert_allclose(amplified, plain, rtol=1e-12)
     none = second_order_safety(
         lambda which: lambda r: np.abs(r[:, 0]), np.zeros((1, 6)), 1.0, np.inf

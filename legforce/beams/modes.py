@@ -60,7 +60,6 @@ __all__ = [
     "MODES",
     "NOT_CHECKED",
     "RowSections",
-    "compressed_fibre_stress",
     "least_safeties",
     "local_wall_stress",
     "member_buckling_safety",
@@ -165,7 +164,8 @@ def _von_mises(fibre: FibreStress, rows: np.ndarray) -> np.ndarray:
 
 
 def _compressed(fibre: FibreStress, rows: np.ndarray) -> np.ndarray:
-    """:func:`compressed_fibre_stress` of rows with their own coefficients."""
+    """(k,) the most compressed fibre's stress [Pa] (compression positive, 0 where every fibre
+    is in tension) of ``N, V_y, V_z, T, M_y, M_z`` rows with their own coefficients."""
     return np.maximum(-rows[:, 0] * fibre.c.inv_A + fibre.bending(rows[:, 4], rows[:, 5]), 0.0)
 
 
@@ -178,12 +178,6 @@ def _stress_of(c: FibreCoefficients, stress):
         return lambda rows: stress(fibre, rows)
 
     return of
-
-
-def compressed_fibre_stress(section: Section, resultants: np.ndarray) -> np.ndarray:
-    """(k,) the most compressed fibre's stress [Pa] (compression positive, 0 where every fibre
-    is in tension) from ``N, V_y, V_z, T, M_y, M_z`` rows."""
-    return _compressed(FibreStress(FibreCoefficients.of(section)), resultants)
 
 
 def _amplified(resultants: np.ndarray, F: np.ndarray, frame_factor: np.ndarray) -> np.ndarray:
@@ -317,24 +311,6 @@ def row_safeties(
         ),
         "local_wall": _wall_rows(sections, resultants, lam),
     }
-
-
-def yield_safeties(
-    section: Section, material: Material, resultants: np.ndarray, frame_factor
-) -> tuple[np.ndarray, np.ndarray]:
-    """(k,) first- and second-order yield safety factors of the rows."""
-    resultants, lam = _rows_input(resultants, frame_factor)
-    return _yield_rows(RowSections.of(section, material, len(resultants)), resultants, lam)
-
-
-def local_wall_safety(
-    section: Section, material: Material, resultants: np.ndarray, frame_factor
-) -> np.ndarray | None:
-    """(k,) the second-order safety against local wall buckling (``None``: unchecked)."""
-    if local_wall_stress(section, material) is None:
-        return None
-    resultants, lam = _rows_input(resultants, frame_factor)
-    return _wall_rows(RowSections.of(section, material, len(resultants)), resultants, lam)
 
 
 @dataclass(frozen=True)
