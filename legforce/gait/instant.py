@@ -156,7 +156,7 @@ def analyse_instant(
         report = stance_stability(placement)
     except (LegforceError, np.linalg.LinAlgError) as exc:  # the method cannot answer here
         return _failed(t, support, placement, f"{method} method: {exc}"), placement.q
-    worst = _worst_segment(structure, solution)
+    worst = None if structure is None else worst_segment(structure, solution.forces_world_by_foot)
     ssm = report.margins["ssm"].value
     slips = {f.name: f.slip for f in solution.feet}
     lifts = {f.name: f.lift_off for f in solution.feet}
@@ -192,14 +192,6 @@ def _structure(placement: Placement, method: str) -> StanceStructure | None:
     except LegforceError as exc:
         log.debug("no structure for the utilisation: %s", exc)
         return None
-
-
-def _worst_segment(structure: StanceStructure | None, solution) -> tuple[float, str] | None:
-    """The largest utilisation of the support segments under ``solution``'s forces and its
-    segment (``None`` without a structure or a stressed section)."""
-    if structure is None:
-        return None
-    return worst_segment(structure, solution.forces_world_by_foot)
 
 
 def torque_ratio(robot: RobotModel, joint_torques: dict[str, float]) -> float:
