@@ -231,3 +231,67 @@ def test_amplified_hip_moments_bound_pynites_p_delta_analysis(factor):
         amplified = ours / (1 - 1 / found.factor)
         assert M2 > M1  # P-Delta amplifies
         assert M2 * (1 - 1e-3) <= amplified <= (1 + 0.5 / factor) * M2  # B2 errs high
+
+
+def _arrowhead_pencil(rng, shared: int, sizes) -> tuple[np.ndarray, np.ndarray]:
+    """Random (K, M): legs of ``sizes`` DOFs coupled only through ``shared`` DOFs, K SPD."""
+    n = shared + int(np.sum(sizes))
+    K, M = np.zeros((n, n)), np.zeros((n, n))
+    start = shared
+    for m in sizes:
+        block = np.r_[np.arange(shared), np.arange(start, start + m)]
+        X = rng.normal(size=(len(block), len(block)))
+        K[np.ix_(block, block)] += X @ X.T + len(block) * np.eye(len(block))
+        Y = rng.normal(size=(len(block), len(block)))
+        M[np.ix_(block, block)] += Y + Y.T
+        start += m
+    return K, M
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_arrowhead_reduction_matches_lapack_generalized_solver(seed):
+    """The numpy Cholesky reduction of ``_largest_mu`` against scipy's ``sygvx`` on random
+    arrowhead pencils (legs of random sizes coupled only through a shared block)."""
+    import scipy.linalg
+
+    from legforce.beams.frame_buckling import _largest_mu
+
+    rng = np.random.default_rng(seed)
+    shared = 6 + seed
+    K, M = _arrowhead_pencil(rng, shared, rng.integers(3, 12, size=4))
+    mu, phi = _largest_mu(K, -M)
+    reference = scipy.linalg.eigh(M, K, eigvals_only=True)[-1]
+    assert mu == pytest.approx(reference, rel=1e-10)
+    assert phi.shape[1] == 1  # random pencils: no tie
+    residual = M @ phi[:, 0] - mu * (K @ phi[:, 0])
+    assert np.linalg.norm(residual) <= 1e-9 * np.linalg.norm(K) * np.linalg.norm(phi)
+    assert float(phi[:, 0] @ K @ phi[:, 0]) == pytest.approx(1.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_tied_modes_give_the_clusters_projector(seed):
+    """Two identical legs that do not couple through the shared DOFs tie the largest
+    eigenvalue exactly (any mix of the two legs' modes is a mode): ``_largest_mu`` returns a
+    K-orthonormal basis of the whole tied pair, whose projector ``phi phi^T K`` is scipy's
+    (every basis of the pair gives the same one), so the shares summed over it do not depend on
+    the rounding that picks a basis."""
+    import scipy.linalg
+
+    from legforce.beams.frame_buckling import _largest_mu
+
+    rng = np.random.default_rng(100 + seed)
+    shared, m = 4, 5
+    K_leg, M_leg = _arrowhead_pencil(rng, 0, [m])
+    K_shared, M_shared = _arrowhead_pencil(rng, 0, [shared])
+    M_leg += 20.0 * np.eye(m)  # the legs' own modes above the shared block's
+    K = scipy.linalg.block_diag(K_shared, K_leg, K_leg)
+    M = scipy.linalg.block_diag(M_shared, M_leg, M_leg)
+    values, vectors = scipy.linalg.eigh(M, K)
+    top = values >= values[-1] * (1 - 1e-7)
+    assert top.sum() == 2
+    mu, phi = _largest_mu(K, -M)
+    assert mu == pytest.approx(values[-1], rel=1e-10)
+    assert phi.shape[1] == 2
+    reference = vectors[:, top] @ vectors[:, top].T @ K
+    assert np.allclose(phi @ phi.T @ K, reference, atol=1e-8 * np.abs(reference).max())
+    assert np.allclose(phi.T @ K @ phi, np.eye(2), atol=1e-9)

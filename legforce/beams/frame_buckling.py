@@ -456,8 +456,8 @@ def frame_buckling(
     else:
         largest, phi = _largest_mu(K_e, K_g)
     factor = 1.0 / largest if largest > _rounding(K_g) else math.inf
-    mode = T @ (phi[:, 0] / scale)
-    shares = _shares(elements, mode, len(segments)) if math.isfinite(factor) else None
+    modes = T @ (phi / scale[:, None])
+    shares = _shares(elements, modes, len(segments)) if math.isfinite(factor) else None
     return FrameBuckling(
         factor=factor,
         segments=tuple(
@@ -534,33 +534,68 @@ def _check_not_a_mechanism(K_e: np.ndarray, structure: StanceStructure) -> None:
 
 
 def _largest_mu(K_e: np.ndarray, K_g: np.ndarray) -> tuple[float, np.ndarray]:
-    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its mode, by LAPACK's dense
-    symmetric-definite solver (``sygvx``, the one eigenvalue asked for): exact to rounding,
-    where Lanczos (ARPACK) on the sparse matrices was seen to stop 1e-5 short on a pair of
-    nearly equal sway modes. A few hundred DOFs: about 12 ms on one BLAS thread (the hexapod's
-    420 DOFs). scipy.linalg is imported here, lazily: only where a frame is analysed."""
-    import scipy.linalg
+    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its modes: (ndof, c) ``phi`` with
+    ``phi^T K_e phi = I``, a basis of the modes whose ``mu`` is within :data:`CLUSTER_RTOL` of
+    the largest (one column unless modes tie, as a symmetric frame's mirror-image sways do).
 
-    n = K_e.shape[0]
+    By the Cholesky reduction LAPACK's symmetric-definite solvers make, in numpy: ``K_e =
+    L L^T``, ``C = L^-1 (-K_g) L^-T``, its eigenvalues (``eigvalsh``) and the cluster's vectors
+    ``V`` by inverse iteration, ``phi = L^-T V``. Exact to rounding, where Lanczos (ARPACK) on
+    the sparse matrices was seen to stop 1e-5 short on a pair of nearly equal sway modes. The
+    DOFs keep their order, the platform's first: factored legs first, the platform's Schur
+    complement cancels to about 1e-11 of its diagonal (the legs' axial penalty) and the factor
+    loses six digits. About 5 ms for a tripod's 213 DOFs on one BLAS thread, where LAPACK's
+    ``sygvx`` (one eigenpair) through scipy.linalg takes about 2.4 ms, but importing
+    scipy.linalg costs about 0.15 s of CPU, a sixth of a CLI start (measured on this project's
+    machine, 2026-12-25)."""
     try:
-        mu, phi = scipy.linalg.eigh(-K_g, K_e, subset_by_index=[n - 1, n - 1], driver="gvx")
-    except (np.linalg.LinAlgError, ValueError) as exc:  # K_e not positive definite after all
+        L_inv = np.linalg.inv(np.linalg.cholesky(K_e))
+    except np.linalg.LinAlgError as exc:  # K_e not positive definite after all
         raise MechanismError(
             f"the leg frame's elastic stiffness is not positive definite ({exc}): no buckling "
             "analysis"
         ) from None
-    return float(mu[0]), phi
+    C = L_inv @ -K_g @ L_inv.T
+    C = 0.5 * (C + C.T)
+    values = np.linalg.eigvalsh(C)
+    mu = float(values[-1])
+    cluster = int(np.count_nonzero(values >= mu - CLUSTER_RTOL * max(abs(mu), 1e-300)))
+    return mu, L_inv.T @ _inverse_iteration(C, mu, cluster)
 
 
-def _shares(elements: _Elements, mode: np.ndarray, count: int) -> np.ndarray:
-    """Each segment's share of the mode's elastic strain energy."""
+def _inverse_iteration(C: np.ndarray, mu: float, count: int, steps: int = 2) -> np.ndarray:
+    """(n, count) orthonormal vectors spanning the eigenvectors of the symmetric ``C`` for its
+    ``count`` largest eigenvalues, the largest ``mu`` and those tied with it (LAPACK's
+    ``stein`` idea, by blocks: solves with ``C - sigma I``, ``sigma`` just above ``mu``; each
+    step shrinks the rest against the cluster by the gap to the next eigenvalue over ``sigma -
+    mu``, about 1e-10 of the spectrum: two steps leave rounding). A fixed start with no exact
+    zero component, the same on every machine."""
+    n = len(C)
+    sigma = mu + 1e-10 * max(abs(mu), float(np.abs(C).max()), 1e-300)
+    shifted = C - sigma * np.eye(n)
+    V = np.cos(np.outer(np.arange(n) + 1.0, np.arange(count) + 1.0))
+    for _ in range(steps):
+        V, _ = np.linalg.qr(np.linalg.solve(shifted, V))
+    return V
+
+
+#: modes whose ``mu`` is within this (relative) of the largest are one mode cluster: their
+#: shares are summed over the cluster (basis-independent), so that mirror-image sways whose
+#: eigenvalues tie to rounding report the same shares on every machine
+CLUSTER_RTOL = 1e-7
+
+
+def _shares(elements: _Elements, modes: np.ndarray, count: int) -> np.ndarray:
+    """Each segment's share of the elastic strain energy of the (ndof, c) ``modes`` (a
+    ``K_e``-orthonormal basis of the mode cluster, :func:`_largest_mu`): summed over the
+    cluster, the trace of its projector on each segment, whatever basis the solver gave."""
     Lambda = _lambda(elements)
     dofs = np.concatenate(
         [6 * elements.start[:, None] + np.arange(6), 6 * elements.end[:, None] + np.arange(6)],
         axis=1,
     )
-    local = np.einsum("mij,mj->mi", Lambda, mode[dofs])
-    energy = np.einsum("mi,mij,mj->m", local, elements.k_e, local)
+    local = np.einsum("mij,mjc->mic", Lambda, modes[dofs])
+    energy = np.einsum("mic,mij,mjc->m", local, elements.k_e, local)
     per_segment = np.bincount(elements.segment, weights=np.maximum(energy, 0.0), minlength=count)
     total = per_segment.sum()
     return per_segment / total if total > 0 else per_segment

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -22,8 +23,27 @@ from legforce.core.reads import reading
 __all__ = ["main"]
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The whole command line: one sub-parser per command, grouped by module."""
+#: the command groups in the order ``legforce --help`` lists them: each group's adder
+#: (``add_parsers(sub)``, or with the shared stance and forces options) and the commands it adds
+#: (tests/test_cli_lazy.py holds the table to the parsers)
+GROUPS: tuple[tuple[Callable[..., None], str, tuple[str, ...]], ...] = (
+    (catalog.add_list_parsers, "", ("robots", "terrains")),
+    (stance.add_parsers, "stance forces",
+     ("place", "solve", "stability", "overturn", "compare", "report")),
+    (gait.add_parsers, "", ("gait",)),
+    (size.add_parsers, "stance forces", ("size",)),
+    (envelope.add_parsers, "stance", ("envelope",)),
+    (view.add_parsers, "stance forces", ("view",)),
+    (wmr.add_parsers, "", ("wmr",)),
+    (leg.add_parsers, "", ("leg",)),
+    (catalog.add_export_parsers, "", ("export-urdf", "schema")),
+)  # fmt: skip
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The command line: one sub-parser per command, grouped by module; with ``command`` (a
+    command's name) only its group's sub-parsers (a run builds the parsers it uses, not all
+    sixteen: a fifth of a CLI start's own work)."""
     parser = Parser(
         prog="legforce",
         description="Foot forces, placement and stability of walking robots on real terrain.",
@@ -35,16 +55,14 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("-v", "--verbose", action="store_true", help="log progress on stderr")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     sub.required = True
-    catalog.add_list_parsers(sub)
-    stance_args, forces_args = stance_parent(), forces_parent()
-    stance.add_parsers(sub, stance_args, forces_args)
-    gait.add_parsers(sub)
-    size.add_parsers(sub, stance_args, forces_args)
-    envelope.add_parsers(sub, stance_args)
-    view.add_parsers(sub, stance_args, forces_args)
-    wmr.add_parsers(sub)
-    leg.add_parsers(sub)
-    catalog.add_export_parsers(sub)
+    known = any(command in commands for *_, commands in GROUPS)
+    parents: dict[str, argparse.ArgumentParser] = {}
+    for add, shared, commands in GROUPS:
+        if known and command not in commands:
+            continue
+        if "stance" in shared and "stance" not in parents:
+            parents["stance"], parents["forces"] = stance_parent(), forces_parent()
+        add(sub, *(parents[name] for name in shared.split()))
     return parser
 
 
@@ -96,9 +114,14 @@ def _one_line_warning(command: str) -> Callable[..., None]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input)."""
-    parser = build_parser()
+    """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input).
+
+    pydantic's plugins are off in the CLI (``PYDANTIC_DISABLE_PLUGINS``, unless set): the
+    description models are legforce's own, no plugin has business with them, and looking the
+    plugins up scans every installed distribution's entry points (about 20 ms of a start)."""
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     words = list(argv) if argv is not None else sys.argv[1:]
+    parser = build_parser(next((w for w in words if not w.startswith("-")), None))
     args = parser.parse_args(join_option_values(parser, words))
     command = _command_name(args)
     _configure_logging(args.verbose, command)

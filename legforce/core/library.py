@@ -6,7 +6,6 @@ checkout they are the top-level folders beside ``legforce/``.
 
 from __future__ import annotations
 
-from importlib import metadata
 from pathlib import Path
 
 from legforce.core.errors import InputError, UnknownNameError
@@ -71,6 +70,8 @@ def data_package_dir(distribution: str, robot: str = "") -> Path:
     if distribution not in DATA_PACKAGES:
         known = ", ".join(sorted(DATA_PACKAGES))
         raise InputError(f"data_package {distribution!r}: unknown (known: {known})")
+    from importlib import metadata  # lazy: a fifth of the import time of a shipped robot's run
+
     who = f"robot {robot} needs" if robot else "needs"
     try:
         installed = metadata.distribution(distribution)

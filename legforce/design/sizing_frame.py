@@ -45,6 +45,29 @@ __all__ = ["FRAME_RTOL", "frame_size", "frame_verified", "trial_buckling"]
 
 #: the buckling factor must reach the safety factor times 1 + FRAME_RTOL (module notes)
 FRAME_RTOL = 1e-3
+#: buckling factors (and ratios) within this (relative) of each other tie: mirror-image stances'
+#: factors differ by rounding, which must not decide which stance the sizing follows (else the
+#: sizing differs from one machine's BLAS to another's)
+TIE_RTOL = 1e-9
+
+
+def _below(value: float, least: float) -> bool:
+    """``value`` is below ``least`` by more than a tie (:data:`TIE_RTOL`; anything finite is
+    below ``inf``)."""
+    return value < least - TIE_RTOL * abs(least) if math.isfinite(least) else value < least
+
+
+def _ranked(labels: list[str], buckling: dict[str, FrameBuckling]) -> list[str]:
+    """``labels`` by increasing buckling factor; factors that tie (within :data:`TIE_RTOL` of
+    the first of their run) kept in the order of ``labels``."""
+    by_factor = sorted(labels, key=lambda k: buckling[k].factor)
+    ranked: list[str] = []
+    while by_factor:
+        first = buckling[by_factor[0]].factor
+        tied = [k for k in by_factor if not _below(first, buckling[k].factor)]
+        ranked += sorted(tied, key=labels.index)
+        by_factor = by_factor[len(tied) :]
+    return ranked
 
 
 def trial_structure(
@@ -105,7 +128,7 @@ def _least(
     worst, what = math.inf, "nothing"
     for label, found in buckling.items():
         ratio = found.factor / (options.safety * (1 + FRAME_RTOL))
-        if ratio < worst:
+        if _below(ratio, worst):
             worst, what = ratio, f"frame buckling ({label}: factor {found.factor:.4g})"
     for group in groups:
         if not group.sized:
@@ -127,7 +150,7 @@ def _least(
         }
         for mode, safety in checks.items():
             ratio = float(np.min(safety)) / options.safety
-            if ratio < worst:
+            if _below(ratio, worst):
                 worst = ratio
                 what = f"{mode} of segment {group.key} (safety {ratio * options.safety:.4g})"
     return worst, what
@@ -237,7 +260,8 @@ CRITICAL_RATIO = 3.0
 def _critical_frames(frames: list[StanceFrame], now: dict[str, FrameBuckling]) -> list[StanceFrame]:
     """The stances whose frames buckle first at the current design: the search re-analyses
     only these, and widens the set where the result fails on another stance."""
-    ranked = sorted(frames, key=lambda f: now[f.label].factor)
+    by_label = {f.label: f for f in frames}
+    ranked = [by_label[k] for k in _ranked(list(by_label), now)]
     least = now[ranked[0].label].factor if ranked else math.inf
     return [f for f in ranked[:CRITICAL_FRAMES] if now[f.label].factor <= CRITICAL_RATIO * least]
 
@@ -248,13 +272,18 @@ def _mode_weights(
 ) -> dict[str, float]:  # fmt: skip
     """Each sized group's share of the least stance's buckling mode over the largest share
     (1 for the group that bends most, 0 for a group out of the mode; all 1 where no sized
-    group bends in it)."""
-    least = min(buckling.values(), key=lambda b: b.factor)
+    group bends in it). Stances whose factors tie with the least (mirror images) add their
+    shares: the weights do not depend on which of them rounding puts first."""
+    ranked = _ranked(list(buckling), buckling)
+    least = buckling[ranked[0]].factor
     shares = dict.fromkeys(design, 0.0)
-    for segment in least.segments:
-        key = key_of.get((segment.foot, segment.segment))
-        if key in shares:
-            shares[key] += segment.share
+    for label in ranked:
+        if _below(least, buckling[label].factor):
+            break
+        for segment in buckling[label].segments:
+            key = key_of.get((segment.foot, segment.segment))
+            if key in shares:
+                shares[key] += segment.share
     top = max(shares.values())
     if not top > 0:
         return dict.fromkeys(design, 1.0)
@@ -315,7 +344,7 @@ def _catalogue_frame(by_key, design, governed, margin, options: SizingOptions):
 
 
 def _frame_infeasible(what: str, buckling: dict[str, FrameBuckling], how: str) -> InfeasibleError:
-    label = min(buckling, key=lambda k: buckling[k].factor)
+    label = _ranked(list(buckling), buckling)[0]
     mode = buckling[label].location()
     return InfeasibleError(
         f"infeasible sizing: {how}, {what} stays below the safety factor (the frame's mode, "
