@@ -22,7 +22,8 @@ from legforce.view.scene import DIGITS
 
 __all__ = ["THREE_VERSION", "page_html", "scene_json", "script_json", "write_scene_html"]
 
-#: three.js release bundled in ``assets/three.bundle.min.js`` (tools/three_bundle/package.json).
+#: three.js release bundled in ``assets/vendor/three.bundle.min.js``
+#: (tools/three_bundle/package.json).
 THREE_VERSION = "0.187.0"
 
 
@@ -63,8 +64,8 @@ def script_json(text: str) -> str:
     return _SCRIPT_UNSAFE.sub(lambda m: _SCRIPT_ESCAPES[m.group()], text)
 
 
-def _asset(name: str) -> str:
-    asset = resources.files("legforce.view").joinpath("assets", name)
+def _asset(*parts: str) -> str:
+    asset = resources.files("legforce.view").joinpath("assets", *parts)
     if isinstance(asset, Path):  # installed as files (not in a zip): noted as read by the run
         return read_input_text(asset, "a page asset of legforce")
     return asset.read_text(encoding="utf-8")
@@ -94,7 +95,7 @@ def page_html(scene: dict[str, object]) -> str:
 <div id="panel"></div>
 <div id="player"></div>
 <script type="application/json" id="legforce-scene">{data}</script>
-<script>{_inline_script(_asset("three.bundle.min.js"))}</script>
+<script>{_inline_script(_asset("vendor", "three.bundle.min.js"))}</script>
 <script>{_inline_script(_asset("viewer.js"))}</script>
 </body>
 </html>
