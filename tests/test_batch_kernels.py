@@ -18,7 +18,7 @@ from legforce.forces.flexibility import MECHANISM_RCOND, basic_system
 from legforce.gait.batch import batch_model
 from legforce.robot.torques import joint_torques
 from legforce.stability.margins import stability_margins, support_margins_batch
-from legforce.stance.kinematics_batch import leg_chains
+from legforce.stance.chains import leg_chains
 from legforce.stance.placement import place
 from legforce.terrain.surface import tangent_frames
 

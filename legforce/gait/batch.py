@@ -3,13 +3,13 @@
 For each chunk of instants of a :class:`~legforce.gait.plan.GaitPlan`:
 
 1. leg inverse kinematics of every foot of every instant, all at once
-   (:meth:`~legforce.stance.kinematics_batch.LegChains.solve_legs`, started from the stance angles);
+   (:meth:`~legforce.stance.chains.LegChains.solve_legs`, started from the stance angles);
 2. forward kinematics, centre of mass and contact frames (:meth:`Surface.query_many`);
 3. per support set, the flexibility method (:func:`~legforce.forces.batch.flexibility_solve`),
    the equilibrium residual, the friction state and the margins ``ssm`` and ``energy``
    (:func:`~legforce.stability.margins.support_margins_batch`);
 4. the joint loads and torques ``tau = g(q) - sum J^T f``
-   (:meth:`~legforce.stance.kinematics_batch.LegChains.static_wrenches`, split by
+   (:meth:`~legforce.stance.chains.LegChains.static_wrenches`, split by
    :func:`~legforce.robot.joint_loads.split_wrench`) and, per support segment with a section, the
    utilisation (:func:`~legforce.beams.utilisation.segment_utilisation_many`);
 
@@ -60,7 +60,7 @@ from legforce.gait.plan import GaitPlan
 from legforce.robot.joint_loads import JointLoads, split_wrench
 from legforce.robot.model import RobotModel
 from legforce.stability.margins import support_margins_batch
-from legforce.stance.kinematics_batch import LegChains, LegPoses, leg_chains
+from legforce.stance.chains import LegChains, LegPoses, leg_chains
 from legforce.stance.placement import FootPlacement, Placement
 from legforce.terrain.surface import ContactFrame, Surface, tangent_frames
 
@@ -461,7 +461,7 @@ def _instants(
 ) -> dict[int, tuple[GaitInstant, np.ndarray]]:
     """The :class:`GaitInstant` (and configuration) of every ``good`` placed instant; ``parts``
     (M, J, 4) the joint loads (axial, radial, tilting, torque: the joint torque, ``a . M_j`` as
-    :meth:`~legforce.stance.kinematics_batch.LegChains.static_torques`)."""
+    :meth:`~legforce.stance.chains.LegChains.static_torques`)."""
     support = plan.support[kin.rows]
     torques = parts[..., 3]
     kinds = ("revolute",) * len(model.joint_names)  # the batch's joints (leg_chains)

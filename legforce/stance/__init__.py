@@ -18,9 +18,9 @@ EXPORTS = {
     "contact_set": "legforce.stance.contacts",
     "equilibrium_matrix": "legforce.stance.contacts",
     "ball_foothold": "legforce.stance.footholds",
-    "LegChains": "legforce.stance.kinematics_batch",
-    "LegPoses": "legforce.stance.kinematics_batch",
-    "leg_chains": "legforce.stance.kinematics_batch",
+    "LegChains": "legforce.stance.chains",
+    "LegPoses": "legforce.stance.chains",
+    "leg_chains": "legforce.stance.chains",
 }
 __all__ = sorted(EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, EXPORTS)

@@ -1,4 +1,5 @@
-"""Vectorised leg kinematics over many configurations of one robot, base pose given.
+"""Batched leg chains: forward and inverse kinematics over many configurations of one robot, base
+pose given.
 
 Along a gait the base pose of every instant is known and only the legs move: in the base frame
 every joint outside the legs (the inter-module joints keep their angles) stands still, and each
