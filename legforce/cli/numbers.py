@@ -179,20 +179,27 @@ def finite_float(
     return number(bound, example)
 
 
-def bounded_int(low: int, high: int | None = None) -> Callable[[str], int]:
-    """An argparse ``type``: an integer in ``low``..``high`` (both included)."""
-    expected = f"an integer >= {low}" + (f" and <= {high}" if high is not None else "")
-    bound = Bound(low, math.inf if high is None else high)
+def _parsed_within(parse: Callable[[str], T], bound: Bound, expected: str) -> Callable[[str], T]:
+    """An argparse ``type``: ``parse(text)`` within ``bound``; a text ``parse`` refuses
+    (``ValueError``) or a value outside ``bound``: ``expected {expected}, got 'TEXT'``."""
 
-    def convert(text: str) -> int:
+    def convert(text: str) -> T:
         try:
-            value = int(text)
+            value = parse(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
         if not bound.holds(value):
             raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
         return value
 
+    return convert
+
+
+def bounded_int(low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type``: an integer in ``low``..``high`` (both included)."""
+    expected = f"an integer >= {low}" + (f" and <= {high}" if high is not None else "")
+    bound = Bound(low, math.inf if high is None else high)
+    convert = _parsed_within(int, bound, expected)
     return _tagged(convert, Numeric("{}", (str(low),), (bound,), integer=True), "bounded_int")
 
 
@@ -227,16 +234,7 @@ def angle_deg(
     :func:`to_degrees`) within ``low``..``high`` degrees (exclusive ends unless inclusive)."""
     bound = Bound(low, high, low_open=not low_inclusive, high_open=not high_inclusive, unit="deg")
     expected = f"an angle (degrees, or with a unit: 10deg, 0.17rad) {bound}"
-
-    def convert(text: str) -> float:
-        try:
-            value = to_degrees(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-        if not bound.holds(value):
-            raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}")
-        return value
-
+    convert = _parsed_within(to_degrees, bound, expected)
     example = "0" if bound.holds(0.0) else repr(0.5 * (low + high))
     return _tagged(convert, Numeric("{}", (example,), (bound,), angle=True), "angle")
 
