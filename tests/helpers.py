@@ -1,4 +1,5 @@
-"""Test helpers: mutated copies of shipped descriptions, and running the CLI in-process."""
+"""Test helpers: mutated copies of shipped descriptions, running the CLI in-process, and the
+finite-difference check of a terrain's normals."""
 
 from __future__ import annotations
 
@@ -6,6 +7,8 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+
+import numpy as np
 
 from legforce.cli import main
 from legforce.core.description import load_yaml
@@ -44,6 +47,25 @@ def run_installed(*argv: str, stdin: str | None = None) -> subprocess.CompletedP
         input=stdin,
         timeout=120,
     )
+
+
+#: central-difference step of :func:`fd_normal` [m]
+FD_STEP_M = 1e-6
+#: a terrain's normal agrees with :func:`fd_normal` to this
+NORMAL_FD_TOL = 1e-6
+#: largest |signed distance| of a point the terrain returns as on itself [m]
+ON_SURFACE_TOL_M = 1e-9
+
+
+def fd_normal(surface, p: np.ndarray) -> np.ndarray:
+    """The normalised central-difference gradient of ``surface``'s signed distance at ``p``."""
+    grad = np.array(
+        [
+            surface.signed_distance(p + FD_STEP_M * e) - surface.signed_distance(p - FD_STEP_M * e)
+            for e in np.eye(3)
+        ]
+    ) / (2 * FD_STEP_M)
+    return grad / np.linalg.norm(grad)
 
 
 def load_terrain_tool():

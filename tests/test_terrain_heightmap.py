@@ -6,17 +6,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import load_terrain_tool
+from helpers import NORMAL_FD_TOL, ON_SURFACE_TOL_M, fd_normal, load_terrain_tool
 
 from legforce.core.errors import DescriptionError, TerrainInputError
 from legforce.core.library import data_dir
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.heightmap import HeightMap
-
-FD_STEP_M = 1e-6
-NORMAL_FD_TOL = 1e-6
-ON_SURFACE_TOL_M = 1e-9
-REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -71,14 +66,7 @@ def test_closest_point_normal_sign(which, bumps, tmp_path):
         assert (q.signed_distance > 0) == above
         # normal = normalised finite-difference gradient of the signed distance
         if abs(q.signed_distance) > 1e-4:
-            grad = np.array(
-                [
-                    surface.signed_distance(p + FD_STEP_M * e)
-                    - surface.signed_distance(p - FD_STEP_M * e)
-                    for e in np.eye(3)
-                ]
-            )
-            assert np.allclose(q.normal, grad / np.linalg.norm(grad), atol=NORMAL_FD_TOL)
+            assert np.allclose(q.normal, fd_normal(surface, p), atol=NORMAL_FD_TOL)
         # normal equals the graph normal from the spline slopes
         assert np.allclose(q.normal, surface.normal_at_xy(q.point[0], q.point[1]), atol=1e-12)
 

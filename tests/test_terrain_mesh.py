@@ -8,17 +8,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from helpers import load_terrain_tool, run_cli
+from helpers import NORMAL_FD_TOL, ON_SURFACE_TOL_M, fd_normal, load_terrain_tool, run_cli
 
 from legforce.core.errors import DescriptionError, TerrainInputError
 from legforce.core.library import data_dir
 from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.mesh import TriangleMesh
-
-FD_STEP_M = 1e-6
-NORMAL_FD_TOL = 1e-6
-ON_SURFACE_TOL_M = 1e-9
-REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
@@ -104,14 +99,7 @@ def test_normal_matches_finite_difference_on_face_interiors(rubble):
         )[0]
         if barycentric.min() < 1e-3 or abs(sd) < 1e-4:
             continue  # on an edge or vertex, or the stencil would straddle the surface
-        grad = np.array(
-            [
-                rubble.signed_distance(p + FD_STEP_M * e)
-                - rubble.signed_distance(p - FD_STEP_M * e)
-                for e in np.eye(3)
-            ]
-        )
-        assert np.allclose(rubble.normal(p), grad / np.linalg.norm(grad), atol=NORMAL_FD_TOL)
+        assert np.allclose(rubble.normal(p), fd_normal(rubble, p), atol=NORMAL_FD_TOL)
         checked += 1
     assert checked > 50
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import FD_STEP_M, NORMAL_FD_TOL, ON_SURFACE_TOL_M, fd_normal
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -17,9 +18,6 @@ from legforce.terrain import load_terrain, terrain_from_dict
 from legforce.terrain.stairs import StairProfile, Stairs
 
 H, T, N, S0, R = 0.15, 0.26, 5, 0.8, 0.005
-FD_STEP_M = 1e-6
-NORMAL_FD_TOL = 1e-6
-ON_SURFACE_TOL_M = 1e-9
 SAMPLE_SPACING_M = 2e-4
 
 
@@ -80,16 +78,6 @@ def sample_profile(nosing: float, s_range=(-1.0, 3.5)) -> np.ndarray:
         end = S0 + (k + 1) * T if k < N - 1 else s_range[1]
         pieces.append(line((s_k + nosing, (k + 1) * H), (end, (k + 1) * H)))
     return np.vstack(pieces)
-
-
-def fd_normal(surface, p: np.ndarray) -> np.ndarray:
-    grad = np.array(
-        [
-            surface.signed_distance(p + FD_STEP_M * e) - surface.signed_distance(p - FD_STEP_M * e)
-            for e in np.eye(3)
-        ]
-    ) / (2 * FD_STEP_M)
-    return grad / np.linalg.norm(grad)
 
 
 def random_points(rng: np.random.Generator, count: int) -> np.ndarray:
