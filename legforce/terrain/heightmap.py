@@ -34,7 +34,7 @@ from legforce.core.limits import (
 )
 from legforce.core.reads import note_input, read_input_text
 from legforce.terrain.graph import graph_normal, graph_query
-from legforce.terrain.spec import Interval, TerrainSpecBase
+from legforce.terrain.spec import Interval, TerrainSpecBase, check_data_file
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
@@ -146,13 +146,7 @@ def read_grid(path: Path, source: str) -> np.ndarray:
         (key ``file``) the file is missing, unreadable, ragged, non-numeric, not finite or has
         fewer than ``HEIGHTMAP_MIN_POINTS`` points along an axis.
     """
-    if not path.is_file():
-        raise DescriptionError(source, "file", f"height map file {path} not found")
-    size = path.stat().st_size
-    if size > HEIGHTMAP_MAX_BYTES:
-        raise DescriptionError(
-            source, "file", f"{path.name}: {size} bytes; at most {HEIGHTMAP_MAX_BYTES} expected"
-        )
+    check_data_file(path, source, "height map file", HEIGHTMAP_MAX_BYTES)
     note_input(path, GRID_READ)
     grid = _read_npy(path, source) if path.suffix.lower() == ".npy" else _read_csv(path, source)
     if grid.ndim != 2 or min(grid.shape) < HEIGHTMAP_MIN_POINTS:

@@ -55,7 +55,7 @@ from legforce.core.limits import (
     TERRAIN_EXTENT_MAX_M,
 )
 from legforce.core.reads import ReadFileOverwriteError, note_input
-from legforce.terrain.spec import TerrainSpecBase, Vec3
+from legforce.terrain.spec import TerrainSpecBase, Vec3, check_data_file
 from legforce.terrain.surface import Surface, SurfaceQuery
 
 __all__ = ["MESH_SUFFIXES", "Spec", "TriangleMesh", "build", "read_mesh"]
@@ -245,13 +245,7 @@ def read_mesh(path: Path, source: str) -> tuple[np.ndarray, np.ndarray]:
         raise DescriptionError(
             source, "file", f"{path.name}: expected one of {', '.join(MESH_SUFFIXES)} files"
         )
-    if not path.is_file():
-        raise DescriptionError(source, "file", f"mesh file {path} not found")
-    size = path.stat().st_size
-    if size > MESH_MAX_BYTES:
-        raise DescriptionError(
-            source, "file", f"{path.name}: {size} bytes; at most {MESH_MAX_BYTES} expected"
-        )
+    check_data_file(path, source, "mesh file", MESH_MAX_BYTES)
     import trimesh  # lazy: ~0.9 s to import
 
     def not_a_mesh(why: str) -> DescriptionError:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Annotated
 
 import numpy as np
@@ -10,6 +11,7 @@ import pydantic
 
 from legforce.core.constants import GRAVITY_WORLD
 from legforce.core.description import Angle, Mu, Name, Strict, real
+from legforce.core.errors import DescriptionError
 from legforce.core.limits import (
     GRAVITY_MAX_MPS2,
     GRAVITY_MIN_MPS2,
@@ -26,6 +28,7 @@ __all__ = [
     "PositiveLength",
     "TerrainSpecBase",
     "Vec3",
+    "check_data_file",
 ]
 
 # Every number of a terrain description: finite, within the ranges of legforce.core.limits (README,
@@ -36,6 +39,34 @@ Coordinate = real(ge=-TERRAIN_EXTENT_MAX_M, le=TERRAIN_EXTENT_MAX_M)
 PositiveLength = real(gt=0, le=TERRAIN_EXTENT_MAX_M)
 Vec3 = tuple[Coordinate, Coordinate, Coordinate]
 _GravityComponent = real(ge=-GRAVITY_MAX_MPS2, le=GRAVITY_MAX_MPS2)
+
+
+def check_data_file(path: Path, source: str, what: str, max_bytes: int) -> None:
+    """Check the data file a description names (key ``file``) before it is read.
+
+    Parameters
+    ----------
+    path
+        The file (resolved against the description's folder).
+    source
+        The description, as its errors name it.
+    what
+        The file's role in the not-found message (``height map file``, ``mesh file``).
+    max_bytes
+        The largest accepted size [bytes].
+
+    Raises
+    ------
+    DescriptionError
+        (key ``file``) the file is missing or larger than ``max_bytes``.
+    """
+    if not path.is_file():
+        raise DescriptionError(source, "file", f"{what} {path} not found")
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise DescriptionError(
+            source, "file", f"{path.name}: {size} bytes; at most {max_bytes} expected"
+        )
 
 
 def _check_interval(value: tuple[float, float]) -> tuple[float, float]:
