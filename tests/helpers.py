@@ -1,5 +1,5 @@
-"""Test helpers: mutated copies of shipped descriptions, running the CLI in-process, and the
-finite-difference check of a terrain's normals."""
+"""Test helpers: mutated copies of shipped descriptions, running the CLI in-process, the
+finite-difference check of a terrain's normals, and random stances on planes."""
 
 from __future__ import annotations
 
@@ -9,10 +9,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import yaml
 
+from legforce.beams.structure import build_structure
 from legforce.cli import main
 from legforce.core.description import load_yaml
 from legforce.core.library import data_dir
+from legforce.forces import ExternalLoad, contact_set, stance_load
+from legforce.stance import place
+from legforce.terrain.plane import Plane, normal_from_slope
+from legforce.terrain.surface import FrictionMap
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -66,6 +72,49 @@ def fd_normal(surface, p: np.ndarray) -> np.ndarray:
         ]
     ) / (2 * FD_STEP_M)
     return grad / np.linalg.norm(grad)
+
+
+#: the keys of a segment that describe its section (replaced by :func:`sectioned_hexapod_file`)
+SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x")
+
+
+def sectioned_hexapod_file(folder: Path, sections: dict[str, dict]) -> Path:
+    """robots/hexapod.yaml written into ``folder`` with each segment's section keys replaced by
+    ``sections[segment name]``."""
+    data = yaml.safe_load((ROOT / "robots" / "hexapod.yaml").read_text())
+    for leg in data["legs"]:
+        leg["segments"] = [
+            {**{k: v for k, v in seg.items() if k not in SECTION_KEYS}, **sections[seg["name"]]}
+            for seg in leg["segments"]
+        ]
+    path = folder / "hexapod_sections.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def plane_stances(robot, count, seed, *, mu=0.7, support=None, terrain=None, payload=False):
+    """``count`` stances ``(contacts, load, structure)`` of ``robot`` on planes of random slope
+    (0 to 12 deg) and heading at random yaw; ``payload``: a random external force at the base
+    too; ``terrain``: the structures' terrain compliance."""
+    rng = np.random.default_rng(seed)
+    items = []
+    for _ in range(count):
+        surface = Plane(
+            name="plane",
+            friction=FrictionMap(mu),
+            point=np.zeros(3),
+            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
+        )
+        placement = place(robot, surface, support=support, yaw_rad=rng.uniform(-np.pi, np.pi))
+        load = ExternalLoad(rng.normal(0, 10, 3), placement.base_position) if payload else None
+        items.append(
+            (
+                contact_set(placement),
+                stance_load(placement, load),
+                build_structure(placement, terrain),
+            )
+        )
+    return items
 
 
 def load_terrain_tool():

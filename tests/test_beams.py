@@ -13,9 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 from fe_frame import solve_stance
-from helpers import run_cli
+from helpers import run_cli, sectioned_hexapod_file
 
 from legforce import load_robot, load_terrain, place, solve
 from legforce.beams.internal import internal_forces, segment_forces
@@ -43,21 +42,11 @@ SECTIONS = {
         "material": "steel-s355",
     },
 }
-#: the keys of a segment that describe its section (replaced by SECTIONS)
-_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x")
 
 
 @pytest.fixture(scope="module")
 def sectioned_hexapod(tmp_path_factory):
-    data = yaml.safe_load((ROOT / "robots" / "hexapod.yaml").read_text())
-    for leg in data["legs"]:
-        leg["segments"] = [
-            {**{k: v for k, v in seg.items() if k not in _SECTION_KEYS}, **SECTIONS[seg["name"]]}
-            for seg in leg["segments"]
-        ]
-    path = tmp_path_factory.mktemp("robots") / "hexapod_sections.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return sectioned_hexapod_file(tmp_path_factory.mktemp("robots"), SECTIONS)
 
 
 # -- sections ------------------------------------------------------------------------------------

@@ -4,37 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import plane_stances
 
-from legforce import ExternalLoad, load_terrain, place
+from legforce import load_terrain, place
 from legforce.beams.stacked import stack_stances
-from legforce.beams.structure import TerrainCompliance, build_structure
-from legforce.forces import contact_set, solve, stance_load
+from legforce.beams.structure import TerrainCompliance
+from legforce.forces import solve, stance_load
 from legforce.forces.batch import compliance_world, flexibility_batch, flexibility_many
 from legforce.forces.flexibility import solve_flexibility
-from legforce.terrain.plane import Plane, normal_from_slope
-from legforce.terrain.surface import FrictionMap
-
-
-def random_stances(robot, count, seed, support=None, terrain=None, payload=False):
-    rng = np.random.default_rng(seed)
-    items = []
-    for _ in range(count):
-        surface = Plane(
-            name="p",
-            friction=FrictionMap(0.6),
-            point=np.zeros(3),
-            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
-        )
-        placement = place(robot, surface, support=support, yaw_rad=rng.uniform(-np.pi, np.pi))
-        load = ExternalLoad(rng.normal(0, 10, 3), placement.base_position) if payload else None
-        items.append(
-            (
-                contact_set(placement),
-                stance_load(placement, load),
-                build_structure(placement, terrain),
-            )
-        )
-    return items
 
 
 def _simpson_compliance(leg) -> np.ndarray:
@@ -64,7 +41,7 @@ def test_closed_form_compliance_equals_simpson_per_segment(hexapod):
     """The one compliance kernel (batched, and per stance through the structure) against the
     plain Simpson sums, on random stances with and without terrain springs."""
     for terrain in (None, TerrainCompliance(k_n=2e4, k_t=1e4)):
-        items = random_stances(hexapod, 5, seed=1, terrain=terrain)
+        items = plane_stances(hexapod, 5, seed=1, mu=0.6, terrain=terrain)
         closed = compliance_world(stack_stances(items))
         for k, (_, _, structure) in enumerate(items):
             simpson = np.array([_simpson_compliance(leg) for leg in structure.legs])
@@ -85,7 +62,9 @@ def test_closed_form_compliance_equals_simpson_per_segment(hexapod):
     ],
 )
 def test_batch_equals_one_at_a_time(hexapod, support, terrain, payload):
-    items = random_stances(hexapod, 12, seed=2, support=support, terrain=terrain, payload=payload)
+    items = plane_stances(
+        hexapod, 12, seed=2, mu=0.6, support=support, terrain=terrain, payload=payload
+    )
     forces, redundants, basic = flexibility_batch(stack_stances(items), chunk=5)
     assert redundants.shape == (12, 3 * len(items[0][0]) - 6) and basic.shape == (6,)
     for k, (contacts, load, structure) in enumerate(items):

@@ -8,13 +8,12 @@ moment; the shear and axial forces are the foot force's components)."""
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from helpers import plane_stances, sectioned_hexapod_file
 
-from legforce import load_robot, place
+from legforce import load_robot
 from legforce.beams.internal import (
     STATIONS,
     internal_batch,
@@ -23,13 +22,8 @@ from legforce.beams.internal import (
     stack_sections,
 )
 from legforce.beams.stacked import stack_stances
-from legforce.beams.structure import build_structure
-from legforce.forces import contact_set, stance_load
 from legforce.forces.batch import flexibility_batch
-from legforce.terrain.plane import Plane, normal_from_slope
-from legforce.terrain.surface import FrictionMap
 
-ROOT = Path(__file__).resolve().parents[1]
 RTOL = 1e-12
 
 #: a circular tube, a rectangular tube and a solid rectangle (both fibre formulas of
@@ -45,36 +39,11 @@ MIXED = {
     },
     "lower": {"section": {"shape": "rect", "b": 0.012, "h": 0.008}, "material": "steel-s355"},
 }
-_SECTION_KEYS = ("section", "material", "E", "G", "I_y", "I_z", "J", "A", "EI_y", "EI_z", "GI_x")
 
 
 @pytest.fixture(scope="module")
 def mixed_hexapod(tmp_path_factory):
-    data = yaml.safe_load((ROOT / "robots" / "hexapod.yaml").read_text())
-    for leg in data["legs"]:
-        leg["segments"] = [
-            {**{k: v for k, v in seg.items() if k not in _SECTION_KEYS}, **MIXED[seg["name"]]}
-            for seg in leg["segments"]
-        ]
-    path = tmp_path_factory.mktemp("robots") / "hexapod_mixed.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return load_robot(path)
-
-
-def random_items(robot, count: int, seed: int):
-    """``count`` stances of ``robot`` on planes of random slope and heading."""
-    rng = np.random.default_rng(seed)
-    items = []
-    for _ in range(count):
-        surface = Plane(
-            name="plane",
-            friction=FrictionMap(0.7),
-            point=np.zeros(3),
-            unit_normal=normal_from_slope(rng.uniform(0, 12), rng.uniform(-180, 180)),
-        )
-        p = place(robot, surface, yaw_rad=rng.uniform(-np.pi, np.pi))
-        items.append((contact_set(p), stance_load(p), build_structure(p)))
-    return items
+    return load_robot(sectioned_hexapod_file(tmp_path_factory.mktemp("robots"), MIXED))
 
 
 def assert_matches_per_stance(items, forces):
@@ -148,7 +117,7 @@ def assert_matches_per_stance(items, forces):
 
 
 def test_round_and_rectangular_sections_match_internal_forces(mixed_hexapod):
-    items = random_items(mixed_hexapod, 10, seed=1)
+    items = plane_stances(mixed_hexapod, 10, seed=1)
     rng = np.random.default_rng(2)
     forces = rng.normal(scale=60.0, size=(len(items), 6, 3))  # any forces: every sign
     forces[0, 2] = 0.0  # an unloaded leg: zero stress, infinite safety, no NaN
@@ -188,7 +157,7 @@ def _plain_segment(segment, foot_point, force, stations=STATIONS):
 def test_the_kernel_against_the_plain_model(mixed_hexapod):
     """internal_forces (the batch kernel on one stance) against :func:`_plain_segment`, on
     random stances and forces of every sign, round and rectangular sections."""
-    items = random_items(mixed_hexapod, 6, seed=7)
+    items = plane_stances(mixed_hexapod, 6, seed=7)
     rng = np.random.default_rng(8)
     for _, _, structure in items:
         forces = {leg.foot: rng.normal(scale=60.0, size=3) for leg in structure.legs}
@@ -205,7 +174,7 @@ def test_the_kernel_against_the_plain_model(mixed_hexapod):
 def test_the_shipped_hexapod_with_its_flexibility_forces(hexapod):
     """The coxa has no section: no stress, no safety factor, never NaN; the forces are the
     batched flexibility method's."""
-    items = random_items(hexapod, 8, seed=3)
+    items = plane_stances(hexapod, 8, seed=3)
     forces = flexibility_batch(stack_stances(items))[0]
     sections = stack_sections(items[0][2])
     assert not sections.stressed[:, 0].any() and sections.rated[:, 1:].all()
@@ -216,7 +185,7 @@ def test_the_shipped_hexapod_with_its_flexibility_forces(hexapod):
 def test_a_robot_without_sections_has_no_stresses():
     """The minipod's legs give stiffnesses only: resultants, but no stress and no critical
     point (indices -1, safety inf), represented without NaN."""
-    items = random_items(load_robot("minipod"), 5, seed=4)
+    items = plane_stances(load_robot("minipod"), 5, seed=4)
     forces = flexibility_batch(stack_stances(items))[0]
     sections = stack_sections(items[0][2])
     assert not sections.stressed.any() and not sections.rated.any()
@@ -236,7 +205,7 @@ def test_a_section_without_a_material_has_stresses_but_no_safety(hexapod):
         legs[1] = replace(leg, segments=segments)
         return replace(structure, legs=tuple(legs))
 
-    items = [(c, ld, unrated(st)) for c, ld, st in random_items(hexapod, 4, seed=8)]
+    items = [(c, ld, unrated(st)) for c, ld, st in plane_stances(hexapod, 4, seed=8)]
     sections = stack_sections(items[0][2])
     assert sections.stressed[1, 1] and not sections.rated[1, 1]
     forces = np.random.default_rng(9).normal(scale=60.0, size=(len(items), 6, 3))
@@ -249,7 +218,7 @@ def test_closed_forms_at_the_foot_and_chunking(mixed_hexapod):
     """At the last segment's distal end (the foot) the moments vanish; at every station
     ``N^2 + V_y^2 + V_z^2 = |f|^2`` (orthonormal local axes); the result does not depend on
     the chunk size."""
-    items = random_items(mixed_hexapod, 6, seed=5)
+    items = plane_stances(mixed_hexapod, 6, seed=5)
     arrays = stack_stances(items * 3)
     sections = stack_sections(items[0][2])
     forces = np.random.default_rng(6).normal(scale=60.0, size=(len(arrays), 6, 3))
@@ -267,7 +236,7 @@ def test_closed_forms_at_the_foot_and_chunking(mixed_hexapod):
 
 
 def test_forces_of_the_wrong_shape_are_refused(hexapod):
-    items = random_items(hexapod, 2, seed=7)
+    items = plane_stances(hexapod, 2, seed=7)
     arrays, sections = stack_stances(items), stack_sections(items[0][2])
     with pytest.raises(ValueError, match="do not match 2 stances of 6 legs"):
         internal_batch(arrays, sections, np.zeros((2, 5, 3)))
