@@ -67,8 +67,18 @@ def test_fe_agrees_with_payload_and_subset(hexapod):
     )
 
 
-def test_cli_structure_json_rebuilds_the_frame(capsys):
-    code, out, err = run_cli(capsys, "solve", "hexapod", "--terrain", "wavy", "--json")
+@pytest.mark.parametrize(
+    ("argv", "parts"),
+    [
+        (("hexapod", "--terrain", "wavy"), False),
+        (("hexapod_compliant", "--terrain", "stairs", "--at", "0.7,0"), True),
+    ],
+    ids=["rigid", "compliant"],
+)
+def test_cli_structure_json_rebuilds_the_frame(capsys, argv, parts):
+    """The FE frame rebuilt from ``solve --json``'s structure (and, with compliant joints, its
+    module loads) gives the printed foot forces."""
+    code, out, err = run_cli(capsys, "solve", *argv, "--json")
     assert code == 0, err
     result = json.loads(out)
     load = {
@@ -76,6 +86,8 @@ def test_cli_structure_json_rebuilds_the_frame(capsys):
         "force": result["applied_force"],
         "moment": result["applied_moment_about_com"],
     }
+    if parts:
+        load["parts"] = result["module_loads"]
     fe = solve_stance(result["structure"], load)
     forces = np.array([foot["force"] for foot in result["feet"]])
     expected = np.array([fe["reactions"][foot["name"]] for foot in result["feet"]])
@@ -136,21 +148,3 @@ def test_compliant_joints_match_fe_frame_on_support_subsets(support):
     np.testing.assert_allclose(
         solution.forces_world, forces, rtol=0, atol=1e-6 * solution.load.weight_N
     )
-
-
-def test_cli_structure_json_rebuilds_the_compliant_frame(capsys):
-    code, out, err = run_cli(
-        capsys, "solve", "hexapod_compliant", "--terrain", "stairs", "--at", "0.7,0", "--json"
-    )
-    assert code == 0, err
-    result = json.loads(out)
-    load = {
-        "point": result["com"],
-        "force": result["applied_force"],
-        "moment": result["applied_moment_about_com"],
-        "parts": result["module_loads"],
-    }
-    fe = solve_stance(result["structure"], load)
-    forces = np.array([foot["force"] for foot in result["feet"]])
-    expected = np.array([fe["reactions"][foot["name"]] for foot in result["feet"]])
-    np.testing.assert_allclose(forces, expected, rtol=0, atol=1e-6 * result["weight"])
