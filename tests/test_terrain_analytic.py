@@ -329,14 +329,21 @@ def test_parametric_normal_is_seed_math_abc() -> None:
     np.testing.assert_allclose(normal_direction(r_u, r_v), np.cross(r_u, r_v), rtol=1e-15)
 
 
+def _assert_same_queries(
+    one: Surface, other: Surface, points: list[np.ndarray], tol: float
+) -> None:
+    """Two forms of one surface give the same closest point, normal and signed distance."""
+    for p in points:
+        a, b = one.query(p), other.query(p)
+        np.testing.assert_allclose(a.point, b.point, atol=tol)
+        np.testing.assert_allclose(a.normal, b.normal, atol=tol)
+        assert a.signed_distance == pytest.approx(b.signed_distance, abs=tol)
+
+
 def test_parametric_saddle_agrees_with_its_graph_form() -> None:
     saddle = load_terrain("saddle")
     graph = terrain_from_dict({"kind": "explicit", "z": "0.03*(x**2 - y**2)"})
-    for p in _query_points(CASES["saddle"], 6, RNG_SEED + 7):
-        a, b = saddle.query(p), graph.query(p)
-        np.testing.assert_allclose(a.point, b.point, atol=1e-9)
-        np.testing.assert_allclose(a.normal, b.normal, atol=1e-9)
-        assert a.signed_distance == pytest.approx(b.signed_distance, abs=1e-9)
+    _assert_same_queries(saddle, graph, _query_points(CASES["saddle"], 6, RNG_SEED + 7), 1e-9)
 
 
 def test_parametric_flip_normal_reverses_the_air_side() -> None:
@@ -408,11 +415,8 @@ def test_implicit_bowl_closest_point_is_the_radial_projection() -> None:
 def test_implicit_and_explicit_forms_of_one_graph_agree() -> None:
     # two independent algorithms: Lagrange-Newton on F = 0 and Newton on z = f(x, y)
     implicit, graph = _ripple_implicit(), _ripple_graph()
-    for p in _query_points(CASES["ripple-implicit"], 8, RNG_SEED + 9):
-        a, b = implicit.query(p), graph.query(p)
-        np.testing.assert_allclose(a.point, b.point, atol=1e-10)
-        np.testing.assert_allclose(a.normal, b.normal, atol=1e-10)
-        assert a.signed_distance == pytest.approx(b.signed_distance, abs=1e-10)
+    points = _query_points(CASES["ripple-implicit"], 8, RNG_SEED + 9)
+    _assert_same_queries(implicit, graph, points, 1e-10)
 
 
 def test_implicit_box_bounds_query_points_and_closest_points() -> None:
