@@ -349,25 +349,27 @@ def _with_missing_mesh(tmp_path):
     return path
 
 
-def test_missing_foot_frame_lists_close_names(tmp_path, capsys):
+def _place_with_first_foot_at(tmp_path, capsys, frame: str) -> tuple[int, str]:
+    """``place`` the URDF minipod with its first foot's frame set to ``frame``: the exit code
+    and stderr."""
     data = shipped("robots", "minipod")
-    data["feet"][0]["frame"] = "FL_fot"
+    data["feet"][0]["frame"] = frame
     path = write_robot(tmp_path, URDF, feet=data["feet"])
     code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    return code, err
+
+
+def test_missing_foot_frame_lists_close_names(tmp_path, capsys):
+    code, err = _place_with_first_foot_at(tmp_path, capsys, "FL_fot")
     assert code == 2 and err.count("\n") == 1 and len(err) < 300, err
     assert re.search(r"no frame 'FL_fot' .*close names: FL_foot", err)
 
 
 def test_foot_on_the_base_is_refused(tmp_path, capsys):
-    data = shipped("robots", "minipod")
-    data["feet"][0]["frame"] = "base"
-    path = write_robot(tmp_path, URDF, feet=data["feet"])
-    code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    code, err = _place_with_first_foot_at(tmp_path, capsys, "base")
     assert code == 2 and err.count("\n") == 1 and len(err) < 300, err
     assert "frame 'base' is on the base, not at the end of a leg" in err
-    data["feet"][0]["frame"] = "FR_shank"  # on FR's leg, like foot FR
-    path = write_robot(tmp_path, URDF, feet=data["feet"])
-    code, _, err = run_cli(capsys, "place", str(path), "--terrain", "flat")
+    code, err = _place_with_first_foot_at(tmp_path, capsys, "FR_shank")  # on FR's leg, like FR
     assert code == 2 and "on the same leg as foot" in err
 
 
