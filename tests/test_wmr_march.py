@@ -880,21 +880,10 @@ def test_flat_floor_forces_equal_the_planar_solution(case):
             )
             for w in (1, 2, 3)
         ]
-        system = PlanarSystem(
-            bodies=[
-                Body("link1", tuple(pose.P)),
-                Body("link2", tuple(pose.C)),
-                Body("link3", tuple(pose.S)),
-                Body("body", tuple(pose.S)),
-            ],
-            pins=[
-                Pin("P", "link1", "body", tuple(pose.P)),
-                Pin("Q", "link1", "link2", tuple(pose.Q)),
-                Pin("R", "link2", "link3", tuple(pose.R)),
-                Pin("S", "link3", "body", tuple(pose.S)),
-            ],
-            contacts=contacts,
-            loads=[
+        system = four_bodies(
+            {name: tuple(getattr(pose, name)) for name in "PQRSC"},
+            contacts,
+            [
                 Load.weight("link1", tuple(pose.A), design.M_W1, design.g),
                 Load.weight("link1", tuple(pose.B), design.M_W1, design.g),
                 Load.weight("link2", tuple(pose.C), design.M_W2, design.g),
