@@ -29,7 +29,7 @@ import io
 import re
 from collections.abc import Iterable
 
-__all__ = ["FORMULA_PREFIXES", "csv_cell", "csv_text", "file_stem", "markdown_text"]
+__all__ = ["FORMULA_PREFIXES", "csv_cell", "csv_text", "file_stem", "is_number", "markdown_text"]
 
 #: First characters that make a spreadsheet read a cell as a formula.
 FORMULA_PREFIXES = ("=", "+", "-", "@", "\t", "\r")
@@ -89,7 +89,8 @@ def markdown_text(text: object) -> str:
     return _LEADING_NUMBER.sub(lambda m: m.group(1) + "\\" + m.group(2), escaped)
 
 
-def _is_number(text: str) -> bool:
+def is_number(text: str) -> bool:
+    """Whether ``text`` reads as a number (Python's ``float``: ``-0.25``, ``1e3``, ``nan``)."""
     try:
         float(text)
     except ValueError:
@@ -101,7 +102,7 @@ def csv_cell(value: object) -> object:
     """``value`` as a CSV cell: a text that a spreadsheet would read as a formula (it starts
     with one of :data:`FORMULA_PREFIXES` and is not a number) with a leading ``'``; anything
     else (numbers, other texts) unchanged."""
-    if isinstance(value, str) and value.startswith(FORMULA_PREFIXES) and not _is_number(value):
+    if isinstance(value, str) and value.startswith(FORMULA_PREFIXES) and not is_number(value):
         return "'" + value
     return value
 

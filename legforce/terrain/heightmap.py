@@ -33,6 +33,7 @@ from legforce.core.limits import (
     TERRAIN_EXTENT_MAX_M,
 )
 from legforce.core.reads import note_input, read_input_text
+from legforce.core.text import is_number
 from legforce.terrain.graph import graph_normal, graph_query
 from legforce.terrain.spec import Interval, TerrainSpecBase, check_data_file
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
@@ -199,7 +200,7 @@ def _read_csv(path: Path, source: str) -> np.ndarray:
         try:
             rows.append([float(cell) for cell in cells])
         except ValueError:
-            bad = next(c for c in cells if not _is_float(c))
+            bad = next(c for c in cells if not is_number(c))
             raise DescriptionError(
                 source, "file", f"{path.name} line {line_number}: {bad!r} is not a number"
             ) from None
@@ -221,14 +222,6 @@ def _read_csv(path: Path, source: str) -> np.ndarray:
     if not rows:
         raise DescriptionError(source, "file", f"{path.name} holds no values")
     return np.array(rows, dtype=float)
-
-
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> HeightMap:
