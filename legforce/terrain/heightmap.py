@@ -30,12 +30,11 @@ from legforce.core.limits import (
     HEIGHTMAP_MAX_CELLS,
     SCALE_MAX,
     SCALE_MIN,
-    TERRAIN_EXTENT_MAX_M,
 )
 from legforce.core.reads import note_input, read_input_text
 from legforce.core.text import is_number
 from legforce.terrain.graph import graph_normal, graph_query
-from legforce.terrain.spec import Interval, TerrainSpecBase, check_data_file
+from legforce.terrain.spec import Interval, TerrainSpecBase, check_data_file, check_extent
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
@@ -227,14 +226,7 @@ def _read_csv(path: Path, source: str) -> np.ndarray:
 def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> HeightMap:
     """Build a :class:`HeightMap` from a validated ``heightmap`` spec."""
     grid = read_grid(source_dir / spec.file, source) * spec.z_scale
-    highest = float(np.abs(grid).max())
-    if highest > TERRAIN_EXTENT_MAX_M:
-        raise DescriptionError(
-            source,
-            "file",
-            f"height map {spec.file} times z_scale reaches |z| = {highest:.6g} m; at most "
-            f"{TERRAIN_EXTENT_MAX_M:g} m expected",
-        )
+    check_extent(grid, source, "file", f"height map {spec.file} times z_scale reaches |z|")
     return HeightMap(
         **spec.common(default_name),
         x_range_m=(float(spec.x[0]), float(spec.x[1])),

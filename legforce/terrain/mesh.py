@@ -55,7 +55,7 @@ from legforce.core.limits import (
     TERRAIN_EXTENT_MAX_M,
 )
 from legforce.core.reads import ReadFileOverwriteError, note_input
-from legforce.terrain.spec import TerrainSpecBase, Vec3, check_data_file
+from legforce.terrain.spec import TerrainSpecBase, Vec3, check_data_file, check_extent
 from legforce.terrain.surface import Surface, SurfaceQuery
 
 __all__ = ["MESH_SUFFIXES", "Spec", "TriangleMesh", "build", "read_mesh"]
@@ -320,14 +320,8 @@ def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> Trian
     """Build a :class:`TriangleMesh` from a validated ``mesh`` spec."""
     vertices, faces = read_mesh(source_dir / spec.file, source)
     vertices = vertices * spec.scale + np.asarray(spec.translate, dtype=float)
-    highest = float(np.abs(vertices).max())
-    if highest > TERRAIN_EXTENT_MAX_M:
-        raise DescriptionError(
-            source,
-            "scale",
-            f"the scaled and translated vertices of {spec.file} reach |coordinate| = "
-            f"{highest:.6g} m; at most {TERRAIN_EXTENT_MAX_M:g} m expected",
-        )
+    reached = f"the scaled and translated vertices of {spec.file} reach |coordinate|"
+    check_extent(vertices, source, "scale", reached)
     faces = _non_degenerate(vertices, faces)  # again: scaling can flush tiny faces to zero area
     if len(faces) == 0:
         raise DescriptionError(source, "scale", f"every face of {spec.file} is degenerate")

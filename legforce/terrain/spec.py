@@ -29,6 +29,7 @@ __all__ = [
     "TerrainSpecBase",
     "Vec3",
     "check_data_file",
+    "check_extent",
 ]
 
 # Every number of a terrain description: finite, within the ranges of legforce.core.limits (README,
@@ -39,6 +40,34 @@ Coordinate = real(ge=-TERRAIN_EXTENT_MAX_M, le=TERRAIN_EXTENT_MAX_M)
 PositiveLength = real(gt=0, le=TERRAIN_EXTENT_MAX_M)
 Vec3 = tuple[Coordinate, Coordinate, Coordinate]
 _GravityComponent = real(ge=-GRAVITY_MAX_MPS2, le=GRAVITY_MAX_MPS2)
+
+
+def check_extent(values: np.ndarray, source: str, key: str, reached: str) -> None:
+    """Check that the coordinates a data file gives (scaled, translated) stay within the
+    terrain extent ``TERRAIN_EXTENT_MAX_M`` (legforce.core.limits).
+
+    Parameters
+    ----------
+    values
+        The coordinates [m], any shape.
+    source, key
+        The description and the key the error names.
+    reached
+        What reaches the largest ``|value|``, the message's start (``height map F times z_scale
+        reaches |z|``).
+
+    Raises
+    ------
+    DescriptionError
+        Some ``|value|`` exceeds ``TERRAIN_EXTENT_MAX_M``.
+    """
+    highest = float(np.abs(values).max())
+    if highest > TERRAIN_EXTENT_MAX_M:
+        raise DescriptionError(
+            source,
+            key,
+            f"{reached} = {highest:.6g} m; at most {TERRAIN_EXTENT_MAX_M:g} m expected",
+        )
 
 
 def check_data_file(path: Path, source: str, what: str, max_bytes: int) -> None:
