@@ -95,20 +95,12 @@ def test_a_negative_centroid_places_the_stance_there(capsys):
     assert np.allclose(support.mean(axis=0), [-0.1, 0.2], atol=1e-9 * span)
 
 
+#: ``wmr forces`` of the shipped stair WMR on the shipped stairs
+WMR_FORCES = ["wmr", "forces", "stair_wmr", "--stair", "stairs"]
+
+
 def test_a_negative_theta1_range_runs(capsys):
-    code, out, err = run_cli(
-        capsys,
-        "wmr",
-        "forces",
-        "stair_wmr",
-        "--stair",
-        "stairs",
-        "--state",
-        "1",
-        "--theta1",
-        "-10:0:5",
-        "--json",
-    )
+    code, out, err = run_cli(capsys, *WMR_FORCES, "--state", "1", "--theta1", "-10:0:5", "--json")
     assert code == 0, err
     assert np.allclose([r["theta1"] for r in json.loads(out)], np.radians([-10, -5, 0]))
 
@@ -318,20 +310,7 @@ def test_blocked_output_paths_are_one_line(capsys, tmp_path, inputs):
         (["report", *STANCE, "-o", f"{a_file}/sub"], "is a file"),
         (["schema", "robot", "-o", str(tmp_path)], "is a folder"),
         (["export-urdf", "hexapod", "-o", f"{a_file}/h.urdf"], "is a file"),
-        (
-            [
-                "wmr",
-                "forces",
-                "stair_wmr",
-                "--stair",
-                "stairs",
-                "--state",
-                "3-1",
-                "--plot",
-                f"{a_file}/p.png",
-            ],
-            "is a file",
-        ),
+        ([*WMR_FORCES, "--state", "3-1", "--plot", f"{a_file}/p.png"], "is a file"),
     ]
     with unchanged(design):
         for argv, needle in cases:

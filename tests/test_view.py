@@ -203,40 +203,16 @@ def test_view_gait_has_a_frame_per_instant(tmp_path, capsys):
             np.testing.assert_allclose(c["force_N"], row["forces_world_N"][c["foot"]], rtol=REL)
 
 
+#: a gait's view (its options refuse the one-stance ones)
+VIEW_GAIT = ["view", "hexapod", "--terrain", "flat", "--gait", "tripod"]
+
+
 @pytest.mark.parametrize(
     "args, says",
     [
         (["view", "hexapod", "--terrain", "flat", "-o", "scene.txt"], "expected an .html"),
-        (
-            [
-                "view",
-                "hexapod",
-                "--terrain",
-                "flat",
-                "--gait",
-                "tripod",
-                "--support",
-                "LF,RF,LH",
-                "-o",
-                "s.html",
-            ],
-            "--support: not used with --gait",
-        ),
-        (
-            [
-                "view",
-                "hexapod",
-                "--terrain",
-                "flat",
-                "--gait",
-                "tripod",
-                "--cone",
-                "exact",
-                "-o",
-                "s.html",
-            ],
-            "--cone: not used with --gait",
-        ),
+        ([*VIEW_GAIT, "--support", "LF,RF,LH", "-o", "s.html"], "--support: not used with --gait"),
+        ([*VIEW_GAIT, "--cone", "exact", "-o", "s.html"], "--cone: not used with --gait"),
         (["view", "hexapodd", "--terrain", "flat", "-o", "s.html"], "hexapodd"),
         (["view", "hexapod", "--terrain", "flat", "--gait", "trot", "-o", "s.html"], "trot"),
     ],
