@@ -30,11 +30,11 @@ from legforce.core.limits import (
     HEIGHTMAP_MAX_CELLS,
     SCALE_MAX,
     SCALE_MIN,
-    TERRAIN_EXTENT_MAX_M,
 )
 from legforce.core.reads import note_input, read_input_text
+from legforce.core.text import is_number
 from legforce.terrain.graph import graph_normal, graph_query
-from legforce.terrain.spec import Interval, TerrainSpecBase
+from legforce.terrain.spec import Interval, TerrainSpecBase, check_data_file, check_extent
 from legforce.terrain.surface import Surface, SurfaceQuery, graph_projection
 
 __all__ = ["HeightMap", "Spec", "build", "read_grid"]
@@ -146,13 +146,7 @@ def read_grid(path: Path, source: str) -> np.ndarray:
         (key ``file``) the file is missing, unreadable, ragged, non-numeric, not finite or has
         fewer than ``HEIGHTMAP_MIN_POINTS`` points along an axis.
     """
-    if not path.is_file():
-        raise DescriptionError(source, "file", f"height map file {path} not found")
-    size = path.stat().st_size
-    if size > HEIGHTMAP_MAX_BYTES:
-        raise DescriptionError(
-            source, "file", f"{path.name}: {size} bytes; at most {HEIGHTMAP_MAX_BYTES} expected"
-        )
+    check_data_file(path, source, "height map file", HEIGHTMAP_MAX_BYTES)
     note_input(path, GRID_READ)
     grid = _read_npy(path, source) if path.suffix.lower() == ".npy" else _read_csv(path, source)
     if grid.ndim != 2 or min(grid.shape) < HEIGHTMAP_MIN_POINTS:
@@ -205,7 +199,7 @@ def _read_csv(path: Path, source: str) -> np.ndarray:
         try:
             rows.append([float(cell) for cell in cells])
         except ValueError:
-            bad = next(c for c in cells if not _is_float(c))
+            bad = next(c for c in cells if not is_number(c))
             raise DescriptionError(
                 source, "file", f"{path.name} line {line_number}: {bad!r} is not a number"
             ) from None
@@ -229,25 +223,10 @@ def _read_csv(path: Path, source: str) -> np.ndarray:
     return np.array(rows, dtype=float)
 
 
-def _is_float(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
-
-
 def build(spec: Spec, source_dir: Path, default_name: str, source: str) -> HeightMap:
     """Build a :class:`HeightMap` from a validated ``heightmap`` spec."""
     grid = read_grid(source_dir / spec.file, source) * spec.z_scale
-    highest = float(np.abs(grid).max())
-    if highest > TERRAIN_EXTENT_MAX_M:
-        raise DescriptionError(
-            source,
-            "file",
-            f"height map {spec.file} times z_scale reaches |z| = {highest:.6g} m; at most "
-            f"{TERRAIN_EXTENT_MAX_M:g} m expected",
-        )
+    check_extent(grid, source, "file", f"height map {spec.file} times z_scale reaches |z|")
     return HeightMap(
         **spec.common(default_name),
         x_range_m=(float(spec.x[0]), float(spec.x[1])),
