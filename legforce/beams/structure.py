@@ -245,9 +245,6 @@ class StanceStructure:
         }
 
 
-_PAIRS = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2))
-
-
 def foot_compliance(
     start: np.ndarray,
     end: np.ndarray,
@@ -293,18 +290,21 @@ def foot_compliance(
     sqrt_L = np.sqrt(L)
     # Cholesky of [[L, L^2/2], [L^2/2, L^3/3]]: [[sqrt L, 0], [sqrt(L) L/2, L sqrt(L/12)]]
     tail = L * np.sqrt(L / 12.0)
-    vectors = [np.sqrt(flexibility[..., 0]) * sqrt_L * cross3(x, arm)]
-    for local, other, sign, k in ((y_axis, z, 1.0, 1), (z, y_axis, -1.0, 2)):
-        scale = np.sqrt(flexibility[..., k])
-        u0 = cross3(local, arm)
-        vectors.append(scale * sqrt_L * (u0 + sign * 0.5 * L * other))
-        vectors.append(scale * sign * tail * other)
-    vectors.append(np.sqrt(axial * L) * x)
+    half_L = 0.5 * L
+    root = np.sqrt(flexibility)
+    scale = root[..., 0], root[..., 1], root[..., 2]  # torsion, bending about y, about z
+    # the three local axes' u0 = a x r at once: (3 components, 3 axes, s, ...)
+    u0 = cross3(np.array([x, y_axis, z]).swapaxes(0, 1), arm[:, None])
+    vectors = [
+        scale[0] * sqrt_L * u0[:, 0],
+        scale[1] * sqrt_L * (u0[:, 1] + half_L * z),
+        scale[1] * tail * z,
+        scale[2] * sqrt_L * (u0[:, 2] - half_L * y_axis),
+        -scale[2] * tail * y_axis,
+        np.sqrt(axial * L) * x,
+    ]
     stacked = np.concatenate(vectors, axis=1)  # (3, 6 s, ...)
-    out = np.empty((*L.shape[1:], 3, 3))
-    for i, j in _PAIRS:
-        out[..., i, j] = out[..., j, i] = np.einsum("k...,k...->...", stacked[i], stacked[j])
-    return out
+    return np.einsum("ik...,jk...->...ij", stacked, stacked)  # E^T E, symmetric to the bit
 
 
 def springs_world(rotations: np.ndarray, diagonal: np.ndarray) -> np.ndarray:
@@ -328,12 +328,16 @@ def leg_flexibilities(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, np.nd
     """``(n, s, 3)`` ``1/GI_x, 1/EI_y, 1/EI_z`` [1/(N m^2)] and ``(n, s)`` ``1/EA`` [1/N] (0 for
     axially rigid) of the legs' segments, a leg of fewer segments padded with zeros."""
     count = max(len(leg.segments) for leg in legs)
-    flexibility, axial = np.zeros((len(legs), count, 3)), np.zeros((len(legs), count))
-    for j, leg in enumerate(legs):
-        for k, seg in enumerate(leg.segments):
-            flexibility[j, k] = (1 / seg.GI_x, 1 / seg.EI_y, 1 / seg.EI_z)
-            axial[j, k] = 0.0 if seg.EA is None else 1 / seg.EA
-    return flexibility, axial
+    flexibility, axial = [], []
+    for leg in legs:
+        for seg in leg.segments:
+            flexibility.append((1 / seg.GI_x, 1 / seg.EI_y, 1 / seg.EI_z))
+            axial.append(0.0 if seg.EA is None else 1 / seg.EA)
+        pad = count - len(leg.segments)
+        flexibility += [(0.0, 0.0, 0.0)] * pad
+        axial += [0.0] * pad
+    n = len(legs)
+    return np.array(flexibility).reshape(n, count, 3), np.array(axial).reshape(n, count)
 
 
 def _leg_arrays(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, ...]:
@@ -342,16 +346,20 @@ def _leg_arrays(legs: tuple[LegStructure, ...]) -> tuple[np.ndarray, ...]:
     exactly 0)."""
     flexibility, axial = leg_flexibilities(legs)
     count = flexibility.shape[1]
-    start, end, y_axis = np.zeros((3, 3, count, len(legs)))
-    for j, leg in enumerate(legs):
-        for k in range(count):
-            if k < len(leg.segments):
-                seg = leg.segments[k]
-                start[:, k, j], end[:, k, j], y_axis[:, k, j] = seg.start, seg.end, seg.y_axis
-            else:
-                start[:, k, j] = leg.foot_point
-                end[:, k, j] = leg.foot_point + np.array([1.0, 0.0, 0.0])
-                y_axis[:, k, j] = (0.0, 1.0, 0.0)
+    starts, ends, y_axes = [], [], []
+    for leg in legs:
+        for seg in leg.segments:
+            starts.append(seg.start)
+            ends.append(seg.end)
+            y_axes.append(seg.y_axis)
+        for _ in range(count - len(leg.segments)):
+            starts.append(leg.foot_point)
+            ends.append(leg.foot_point + np.array([1.0, 0.0, 0.0]))
+            y_axes.append((0.0, 1.0, 0.0))
+    n = len(legs)
+    start, end, y_axis = (
+        np.array(v).reshape(n, count, 3).transpose(2, 1, 0) for v in (starts, ends, y_axes)
+    )
     feet = np.array([leg.foot_point for leg in legs]).T[:, None]  # (3, 1, n)
     return start, end, y_axis, feet, np.swapaxes(flexibility, 0, 1), axial.T
 
@@ -372,16 +380,38 @@ def terrain_compliances(legs: tuple[LegStructure, ...]) -> np.ndarray:
 def legs_compliance(legs: tuple[LegStructure, ...]) -> np.ndarray:
     """(n, 3, 3) the legs' foot compliances [m/N] relative to the rigid platform, terrain
     springs included (:func:`segments_compliance` + :func:`terrain_compliances`)."""
-    return segments_compliance(legs) + terrain_compliances(legs)
+    compliance = segments_compliance(legs)
+    if any(leg.terrain is not None for leg in legs):  # rigid ground adds nothing
+        compliance = compliance + terrain_compliances(legs)
+    return compliance
 
 
-def _y_axis(joint_axis: np.ndarray, x_axis: np.ndarray, fallback: np.ndarray) -> np.ndarray:
-    """The joint axis made perpendicular to the segment axis (fallback if they are parallel)."""
-    for candidate in (joint_axis, fallback, np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])):
-        y = candidate - candidate.dot(x_axis) * x_axis
-        if np.linalg.norm(y) > 1e-6:
-            return y / np.linalg.norm(y)
-    raise AssertionError("unreachable: two of the candidate axes are independent")
+def y_axes(joint_axis: np.ndarray, x_axis: np.ndarray, distal_axis: np.ndarray) -> np.ndarray:
+    """(..., 3) unit local y axes of segments along unit ``x_axis`` (..., 3): the first
+    candidate (the proximal ``joint_axis``, the ``distal_axis``, world z, world x) not parallel
+    to the segment (more than 1e-6 of it left), made perpendicular to it."""
+    candidates = (
+        lambda: joint_axis,
+        lambda: distal_axis,
+        lambda: np.broadcast_to([0.0, 0.0, 1.0], x_axis.shape),
+        lambda: np.broadcast_to([1.0, 0.0, 0.0], x_axis.shape),
+    )  # the later ones built only where an earlier one is parallel to a segment
+    y, done = None, None
+    for candidate in candidates:
+        c = candidate()
+        v = c - np.einsum("...i,...i->...", c, x_axis)[..., None] * x_axis
+        size = np.sqrt(np.einsum("...i,...i->...", v, v))
+        take = size > 1e-6
+        if y is None:
+            if take.all():  # the usual case: every joint axis is across its segment
+                return v / size[..., None]
+            y, done = np.zeros_like(x_axis), np.zeros(x_axis.shape[:-1], dtype=bool)
+        take &= ~done
+        y[take] = v[take] / size[take, None]
+        done |= take
+        if done.all():
+            break
+    return y
 
 
 def segment_name(robot, k: int) -> str:
@@ -412,43 +442,73 @@ def build_structure(
         with its neighbours).
     """
     robot = placement.robot
-    model, data = robot.model, robot.model.createData()
-    pin.forwardKinematics(model, data, placement.q)
-    pin.updateFramePlacements(model, data)
-    legs = []
-    for contact in placement.support_contacts:
-        foot = robot.foot(contact.name)
+    contacts = placement.support_contacts
+    feet = [robot.foot(contact.name) for contact in contacts]
+    for foot in feet:
         if len(foot.sections) != len(foot.leg_joints):
             raise InputError(
                 f"robot {robot.name}: leg {foot.name} has no beam sections "
                 f"(give legs[...].segments in the description)"
             )
-        joint_ids = [model.getJointId(j) for j in foot.leg_joints]
-        points = [data.oMi[j].translation.copy() for j in joint_ids] + [contact.position.copy()]
-        axes = [_joint_axis_world(robot, data, j) for j in joint_ids]
+    # every support leg's joints in one list (S joints): segment k of a leg runs from its joint
+    # k to joint k + 1 (the foot after the last), its distal axis that of joint k + 1 (its
+    # own: the last); the foot points follow the joints in ``points``
+    joint_ids: list[int] = []
+    end_rows: list[int] = []
+    distal_rows: list[int] = []
+    count = sum(len(foot.leg_joints) for foot in feet)
+    for i, foot in enumerate(feet):
+        first = len(joint_ids)
+        joint_ids += robot.leg_joint_ids[foot.name]
+        last = len(joint_ids) - 1
+        end_rows += [*range(first + 1, last + 1), count + i]
+        distal_rows += [*range(first + 1, last + 1), last]
+    for joint_id in joint_ids:
+        if joint_id not in robot.joint_motions:
+            _joint_motion_axis(robot, joint_id)  # raises: not a 1-DOF joint
+    with robot.scratch_data() as data:
+        pin.forwardKinematics(robot.model, data, placement.q)
+        oMi = data.oMi
+        placements = np.array([oMi[j].homogeneous for j in joint_ids])  # (S, 4, 4)
+    local = robot.joint_axes[1][np.array(joint_ids) - 2]  # actuated joints from id 2
+    axes = (placements[:, :3, :3] @ local[:, :, None])[:, :, 0]  # world, (S, 3)
+    foot_points = np.array([contact.position for contact in contacts])  # (n, 3)
+    frames = [contact.contact for contact in contacts]
+    rotations = np.array([(c.t1, c.t2, c.normal) for c in frames]).transpose(0, 2, 1)
+    starts = placements[:, :3, 3]
+    ends = np.concatenate([starts, foot_points])[end_rows]
+    vectors = ends - starts
+    lengths = np.sqrt(np.einsum("si,si->s", vectors, vectors))
+    real = lengths >= ZERO_SEGMENT_M  # a zero-length segment carries no beam
+    kept = real.all()
+    if not kept:
+        starts, ends, vectors, lengths = starts[real], ends[real], vectors[real], lengths[real]
+    y_axis = y_axes(axes[real], vectors / lengths[:, None], axes[distal_rows][real])
+    starts, ends, y_axis, real_list = list(starts), list(ends), list(y_axis), real.tolist()
+    modules = foot_modules(robot)
+    names = [segment_name(robot, k) for k in range(max(len(foot.beams) for foot in feet))]
+    legs, row, first = [], 0, 0
+    for i, foot in enumerate(feet):
         segments = []
-        for k, section in enumerate(foot.sections):
-            start, end = points[k], points[k + 1]
-            length = np.linalg.norm(end - start)
-            if length < ZERO_SEGMENT_M:
-                continue  # two joints (or a joint and the foot) at one point: no beam between
-            x_axis = (end - start) / length
-            distal_axis = axes[k + 1] if k + 1 < len(axes) else axes[k]
-            stiff = section.stiffness()
+        for k, beam in enumerate(foot.beams):
+            if not real_list[first + k]:
+                continue
             segments.append(
                 Segment(
-                    name=segment_name(robot, k),
-                    start=start,
-                    end=end,
-                    y_axis=_y_axis(axes[k], x_axis, distal_axis),
-                    EI_y=float(stiff["EI_y"]),
-                    EI_z=float(stiff["EI_z"]),
-                    GI_x=float(stiff["GI_x"]),
-                    EA=None if stiff["EA"] is None else float(stiff["EA"]),
-                    section=section.beam_section(),
-                    material=section.beam_material(),
+                    name=names[k],
+                    start=starts[row],
+                    end=ends[row],
+                    y_axis=y_axis[row],
+                    EI_y=beam.EI_y,
+                    EI_z=beam.EI_z,
+                    GI_x=beam.GI_x,
+                    EA=beam.EA,
+                    section=beam.section,
+                    material=beam.material,
                 )
             )
+            row += 1
+        first += len(foot.beams)
         if not segments:
             raise InputError(
                 f"robot {robot.name}: leg {foot.name} has no segment of nonzero length (its "
@@ -459,10 +519,10 @@ def build_structure(
             LegStructure(
                 foot=foot.name,
                 segments=tuple(segments),
-                foot_point=contact.position.copy(),
-                contact_rotation=contact.contact.rotation,
+                foot_point=foot_points[i],
+                contact_rotation=rotations[i],  # ContactFrame.rotation: columns t1, t2, n
                 terrain=springs,
-                module=foot_modules(robot).get(foot.name),
+                module=modules.get(foot.name),
             )
         )
     joints = compliant_joints(robot, placement.q)
@@ -477,8 +537,8 @@ def build_structure(
     )
 
 
-def _joint_axis_world(robot, data: pin.Data, joint_id: int) -> np.ndarray:
-    """Unit motion axis of a 1-DOF leg joint in world coordinates: the rotation axis of a
+def _joint_motion_axis(robot, joint_id: int) -> np.ndarray:
+    """Unit motion axis, in the joint's frame, of a 1-DOF leg joint: the rotation axis of a
     revolute or continuous joint about any axis (its sign kept), the sliding direction of a
     prismatic one (:attr:`~legforce.robot.model.RobotModel.joint_motions`)."""
     motion = robot.joint_motions.get(joint_id)
@@ -489,4 +549,4 @@ def _joint_axis_world(robot, data: pin.Data, joint_id: int) -> np.ndarray:
             raise InputError(
                 f"leg joint {robot.model.names[joint_id]}: {exc}; 1-DOF joints are modelled"
             ) from None
-    return data.oMi[joint_id].rotation @ motion[1]
+    return motion[1]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 import warnings
 from collections.abc import Sequence
 
@@ -23,7 +24,7 @@ from legforce.forces.stick_slip import solve_stick_slip
 from legforce.forces.stiffness import solve_stiffness
 from legforce.robot.joint_loads import BodyWrench, joint_loads
 from legforce.robot.platform import load_joint
-from legforce.robot.torques import external_generalized_force, joint_torques, point_jacobian
+from legforce.robot.torques import external_generalized_force, feet_jacobian, joint_torques
 from legforce.stance.contacts import ContactSet, contact_set
 from legforce.stance.load import ExternalLoad, StanceLoad, stance_load
 from legforce.stance.placement import Placement
@@ -102,15 +103,12 @@ def torque_limits(
     import pinocchio as pin
 
     robot = placement.robot
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, placement.q)
-    pin.updateFramePlacements(model, data)
-    jac = np.hstack(
-        [
-            point_jacobian(robot, data, n, p).T
-            for n, p in zip(contacts.names, contacts.points, strict=True)
-        ]
-    )  # (nv, 3n), at the soles
+    model = robot.model
+    with robot.scratch_data() as data:
+        pin.computeJointJacobians(model, data, placement.q)
+        pin.updateFramePlacements(model, data)
+        feet = feet_jacobian(robot, data, contacts.names, contacts.points)  # (n, 3, nv)
+    jac = feet.reshape(-1, model.nv).T  # (nv, 3n), at the soles
     tau_0 = joint_torques(
         robot,
         placement.q,
@@ -208,12 +206,9 @@ def solve(
         external,
         contacts.points,
     )
-    names = placement.robot.joint_names
-    torques = {
-        n: float(tau[placement.robot.model.joints[placement.robot.model.getJointId(n)].idx_v])
-        for n in names
-    }
-    diagnostics["base_wrench_residual"] = float(np.linalg.norm(tau[:6]))
+    robot = placement.robot
+    torques = dict(zip(robot.joint_names, tau[robot.joint_v_indices].tolist(), strict=True))
+    diagnostics["base_wrench_residual"] = math.sqrt(tau[:6] @ tau[:6])  # np.linalg.norm's sum
     loads = joint_loads(
         placement.robot,
         placement.q,

@@ -107,7 +107,7 @@ def load_cases(A: np.ndarray, wrench: np.ndarray, basic: np.ndarray) -> np.ndarr
     ``w``, the reaction components ``basic`` (6,) kept and the others redundant. The kernel of
     the one-stance and the batched method alike (the one-stance path is a batch of one)."""
     N, _, n3 = A.shape
-    redundant = np.setdiff1d(np.arange(n3), basic)
+    redundant = _complement(n3, basic)
     r = len(redundant)
     rhs = np.concatenate([wrench[:, :, None], A[:, :, redundant]], axis=2)  # (N, 6, 1 + r)
     solved = np.linalg.solve(A[:, :, basic], rhs)  # both cases' right-hand sides in one call
@@ -115,6 +115,14 @@ def load_cases(A: np.ndarray, wrench: np.ndarray, basic: np.ndarray) -> np.ndarr
     cases[:, basic] = -solved
     cases[:, redundant, 1 + np.arange(r)] = 1.0
     return cases
+
+
+def _complement(n: int, indices: np.ndarray) -> np.ndarray:
+    """The sorted indices of ``range(n)`` not in ``indices`` (``np.setdiff1d`` without its
+    sorting and uniqueness passes, which cost tens of microseconds)."""
+    keep = np.ones(n, dtype=bool)
+    keep[indices] = False
+    return np.flatnonzero(keep)
 
 
 def mohr_of_cases(cases: np.ndarray, compliance: np.ndarray) -> np.ndarray:
@@ -218,9 +226,7 @@ def _basic_system_cases(
         if len(set(chosen)) != len(chosen) or len(chosen) != n3 - 6:
             raise InputError(f"give {n3 - 6} distinct redundant components, got {list(redundants)}")
         basic = np.array(sorted(set(range(n3)) - set(chosen)))
-    is_basic = np.zeros(n3, dtype=bool)
-    is_basic[basic] = True
-    redundant = np.flatnonzero(~is_basic)
+    redundant = _complement(n3, basic)
     A_b = A[:, basic]
     condition = _condition(A_b)
     if 1.0 / condition < MECHANISM_RCOND:

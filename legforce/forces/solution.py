@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -241,29 +242,32 @@ class ForceSolution:
         tangential = np.where(state.unloaded, 0.0, tangential)
         states = (diagnostics or {}).get("contact_states", {})
         moved = (diagnostics or {}).get("slip_m", {})
+        normal_N, tangential_N, mu = local[:, 2].tolist(), tangential.tolist(), contacts.mu.tolist()
+        t1s, t2s = local[:, 0].tolist(), local[:, 1].tolist()
+        unloaded, slip, lift = state.unloaded.tolist(), state.slip.tolist(), state.lift_off.tolist()
+        normals = contacts.normals
         feet = []
         for k, name in enumerate(contacts.names):
-            t1, t2, n_force = local[k]
-            mu = float(contacts.mu[k])
+            n_force, t_force = normal_N[k], tangential_N[k]
             if n_force > 0:
-                use, required = tangential[k] / (mu * n_force), tangential[k] / n_force
+                use, required = t_force / (mu[k] * n_force), t_force / n_force
             else:
-                use = required = 0.0 if state.unloaded[k] else np.inf
+                use = required = 0.0 if unloaded[k] else math.inf
             feet.append(
                 FootForce(
                     name=name,
                     point=contacts.points[k],
-                    normal=contacts.normals[k],
+                    normal=normals[k],
                     force=forces_world[k],
-                    N=float(n_force),
-                    T=float(tangential[k]),
-                    T1=float(t1),
-                    T2=float(t2),
-                    mu=mu,
-                    friction_use=float(use),
-                    mu_required=float(required),
-                    slip=bool(state.slip[k]),
-                    lift_off=bool(state.lift_off[k]),
+                    N=n_force,
+                    T=t_force,
+                    T1=t1s[k],
+                    T2=t2s[k],
+                    mu=mu[k],
+                    friction_use=use,
+                    mu_required=required,
+                    slip=slip[k],
+                    lift_off=lift[k],
                     contact_state=states.get(name),  # type: ignore[union-attr]
                     moved_m=None if name not in moved else tuple(map(float, moved[name])),  # type: ignore[operator,index]
                 )
@@ -326,9 +330,11 @@ def equilibrium_residual(
     imbalance = (
         equilibrium_matrix(contacts.points, load.reference) @ forces_world.ravel() + load.wrench
     )
-    arm = float(np.max(np.linalg.norm(contacts.points - load.reference, axis=1)))
-    force_n, moment_nm = float(np.linalg.norm(imbalance[:3])), float(np.linalg.norm(imbalance[3:]))
-    scale = max(load.weight_N, float(np.linalg.norm(load.force)), 1e-300)
+    arms = contacts.points - load.reference
+    arm = math.sqrt(float(np.einsum("ij,ij->i", arms, arms).max()))
+    force, moment = imbalance[:3], imbalance[3:]
+    force_n, moment_nm = math.sqrt(force @ force), math.sqrt(moment @ moment)
+    scale = max(load.weight_N, math.sqrt(load.force @ load.force), 1e-300)
     return EquilibriumResidual(force_n, moment_nm, max(force_n, moment_nm / arm) / scale)
 
 

@@ -37,7 +37,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.beams.stacked import StanceArrays
-from legforce.beams.structure import segment_name
+from legforce.beams.structure import segment_name, y_axes
 from legforce.beams.utilisation import segment_utilisation_many
 from legforce.core.constants import (
     BATCH_BASIC_CONDITION,
@@ -317,25 +317,6 @@ class _Statics:
                    np.full((M, 2), -1, dtype=int))  # fmt: skip
 
 
-def _y_axes(joint_axis: np.ndarray, x_axis: np.ndarray, distal_axis: np.ndarray) -> np.ndarray:
-    """Vectorised :func:`legforce.beams.structure._y_axis`: the first candidate axis (joint, distal,
-    world z, world x) not parallel to the segment, made perpendicular to it."""
-    y = np.zeros_like(x_axis)
-    done = np.zeros(x_axis.shape[:-1], dtype=bool)
-    for candidate in (
-        joint_axis,
-        distal_axis,
-        np.broadcast_to([0.0, 0.0, 1.0], x_axis.shape),
-        np.broadcast_to([1.0, 0.0, 0.0], x_axis.shape),
-    ):
-        v = candidate - np.einsum("...i,...i->...", candidate, x_axis)[..., None] * x_axis
-        size = np.linalg.norm(v, axis=-1)
-        take = ~done & (size > 1e-6)
-        y[take] = v[take] / size[take, None]
-        done |= take
-    return y
-
-
 def _stance_arrays(
     model: BatchModel,
     surface: Surface,
@@ -360,7 +341,7 @@ def _stance_arrays(
         rotations=frames[rows][:, feet],
         starts=starts,
         ends=ends,
-        y_axes=_y_axes(axes, x_axis, distal),
+        y_axes=y_axes(axes, x_axis, distal),
         flexibility=model.flexibility[feet],
         axial=model.axial[feet],
         terrain=np.zeros((len(feet), 3)),

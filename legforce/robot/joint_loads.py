@@ -40,7 +40,6 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.core.io import finite_or_none
-from legforce.robot.joints import subspace_motion
 from legforce.robot.model import RobotModel
 
 __all__ = [
@@ -143,28 +142,6 @@ class JointLoads:
         return [load.to_dict() for load in self]
 
 
-def _subtrees(model: pin.Model) -> np.ndarray:
-    """(njoints, njoints) ``inside[j, b]``: body ``b`` moves with joint ``j`` (``b`` is ``j`` or
-    below it), from the parents (each after its parent, as Pinocchio numbers joints)."""
-    n = model.njoints
-    below = np.eye(n, dtype=bool)  # below[b, j]: j is b or an ancestor of b
-    parents = model.parents
-    for b in range(1, n):
-        below[b] |= below[parents[b]]
-    return below.T
-
-
-def _motion(
-    model: pin.Model, data: pin.Data, joint_id: int
-) -> tuple[Literal["revolute", "prismatic", "other"], np.ndarray]:
-    """Kind and unit axis (joint frame) of a joint after forward kinematics into ``data``
-    (:func:`~legforce.robot.joints.subspace_motion`); ``("other", NaN)`` without one axis."""
-    try:
-        return subspace_motion(model.names[joint_id], data.joints[joint_id].S)
-    except ValueError:
-        return "other", np.full(3, np.nan)
-
-
 def split_wrench(
     force_N: np.ndarray, moment_Nm: np.ndarray, axis: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -207,9 +184,8 @@ def foot_carriers(robot: RobotModel, feet: Sequence[str]) -> np.ndarray:
     force (the foot's body moves with it; the tree alone decides it, not the configuration):
     the wrench of :func:`transmitted_wrenches` is linear in the foot forces through this mask
     and the arms from the joint origins."""
-    model = robot.model
-    parents = [model.frames[robot.foot(name).frame_id].parentJoint for name in feet]
-    return _subtrees(model)[2:][:, parents]
+    parents = [robot.foot_joint_ids[name] for name in feet]
+    return robot.subtrees[2:][:, parents]
 
 
 def _wrenches(
@@ -222,40 +198,41 @@ def _wrenches(
     external: BodyWrench | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
     """:func:`transmitted_wrenches` and the joints' kinds."""
-    model = robot.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, q)
-    n = model.njoints
-    oMi = data.oMi
-    known = robot.joint_motions  # 1-DOF joints' axes, computed once for the model
-    motions = [known.get(j) or _motion(model, data, j) for j in range(2, n)]
-    rotations = np.array([oMi[j].rotation for j in range(1, n)])  # bodies 1.., base first
-    positions = np.array([oMi[j].translation for j in range(1, n)])
+    with robot.scratch_data() as data:
+        pin.forwardKinematics(robot.model, data, q)
+        placements = np.array(data.oMi.tolist()[1:])  # (B, 4, 4) bodies 1.., base first
+    rotations, positions = placements[:, :3, :3], placements[:, :3, 3]
+    base = positions[0]  # moments about the base origin first: arms of the robot's size
     origins = positions[1:]
-    axes = np.einsum("jab,jb->ja", rotations[1:], np.array([m[1] for m in motions]))
-    inside = _subtrees(model)[2:]  # (J, n): joint row, body column
-    inertias = model.inertias
-    levers = np.array([inertias[b].lever for b in range(1, n)])
-    masses = np.array([inertias[b].mass for b in range(1, n)])
-    centres = positions + np.einsum("bij,bj->bi", rotations, levers)
-    weights = masses[:, None] * np.asarray(gravity, dtype=float)  # (B, 3)
-    mask = inside[:, 1:, None]  # bodies 1..
-    force = np.where(mask, weights, 0.0).sum(axis=1)
-    arms = centres[None] - origins[:, None]  # (J, B, 3)
-    moment = np.where(mask, np.cross(arms, weights), 0.0).sum(axis=1)
+    kinds, local_axes = robot.joint_axes  # the joints' own frames, computed once
+    axes = np.einsum("jab,jb->ja", rotations[1:], local_axes)
+    inside = robot.subtrees[2:]  # (J, n): joint row, body column
+    masses, levers = robot.body_inertias
+    centres = positions + np.einsum("bij,bj->bi", rotations, levers[1:])
+    weights = masses[1:, None] * np.asarray(gravity, dtype=float)  # (B, 3)
+    carried = inside[:, 1:].astype(float)  # (J, B) bodies 1..
+    force = carried @ weights
+    moment = carried @ _cross(centres - base, weights)
     forces_world = np.asarray(forces_world, dtype=float).reshape(-1, 3)
     points_world = np.asarray(points_world, dtype=float).reshape(-1, 3)
     if len(feet):
-        carried = foot_carriers(robot, feet)[:, :, None]  # (J, n_feet, 1)
-        force += np.where(carried, forces_world, 0.0).sum(axis=1)
-        arms = points_world[None] - origins[:, None]
-        moment += np.where(carried, np.cross(arms, forces_world), 0.0).sum(axis=1)
+        carried = foot_carriers(robot, feet).astype(float)  # (J, n_feet)
+        force += carried @ forces_world
+        moment += carried @ _cross(points_world - base, forces_world)
     if external is not None:
-        carried = inside[:, external.joint_id]
-        force[carried] += external.force_N
-        moment[carried] += np.cross(external.point_m - origins[carried], external.force_N)
-        moment[carried] += external.moment_Nm
-    return -force, -moment, origins, axes, tuple(m[0] for m in motions)
+        on = inside[:, external.joint_id]
+        force[on] += external.force_N
+        moment[on] += _cross(external.point_m - base, external.force_N) + external.moment_Nm
+    moment -= _cross(origins - base, force)  # about each joint's origin
+    return -force, -moment, origins, axes, kinds
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` along the last axis of 3-vectors (broadcast), as ``np.cross`` computes it
+    without its axis handling."""
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 def joint_loads(

@@ -10,9 +10,12 @@ from __future__ import annotations
 import difflib
 import logging
 import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
+from typing import NamedTuple
 from xml.etree import ElementTree
 
 import numpy as np
@@ -40,8 +43,10 @@ from legforce.robot.urdf_check import (
     check_urdf_model,
 )
 from legforce.sections.estimate import EstimatedTube, estimate_tube, link_axial_inertia
+from legforce.sections.materials import Material
+from legforce.sections.shapes import Section
 
-__all__ = ["Foot", "RobotModel", "build_modular_model", "build_urdf_model"]
+__all__ = ["Foot", "RobotModel", "SegmentBeam", "build_modular_model", "build_urdf_model"]
 
 log = logging.getLogger(__name__)
 
@@ -83,6 +88,39 @@ class Foot:
     sections: tuple[SectionSpec, ...] = ()
     sole_m: float = 0.0
     wheel: bool = False
+
+    @cached_property
+    def beams(self) -> tuple[SegmentBeam, ...]:
+        """Each segment's effective stiffnesses, section and material (from ``sections``),
+        resolved once: every stance's structure asks for them."""
+        out = []
+        for spec in self.sections:
+            stiff = spec.stiffness()
+            EA = stiff["EA"]
+            out.append(
+                SegmentBeam(
+                    float(stiff["EI_y"]),  # type: ignore[arg-type]
+                    float(stiff["EI_z"]),  # type: ignore[arg-type]
+                    float(stiff["GI_x"]),  # type: ignore[arg-type]
+                    None if EA is None else float(EA),
+                    spec.beam_section(),
+                    spec.beam_material(),
+                )
+            )
+        return tuple(out)
+
+
+class SegmentBeam(NamedTuple):
+    """A leg segment's beam: bending ``EI_y``, ``EI_z`` and torsional ``GI_x`` stiffness
+    [N m^2], axial ``EA`` [N] (``None``: axially rigid), and the section and material when the
+    description gives them by shape (else ``None``)."""
+
+    EI_y: float
+    EI_z: float
+    GI_x: float
+    EA: float | None
+    section: Section | None
+    material: Material | None
 
 
 @dataclass(frozen=True)
@@ -148,10 +186,66 @@ class RobotModel:
             f"robot {self.name} has no foot {name!r} (feet: {', '.join(self.foot_names)})"
         )
 
-    @property
+    @cached_property
     def joint_names(self) -> tuple[str, ...]:
         """Actuated (non-root) joint names in configuration order."""
         return tuple(self.model.names[j] for j in range(2, self.model.njoints))
+
+    @cached_property
+    def joint_v_indices(self) -> np.ndarray:
+        """(J,) each actuated joint's first velocity index (``idx_v``), in
+        :attr:`joint_names`' order."""
+        return np.array([self.model.joints[j].idx_v for j in range(2, self.model.njoints)])
+
+    @cached_property
+    def leg_joint_ids(self) -> dict[str, tuple[int, ...]]:
+        """Foot name -> the Pinocchio ids of its leg's joints, hip first."""
+        get = self.model.getJointId
+        return {f.name: tuple(get(j) for j in f.leg_joints) for f in self.feet}
+
+    @cached_property
+    def joint_axes(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """Kinds (``revolute``, ``prismatic`` or ``other``) and (J, 3) unit motion axes, in
+        the joints' own frames, of the actuated joints (:attr:`joint_names`' order): those of
+        :attr:`joint_motions`, NaN for a joint without one axis (more than one degree of
+        freedom, helical); read-only."""
+        known = self.joint_motions
+        motions = [
+            known.get(j, ("other", np.full(3, np.nan))) for j in range(2, self.model.njoints)
+        ]
+        axes = np.array([m[1] for m in motions], dtype=float).reshape(-1, 3)
+        axes.flags.writeable = False
+        return tuple(m[0] for m in motions), axes
+
+    @cached_property
+    def foot_joint_ids(self) -> dict[str, int]:
+        """Foot name -> the Pinocchio joint carrying its frame."""
+        frames = self.model.frames
+        return {f.name: int(frames[f.frame_id].parentJoint) for f in self.feet}
+
+    @cached_property
+    def subtrees(self) -> np.ndarray:
+        """(njoints, njoints) ``inside[j, b]``: body ``b`` moves with joint ``j`` (``b`` is
+        ``j`` or below it), from the parents (each after its parent, as Pinocchio numbers
+        joints); read-only."""
+        n = self.model.njoints
+        below = np.eye(n, dtype=bool)  # below[b, j]: j is b or an ancestor of b
+        parents = self.model.parents
+        for b in range(1, n):
+            below[b] |= below[parents[b]]
+        inside = below.T.copy()
+        inside.flags.writeable = False
+        return inside
+
+    @cached_property
+    def body_inertias(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(masses (njoints,) [kg], levers (njoints, 3) [m])``: each joint's body mass and
+        centre of mass in the joint's frame (Pinocchio's inertias); read-only."""
+        inertias = self.model.inertias
+        masses = np.array([inertia.mass for inertia in inertias])
+        levers = np.array([inertia.lever for inertia in inertias])
+        masses.flags.writeable = levers.flags.writeable = False
+        return masses, levers
 
     @property
     def held_joints(self) -> tuple[str, ...]:
@@ -222,14 +316,40 @@ class RobotModel:
 
     def center_of_mass(self, q: np.ndarray) -> np.ndarray:
         """(3,) centre of mass in world coordinates [m]."""
-        return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+        with self.scratch_data() as data:
+            return np.array(pin.centerOfMass(self.model, data, q))
+
+    @contextmanager
+    def scratch_data(self) -> Iterator[pin.Data]:
+        """A ``pin.Data`` of the model for the ``with`` block, from a pool (``createData``
+        costs about 0.1 ms, more than the kinematics of a stance). Never shared by two blocks
+        at once: a nested block or another thread takes another; its contents are whatever
+        the last user left, so compute into it before reading, and copy what outlives the
+        block (Pinocchio's arrays are views into it)."""
+        pool = self._data_pool
+        try:
+            data = pool.pop()  # list.pop and list.append are atomic: no lock
+        except IndexError:
+            data = self.model.createData()
+        try:
+            yield data
+        finally:
+            pool.append(data)
+
+    @cached_property
+    def _data_pool(self) -> list[pin.Data]:
+        return []
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled without the scratch pool (a ``pin.Data`` pickles to megabytes)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_data_pool"}
 
     @property
     def sole_offsets(self) -> np.ndarray:
         """(n_feet,) distance from each foot frame origin to its sole [m] (:class:`Foot`)."""
         return np.array([f.sole_m for f in self.feet], dtype=float)
 
-    @property
+    @cached_property
     def mass(self) -> float:
         """Total mass [kg]."""
         return float(sum(inertia.mass for inertia in self.model.inertias))

@@ -6,12 +6,22 @@ the body that carries it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 
 from legforce.robot.model import RobotModel
 
-__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques", "point_jacobian"]
+__all__ = [
+    "external_generalized_force",
+    "feet_jacobian",
+    "generalized_gravity",
+    "joint_torques",
+    "point_jacobian",
+]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -20,8 +30,8 @@ def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -
     Equals Pinocchio's ``computeGeneralizedGravity`` when ``gravity`` is the model's; computed
     from the centre-of-mass Jacobian so the model is never modified.
     """
-    data = robot.model.createData()
-    jac_com = pin.jacobianCenterOfMass(robot.model, data, q)
+    with robot.scratch_data() as data:
+        jac_com = pin.jacobianCenterOfMass(robot.model, data, q)
     return -robot.mass * jac_com.T @ np.asarray(gravity, dtype=float)
 
 
@@ -36,10 +46,11 @@ def external_generalized_force(
     """(nv,) ``J_e^T w_e``: the generalized force of a wrench (force [N] through ``point``
     [m], moment [N m], world axes) on the body of ``joint_id``, with that body's world-aligned
     Jacobian moved to the point, ``J_p = J_v + J_w x (p - o)``."""
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, q)
-    jac = pin.getJointJacobian(model, data, joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    arm = np.asarray(point_world, dtype=float) - data.oMi[joint_id].translation
+    model = robot.model
+    with robot.scratch_data() as data:
+        pin.computeJointJacobians(model, data, q)
+        jac = pin.getJointJacobian(model, data, joint_id, _LWA)
+        arm = np.asarray(point_world, dtype=float) - data.oMi[joint_id].translation
     linear = jac[:3] + np.cross(jac[3:].T, arm).T
     return linear.T @ np.asarray(force_world, dtype=float) + jac[3:].T @ np.asarray(
         moment_world, dtype=float
@@ -72,15 +83,16 @@ def joint_torques(
         (n, 3) where each force acts, world [m] (a foot's sole); default the foot frames'
         origins.
     """
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
     tau = generalized_gravity(robot, q, gravity)
     if external is not None:
         tau = tau - external
-    for k, (name, force) in enumerate(zip(feet, forces_world, strict=True)):
-        point = None if points_world is None else points_world[k]
-        tau -= point_jacobian(robot, data, name, point).T @ force
+    if len(feet):
+        with robot.scratch_data() as data:
+            pin.computeJointJacobians(robot.model, data, q)
+            pin.updateFramePlacements(robot.model, data)
+            jac = feet_jacobian(robot, data, feet, points_world)  # (n, 3, nv)
+        forces = np.asarray(forces_world, dtype=float).reshape(len(feet), 3)
+        tau = tau - np.einsum("nkv,nk->v", jac, forces)
     return tau
 
 
@@ -88,11 +100,36 @@ def point_jacobian(
     robot: RobotModel, data: pin.Data, foot: str, point_world: np.ndarray | None = None
 ) -> np.ndarray:
     """(3, nv) Jacobian, world axes, of the point ``point_world`` [m] carried by ``foot``'s
-    body (default its frame origin): ``J_v - skew(point - origin) J_w`` from the frame's
-    Jacobian (``data`` after ``computeJointJacobians`` and ``updateFramePlacements``)."""
-    frame_id = robot.foot(foot).frame_id
-    jac = pin.getFrameJacobian(robot.model, data, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    if point_world is None:
-        return jac[:3]
-    arm = np.asarray(point_world, dtype=float) - data.oMf[frame_id].translation
-    return jac[:3] - np.cross(arm[:, None], jac[3:], axis=0)
+    body (default its frame origin): one foot of :func:`feet_jacobian`."""
+    points = None if point_world is None else np.asarray(point_world, dtype=float)[None]
+    return feet_jacobian(robot, data, (foot,), points)[0]
+
+
+def feet_jacobian(
+    robot: RobotModel,
+    data: pin.Data,
+    feet: Sequence[str],
+    points_world: np.ndarray | None = None,
+) -> np.ndarray:
+    """(n, 3, nv) Jacobians, world axes, of the points ``points_world`` (n, 3) [m] carried by
+    the ``feet``' bodies (default their frame origins): ``J_v - (p - o) x J_w`` from each
+    frame's world-aligned Jacobian (``data`` after ``computeJointJacobians`` and
+    ``updateFramePlacements``)."""
+    model = robot.model
+    frames = [robot.foot(name).frame_id for name in feet]
+    jac = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])  # (n, 6, nv)
+    if points_world is None:
+        return jac[:, :3]
+    origins = np.array([data.oMf[f].translation for f in frames])
+    arm = (np.asarray(points_world, dtype=float).reshape(-1, 3) - origins)[:, :, None]
+    w = jac[:, 3:]
+    # arm x w column by column, as np.cross (3-vectors: explicit products, no axis juggling)
+    moved = np.stack(
+        [
+            arm[:, 1] * w[:, 2] - arm[:, 2] * w[:, 1],
+            arm[:, 2] * w[:, 0] - arm[:, 0] * w[:, 2],
+            arm[:, 0] * w[:, 1] - arm[:, 1] * w[:, 0],
+        ],
+        axis=1,
+    )
+    return jac[:, :3] - moved

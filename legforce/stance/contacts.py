@@ -43,10 +43,12 @@ class ContactSet:
             raise InputError(
                 f"contact set of {n} feet needs (n, 3) points, (n, 3, 3) frames, (n,) mu"
             )
-        bad = [
-            f"{name} (mu = {m:g})" for name, m in zip(self.names, self.mu, strict=True) if not m > 0
-        ]
-        if bad:
+        if not np.all(self.mu > 0):  # NaN fails too
+            bad = [
+                f"{name} (mu = {m:g})"
+                for name, m in zip(self.names, self.mu, strict=True)
+                if not m > 0
+            ]
             raise InputError(f"friction coefficients must be > 0: {', '.join(bad)}")
 
     @property
@@ -73,10 +75,14 @@ class ContactSet:
 def contact_set(placement: Placement) -> ContactSet:
     """The support contacts of ``placement`` (foot points on the surface)."""
     feet = placement.support_contacts
+    frames = [f.contact for f in feet]
     return ContactSet(
         names=tuple(f.name for f in feet),
         points=np.array([f.position for f in feet]),
-        rotations=np.array([f.contact.rotation for f in feet]),
+        # rows t1, t2, n transposed: each foot's ContactFrame.rotation (columns t1, t2, n)
+        rotations=np.ascontiguousarray(
+            np.array([(c.t1, c.t2, c.normal) for c in frames]).transpose(0, 2, 1)
+        ),
         mu=np.array([f.mu for f in feet]),
     )
 
