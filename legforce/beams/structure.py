@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from legforce.core.errors import InputError
 from legforce.core.limits import TERRAIN_STIFFNESS_MAX_N_M, TERRAIN_STIFFNESS_MIN_N_M
-from legforce.core.vec import cross3
+from legforce.core.vec import cross3, skew
 from legforce.robot.joints import joint_motion
 from legforce.robot.model import ZERO_SEGMENT_M
 from legforce.robot.platform import (
@@ -59,20 +59,6 @@ __all__ = [
     "terrain_compliances",
     "terrain_diagonals",
 ]
-
-
-#: ``skew(v).ravel() == v @ _SKEW``: the cross-product matrices of many vectors in one product
-_SKEW = np.zeros((3, 9))
-for _i, _j, _k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-    # (v x b)_i = v_j b_k - v_k b_j
-    _SKEW[_j, 3 * _i + _k], _SKEW[_k, 3 * _i + _j] = 1.0, -1.0
-
-
-def skew(v: np.ndarray) -> np.ndarray:
-    """(..., 3, 3) cross-product matrices: ``skew(a) @ b == a x b`` (one matrix product for
-    any number of vectors)."""
-    v = np.asarray(v, dtype=float)
-    return (v @ _SKEW).reshape(*v.shape[:-1], 3, 3)
 
 
 @dataclass(frozen=True)

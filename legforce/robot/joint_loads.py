@@ -40,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.core.io import finite_or_none
+from legforce.core.vec import skew
 from legforce.robot.model import RobotModel
 
 __all__ = [
@@ -149,8 +150,10 @@ def split_wrench(
     moment_Nm)`` (..., 3) about points on unit ``axis`` (..., 3), any common axes."""
     axial = np.einsum("...k,...k->...", axis, force_N)
     torque = np.einsum("...k,...k->...", axis, moment_Nm)
-    radial = np.linalg.norm(force_N - axial[..., None] * axis, axis=-1)
-    tilting = np.linalg.norm(moment_Nm - torque[..., None] * axis, axis=-1)
+    radial_part = force_N - axial[..., None] * axis
+    tilting_part = moment_Nm - torque[..., None] * axis
+    radial = np.sqrt(np.einsum("...k,...k->...", radial_part, radial_part))
+    tilting = np.sqrt(np.einsum("...k,...k->...", tilting_part, tilting_part))
     return axial, radial, tilting, torque
 
 
@@ -205,34 +208,33 @@ def _wrenches(
     base = positions[0]  # moments about the base origin first: arms of the robot's size
     origins = positions[1:]
     kinds, local_axes = robot.joint_axes  # the joints' own frames, computed once
-    axes = np.einsum("jab,jb->ja", rotations[1:], local_axes)
-    inside = robot.subtrees[2:]  # (J, n): joint row, body column
+    axes = (rotations[1:] @ local_axes[:, :, None])[:, :, 0]
     masses, levers = robot.body_inertias
-    centres = positions + np.einsum("bij,bj->bi", rotations, levers[1:])
-    weights = masses[1:, None] * np.asarray(gravity, dtype=float)  # (B, 3)
-    carried = inside[:, 1:].astype(float)  # (J, B) bodies 1..
-    force = carried @ weights
-    moment = carried @ _cross(centres - base, weights)
-    forces_world = np.asarray(forces_world, dtype=float).reshape(-1, 3)
-    points_world = np.asarray(points_world, dtype=float).reshape(-1, 3)
-    if len(feet):
-        carried = foot_carriers(robot, feet).astype(float)  # (J, n_feet)
-        force += carried @ forces_world
-        moment += carried @ _cross(points_world - base, forces_world)
+    centres = positions + (rotations @ levers[1:, :, None])[:, :, 0]
+    # every point force on the robot, the bodies' weights then the feet's forces, and which
+    # joints carry each (joint row, force column)
+    points = [centres, np.asarray(points_world, dtype=float).reshape(-1, 3)]
+    feet_forces = np.asarray(forces_world, dtype=float).reshape(-1, 3)
+    forces = [masses[1:, None] * np.asarray(gravity, dtype=float), feet_forces]
+    carried = [robot.subtrees[2:, 1:], foot_carriers(robot, feet)]
     if external is not None:
-        on = inside[:, external.joint_id]
-        force[on] += external.force_N
-        moment[on] += _cross(external.point_m - base, external.force_N) + external.moment_Nm
+        points.append(np.asarray(external.point_m, dtype=float).reshape(1, 3))
+        forces.append(np.asarray(external.force_N, dtype=float).reshape(1, 3))
+        carried.append(robot.subtrees[2:, external.joint_id, None])
+    point, load = np.concatenate(points), np.concatenate(forces)
+    mask = np.concatenate(carried, axis=1).astype(float)  # (J, bodies + feet (+ 1))
+    force = mask @ load
+    moment = mask @ _cross(point - base, load)
+    if external is not None:
+        moment += mask[:, -1:] * np.asarray(external.moment_Nm, dtype=float)
     moment -= _cross(origins - base, force)  # about each joint's origin
     return -force, -moment, origins, axes, kinds
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``a x b`` along the last axis of 3-vectors (broadcast), as ``np.cross`` computes it
-    without its axis handling."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
+    """(m, 3) cross products ``a x b`` of (m, 3) vectors, as cross-product matrices times
+    vectors (one product for all)."""
+    return (skew(a) @ b[:, :, None])[:, :, 0]
 
 
 def joint_loads(
@@ -249,7 +251,8 @@ def joint_loads(
     force, moment, _, axes, kinds = _wrenches(
         robot, q, feet, forces_world, points_world, gravity, external
     )
-    return JointLoads(robot.joint_names, kinds, np.stack(split_wrench(force, moment, axes), 1))
+    parts = np.array(split_wrench(force, moment, axes)).T.copy()  # (J, 4)
+    return JointLoads(robot.joint_names, kinds, parts)
 
 
 @dataclass(frozen=True)

@@ -179,9 +179,10 @@ class RobotModel:
         return out
 
     def foot(self, name: str) -> Foot:
-        for f in self.feet:
-            if f.name == name:
-                return f
+        try:
+            return self._feet_by_name[name]
+        except (KeyError, TypeError):  # TypeError: an unhashable name is no foot's either
+            pass
         raise UnknownNameError(
             f"robot {self.name} has no foot {name!r} (feet: {', '.join(self.foot_names)})"
         )
@@ -222,6 +223,20 @@ class RobotModel:
         """Foot name -> the Pinocchio joint carrying its frame."""
         frames = self.model.frames
         return {f.name: int(frames[f.frame_id].parentJoint) for f in self.feet}
+
+    @cached_property
+    def foot_supports(self) -> dict[str, np.ndarray]:
+        """Foot name -> (nv,) 1.0 on the velocity columns that move its frame (its joint and
+        every joint above it), 0.0 elsewhere: a frame Jacobian's nonzero columns; read-only."""
+        model, out = self.model, {}
+        for name, joint_id in self.foot_joint_ids.items():
+            columns = np.zeros(model.nv)
+            for j in model.supports[joint_id]:
+                joint = model.joints[j]
+                columns[joint.idx_v : joint.idx_v + joint.nv] = 1.0
+            columns.flags.writeable = False
+            out[name] = columns
+        return out
 
     @cached_property
     def subtrees(self) -> np.ndarray:
@@ -335,6 +350,10 @@ class RobotModel:
             yield data
         finally:
             pool.append(data)
+
+    @cached_property
+    def _feet_by_name(self) -> dict[str, Foot]:
+        return {f.name: f for f in reversed(self.feet)}  # the first of a repeated name wins
 
     @cached_property
     def _data_pool(self) -> list[pin.Data]:

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
+from legforce.core.vec import skew
 from legforce.robot.model import RobotModel
 
 __all__ = [
@@ -112,24 +113,15 @@ def feet_jacobian(
     points_world: np.ndarray | None = None,
 ) -> np.ndarray:
     """(n, 3, nv) Jacobians, world axes, of the points ``points_world`` (n, 3) [m] carried by
-    the ``feet``' bodies (default their frame origins): ``J_v - (p - o) x J_w`` from each
-    frame's world-aligned Jacobian (``data`` after ``computeJointJacobians`` and
-    ``updateFramePlacements``)."""
-    model = robot.model
-    frames = [robot.foot(name).frame_id for name in feet]
-    jac = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])  # (n, 6, nv)
+    the ``feet``' bodies (default their frame origins): ``J_v - p x J_w`` from the world-frame
+    joint Jacobians (``data.J``: each column's twist at the world origin) on the columns that
+    move each foot (:attr:`~legforce.robot.model.RobotModel.foot_supports`), as Pinocchio's
+    frame Jacobians are (``data`` after ``computeJointJacobians``, and
+    ``updateFramePlacements`` for the default points)."""
     if points_world is None:
-        return jac[:, :3]
-    origins = np.array([data.oMf[f].translation for f in frames])
-    arm = (np.asarray(points_world, dtype=float).reshape(-1, 3) - origins)[:, :, None]
-    w = jac[:, 3:]
-    # arm x w column by column, as np.cross (3-vectors: explicit products, no axis juggling)
-    moved = np.stack(
-        [
-            arm[:, 1] * w[:, 2] - arm[:, 2] * w[:, 1],
-            arm[:, 2] * w[:, 0] - arm[:, 0] * w[:, 2],
-            arm[:, 0] * w[:, 1] - arm[:, 1] * w[:, 0],
-        ],
-        axis=1,
-    )
-    return jac[:, :3] - moved
+        points_world = np.array([data.oMf[robot.foot(name).frame_id].translation for name in feet])
+    points = np.asarray(points_world, dtype=float).reshape(-1, 3)
+    J = np.array(data.J)  # (6, nv) a copy: data.J is a view into the scratch data
+    supports = robot.foot_supports
+    columns = np.array([supports[robot.foot(name).name] for name in feet])[:, None]  # (n, 1, nv)
+    return (J[:3] - skew(points) @ J[3:]) * columns
