@@ -385,8 +385,8 @@ def y_axes(joint_axis: np.ndarray, x_axis: np.ndarray, distal_axis: np.ndarray) 
     y, done = None, None
     for candidate in candidates:
         c = candidate()
-        v = c - np.einsum("...i,...i->...", c, x_axis)[..., None] * x_axis
-        size = np.sqrt(np.einsum("...i,...i->...", v, v))
+        v = c - (c * x_axis).sum(axis=-1, keepdims=True) * x_axis
+        size = np.sqrt((v * v).sum(axis=-1))
         take = size > 1e-6
         if y is None:
             if take.all():  # the usual case: every joint axis is across its segment

@@ -10,8 +10,6 @@ from __future__ import annotations
 import difflib
 import logging
 import warnings
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -108,6 +106,26 @@ class Foot:
                 )
             )
         return tuple(out)
+
+
+class _Scratch:
+    """The context manager of :meth:`RobotModel.scratch_data` (a class: a generator-based
+    one costs microseconds a use)."""
+
+    __slots__ = ("data", "model", "pool")
+
+    def __init__(self, model: pin.Model, pool: list[pin.Data]) -> None:
+        self.model, self.pool = model, pool
+
+    def __enter__(self) -> pin.Data:
+        try:
+            self.data = self.pool.pop()  # list.pop and list.append are atomic: no lock
+        except IndexError:
+            self.data = self.model.createData()
+        return self.data
+
+    def __exit__(self, *exc: object) -> None:
+        self.pool.append(self.data)
 
 
 class SegmentBeam(NamedTuple):
@@ -334,22 +352,13 @@ class RobotModel:
         with self.scratch_data() as data:
             return np.array(pin.centerOfMass(self.model, data, q))
 
-    @contextmanager
-    def scratch_data(self) -> Iterator[pin.Data]:
-        """A ``pin.Data`` of the model for the ``with`` block, from a pool (``createData``
-        costs about 0.1 ms, more than the kinematics of a stance). Never shared by two blocks
-        at once: a nested block or another thread takes another; its contents are whatever
-        the last user left, so compute into it before reading, and copy what outlives the
-        block (Pinocchio's arrays are views into it)."""
-        pool = self._data_pool
-        try:
-            data = pool.pop()  # list.pop and list.append are atomic: no lock
-        except IndexError:
-            data = self.model.createData()
-        try:
-            yield data
-        finally:
-            pool.append(data)
+    def scratch_data(self) -> _Scratch:
+        """A ``pin.Data`` of the model for a ``with`` block (``with robot.scratch_data() as
+        data:``), from a pool (``createData`` costs about 0.1 ms, more than the kinematics of
+        a stance). Never shared by two blocks at once: a nested block or another thread takes
+        another; its contents are whatever the last user left, so compute into it before
+        reading, and copy what outlives the block (Pinocchio's arrays are views into it)."""
+        return _Scratch(self.model, self._data_pool)
 
     @cached_property
     def _feet_by_name(self) -> dict[str, Foot]:

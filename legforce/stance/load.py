@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -129,7 +130,7 @@ def stance_load(placement: Placement, external: ExternalLoad | None = None) -> S
         parts = module_loads(robot, placement.q, gravity, applied)
         joint_force = joint_generalised_forces(robot, placement.q, gravity, joints, applied)
     return StanceLoad(
-        weight_N=float(robot.mass * np.linalg.norm(gravity)),
+        weight_N=robot.mass * math.sqrt(gravity @ gravity),  # np.linalg.norm's sum
         com=com,
         gravity=gravity,
         force=force,
