@@ -269,7 +269,7 @@ def foot_compliance(
     (..., 3, 3) each leg's foot compliance (the segments summed).
     """
     axis_vector = end - start
-    L = np.sqrt(axis_vector[0] ** 2 + axis_vector[1] ** 2 + axis_vector[2] ** 2)  # (s, ...)
+    L = np.sqrt((axis_vector * axis_vector).sum(axis=0))  # (s, ...)
     x = axis_vector / L
     z = cross3(x, y_axis)
     arm = foot_point - start

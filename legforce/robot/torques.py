@@ -90,10 +90,11 @@ def joint_torques(
     if len(feet):
         with robot.scratch_data() as data:
             pin.computeJointJacobians(robot.model, data, q)
-            pin.updateFramePlacements(robot.model, data)
+            if points_world is None:  # the frame origins
+                pin.updateFramePlacements(robot.model, data)
             jac = feet_jacobian(robot, data, feet, points_world)  # (n, 3, nv)
-        forces = np.asarray(forces_world, dtype=float).reshape(len(feet), 3)
-        tau = tau - np.einsum("nkv,nk->v", jac, forces)
+        forces = np.asarray(forces_world, dtype=float).reshape(-1)
+        tau = tau - forces @ jac.reshape(len(forces), -1)
     return tau
 
 
