@@ -172,8 +172,9 @@ def _pivoted_columns(A: np.ndarray, count: int) -> tuple[np.ndarray, np.ndarray]
     diagonal: list[float] = []
     tie = (1.0 - PIVOT_TIE_RTOL) ** 2
     for k in range(count):
-        squared = (work * work).sum(axis=0)
-        pivot = int((squared >= tie * squared.max()).argmax())
+        squared = (work * work).sum(axis=0).tolist()  # 3n floats: Python's max, no ufuncs
+        threshold = tie * max(squared)
+        pivot = next((j for j, value in enumerate(squared) if value >= threshold), 0)
         norm = math.sqrt(squared[pivot])
         pivots.append(pivot)
         diagonal.append(norm)
