@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.core.io import finite_or_none
-from legforce.robot.joints import subspace_motion
+from legforce.core.vec import skew
 from legforce.robot.model import RobotModel
 
 __all__ = [
@@ -143,28 +143,6 @@ class JointLoads:
         return [load.to_dict() for load in self]
 
 
-def _subtrees(model: pin.Model) -> np.ndarray:
-    """(njoints, njoints) ``inside[j, b]``: body ``b`` moves with joint ``j`` (``b`` is ``j`` or
-    below it), from the parents (each after its parent, as Pinocchio numbers joints)."""
-    n = model.njoints
-    below = np.eye(n, dtype=bool)  # below[b, j]: j is b or an ancestor of b
-    parents = model.parents
-    for b in range(1, n):
-        below[b] |= below[parents[b]]
-    return below.T
-
-
-def _motion(
-    model: pin.Model, data: pin.Data, joint_id: int
-) -> tuple[Literal["revolute", "prismatic", "other"], np.ndarray]:
-    """Kind and unit axis (joint frame) of a joint after forward kinematics into ``data``
-    (:func:`~legforce.robot.joints.subspace_motion`); ``("other", NaN)`` without one axis."""
-    try:
-        return subspace_motion(model.names[joint_id], data.joints[joint_id].S)
-    except ValueError:
-        return "other", np.full(3, np.nan)
-
-
 def split_wrench(
     force_N: np.ndarray, moment_Nm: np.ndarray, axis: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -172,8 +150,10 @@ def split_wrench(
     moment_Nm)`` (..., 3) about points on unit ``axis`` (..., 3), any common axes."""
     axial = np.einsum("...k,...k->...", axis, force_N)
     torque = np.einsum("...k,...k->...", axis, moment_Nm)
-    radial = np.linalg.norm(force_N - axial[..., None] * axis, axis=-1)
-    tilting = np.linalg.norm(moment_Nm - torque[..., None] * axis, axis=-1)
+    radial_part = force_N - axial[..., None] * axis
+    tilting_part = moment_Nm - torque[..., None] * axis
+    radial = np.sqrt(np.einsum("...k,...k->...", radial_part, radial_part))
+    tilting = np.sqrt(np.einsum("...k,...k->...", tilting_part, tilting_part))
     return axial, radial, tilting, torque
 
 
@@ -207,9 +187,8 @@ def foot_carriers(robot: RobotModel, feet: Sequence[str]) -> np.ndarray:
     force (the foot's body moves with it; the tree alone decides it, not the configuration):
     the wrench of :func:`transmitted_wrenches` is linear in the foot forces through this mask
     and the arms from the joint origins."""
-    model = robot.model
-    parents = [model.frames[robot.foot(name).frame_id].parentJoint for name in feet]
-    return _subtrees(model)[2:][:, parents]
+    parents = [robot.foot_joint_ids[name] for name in feet]
+    return robot.subtrees[2:][:, parents]
 
 
 def _wrenches(
@@ -222,40 +201,40 @@ def _wrenches(
     external: BodyWrench | None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, tuple[str, ...]]:
     """:func:`transmitted_wrenches` and the joints' kinds."""
-    model = robot.model
-    data = model.createData()
-    pin.forwardKinematics(model, data, q)
-    n = model.njoints
-    oMi = data.oMi
-    known = robot.joint_motions  # 1-DOF joints' axes, computed once for the model
-    motions = [known.get(j) or _motion(model, data, j) for j in range(2, n)]
-    rotations = np.array([oMi[j].rotation for j in range(1, n)])  # bodies 1.., base first
-    positions = np.array([oMi[j].translation for j in range(1, n)])
+    with robot.scratch_data() as data:
+        pin.forwardKinematics(robot.model, data, q)
+        placements = np.array(data.oMi.tolist()[1:])  # (B, 4, 4) bodies 1.., base first
+    rotations, positions = placements[:, :3, :3], placements[:, :3, 3]
+    base = positions[0]  # moments about the base origin first: arms of the robot's size
     origins = positions[1:]
-    axes = np.einsum("jab,jb->ja", rotations[1:], np.array([m[1] for m in motions]))
-    inside = _subtrees(model)[2:]  # (J, n): joint row, body column
-    inertias = model.inertias
-    levers = np.array([inertias[b].lever for b in range(1, n)])
-    masses = np.array([inertias[b].mass for b in range(1, n)])
-    centres = positions + np.einsum("bij,bj->bi", rotations, levers)
-    weights = masses[:, None] * np.asarray(gravity, dtype=float)  # (B, 3)
-    mask = inside[:, 1:, None]  # bodies 1..
-    force = np.where(mask, weights, 0.0).sum(axis=1)
-    arms = centres[None] - origins[:, None]  # (J, B, 3)
-    moment = np.where(mask, np.cross(arms, weights), 0.0).sum(axis=1)
-    forces_world = np.asarray(forces_world, dtype=float).reshape(-1, 3)
-    points_world = np.asarray(points_world, dtype=float).reshape(-1, 3)
-    if len(feet):
-        carried = foot_carriers(robot, feet)[:, :, None]  # (J, n_feet, 1)
-        force += np.where(carried, forces_world, 0.0).sum(axis=1)
-        arms = points_world[None] - origins[:, None]
-        moment += np.where(carried, np.cross(arms, forces_world), 0.0).sum(axis=1)
+    kinds, local_axes = robot.joint_axes  # the joints' own frames, computed once
+    axes = (rotations[1:] @ local_axes[:, :, None])[:, :, 0]
+    masses, levers = robot.body_inertias
+    centres = positions + (rotations @ levers[1:, :, None])[:, :, 0]
+    # every point force on the robot, the bodies' weights then the feet's forces, and which
+    # joints carry each (joint row, force column)
+    points = [centres, np.asarray(points_world, dtype=float).reshape(-1, 3)]
+    feet_forces = np.asarray(forces_world, dtype=float).reshape(-1, 3)
+    forces = [masses[1:, None] * np.asarray(gravity, dtype=float), feet_forces]
+    carried = [robot.subtrees[2:, 1:], foot_carriers(robot, feet)]
     if external is not None:
-        carried = inside[:, external.joint_id]
-        force[carried] += external.force_N
-        moment[carried] += np.cross(external.point_m - origins[carried], external.force_N)
-        moment[carried] += external.moment_Nm
-    return -force, -moment, origins, axes, tuple(m[0] for m in motions)
+        points.append(np.asarray(external.point_m, dtype=float).reshape(1, 3))
+        forces.append(np.asarray(external.force_N, dtype=float).reshape(1, 3))
+        carried.append(robot.subtrees[2:, external.joint_id, None])
+    point, load = np.concatenate(points), np.concatenate(forces)
+    mask = np.concatenate(carried, axis=1).astype(float)  # (J, bodies + feet (+ 1))
+    force = mask @ load
+    moment = mask @ _cross(point - base, load)
+    if external is not None:
+        moment += mask[:, -1:] * np.asarray(external.moment_Nm, dtype=float)
+    moment -= _cross(origins - base, force)  # about each joint's origin
+    return -force, -moment, origins, axes, kinds
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(m, 3) cross products ``a x b`` of (m, 3) vectors, as cross-product matrices times
+    vectors (one product for all)."""
+    return (skew(a) @ b[:, :, None])[:, :, 0]
 
 
 def joint_loads(
@@ -272,7 +251,8 @@ def joint_loads(
     force, moment, _, axes, kinds = _wrenches(
         robot, q, feet, forces_world, points_world, gravity, external
     )
-    return JointLoads(robot.joint_names, kinds, np.stack(split_wrench(force, moment, axes), 1))
+    parts = np.array(split_wrench(force, moment, axes)).T.copy()  # (J, 4)
+    return JointLoads(robot.joint_names, kinds, parts)
 
 
 @dataclass(frozen=True)

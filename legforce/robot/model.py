@@ -23,6 +23,7 @@ from legforce.core.errors import DescriptionError, LegforceWarning, UnknownNameE
 from legforce.core.library import data_package_dir
 from legforce.core.reads import read_input_bytes
 from legforce.robot.dh import pose_matrix
+from legforce.robot.foot import Foot, SegmentBeam
 from legforce.robot.joints import joint_motion, read_joint, write_joint
 from legforce.robot.resources import package_search_dirs, resolve_resource
 from legforce.robot.spec import (
@@ -41,7 +42,7 @@ from legforce.robot.urdf_check import (
 )
 from legforce.sections.estimate import EstimatedTube, estimate_tube, link_axial_inertia
 
-__all__ = ["Foot", "RobotModel", "build_modular_model", "build_urdf_model"]
+__all__ = ["Foot", "RobotModel", "SegmentBeam", "build_modular_model", "build_urdf_model"]
 
 log = logging.getLogger(__name__)
 
@@ -49,40 +50,24 @@ log = logging.getLogger(__name__)
 _UNLIMITED_EFFORT = 1e9
 
 
-@dataclass(frozen=True)
-class Foot:
-    """A foot: its Pinocchio frame, friction coefficient and the leg that carries it.
+class _Scratch:
+    """The context manager of :meth:`RobotModel.scratch_data` (a class: a generator-based
+    one costs microseconds a use)."""
 
-    Attributes
-    ----------
-    name
-        Foot (leg) name, e.g. ``LF``.
-    frame_id
-        Pinocchio frame index of the foot point.
-    mu
-        Foot friction coefficient [-]; the contact uses ``min(foot mu, terrain mu)``.
-    leg_joints
-        Names of the leg's own joints, hip first (inter-module joints excluded).
-    sections
-        Beam sections of the leg segments, hip first (empty where the description gives none).
-    sole_m
-        Distance from the frame origin to the sole along the contact normal [m] (a ball foot's
-        radius, or the sidecar's ``offset``): the sole, ``origin - sole_m n``, touches the
-        terrain, not the origin. 0: the origin is the sole.
-    wheel
-        The foot is a wheel of radius ``sole_m`` centred at the frame origin, on the axle of the
-        frame's joint (the leg's last, the wheel joint, taken as braked): placement keeps the
-        axle perpendicular to the terrain normal, so that the ball-foot sole ``origin - sole_m
-        n`` is the rim's contact point.
-    """
+    __slots__ = ("data", "model", "pool")
 
-    name: str
-    frame_id: int
-    mu: float
-    leg_joints: tuple[str, ...]
-    sections: tuple[SectionSpec, ...] = ()
-    sole_m: float = 0.0
-    wheel: bool = False
+    def __init__(self, model: pin.Model, pool: list[pin.Data]) -> None:
+        self.model, self.pool = model, pool
+
+    def __enter__(self) -> pin.Data:
+        try:
+            self.data = self.pool.pop()  # list.pop and list.append are atomic: no lock
+        except IndexError:
+            self.data = self.model.createData()
+        return self.data
+
+    def __exit__(self, *exc: object) -> None:
+        self.pool.append(self.data)
 
 
 @dataclass(frozen=True)
@@ -141,17 +126,88 @@ class RobotModel:
         return out
 
     def foot(self, name: str) -> Foot:
-        for f in self.feet:
-            if f.name == name:
-                return f
+        try:
+            return self._feet_by_name[name]
+        except (KeyError, TypeError):  # TypeError: an unhashable name is no foot's either
+            pass
         raise UnknownNameError(
             f"robot {self.name} has no foot {name!r} (feet: {', '.join(self.foot_names)})"
         )
 
-    @property
+    @cached_property
     def joint_names(self) -> tuple[str, ...]:
         """Actuated (non-root) joint names in configuration order."""
         return tuple(self.model.names[j] for j in range(2, self.model.njoints))
+
+    @cached_property
+    def joint_v_indices(self) -> np.ndarray:
+        """(J,) each actuated joint's first velocity index (``idx_v``), in
+        :attr:`joint_names`' order."""
+        return np.array([self.model.joints[j].idx_v for j in range(2, self.model.njoints)])
+
+    @cached_property
+    def leg_joint_ids(self) -> dict[str, tuple[int, ...]]:
+        """Foot name -> the Pinocchio ids of its leg's joints, hip first."""
+        get = self.model.getJointId
+        return {f.name: tuple(get(j) for j in f.leg_joints) for f in self.feet}
+
+    @cached_property
+    def joint_axes(self) -> tuple[tuple[str, ...], np.ndarray]:
+        """Kinds (``revolute``, ``prismatic`` or ``other``) and (J, 3) unit motion axes, in
+        the joints' own frames, of the actuated joints (:attr:`joint_names`' order): those of
+        :attr:`joint_motions`, NaN for a joint without one axis (more than one degree of
+        freedom, helical); read-only."""
+        known = self.joint_motions
+        motions = [
+            known.get(j, ("other", np.full(3, np.nan))) for j in range(2, self.model.njoints)
+        ]
+        axes = np.array([m[1] for m in motions], dtype=float).reshape(-1, 3)
+        axes.flags.writeable = False
+        return tuple(m[0] for m in motions), axes
+
+    @cached_property
+    def foot_joint_ids(self) -> dict[str, int]:
+        """Foot name -> the Pinocchio joint carrying its frame."""
+        frames = self.model.frames
+        return {f.name: int(frames[f.frame_id].parentJoint) for f in self.feet}
+
+    @cached_property
+    def foot_supports(self) -> dict[str, np.ndarray]:
+        """Foot name -> (nv,) 1.0 on the velocity columns that move its frame (its joint and
+        every joint above it), 0.0 elsewhere: a frame Jacobian's nonzero columns; read-only."""
+        model, out = self.model, {}
+        for name, joint_id in self.foot_joint_ids.items():
+            columns = np.zeros(model.nv)
+            for j in model.supports[joint_id]:
+                joint = model.joints[j]
+                columns[joint.idx_v : joint.idx_v + joint.nv] = 1.0
+            columns.flags.writeable = False
+            out[name] = columns
+        return out
+
+    @cached_property
+    def subtrees(self) -> np.ndarray:
+        """(njoints, njoints) ``inside[j, b]``: body ``b`` moves with joint ``j`` (``b`` is
+        ``j`` or below it), from the parents (each after its parent, as Pinocchio numbers
+        joints); read-only."""
+        n = self.model.njoints
+        below = np.eye(n, dtype=bool)  # below[b, j]: j is b or an ancestor of b
+        parents = self.model.parents
+        for b in range(1, n):
+            below[b] |= below[parents[b]]
+        inside = below.T.copy()
+        inside.flags.writeable = False
+        return inside
+
+    @cached_property
+    def body_inertias(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(masses (njoints,) [kg], levers (njoints, 3) [m])``: each joint's body mass and
+        centre of mass in the joint's frame (Pinocchio's inertias); read-only."""
+        inertias = self.model.inertias
+        masses = np.array([inertia.mass for inertia in inertias])
+        levers = np.array([inertia.lever for inertia in inertias])
+        masses.flags.writeable = levers.flags.writeable = False
+        return masses, levers
 
     @property
     def held_joints(self) -> tuple[str, ...]:
@@ -222,14 +278,35 @@ class RobotModel:
 
     def center_of_mass(self, q: np.ndarray) -> np.ndarray:
         """(3,) centre of mass in world coordinates [m]."""
-        return np.array(pin.centerOfMass(self.model, self.model.createData(), q))
+        with self.scratch_data() as data:
+            return np.array(pin.centerOfMass(self.model, data, q))
+
+    def scratch_data(self) -> _Scratch:
+        """A ``pin.Data`` of the model for a ``with`` block (``with robot.scratch_data() as
+        data:``), from a pool (``createData`` costs about 0.1 ms, more than the kinematics of
+        a stance). Never shared by two blocks at once: a nested block or another thread takes
+        another; its contents are whatever the last user left, so compute into it before
+        reading, and copy what outlives the block (Pinocchio's arrays are views into it)."""
+        return _Scratch(self.model, self._data_pool)
+
+    @cached_property
+    def _feet_by_name(self) -> dict[str, Foot]:
+        return {f.name: f for f in reversed(self.feet)}  # the first of a repeated name wins
+
+    @cached_property
+    def _data_pool(self) -> list[pin.Data]:
+        return []
+
+    def __getstate__(self) -> dict[str, object]:
+        """Pickled without the scratch pool (a ``pin.Data`` pickles to megabytes)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_data_pool"}
 
     @property
     def sole_offsets(self) -> np.ndarray:
         """(n_feet,) distance from each foot frame origin to its sole [m] (:class:`Foot`)."""
         return np.array([f.sole_m for f in self.feet], dtype=float)
 
-    @property
+    @cached_property
     def mass(self) -> float:
         """Total mass [kg]."""
         return float(sum(inertia.mass for inertia in self.model.inertias))

@@ -6,12 +6,23 @@ the body that carries it.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pinocchio as pin
 
+from legforce.core.vec import skew
 from legforce.robot.model import RobotModel
 
-__all__ = ["external_generalized_force", "generalized_gravity", "joint_torques", "point_jacobian"]
+__all__ = [
+    "external_generalized_force",
+    "feet_jacobian",
+    "generalized_gravity",
+    "joint_torques",
+    "point_jacobian",
+]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -> np.ndarray:
@@ -20,8 +31,8 @@ def generalized_gravity(robot: RobotModel, q: np.ndarray, gravity: np.ndarray) -
     Equals Pinocchio's ``computeGeneralizedGravity`` when ``gravity`` is the model's; computed
     from the centre-of-mass Jacobian so the model is never modified.
     """
-    data = robot.model.createData()
-    jac_com = pin.jacobianCenterOfMass(robot.model, data, q)
+    with robot.scratch_data() as data:
+        jac_com = pin.jacobianCenterOfMass(robot.model, data, q)
     return -robot.mass * jac_com.T @ np.asarray(gravity, dtype=float)
 
 
@@ -36,10 +47,11 @@ def external_generalized_force(
     """(nv,) ``J_e^T w_e``: the generalized force of a wrench (force [N] through ``point``
     [m], moment [N m], world axes) on the body of ``joint_id``, with that body's world-aligned
     Jacobian moved to the point, ``J_p = J_v + J_w x (p - o)``."""
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, q)
-    jac = pin.getJointJacobian(model, data, joint_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    arm = np.asarray(point_world, dtype=float) - data.oMi[joint_id].translation
+    model = robot.model
+    with robot.scratch_data() as data:
+        pin.computeJointJacobians(model, data, q)
+        jac = pin.getJointJacobian(model, data, joint_id, _LWA)
+        arm = np.asarray(point_world, dtype=float) - data.oMi[joint_id].translation
     linear = jac[:3] + np.cross(jac[3:].T, arm).T
     return linear.T @ np.asarray(force_world, dtype=float) + jac[3:].T @ np.asarray(
         moment_world, dtype=float
@@ -72,15 +84,17 @@ def joint_torques(
         (n, 3) where each force acts, world [m] (a foot's sole); default the foot frames'
         origins.
     """
-    model, data = robot.model, robot.model.createData()
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
     tau = generalized_gravity(robot, q, gravity)
     if external is not None:
         tau = tau - external
-    for k, (name, force) in enumerate(zip(feet, forces_world, strict=True)):
-        point = None if points_world is None else points_world[k]
-        tau -= point_jacobian(robot, data, name, point).T @ force
+    if len(feet):
+        with robot.scratch_data() as data:
+            pin.computeJointJacobians(robot.model, data, q)
+            if points_world is None:  # the frame origins
+                pin.updateFramePlacements(robot.model, data)
+            jac = feet_jacobian(robot, data, feet, points_world)  # (n, 3, nv)
+        forces = np.asarray(forces_world, dtype=float).reshape(-1)
+        tau = tau - forces @ jac.reshape(len(forces), -1)
     return tau
 
 
@@ -88,11 +102,27 @@ def point_jacobian(
     robot: RobotModel, data: pin.Data, foot: str, point_world: np.ndarray | None = None
 ) -> np.ndarray:
     """(3, nv) Jacobian, world axes, of the point ``point_world`` [m] carried by ``foot``'s
-    body (default its frame origin): ``J_v - skew(point - origin) J_w`` from the frame's
-    Jacobian (``data`` after ``computeJointJacobians`` and ``updateFramePlacements``)."""
-    frame_id = robot.foot(foot).frame_id
-    jac = pin.getFrameJacobian(robot.model, data, frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-    if point_world is None:
-        return jac[:3]
-    arm = np.asarray(point_world, dtype=float) - data.oMf[frame_id].translation
-    return jac[:3] - np.cross(arm[:, None], jac[3:], axis=0)
+    body (default its frame origin): one foot of :func:`feet_jacobian`."""
+    points = None if point_world is None else np.asarray(point_world, dtype=float)[None]
+    return feet_jacobian(robot, data, (foot,), points)[0]
+
+
+def feet_jacobian(
+    robot: RobotModel,
+    data: pin.Data,
+    feet: Sequence[str],
+    points_world: np.ndarray | None = None,
+) -> np.ndarray:
+    """(n, 3, nv) Jacobians, world axes, of the points ``points_world`` (n, 3) [m] carried by
+    the ``feet``' bodies (default their frame origins): ``J_v - p x J_w`` from the world-frame
+    joint Jacobians (``data.J``: each column's twist at the world origin) on the columns that
+    move each foot (:attr:`~legforce.robot.model.RobotModel.foot_supports`), as Pinocchio's
+    frame Jacobians are (``data`` after ``computeJointJacobians``, and
+    ``updateFramePlacements`` for the default points)."""
+    if points_world is None:
+        points_world = np.array([data.oMf[robot.foot(name).frame_id].translation for name in feet])
+    points = np.asarray(points_world, dtype=float).reshape(-1, 3)
+    J = np.array(data.J)  # (6, nv) a copy: data.J is a view into the scratch data
+    supports = robot.foot_supports
+    columns = np.array([supports[robot.foot(name).name] for name in feet])[:, None]  # (n, 1, nv)
+    return (J[:3] - skew(points) @ J[3:]) * columns
