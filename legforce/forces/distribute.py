@@ -6,6 +6,7 @@ import logging
 import math
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,20 +15,18 @@ from legforce.core.constants import SMALL_ROTATION_RAD
 from legforce.core.errors import AnalysisError, InputError, LegforceWarning
 from legforce.core.limits import FOOTHOLD_ERROR_MAX_M
 from legforce.core.threads import single_blas_thread
-from legforce.forces.elastic_friction import solve_elastic_friction
 from legforce.forces.flexibility import solve_flexibility
 from legforce.forces.methods import ELASTIC_METHODS, METHODS
-from legforce.forces.qp import QpOptions, TorqueLimits, solve_qp
-from legforce.forces.simple import solve_determinate, solve_least_norm
 from legforce.forces.solution import ForceSolution
-from legforce.forces.stick_slip import solve_stick_slip
-from legforce.forces.stiffness import solve_stiffness
 from legforce.robot.joint_loads import BodyWrench, joint_loads
 from legforce.robot.platform import load_joint
 from legforce.robot.torques import external_generalized_force, feet_jacobian, joint_torques
 from legforce.stance.contacts import ContactSet, contact_set
 from legforce.stance.load import ExternalLoad, StanceLoad, stance_load
 from legforce.stance.placement import Placement
+
+if TYPE_CHECKING:
+    from legforce.forces.qp import QpOptions, TorqueLimits
 
 __all__ = [
     "ELASTIC_METHODS",
@@ -65,18 +64,28 @@ def solve_contacts(
         raise InputError(
             f"foothold errors need an elastic method ({', '.join(ELASTIC_METHODS)}), not {method}"
         )
+    # each method's module is imported where it is used: a run loads the one it solves by
     if method == "flexibility":
         return solve_flexibility(contacts, load, structure, redundants, imposed)  # type: ignore[arg-type]
     if method == "stiffness":
+        from legforce.forces.stiffness import solve_stiffness
+
         return solve_stiffness(contacts, load, structure, imposed)  # type: ignore[arg-type]
     if method == "elastic-friction":
+        from legforce.forces.elastic_friction import solve_elastic_friction
+
         return solve_elastic_friction(contacts, load, structure, imposed)  # type: ignore[arg-type]
     if method == "stick-slip":
+        from legforce.forces.stick_slip import solve_stick_slip
+
         return solve_stick_slip(contacts, load, structure, imposed)  # type: ignore[arg-type]
-    if method == "least-norm":
-        return solve_least_norm(contacts, load)
-    if method == "determinate":
-        return solve_determinate(contacts, load)
+    if method in ("least-norm", "determinate"):
+        from legforce.forces.simple import solve_determinate, solve_least_norm
+
+        simple = solve_least_norm if method == "least-norm" else solve_determinate
+        return simple(contacts, load)
+    from legforce.forces.qp import solve_qp
+
     return solve_qp(contacts, load, qp)
 
 
@@ -101,6 +110,8 @@ def torque_limits(
     """Joint-torque limits of the support legs, linear in the foot forces (for the QP);
     ``external`` is the (nv,) ``J_e^T w_e`` of an external load, if any."""
     import pinocchio as pin
+
+    from legforce.forces.qp import TorqueLimits
 
     robot = placement.robot
     model = robot.model
@@ -186,6 +197,8 @@ def solve(
     wrench = _external_wrench(placement, load)
     external = _external_torque(placement, wrench)
     if method == "qp":
+        from legforce.forces.qp import QpOptions
+
         qp = qp or QpOptions()
         if qp.objective == "closest" and qp.reference_forces is None:
             reference, _ = solve_flexibility(contacts, applied, structure, redundants)  # type: ignore[arg-type]
