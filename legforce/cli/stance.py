@@ -71,7 +71,15 @@ def _modes_table(placement, solution) -> str:
     return "\n" + "\n".join(failure_modes_text(document)) + "\n"
 
 
+def _wrapped(text: str, indent: str = "") -> list[str]:
+    """``text`` in lines of at most 100 columns (the continuation lines indented)."""
+    import textwrap
+
+    return textwrap.wrap(text, width=100, subsequent_indent=indent, break_on_hyphens=False)
+
+
 def _solution_table(placement, solution) -> str:
+    from legforce.report.notes import FORCE_LEGEND, force_notes
     from legforce.report.stance import format_mm
 
     lines = [
@@ -103,12 +111,18 @@ def _solution_table(placement, solution) -> str:
             f"{f.name:<6} {f.force[0]:>9.3f} {f.force[1]:>9.3f} {f.force[2]:>9.3f} {f.N:>9.3f} "
             f"{f.T:>8.3f} {f.mu:>5.2f} {use:>7} {moved}{f.status}"
         )
+    lines += ["", *_wrapped(FORCE_LEGEND)]
     if frictional:
         lines += [
             "",
             "slip: each foot's sliding on its foothold, gap: its separation (flow rule: "
             f"{solution.diagnostics['flow_rule']})",
         ]
+    notes = force_notes(solution)
+    if notes:
+        lines.append("")
+        for note in notes:
+            lines += _wrapped(note, indent="      ")
     errors = solution.diagnostics.get("foothold_errors_m", {})
     if errors:  # then also how sensitive the stance is to them (the matrix is in --json)
         listed = ", ".join(f"{name} {_vector(v)}" for name, v in errors.items())

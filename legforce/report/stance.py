@@ -17,6 +17,7 @@ from legforce.core.text import csv_text, markdown_text
 from legforce.forces import METHODS, ForceSolution, solve
 from legforce.forces.distribute import imposed_displacements
 from legforce.forces.solution import foot_state
+from legforce.report.notes import FORCE_LEGEND, force_notes
 from legforce.report.structure import (
     failure_modes_document,
     failure_modes_markdown,
@@ -59,6 +60,7 @@ def solution_document(
     """The JSON document of ``legforce solve``: forces, residual, torques, structure, stance
     (``structure``: the stance's, when already built)."""
     doc = solution.to_dict()
+    doc["notes"] = force_notes(solution)
     doc["robot"] = placement.robot.name
     doc["terrain"] = placement.surface.name
     doc["placement"] = {
@@ -168,6 +170,8 @@ def _markdown(
             f"| {md(f.name)} | {f.force[0]:.3f} | {f.force[1]:.3f} | {f.force[2]:.3f} | "
             f"{f.N:.3f} | {f.T:.3f} | {f.mu:.2f} | {use} | {f.status} |"
         )
+    notes = force_notes(main)
+    out += ["", FORCE_LEGEND + ".", *([""] if notes else []), *(f"* {md(n)}" for n in notes)]
     out += [
         "",
         "## Normal force by method [N] (status: slip, LIFT-OFF, unloaded or ok)",
