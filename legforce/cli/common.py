@@ -8,6 +8,7 @@ import dataclasses
 import fnmatch
 import logging
 import os
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -93,7 +94,30 @@ class Parser(argparse.ArgumentParser):
         super().__init__(*args, **kwargs)
 
     def error(self, message: str) -> NoReturn:
-        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+        hint = _suggestion(self, message)
+        self.exit(2, f"{self.prog}: error: {message}{hint} (see {self.prog} --help)\n")
+
+
+#: argparse's "invalid choice" message (Python 3.10-3.13 spellings: choices quoted or not)
+_INVALID_CHOICE = re.compile(r"invalid choice: '(?P<word>[^']*)' \(choose from (?P<choices>.*)\)$")
+_UNRECOGNIZED = re.compile(r"unrecognized arguments: (?P<words>.*)$")
+
+
+def _suggestion(parser: argparse.ArgumentParser, message: str) -> str:
+    """A "did you mean" for argparse's invalid choice or unknown option, else ``""``."""
+    from legforce.core.text import did_you_mean
+
+    choice = _INVALID_CHOICE.search(message)
+    if choice:
+        choices = [c.strip().strip("'") for c in choice["choices"].split(",")]
+        return did_you_mean(choice["word"], choices)
+    unknown = _UNRECOGNIZED.search(message)
+    if unknown:
+        options = [w for w in unknown["words"].split() if w.startswith("--")]
+        if options:
+            valued, flags = _option_kinds(parser)
+            return did_you_mean(options[0].split("=")[0], sorted(valued | flags))
+    return ""
 
 
 class UsageError(InputError):

@@ -43,6 +43,7 @@ __all__ = [
     "PositiveRobotLength",
     "RobotLength",
     "Strict",
+    "UrdfName",
     "check_kind",
     "format_key_path",
     "load_yaml",
@@ -117,6 +118,20 @@ Name = Annotated[
     pydantic.Field(strict=True, min_length=1, max_length=NAME_MAX_CHARS),
     pydantic.AfterValidator(_printable),
 ]
+
+
+def _integer_as_name(value: object) -> object:
+    """A YAML integer where a URDF name is expected (URDFs that name their joints ``0`` to
+    ``11``, as the Vision 60's does; YAML reads ``0: 10`` as the integer 0): its decimal digits,
+    the name as the URDF spells it (a name with leading zeros must be quoted: YAML reads ``01``
+    as 1)."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return str(value)
+    return value
+
+
+#: A URDF joint or frame name: a :data:`Name`, or a YAML integer taken as its digits.
+UrdfName = Annotated[Name, pydantic.BeforeValidator(_integer_as_name)]
 #: A file name relative to the description's folder (no control characters).
 FileName = Annotated[
     str, pydantic.Field(strict=True, min_length=1), pydantic.AfterValidator(_printable)

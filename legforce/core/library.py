@@ -9,6 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from legforce.core.errors import InputError, UnknownNameError
+from legforce.core.text import did_you_mean
 
 __all__ = [
     "DATA_PACKAGES",
@@ -112,8 +113,9 @@ def resolve(name_or_path: str, kind: str) -> Path:
     library = data_dir(kind) / LIBRARY_FOLDER / f"{name_or_path}.yaml"
     if kind == "robots" and path.suffix == "" and library.is_file():
         return library
-    names = ", ".join(list_shipped(kind) + (list_library() if kind == "robots" else []))
+    known = list_shipped(kind) + (list_library() if kind == "robots" else [])
     noun = "robot" if kind == "robots" else "terrain"
     raise UnknownNameError(
-        f"{name_or_path}: no such {noun} file or shipped {noun} name (shipped: {names})"
+        f"{name_or_path}: no such {noun} file or shipped {noun} name (shipped: "
+        f"{', '.join(known)}){did_you_mean(name_or_path, known)}"
     )

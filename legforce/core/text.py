@@ -29,7 +29,15 @@ import io
 import re
 from collections.abc import Iterable
 
-__all__ = ["FORMULA_PREFIXES", "csv_cell", "csv_text", "file_stem", "is_number", "markdown_text"]
+__all__ = [
+    "FORMULA_PREFIXES",
+    "csv_cell",
+    "csv_text",
+    "did_you_mean",
+    "file_stem",
+    "is_number",
+    "markdown_text",
+]
 
 #: First characters that make a spreadsheet read a cell as a formula.
 FORMULA_PREFIXES = ("=", "+", "-", "@", "\t", "\r")
@@ -128,3 +136,15 @@ def file_stem(name: str) -> str:
     folder)."""
     stem = _NOT_IN_FILE_NAMES.sub("_", name)
     return "_" + stem[1:] if stem.startswith(".") else stem or "_"
+
+
+def did_you_mean(word: object, names: Iterable[str]) -> str:
+    """``"; did you mean 'LF'?"`` (or ``'LF' or 'RF'``) for the ``names`` close to ``word``
+    (difflib's ratio at least 0.6, at most three, closest first); ``""`` when none is close
+    (messages: an unknown robot, terrain, foot or joint name)."""
+    import difflib
+
+    close = difflib.get_close_matches(str(word), list(names), n=3, cutoff=0.6)
+    if not close:
+        return ""
+    return "; did you mean " + " or ".join(repr(name) for name in close) + "?"

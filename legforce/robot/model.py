@@ -22,6 +22,7 @@ import pydantic
 from legforce.core.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.core.library import data_package_dir
 from legforce.core.reads import read_input_bytes
+from legforce.core.text import did_you_mean
 from legforce.robot.dh import pose_matrix
 from legforce.robot.foot import Foot, SegmentBeam
 from legforce.robot.joints import joint_motion, read_joint, write_joint
@@ -132,6 +133,7 @@ class RobotModel:
             pass
         raise UnknownNameError(
             f"robot {self.name} has no foot {name!r} (feet: {', '.join(self.foot_names)})"
+            + did_you_mean(name, self.foot_names)
         )
 
     @cached_property
@@ -220,7 +222,9 @@ class RobotModel:
 
     def joint_q_index(self, name: str) -> int:
         if not self.model.existJointName(name):
-            raise UnknownNameError(f"robot {self.name} has no joint {name!r}")
+            raise UnknownNameError(
+                f"robot {self.name} has no joint {name!r}" + did_you_mean(name, self.joint_names)
+            )
         return int(self.model.joints[self.model.getJointId(name)].idx_q)
 
     # -- configurations -----------------------------------------------------------------------

@@ -26,6 +26,7 @@ from legforce.core.description import (
     PositiveRobotLength,
     RobotLength,
     Strict,
+    UrdfName,
     real,
 )
 from legforce.core.limits import (
@@ -577,7 +578,7 @@ class UrdfFootSpec(Strict):
     """A foot of a URDF robot: a frame of the URDF (link or fixed-joint child)."""
 
     name: Name = pydantic.Field(description="foot name, e.g. LF")
-    frame: Name = pydantic.Field(description="URDF frame (link) at the foot point")
+    frame: UrdfName = pydantic.Field(description="URDF frame (link) at the foot point")
     mu: Mu | None = pydantic.Field(None, description="foot friction coefficient [-]")
     radius: PositiveRobotLength | None = pydantic.Field(
         None, description="ball foot centred at the frame origin: its radius [m]"
@@ -717,8 +718,10 @@ class UrdfRobotSpec(Strict):
     angle_unit: Literal["rad", "deg"] = "rad"
     foot_mu: Mu = pydantic.Field(0.8, description="foot friction coefficient [-]")
     feet: list[UrdfFootSpec] = pydantic.Field(min_length=1, description="the feet")
-    stance: dict[Name, Angle] = pydantic.Field(
-        default_factory=dict, description="joint name -> nominal angle [angle_unit]; others 0"
+    stance: dict[UrdfName, Angle] = pydantic.Field(
+        default_factory=dict,
+        description="joint name -> nominal angle [angle_unit]; others 0 (a joint named by "
+        "digits, 0: 10, is the URDF's joint '0')",
     )
     legs: list[UrdfLegSpec] = pydantic.Field(
         default_factory=list,
