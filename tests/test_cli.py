@@ -36,7 +36,7 @@ def test_place_json_to_file_atomically(tmp_path, capsys):
     code, out, _ = run_cli(
         capsys, "place", "quadruped", "--terrain", "slope-10deg", "-o", str(target)
     )
-    assert code == 0 and out == ""
+    assert code == 0 and out == f"wrote {target}\n"  # every -o says what it wrote
     result = json.loads(target.read_text())
     assert result["robot"] == "quadruped" and result["terrain"] == "slope-10deg"
     assert [f["name"] for f in result["feet"]] == ["LF", "RF", "LH", "RH"]

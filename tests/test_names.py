@@ -1,6 +1,7 @@
 """Names as users write them (issue 25, item 4): URDF joints named by digits, as the Vision 60's
 and Spirit 40's are, in a sidecar whose YAML reads those names as integers; an unknown name
-(robot, terrain, foot, joint, choice, option) gets a "did you mean" where one is close."""
+(robot, terrain, foot, joint, choice, option) gets a "did you mean" where one is close; every
+``-o`` says what it wrote."""
 
 from __future__ import annotations
 
@@ -72,3 +73,20 @@ def test_no_hint_where_nothing_is_close(capsys):
     assert code == 2 and "did you mean" not in err
     assert did_you_mean("zzz", ["flexibility", "qp"]) == ""
     assert did_you_mean("LF_kne", ["LF_knee", "RF_hip"]) == "; did you mean 'LF_knee'?"
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["solve", "hexapod", "--terrain", "flat"],
+        ["place", "hexapod", "--terrain", "flat"],
+        ["stability", "hexapod", "--terrain", "flat"],
+        ["export-urdf", "hexapod"],
+        ["schema", "robot"],
+    ],
+)
+def test_every_output_file_is_named_on_stdout(capsys, tmp_path, argv):
+    target = tmp_path / "out.file"
+    code, out, _ = run_cli(capsys, *argv, "-o", str(target))
+    assert code == 0 and target.is_file()
+    assert out == f"wrote {target}\n"

@@ -140,6 +140,11 @@ def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
     assert err.count("\n") == 1 and "pip install legforce[robots]" in err
     code, out, _ = run_cli(capsys, "robots")
     assert code == 0 and f"not installed: {LIBRARY[0]}, {LIBRARY[1]}" in out
+    main_list = out.split("\nrobot library")[0].splitlines()
+    go1 = next(line for line in main_list if line.startswith("go1 "))
+    assert go1.endswith(" [not installed]")  # marked in the main list too
+    hexapod = next(line for line in main_list if line.startswith("hexapod "))
+    assert "not installed" not in hexapod
 
 
 def test_fixed_joint_with_a_zero_axis_is_accepted_a_moving_one_refused(tmp_path, capsys):

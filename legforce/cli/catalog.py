@@ -48,7 +48,8 @@ def _cmd_list(kind: str, args: argparse.Namespace) -> int:
         return 0
     width = max(len(r["name"]) for r in rows)
     for r in rows:
-        sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}\n")
+        missing = " [not installed]" if r.get("available") is False else ""
+        sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}{missing}\n")
     library = [r for r in rows if "available" in r]
     if library:
         missing = [r["name"] for r in library if not r["available"]]

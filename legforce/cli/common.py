@@ -329,13 +329,15 @@ def guard_folder(
 
 
 def emit(text: str, output: str | None) -> None:
+    """``text`` on stdout (``output`` ``None`` or ``-``), else written atomically to ``output``
+    and ``wrote OUTPUT`` on stdout (every ``-o`` says what it wrote)."""
     from legforce.core.io import write_atomic
 
     if output is None or output == "-":
         sys.stdout.write(text)
     else:
         write_atomic(output, text)
-        log.info("wrote %s", output)
+        sys.stdout.write(f"wrote {output}\n")
 
 
 def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
