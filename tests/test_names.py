@@ -90,3 +90,34 @@ def test_every_output_file_is_named_on_stdout(capsys, tmp_path, argv):
     code, out, _ = run_cli(capsys, *argv, "-o", str(target))
     assert code == 0 and target.is_file()
     assert out == f"wrote {target}\n"
+
+
+def test_repeated_warnings_are_one_line_per_kind_with_a_count(capsys, monkeypatch):
+    """Warnings of one kind (a log record's template, or a warning's text but for its numbers)
+    print once, when the command ends, with how many came (a gait's per-instant warnings)."""
+    import logging
+    import warnings
+
+    from legforce.cli import catalog
+    from legforce.core.errors import LegforceWarning
+
+    def noisy(kind, args):
+        log = logging.getLogger("legforce.gait.batch")
+        for k, depth in enumerate((0.001, 0.004, 0.002)):
+            log.warning("swing foot %s is %.3g m inside the terrain", ("LF", "RF", "LF")[k], depth)
+        log.warning("base moved %.4g m", 0.01)
+        for rotation in (0.12, 0.31):
+            warnings.warn(f"springs turn {rotation} rad", LegforceWarning, stacklevel=1)
+        return 0
+
+    monkeypatch.setattr(catalog, "_cmd_list", noisy)
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", LegforceWarning)  # the suite's filter raises them
+        code, _, err = run_cli(capsys, "terrains")
+    assert code == 0
+    assert err.splitlines() == [
+        "legforce terrains: warning: swing foot LF is 0.001 m inside the terrain (3 times; the "
+        "first shown)",
+        "legforce terrains: warning: base moved 0.01 m",
+        "legforce terrains: warning: springs turn 0.12 rad (2 times; the first shown)",
+    ]

@@ -7,17 +7,16 @@ Errors are one line on stderr, never a traceback. JSON goes to stdout, or atomic
 from __future__ import annotations
 
 import argparse
-import logging
 import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
-from typing import TextIO
 
 from legforce import __version__
 from legforce.cli import catalog, envelope, gait, leg, size, stance, view, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
-from legforce.core.errors import InputError, LegforceError, LegforceWarning
+from legforce.cli.messages import WarningLines, configure_logging, one_line, one_line_warning
+from legforce.core.errors import InputError, LegforceError
 from legforce.core.reads import reading
 
 __all__ = ["main"]
@@ -72,47 +71,6 @@ def _command_name(args: argparse.Namespace) -> str:
     return f"{args.command} {sub}" if sub else str(args.command)
 
 
-class _LineFormatter(logging.Formatter):
-    """``legforce CMD: warning: message``, the style of every CLI message."""
-
-    def __init__(self, command: str) -> None:
-        super().__init__()
-        self.command = command
-
-    def format(self, record: logging.LogRecord) -> str:
-        text = _one_line(record.getMessage())
-        return f"legforce {self.command}: {record.levelname.lower()}: {text}"
-
-
-def _configure_logging(verbose: bool, command: str) -> None:
-    handler = logging.StreamHandler(sys.stderr)
-    handler.setFormatter(_LineFormatter(command))
-    root = logging.getLogger("legforce")
-    root.handlers[:] = [handler]
-    root.setLevel(logging.INFO if verbose else logging.WARNING)
-    root.propagate = False
-
-
-def _one_line_warning(command: str) -> Callable[..., None]:
-    """``warnings.showwarning`` writing every warning as one stderr line, no source:
-    ``legforce CMD: warning: message`` (a warning from another package names its category)."""
-
-    def show(
-        message: Warning | str,
-        category: type[Warning],
-        filename: str,
-        lineno: int,
-        file: TextIO | None = None,
-        line: str | None = None,
-    ) -> None:
-        text = _one_line(str(message))
-        if not issubclass(category, LegforceWarning):
-            text += f" ({category.__name__})"
-        sys.stderr.write(f"legforce {command}: warning: {text}\n")
-
-    return show
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input).
 
@@ -124,29 +82,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser(next((w for w in words if not w.startswith("-")), None))
     args = parser.parse_args(join_option_values(parser, words))
     command = _command_name(args)
-    _configure_logging(args.verbose, command)
+    lines = WarningLines(command)
+    configure_logging(args.verbose, lines)
     try:
         with warnings.catch_warnings(), reading():  # a record of the files this command reads
-            warnings.showwarning = _one_line_warning(command)
-            return int(args.func(args))
+            warnings.showwarning = one_line_warning(lines)
+            code = int(args.func(args))
+        lines.flush()
+        return code
     except InputError as exc:
-        sys.stderr.write(f"legforce {command}: error: {_one_line(exc)}\n")
+        lines.flush()
+        sys.stderr.write(f"legforce {command}: error: {one_line(exc)}\n")
         return 2
     except LegforceError as exc:
-        sys.stderr.write(f"legforce {command}: {_one_line(exc)}\n")
+        lines.flush()
+        sys.stderr.write(f"legforce {command}: {one_line(exc)}\n")
         return 1
     except BrokenPipeError:
         return 0
     except OSError as exc:  # a file legforce reads or writes that the checks did not catch
-        reason = exc.strerror or _one_line(exc) or type(exc).__name__
+        lines.flush()
+        reason = exc.strerror or one_line(exc) or type(exc).__name__
         if exc.filename:  # the user's path: bad input
             sys.stderr.write(f"legforce {command}: error: {exc.filename}: {reason}\n")
             return 2
         sys.stderr.write(f"legforce {command}: {reason}\n")
         return 1
-
-
-def _one_line(text: object) -> str:
-    """``str(text)`` on one line: a multi-line message (a warning, a log record, an error of
-    another package) joined with '; '."""
-    return "; ".join(part.strip() for part in str(text).splitlines() if part.strip())
