@@ -96,8 +96,11 @@ def test_real_three_foot_stances(args, expected, capsys):
             assert n_force < -0.05 * doc["weight"]
     code, out, err = run_cli(capsys, "solve", "quadruped", "--terrain", "flat", *args)
     assert code == 0, err
-    rows = {line.split()[0]: line.split()[-1] for line in out.splitlines()[-3:]}
+    rows = {w[0]: w[-1] for line in out.splitlines() if (w := line.split()) and w[0] in expected}
     assert rows == expected
+    pulling = [foot for foot, status in expected.items() if status == "LIFT-OFF"]
+    for foot in pulling:  # the table's note says what a pulling foot means
+        assert f"note: {foot} pulls the ground" in out
     assert out.splitlines()[3 + ("--load" in args)].endswith("T/muN status")
 
 
@@ -112,22 +115,36 @@ def test_gait_flags_say_lifts_off_or_slips():
     ]
 
 
+def _blocks(out: str, feet: tuple[str, ...]) -> tuple[list[str], dict[str, dict[str, list]]]:
+    """``compare``'s table: the methods, and each block's (its title's first word) foot rows."""
+    lines = out.splitlines()
+    methods, blocks, title = lines[0].split(), {}, ""
+    for line in lines[1:]:
+        first, *cells = line.split()
+        if first in feet:
+            blocks[title][first] = cells
+        elif first in ("N", "T/muN", "slip", "status"):
+            title = first
+            blocks[title] = {}
+    return methods, blocks
+
+
 def test_compare_marks_the_slipping_feet_on_the_stairs(capsys):
     """Hexapod on the stairs at x = 0.7 m: the flexibility and stiffness methods ask T/(mu N) =
     1.299 of LF and RF (the front feet on the first tread): slip, and marked so; the methods on
     frictional contacts let those feet slide (T/(mu N) = 1, a slip in mm) and keep the rest."""
     code, out, err = run_cli(capsys, "compare", "hexapod", "--terrain", "stairs", "--at", "0.7,0")
     assert code == 0, err
-    lines = out.splitlines()
-    methods = lines[0].split()[1:]
-    assert lines[1].split() == ["N", "[N]", "T/muN", "slip", "[mm]", "status"] * len(methods)
+    assert all(len(line) <= 100 for line in out.splitlines())
+    methods, blocks = _blocks(out, ("LF", "RF", "LM", "RM", "LH", "RH"))
+    assert list(blocks) == ["N", "T/muN", "slip", "status"]
     frictional = {"elastic-friction", "stick-slip"}
     assert frictional <= set(methods)
     seen, sliding = set(), set()
-    for line in lines[2:8]:
-        foot, *cells = line.split()
+    for foot in ("LF", "RF", "LM", "RM", "LH", "RH"):
         for k, method in enumerate(methods):
-            use, slip, status = cells[4 * k + 1], cells[4 * k + 2], cells[4 * k + 3]
+            use = blocks["T/muN"][foot][k]
+            slip, status = blocks["slip"][foot][k], blocks["status"][foot][k]
             if method in frictional:
                 assert float(use) <= 1.0 + 1e-9, (foot, method)
                 assert status == ("slides" if float(slip) > 0.0 else "ok"), (foot, method)

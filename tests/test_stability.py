@@ -114,3 +114,21 @@ def test_cli_fewer_than_three_feet_is_one_line():
     result = run_installed("stability", "hexapod", "--terrain", "flat", "--support", "LF,RF")
     assert result.returncode == 2 and result.stderr.count("\n") == 1
     assert "at least 3 support feet" in result.stderr
+
+
+@pytest.mark.parametrize(("at", "tips"), [("0.3,0.3", True), ("0,0", False)])
+def test_a_load_that_tips_the_stance_makes_it_unstable(capsys, at, tips):
+    """Three feet with the centre of mass just inside (ssm 0.15 mm): 50 N pressing at (0.3,
+    0.3), outside the support triangle, tips the stance about RF-LH; at its centroid it does
+    not. The verdict agrees with the exact QP feasibility (a Farkas certificate: no foot forces
+    exist, even with unlimited friction, that hold the stance without pulling)."""
+    stance = ["quadruped", "--terrain", "flat", "--support", "RF,LH,RH"]
+    load = ["--load", f"0,0,-50@{at},0.2"]
+    code, out, _ = run_cli(capsys, "stability", *stance, *load, "--json")
+    assert code == 0
+    report = json.loads(out)
+    assert report["margins"]["ssm"]["value"] > 0  # the centre of mass alone is inside
+    assert report["stable"] is (not tips)
+    assert (report["margins"]["force_angle"]["value"] < 0) is tips
+    code, _, err = run_cli(capsys, "solve", *stance, *load, "--method", "qp", "--json")
+    assert (code == 1 and "Farkas certificate" in err) is tips

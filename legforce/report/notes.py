@@ -98,10 +98,10 @@ def _slope_deg(normal: np.ndarray, up: np.ndarray) -> float:
 
 def _pulls(foot, method: str) -> str:
     return (
-        f"note: {foot.name} pulls the ground (N = {foot.N:.3g} N): a foot cannot pull; the "
-        f"{method} method holds the feet on the ground both ways. The forces a foot can carry: "
-        "--method elastic-friction (unilateral contacts with friction), or a support set "
-        "without it (--support)"
+        f"note: {foot.name} pulls the ground (N = {foot.N:.3g} N): a foot cannot pull, and the "
+        f"{method} method holds the feet on the ground both ways, so this stance holds only if "
+        f"{foot.name} were held down. Whether it holds without: --method elastic-friction "
+        "(unilateral contacts with friction) and legforce stability"
     )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -108,30 +109,36 @@ def format_mm(value_m: float | None) -> str:
 
 
 def comparison_table(comparison: Comparison) -> str:
-    """Plain-text table: normal force, friction use, slip and status (``slip``, ``LIFT-OFF``,
-    ``slides``, ``lifted``, ``unloaded`` or ``ok``) per foot and method."""
+    """Plain-text table, at most 100 columns: one column per method, one block of foot rows per
+    quantity (normal force, friction use, slip, status: ``slip``, ``LIFT-OFF``, ``slides``,
+    ``lifted``, ``unloaded`` or ``ok``), the equilibrium residuals last."""
     methods = list(comparison.solutions)
+    widths = [max(len(m), 8) + 2 for m in methods]
     feet = comparison.placement.support
-    width = 42
-    header = f"{'foot':<6}" + "".join(f"{m:>{width}}" for m in methods)
-    sub = f"{'':<6}" + "".join(
-        f"{'N [N]':>12}{'T/muN':>10}{'slip [mm]':>10}{'status':>10}" for _ in methods
-    )
-    lines = [header, sub]
-    for k, foot in enumerate(feet):
-        row = f"{foot:<6}"
-        for m in methods:
-            f = comparison.solutions[m].feet[k]
-            use = f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
-            slip = format_mm(f.slip_m)
-            row += f"{f.N:>12.3f}{use:>10}{slip:>10}{f.status:>10}"
-        lines.append(row)
+
+    def row(label: str, cells: list[str]) -> str:
+        return f"{label:<6}" + "".join(f"{c:>{w}}" for c, w in zip(cells, widths, strict=True))
+
+    def block(title: str, cell) -> list[str]:
+        rows = [title]
+        for k, foot in enumerate(feet):
+            rows.append(row(foot, [cell(comparison.solutions[m].feet[k]) for m in methods]))
+        return rows
+
+    def use(f) -> str:
+        return f"{f.friction_use:.3f}" if np.isfinite(f.friction_use) else "inf"
+
+    lines = [row("", methods)]
+    lines += block("N [N]", lambda f: f"{f.N:.3f}")
+    lines += block("T/muN [-]", use)
+    if any(f.moved_m is not None for s in comparison.solutions.values() for f in s.feet):
+        lines += block("slip [mm] (- : feet pinned)", lambda f: format_mm(f.slip_m))
+    lines += block("status", lambda f: f.status)
     lines.append(
-        f"{'resid.':<6}"
-        + "".join(f"{comparison.solutions[m].residual.relative:>{width}.1e}" for m in methods)
+        row("resid.", [f"{comparison.solutions[m].residual.relative:.1e}" for m in methods])
     )
     for method, reason in comparison.failures.items():
-        lines.append(f"{method}: not applicable: {reason}")
+        lines += textwrap.wrap(f"{method}: not applicable: {reason}", 100, subsequent_indent="  ")
     return "\n".join(lines) + "\n"
 
 

@@ -60,7 +60,10 @@ class StabilityReport:
 
     @property
     def stable(self) -> bool:
-        return self.margins["ssm"].value > 0
+        """Statically stable: the centre of mass inside the support polygon (``ssm > 0``) and
+        the whole load's force angle positive about every edge (the external load's force and
+        moment included: a load can tip a stance whose centre of mass is inside)."""
+        return self.margins["ssm"].value > 0 and self.margins["force_angle"].value > 0
 
     def to_dict(self) -> dict[str, object]:
         return {
