@@ -310,3 +310,47 @@ def test_a_comment_opener_blanked_the_page_when_only_close_tags_were_escaped(tmp
     monkeypatch.undo()
     page_module.write_scene_html(scene, page)
     assert rendered(browser.dump_dom(page, (WIDTH, HEIGHT)))
+
+
+def is_polygon_blue(pixels: np.ndarray) -> np.ndarray:
+    """The support polygon's unlit edge colour (#1f3fbf), allowing for antialiasing."""
+    return np.all(np.abs(pixels - np.array([0x1F, 0x3F, 0xBF])) <= 40, axis=1)
+
+
+def polygon_edges_seen(image: np.ndarray, scene: dict) -> float:
+    """The share of points along the first frame's support-polygon edges (five per edge, from
+    10 to 90 % of each) that show the polygon's blue within 2 pixels."""
+    camera, ring = scene["camera"], np.asarray(scene["frames"][0]["polygon"], dtype=float)
+    seen = []
+    for a, b in zip(ring, np.roll(ring, -1, axis=0), strict=True):
+        for p in project(camera, a + np.linspace(0.1, 0.9, 5)[:, None] * (b - a)):
+            seen.append(bool(is_polygon_blue(near(image, p, 2)).any()))
+    return float(np.mean(seen))
+
+
+@pytest.fixture(scope="module")
+def wavy_page(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("view_wavy")
+    page = folder / "scene.html"
+    from legforce.cli import main
+
+    assert main(["view", "quadruped", "--terrain", "wavy", "-o", str(page)]) == 0
+    return page
+
+
+def test_the_support_polygon_shows_over_wavy_ground(wavy_page):
+    """On wavy ground the polygon's plane runs below the crests: drawn over the terrain, its
+    edges show along their length (the platform and legs may hide a few points); drawn with
+    the depth test, as before, the terrain hides them."""
+    scene = page_scene(wavy_page)
+    shown = polygon_edges_seen(screenshot(wavy_page, wavy_page.with_name("shot.png")), scene)
+    assert shown >= 0.85, shown
+    text = wavy_page.read_text()
+    edge = "polygonEdge: new THREE.LineBasicMaterial({ color: COLORS.polygon, depthTest: false })"
+    fill = "depthWrite: false, depthTest: false,\n    }),\n    polygonEdge"
+    assert edge in text and fill in text
+    sunk = wavy_page.with_name("sunk.html")
+    before = text.replace(fill, "depthWrite: false,\n    }),\n    polygonEdge")
+    sunk.write_text(before.replace(edge, edge.replace(", depthTest: false", "")))
+    hidden = polygon_edges_seen(screenshot(sunk, wavy_page.with_name("sunk.png")), scene)
+    assert hidden <= shown - 0.15, (hidden, shown)

@@ -102,12 +102,15 @@
       color: COLORS.cone, transparent: true, opacity: 0.22, side: THREE.DoubleSide,
       depthWrite: false,
     }),
+    // the support polygon is drawn over the terrain (on wavy ground its plane would sink in)
     polygonFill: new THREE.MeshBasicMaterial({
       color: COLORS.polygon, transparent: true, opacity: 0.14, side: THREE.DoubleSide,
-      depthWrite: false,
+      depthWrite: false, depthTest: false,
     }),
-    // drawn over everything: the centre of mass usually lies inside the body
-    com: new THREE.MeshBasicMaterial({ color: COLORS.com, depthTest: false }),
+    polygonEdge: new THREE.LineBasicMaterial({ color: COLORS.polygon, depthTest: false }),
+    // drawn over everything: the centre of mass usually lies inside the body (in the
+    // transparent pass, so after the support polygon drawn over the terrain)
+    com: new THREE.MeshBasicMaterial({ color: COLORS.com, depthTest: false, transparent: true }),
     inside: new THREE.MeshBasicMaterial({ color: COLORS.inside }),
     outside: new THREE.MeshBasicMaterial({ color: COLORS.outside }),
   };
@@ -191,14 +194,18 @@
     var lift = 0.004 * span;
     var ring = points.map(function (p) { return new THREE.Vector3(p[0], p[1], p[2] + lift); });
     var line = new THREE.BufferGeometry().setFromPoints(ring);
-    group.add(new THREE.LineLoop(line, new THREE.LineBasicMaterial({ color: COLORS.polygon })));
+    var edge = new THREE.LineLoop(line, materials.polygonEdge);
+    edge.renderOrder = 6;
+    group.add(edge);
     var flat = [];
     for (var i = 1; i + 1 < ring.length; i++) {
       [ring[0], ring[i], ring[i + 1]].forEach(function (q) { flat.push(q.x, q.y, q.z); });
     }
     var fill = new THREE.BufferGeometry();
     fill.setAttribute("position", new THREE.Float32BufferAttribute(flat, 3));
-    group.add(new THREE.Mesh(fill, materials.polygonFill));
+    var area = new THREE.Mesh(fill, materials.polygonFill);
+    area.renderOrder = 6;
+    group.add(area);
     return group;
   }
 
