@@ -32,6 +32,9 @@ from helpers import run_cli
 from legforce.cli.main import build_parser
 from legforce.cli.numbers import Bound, Numeric
 
+#: an exhaustive sweep: left out of the default run, run by .ci/run (pyproject.toml)
+pytestmark = pytest.mark.slow
+
 #: The values every number is tried at (the issue's list).
 VALUES = ("0", "-1", "1e-300", "1e300", "inf", "-inf", "nan")
 

@@ -30,6 +30,9 @@ from legforce.core.limits import NAME_MAX_CHARS
 from legforce.core.text import csv_cell, csv_text, file_stem, markdown_text
 from legforce.view.html import page_html, script_json
 
+#: an exhaustive sweep: left out of the default run, run by .ci/run (pyproject.toml)
+pytestmark = pytest.mark.slow
+
 Argv = Callable[[dict[str, hf.Hostile], Path], list[str]]
 
 

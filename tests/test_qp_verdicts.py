@@ -26,6 +26,9 @@ from legforce.forces import QpOptions, certificate, contact_set, installed_solve
 from legforce.forces.certificate import farkas_bound, verdict
 from legforce.forces.qp import _problem, solve_qp
 
+#: an exhaustive sweep: left out of the default run, run by .ci/run (pyproject.toml)
+pytestmark = pytest.mark.slow
+
 SOLVERS = installed_solvers()
 FACETS = (4, 8, 16, 32, 64, 128)
 #: the independent bisection's relative width; the library's bracket is 1e-7 wide

@@ -78,6 +78,8 @@ PYTHON_LANGUAGES = ("python", "py", "python3")
 # that this test does not run, with the reason.
 NOT_RUN = {
     "python -m pytest -q": "the test suite itself (it contains this test): it would recurse",
+    "python -m pytest -q -m slow or not slow": "the whole suite, slow sweeps included: the "
+    "suite itself, it would recurse",
     "python -m pytest -q tests/test_layering.py": "docs/architecture.md: a test of this suite, "
     "run there (the working directory here holds no tests/)",
     "python -m mkdocs build --strict": "docs/index.md: the site's build, which .ci/run runs in "
