@@ -126,11 +126,12 @@ def test_a_support_sole_in_the_riser_is_refused_never_returned(tmp_path, monkeyp
 
     monkeypatch.setattr(placement_module, "ball_foothold", vertical)
     # the ball nearer than its radius to the riser: that face, not the sole, would be the contact
+    # (the nominal footholds, where the old rule applies: footholds="best" moves such a foot)
     with pytest.raises(PlacementError, match=r"foot FL: its ball foot of radius 0.03 m enters"):
-        place(robot, stairs, at_xy=at)
+        place(robot, stairs, at_xy=at, footholds="nominal")
     code, out, err = run_cli(
         capsys, "place", str(tmp_path / "robot.yaml"), "--terrain", "stairs", "--at",
-        f"{at[0]!r},0",
+        f"{at[0]!r},0", "--footholds", "nominal",
     )  # fmt: skip
     assert code == 2 and out == "" and err.count("\n") == 1 and "enters terrain stairs" in err
 

@@ -359,6 +359,7 @@ def stance_from_args(args: argparse.Namespace, robot=None, surface=None):
         base_height_m=args.base_height,
         keep_joints=args.keep_joints,
         joint_angles=joint_angles(args.joints, robot) if args.joints is not None else None,
+        footholds=getattr(args, "footholds", "best"),
     )
 
 
@@ -465,6 +466,14 @@ def stance_parent() -> argparse.ArgumentParser:
     )
     stance.add_argument(
         "--keep-joints", action="store_true", help="keep joint angles, solve base pose"
+    )
+    stance.add_argument(
+        "--footholds",
+        choices=["best", "nominal"],
+        default="best",
+        help="best: a support foot whose nominal foothold is an edge or a steep face (ground "
+        "tilted over 35 deg) moves to the nearest acceptable one within 8 cm, with a warning "
+        "where there is none; nominal: every foot where its nominal point falls",
     )
     stance.add_argument(
         "--joints",

@@ -20,6 +20,8 @@ so the swing clears risers as well as treads. A point foot (``r = 0``) keeps its
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pinocchio as pin
 
@@ -29,7 +31,16 @@ from legforce.core.roots import bracketed_root
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 
-__all__ = ["ball_foothold", "centred_swing_sole", "planar_feet", "swing_sole_height"]
+__all__ = [
+    "FOOTHOLD_SEARCH_M",
+    "FOOTHOLD_SLOPE_MAX_DEG",
+    "FootholdChoice",
+    "ball_foothold",
+    "best_foothold",
+    "centred_swing_sole",
+    "planar_feet",
+    "swing_sole_height",
+]
 
 #: relative singular value below which a leg's translational Jacobian counts as rank-deficient
 _RANK_TOL = 1e-9
@@ -160,3 +171,124 @@ def centred_swing_sole(
     for _ in range(iterations):
         sole = centre - radius_m * surface.normal(sole)
     return sole
+
+
+#: a foothold whose ground is tilted more than this from level [deg] is refused where an
+#: acceptable one is within reach: legforce's choice (tan 35 deg = 0.7, about the friction a foot
+#: has; a ball resting on a stair's nosing reads about 80 deg)
+FOOTHOLD_SLOPE_MAX_DEG = 35.0
+#: how far from its nominal point a foot may move to an acceptable foothold [m]: legforce's
+#: choice, a few centimetres within any walking robot's leg reach
+FOOTHOLD_SEARCH_M = 0.08
+#: an acceptable foothold's ground bends less than this [deg] over the patch around it (the
+#: curvature half of the score): legforce's choice
+FOOTHOLD_BEND_DEG = 10.0
+#: the probe of a nominal foothold's normal: a point on an edge (a tread's corner) has ground of
+#: other normals this close [m]
+_EDGE_PROBE_M = 0.001
+#: the search's rings (every centimetre out to FOOTHOLD_SEARCH_M) and points per ring
+_RING_STEP_M, _RING_POINTS = 0.01, 16
+#: an acceptable foothold also has acceptable ground this far around it beyond the sole offset
+#: [m] (away from an edge: a ball there would rest on the edge)
+_EDGE_CLEARANCE_M = 0.01
+
+
+@dataclass(frozen=True)
+class FootholdChoice:
+    """Where a foot stands, and why.
+
+    Attributes
+    ----------
+    point
+        (3,) the sole's foothold [m].
+    nominal_tilt_deg
+        The ground's tilt from level at the nominal foothold [deg].
+    tilt_deg
+        The ground's tilt at the chosen one [deg].
+    moved_m
+        How far (horizontally) the chosen foothold is from the nominal point [m]; 0: nominal.
+    acceptable
+        The chosen foothold's ground is within :data:`FOOTHOLD_SLOPE_MAX_DEG` of level.
+    """
+
+    point: np.ndarray
+    nominal_tilt_deg: float
+    tilt_deg: float
+    moved_m: float
+    acceptable: bool
+
+
+def _tilt_deg(surface: Surface, point: np.ndarray, up: np.ndarray) -> float:
+    return _angle_deg(surface.normal(point), up)
+
+
+def _flat_patch(surface, point, x, y, around, radius_m, up, drop, angles, bend_deg=None) -> bool:
+    """The ground around ``point`` is acceptable and flat: each foothold ``around`` from
+    ``(x, y)`` within :data:`FOOTHOLD_SLOPE_MAX_DEG` of level and its normal within
+    ``bend_deg`` (default :data:`FOOTHOLD_BEND_DEG`) of ``point``'s (a ball resting on an
+    edge has a normal the treads around it do not), and no steeper than that rise from it (two
+    treads have the same normal: the step between them is in the heights)."""
+    bend_deg = FOOTHOLD_BEND_DEG if bend_deg is None else bend_deg
+    normal = surface.normal(point)
+    rise = around * np.tan(np.radians(FOOTHOLD_SLOPE_MAX_DEG)) + PLACEMENT_TOL_M
+    for a in angles:
+        near = ball_foothold(surface, x + around * np.cos(a), y + around * np.sin(a), radius_m,
+                             drop)  # fmt: skip
+        n = surface.normal(near)
+        if _angle_deg(n, up) > FOOTHOLD_SLOPE_MAX_DEG or _angle_deg(n, normal) > bend_deg:
+            return False
+        if abs(float((near - point) @ up)) > rise:  # a step between: the treads' normals agree
+            return False
+    return True
+
+
+def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.degrees(np.arccos(np.clip(float(a @ b), -1.0, 1.0))))
+
+
+def best_foothold(
+    surface: Surface,
+    x_m: float,
+    y_m: float,
+    radius_m: float,
+    up: np.ndarray,
+    drop: bool = False,
+    toward_xy: np.ndarray | None = None,
+) -> FootholdChoice:
+    """The foothold a robot would choose below ``(x_m, y_m)`` (issue 25, item 2): the nominal
+    one (:func:`ball_foothold`) where its ground is within :data:`FOOTHOLD_SLOPE_MAX_DEG` of
+    level (``up``: against gravity); else the nearest point within :data:`FOOTHOLD_SEARCH_M`
+    (rings every centimetre, 16 points each, nearest first; on a ring the flattest, then the
+    one most toward ``toward_xy``, the stance's centre) whose ground is acceptable and flat a
+    sole offset plus 1 cm around it (:func:`_flat_patch`: away from an edge, the slope
+    and curvature terms of elevation-mapping traversability scores); else the nominal one,
+    marked not acceptable."""
+    nominal = ball_foothold(surface, x_m, y_m, radius_m, drop)
+    tilt = _tilt_deg(surface, nominal, up)
+    around = radius_m + _EDGE_CLEARANCE_M
+    ring = np.linspace(0.0, 2.0 * np.pi, _RING_POINTS, endpoint=False)
+    if (
+        tilt <= FOOTHOLD_SLOPE_MAX_DEG
+        and _flat_patch(surface, nominal, x_m, y_m, _EDGE_PROBE_M, radius_m, up, drop, ring[::4])
+        and _flat_patch(
+            surface, nominal, x_m, y_m, around, radius_m, up, drop, ring[::2], bend_deg=180.0
+        )
+    ):  # the nominal foothold stays off an edge (its normal continuous within a millimetre)
+        return FootholdChoice(nominal, tilt, tilt, 0.0, True)  # and where the ground is not steep
+    steps = round(FOOTHOLD_SEARCH_M / _RING_STEP_M)
+    inward = np.zeros(2) if toward_xy is None else np.asarray(toward_xy, float) - (x_m, y_m)
+    for distance in _RING_STEP_M * np.arange(1, steps + 1):
+        found = []
+        for angle in ring:
+            x, y = x_m + distance * np.cos(angle), y_m + distance * np.sin(angle)
+            point = ball_foothold(surface, x, y, radius_m, drop)
+            here = _tilt_deg(surface, point, up)
+            if here > FOOTHOLD_SLOPE_MAX_DEG:
+                continue
+            if _flat_patch(surface, point, x, y, around, radius_m, up, drop, ring[::2]):
+                alignment = float(inward @ (np.cos(angle), np.sin(angle)))
+                found.append((round(here, 1), -round(alignment, 9), point, here))
+        if found:  # the flattest, then the one most toward ``toward_xy`` (mirror feet alike)
+            _, _, point, here = min(found, key=lambda c: (c[0], c[1]))
+            return FootholdChoice(point, tilt, here, float(distance), True)
+    return FootholdChoice(nominal, tilt, tilt, 0.0, False)

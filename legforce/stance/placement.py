@@ -33,7 +33,14 @@ from legforce.core.constants import (
 from legforce.core.errors import PlacementError
 from legforce.core.threads import single_blas_thread
 from legforce.robot.model import RobotModel
-from legforce.stance.footholds import ball_foothold, planar_feet
+from legforce.stance.footholds import (
+    FOOTHOLD_SEARCH_M,
+    FOOTHOLD_SLOPE_MAX_DEG,
+    FootholdChoice,
+    ball_foothold,
+    best_foothold,
+    planar_feet,
+)
 from legforce.stance.placement_ik import (
     _check_limits,
     _finish,
@@ -181,6 +188,29 @@ def _lift_target(
 
 # -- the high-level entry point -----------------------------------------------------------------
 @single_blas_thread()
+def _log_choice(foot: str, choice: FootholdChoice) -> None:
+    """An info line for a moved foothold, a warning where no acceptable one is in reach."""
+    if not choice.acceptable:
+        log.warning(
+            "foot %s stands on ground tilted %.0f deg from level (an edge or a steep face) and "
+            "no foothold within %.2f m has ground within %.0f deg of level; kept (--footholds "
+            "nominal keeps every foot where its nominal point falls)",
+            foot,
+            choice.nominal_tilt_deg,
+            FOOTHOLD_SEARCH_M,
+            FOOTHOLD_SLOPE_MAX_DEG,
+        )
+    elif choice.moved_m > 0.0:
+        log.info(
+            "foot %s moved %.3f m off an edge or a steep face (its nominal foothold's ground "
+            "tilted %.0f deg) to flat ground tilted %.0f deg",
+            foot,
+            choice.moved_m,
+            choice.nominal_tilt_deg,
+            choice.tilt_deg,
+        )
+
+
 def place(
     robot: RobotModel,
     surface: Surface,
@@ -191,6 +221,7 @@ def place(
     keep_joints: bool = False,
     joint_angles: dict[str, float] | None = None,
     swing_clearance_m: float | None = SWING_CLEARANCE_M,
+    footholds: str = "best",
 ) -> Placement:
     """Place ``robot`` on ``surface`` from its nominal stance, swing feet lifted clear.
 
@@ -223,6 +254,13 @@ def place(
     swing_clearance_m
         Smallest signed distance of a swing foot above the terrain [m]; ``None``: swing legs
         keep their angles (a warning is logged for a foot inside the terrain).
+    footholds
+        ``best`` (default): a support foot whose nominal foothold's ground is tilted more than
+        :data:`~legforce.stance.footholds.FOOTHOLD_SLOPE_MAX_DEG` from level (a stair's
+        nosing, a steep face) moves to the nearest acceptable foothold within
+        :data:`~legforce.stance.footholds.FOOTHOLD_SEARCH_M`, away from edges
+        (:func:`~legforce.stance.footholds.best_foothold`; logged), and a warning names the
+        foot and the tilt where there is none; ``nominal``: the nominal footholds as they are.
 
     Raises
     ------
@@ -245,15 +283,24 @@ def place(
     height = float(-(arms[index] @ up).mean()) + soles if base_height_m is None else base_height_m
     if height <= 0.0:
         raise PlacementError(f"base height must be positive, got {height:.4g} m")
-    footholds = {}
+    if footholds not in ("best", "nominal"):
+        raise PlacementError(f"footholds must be 'best' or 'nominal', got {footholds!r}")
+    chosen: dict[str, np.ndarray] = {}
     planar = planar_feet(robot)
     for k, name in zip(
         index, names, strict=True
     ):  # the soles' footholds (legforce.stance.footholds)
         xy = arms[k] + offset
         radius = robot.foot(name).sole_m
-        footholds[name] = ball_foothold(surface, xy[0], xy[1], radius, drop=name in planar)
-    mean_z = float(np.mean([f[2] for f in footholds.values()]))
+        if footholds == "nominal":
+            chosen[name] = ball_foothold(surface, xy[0], xy[1], radius, drop=name in planar)
+            continue
+        choice = best_foothold(
+            surface, xy[0], xy[1], radius, up, drop=name in planar, toward_xy=np.asarray(at_xy)
+        )
+        _log_choice(name, choice)
+        chosen[name] = choice.point
+    mean_z = float(np.mean([f[2] for f in chosen.values()]))
     base = offset + np.array([0.0, 0.0, mean_z + height])
     q = robot.configuration(base, R, joint_angles)
     warn = swing_clearance_m is None
@@ -261,5 +308,5 @@ def place(
         placement = place_on_terrain(robot, surface, q, names, warn_swing=warn)
     else:
         move_base = base_height_m is None
-        placement = place_on_footholds(robot, surface, footholds, q, move_base, warn_swing=warn)
+        placement = place_on_footholds(robot, surface, chosen, q, move_base, warn_swing=warn)
     return placement if warn else lift_swing_feet(placement, swing_clearance_m)
