@@ -239,8 +239,10 @@ def test_the_osqp_cases_of_issue_21_are_right(capsys):
         ("hexapod", ["RF", "RH", "RM"], (-0.44, -0.03), 1.5, 128, "inner"),
         ("quadruped", ["LF", "LH", "RF"], (-1.5, -1.5), 0.66, 8, "inner"),
     ]
-    for robot, support, at, mu, facets, cone in cases:
-        placement = place(ROBOTS[robot], TERRAINS["rubble"], support=support, at_xy=at)
+    for robot, support, at, mu, facets, cone in cases:  # the stances of issue 21, as placed then
+        placement = place(
+            ROBOTS[robot], TERRAINS["rubble"], support=support, at_xy=at, footholds="nominal"
+        )
         contacts = dataclasses.replace(contact_set(placement), mu=np.full(3, mu))
         check_against_lp(contacts, stance_load(placement), cone, facets)
 
