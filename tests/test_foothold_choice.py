@@ -98,10 +98,29 @@ def test_anymal_c_front_feet_leave_the_second_steps_nosing(caplog):
 
 
 def test_the_cli_takes_footholds_nominal(capsys):
+    """The hexapod at x = 0.8 m: its middle feet's nominal points fall on the first riser's
+    foot (normal 45 deg from the vertical); --footholds nominal keeps them there, the default
+    moves them onto the tread."""
     from helpers import run_cli
 
-    code, out, _ = run_cli(capsys, "place", "hexapod", "--terrain", "stairs", "--at", "0.7,0",
-                           "--footholds", "nominal")  # fmt: skip
-    assert code == 0 and "LF" in out
+    stance = ["place", "hexapod", "--terrain", "stairs", "--at", "0.8,0"]
+    rows = {}
+    for choice in ("nominal", "best"):
+        code, out, _ = run_cli(capsys, *stance, "--footholds", choice)
+        assert code == 0
+        rows[choice] = next(line.split() for line in out.splitlines() if line.startswith("LM "))
+    assert rows["nominal"][5:8] == ["-0.707", "0.000", "0.707"]
+    assert rows["best"][5:8] == ["0.000", "0.000", "1.000"]
     code, _, err = run_cli(capsys, "place", "hexapod", "--terrain", "flat", "--footholds", "x")
     assert code == 2 and "--footholds" in err
+
+
+def test_kept_joints_leave_the_footholds_to_the_angles(caplog):
+    """With keep_joints the feet stand where the kept angles put them: nothing is chosen, and
+    nothing is logged as moved."""
+    robot, stairs = load_robot("hexapod"), load_terrain("stairs")
+    with caplog.at_level(logging.INFO, logger="legforce"):
+        kept = place(robot, stairs, at_xy=(0.8, 0.0), keep_joints=True)
+        nominal = place(robot, stairs, at_xy=(0.8, 0.0), keep_joints=True, footholds="nominal")
+    assert np.array_equal(kept.q, nominal.q)
+    assert not any("moved" in r.getMessage() for r in caplog.records)

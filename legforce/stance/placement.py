@@ -187,7 +187,6 @@ def _lift_target(
 
 
 # -- the high-level entry point -----------------------------------------------------------------
-@single_blas_thread()
 def _log_choice(foot: str, choice: FootholdChoice) -> None:
     """An info line for a moved foothold, a warning where no acceptable one is in reach."""
     if not choice.acceptable:
@@ -211,6 +210,7 @@ def _log_choice(foot: str, choice: FootholdChoice) -> None:
         )
 
 
+@single_blas_thread()
 def place(
     robot: RobotModel,
     surface: Surface,
@@ -261,6 +261,7 @@ def place(
         :data:`~legforce.stance.footholds.FOOTHOLD_SEARCH_M`, away from edges
         (:func:`~legforce.stance.footholds.best_foothold`; logged), and a warning names the
         foot and the tilt where there is none; ``nominal``: the nominal footholds as they are.
+        With ``keep_joints`` the feet stand where the kept angles put them: no choice.
 
     Raises
     ------
@@ -292,7 +293,7 @@ def place(
     ):  # the soles' footholds (legforce.stance.footholds)
         xy = arms[k] + offset
         radius = robot.foot(name).sole_m
-        if footholds == "nominal":
+        if footholds == "nominal" or keep_joints:  # kept joints: the feet go where they go
             chosen[name] = ball_foothold(surface, xy[0], xy[1], radius, drop=name in planar)
             continue
         choice = best_foothold(
