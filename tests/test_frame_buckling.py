@@ -259,7 +259,7 @@ def test_arrowhead_reduction_matches_lapack_generalized_solver(seed):
     rng = np.random.default_rng(seed)
     shared = 6 + seed
     K, M = _arrowhead_pencil(rng, shared, rng.integers(3, 12, size=4))
-    mu, phi = _largest_mu(K, -M)
+    mu, phi = _largest_mu(np.linalg.cholesky(K), -M)
     reference = scipy.linalg.eigh(M, K, eigvals_only=True)[-1]
     assert mu == pytest.approx(reference, rel=1e-10)
     assert phi.shape[1] == 1  # random pencils: no tie
@@ -289,7 +289,7 @@ def test_tied_modes_give_the_clusters_projector(seed):
     values, vectors = scipy.linalg.eigh(M, K)
     top = values >= values[-1] * (1 - 1e-7)
     assert top.sum() == 2
-    mu, phi = _largest_mu(K, -M)
+    mu, phi = _largest_mu(np.linalg.cholesky(K), -M)
     assert mu == pytest.approx(values[-1], rel=1e-10)
     assert phi.shape[1] == 2
     reference = vectors[:, top] @ vectors[:, top].T @ K

@@ -78,6 +78,10 @@ MODE_SHOWN = 4
 
 #: decimals to which two segments' mode shares are the same share (see FrameBuckling.in_mode)
 SHARE_DIGITS = 9
+#: modes whose ``mu`` is within this (relative) of the largest are one mode cluster: their
+#: shares are summed over the cluster (basis-independent), so that mirror-image sways whose
+#: eigenvalues tie to rounding report the same shares on every machine
+CLUSTER_RTOL = 1e-7
 
 
 @dataclass(frozen=True)
@@ -450,11 +454,11 @@ def frame_buckling(
     unit = np.outer(scale, scale)
     K_e = 0.5 * (K_e + K_e.T) / unit
     K_g = 0.5 * (K_g + K_g.T) / unit
-    _check_not_a_mechanism(K_e, structure)
+    L = _elastic_factor(K_e, structure)
     if all(axial >= 0 for *_, axial in segments):  # no compression: no buckling
         largest, phi = 0.0, np.zeros((K_e.shape[0], 1))
     else:
-        largest, phi = _largest_mu(K_e, K_g)
+        largest, phi = _largest_mu(L, K_g)
     factor = 1.0 / largest if largest > _rounding(K_g) else math.inf
     modes = T @ (phi / scale[:, None])
     shares = _shares(elements, modes, len(segments)) if math.isfinite(factor) else None
@@ -519,42 +523,39 @@ def _rounding(K_g: np.ndarray) -> float:
 _MECHANISM_PIVOT = 1e-13
 
 
-def _check_not_a_mechanism(K_e: np.ndarray, structure: StanceStructure) -> None:
-    """:class:`MechanismError` where the unit-diagonal ``K_e`` is singular or nearly so (its
-    Cholesky factor's pivots)."""
+def _elastic_factor(K_e: np.ndarray, structure: StanceStructure) -> np.ndarray:
+    """The Cholesky factor ``L`` of the unit-diagonal ``K_e = L L^T``; :class:`MechanismError`
+    where ``K_e`` is singular or nearly so (the factor's pivots)."""
     try:
-        pivots = np.diag(np.linalg.cholesky(K_e)) ** 2
+        L = np.linalg.cholesky(K_e)
     except np.linalg.LinAlgError:
-        pivots = None
+        L = None
+    pivots = None if L is None else np.diag(L) ** 2
     if pivots is None or pivots.min() < _MECHANISM_PIVOT * pivots.max():
         raise MechanismError(
             f"support {', '.join(structure.feet)}: the leg frame is a mechanism (its elastic "
             "stiffness is singular): no buckling analysis"
         )
+    return L
 
 
-def _largest_mu(K_e: np.ndarray, K_g: np.ndarray) -> tuple[float, np.ndarray]:
-    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` and its modes: (ndof, c) ``phi`` with
-    ``phi^T K_e phi = I``, a basis of the modes whose ``mu`` is within :data:`CLUSTER_RTOL` of
-    the largest (one column unless modes tie, as a symmetric frame's mirror-image sways do).
+def _largest_mu(L: np.ndarray, K_g: np.ndarray) -> tuple[float, np.ndarray]:
+    """The largest ``mu`` of ``-K_g phi = mu K_e phi`` (``K_e = L L^T``, :func:`_elastic_factor`)
+    and its modes: (ndof, c) ``phi`` with ``phi^T K_e phi = I``, a basis of the modes whose
+    ``mu`` is within :data:`CLUSTER_RTOL` of the largest (one column unless modes tie, as a
+    symmetric frame's mirror-image sways do).
 
-    By the Cholesky reduction LAPACK's symmetric-definite solvers make, in numpy: ``K_e =
-    L L^T``, ``C = L^-1 (-K_g) L^-T``, its eigenvalues (``eigvalsh``) and the cluster's vectors
-    ``V`` by inverse iteration, ``phi = L^-T V``. Exact to rounding, where Lanczos (ARPACK) on
-    the sparse matrices was seen to stop 1e-5 short on a pair of nearly equal sway modes. The
-    DOFs keep their order, the platform's first: factored legs first, the platform's Schur
-    complement cancels to about 1e-11 of its diagonal (the legs' axial penalty) and the factor
-    loses six digits. About 5 ms for a tripod's 213 DOFs on one BLAS thread, where LAPACK's
-    ``sygvx`` (one eigenpair) through scipy.linalg takes about 2.4 ms, but importing
-    scipy.linalg costs about 0.15 s of CPU, a sixth of a CLI start (measured on this project's
-    machine, 2026-12-25)."""
-    try:
-        L_inv = np.linalg.inv(np.linalg.cholesky(K_e))
-    except np.linalg.LinAlgError as exc:  # K_e not positive definite after all
-        raise MechanismError(
-            f"the leg frame's elastic stiffness is not positive definite ({exc}): no buckling "
-            "analysis"
-        ) from None
+    By the Cholesky reduction LAPACK's symmetric-definite solvers make, in numpy: ``C = L^-1
+    (-K_g) L^-T``, its eigenvalues (``eigvalsh``) and the cluster's vectors ``V`` by inverse
+    iteration, ``phi = L^-T V``. Exact to rounding, where Lanczos (ARPACK) on the sparse
+    matrices was seen to stop 1e-5 short on a pair of nearly equal sway modes. The DOFs keep
+    their order, the platform's first: factored legs first, the platform's Schur complement
+    cancels to about 1e-11 of its diagonal (the legs' axial penalty) and the factor loses six
+    digits. About 6 ms for a tripod's 213 DOFs on one BLAS thread, where LAPACK's ``sygvx``
+    (one eigenpair) through scipy.linalg takes about 2.4 ms, but importing scipy.linalg costs
+    about 0.15 s of CPU, a sixth of a CLI start (measured on this project's machine,
+    2026-12-25)."""
+    L_inv = np.linalg.inv(L)
     C = L_inv @ -K_g @ L_inv.T
     C = 0.5 * (C + C.T)
     values = np.linalg.eigvalsh(C)
@@ -577,12 +578,6 @@ def _inverse_iteration(C: np.ndarray, mu: float, count: int, steps: int = 2) -> 
     for _ in range(steps):
         V, _ = np.linalg.qr(np.linalg.solve(shifted, V))
     return V
-
-
-#: modes whose ``mu`` is within this (relative) of the largest are one mode cluster: their
-#: shares are summed over the cluster (basis-independent), so that mirror-image sways whose
-#: eigenvalues tie to rounding report the same shares on every machine
-CLUSTER_RTOL = 1e-7
 
 
 def _shares(elements: _Elements, modes: np.ndarray, count: int) -> np.ndarray:
