@@ -377,14 +377,13 @@ def y_axes(joint_axis: np.ndarray, x_axis: np.ndarray, distal_axis: np.ndarray) 
     candidate (the proximal ``joint_axis``, the ``distal_axis``, world z, world x) not parallel
     to the segment (more than 1e-6 of it left), made perpendicular to it."""
     candidates = (
-        lambda: joint_axis,
-        lambda: distal_axis,
-        lambda: np.broadcast_to([0.0, 0.0, 1.0], x_axis.shape),
-        lambda: np.broadcast_to([1.0, 0.0, 0.0], x_axis.shape),
-    )  # the later ones built only where an earlier one is parallel to a segment
+        joint_axis,
+        distal_axis,
+        np.broadcast_to([0.0, 0.0, 1.0], x_axis.shape),
+        np.broadcast_to([1.0, 0.0, 0.0], x_axis.shape),
+    )
     y, done = None, None
-    for candidate in candidates:
-        c = candidate()
+    for c in candidates:
         v = c - (c * x_axis).sum(axis=-1, keepdims=True) * x_axis
         size = np.sqrt((v * v).sum(axis=-1))
         take = size > 1e-6
@@ -459,8 +458,7 @@ def build_structure(
     local = robot.joint_axes[1][np.array(joint_ids) - 2]  # actuated joints from id 2
     axes = (placements[:, :3, :3] @ local[:, :, None])[:, :, 0]  # world, (S, 3)
     foot_points = np.array([contact.position for contact in contacts])  # (n, 3)
-    frames = [contact.contact for contact in contacts]
-    rotations = np.array([(c.t1, c.t2, c.normal) for c in frames]).transpose(0, 2, 1)
+    rotations = [contact.contact.rotation for contact in contacts]
     starts = placements[:, :3, 3]
     ends = np.concatenate([starts, foot_points])[end_rows]
     vectors = ends - starts
@@ -506,7 +504,7 @@ def build_structure(
                 foot=foot.name,
                 segments=tuple(segments),
                 foot_point=foot_points[i],
-                contact_rotation=rotations[i],  # ContactFrame.rotation: columns t1, t2, n
+                contact_rotation=rotations[i],
                 terrain=springs,
                 module=modules.get(foot.name),
             )

@@ -40,7 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.core.io import finite_or_none
-from legforce.core.vec import skew
+from legforce.core.vec import cross3
 from legforce.robot.model import RobotModel
 
 __all__ = [
@@ -224,17 +224,11 @@ def _wrenches(
     point, load = np.concatenate(points), np.concatenate(forces)
     mask = np.concatenate(carried, axis=1).astype(float)  # (J, bodies + feet (+ 1))
     force = mask @ load
-    moment = mask @ _cross(point - base, load)
+    moment = mask @ cross3((point - base).T, load.T).T
     if external is not None:
         moment += mask[:, -1:] * np.asarray(external.moment_Nm, dtype=float)
-    moment -= _cross(origins - base, force)  # about each joint's origin
+    moment -= cross3((origins - base).T, force.T).T  # about each joint's origin
     return -force, -moment, origins, axes, kinds
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """(m, 3) cross products ``a x b`` of (m, 3) vectors, as cross-product matrices times
-    vectors (one product for all)."""
-    return (skew(a) @ b[:, :, None])[:, :, 0]
 
 
 def joint_loads(

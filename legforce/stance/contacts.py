@@ -75,14 +75,10 @@ class ContactSet:
 def contact_set(placement: Placement) -> ContactSet:
     """The support contacts of ``placement`` (foot points on the surface)."""
     feet = placement.support_contacts
-    frames = [f.contact for f in feet]
     return ContactSet(
         names=tuple(f.name for f in feet),
         points=np.array([f.position for f in feet]),
-        # rows t1, t2, n transposed: each foot's ContactFrame.rotation (columns t1, t2, n)
-        rotations=np.ascontiguousarray(
-            np.array([(c.t1, c.t2, c.normal) for c in frames]).transpose(0, 2, 1)
-        ),
+        rotations=np.array([f.contact.rotation for f in feet]),
         mu=np.array([f.mu for f in feet]),
     )
 

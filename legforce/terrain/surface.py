@@ -142,7 +142,7 @@ class ContactFrame:
     @property
     def rotation(self) -> np.ndarray:
         """(3, 3) matrix whose columns are ``t1, t2, n`` (contact frame to world)."""
-        return np.column_stack([self.t1, self.t2, self.normal])
+        return np.array((self.t1, self.t2, self.normal)).T
 
     def to_dict(self) -> dict[str, object]:
         return {
