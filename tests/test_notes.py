@@ -52,9 +52,10 @@ def test_steep_ground_needs_its_friction_without_a_note(slope_stance):
     solution = solve(slope_stance, "flexibility")
     k = max(range(len(solution.feet)), key=lambda i: solution.feet[i].friction_use)
     steep = [0.0, -0.5, 0.866]  # 30 degrees from the vertical
+    assert GENTLE_SLOPE_DEG < 30.0 < 90.0  # the steep normal is past the threshold
     notes = force_notes(_with_foot(solution, k, normal=steep))
-    assert all(solution.feet[k].name not in n.split(" on ground")[0] for n in notes)
-    assert GENTLE_SLOPE_DEG < 30.0
+    mirror = "RF" if solution.feet[k].name == "LF" else "LF"  # the slope's other front foot
+    assert len(notes) == 1 and f"at {mirror} on ground tilted only 10.0 deg" in notes[0]
 
 
 def test_a_pulling_foot_and_a_foot_that_carries_nothing_are_named(slope_stance):

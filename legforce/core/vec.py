@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cross3", "skew"]
+__all__ = ["angle_deg", "cross3", "skew"]
 
 
 def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -27,3 +27,9 @@ def skew(v: np.ndarray) -> np.ndarray:
     any number of vectors)."""
     v = np.asarray(v, dtype=float)
     return (v @ _SKEW).reshape(*v.shape[:-1], 3, 3)
+
+
+def angle_deg(a: np.ndarray, b: np.ndarray) -> float:
+    """The angle between unit vectors ``a`` and ``b`` [deg] (a contact normal's tilt from the
+    vertical: ``angle_deg(normal, up)``)."""
+    return float(np.degrees(np.arccos(np.clip(float(np.dot(a, b)), -1.0, 1.0))))

@@ -26,6 +26,7 @@ import math
 
 import numpy as np
 
+from legforce.core.vec import angle_deg
 from legforce.forces.solution import ForceSolution
 
 __all__ = [
@@ -66,7 +67,8 @@ def force_notes(solution: ForceSolution) -> list[str]:
     if not feet or solution.method not in PINNED_METHODS:
         return []  # a QP's or an elastic-friction run's friction use is its answer, not a quirk
     even_N = solution.load.weight_N / len(feet)
-    up = _up(solution.load.gravity)
+    gravity = np.asarray(solution.load.gravity, dtype=float)
+    up = -gravity / math.sqrt(float(gravity @ gravity))  # a terrain's gravity is never zero
     notes = [_pulls(f, solution.method) for f in feet if f.lift_off]
     notes += [
         _light(f, even_N, len(feet))
@@ -74,7 +76,7 @@ def force_notes(solution: ForceSolution) -> list[str]:
         if not f.lift_off and 0.0 <= f.N < LIGHT_SHARE * even_N
     ]
     gentle = [
-        (f, _slope_deg(f.normal, up))
+        (f, angle_deg(f.normal, up))  # the ground's tilt at the foot
         for f in feet
         if f.N > 0.0 and f.friction_use > HIGH_FRICTION_USE
     ]
@@ -82,18 +84,6 @@ def force_notes(solution: ForceSolution) -> list[str]:
     if gentle:
         notes.append(_high_use(gentle, solution.method))
     return notes
-
-
-def _up(gravity: np.ndarray) -> np.ndarray:
-    g = np.asarray(gravity, dtype=float)
-    norm = math.sqrt(float(g @ g))
-    return np.array([0.0, 0.0, 1.0]) if norm == 0.0 else -g / norm
-
-
-def _slope_deg(normal: np.ndarray, up: np.ndarray) -> float:
-    """The ground's tilt at a foot: the angle of its contact normal from the vertical [deg]."""
-    cosine = float(np.clip(np.asarray(normal, dtype=float) @ up, -1.0, 1.0))
-    return math.degrees(math.acos(cosine))
 
 
 def _pulls(foot, method: str) -> str:

@@ -28,6 +28,7 @@ import pinocchio as pin
 from legforce.core.constants import PLACEMENT_TOL_M
 from legforce.core.errors import TerrainInputError
 from legforce.core.roots import bracketed_root
+from legforce.core.vec import angle_deg
 from legforce.robot.model import RobotModel
 from legforce.terrain.surface import Surface
 
@@ -219,7 +220,7 @@ class FootholdChoice:
 
 
 def _tilt_deg(surface: Surface, point: np.ndarray, up: np.ndarray) -> float:
-    return _angle_deg(surface.normal(point), up)
+    return angle_deg(surface.normal(point), up)
 
 
 def _flat_patch(surface, point, x, y, around, radius_m, up, drop, angles, bend_deg=None) -> bool:
@@ -235,15 +236,11 @@ def _flat_patch(surface, point, x, y, around, radius_m, up, drop, angles, bend_d
         near = ball_foothold(surface, x + around * np.cos(a), y + around * np.sin(a), radius_m,
                              drop)  # fmt: skip
         n = surface.normal(near)
-        if _angle_deg(n, up) > FOOTHOLD_SLOPE_MAX_DEG or _angle_deg(n, normal) > bend_deg:
+        if angle_deg(n, up) > FOOTHOLD_SLOPE_MAX_DEG or angle_deg(n, normal) > bend_deg:
             return False
         if abs(float((near - point) @ up)) > rise:  # a step between: the treads' normals agree
             return False
     return True
-
-
-def _angle_deg(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.degrees(np.arccos(np.clip(float(a @ b), -1.0, 1.0))))
 
 
 def best_foothold(
