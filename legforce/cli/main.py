@@ -84,27 +84,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     command = _command_name(args)
     lines = WarningLines(command)
     configure_logging(args.verbose, lines)
+    failure = None  # the one stderr line after the warnings, if the command fails
     try:
         with warnings.catch_warnings(), reading():  # a record of the files this command reads
             warnings.showwarning = one_line_warning(lines)
             code = int(args.func(args))
-        lines.flush()
-        return code
     except InputError as exc:
-        lines.flush()
-        sys.stderr.write(f"legforce {command}: error: {one_line(exc)}\n")
-        return 2
+        code, failure = 2, f"error: {one_line(exc)}"
     except LegforceError as exc:
-        lines.flush()
-        sys.stderr.write(f"legforce {command}: {one_line(exc)}\n")
-        return 1
+        code, failure = 1, one_line(exc)
     except BrokenPipeError:
         return 0
     except OSError as exc:  # a file legforce reads or writes that the checks did not catch
-        lines.flush()
         reason = exc.strerror or one_line(exc) or type(exc).__name__
-        if exc.filename:  # the user's path: bad input
-            sys.stderr.write(f"legforce {command}: error: {exc.filename}: {reason}\n")
-            return 2
-        sys.stderr.write(f"legforce {command}: {reason}\n")
-        return 1
+        code, failure = (2, f"error: {exc.filename}: {reason}") if exc.filename else (1, reason)
+    lines.flush()
+    if failure is not None:
+        sys.stderr.write(f"legforce {command}: {failure}\n")
+    return code

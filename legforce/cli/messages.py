@@ -41,8 +41,8 @@ class WarningLines:
         self.count[key] = self.count.get(key, 0) + 1
 
     def flush(self) -> None:
-        for (level, _), text in self.first.items():
-            n = self.count[(level, _)]
+        for key, text in self.first.items():
+            level, n = key[0], self.count[key]
             more = f" ({n} times; the first shown)" if n > 1 else ""
             sys.stderr.write(f"legforce {self.command}: {level}: {text}{more}\n")
         self.first.clear()
