@@ -92,14 +92,18 @@ def is_com_black(pixels: np.ndarray) -> np.ndarray:
     return np.all(pixels < 40, axis=1)
 
 
-@pytest.fixture(scope="module")
-def rubble_page(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("view")
-    page = folder / "scene.html"
+def view_page(tmp_path_factory, robot: str, terrain: str) -> Path:
+    """``legforce view ROBOT --terrain TERRAIN``'s page, in a folder of its own."""
     from legforce.cli import main
 
-    assert main(["view", "hexapod", "--terrain", "rubble", "-o", str(page)]) == 0
+    page = tmp_path_factory.mktemp(f"view_{terrain}") / "scene.html"
+    assert main(["view", robot, "--terrain", terrain, "-o", str(page)]) == 0
     return page
+
+
+@pytest.fixture(scope="module")
+def rubble_page(tmp_path_factory) -> Path:
+    return view_page(tmp_path_factory, "hexapod", "rubble")
 
 
 def test_the_scene_renders(rubble_page):
@@ -330,12 +334,7 @@ def polygon_edges_seen(image: np.ndarray, scene: dict) -> float:
 
 @pytest.fixture(scope="module")
 def wavy_page(tmp_path_factory) -> Path:
-    folder = tmp_path_factory.mktemp("view_wavy")
-    page = folder / "scene.html"
-    from legforce.cli import main
-
-    assert main(["view", "quadruped", "--terrain", "wavy", "-o", str(page)]) == 0
-    return page
+    return view_page(tmp_path_factory, "quadruped", "wavy")
 
 
 def test_the_support_polygon_shows_over_wavy_ground(wavy_page):
