@@ -293,3 +293,16 @@ def test_bad_sections_in_a_description_exit_2_with_one_line(tmp_path, capsys, re
     assert code == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and needle in err, err
     assert "Traceback" not in err and path.read_text() == before
+
+
+def test_segment_beams_fields_are_the_segments_after_its_geometry():
+    """build_structure passes a SegmentBeam positionally after a segment's name and geometry:
+    their fields must stay in the same order."""
+    import dataclasses
+
+    from legforce.beams.structure import Segment
+    from legforce.robot.foot import SegmentBeam
+
+    fields = [f.name for f in dataclasses.fields(Segment)]
+    assert fields[:4] == ["name", "start", "end", "y_axis"]
+    assert tuple(fields[4:]) == SegmentBeam._fields

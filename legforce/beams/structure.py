@@ -478,18 +478,8 @@ def build_structure(
             if not real_list[first + k]:
                 continue
             segments.append(
-                Segment(
-                    name=names[k],
-                    start=starts[row],
-                    end=ends[row],
-                    y_axis=y_axis[row],
-                    EI_y=beam.EI_y,
-                    EI_z=beam.EI_z,
-                    GI_x=beam.GI_x,
-                    EA=beam.EA,
-                    section=beam.section,
-                    material=beam.material,
-                )
+                # SegmentBeam's fields are Segment's after the geometry, in its order
+                Segment(names[k], starts[row], ends[row], y_axis[row], *beam)
             )
             row += 1
         first += len(foot.beams)
