@@ -31,6 +31,20 @@ def test_lists_shipped_names(capsys):
     assert code == 0 and names == list_shipped("terrain") and "slope-10deg" in names
 
 
+def test_the_listings_fit_100_columns_one_entry_per_block(capsys):
+    """Each entry's description wraps under its own column (a YAML block's line breaks and
+    trailing newline are not the listing's: no blank line between entries)."""
+    code, out, _ = run_cli(capsys, "terrains")
+    assert code == 0
+    lines = out.splitlines()
+    assert all(0 < len(line) <= 100 for line in lines)
+    starts = [line.split()[0] for line in lines if not line.startswith(" ")]
+    assert starts == list_shipped("terrain")
+    indent = {len(line) - len(line.lstrip()) for line in lines if line.startswith(" ")}
+    column = lines[0].index(lines[0].split()[2])  # where the first description starts
+    assert indent == {column}
+
+
 def test_place_json_to_file_atomically(tmp_path, capsys):
     target = tmp_path / "out" / "stance.json"
     code, out, _ = run_cli(

@@ -16,6 +16,7 @@ from legforce.report.notes import (
     GENTLE_SLOPE_DEG,
     HIGH_FRICTION_USE,
     LIGHT_SHARE,
+    STABILITY_LEGEND,
     force_notes,
 )
 
@@ -94,3 +95,27 @@ def test_the_json_and_the_report_carry_the_notes(capsys, tmp_path):
     (page,) = (tmp_path / "r").glob("*.md")
     text = page.read_text()
     assert FORCE_LEGEND in text and "* note: T/muN reaches 0.988 at LF" in text
+
+
+@pytest.mark.parametrize(
+    ("argv", "inner"),
+    [
+        (["hexapod", "--terrain", "slope-10deg"], "LM, RM"),  # middle feet on the side edges
+        (["quadruped", "--terrain", "flat"], None),  # every foot a corner
+    ],
+)
+def test_the_stability_table_has_its_legend_and_names_the_feet_inside(capsys, argv, inner):
+    code, out, err = run_cli(capsys, "stability", *argv)
+    assert code == 0, err
+    lines = out.splitlines()
+    polygon = next(line for line in lines if line.startswith("support polygon: "))
+    if inner is None:
+        assert "inside or on its edges" not in polygon
+    else:
+        assert polygon.endswith(f"(inside or on its edges: {inner})")
+    text = " ".join(out.split())
+    assert " ".join(STABILITY_LEGEND.split()) in text
+    assert all(len(line) <= 100 for line in lines)
+    # every margin the table prints is named in the legend
+    margins = [line.split()[0] for line in lines if line.startswith("  ")]
+    assert margins and all(f"{m}:" in STABILITY_LEGEND for m in margins)

@@ -71,3 +71,28 @@ def test_property_min_friction_never_worse_than_min_force(wavy_stance, fx, fy, f
     by_friction = _qp(wavy_stance, "min-friction", load)
     assert by_friction.residual.relative < 1e-6
     assert by_friction.max_friction_use <= by_force.max_friction_use * (1 + 1e-5) + 1e-6
+
+
+@pytest.mark.parametrize("band_rtol", [0.0, 1e-6, 3e-5])
+def test_the_friction_bracket_steps_around_an_unprovable_midpoint(monkeypatch, band_rtol):
+    """Near the threshold an interior-point answer can be proved neither way: the bisection
+    tries the bracket's quarter points and narrows on, to the width of that band (the code of
+    commit ef3114e stopped at the first such midpoint, 1e-4 wide on a hexapod on rubble)."""
+    from legforce.forces import certificate
+
+    threshold = 3.0833500888
+
+    def fake_verdict(scale: float) -> certificate.Verdict:
+        if abs(scale - threshold) <= band_rtol * threshold:
+            return certificate.Verdict(None)
+        if scale > threshold:
+            return certificate.Verdict(True, x=np.array([scale]), scale=scale)
+        return certificate.Verdict(False, bound=1.0)
+
+    monkeypatch.setattr(certificate, "verdict", fake_verdict)
+    low, high = 3.08315433, 3.08355131  # the bracket where the old code stopped
+    found = certificate._bisect(lambda s: s, low, 1.0, high, np.array([high]))
+    assert found.low < threshold <= found.high
+    width = found.high - found.low
+    assert width <= max(certificate.SCALE_RTOL, 2.5 * band_rtol) * threshold, width
+    assert found.x[0] == found.high  # the distribution proved at the bracket's top

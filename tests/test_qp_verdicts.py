@@ -247,6 +247,17 @@ def test_the_osqp_cases_of_issue_21_are_right(capsys):
         check_against_lp(contacts, stance_load(placement), cone, facets)
 
 
+def test_the_hexapod_case_of_issue_21_on_its_chosen_footholds():
+    """The same hexapod stance placed with the footholds chosen today (RH moved 1 cm off an
+    edge): its exact cone's bisection met a midpoint it could prove neither way and stopped
+    with a bracket 1.3e-4 wide; it now steps around it and the bracket is narrow."""
+    placement = place(
+        ROBOTS["hexapod"], TERRAINS["rubble"], support=["RF", "RH", "RM"], at_xy=(-0.44, -0.03)
+    )
+    contacts = dataclasses.replace(contact_set(placement), mu=np.full(3, 1.5))
+    check_against_lp(contacts, stance_load(placement), "inner", 128)
+
+
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_one_verdict_over_facet_counts_cones_and_backends(robot):
     """Away from the boundary by more than the pyramids' spread (1/cos(pi/4)), the stance has

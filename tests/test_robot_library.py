@@ -142,7 +142,8 @@ def test_library_robot_without_the_package_one_line_exit_2(capsys, monkeypatch):
     assert code == 0 and f"not installed: {LIBRARY[0]}, {LIBRARY[1]}" in out
     main_list = out.split("\nrobot library")[0].splitlines()
     go1 = next(line for line in main_list if line.startswith("go1 "))
-    assert go1.endswith(" [not installed]")  # marked in the main list too
+    assert go1.split(None, 2)[2].startswith("[not installed] ")  # marked in the main list, first
+    assert all(len(line) <= 100 for line in main_list)
     hexapod = next(line for line in main_list if line.startswith("hexapod "))
     assert "not installed" not in hexapod
 

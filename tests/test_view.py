@@ -74,19 +74,14 @@ def test_the_contacts_carry_the_solvers_forces(stance):
     assert weight > 0
 
 
-def test_the_arrow_scale_and_scale_bar(stance):
+def test_the_arrow_scale(stance):
+    """The longest arrow is a fixed fraction of the span (the scale bar that says how long a
+    newton is, drawn by the viewer at every zoom, is checked in the browser test)."""
     placement, solution, scene = stance
-    scale = scene["scale"]
     largest = max(np.linalg.norm(f) for f in solution.forces_world)
-    # the longest arrow is a fixed fraction of the span; the scale arrow is a round force
     sole = max(f.sole_m for f in placement.robot.feet)
     length = max(ARROW_SPAN_FRACTION * scene["span_m"], ARROW_SOLE_RADII * sole)
-    assert scale["m_per_N"] * largest == pytest.approx(length, rel=REL)
-    assert 0.2 * largest <= scale["reference_N"] <= 0.5 * largest
-    assert scale["reference_m"] == pytest.approx(scale["reference_N"] * scale["m_per_N"], rel=REL)
-    # the scale arrow stands on the terrain
-    x, y, z = scale["anchor"]
-    assert z == pytest.approx(placement.surface.height(x, y), abs=ROUNDING_M)
+    assert scene["scale"]["m_per_N"] * largest == pytest.approx(length, rel=REL)
 
 
 def test_the_support_polygon_and_centre_of_mass(stance):
@@ -183,6 +178,22 @@ def test_view_writes_one_page(tmp_path, capsys):
     assert len(scene["frames"]) == 1 and scene["robot"] == "hexapod"
     assert scene["terrain_name"] == "rubble"
     assert [p.name for p in tmp_path.iterdir()] == ["scene.html"]  # no temporary file left
+
+
+def test_view_carries_the_notes_of_a_surprising_answer(tmp_path, capsys):
+    """On a 10 degree slope the pinned legs' T/(mu N) reaches 0.99: the page says why under its
+    table, the same note as ``solve`` prints; on flat ground it has nothing to explain."""
+    from legforce.report.notes import force_notes
+
+    for terrain, expect_note in (("slope-10deg", True), ("flat", False)):
+        out = tmp_path / f"{terrain}.html"
+        code, _, stderr = run_cli(capsys, "view", "hexapod", "--terrain", terrain, "-o", str(out))
+        assert code == 0, stderr
+        notes = page_scene(out.read_text())["frames"][0]["notes"]
+        placement = place(load_robot("hexapod"), load_terrain(terrain))
+        assert notes == force_notes(solve(placement, "flexibility"))
+        assert bool(notes) == expect_note
+        assert all("--method" in n for n in notes)
 
 
 def test_view_gait_has_a_frame_per_instant(tmp_path, capsys):

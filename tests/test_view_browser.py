@@ -122,12 +122,71 @@ def test_the_platform_and_arrows_are_where_the_camera_puts_them(rubble_page):
     assert is_com_black(near(image, project(camera, np.asarray(frame["com"]))[0], 1)).all()
     found = arrows_seen(image, scene)
     assert found >= len(frame["contacts"]) - 1, f"{found} of {len(frame['contacts'])} arrows seen"
-    # the scale arrow stands where the scene says
-    anchor = np.asarray(scene["scale"]["anchor"])
-    mid = anchor + np.array([0.0, 0.0, 0.5 * scene["scale"]["reference_m"]])
-    assert is_red(near(image, project(camera, mid)[0], 2)).any()
     # and the background where nothing is: the top-left corner is above the terrain's far edge
     assert np.all(np.abs(image[2, 2] - BACKGROUND) <= 3)
+
+
+def zoomed(camera: dict, zoom: float) -> dict:
+    """The scene's camera ``zoom`` times farther from its target (the page's ``#zoom=K``)."""
+    eye, target = np.asarray(camera["position"]), np.asarray(camera["target"])
+    return {**camera, "position": target + zoom * (eye - target)}
+
+
+def pixels_per_newton(camera: dict, m_per_N: float) -> float:
+    """On-screen length [px] of one newton's arrow at the camera's target, perpendicular to the
+    line of sight: the two ends projected by :func:`project`."""
+    eye, target = np.asarray(camera["position"]), np.asarray(camera["target"])
+    across = np.cross(eye - target, camera["up"])
+    across *= m_per_N / np.linalg.norm(across)
+    ends = project(camera, np.array([target, target + across]))
+    return float(np.linalg.norm(ends[1] - ends[0]))
+
+
+def scale_bar_px(image: np.ndarray) -> int:
+    """The longest horizontal run of the arrows' red in the lower right corner, where the viewer
+    puts its scale bar (on a white box, so nothing behind it shows red)."""
+    corner = image[HEIGHT - 160 :, WIDTH - 320 :]
+    red = is_red(corner.reshape(-1, 3)).reshape(corner.shape[:2])
+    longest = 0
+    for row in red:
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], row.astype(int), [0]])))
+        longest = max([longest, *(edges[1::2] - edges[0::2])])
+    return int(longest)
+
+
+@pytest.mark.parametrize("zoom", [1.0, 3.0, 9.0])
+def test_the_scale_bar_reads_at_any_zoom(rubble_page, zoom):
+    """Near or far, the scale bar is 56 to 140 pixels of a round force (1, 2 or 5 times a power
+    of ten), and as long as that force's arrow at the orbit centre, projected here."""
+    fragment = f"zoom={zoom:g}"
+    image = screenshot(rubble_page, rubble_page.with_name(f"zoom{zoom:g}.png"), fragment)
+    dom = browser.dump_dom(rubble_page, (WIDTH, HEIGHT), fragment)
+    shown = re.search(r'id="scalebar" data-force-n="([0-9.e+-]+)"', dom)
+    assert shown, "no scale bar in the page"
+    force_N = float(shown.group(1))
+    mantissa = force_N / 10 ** np.floor(np.log10(force_N))
+    assert min(abs(mantissa - m) for m in (1, 2, 5)) < 1e-9, force_N
+    scene = page_scene(rubble_page)
+    camera = zoomed(scene["camera"], zoom)
+    expected_px = force_N * pixels_per_newton(camera, scene["scale"]["m_per_N"])
+    assert 56 <= expected_px <= 140
+    assert scale_bar_px(image) == pytest.approx(expected_px, abs=2.0)
+    assert f"{shown.group(1)} N</span>" in dom
+
+
+def test_the_panel_shows_the_notes_and_the_legend(tmp_path_factory):
+    """The note on the 10 degree slope's friction use shows under the table, as text, with the
+    key that names each drawn thing and the scale bar."""
+    import html
+
+    page = view_page(tmp_path_factory, "hexapod", "slope-10deg")
+    notes = page_scene(page)["frames"][0]["notes"]
+    dom = browser.dump_dom(page, (WIDTH, HEIGHT))
+    assert notes
+    for note in notes:
+        assert f'<div class="note">{html.escape(note, quote=False)}</div>' in dom
+    for drawn in ("foot force on the foot (scale bar", "friction cone", "support polygon"):
+        assert drawn in dom
 
 
 def arrows_seen(image: np.ndarray, scene: dict) -> int:

@@ -34,6 +34,24 @@ def _row(path: Path, name: str, library: bool) -> dict:
     return row
 
 
+#: the listings' width [columns]
+LIST_COLUMNS = 100
+
+
+def _wrapped(head: str, text: str) -> list[str]:
+    """``head`` then ``text`` (its whitespace collapsed: a YAML block's line breaks are not the
+    listing's) in lines of at most :data:`LIST_COLUMNS`, continued under the text's start."""
+    import textwrap
+
+    return textwrap.wrap(
+        " ".join(text.split()),
+        width=LIST_COLUMNS,
+        initial_indent=head,
+        subsequent_indent=" " * len(head),
+        break_on_hyphens=False,
+    ) or [head.rstrip()]
+
+
 def _cmd_list(kind: str, args: argparse.Namespace) -> int:
     from legforce.core.library import EXTRA, LIBRARY_FOLDER, data_dir, list_library, list_shipped
 
@@ -47,9 +65,11 @@ def _cmd_list(kind: str, args: argparse.Namespace) -> int:
         sys.stdout.write(to_json(rows))
         return 0
     width = max(len(r["name"]) for r in rows)
+    kind_width = max(len(r["kind"]) for r in rows)
     for r in rows:
-        missing = " [not installed]" if r.get("available") is False else ""
-        sys.stdout.write(f"{r['name']:<{width}}  {r['kind']:<10}  {r['description']}{missing}\n")
+        missing = "[not installed] " if r.get("available") is False else ""
+        head = f"{r['name']:<{width}}  {r['kind']:<{kind_width}}  "
+        sys.stdout.write("\n".join(_wrapped(head, missing + str(r["description"]))) + "\n")
     library = [r for r in rows if "available" in r]
     if library:
         missing = [r["name"] for r in library if not r["available"]]

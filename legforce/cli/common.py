@@ -39,6 +39,7 @@ from legforce.cli.numbers import (  # noqa: F401 (the argparse types, for the co
     to_degrees,
     usage_error,
 )
+from legforce.core.constants import FOOTHOLD_SEARCH_M, FOOTHOLD_SLOPE_MAX_DEG
 from legforce.core.errors import InputError, LegforceError
 
 log = logging.getLogger("legforce")
@@ -472,8 +473,9 @@ def stance_parent() -> argparse.ArgumentParser:
         choices=["best", "nominal"],
         default="best",
         help="best: a support foot whose nominal foothold is an edge or a steep face (ground "
-        "tilted over 35 deg) moves to the nearest acceptable one within 8 cm, with a warning "
-        "where there is none; nominal: every foot where its nominal point falls",
+        f"tilted over {FOOTHOLD_SLOPE_MAX_DEG:g} deg) moves to the nearest acceptable one within "
+        f"{100 * FOOTHOLD_SEARCH_M:g} cm, with a warning where there is none; nominal: every "
+        "foot where its nominal point falls",
     )
     stance.add_argument(
         "--joints",

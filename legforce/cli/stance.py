@@ -217,16 +217,21 @@ def _cmd_stability(args: argparse.Namespace) -> int:
     if args.json or args.output:
         emit(to_json(report.to_dict()), args.output)
     else:
+        from legforce.report.notes import STABILITY_LEGEND
+
+        inner = [f for f in placement.support if f not in report.polygon_feet]
         lines = [
             f"robot {placement.robot.name} on {placement.surface.name}: "
             f"{'statically stable' if report.stable else 'NOT statically stable'}",
-            f"support polygon: {', '.join(report.polygon_feet)}",
+            f"support polygon: {', '.join(report.polygon_feet)}"
+            + (f" (inside or on its edges: {', '.join(inner)})" if inner else ""),
         ]
         for name, margin in report.margins.items():
             lines.append(
                 f"  {name:<18} {margin.value:>12.5g} {margin.unit:<4} edge "
                 f"{margin.critical_edge[0]}-{margin.critical_edge[1]}"
             )
+        lines += ["", *_wrapped(STABILITY_LEGEND)]
         sys.stdout.write("\n".join(lines) + "\n")
     return 0
 

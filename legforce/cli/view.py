@@ -49,12 +49,14 @@ def _check_output_name(path: str) -> None:
 
 def _stance_frames(args: argparse.Namespace, robot):
     from legforce.forces import solve
+    from legforce.report.notes import force_notes
     from legforce.view import frame_input_of_solution
 
     placement = stance_from_args(args, robot)
     solution = solve(placement, args.method, **solve_options(args))  # type: ignore[arg-type]
     title = f"{placement.robot.name} on {placement.surface.name}"
-    return placement.robot, placement.surface, [frame_input_of_solution(placement, solution)], title
+    frame = frame_input_of_solution(placement, solution, notes=force_notes(solution))
+    return placement.robot, placement.surface, [frame], title
 
 
 def _gait_frames(args: argparse.Namespace, robot):
@@ -106,7 +108,7 @@ def add_parsers(sub, stance: argparse.ArgumentParser, forces: argparse.ArgumentP
         help="interactive 3-D scene of a stance or a gait (one offline HTML file)",
         description="Place the stance and solve its forces (or, with --gait, walk the gait), "
         "then write one self-contained HTML page (three.js inline, opens offline) showing the "
-        "robot, the terrain, the contact frames, the foot forces as arrows with a scale arrow, "
+        "robot, the terrain, the contact frames, the foot forces as arrows with a scale bar, "
         "the friction cones, the support polygon and the centre of mass's projection; with "
         "--gait a time slider plays the instants.",
     )

@@ -87,3 +87,12 @@ SMALL_ROTATION_RAD = 0.05
 #: Fewest individuals of a differential-evolution population (SciPy's bound for an initial
 #: population array): ``legforce.wmr.optimize`` and the ``wmr optimize --population`` option.
 DE_MIN_POPULATION = 5
+
+# -- footholds (legforce.stance.footholds; here so that the CLI's help quotes them cheaply)
+#: a foothold whose ground is tilted more than this from level [deg] is refused where an
+#: acceptable one is within reach: legforce's choice (tan 35 deg = 0.7, about the friction a foot
+#: has; a ball resting on a stair's nosing reads about 80 deg)
+FOOTHOLD_SLOPE_MAX_DEG = 35.0
+#: how far from its nominal point a foot may move to an acceptable foothold [m]: legforce's
+#: choice, a few centimetres within any walking robot's leg reach
+FOOTHOLD_SEARCH_M = 0.08

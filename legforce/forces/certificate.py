@@ -535,20 +535,29 @@ def _proved_guess(build, guess, low_scale: float, low: Verdict | None):
 
 def _bisect(build, low: float, bound: float, high: float, x: np.ndarray | None):
     """Narrow ``(low, high]`` (``low`` proved infeasible, ``high`` feasible with ``x``), down to
-    the floor at most."""
+    the floor at most. A midpoint proved neither way (an interior-point answer too close to the
+    threshold to certify) is stepped around: the bracket's quarter points are tried, each one
+    proved narrowing it; the narrowing stops only where neither is proved."""
     while high - low > SCALE_RTOL * high and high > SCALE_FLOOR * (1 + SCALE_RTOL):
         # geometric steps over decades, then halving
         mid = math.sqrt(low * high) if high > 4.0 * low > 0 else 0.5 * (low + high)
-        found = verdict(build(mid))
-        if found.feasible is None:
-            log.debug(
-                "friction scale %.9g proved neither way; bracket (%.9g, %.9g]", mid, low, high
-            )
+        quarters = (low + 0.25 * (high - low), high - 0.25 * (high - low))
+        progressed = False
+        for trial in (mid, *quarters):
+            if not low < trial < high:
+                continue
+            found = verdict(build(trial))
+            if found.feasible is None:
+                log.debug(
+                    "friction scale %.9g proved neither way; bracket (%.9g, %.9g]", trial, low, high
+                )
+                continue
+            if found.feasible and found.scale < high:
+                high, x, progressed = found.scale, found.x, True
+            elif not found.feasible:
+                low, bound, progressed = trial, found.bound, True
+            if progressed and trial == mid:
+                break  # a proved midpoint: bisect on
+        if not progressed:
             break
-        if found.feasible:
-            if found.scale >= high:  # proved only above the bracket: no progress
-                break
-            high, x = found.scale, found.x
-        else:
-            low, bound = mid, found.bound
     return FrictionScale(low, high, x, bound)

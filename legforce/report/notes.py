@@ -35,6 +35,7 @@ __all__ = [
     "HIGH_FRICTION_USE",
     "LIGHT_SHARE",
     "PINNED_METHODS",
+    "STABILITY_LEGEND",
     "force_notes",
 ]
 
@@ -52,6 +53,16 @@ FORCE_LEGEND = (
     "coefficient; T/muN: friction use (1 = at the edge of the friction cone); status: ok, slip "
     "(T > mu N: friction cannot hold it), LIFT-OFF (N < 0: the ground would have to pull), "
     "unloaded (no force)"
+)
+
+STABILITY_LEGEND = (
+    "support polygon: its corners, the support feet projected along gravity; ssm: the shortest "
+    "distance from the centre of mass's "
+    "projection to an edge (positive inside); longitudinal: that distance along the heading; "
+    "energy: the least work that tips the robot over an edge, energy_normalized: the rise of the "
+    "centre of mass it takes; force_angle: Papadopoulos and Rey's measure (the smallest tipping "
+    "angle [rad] times the centre of mass's distance to that edge [m] times the net force [N]); "
+    "edge: the edge that sets the margin. Statically stable: ssm and force_angle above 0"
 )
 
 #: the methods whose answers get notes: they pin the feet (contacts bilateral, no sliding), so a

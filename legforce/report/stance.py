@@ -210,7 +210,7 @@ def _markdown(
         "## 3-D scene",
         "",
         f"[{SCENE_FILE}]({SCENE_FILE}): the stance by the main method in 3-D (opens offline in a "
-        "browser; drag to turn): forces as arrows with a scale arrow, friction cones, support "
+        "browser; drag to turn): forces as arrows with a scale bar, friction cones, support "
         "polygon, centre of mass.",
     ]
     out += ["", "## Plots", ""] + [f"![{name}]({name})" for name in plots]
@@ -529,6 +529,6 @@ def _write_scene(comparison: Comparison, main: ForceSolution, path: Path) -> Non
     from legforce.view import build_scene, frame_input_of_solution, write_scene_html
 
     p = comparison.placement
-    frame = frame_input_of_solution(p, main)
+    frame = frame_input_of_solution(p, main, notes=force_notes(main))
     scene = build_scene(p.robot, p.surface, [frame], f"{p.robot.name} on {p.surface.name}")
     write_scene_html(scene, path)

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from legforce.core.constants import PLACEMENT_TOL_M
+from legforce.core.constants import FOOTHOLD_SEARCH_M, FOOTHOLD_SLOPE_MAX_DEG, PLACEMENT_TOL_M
 from legforce.core.errors import TerrainInputError
 from legforce.core.roots import bracketed_root
 from legforce.core.vec import angle_deg
@@ -174,13 +174,6 @@ def centred_swing_sole(
     return sole
 
 
-#: a foothold whose ground is tilted more than this from level [deg] is refused where an
-#: acceptable one is within reach: legforce's choice (tan 35 deg = 0.7, about the friction a foot
-#: has; a ball resting on a stair's nosing reads about 80 deg)
-FOOTHOLD_SLOPE_MAX_DEG = 35.0
-#: how far from its nominal point a foot may move to an acceptable foothold [m]: legforce's
-#: choice, a few centimetres within any walking robot's leg reach
-FOOTHOLD_SEARCH_M = 0.08
 #: an acceptable foothold's ground bends less than this [deg] over the patch around it (the
 #: curvature half of the score): legforce's choice
 FOOTHOLD_BEND_DEG = 10.0

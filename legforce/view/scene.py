@@ -15,8 +15,8 @@ terrain patch once and one *frame* per stance (one for ``view``, one per instant
 * the equilibrium residual of the forces.
 
 The arrow scale (metres per newton) is one for the whole scene, so arrows of different
-instants compare; a scale bar of a round force (:func:`legforce.core.plotting.reference_value`)
-says how long ``R`` newtons are.
+instants compare; the viewer draws a scale bar of a round force on the screen, its length
+recomputed at every zoom (an arrow standing in the scene would shrink to a dash far away).
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ import numpy as np
 import pinocchio as pin
 
 from legforce.core.errors import LegforceError
-from legforce.core.plotting import reference_value
 from legforce.robot.model import RobotModel
 from legforce.stance.placement import Placement
 from legforce.terrain.surface import Surface
@@ -88,6 +87,9 @@ class FrameInput:
         Equilibrium residual as a fraction of the weight (``None``: not solved).
     failure
         Why the instant has no forces (``None``: it has).
+    notes
+        Lines that explain a surprising answer (:func:`legforce.report.notes.force_notes`),
+        shown under the frame's force table.
     """
 
     placement: Placement | None
@@ -97,10 +99,14 @@ class FrameInput:
     time_s: float | None = None
     residual: float | None = None
     failure: str | None = None
+    notes: Sequence[str] = ()
 
 
-def frame_input_of_solution(placement: Placement, solution, label: str = "") -> FrameInput:
-    """The frame of one solved stance (a :class:`~legforce.forces.solution.ForceSolution`)."""
+def frame_input_of_solution(
+    placement: Placement, solution, label: str = "", notes: Sequence[str] = ()
+) -> FrameInput:
+    """The frame of one solved stance (a :class:`~legforce.forces.solution.ForceSolution`),
+    with ``notes`` under its table."""
     from legforce.forces.solution import foot_state
 
     return FrameInput(
@@ -109,6 +115,7 @@ def frame_input_of_solution(placement: Placement, solution, label: str = "") -> 
         states={f.name: foot_state(f) for f in solution.feet},
         label=label or f"{solution.method} method",
         residual=float(solution.residual.relative),
+        notes=tuple(notes),
     )
 
 
@@ -290,6 +297,7 @@ def _frame(frame: FrameInput, span_m: float, meshes=None) -> dict[str, object]:
         "time_s": frame.time_s,
         "residual": frame.residual,
         "failure": frame.failure,
+        "notes": list(frame.notes),
     }
     if frame.placement is None:
         return out
@@ -353,20 +361,6 @@ def _drawn_points(frames: list[dict], visuals) -> list[np.ndarray]:
     return out
 
 
-def _scale_anchor(surface: Surface, cloud: np.ndarray, span_m: float) -> np.ndarray:
-    """Foot of the scale arrow: ahead of the robot's front left corner, on the terrain (the
-    opening view looks from the front right, so nothing stands between it and the camera)."""
-    x = float(cloud[:, 0].max()) + 0.12 * span_m
-    y = float(cloud[:, 1].max())
-    try:
-        z = float(surface.height(x, y))
-    except (LegforceError, ValueError, ArithmeticError):
-        z = float("nan")
-    if not np.isfinite(z):
-        z = float(cloud[:, 2].min())
-    return np.array([x, y, z])
-
-
 def camera_of(points_world: np.ndarray, span_m: float) -> dict[str, object]:
     """The opening view: from the front right, above, at a distance that frames ``points``.
 
@@ -416,7 +410,7 @@ def build_scene(
     -------
     dict
         JSON-ready (after :func:`legforce.view.html.scene_json`): ``format``, ``title``,
-        ``units``, ``scale`` (``m_per_N``, ``reference_N``, ``reference_m``), ``camera``,
+        ``units``, ``scale`` (``m_per_N``, the cone's and the axes' lengths), ``camera``,
         ``terrain`` (``positions``, ``triangles``), ``meshes`` (the URDF visuals in their
         own frames, or empty), ``frames``.
     """
@@ -428,7 +422,6 @@ def build_scene(
     span = _span_m(frames)
     largest = _largest_force_N(frames)
     m_per_N = longest_arrow_m(robot, span) / largest if largest > 0 else 0.0
-    reference_N = reference_value(largest)
     visuals = visual_meshes(robot, span) if meshes else None
     built = [_frame(f, span, visuals) for f in frames]
     placed = [f for f in frames if f.placement is not None]
@@ -447,7 +440,6 @@ def build_scene(
     except LegforceError as exc:  # pragma: no cover (a terrain that cannot be sampled at all)
         log.warning("terrain %s not drawn: %s", surface.name, exc)
         patch = {"positions": np.zeros((0, 3)), "triangles": []}
-    anchor = _scale_anchor(surface, cloud, span)
     return {
         "format": SCENE_FORMAT,
         "title": title,
@@ -457,9 +449,6 @@ def build_scene(
         "span_m": span,
         "scale": {
             "m_per_N": m_per_N,
-            "reference_N": reference_N,
-            "reference_m": reference_N * m_per_N,
-            "anchor": anchor,
             "cone_height_m": CONE_SPAN_FRACTION * span,
             "axis_length_m": AXIS_SPAN_FRACTION * span,
         },

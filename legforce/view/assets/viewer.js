@@ -260,10 +260,30 @@
     });
   }
 
-  // -- the force scale bar (fixed for the whole scene) --------------------------------------------
-  var scaleAnchor = scene.scale.anchor ? v3(scene.scale.anchor) : null;
-  if (scaleAnchor && scene.scale.reference_m > 0) {
-    world.add(arrow(scaleAnchor, new THREE.Vector3(0, 0, scene.scale.reference_m), materials.force));
+  // -- the force scale bar: on the screen, at the orbit centre's depth, redrawn at every view --
+  // (a round force, 1, 2 or 5 times a power of ten, whose arrow at the orbit centre is 56 to
+  // 140 pixels long: it reads at any zoom, unlike an arrow standing in the scene)
+  var SCALE_BAR_MAX_PX = 140;
+  var scaleBar = el("div", "", [el("div", "bar"), el("span", "text")]);
+  scaleBar.id = "scalebar";
+  container.appendChild(scaleBar);
+  function roundForce(limitN) {
+    // the largest 1, 2 or 5 x 10^k not above limitN
+    var power = Math.pow(10, Math.floor(Math.log10(limitN)));
+    var mantissa = limitN / power;
+    return (mantissa >= 5 ? 5 : mantissa >= 2 ? 2 : 1) * power;
+  }
+  function placeScaleBar() {
+    var mPerN = scene.scale.m_per_N;
+    scaleBar.style.display = mPerN > 0 ? "" : "none";
+    if (!(mPerN > 0)) return;
+    var distance = camera.position.distanceTo(controls.target);
+    var pxPerM = window.innerHeight / (2 * distance * Math.tan(camera.fov * Math.PI / 360));
+    var force = roundForce(SCALE_BAR_MAX_PX / (pxPerM * mPerN));
+    var text = force >= 1 ? String(Math.round(force)) : force.toPrecision(1);
+    scaleBar.firstChild.style.width = (force * mPerN * pxPerM).toFixed(1) + "px";
+    scaleBar.lastChild.textContent = text + " N";
+    scaleBar.setAttribute("data-force-n", text);
   }
 
   // -- labels (HTML, placed by projection) --------------------------------------------------------
@@ -331,10 +351,8 @@
   }
 
   function key() {
-    var reference = Number(scene.scale.reference_N) + " N = " +
-      (1000 * scene.scale.reference_m).toFixed(0) + " mm";
     return el("div", "key", [
-      el("span", "swatch force"), "foot force (scale arrow: " + reference + ")", el("br"),
+      el("span", "swatch force"), "foot force on the foot (scale bar, lower right)", el("br"),
       el("span", "swatch cone"), "friction cone (\u03bc) ", el("span", "swatch polygon"),
       "support polygon", el("br"),
       el("span", "swatch com"), "centre of mass and its projection (green: inside)", el("br"),
@@ -356,6 +374,7 @@
         "equilibrium residual " + residual + " of the weight; stability margin " + ssm,
       ]));
       parts.push(forceTable(frame));
+      (frame.notes || []).forEach(function (note) { parts.push(el("div", "note", [String(note)])); });
     }
     parts.push(key());
     var box = document.getElementById("panel");
@@ -367,9 +386,6 @@
     var frame = scene.frames[frameIndex];
     disposeGroup(current);
     clearLabels();
-    if (scaleAnchor && scene.scale.reference_m > 0) {
-      label(scene.scale.reference_N + " N", scaleAnchor.clone().add(new THREE.Vector3(0, 0, scene.scale.reference_m)), "scale");
-    }
     panel(frame);
     poseVisuals(frame.robot ? frame.robot.mesh_poses : null);
     if (frame.robot) {
@@ -406,6 +422,7 @@
   function render() {
     renderer.render(world, camera);
     placeLabels();
+    placeScaleBar();
   }
 
   // -- the gait player ----------------------------------------------------------------------------
@@ -451,8 +468,14 @@
     render();
   });
 
-  // "#clean" hides the panel, the player and the labels (a bare render, for pixel tests)
+  // "#clean" hides the panel, the player, the labels and the scale bar (a bare render, for pixel
+  // tests); "#zoom=K" opens the view K times farther from the orbit centre (K < 1: nearer)
   if (/clean/.test(window.location.hash)) document.body.classList.add("clean");
+  var zoom = /zoom=([0-9]*\.?[0-9]+)/.exec(window.location.hash);
+  if (zoom && parseFloat(zoom[1]) > 0) {
+    camera.position.sub(controls.target).multiplyScalar(parseFloat(zoom[1])).add(controls.target);
+    controls.update();
+  }
   player();
   var start = /frame=(\d+)/.exec(window.location.hash);
   showFrame(start ? parseInt(start[1], 10) : 0);
