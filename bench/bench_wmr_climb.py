@@ -54,6 +54,7 @@ def main() -> None:
         for steps in (1, 3)
     ]
     runs.insert(4, ("stair_wmr_optimized", 0.6, 1, "drive"))  # the drive law, one step
+    runs.insert(5, ("stair_wmr_optimized", 0.6, 1, "tyre"))  # the tyre law, one step
     for name, mu, steps, law in runs:
         design = load_wmr(name)
         profile = StairProfile(0.15, 0.26, steps, 0.8, 0.005)
@@ -69,7 +70,7 @@ def main() -> None:
             per_pose_us=1e3 * figures["cpu_median_ms"] / max(1, len(result.samples)),
         )
         label = f"{name} 150/260 mm x {steps}, mu {mu}"
-        cases[label + (", drive law" if law == "drive" else "")] = figures
+        cases[label + ("" if law == "seed" else f", {law} law")] = figures
     throughput = _throughput(args.designs)
     doc = {
         "throughput": throughput,
@@ -103,13 +104,13 @@ def _throughput(designs: int) -> dict:
     rng = np.random.default_rng(7)
     cases = robust_cases(base.R)[::4][:10]  # 10 of the 45 single steps, every riser and mu
     climbs = climbed = 0
-    c0 = time.processtime_rounds()
+    c0 = time.process_time()
     for _ in range(designs):
         x = {name: float(rng.uniform(*span)) for name, span in bounds.items()}
         info = evaluate_design(x, base, cases).info
         climbs += len(cases)
         climbed += len(cases) - int(info.get("failed_cases", len(cases)))
-    cpu = time.processtime_rounds() - c0
+    cpu = time.process_time() - c0
     per_climb = cpu / climbs
     return {
         "designs": designs,

@@ -31,3 +31,9 @@ M_b: 6.0       # [kg] body (each side's linkage carries M_b / 2)
 M_W1: 0.8      # [kg] wheel 1 and wheel 2, each (with in-wheel motor and harmonic gear)
 M_W2: 0.8      # [kg] wheel 3
 mu: 0.7        # [-] dynamic Coulomb coefficient, rubber on wood or concrete
+# how the wheel motors are commanded, which every climb verdict assumes (docs/wmr.md, Drive):
+# torque = a force-distribution controller sets each wheel's torque. Seed 000's robot has
+# speed-controlled in-wheel motors; the speed models that let several wheels roll at once
+# (--friction-law servo | tyre) still drop on most flights (issue 26), so the shipped verdicts
+# are the torque drive's, and say so.
+drive: torque

@@ -20,6 +20,8 @@
 #     2-3 R, treads 0.22-0.30 m, mu 0.6-0.8); eight designs within 0.5 % of its lengths and
 #     0.5 deg of its theta_max (seeded, default_rng(5)) climb all 90 too;
 #   * MuJoCo (wmr simulate): climbs the three 3-step flights above (see the README for times);
+#     at the soft tyre's contact (0.1 s). Over the contact range (wmr robust --confirm,
+#     2026-12-25) two of the robust set's five corner flights stall at the stiff 0.02 s contact;
 #   * theta_max 84.65 deg is near the search's bound of 85 deg: eq. (23)'s value for one riser
 #     is a bound, not a target (a larger theta_max lets link 1 fold further before the stop).
 kind: stair_wmr
@@ -45,3 +47,9 @@ M_b: 6.0
 M_W1: 0.8
 M_W2: 0.8
 mu: 0.7
+# how the wheel motors are commanded, which every climb verdict assumes (docs/wmr.md, Drive):
+# torque = a force-distribution controller sets each wheel's torque. Seed 000's robot has
+# speed-controlled in-wheel motors; the speed models that let several wheels roll at once
+# (--friction-law servo | tyre) still drop on most flights (issue 26), so the shipped verdicts
+# are the torque drive's, and say so.
+drive: torque

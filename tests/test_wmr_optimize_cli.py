@@ -25,7 +25,7 @@ def climber_yaml(tmp_path):
     return path
 
 
-def run(tmp_path, capsys, name, seed):
+def run(tmp_path, capsys, name, seed, *extra, code_expected=0):
     folder = tmp_path / name
     argv = [
         "wmr",
@@ -57,10 +57,12 @@ def run(tmp_path, capsys, name, seed):
         str(seed),
         "--workers",
         "2",
+        *extra,
     ]
     code, out, err = run_cli(capsys, *argv)
-    assert code == 0, err
+    assert code == code_expected, err
     assert "designs evaluated" in out
+    run.out = out
     return folder
 
 
@@ -119,3 +121,29 @@ def test_no_feasible_design_exits_1_and_says_what_to_try(tmp_path, capsys, monke
     assert doc["feasible"] == 0 and doc["pareto"] == [] and "compromise" not in doc
     assert hints[0].endswith(doc["hint"]) and doc["executor"] == "process"
     assert {p.name for p in folder.iterdir()} == {"pareto.json", "pareto.csv"}
+
+
+def test_optimize_confirm_simulates_the_compromise_over_the_contact_range(
+    tmp_path, capsys, monkeypatch
+):
+    """With a fake simulation that stalls at the stiff contact: the compromise's corner flight
+    (one, the set being one stair) is run at the 6 settings, the lines say where it stalls,
+    pareto.json carries them, and the exit is 1."""
+    from test_wmr_robust_sim import history
+
+    import legforce.wmr.simulate as simulate_module
+    from legforce.wmr.mjcf import SOFT_TYRE
+
+    def simulate(design, profile, steps=None, mu=None, contact=SOFT_TYRE, **_):
+        result = history(0.0, 0.0)
+        if contact.time_constant_s == 0.02:
+            result.outcome = {"result": "stalls", "detail": "no progress", "t_s": 9.0}
+        return result
+
+    monkeypatch.setattr(simulate_module, "simulate", simulate)
+    monkeypatch.setattr(simulate_module, "import_mujoco", lambda: None)
+    folder = run(tmp_path, capsys, "c", 3, "--confirm", code_expected=1)
+    assert "compromise design:" in run.out and "climbs at 4 of 6 settings" in run.out
+    dynamic = json.loads((folder / "pareto.json").read_text())["compromise"]["dynamic"]
+    assert len(dynamic) == 1 and dynamic[0]["climbs"] is False
+    assert [r["outcome"] for r in dynamic[0]["runs"]].count("stalls") == 2

@@ -16,14 +16,13 @@ from legforce.terrain.load import load_terrain  # noqa: E402
 from legforce.terrain.stair_profile import StairProfile  # noqa: E402
 from legforce.wmr.design import load_wmr  # noqa: E402
 from legforce.wmr.mjcf import LINK_MASS_KG, PIN_LOWER_DEG, build_mjcf  # noqa: E402
-from legforce.wmr.simulate import (  # noqa: E402
-    _Goal,
+from legforce.wmr.sim_compare import (  # noqa: E402
     compare,
     flat_reference,
     march_reference,
-    simulate,
     state1_reference,
 )
+from legforce.wmr.simulate import _Goal, simulate  # noqa: E402
 
 
 @pytest.fixture(scope="module")
@@ -201,7 +200,7 @@ def test_drive_law_march_matches_mujoco_over_the_whole_step(shipped_step_run):
     law (the simulation's own friction: wheels at one speed) wherever the motion is slow and the
     laws agree, over the whole step: state 1, wheel 1 over the nosing (where the seed's law is
     60 % off), wheel 2 up the riser and over its nosing, wheel 3 likewise."""
-    from legforce.wmr.simulate import march_reference
+    from legforce.wmr.sim_compare import march_reference
 
     design, one, result = shipped_step_run
     assert result.climbs

@@ -37,7 +37,7 @@ from legforce.cli.numbers import (
     usage_error,
 )
 from legforce.core.constants import DE_MIN_POPULATION as MIN_POPULATION
-from legforce.core.errors import AnalysisError
+from legforce.core.errors import AnalysisError, InputError
 from legforce.core.limits import ANGLE_MAX
 from legforce.core.progress import cli_progress
 
@@ -87,6 +87,12 @@ TREAD_M = Bound(0.1, 1.0, unit="m")
 SET_MU = Bound(0.05, 2.0)
 #: Most values of each list of the stair set (the set is their product).
 MAX_SET_VALUES = 20
+#: ``--tyre-stiffness`` [N/m]: from a tyre of mush to a steel wheel's contact (the tyre law,
+#: legforce/wmr/tyre_law.py, takes 3e4 N/m, a 60 Shore A rubber patch)
+TYRE_STIFFNESS_MIN, TYRE_STIFFNESS_MAX = 1e2, 1e9
+TYRE_STIFFNESS = finite_float(
+    TYRE_STIFFNESS_MIN, TYRE_STIFFNESS_MAX, low_inclusive=True, high_inclusive=True, unit="N/m"
+)
 
 
 def _cmd_wmr_forces(args: argparse.Namespace) -> int:
@@ -163,7 +169,7 @@ def _wmr_inputs(args: argparse.Namespace, apply_steps: bool = True):
 
 def _climb_lines(result) -> list[str]:
     """The text report of ``legforce wmr climb``: outcome, events with units, objectives."""
-    from legforce.wmr.climb import OBJECTIVE_STATES, objectives
+    from legforce.wmr.climb import OBJECTIVE_STATES, drive_assumed, objectives, tyre_lines
 
     design, p = result.design, result.profile
     failure = result.failure
@@ -180,7 +186,11 @@ def _climb_lines(result) -> list[str]:
         where = f" at progress {failure.progress_m:.4f} m" if failure else ""
         head += f"FAILS ({failure.kind if failure else '?'}){where}: "
         head += failure.detail if failure else "did not arrive"
-    lines = [head, f"  {'progress [m]':>12}  {'event':<12} {'state':<5} contact set after"]
+    lines = [
+        head,
+        f"  assumes {drive_assumed(design, result.law)}",
+        f"  {'progress [m]':>12}  {'event':<12} {'state':<5} contact set after",
+    ]
     label_at = {}
     for sample in result.samples:
         label_at.setdefault(round(sample.progress_m, 9), sample.label)
@@ -198,9 +208,12 @@ def _climb_lines(result) -> list[str]:
             "redistributed inside the friction cones (the seed's law would make a support or "
             "the stop pull there; --seed-law keeps it)"
         )
+    lines += tyre_lines(result)
+    tyre = any(s.forces.law in ("tyre", "servo") for s in result.samples)
     for name, value in objectives(result).items():
         labels, wheel = OBJECTIVE_STATES[name]
         text = f"{value:.3f} N" if np.isfinite(value) else "state not reached"
+        text = "n/a with the tyre law (no climbing wheel)" if tyre else text
         lines.append(
             f"  {name} (state {'/'.join(labels)}, wheel {wheel}): worst margin mu N - F = {text}"
         )
@@ -220,7 +233,12 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
 
     guard_output(args.output, args.robot, args.stair)
     design, profile, mu = _wmr_inputs(args)
-    result = climb(design, profile, mu, redistribute=not args.seed_law, law=args.friction_law)
+    extra = {} if args.tyre_stiffness is None else {"stiffness_N_per_m": args.tyre_stiffness}
+    if extra and args.friction_law != "tyre":
+        raise InputError("--tyre-stiffness applies to --friction-law tyre only")
+    result = climb(
+        design, profile, mu, redistribute=not args.seed_law, law=args.friction_law, **extra
+    )
     if args.json or args.output:
         emit(to_json(climb_to_dict(result)), args.output)
     else:
@@ -229,39 +247,9 @@ def _cmd_wmr_climb(args: argparse.Namespace) -> int:
 
 
 def _cmd_wmr_max_step(args: argparse.Namespace) -> int:
-    from legforce.core.io import to_json
-    from legforce.wmr.climb import max_step
+    from legforce.cli.wmr_step import cmd_wmr_max_step
 
-    guard_output(args.output, args.robot, args.stair)
-    design, profile, mu = _wmr_inputs(args)
-    found = max_step(design, profile, mu, progress=cli_progress("legforce wmr max-step", "climbs"))
-    doc = {
-        "max_riser_m": found.height_m,
-        "max_riser_over_R": found.height_m / design.R,
-        "first_failure_riser_m": found.first_failure_m,
-        "first_failure": found.first_failure,
-        "climbs_again_above_m": list(found.climbs_again_m),
-        "scanned_risers_m": list(found.scanned_m),
-        "mu": mu,
-        "tread_m": profile.tread_length_m,
-    }
-    if args.json or args.output:
-        emit(to_json(doc), args.output)
-    else:
-        text = (
-            f"design {design.name} on {1e3 * profile.tread_length_m:.0f} mm treads, mu {mu:g}: "
-            f"climbs every riser up to {1e3 * found.height_m:.1f} mm = "
-            f"{found.height_m / design.R:.2f} R"
-        )
-        if found.first_failure_m is not None:
-            text += f"; fails at {1e3 * found.first_failure_m:.1f} mm ({found.first_failure})"
-        if found.climbs_again_m:
-            text += (
-                f"; gap: climbs again at {len(found.climbs_again_m)} higher scanned risers "
-                f"({1e3 * found.climbs_again_m[0]:.1f} .. {1e3 * found.climbs_again_m[-1]:.1f} mm)"
-            )
-        sys.stdout.write(text + "\n")
-    return 0
+    return cmd_wmr_max_step(args, _wmr_inputs)
 
 
 def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
@@ -272,13 +260,17 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     import yaml
 
     from legforce.core.io import to_json, write_atomic
-    from legforce.wmr.climb import climb, climb_poses, climb_to_dict
+    from legforce.wmr.climb import climb, climb_poses, climb_to_dict, drive_assumed
     from legforce.wmr.evaluate import default_bounds, design_from, evaluate_design
     from legforce.wmr.executors import make_executor
     from legforce.wmr.optimize import optimize
     from legforce.wmr.plots import plot_pareto, plot_pose_strip
 
     _check_optimize_counts(args)
+    if args.confirm:  # a missing mujoco: one line before the search, not after it
+        from legforce.wmr.simulate import import_mujoco
+
+        import_mujoco()
     kind = _executor_kind(args)
     guard_folder(args.output, OPTIMIZE_FILES, args.robot, args.stair)
     base, profile, mu = _wmr_inputs(args)
@@ -314,6 +306,8 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
         "evaluations": result.evaluations,
         "wall_time_s": result.wall_time_s,
         "executor": kind,
+        "drive": base.drive,
+        "verdict_assumes": drive_assumed(base),
         "feasible": result.feasible_count,
         "pareto": pareto,
     }
@@ -341,6 +335,7 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
             "M_W1": best.M_W1,
             "M_W2": best.M_W2,
             "mu": best.mu,
+            "drive": best.drive,
         }
         write_atomic(folder / "compromise.yaml", yaml.safe_dump(spec, sort_keys=False))
         plot_pose_strip(best, profile, climb_poses(check), folder / "compromise_climb.png")
@@ -366,6 +361,14 @@ def _cmd_wmr_optimize(args: argparse.Namespace) -> int:
     )
     if hint is not None:
         raise AnalysisError(hint)
+    if args.confirm and result.compromise is not None:
+        from legforce.cli.wmr_simulate import confirm_corners
+
+        lines, rows, confirmed = confirm_corners(best, cases)
+        doc["compromise"]["dynamic"] = rows  # type: ignore[index]
+        write_atomic(folder / "pareto.json", to_json(doc))
+        sys.stdout.write("compromise design:\n" + "\n".join(lines) + "\n")
+        return 0 if confirmed else 1
     return 0
 
 
@@ -406,7 +409,7 @@ def _add_robust_set_options(p, risers: str, treads: str, mus: str, steps: int) -
 
 def _cmd_wmr_robust(args: argparse.Namespace) -> int:
     from legforce.core.io import to_json
-    from legforce.wmr.climb import objectives
+    from legforce.wmr.climb import drive_assumed, objectives
     from legforce.wmr.design import load_wmr
     from legforce.wmr.march import march
 
@@ -435,11 +438,21 @@ def _cmd_wmr_robust(args: argparse.Namespace) -> int:
         )
     progress(len(cases), len(cases))
     climbed = sum(r["climbs"] for r in rows)
+    assumes = drive_assumed(design)
+    confirmed, dynamic_lines, dynamic_rows = True, [], None
+    if args.confirm:
+        from legforce.cli.wmr_simulate import confirm_corners
+
+        dynamic_lines, dynamic_rows, confirmed = confirm_corners(design, cases)
     if args.json or args.output:
-        emit(to_json({"design": design.name, "climbed": climbed, "stairs": rows}), args.output)
+        doc = {"design": design.name, "drive": design.drive, "verdict_assumes": assumes}
+        if dynamic_rows is not None:
+            doc["dynamic"] = dynamic_rows
+        emit(to_json({**doc, "climbed": climbed, "stairs": rows}), args.output)
     else:
         lines = [
             f"design {design.name}: climbs {climbed} of {len(rows)} stairs",
+            f"  assumes {assumes}",
             f"  {'riser [mm]':>10} {'tread [mm]':>10} {'mu [-]':>6} {'steps':>5}  "
             f"{'OF1 [N]':>8} {'OF2 [N]':>8} {'OF3 [N]':>8} {'OF4 [N]':>8}  verdict",
         ]
@@ -452,8 +465,8 @@ def _cmd_wmr_robust(args: argparse.Namespace) -> int:
                 f"  {1e3 * r['riser_m']:>10.1f} {1e3 * r['tread_m']:>10.0f} {r['mu']:>6.2f} "
                 f"{r['steps']:>5}  {of}  {verdict}"
             )
-        sys.stdout.write("\n".join(lines) + "\n")
-    return 0 if climbed == len(rows) else 1
+        sys.stdout.write("\n".join(lines + dynamic_lines) + "\n")
+    return 0 if climbed == len(rows) and confirmed else 1
 
 
 def _executor_kind(args: argparse.Namespace) -> str:
@@ -484,63 +497,9 @@ def _infeasible_hint(args: argparse.Namespace, evaluations: int) -> str:
 
 
 def _cmd_wmr_simulate(args: argparse.Namespace) -> int:
-    from legforce.wmr.simulate import (
-        compare,
-        import_mujoco,
-        march_reference,
-        simulate,
-        state1_reference,
-    )
+    from legforce.cli.wmr_simulate import cmd_wmr_simulate
 
-    import_mujoco()  # one line naming the extra when mujoco is missing (exit 2)
-    from legforce.wmr.sim_outputs import SIMULATE_FILES, write_outputs
-
-    guard_folder(args.output, SIMULATE_FILES, args.robot, args.stair)
-    design, profile, mu = _wmr_inputs(args, apply_steps=False)  # --steps: the goal tread
-    if args.steps is not None and args.steps > profile.steps:
-        raise UsageError(f"--steps {args.steps}: the stair {args.stair} has {profile.steps} steps")
-    result = simulate(design, profile, steps=args.steps, mu=mu, duration_s=args.duration)
-    comparison = compare(
-        result,
-        march_reference(design, profile, mu, law="drive"),  # the same stair as the MJCF's
-        name="legforce.wmr.march with the drive law (the quasi-static climb, wheels at one "
-        "speed), same contact set, at the simulated pose",
-    )
-    comparison["seed_law"] = compare(
-        result,
-        march_reference(design, profile, mu),
-        name="legforce.wmr.march with the seed's friction law, same contact set",
-    )
-    comparison["state1"] = compare(
-        result,
-        state1_reference(design.replace(mu=mu), profile),
-        name="legforce.wmr.kinetics.state_forces, state 1, at the simulated theta1",
-    )
-    write_outputs(result, comparison, design, profile, args.output, animate=not args.no_animation)
-    outcome = result.outcome
-    worst = comparison["worst_rel_error"]
-    if result.climbs:
-        verdict = f"climbs in {outcome['t_s']:.1f} s"
-    else:
-        verdict = (
-            f"does not climb: {outcome['result']} at {outcome['t_s']:.1f} s, wheel "
-            f"{outcome['wheel']} at x = {outcome['x_m']:.3f} m on {outcome['face']}, pin P "
-            f"{outcome['pin_deg']:.1f} deg (limit {np.degrees(design.theta_max):.1f})"
-        )
-    agreement = (
-        f"normal forces within {100 * worst:.1f} % of the quasi-static climb's with the "
-        f"drive law ({comparison['compared']} slow samples)"
-        if worst is not None
-        else "no slow samples with a quasi-static counterpart to compare"
-    )
-    seed = comparison["seed_law"]["worst_rel_error"]
-    if seed is not None:
-        agreement += f", {100 * seed:.1f} % with the seed's law"
-    sys.stdout.write(
-        f"design {design.name}, {result.steps} steps, mu {mu:g} (MuJoCo): {verdict}; "
-        f"{agreement}; wrote {args.output}\n"
-    )
-    return 0 if result.climbs else 1
+    return cmd_wmr_simulate(args, _wmr_inputs)
 
 
 def _check_optimize_counts(args: argparse.Namespace) -> None:
@@ -617,13 +576,27 @@ def add_parsers(sub) -> None:
                 type=bounded_int(1, 50),
                 help="number of steps of the flight (default: the stair file's)",
             )
+        if name == "max-step":
+            from legforce.cli.wmr_step import add_dynamic_options
+
+            add_dynamic_options(p)
         if name == "climb":
             p.add_argument(
                 "--friction-law",
-                choices=("seed", "drive"),
-                default="seed",
-                help="seed: the paper's (rear wheels at mu N; the default); drive: wheels "
-                "turning at one speed, each one's friction opposing its slip, one rolling",
+                choices=("seed", "drive", "tyre", "servo"),
+                help="seed: the paper's (rear wheels at mu N), a torque-commanded robot's; "
+                "drive: wheels turning at one speed, each one's friction opposing its slip, one "
+                "rolling; tyre: the same drive through compliant tyres, several may roll; servo: "
+                "speed-controlled motors of finite gain, several may roll (default: the design's "
+                "drive's: torque -> seed, speed -> drive)",
+            )
+            p.add_argument(
+                "--tyre-stiffness",
+                type=TYRE_STIFFNESS,
+                default=None,
+                metavar="N_PER_M",
+                help="the tyre law's tangential tyre stiffness k_t [N/m], in "
+                f"[{TYRE_STIFFNESS_MIN:g}, {TYRE_STIFFNESS_MAX:g}] (default 3e4)",
             )
             p.add_argument(
                 "--seed-law",
@@ -703,6 +676,13 @@ def add_parsers(sub) -> None:
         help="address of a running Dask scheduler, e.g. tcp://host:8786 (implies --executor "
         "dask; its workers need legforce installed) (default: none)",
     )
+    p.add_argument(
+        "--confirm",
+        action="store_true",
+        help="simulate the compromise design up the set's corner flights in MuJoCo over the "
+        "contact range (as wmr robust --confirm; several minutes); exit 1 unless it climbs "
+        "every one at every setting",
+    )
     p.set_defaults(func=_cmd_wmr_optimize)
 
     text = (
@@ -712,6 +692,13 @@ def add_parsers(sub) -> None:
     p = wmr_sub.add_parser("robust", help=text, description=text)
     p.add_argument("robot", help="stair-WMR design: shipped name (stair_wmr) or YAML path")
     _add_robust_set_options(p, "2,2.25,2.5,2.75,3", "0.22,0.26,0.30", "0.6,0.7,0.8", 3)
+    p.add_argument(
+        "--confirm",
+        action="store_true",
+        help="also simulate the set's corner flights in MuJoCo over the contact range (as wmr "
+        "simulate --robust; up to 5 flights x 6 settings, several minutes); exit 1 unless every "
+        "one climbs at every setting too",
+    )
     add_json_output(p)
     p.set_defaults(func=_cmd_wmr_robust)
 
@@ -741,9 +728,28 @@ def add_parsers(sub) -> None:
         "--no-animation", action="store_true", help="skip the animation (GIF or PNG frames)"
     )
     p.add_argument(
+        "--drive",
+        choices=("speed", "torque"),
+        default="speed",
+        help="speed: every wheel at one rim speed (velocity actuators; the default, the seed's "
+        "robot's); torque: torque motors following the march's wheel torques (seed law with "
+        "redistribution, what a drive: torque verdict assumes) plus a weak speed loop",
+    )
+    p.add_argument(
+        "--robust",
+        action="store_true",
+        help="also simulate over the contact range (solref time constants 0.02, 0.05, 0.1 s x "
+        "impratio 1, 10; about 6 times the run) and write robust.json: climbs only if every "
+        "setting climbs, each run with its chatter",
+    )
+    from legforce.cli.wmr_simulate import add_robust_options
+
+    add_robust_options(p)
+    p.add_argument(
         "-o",
         "--output",
         required=True,
-        help="folder for simulate.json, contacts.csv, contacts.png, poses.png, animation.gif",
+        help="folder for simulate.json, contacts.csv, contacts.png, poses.png, animation.gif "
+        "(and robust.json with --robust)",
     )
     p.set_defaults(func=_cmd_wmr_simulate)

@@ -20,7 +20,8 @@ not an objective.
 from __future__ import annotations
 
 import logging
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -37,8 +38,11 @@ __all__ = [
     "climb",
     "climb_poses",
     "climb_to_dict",
+    "drive_assumed",
     "max_step",
     "objectives",
+    "riser_limit",
+    "riser_scan",
     "robust_cases",
 ]
 
@@ -62,6 +66,31 @@ ROBUST_START_M = 0.8
 
 #: the quasi-static climb of a design over a stair: :func:`legforce.wmr.march.march`
 climb = march
+
+#: what a verdict of each friction law assumes of the wheels' drive (said in every verdict)
+_ASSUMES = {
+    "seed": "drive torque: a controller sets each wheel's torque (seed law, redistributed in the "
+    "cones)",
+    "drive": "drive speed: the wheels follow one rim speed, one rolling at a time (the drive law)",
+    "tyre": "drive speed: the wheels follow one rim speed through compliant tyres, several may "
+    "roll (the tyre law)",
+    "servo": "drive speed: speed-controlled motors of finite gain, several wheels may roll (the "
+    "servo law)",
+}
+
+
+def drive_assumed(design: WmrDesign, law: str | None = None) -> str:
+    """The sentence a verdict of ``design`` by ``law`` (default: its drive's,
+    :data:`~legforce.wmr.march.DRIVE_LAWS`) states about the wheels' drive; a law other than
+    the design's drive's says so."""
+    from legforce.wmr.march import DRIVE_LAWS
+
+    own = DRIVE_LAWS[design.drive]
+    law = own if law is None else law
+    text = _ASSUMES[law]
+    if law != own:
+        text += f"; the design's own drive is {design.drive}"
+    return text
 
 
 def objectives(result: Climb) -> dict[str, float]:
@@ -102,10 +131,38 @@ def robust_cases(
 
 
 # -- reports ------------------------------------------------------------------------------------
+_TYRE_LAW = {
+    "roll": "rolling (tyre elastic: F from equilibrium, |F| < mu N)",
+    "push": "sliding, outrun by the drive (F = +mu N)",
+    "brake": "sliding, dragged faster than the drive (F = -mu N)",
+}
+
+
+def tyre_lines(result: Climb) -> list[str]:
+    """The tyre law's report: every pose where a tyre's status changes, with which wheels roll
+    and which slide (the JSON's ``tyre`` block has every pose)."""
+    lines, previous = [], None
+    for sample in result.samples:
+        tyre = sample.forces.tyre
+        if tyre is None:
+            status = "(linkage hanging: the seed's forces)"
+        else:
+            pairs = zip(sample.contact_set.contacts, tyre.status, strict=True)
+            status = ", ".join(f"W{c.wheel} {s}" for c, s in pairs)
+        if status != previous:
+            if not lines:
+                lines.append(f"  {'progress [m]':>12}  {'state':<5} tyres (roll | push | brake)")
+            lines.append(f"  {sample.progress_m:>12.6f}  {sample.label:<5} {status}")
+            previous = status
+    return lines if any(s.forces.tyre is not None for s in result.samples) else []
+
+
 def _law(sample, i: int) -> str:
     forces = sample.forces
     if forces.law == "cone":
         return "redistributed inside the friction cone (|F| <= mu N; largest smallest margin)"
+    if forces.law in ("tyre", "servo"):
+        return _TYRE_LAW[forces.tyre.status[i]]
     if forces.law == "drive":
         if i == forces.climber:
             return "rolling (F from equilibrium, margin mu N - |F|)"
@@ -149,7 +206,10 @@ def _sample_dict(sample) -> dict[str, object]:
         # the drive law's rolling wheel (None with the seed's law)
         "rolling_wheel": sample.contact_set.roller,
         # the seed law's thrust fraction; None where the wheel torques are redistributed
-        "thrust": None if sample.forces.law == "cone" else sample.forces.thrust,
+        "thrust": None if sample.forces.law in ("cone", "tyre", "servo") else sample.forces.thrust,
+        # the tyre law's per-contact status, deflection [m] and the common rim travel over
+        # the increment from the previous pose [m] (None with the other laws)
+        "tyre": None if sample.forces.tyre is None else sample.forces.tyre.to_dict(),
         "cone_margin_N": (sample.forces.cone_margin_N if sample.forces.law == "cone" else None),
         "x_C_m": float(q[0]),
         "y_C_m": float(q[1]),
@@ -199,6 +259,9 @@ def climb_to_dict(result: Climb, samples: bool = True) -> dict[str, object]:
         },
         "mu": result.mu,
         "theta_max_rad": result.design.theta_max,
+        "drive": result.design.drive,
+        "law": result.law,
+        "verdict_assumes": drive_assumed(result.design, result.law),
         "climbs": result.climbs,
         "failure": None if failure is None else _event_dict(failure),
         "periodic_from_step": result.periodic_from_step,
@@ -254,48 +317,61 @@ def max_step(
     Returns the largest riser such that every scanned riser below it climbs, and reports the
     risers above the first failure that climb again (a gap in the design's range).
     """
+
+    def climbs(height_m: float) -> tuple[bool, str | None]:
+        result = march(design, replace(profile, riser_height_m=height_m), mu)
+        return result.climbs, result.failure.detail if result.failure else None
+
+    return riser_limit(climbs, riser_scan(design, profile, step_m, top_R), 1e-4, progress)
+
+
+def riser_scan(design: WmrDesign, profile: StairProfile, step_m: float, top_R: float) -> np.ndarray:
+    """The risers a max-step scan tries [m]: from just above ``R`` (and the nosing radius) to
+    ``top_R`` R, every ``step_m``."""
     low = design.R + max(profile.nosing_radius_m, 1e-3) + 1e-3
-    heights = np.arange(low, top_R * design.R + 1e-12, step_m)
+    return np.arange(low, top_R * design.R + 1e-12, step_m)
+
+
+def riser_limit(
+    climbs: Callable[[float], tuple[bool, str | None]],
+    heights_m: np.ndarray,
+    tolerance_m: float,
+    progress: Progress = no_progress,
+) -> MaxStep:
+    """The :class:`MaxStep` of a climb test over ``heights_m`` (ascending): ``climbs(h)`` gives
+    whether riser ``h`` is climbed and, where not, why. Every height is tried; the first failure
+    is bisected against the riser below it to ``tolerance_m``. The quasi-static
+    (:func:`max_step`) and the dynamic (:func:`legforce.wmr.dynamic_step.dynamic_max_step`)
+    limits share it."""
+    heights = [float(h) for h in heights_m]
+    gap = heights[1] - heights[0] if len(heights) > 1 else tolerance_m
+    bisections = max(0, math.ceil(math.log2(max(gap / tolerance_m, 1.0))))
+    total = len(heights) + bisections
     outcomes = []
-    total = len(heights) + 8
     for i, h in enumerate(heights):
         progress(i, total)
-        result = march(design, replace(profile, riser_height_m=float(h)), mu)
-        outcomes.append((float(h), result))
-    fails = [i for i, (_, r) in enumerate(outcomes) if not r.climbs]
+        outcomes.append((h, *climbs(h)))
+    fails = [i for i, (_, ok, _) in enumerate(outcomes) if not ok]
+    scanned = tuple(heights)
     if not fails:
         progress(total, total)
-        return MaxStep(float(heights[-1]), None, None, (), tuple(map(float, heights)))
+        return MaxStep(heights[-1], None, None, (), scanned)
     first = fails[0]
     if first == 0:
-        failure = outcomes[0][1].failure
         progress(total, total)
-        return MaxStep(
-            0.0,
-            float(heights[0]),
-            failure.detail if failure else None,
-            tuple(h for h, r in outcomes if r.climbs),
-            tuple(map(float, heights)),
-        )
-    lo, hi = outcomes[first - 1][0], outcomes[first][0]
-    hi_result = outcomes[first][1]
-    for k in range(8):
-        progress(len(heights) + k, total)
-        if hi - lo < 1e-4:
-            break
+        again = tuple(h for h, ok, _ in outcomes if ok)
+        return MaxStep(0.0, heights[0], outcomes[0][2], again, scanned)
+    lo, (hi, _, why) = outcomes[first - 1][0], outcomes[first]
+    done = len(heights)
+    while hi - lo >= tolerance_m and done < total:
+        progress(done, total)
+        done += 1
         mid = 0.5 * (lo + hi)
-        result = march(design, replace(profile, riser_height_m=mid), mu)
-        if result.climbs:
+        ok, detail = climbs(mid)
+        if ok:
             lo = mid
         else:
-            hi, hi_result = mid, result
+            hi, why = mid, detail
     progress(total, total)
-    again = tuple(h for h, r in outcomes[first:] if r.climbs)
-    failure = hi_result.failure
-    return MaxStep(
-        float(lo),
-        float(hi),
-        failure.detail if failure else None,
-        again,
-        tuple(map(float, heights)),
-    )
+    again = tuple(h for h, ok, _ in outcomes[first:] if ok)
+    return MaxStep(lo, hi, why, again, scanned)

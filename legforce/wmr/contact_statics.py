@@ -107,8 +107,9 @@ class ContactForces:
     pins_N: np.ndarray
     residual_N: float
     thrust: float = 1.0
-    #: ``"seed"`` (the seed's law, above), ``"cone"`` (:func:`solve_cone_forces`) or
-    #: ``"drive"`` (:func:`legforce.wmr.drive_law.solve_drive_forces`)
+    #: ``"seed"`` (the seed's law, above), ``"cone"`` (:func:`solve_cone_forces`),
+    #: ``"drive"`` (:func:`legforce.wmr.drive_law.solve_drive_forces`) or ``"tyre"``
+    #: (:func:`legforce.wmr.tyre_law.solve_tyre_forces`)
     law: str = "seed"
     #: with the cone law: the distribution's smallest margin [N] and what limits it,
     #: ``("normal" | "friction", contact index)`` or ``("stop", None)``
@@ -116,6 +117,8 @@ class ContactForces:
     binding: tuple[str, int | None] | None = None
     #: with the drive law (:mod:`legforce.wmr.drive_law`): the contacts' rim speeds ``b_j``
     speeds: np.ndarray | None = None
+    #: with the tyre law (:mod:`legforce.wmr.tyre_law`): each contact's status and deflection
+    tyre: object | None = None
 
     @property
     def overdriven(self) -> bool:

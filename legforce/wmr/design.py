@@ -69,6 +69,14 @@ class WmrSpec(Strict):
     M_W1: Mass = pydantic.Field(description="mass of wheel 1 and of wheel 2, each [kg]")
     M_W2: Mass = pydantic.Field(description="mass of wheel 3 [kg]")
     mu: Mu = pydantic.Field(description="dynamic Coulomb friction coefficient [-]")
+    drive: Literal["torque", "speed"] = pydantic.Field(
+        "torque",
+        description="how the wheel motors are commanded, which the climb verdicts assume: "
+        "torque (a force-distribution controller sets each wheel's torque: the seed's friction "
+        "law, the torques redistributed inside the friction cones where it fails) or speed "
+        "(each wheel follows one commanded rim speed: the drive law, one wheel rolling at a "
+        "time)",
+    )
 
     @pydantic.model_validator(mode="after")
     def _geometry(self) -> WmrSpec:
@@ -99,6 +107,8 @@ class WmrDesign:
     M_W2: float
     mu: float
     g: float = STANDARD_GRAVITY
+    #: how the wheels are commanded (:class:`WmrSpec`'s ``drive``): ``"torque"`` or ``"speed"``
+    drive: str = "torque"
 
     @classmethod
     def from_spec(cls, spec: WmrSpec) -> WmrDesign:
@@ -112,6 +122,7 @@ class WmrDesign:
             spec.M_W1,
             spec.M_W2,
             spec.mu,
+            drive=spec.drive,
         )
 
     def replace(self, **changes: float) -> WmrDesign:

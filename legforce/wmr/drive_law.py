@@ -17,7 +17,8 @@ the *roller* ``r``, rolls (``d = b_r``) with its friction from equilibrium insid
 ``|F_r| <= mu N_r`` (:func:`solve_drive_forces`). With the climbing contact rolling and the
 fastest (the largest ``b``), every other wheel pushes: the seed's law (eqs. 14, 22, 24). When
 the roller's friction reaches a limit it slides, and the roll passes to the wheel next to it in
-``b`` (:func:`next_rollers`: down if it spins, ``F_r = +mu N_r``; up if it is dragged); when no
+``b`` (:func:`next_rollers`: up if it spins, ``F_r = +mu N_r``, the drive then outrunning it,
+``d > b_r``; down if it is dragged, ``d < b_r``); when no
 wheel can roll the robot stalls. A wheel whose ``b_j`` crosses ``b_r`` reverses its friction:
 the forces jump there (Coulomb friction); the march locates the crossing (a ``reversal``).
 Where every wheel moves with the roller (a pure translation, as at the end of a nosing arc)
@@ -95,13 +96,16 @@ def solve_drive_forces(
 def next_rollers(speeds: np.ndarray, roller: int | None, friction_sign: float) -> list[int]:
     """The contacts to try as the roller, in order: without a ``roller``, from the fastest
     (largest ``b``) down; after ``roller`` slid with its friction at ``friction_sign mu N``,
-    the wheels below it in ``b`` from the nearest (it spins: ``+1``) or above it (dragged:
-    ``-1``), then the rest."""
+    the wheels above it in ``b`` from the nearest (it spins, ``+1``: the drive outruns it, so
+    the new roller's ``b`` is the larger) or below it (dragged, ``-1``: the drive lags it),
+    then the rest. Either way the wheel that slid keeps its friction's sign with the new
+    roller (``slip_signs``): the direction is the one consistent with its slip (the two
+    were swapped before issue 26: the slid wheel's friction then reversed at once)."""
     order = [int(j) for j in np.argsort(-speeds, kind="stable")]
     if roller is None:
         return order
     b = speeds[roller]
     below = [j for j in order if j != roller and speeds[j] <= b]
     above = [j for j in reversed(order) if j != roller and speeds[j] > b]
-    first = below if friction_sign > 0 else above
+    first = above if friction_sign > 0 else below
     return first + [j for j in order if j not in first and j != roller]

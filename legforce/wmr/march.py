@@ -21,14 +21,22 @@ march watches, with continuous event functions:
 * the stop: it engages when ``theta1 - theta_b`` reaches ``theta_max`` and releases when its
   moment would take the pulling sign (a one-sided stop only pushes, ``M <= 0``);
 * slip: the climbing wheel's margin ``mu N - F`` would turn negative (the seed's eq. (22)):
-  the climbing wheel spins and the robot stalls (a failure);
+  the climbing wheel spins and the robot stalls (a failure); or ``mu N + F`` would (event
+  ``slip-brake``, reported as a ``slip``): it would have to brake harder than its cone allows
+  (a set of three supports cuts the others' thrust first; a hanging set cannot);
 * wheels 2 and 3 (on different links) coming closer than ``2 R``: the linkage folds onto
   itself (a failure, ``collision``);
 * the motion folding back (``s`` cannot increase along the set's motion: the robot is stuck, the
   sticking of the seed's Fig. 3).
 
 Events are located by regula falsi (Illinois) on the event function to :data:`EVENT_TOL_M` of
-the arclength, keeping the side before the event, so that no reported pose penetrates a face. At an
+the arclength, keeping the side before the event, so that no reported pose penetrates a face.
+Every event function is evaluated at the located pose (one negative there is located again,
+earlier), and a step whose functions' parabola through the previous pose, its start and its end
+dips below zero inside it is cut at the dip when an event fires there
+(:meth:`~legforce.wmr.march_events._EventSteps._dip`): no accepted pose has a negative event
+function, and a dip is seen when it shows at a step's end, a located pose or that parabola (a
+narrower one, or one in the first step of a set, can still pass between two poses). At an
 event the next set is chosen from the physics: among the subsets of the geometrically active
 constraints that leave one degree of freedom, the admissible ones carry the loads with every
 normal force >= 0 and the stop moment <= 0, and their forward motion separates every dropped
@@ -70,6 +78,7 @@ from legforce.wmr.march_types import (
     APPROACH_M,
     FORCE_ZERO_REL,
     MAX_EVENTS_PER_STEP,
+    ROLL_ZERO,
     STEP_M,
     Climb,
     ClimbEvent,
@@ -81,8 +90,11 @@ from legforce.wmr.march_types import (
     _same_branch,
     state_label,
 )
+from legforce.wmr.servo_law import servo_gain_N as mujoco_servo_gain_N
+from legforce.wmr.tyre_law import TYRE_STIFFNESS_N_PER_M
 
 __all__ = [
+    "DRIVE_LAWS",
     "Climb",
     "ClimbEvent",
     "ClimbSample",
@@ -105,10 +117,17 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         mu: float,
         redistribute: bool = True,
         law: str = "seed",
+        stiffness_N_per_m: float = TYRE_STIFFNESS_N_PER_M,
+        servo_gain_N: float | None = None,
     ) -> None:
         self.design, self.profile, self.mu = design, profile, mu
-        #: the friction law: ``"seed"`` or ``"drive"`` (:mod:`legforce.wmr.drive_law`)
+        #: the friction law: ``"seed"``, ``"drive"`` (:mod:`legforce.wmr.drive_law`) or
+        #: ``"tyre"`` (:mod:`legforce.wmr.tyre_law`, with the tyres' stiffness [N/m])
         self.law = law
+        self.stiffness_N_per_m = float(stiffness_N_per_m)
+        #: the servo law's gain K [N] (:mod:`legforce.wmr.servo_law`; default the MuJoCo
+        #: model's), resolved once: the law reads it at every pose
+        self.servo_gain_N = mujoco_servo_gain_N(design) if servo_gain_N is None else servo_gain_N
         #: whether the cone law may take over where the seed's law fails (module notes; not
         #: with the drive law, which decides the distribution itself)
         self.redistribute = redistribute and law == "seed"
@@ -117,7 +136,7 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         self.force_zero = FORCE_ZERO_REL * design.half_weight
         #: a stop moment within this counts as zero [N m]: the force scale times the wheelbase
         self.moment_zero = self.force_zero * design.L[11]
-        self.climb = Climb(design, profile, mu)
+        self.climb = Climb(design, profile, mu, law=law)
         #: scale of the configuration variables in the arclength [m per unit]: angles by the
         #: wheelbase L11, so that the progress is a length
         self.metric = np.array([1.0, 1.0, *(4 * [design.L[11]])])
@@ -236,6 +255,9 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
                     )
                 )
         new = self._sample(u + ds, q_new, cset)
+        dip = self._dip(u, q, tangent, ds, new, cset)
+        if dip is not None:  # an event function may dip below zero inside the step: shorter
+            ds, q_new, new = dip
         fired = self._first_event(new, tangent)
         if fired is None:
             self._accept(new)
@@ -246,25 +268,48 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         self.thrust_hint = 1.0  # a new set starts on the seed's full-thrust branch
         cset2 = self._with_roller(q2, cset2)
         sample2 = self._sample(u + delta, q2, cset2)
-        for _ in range(4):  # the new set may break a force condition at once (a handover
-            # from a nosing arc to a tread changes the friction law): resolve it here, so
-            # that no reported pose has a pulling support or stop
-            chained = ("lift-off", "stop-release", "slip") + (
-                ("reversal",) if sample2.forces.law == "drive" else ()
-            )
-            broken = [(k, w) for k, v, w in self._events(sample2) if v < 0 and k in chained]
+        for _ in range(MAX_CHAINED):  # the new set may break a force condition at once (a
+            # handover from a nosing arc to a tread changes the friction law): resolve it here,
+            # so that no reported pose has a pulling support or stop
+            broken = self._broken(sample2)
             if not broken:
                 break
             try:
                 cset2, q2 = self._transition(u + delta, q2, cset2, *broken[0], sample2)
             except MarchFailureError:
-                if broken[0][0] == "slip":  # the set's forces at its failure are reported
+                if broken[0][0] in ("slip", "slip-brake", "stall"):  # its forces there
                     self._accept(sample2)
                 raise
             cset2 = self._with_roller(q2, cset2)
             sample2 = self._sample(u + delta, q2, cset2)
+        else:
+            broken = self._broken(sample2)
+            if broken:  # never a pose that breaks a condition: the climb ends here instead
+                kind, what = broken[0]
+                raise MarchFailureError(
+                    self._failure(
+                        "jam", u + delta, getattr(what, "wheel", None),
+                        getattr(what, "face", None), cset2,
+                        f"the contact set is not resolved at this pose: after {MAX_CHAINED} "
+                        f"changes it still breaks a condition ({kind})",
+                    )
+                )  # fmt: skip
         self._accept(sample2)
         return u + delta, q2, cset2, sample2, None, True
+
+    def _broken(self, sample: ClimbSample) -> list:
+        """The force conditions ``sample``'s set breaks at once, as (kind, what) events."""
+        chained = ("lift-off", "stop-release", "slip", "slip-brake", "stall") + (
+            ("reversal",) if sample.forces.law == "drive" else ()
+        )
+        # a new roller's margin starts at its friction's limit, zero up to rounding: it is
+        # taken within ROLL_ZERO force zeros (as :meth:`_reroll` took it)
+        roll = ROLL_ZERO * self.force_zero if sample.forces.law == "drive" else 0.0
+        return [
+            (k, w)
+            for k, v, w in self._events(sample)
+            if k in chained and v < (-roll if k == "slip" else 0.0)
+        ]
 
     def _accept(self, sample: ClimbSample) -> None:
         self.climb.samples.append(sample)
@@ -280,13 +325,25 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         return ClimbEvent(kind, self.travel, wheel, face, str(cset), "-", detail, failure=True)
 
 
+#: set changes resolved at one pose before the climb ends as a jam (a set that still breaks a
+#: force condition after them is not accepted)
+MAX_CHAINED = 4
+
+#: the friction law of each drive of :class:`~legforce.wmr.design.WmrSpec` (``drive``): a
+#: torque-commanded robot distributes its wheel torques (the seed's law, redistributed where it
+#: fails); a speed-commanded one has its wheels at one rim speed (the drive law)
+DRIVE_LAWS = {"torque": "seed", "speed": "drive"}
+
+
 @single_blas_thread()
 def march(
     design: WmrDesign,
     profile: StairProfile,
     mu: float | None = None,
     redistribute: bool = True,
-    law: str = "seed",
+    law: str | None = None,
+    stiffness_N_per_m: float = TYRE_STIFFNESS_N_PER_M,
+    servo_gain_N: float | None = None,
 ) -> Climb:
     """The quasi-static climb of ``design`` over ``profile`` (module notes).
 
@@ -305,7 +362,16 @@ def march(
     law
         ``"seed"`` (the seed's friction law, module notes) or ``"drive"``: the wheels driven
         at one speed, each one's friction opposing its own slip, one wheel rolling
-        (:mod:`legforce.wmr.drive_law`; no redistribution).
+        (:mod:`legforce.wmr.drive_law`; no redistribution); or ``"tyre"``: the same drive
+        through compliant tyres, several wheels may roll (:mod:`legforce.wmr.tyre_law`; sets
+        of three constraints; a linkage hanging on two supports keeps the seed's forces);
+        default: the design's drive's (:data:`DRIVE_LAWS`).
+    stiffness_N_per_m
+        The tyres' tangential stiffness ``k_t`` of the tyre law [N/m].
+    servo_gain_N
+        The servo law's gain ``K = k_v v / R^2`` [N] (``"servo"``: speed-controlled motors of
+        finite gain, several wheels may roll, :mod:`legforce.wmr.servo_law`); default: the
+        MuJoCo model's.
 
     Returns
     -------
@@ -320,6 +386,11 @@ def march(
     """
     check_stair(design, profile)
     mu = design.mu if mu is None else float(mu)
-    if law not in ("seed", "drive"):
-        raise ValueError(f"law must be 'seed' or 'drive', not {law!r}")
-    return _Marcher(design, profile, mu, redistribute, law).run()
+    law = DRIVE_LAWS[design.drive] if law is None else law
+    if law not in ("seed", "drive", "tyre", "servo"):
+        raise ValueError(f"law must be 'seed', 'drive', 'tyre' or 'servo', not {law!r}")
+    if not stiffness_N_per_m > 0:
+        raise ValueError(f"the tyre stiffness must be positive, not {stiffness_N_per_m!r}")
+    if servo_gain_N is not None and not servo_gain_N > 0:
+        raise ValueError(f"the servo gain must be positive, not {servo_gain_N!r}")
+    return _Marcher(design, profile, mu, redistribute, law, stiffness_N_per_m, servo_gain_N).run()

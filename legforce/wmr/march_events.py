@@ -15,11 +15,13 @@ from legforce.wmr.march_types import (
     EVENT_TIE_M,
     EVENT_TOL_M,
     JUMP_MIN,
+    MAX_RELOCATE,
     REVERSAL_TOL,
     ClimbSample,
     Contact,
     ContactSet,
     _contact_value,
+    _same_branch,
 )
 
 log = logging.getLogger(__name__)
@@ -56,8 +58,14 @@ class _EventSteps:
             out.append(("stop-release", -f.stop_moment_Nm + self.moment_zero, None))
         elif not cset.stop:
             out.append(("stop-engage", self._engage_value(sample.q), None))
-        if f.climber is not None and not cone:
-            out.append(("slip", f.margin_N + self.force_zero, cset.contacts[f.climber]))
+        if f.climber is not None and not cone:  # both sides of the climber's cone
+            climber = cset.contacts[f.climber]
+            out.append(("slip", f.margin_N + self.force_zero, climber))
+            if f.law != "drive":  # (the drive law's margin mu N - |F| is two-sided already)
+                brake = self.mu * f.normal_N[f.climber] + f.friction_N[f.climber]
+                out.append(("slip-brake", float(brake) + self.force_zero, climber))
+        if f.law in ("tyre", "servo"):  # every tyre would slide: no rim travel moves it on
+            out.append(("stall", f.margin_N + self.force_zero, None))
         if f.law == "drive" and f.speeds is not None:  # a wheel's slip reverses
             r = f.climber
             for j, contact in enumerate(cset.contacts):
@@ -112,7 +120,73 @@ class _EventSteps:
     def _locate(self, u0, q0, tangent, ds, end: ClimbSample, cset):
         """The first event inside the step to the sample ``end``: regula falsi (Illinois) on
         each fired event's function over the step's arclength, to :data:`EVENT_TOL_M`; returns
-        the last pose before it as ``(delta, q, sample, event)``."""
+        the last pose before it as ``(delta, q, sample, event)``.
+
+        Every event function is then evaluated at that pose: one already negative there
+        crossed zero earlier in the step although it was not negative at the step's end (it
+        dipped and came back, or it is undefined past the event found, as a nosing contact's
+        friction past the nosing's end), and the step is located again up to that pose, until
+        no function is negative at the located one."""
+        for _ in range(MAX_RELOCATE):
+            self._jump_note = ""
+            delta, q_event, sample, event = self._locate_once(u0, q0, tangent, ds, end, cset)
+            if delta == 0.0 or self._first_event(sample, tangent) is None:
+                break
+            ds, end = delta, sample  # an earlier crossing: locate within [0, delta]
+        return delta, q_event, sample, event
+
+    def _dip(self, u0, q0, tangent, ds, end: ClimbSample, cset):
+        """A step end at a predicted dip of an event function, or ``None``.
+
+        For every event function with values ``>= 0`` at the previous pose of the same set,
+        the step's start and its end, the parabola through the three (in arclength) is
+        checked: where its minimum lies inside the step and is below zero, the function may
+        cross zero and come back within the step, unseen at its ends. The pose at the
+        earliest such minimum is solved; returned as ``(ds, q, sample)`` when some event
+        fires there (the march takes the shorter step, whose end then fires), else ``None``."""
+        samples = self.climb.samples
+        if len(samples) < 2:
+            return None
+        prev, start = samples[-2], samples[-1]
+        s_m, s_0, s_1 = prev.arclength_m, u0, u0 + ds
+        if (
+            prev.contact_set != cset
+            or start.contact_set != cset
+            or not np.array_equal(start.q, q0)
+            or not s_m < s_0
+        ):
+            return None
+        values = [{(k, w): v for k, v, w in self._events(x)} for x in (prev, start, end)]
+        best = None
+        for key, f1 in values[2].items():
+            fm, f0 = values[0].get(key), values[1].get(key)
+            if fm is None or f0 is None or not min(fm, f0, f1) >= 0:
+                continue
+            d1, d2 = (f0 - fm) / (s_0 - s_m), (f1 - f0) / (s_1 - s_0)
+            a = (d2 - d1) / (s_1 - s_m)
+            if not a > 0:
+                continue
+            s_star = 0.5 * (s_0 + s_1) - d2 / (2 * a)
+            if not s_0 + EVENT_TIE_M < s_star < s_1 - EVENT_TIE_M:
+                continue
+            if f0 + d2 * (s_star - s_0) + a * (s_star - s_0) * (s_star - s_1) < 0:
+                best = s_star if best is None else min(best, s_star)
+        if best is None:
+            return None
+        delta = best - s_0
+        q = self._solve(q0 + delta * tangent, cset, self._arc(q0, tangent, delta))
+        if q is None or not _same_branch(q0, q):
+            return None
+        try:
+            sample = self._sample(u0 + delta, q, cset)
+        except np.linalg.LinAlgError:
+            return None
+        if self._first_event(sample, tangent) is None:
+            return None
+        return delta, q, sample
+
+    def _locate_once(self, u0, q0, tangent, ds, end: ClimbSample, cset):
+        """One pass of :meth:`_locate`: the first of the events fired at ``end``."""
         start = self.climb.samples[-1]  # the step's start pose, accepted
         if start.contact_set != cset or not np.array_equal(start.q, q0):
             start = self._sample(u0, q0, cset)

@@ -18,7 +18,13 @@ from legforce.wmr.contact_statics import (
     solve_contact_forces,
     solve_linear,
 )
-from legforce.wmr.drive_law import next_rollers, rim_speeds, slip_signs, solve_drive_forces
+from legforce.wmr.drive_law import (
+    _LINK_ANGLE,
+    next_rollers,
+    rim_speeds,
+    slip_signs,
+    solve_drive_forces,
+)
 from legforce.wmr.march_types import (
     _AXLE,
     _G,
@@ -28,10 +34,13 @@ from legforce.wmr.march_types import (
     NEWTON_STEP,
     NEWTON_TOL,
     REVERSAL_TOL,
+    ROLL_ZERO,
     ClimbSample,
     ContactSet,
     _label_of,
 )
+from legforce.wmr.servo_law import solve_servo_forces
+from legforce.wmr.tyre_law import ROLL, solve_tyre_forces
 
 log = logging.getLogger(__name__)
 
@@ -210,10 +219,75 @@ class _PoseSteps:
         wheels, normals = self._normals(cset, pts)
         if cset.law == "cone":
             return solve_cone_forces(self.design, pts, wheels, normals, cset.stop, self.mu)
+        if self.law == "tyre" and cset.size == 3:
+            return self._tyre_forces(q, cset, pts, wheels, normals)
+        if self.law == "servo" and cset.size == 3:
+            return self._servo_forces(q, cset, wheels, normals, pts)
         if self.law == "drive" and cset.size == 3 and climbing_contact(normals) is not None:
             return self._drive_forces(q, cset, pts, wheels, normals)
         return solve_contact_forces(
             self.design, pts, wheels, normals, cset.stop, self.mu, self.thrust_hint
+        )
+
+    def _tyre_forces(self, q, cset, pts, wheels, normals) -> ContactForces:
+        """The tyre law over the increment from the last accepted pose
+        (:func:`~legforce.wmr.tyre_law.solve_tyre_forces`): a contact of that pose on the same
+        face or one joining it smoothly (a handover) keeps its friction and needs the rim
+        travel ``t . dA + R dtheta_link`` (``t`` of the mean of the two normals) to roll; a new
+        contact starts undeflected (also on a new face of the same wheel: a new patch)."""
+        k = len(wheels)
+        friction0, slip, status0 = np.zeros(k), np.zeros(k), [ROLL] * k
+        ref = self.climb.samples[-1] if self.climb.samples else None
+        if ref is not None:
+            ref_normals = self._normals(ref.contact_set, ref.points)[1]
+            tyre = ref.forces.tyre
+            for i, contact in enumerate(ref.contact_set.contacts):
+                for j, now in enumerate(cset.contacts):
+                    if now.wheel != contact.wheel or not (
+                        now.face == contact.face or now.face in self.faces.adjacent(contact.face)
+                    ):
+                        continue
+                    limit = self.mu * max(float(ref.forces.normal_N[i]), 0.0)
+                    friction0[j] = float(np.clip(ref.forces.friction_N[i], -limit, limit))
+                    if tyre is not None:
+                        status0[j] = tyre.status[i]
+                    n = normals[j] + ref_normals[i]
+                    t = np.array([n[1], -n[0]]) / np.hypot(*n)
+                    axle, link = _AXLE[now.wheel], _LINK_ANGLE[now.wheel]
+                    slip[j] = t @ (pts[axle] - ref.points[axle]) + self.design.R * (
+                        q[link] - ref.q[link]
+                    )
+        return solve_tyre_forces(
+            self.design,
+            pts,
+            wheels,
+            normals,
+            cset.stop,
+            self.mu,
+            self.stiffness_N_per_m,
+            friction0,
+            slip,
+            tuple(status0),
+        )
+
+    def _servo_forces(self, q, cset, wheels, normals, pts) -> ContactForces:
+        """The servo law at the pose (:func:`~legforce.wmr.servo_law.solve_servo_forces`),
+        preferring the last accepted pose's statuses when its set is the same."""
+        ref = self.climb.samples[-1] if self.climb.samples else None
+        status0 = None
+        if ref is not None and ref.contact_set == cset and ref.forces.tyre is not None:
+            status0 = ref.forces.tyre.status
+        speeds = self._speeds(q, cset, wheels, normals)
+        return solve_servo_forces(
+            self.design,
+            pts,
+            wheels,
+            normals,
+            cset.stop,
+            self.mu,
+            self.servo_gain_N,
+            speeds,
+            status0,
         )
 
     def _speeds(self, q, cset, wheels, normals) -> np.ndarray:
@@ -278,7 +352,7 @@ class _PoseSteps:
                     signs[i] = slid
                 elif i != j and abs(speeds[i] - speeds[j]) <= REVERSAL_TOL:
                     signs[i] = cset.signs[i]
-            if solve_drive_forces(*args, signs, j, speeds).margin_N >= -10 * self.force_zero:
+            if solve_drive_forces(*args, signs, j, speeds).margin_N >= -ROLL_ZERO * self.force_zero:
                 new = replace(cset, roller=wheels[j], signs=tuple(signs))
                 self._event(
                     "roll-change",

@@ -37,7 +37,9 @@ class _TransitionSteps:
     def _transition(self, s, q, cset, kind, what, sample):
         if kind == "cone":
             return self._cone_limit(s, q, cset, sample)
-        if kind == "slip" and sample.normal(what.wheel) <= 1e3 * self.force_zero:
+        if kind == "stall":
+            return self._stall(s, cset, sample)
+        if kind in ("slip", "slip-brake") and sample.normal(what.wheel) <= 1e3 * self.force_zero:
             kind = "lift-off"  # its forces vanish together: the wheel leaves the face
         if kind == "slip" and sample.forces.law == "drive":
             return self._reroll(s, q, cset, sample)
@@ -72,6 +74,8 @@ class _TransitionSteps:
                 f"wheel {what.wheel} on {what.face} needs more friction than mu N along the "
                 f"face: its margin mu N - F falls below 0 N (state {sample.label})",
             )
+        if kind == "slip-brake":
+            return self._overrun(s, q, cset, what, sample)
         if kind == "collision":
             raise MarchFailureError(
                 self._failure(
@@ -130,6 +134,22 @@ class _TransitionSteps:
             return self._lose(s, q, cset, None, "")
         raise AssertionError(kind)
 
+    def _stall(self, s, cset: ContactSet, sample: ClimbSample):
+        """The tyre law's stall: the last rolling tyre reaches its limit and no assignment of
+        the tyres balances the loads (every one would slide): a ``slip`` failure."""
+        f = sample.forces
+        rolling = f.tyre.rolling
+        j = max(rolling, key=lambda j: self.mu * f.normal_N[j] - abs(f.friction_N[j]), default=0)
+        contact = cset.contacts[j]
+        raise self._slip(
+            s,
+            cset,
+            contact,
+            f"every tyre would slide (wheel {contact.wheel} on {contact.face}, the last to roll, "
+            "at its limit): no commanded rim travel moves the robot on, it stalls "
+            f"(state {sample.label})",
+        )
+
     def _lose(self, s, q, cset: ContactSet, contact: Contact | None, why: str):
         """A lift-off of ``contact`` (or, ``None``, the stop's release; ``why`` qualifies the
         reason): the event, then the linkage hangs on the rest or drops (:meth:`_release`)."""
@@ -186,6 +206,31 @@ class _TransitionSteps:
             f"wheel {what.wheel} would slip on {what.face} with the seed's law, whose single "
             "climbing wheel this set of two climbing wheels does not have",
         )  # fmt: skip
+
+    def _overrun(self, s, q, cset: ContactSet, what: Contact, sample: ClimbSample):
+        """The climber's friction falls below ``-mu N``: it would have to brake the robot
+        harder than its cone allows (the other side of the seed's slip). A set of three
+        supports reduces the others' thrust before that (``thrust`` in
+        :func:`~legforce.wmr.contact_statics.solve_contact_forces`), so here it brakes at
+        thrust -1 or the linkage hangs on two supports, whose pose is that of the full thrust
+        (its thrust is not reduced: the hanging pose would move with it). Redistributed when
+        the cone law holds a set of three, else a ``slip`` failure: the climber is pushed
+        forward along its face (it slides down a riser or forward over a nosing)."""
+        redistributed = self._redistribute(
+            s, q, cset, sample, what,
+            f"wheel {what.wheel} would brake past -mu N on {what.face} with the seed's law",
+        )  # fmt: skip
+        if redistributed is not None:
+            return redistributed, q
+        hangs = " (the linkage hangs on two supports at full thrust)" if cset.size == 2 else ""
+        raise self._slip(
+            s,
+            cset,
+            what,
+            f"wheel {what.wheel} on {what.face} would have to brake harder than mu N: its "
+            f"friction F falls below -mu N{hangs}, and the others' thrust pushes it forward "
+            f"along the face (state {sample.label})",
+        )
 
     def _redistribute(self, s, q, cset, sample, contact: Contact | None, why: str):
         """``cset`` redistributed (the event, ``why`` it is) when the cone law holds it, else
@@ -351,6 +396,11 @@ class _TransitionSteps:
             return f"{keep}: the stop would pull ({forces.stop_moment_Nm:.3g} N m)"
         if forces.climber is not None and forces.margin_N < -self.force_zero:
             return f"{keep}: wheel {keep.contacts[forces.climber].wheel} slips"
+        if forces.law in ("tyre", "servo") and forces.margin_N < -self.force_zero:
+            return f"{keep}: every tyre slides, wheel {keep.contacts[0].wheel} first: it slips"
+        c = forces.climber
+        if c is not None and self.mu * forces.normal_N[c] + forces.friction_N[c] < -self.force_zero:
+            return f"{keep}: wheel {keep.contacts[c].wheel} would brake past -mu N"
         return ""
 
     def _release(self, s, q, rest: ContactSet, lost: Contact | None):

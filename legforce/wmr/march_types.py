@@ -28,6 +28,10 @@ EVENT_TIE_M = 1e-9
 #: a smooth crossing changes by its slope times 1e-11, below 1e-8]
 JUMP_MIN = 1e-6
 
+#: an event location is repeated at most this many times when an earlier crossing shows at
+#: the located pose (:meth:`~legforce.wmr.march._Marcher._locate`)
+MAX_RELOCATE = 8
+
 #: march step of the progress variable [m]
 STEP_M = 0.025
 
@@ -55,6 +59,17 @@ CONTACT_TOL_M = 1e-12
 #: a normal force or stop moment within this fraction of the half weight counts as zero
 FORCE_ZERO_REL = 1e-9
 
+#: the drive law: a new roller is taken when its margin ``mu N - |F|`` is above minus this
+#: many force zeros (FORCE_ZERO_REL of the half weight): at a roll change its friction is at
+#: its limit, so its margin is zero up to rounding and the located pose's own -FORCE_ZERO_REL
+ROLL_ZERO = 10
+
+#: a contact counts as outside its friction cone (:meth:`Climb.cone_violations`) when
+#: ``|F| - mu N`` or ``-N`` exceeds this fraction of the half weight: twice the largest of the
+#: march's thresholds (an event is located where its function passes -FORCE_ZERO_REL, a new
+#: roller is taken within ROLL_ZERO times that)
+CONE_TOL_REL = 2e-8
+
 #: a set whose climbing wheel's axle moves slower than this along its face per unit of the
 #: march's arclength cannot drive the robot forward (a wheel held in a concave corner) [-]
 DRIVE_MIN = 1e-6
@@ -69,7 +84,7 @@ MAX_EVENTS_PER_STEP = 80
 _AXLE = {1: 0, 2: 1, 3: 2}  # rows of A, B, C in POINTS
 
 #: event kinds that end the climb
-_FAILURE_EVENTS = ("slip", "collision", "reverse")
+_FAILURE_EVENTS = ("slip", "slip-brake", "collision", "reverse", "stall")
 
 #: events whose functions are the pose's geometry alone (located without force solves)
 _GEOMETRIC_EVENTS = ("contact", "handover", "collision", "stop-engage")
@@ -195,6 +210,8 @@ class Climb:
     events: list[ClimbEvent] = field(default_factory=list)
     climbs: bool = False
     periodic_from_step: int | None = None
+    #: the friction law the march followed (``"seed"``, ``"drive"``)
+    law: str = "seed"
 
     @property
     def failure(self) -> ClimbEvent | None:
@@ -206,10 +223,27 @@ class Climb:
             s.forces.margin_N
             for s in self.samples
             if np.isfinite(s.forces.margin_N)
-            and s.forces.law != "cone"  # a redistributed margin is a choice, not a law's
+            and s.forces.law not in ("cone", "tyre", "servo")  # a redistributed margin is a choice,
+            # not a law's; the tyre law's is its stall margin, not a climbing wheel's
             and (labels is None or s.label.split(" ")[0] in labels)
         ]
         return float(min(values)) if values else float("inf")
+
+    def cone_violations(self, tol_rel: float = CONE_TOL_REL) -> list[tuple[int, int, str, float]]:
+        """The accepted poses with a contact outside its friction cone: ``(sample index,
+        contact index, "friction" | "normal", excess [N])`` for every contact with ``|F| >
+        mu N + tol`` or ``N < -tol`` (``tol = tol_rel`` times the half weight). A failed climb's
+        last pose is included (a set entered already slipping is reported at its pose)."""
+        tol = tol_rel * self.design.half_weight
+        out = []
+        for i, sample in enumerate(self.samples):
+            f = sample.forces
+            for j, (n, t) in enumerate(zip(f.normal_N, f.friction_N, strict=True)):
+                if n < -tol:
+                    out.append((i, j, "normal", float(-n)))
+                if abs(t) > self.mu * n + tol:
+                    out.append((i, j, "friction", float(abs(t) - self.mu * n)))
+        return out
 
 
 # -- labels ----------------------------------------------------------------------------------

@@ -38,6 +38,8 @@ from legforce.wmr.kinematics import check_stair, rest_guess
 __all__ = [
     "DEFAULT_RIM_SPEED_M_S",
     "LINK_MASS_KG",
+    "SOFT_TYRE",
+    "ContactSettings",
     "ModelLayout",
     "StairGeom",
     "build_mjcf",
@@ -96,6 +98,49 @@ class StairGeom:
     kind: str
     index: int
     front_riser: bool = False
+
+
+@dataclass(frozen=True)
+class ContactSettings:
+    """The wheel-stair contacts' softness: MuJoCo's ``solref`` (time constant, damping ratio)
+    and the cones' ``impratio``; ``solimp`` stays :data:`CONTACT_SOLIMP`.
+
+    Attributes
+    ----------
+    time_constant_s
+        solref's time constant [s] (MuJoCo's default 0.02 s; at least two timesteps).
+    damping_ratio
+        solref's damping ratio [-] (1: critical).
+    impratio
+        Frictional to normal impedance of the elliptic cones [-] (>= 1).
+    """
+
+    time_constant_s: float = CONTACT_SOLREF[0]
+    damping_ratio: float = CONTACT_SOLREF[1]
+    impratio: float = IMPRATIO
+
+    def check(self, timestep_s: float) -> None:
+        """Raise :class:`InputError` for settings MuJoCo cannot honour at ``timestep_s``."""
+        if not (np.isfinite(self.time_constant_s) and self.time_constant_s >= 2 * timestep_s):
+            raise InputError(
+                f"contact time constant {self.time_constant_s!r} s: expected at least two "
+                f"timesteps ({2 * timestep_s:g} s)"
+            )
+        if not (np.isfinite(self.damping_ratio) and self.damping_ratio > 0):
+            raise InputError(f"contact damping ratio: expected > 0, got {self.damping_ratio!r}")
+        if not (np.isfinite(self.impratio) and self.impratio >= 1):
+            raise InputError(f"impratio: expected a finite number >= 1, got {self.impratio!r}")
+
+    def to_dict(self) -> dict[str, float]:
+        return {
+            "time_constant_s": self.time_constant_s,
+            "damping_ratio": self.damping_ratio,
+            "impratio": self.impratio,
+        }
+
+
+#: the model's default contact: the soft tyre of :data:`CONTACT_SOLREF`
+SOFT_TYRE = ContactSettings()
 
 
 @dataclass(frozen=True)
@@ -238,6 +283,7 @@ def mjcf_layout(
     timestep_s: float = TIMESTEP_S,
     start_gap_m: float = START_GAP_M,
     link_mass_kg: float = LINK_MASS_KG,
+    contact: ContactSettings = SOFT_TYRE,
 ) -> ModelLayout:
     """The model's numbers (start offset, speed, friction, stair faces) without the XML.
 
@@ -254,18 +300,19 @@ def mjcf_layout(
     _check_positive("mu", friction)
     _check_positive("timestep [s]", timestep_s)
     _check_positive("link mass [kg]", link_mass_kg)
+    contact.check(timestep_s)
     if not (np.isfinite(start_gap_m) and start_gap_m >= 0):
         raise InputError(f"start gap: expected a finite length >= 0 m, got {start_gap_m!r}")
     start_x = float(rest_guess(design, profile)[0]) - start_gap_m
     _, faces = _stair_geoms(profile, friction)
     choices = {
-        "contact_solref": list(CONTACT_SOLREF),
+        "contact_solref": [contact.time_constant_s, contact.damping_ratio],
         "contact_solimp": list(CONTACT_SOLIMP),
         "equality_solref": list(EQUALITY_SOLREF),
         "limit_solref": list(LIMIT_SOLREF),
         "actuator_kv_Nms_per_rad": ACTUATOR_KV,
         "cone": "elliptic",
-        "impratio": IMPRATIO,
+        "impratio": contact.impratio,
         "integrator": "implicitfast",
         "pin_lower_deg": PIN_LOWER_DEG,
         "start_gap_m": start_gap_m,
@@ -296,6 +343,10 @@ def build_mjcf(
     timestep_s: float = TIMESTEP_S,
     start_gap_m: float = START_GAP_M,
     link_mass_kg: float = LINK_MASS_KG,
+    contact: ContactSettings = SOFT_TYRE,
+    actuator: str = "velocity",
+    feedback_kv: float = 0.0,
+    torque_limit_Nm: float | None = None,
 ) -> str:
     """The MJCF of one side of ``design`` on ``profile``, planar, at its start pose.
 
@@ -316,6 +367,17 @@ def build_mjcf(
         floor.
     link_mass_kg
         Mass of each link (the quasi-static model's links are massless) [kg].
+    contact
+        The contacts' softness (default :data:`SOFT_TYRE`).
+    actuator
+        The wheels' actuators: ``"velocity"`` (speed control, gain :data:`ACTUATOR_KV`; the
+        controls are the target speeds [rad/s]) or ``"motor"``: a torque motor per wheel
+        (controls 0-2: torques [N m], positive rolling forward) and, with ``feedback_kv`` > 0,
+        a velocity actuator of that gain [N m s/rad] beside it (controls 3-5: target speeds;
+        inside MuJoCo's integrator, so a weak speed loop stays stable between control updates).
+    torque_limit_Nm
+        The velocity actuators' torque limit [N m] (a speed-controlled motor that saturates;
+        ``None``: unlimited).
 
     Returns
     -------
@@ -323,7 +385,7 @@ def build_mjcf(
         MJCF text; ``qpos0`` (all joints 0) is the start pose.
     """
     layout = mjcf_layout(
-        design, profile, wheel_speed_rad_s, mu, timestep_s, start_gap_m, link_mass_kg
+        design, profile, wheel_speed_rad_s, mu, timestep_s, start_gap_m, link_mass_kg, contact
     )
     pts = _rest_points(design)
     friction, m_link = layout.mu, layout.link_mass_kg
@@ -369,16 +431,34 @@ def build_mjcf(
         + f'<site name="S" pos="{_v(pts["S"])}" size="0.004"/>'
         + "</body></body></body></body>"
     )
-    actuators = "".join(
-        f'<velocity name="drive{k}" joint="wheel{k}_spin" kv="{ACTUATOR_KV:.9g}"/>'
-        for k in (1, 2, 3)
-    )
+    if actuator not in ("velocity", "motor"):
+        raise ValueError(f"actuator must be 'velocity' or 'motor', not {actuator!r}")
+    if actuator == "velocity":
+        limit = (
+            ""
+            if torque_limit_Nm is None
+            else f' forcelimited="true" forcerange="{-torque_limit_Nm:.9g} {torque_limit_Nm:.9g}"'
+        )
+        actuators = "".join(
+            f'<velocity name="drive{k}" joint="wheel{k}_spin" kv="{ACTUATOR_KV:.9g}"{limit}/>'
+            for k in (1, 2, 3)
+        )
+    else:
+        actuators = "".join(
+            f'<motor name="drive{k}" joint="wheel{k}_spin" gear="1"/>' for k in (1, 2, 3)
+        )
+        if feedback_kv > 0:
+            actuators += "".join(
+                f'<velocity name="speed{k}" joint="wheel{k}_spin" kv="{feedback_kv:.9g}"/>'
+                for k in (1, 2, 3)
+            )
     return (
         f'<mujoco model="{design.name}_side">'
         '<compiler angle="degree" autolimits="true"/>'
         f'<option timestep="{layout.timestep_s:.9g}" gravity="0 0 {-design.g:.9g}" '
-        f'integrator="implicitfast" cone="elliptic" impratio="{IMPRATIO:.9g}"/>'
-        f'<default><geom solref="{_triple(CONTACT_SOLREF)}" solimp="{solimp}"/></default>'
+        f'integrator="implicitfast" cone="elliptic" impratio="{contact.impratio:.9g}"/>'
+        f'<default><geom solref="{contact.time_constant_s:.9g} {contact.damping_ratio:.9g}" '
+        f'solimp="{solimp}"/></default>'
         '<visual><global offwidth="960" offheight="540"/></visual>'
         "<worldbody>"
         '<light pos="0 -3 3" dir="0 1 -1" directional="true"/>'

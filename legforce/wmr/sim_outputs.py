@@ -29,6 +29,7 @@ SIMULATE_FILES = (
     "poses.png",
     "animation.gif",
     "frame_*.png",
+    "robust.json",  # with --robust (legforce.cli.wmr_simulate)
 )
 _FACES = ("tread", "riser", "nosing")
 #: animation frames at most

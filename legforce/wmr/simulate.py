@@ -15,13 +15,7 @@ maximum) gains less than :data:`STALL_PROGRESS_M` in :data:`STALL_WINDOW_S`; ``f
 exceeds :data:`FOLD_RESIDUAL_M` (the linkage came apart); ``timeout`` when the time runs out while
 still moving.
 
-"Slow" (for the comparison): the inertial load ratio ``sum_i m_i |a_i| / (g sum_i m_i)`` over all
-bodies (``a_i`` the acceleration of body i's centre of mass, from ``mj_rnePostConstraint``) is at
-most ``slow_ratio`` (default :data:`SLOW_RATIO`, 1 %) at every sample within
-:data:`SLOW_WINDOW_S` (0.1 s) either side: the d'Alembert forces the quasi-static model leaves
-out are then at most 1 % of the weight, and not only at an instant between two jolts. A
-reference (:func:`state1_reference`, :func:`flat_reference`, or any callable) then decides
-whether the sample's contact set and friction laws have a quasi-static counterpart.
+The comparison with the quasi-static model is :mod:`legforce.wmr.sim_compare`.
 """
 
 from __future__ import annotations
@@ -37,17 +31,21 @@ import numpy as np
 from legforce.core.errors import InputError
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import WmrDesign
-from legforce.wmr.mjcf import TIMESTEP_S, StairGeom, build_mjcf, mjcf_layout
+from legforce.wmr.mjcf import (
+    SOFT_TYRE,
+    TIMESTEP_S,
+    ContactSettings,
+    StairGeom,
+    build_mjcf,
+    mjcf_layout,
+)
 
 __all__ = [
     "ContactReading",
     "Sample",
     "SimulationResult",
-    "compare",
-    "flat_reference",
     "import_mujoco",
     "simulate",
-    "state1_reference",
 ]
 
 log = logging.getLogger(__name__)
@@ -60,16 +58,6 @@ STALL_WINDOW_S = 6.0
 FLIP_PITCH_DEG = 60.0
 #: fold: the four-bar closure residual above this [m]
 FOLD_RESIDUAL_M = 0.01
-#: slow motion: inertial load ratio at most this
-SLOW_RATIO = 0.01
-#: ... over the samples within this time either side [s]
-SLOW_WINDOW_S = 0.1
-#: a wheel contact slides when its slip speed exceeds this [m/s]
-SLIP_SPEED_M_S = 0.002
-#: a sliding wheel is at its Coulomb limit when its friction is at least this fraction of mu N
-COULOMB_FRACTION = 0.98
-#: a wheel rolls free (the march's law with nothing to climb) below this fraction of mu N
-ROLLING_FRACTION = 0.1
 #: sampling interval [s]
 SAMPLE_DT_S = 0.01
 #: time to settle on the floor with the wheels held before the drive starts [s]
@@ -348,6 +336,10 @@ def simulate(
     timestep_s: float = TIMESTEP_S,
     sample_dt_s: float = SAMPLE_DT_S,
     drive: bool = True,
+    contact: ContactSettings = SOFT_TYRE,
+    control: Callable[[Sample, object], np.ndarray] | None = None,
+    feedback_kv: float = 0.0,
+    torque_limit_Nm: float | None = None,
 ) -> SimulationResult:
     """Drive the design up ``steps`` steps of the stair in MuJoCo and report what happens.
 
@@ -368,6 +360,16 @@ def simulate(
     drive
         ``False``: the wheels are held at zero speed (a standing robot; the run lasts
         ``duration_s`` and its outcome is ``timeout`` unless something falls).
+    contact
+        The wheel-stair contacts' softness (default: the soft tyre,
+        :data:`~legforce.wmr.mjcf.SOFT_TYRE`).
+    control
+        ``control(sample, data)`` -> the controls at every sample: the three wheels' torques
+        [N m] (the wheels then have torque motors, :mod:`legforce.wmr.torque_drive`) and, with
+        ``feedback_kv`` > 0, their target speeds [rad/s] for velocity actuators of that gain
+        beside the motors; default: velocity actuators at one rim speed.
+    torque_limit_Nm
+        The velocity actuators' torque limit [N m] (``None``: unlimited).
 
     Raises
     ------
@@ -378,7 +380,7 @@ def simulate(
     steps = profile.steps if steps is None else steps
     if not (isinstance(steps, int) and 1 <= steps <= profile.steps):
         raise InputError(f"steps: expected an integer in 1..{profile.steps}, got {steps!r}")
-    layout = mjcf_layout(design, profile, wheel_speed_rad_s, mu, timestep_s)
+    layout = mjcf_layout(design, profile, wheel_speed_rad_s, mu, timestep_s, contact=contact)
     rim_speed = layout.wheel_speed_rad_s * design.R
     if duration_s is None:
         duration_s = default_duration_s(design, profile, steps, rim_speed)
@@ -386,7 +388,11 @@ def simulate(
         raise InputError(f"duration: expected a finite time > 0 s, got {duration_s!r}")
     if not (np.isfinite(sample_dt_s) and sample_dt_s >= timestep_s):
         raise InputError(f"sample interval {sample_dt_s!r} s: expected >= the timestep")
-    xml = build_mjcf(design, profile, layout.wheel_speed_rad_s, mu, timestep_s)
+    actuator = "velocity" if control is None else "motor"
+    xml = build_mjcf(
+        design, profile, layout.wheel_speed_rad_s, mu, timestep_s, contact=contact,
+        actuator=actuator, feedback_kv=feedback_kv, torque_limit_Nm=torque_limit_Nm,
+    )  # fmt: skip
     model = mujoco.MjModel.from_xml_string(xml)
     data = mujoco.MjData(model)
     reader = _Reader(mujoco, model, data, layout)
@@ -398,7 +404,10 @@ def simulate(
     goal = _Goal(design, profile, steps)
     outcome: dict[str, object] | None = None
     while data.time < duration_s - 0.5 * timestep_s:
-        data.ctrl[:] = layout.wheel_speed_rad_s * _ramp(data.time) if drive else 0.0
+        if control is not None:
+            data.ctrl[:] = control(samples[-1], data)
+        else:
+            data.ctrl[:] = layout.wheel_speed_rad_s * _ramp(data.time) if drive else 0.0
         mujoco.mj_step(model, data, nstep=per_sample)
         if not np.isfinite(data.qpos).all():
             outcome = _outcome("folds", samples[-1], "the simulation diverged (non-finite state)")
@@ -435,6 +444,8 @@ def simulate(
             "sample_dt_s": sample_dt_s,
             "settle_s": SETTLE_S,
             "mujoco_warnings": warnings,
+            "actuators": actuator,
+            "torque_limit_Nm": torque_limit_Nm,
         },
         xml,
         np.array(qpos),
@@ -503,263 +514,4 @@ def _outcome(result: str, sample: Sample, detail: str, wheel: int | None = None)
         "pin_deg": pin_deg,
         "theta_b_deg": float(np.degrees(sample.theta_b)),
         "wheels_off_the_stair": lifted,
-    }
-
-
-# -- comparison with the quasi-static model --------------------------------------------------
-
-Reference = Callable[[Sample], "dict[int, float] | None"]
-
-
-def state1_reference(design: WmrDesign, profile: StairProfile, mu: float | None = None):
-    """Quasi-static normal forces of state 1 (``state_forces`` at the sample's ``theta1``).
-
-    The sample must show state 1's contact set and friction laws: wheel 1 on riser 0 alone,
-    wheels 2 and 3 on tread 0 alone, sliding forward-driven (rim running backwards faster than
-    :data:`SLIP_SPEED_M_S`) with their friction at the Coulomb limit (at least
-    :data:`COULOMB_FRACTION` of ``mu N``), and ``theta1`` in state 1's domain; otherwise
-    ``None``. ``mu`` must be the simulation's friction coefficient (default: the design's).
-    """
-    from legforce.wmr.kinematics import STATES, solve_configuration
-    from legforce.wmr.kinetics import state_forces
-
-    design = design if mu is None else design.replace(mu=mu)
-    friction = design.mu
-    state = STATES["1"]
-    guess: list[np.ndarray | None] = [None]
-
-    def reference(sample: Sample) -> dict[int, float] | None:
-        expected = {1: ("riser 0",), 2: ("tread 0",), 3: ("tread 0",)}
-        if any(sample.faces(w) != expected[w] for w in WHEELS) or sample.theta1 < 0:
-            return None
-        for wheel in (2, 3):  # state 1 takes them sliding, driven: F = mu N, forward
-            contact = sample.contacts[wheel][0]
-            if contact.slip_m_s > -SLIP_SPEED_M_S:
-                return None  # the rim does not run backwards over the floor
-            if contact.friction_N < COULOMB_FRACTION * friction * contact.normal_N:
-                return None  # a momentary stick: friction below its limit
-        try:
-            pose = solve_configuration(design, profile, state, sample.theta1, guess[0])
-        except InputError:
-            return None
-        from legforce.wmr.kinematics import pose_variables
-
-        guess[0] = pose_variables(pose)
-        forces = state_forces(design, pose, state)
-        return {w: forces.contact[w][1] for w in WHEELS}
-
-    return reference
-
-
-def march_reference(design: WmrDesign, profile: StairProfile, mu: float, law: str = "seed"):
-    """Quasi-static normal forces of the climb's march (:func:`legforce.wmr.march.march`) at
-    the simulated pose: among the march's poses with the same contact set (each wheel on the
-    same faces), the nearest in configuration (``x_C, y_C`` and the angles ``theta1, theta2,
-    theta_b`` scaled by the wheelbase L11), interpolated towards its neighbour along the march;
-    ``None`` when the nearest is more than 5 mm away; once the simulation has reached the pose
-    where the march fails (what follows has no quasi-static counterpart); and where the march's
-    friction laws do not hold in the simulation: a wheel the march drives at its Coulomb limit
-    (``thrust`` 1) not pushing at it, the climbing wheel spinning at its limit, or, with nothing
-    to climb in the march, a wheel pulling more than :data:`ROLLING_FRACTION` of ``mu N``; and
-    where the march redistributes the wheel torques (its distribution there is one of many)."""
-    from legforce.wmr.march import march
-
-    climb = march(design, profile, mu, law=law)
-    scale = np.array([1.0, 1.0, *(3 * [design.L[11]])])
-    by_set: dict[tuple, list[object]] = {}
-    for q_sample in climb.samples:
-        key = tuple(
-            tuple(str(c.face) for c in q_sample.contact_set.contacts if c.wheel == w)
-            for w in WHEELS
-        )
-        by_set.setdefault(key, []).append(q_sample)
-
-    def pose(q: np.ndarray) -> np.ndarray:
-        return scale * np.array([q[0], q[1], q[2], q[3], q[5]])
-
-    # where the march fails (x of G): the simulation's history after it has no counterpart
-    end_x = None if climb.climbs else float(climb.samples[-1].points[7, 0])
-    passed = [False]
-
-    def reference(sample: Sample) -> dict[int, float] | None:
-        if end_x is not None and sample.points["G"][0] >= end_x - 1e-3:
-            passed[0] = True
-        if passed[0]:
-            return None
-        rows = by_set.get(tuple(sample.faces(w) for w in WHEELS))
-        if not rows:
-            return None
-        c = sample.points["C"]
-        here = scale * np.array([c[0], c[1], sample.theta1, sample.theta2, sample.theta_b])
-        poses = np.array([pose(r.q) for r in rows])
-        distance = np.linalg.norm(poses - here, axis=1)
-        i = int(np.argmin(distance))
-        if distance[i] > 0.005:
-            return None
-        ref = rows[i]
-        for contact in ref.contact_set.contacts:
-            if not _law_holds(ref, contact, sample.contacts[contact.wheel][0], mu):
-                return None
-        best = {w: ref.normal(w) for w in WHEELS}
-        for j in (i - 1, i + 1):  # interpolate on the segment towards a neighbour
-            if not 0 <= j < len(rows):
-                continue
-            seg = poses[j] - poses[i]
-            length2 = float(seg @ seg)
-            t = float((here - poses[i]) @ seg / length2) if length2 > 0 else 0.0
-            if 0.0 < t <= 1.0:
-                return {w: (1 - t) * best[w] + t * rows[j].normal(w) for w in WHEELS}
-        return best
-
-    return reference
-
-
-def _law_holds(ref, contact, reading: ContactReading, mu: float) -> bool:
-    """Whether the simulated contact obeys the march's friction law for it (see
-    :func:`march_reference`)."""
-    limit = mu * reading.normal_N
-    if ref.forces.law == "cone":  # redistributed: the march's distribution is a choice
-        return False
-    if ref.forces.law == "drive":  # the roller grips, the others slide the march's way
-        i = ref.contact_set.contacts.index(contact)
-        if i == ref.forces.climber:
-            return abs(reading.friction_N) < COULOMB_FRACTION * limit
-        return float(np.sign(ref.forces.friction_N[i])) * reading.friction_N >= (
-            COULOMB_FRACTION * limit
-        )
-    if ref.climber is None:  # nothing resists in the march: the wheels roll free
-        return abs(reading.friction_N) <= ROLLING_FRACTION * limit
-    if contact == ref.climber:  # the climbing wheel must grip, not spin
-        return abs(reading.friction_N) < COULOMB_FRACTION * limit
-    if ref.forces.thrust >= 1.0:  # the march's Coulomb wheels must push at their limit
-        return reading.friction_N >= COULOMB_FRACTION * limit
-    return True
-
-
-def flat_reference(design: WmrDesign, profile: StairProfile):
-    """Static normal forces of the robot standing in its rest pose on the floor (frictionless
-    equilibrium of the linkage; it exists: with the three wheels on the floor the linkage keeps
-    one freedom, horizontal translation, on which gravity does no work). ``None`` unless all
-    three wheels touch tread 0 alone."""
-    from legforce.wmr.design import wmr_pose
-    from legforce.wmr.kinematics import ContactSpec, StateSpec, rest_guess
-    from legforce.wmr.kinetics import state_forces
-
-    state = StateSpec(
-        "flat",
-        (
-            ContactSpec(1, "tread", 0, "unknown"),
-            ContactSpec(2, "tread", 0, "coulomb"),
-            ContactSpec(3, "tread", 0, "coulomb"),
-        ),
-    )
-    frictionless = design.replace(mu=0.0)
-    x_c, y_c, theta1, theta2, theta3, theta_b = rest_guess(design, profile)
-    pose = wmr_pose(frictionless, theta1, theta2, theta3, theta_b, np.array([x_c, y_c]))
-    forces = state_forces(frictionless, pose, state)
-    normals = {w: forces.contact[w][1] for w in WHEELS}
-
-    def reference(sample: Sample) -> dict[int, float] | None:
-        if any(sample.faces(w) != ("tread 0",) for w in WHEELS):
-            return None
-        return normals
-
-    return reference
-
-
-def _slow(result: SimulationResult, slow_ratio: float, window_s: float) -> np.ndarray:
-    """Per sample: the inertial load ratio stays at most ``slow_ratio`` over the samples within
-    ``window_s`` either side (a quiet neighbourhood, not an instant between two jolts)."""
-    ratios = np.array([s.inertia_ratio for s in result.samples])
-    times = result.times()
-    quiet = ratios <= slow_ratio
-    out = np.zeros(len(ratios), dtype=bool)
-    for k, t in enumerate(times):
-        lo, hi = np.searchsorted(times, [t - window_s, t + window_s + 1e-12])
-        out[k] = bool(quiet[lo:hi].all())
-    return out
-
-
-def compare(
-    result: SimulationResult,
-    reference: Reference,
-    slow_ratio: float = SLOW_RATIO,
-    name: str = "quasi-static",
-    slow_window_s: float = SLOW_WINDOW_S,
-) -> dict[str, object]:
-    """MuJoCo's normal forces against a reference's where the motion is slow.
-
-    A sample is compared when its inertial load ratio is at most ``slow_ratio`` and
-    ``reference(sample)`` gives forces (the contact set has a quasi-static counterpart).
-
-    Returns
-    -------
-    dict
-        ``compared`` (samples), ``phases`` (contiguous runs of compared samples: ``t_from_s``,
-        ``t_to_s``, ``samples``, ``theta1_deg`` range), per wheel ``max_rel_error``,
-        ``median_rel_error``, ``N_sim_N`` and ``N_ref_N`` at the worst sample, and
-        ``worst_rel_error`` over all wheels (``None`` when nothing was compared).
-    """
-    rows = []
-    slow = _slow(result, slow_ratio, slow_window_s)
-    for k, sample in enumerate(result.samples):
-        if not slow[k]:
-            continue
-        expected = reference(sample)
-        if expected is None:
-            continue
-        rows.append((k, sample, expected))
-    phases: list[dict[str, object]] = []
-    for k, sample, _ in rows:
-        if phases and phases[-1]["_last"] == k - 1:
-            phase = phases[-1]
-            phase["t_to_s"], phase["_last"] = sample.t_s, k
-            phase["samples"] += 1  # type: ignore[operator]
-            phase["theta1_deg"][1] = float(np.degrees(sample.theta1))  # type: ignore[index]
-        else:
-            phases.append(
-                {
-                    "t_from_s": sample.t_s,
-                    "t_to_s": sample.t_s,
-                    "samples": 1,
-                    "theta1_deg": [float(np.degrees(sample.theta1))] * 2,
-                    "_last": k,
-                }
-            )
-    for phase in phases:
-        del phase["_last"]
-    wheels: dict[str, object] = {}
-    worst = None
-    for wheel in WHEELS:
-        errors = []
-        for _, sample, expected in rows:
-            if wheel in expected and expected[wheel] > 0:
-                simulated = sample.normal(wheel)
-                errors.append(
-                    (
-                        abs(simulated - expected[wheel]) / expected[wheel],
-                        simulated,
-                        expected[wheel],
-                        sample.t_s,
-                    )
-                )
-        if not errors:
-            continue
-        values = np.array([e[0] for e in errors])
-        k_max = int(np.argmax(values))
-        wheels[str(wheel)] = {
-            "max_rel_error": float(values[k_max]),
-            "median_rel_error": float(np.median(values)),
-            "N_sim_N": errors[k_max][1],
-            "N_ref_N": errors[k_max][2],
-            "t_s": errors[k_max][3],
-        }
-        worst = float(values[k_max]) if worst is None else max(worst, float(values[k_max]))
-    return {
-        "reference": name,
-        "slow_ratio": slow_ratio,
-        "compared": len(rows),
-        "phases": phases,
-        "wheels": wheels,
-        "worst_rel_error": worst,
     }
