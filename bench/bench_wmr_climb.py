@@ -7,6 +7,8 @@ of several runs, in wall time and in this process's CPU time, with the load aver
 and after (the machine may be shared). Also the number of poses and events per climb and the
 per-pose cost.
 
+The speed laws (tyre, servo) against the seed law, alternated round by round on one step.
+
 Also the optimiser's throughput on this machine: ``--designs`` random designs of
 :func:`~legforce.wmr.evaluate.default_bounds` around the shipped design (seeded), each climbed
 by :func:`~legforce.wmr.evaluate.evaluate_design` over 10 single-step stairs of the robust set
@@ -22,6 +24,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import time
 from pathlib import Path
 
@@ -73,6 +76,7 @@ def main() -> None:
         cases[label + ("" if law == "seed" else f", {law} law")] = figures
     throughput = _throughput(args.designs)
     doc = {
+        "laws_alternated": _laws_alternated(3 * args.rounds),
         "throughput": throughput,
         "cores": os.cpu_count(),
         "load_before": load_before,
@@ -89,12 +93,43 @@ def main() -> None:
             f"{value['redistributed_poses']} redistributed, climbs {value['climbs']}"
         )
 
+    a = doc["laws_alternated"]
+    print(
+        f"laws alternated ({a['rounds']} rounds, one step, mu 0.6): seed "
+        f"{a['seed_cpu_ms']['median']:.1f} ms, tyre {a['tyre_over_seed']['median']:.2f} x, "
+        f"servo {a['servo_over_seed']['median']:.2f} x (CPU, median of the pairs)"
+    )
     t = throughput
     print(
         f"throughput: {t['designs']} designs x {t['stairs']} stairs, {t['cpu_per_climb_ms']:.1f} "
         f"ms CPU a climb ({t['climbed']} of {t['climbs']} climbed); 10,000 x 10 on 2 cores: "
         f"{t['hours_10k_x_10_on_2_cores']:.2f} h"
     )
+
+
+def _laws_alternated(rounds: int) -> dict:
+    """The speed laws' cost against the seed law's: the 150/260 mm step at mu 0.6 by each law
+    in turn, ``rounds`` times, in CPU time; the ratios pair by pair (they hold when the
+    machine's speed drifts, as separate runs' medians do not)."""
+    design, profile = load_wmr("stair_wmr_optimized"), StairProfile(0.15, 0.26, 1, 0.8, 0.005)
+    laws = ("seed", "tyre", "servo")
+    cpu = {law: [] for law in laws}
+    for law in laws:
+        march(design, profile, 0.6, law=law)  # warm-up
+    for _ in range(rounds):
+        for law in laws:
+            c0 = time.process_time()
+            march(design, profile, 0.6, law=law)
+            cpu[law].append(1e3 * (time.process_time() - c0))
+    out: dict = {"rounds": rounds}
+    for law in laws:
+        out[f"{law}_cpu_ms"] = {"median": statistics.median(cpu[law]), "best": min(cpu[law])}
+        if law != "seed":
+            ratios = [a / b for a, b in zip(cpu[law], cpu["seed"], strict=True)]
+            out[f"{law}_over_seed"] = {
+                "median": statistics.median(ratios), "range": [min(ratios), max(ratios)]
+            }  # fmt: skip
+    return out
 
 
 def _throughput(designs: int) -> dict:

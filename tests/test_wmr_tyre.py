@@ -140,3 +140,31 @@ def test_cli_reports_the_tyres(capsys):
 def test_march_rejects_a_bad_stiffness():
     with pytest.raises(ValueError):
         march(_design(), ONE_STEP, 0.6, law="tyre", stiffness_N_per_m=0.0)
+
+
+def test_the_regularity_screen_judges_as_the_singular_values_do():
+    """``_regular`` takes a matrix without its SVD only where ``|M|_F |M^-1|_F`` bounds its
+    condition number below 1e12; it must pick exactly the matrices whose singular values pass
+    ``sigma_min > 1e-12 sigma_max``, in a stack with well and badly conditioned and exactly
+    singular members (which make LU fail for the whole stack)."""
+    from legforce.wmr.tyre_law import _regular
+
+    rng = np.random.default_rng(7)
+    U, _ = np.linalg.qr(rng.standard_normal((12, 12)))
+    V, _ = np.linalg.qr(rng.standard_normal((12, 12)))
+
+    def with_condition(cond: float) -> np.ndarray:
+        return U @ np.diag(np.geomspace(1.0, 1.0 / cond, 12)) @ V.T
+
+    conditions = [1.0, 1e3, 1e11, 5e11, 2e12, 1e14, 1e17]
+    stack = np.array([with_condition(c) for c in conditions])
+
+    def by_svd(matrices):
+        sigma = np.linalg.svd(matrices, compute_uv=False)
+        return np.flatnonzero(sigma[:, -1] > 1e-12 * sigma[:, 0])
+
+    assert _regular(stack).tolist() == by_svd(stack).tolist() == [0, 1, 2, 3]
+    singular = stack.copy()
+    singular[5] = 0.0  # LU fails on the stack: every member judged by its singular values
+    singular[5, 0, 0] = 1.0
+    assert _regular(singular).tolist() == by_svd(singular).tolist() == [0, 1, 2, 3]

@@ -145,6 +145,7 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         self.x_g0 = 0.0  # x of G in the start pose [m]
         self.travel = 0.0  # progress of the last accepted pose [m]
         self._mask_cache: dict[ContactSet, tuple[np.ndarray, np.ndarray]] = {}
+        self._event_maps: dict[int, tuple[ClimbSample, dict]] = {}  # _event_map's
         self._last_tangent: tuple[tuple, np.ndarray | None] | None = None
         #: appended to the next event's detail: it was located on a jump (:meth:`_locate`)
         self._jump_note = ""

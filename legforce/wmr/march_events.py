@@ -75,6 +75,19 @@ class _EventSteps:
                     out.append(("reversal", float(value), contact))
         return out
 
+    def _event_map(self, sample: ClimbSample) -> dict[tuple[str, object], float]:
+        """``{(kind, what): value}`` of :meth:`_events` at ``sample`` (no tangent), kept for
+        the last few samples: :meth:`_dip` asks for each accepted pose's again at the next two
+        steps (events depend on the sample alone)."""
+        hit = self._event_maps.get(id(sample))
+        if hit is not None and hit[0] is sample:
+            return hit[1]
+        values = {(k, w): v for k, v, w in self._events(sample)}
+        if len(self._event_maps) >= 8:  # the oldest out: a step needs the last three
+            del self._event_maps[next(iter(self._event_maps))]
+        self._event_maps[id(sample)] = (sample, values)
+        return values
+
     def _masks(self, cset: ContactSet) -> tuple[np.ndarray, np.ndarray]:
         """(3, n_faces) boolean masks of ``cset``: the faces each wheel touches, and those
         plus their smooth joins (reached by a handover, not by a new contact). Cached."""
@@ -156,7 +169,7 @@ class _EventSteps:
             or not s_m < s_0
         ):
             return None
-        values = [{(k, w): v for k, v, w in self._events(x)} for x in (prev, start, end)]
+        values = [self._event_map(x) for x in (prev, start, end)]
         best = None
         for key, f1 in values[2].items():
             fm, f0 = values[0].get(key), values[1].get(key)

@@ -36,6 +36,7 @@ The verdicts' sensitivity to it is measured over 3e3-3e5 N/m (docs/wmr.md).
 
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass
 
@@ -183,6 +184,35 @@ class Assignment:
         )
 
 
+@functools.cache
+def _combos(k: int) -> tuple[list[tuple[str, ...]], np.ndarray]:
+    """The assignments of ``k`` contacts with at least one rolling (in
+    ``itertools.product`` order) and their (m, k) signs: 0 roll, +1 push, -1 brake."""
+    combos = [c for c in itertools.product((ROLL, PUSH, BRAKE), repeat=k) if ROLL in c]
+    signs = np.array([[_SIGN[s] for s in c] for c in combos], dtype=float).reshape(-1, k)
+    signs.flags.writeable = False
+    return combos, signs
+
+
+def _regular(matrices: np.ndarray) -> np.ndarray:
+    """The indices of the (m, n, n) ``matrices`` whose smallest singular value exceeds 1e-12
+    of their largest. A matrix is taken as regular without its singular values where ``|M|_F
+    |M^-1|_F < 1e12`` (a bound above its condition number); the rest, and all where one is
+    singular to LU, are judged by their singular values (a third of the cost of the SVDs)."""
+    try:
+        inverses = np.linalg.inv(matrices)
+    except np.linalg.LinAlgError:
+        unsure = np.arange(len(matrices))
+    else:
+        bound = np.linalg.norm(matrices, axis=(1, 2)) * np.linalg.norm(inverses, axis=(1, 2))
+        unsure = np.flatnonzero(~(bound < 1e12))
+    regular = np.ones(len(matrices), dtype=bool)
+    if len(unsure):
+        sigma = np.linalg.svd(matrices[unsure], compute_uv=False)
+        regular[unsure] = sigma[:, -1] > 1e-12 * sigma[:, 0]
+    return np.flatnonzero(regular)
+
+
 def solve_assignments(
     design: WmrDesign,
     points: np.ndarray,
@@ -209,44 +239,45 @@ def solve_assignments(
     tangents = assembly.tangents  # (12, k)
     trial0 = np.asarray(trial0_N, dtype=float)
     shares = np.asarray(shares, dtype=float)
-    combos = [c for c in itertools.product((ROLL, PUSH, BRAKE), repeat=k) if ROLL in c]
+    combos, signs = _combos(k)  # (m,) statuses and (m, k) their signs, 0 where rolling
+    roll = signs == 0.0
+    # rolling: F_j = trial0_j + shares_j x (x: the column 8 + k); sliding: F_j = sign mu N_j
     matrices = np.repeat(base[None], len(combos), axis=0)
-    rhs = np.repeat(assembly.rhs[None], len(combos), axis=0)
-    for i, combo in enumerate(combos):
-        for j, status in enumerate(combo):
-            if status == ROLL:  # F_j = trial0_j + shares_j x (x: the column 8 + k)
-                matrices[i, :, 8 + k] += shares[j] * tangents[:, j]
-                rhs[i] -= trial0[j] * tangents[:, j]
-            else:
-                matrices[i, :, 8 + j] += _SIGN[status] * mu * tangents[:, j]
-    sigma = np.linalg.svd(matrices, compute_uv=False)
-    regular = sigma[:, -1] > 1e-12 * sigma[:, 0]
-    if not regular.any():
+    matrices[:, :, 8 + k] += (roll * shares) @ tangents.T
+    matrices[:, :, 8 : 8 + k] += mu * signs[:, None, :] * tangents[None]
+    rhs = assembly.rhs[None] - (roll * trial0) @ tangents.T
+    regular = _regular(matrices)
+    if not len(regular):
         raise np.linalg.LinAlgError("no assignment of the tyres has a regular equilibrium")
-    solutions = np.full((len(combos), columns), np.nan)
-    solutions[regular] = np.linalg.solve(matrices[regular], rhs[regular][..., None])[..., 0]
+    x = np.linalg.solve(matrices[regular], rhs[regular][..., None])[..., 0]
+    normal = x[:, 8 : 8 + k]
+    trial = trial0 + shares * x[:, 8 + k, None]
+    limit = mu * np.maximum(normal, 0.0)
+    sign = signs[regular]
+    friction = np.where(sign == 0, trial, sign * mu * normal)
+    violation = np.max(np.where(sign == 0, np.abs(trial) - limit, limit - sign * trial), axis=1)
     tol = _CONSISTENT_REL * design.half_weight
-    best, best_key = None, None
-    for i in np.flatnonzero(regular):
-        x, combo = solutions[i], combos[i]
-        normal = x[8 : 8 + k]
-        trial = trial0 + shares * x[8 + k]
-        limit = mu * np.maximum(normal, 0.0)
-        signs = np.array([_SIGN[s] for s in combo])
-        friction = np.where(signs == 0, trial, signs * mu * normal)
-        violation = float(
-            np.max(np.where(signs == 0, np.abs(trial) - limit, limit - signs * trial))
+    consistent = violation <= tol
+    if status0 is None:
+        changes = np.zeros(len(regular))
+    else:
+        if len(status0) != k:
+            raise ValueError(f"status0 names {len(status0)} contacts, the set has {k}")
+        changes = (sign != [_SIGN[s] for s in status0]).sum(axis=1)
+    # the best: consistent first, then no pulling support (the march's lift-off), the fewest
+    # changes, the most rolling wheels, the least violation; the first of equals
+    pulls = np.any(normal < -tol, axis=1)
+    order = np.lexsort(
+        (
+            violation,
+            np.where(consistent, -roll[regular].sum(axis=1), 0),
+            np.where(consistent, changes, 0),
+            consistent & pulls,
+            ~consistent,
         )
-        changes = 0 if status0 is None else sum(a != b for a, b in zip(combo, status0, strict=True))
-        rolling = sum(s == ROLL for s in combo)
-        pulls = bool(np.any(normal < -tol))  # a pulling support: the march's lift-off
-        if violation <= tol:
-            key = (0, pulls, changes, -rolling, violation)
-        else:
-            key = (1, 0, 0, 0, violation)
-        if best_key is None or key < best_key:
-            best, best_key = (i, x, friction, violation), key
-    i, x, friction, violation = best
+    )
+    best = order[0]
+    i, x, friction, violation = regular[best], x[best], friction[best], float(violation[best])
     combo = combos[i]
     normal = x[8 : 8 + k]
     if violation <= tol:
