@@ -122,8 +122,9 @@ def test_the_commands_line_names_failures_and_chatter():
 
 @pytest.mark.slow
 def test_one_step_climbs_over_the_range_in_mujoco(tmp_path, capsys):
-    """The shipped design's 150 / 260 mm step at mu 0.6 climbs at every setting of the range
-    (measured 2026-12-25: chatter 20-23 reversals/s at 0.02 s, under 1.5 at 0.1 s)."""
+    """The shipped design's 150 / 260 mm step at mu 0.6 climbs at every setting of the range,
+    quietly at every one, the stiff 0.02 s included (the tyre's soft first touch; with the
+    contact hard from the first touch it chattered at 20-23 reversals/s at 0.02 s)."""
     pytest.importorskip("mujoco")
     out = tmp_path / "sim"
     code, stdout, err = run_cli(
@@ -134,7 +135,9 @@ def test_one_step_climbs_over_the_range_in_mujoco(tmp_path, capsys):
     assert "climbs at 6 of 6 settings" in stdout
     doc = json.loads((out / "robust.json").read_text())
     quiet = {r["contact"]["time_constant_s"]: r["quiet"] for r in doc["runs"]}
-    assert quiet[0.1] and not quiet[0.02]  # the soft tyre is the quiet referee
+    assert quiet[0.1] and quiet[0.05] and quiet[0.02]  # the stiff contact is quiet too
+    line = next(x for x in stdout.splitlines() if x.startswith("robust ("))
+    assert "climbs at 6 of 6 settings" in line and "chatter" not in line
 
 
 def test_the_corners_of_the_robust_set():

@@ -83,9 +83,10 @@ def test_state1_comparison_sees_the_riser_contact(state1_run):
 
 def test_standing_robot_carries_the_static_forces(optimized, stair):
     """Wheels held, on the floor: the normal forces of the frictionless equilibrium, to 2 %."""
-    standing = simulate(optimized, stair, steps=1, duration_s=1.0, drive=False)
+    standing = simulate(optimized, stair, steps=1, duration_s=1.5, drive=False)
     assert standing.outcome["result"] == "timeout"
-    # settled: inertial loads below 0.1 % of the weight (the soft contacts settle in ~0.3 s)
+    # settled: inertial loads below 0.1 % of the weight (the soft contacts, soft at first
+    # touch, settle in ~0.7 s: 81 of the 150 samples)
     result = compare(standing, flat_reference(optimized, stair), slow_ratio=1e-3)
     assert result["compared"] >= 50
     assert result["worst_rel_error"] < 0.02, result["wheels"]

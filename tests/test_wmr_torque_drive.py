@@ -84,8 +84,8 @@ def test_robust_and_the_torque_drive_are_refused_together(capsys, tmp_path):
 @pytest.mark.slow
 def test_the_torque_drive_climbs_one_step_on_the_marchs_torques():
     """The march's distribution, commanded as torques, climbs the 150 / 260 mm step at mu 0.7
-    (measured 2026-12-25: in 50.9 s, median normal-force error 1.5-2.8 % per wheel, the speed
-    loop a median 20 % of the torque)."""
+    (measured 2026-12-25 with the tyre's soft first touch: in 44.1 s, median normal-force error
+    1.7-3.3 % per wheel, the speed loop a median 26 % of the torque)."""
     pytest.importorskip("mujoco")
     from legforce.terrain.load import load_terrain
     from legforce.wmr.sim_compare import compare

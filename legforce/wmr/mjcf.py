@@ -65,14 +65,21 @@ START_GAP_M = 0.005
 #: creeps up the riser (1-3 mm/s) instead of rolling
 TIMESTEP_S = 0.00025
 #: contact softness: solref (time constant [s], damping ratio) and solimp of every contact. A
-#: soft tyre: 0.1 s (MuJoCo's default is 0.02 s). With 0.02 s or stiffer, the linkage pushed
-#: against the riser by the sliding rear wheels falls into a self-excited chatter (about 28 Hz,
-#: wheels 2 and 3 hopping in turn, inertial loads up to the weight); at 0.1 s it stays quiet.
-#: The wheels then sink about 1 mm into the faces they press on.
+#: soft tyre: 0.1 s (MuJoCo's default is 0.02 s); the wheels sink about 1 mm into the faces
+#: they press on. ``wmr simulate --robust`` covers 0.02-0.1 s.
 CONTACT_SOLREF = (0.1, 1.0)
 #: ratio of frictional to normal constraint impedance (elliptic cones; MuJoCo's default)
 IMPRATIO = 1.0
-CONTACT_SOLIMP = (0.95, 0.99, 0.001)
+#: solimp (d at first touch, d from ``width`` of penetration on, width [m]): the impedance
+#: rises from 0.5 as a wheel meets a face to 0.99 at 1 mm of sinking, as a rubber tyre's
+#: contact stiffens as it deflects (Hertz: from zero). legforce's choice, measured 2026-12-25
+#: on the shipped design's corner flights and steps of the robust set: with the contact hard
+#: from the first touch (d 0.95 there, this constant before) every new contact was an impact
+#: and the linkage chattered, 13-31 normal-force reversals a second at solref 0.02 s (two
+#: corner flights stalled there) and 3-8 at 0.05 s; with 0.5, at most 0.7 at every time
+#: constant and impratio of the range, and every corner climbs at all six settings
+#: (docs/wmr.md). The load-bearing contact (past 1 mm, d 0.99) is the same as before.
+CONTACT_SOLIMP = (0.5, 0.99, 0.001)
 #: the equality (four-bar closure; 0.001 s = 4 timesteps; MuJoCo needs at least 2) and
 #: the joint limits, stiffer than the contacts
 EQUALITY_SOLREF = (0.001, 1.0)

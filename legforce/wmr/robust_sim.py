@@ -14,9 +14,11 @@ solver), which stay :mod:`legforce.wmr.mjcf`'s.
 Chatter: a run's contacts chatter where a wheel's normal force reverses its trend between two
 samples (10 ms apart) with a change above :data:`CHATTER_STEP_FRACTION` of the side's weight more
 than :data:`CHATTER_MAX_PER_S` times a second (after the drive's ramp, the largest over the
-wheels). On the shipped design's 150 / 260 mm flight at mu 0.6 (measured 2026-12-25): 14-19 a
-second at 0.02 s, 2-5 at 0.05 s, at most 1 at 0.1 s. A chattering run's verdict is reported with
-its rate: its forces are not those of a quiet contact, so such a run is a weaker referee.
+wheels). On the shipped design's corner stairs of the robust set (measured 2026-12-25) at most
+0.7 a second at every setting, with the tyre's soft first touch of
+:data:`~legforce.wmr.mjcf.CONTACT_SOLIMP`; 13-31 at 0.02 s with the contact hard from the first
+touch, as it was before. A chattering run's verdict is reported with its rate: its forces are
+not those of a quiet contact, so such a run is a weaker referee.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ where it fails). Here each wheel's motor applies, at every sample (10 ms), the t
 ``tau_w = R sum_j F_j`` of the march's pose nearest to the simulated one (``F_j`` the friction
 the march puts on the wheel's contacts along their tangents; positive rolls forward), ramped in
 with the drive, plus a weak speed loop ``k (omega_cmd - omega_w)`` (:data:`TORQUE_FEEDBACK_NMS`,
-1 % of the velocity actuators' gain; a velocity actuator beside each motor, inside MuJoCo's
+2.5 % of the velocity actuators' gain; a velocity actuator beside each motor, inside MuJoCo's
 integrator: updated every 10 ms in Python it would be unstable against the wheels' 1e-3 kg m^2)
 that keeps the climb slow: a quasi-static distribution balances the loads exactly, so without
 it the robot would not move, and with a stiff one the loop, not the distribution, would set
@@ -41,8 +41,13 @@ __all__ = [
     "torque_reference",
 ]
 
-#: the speed loop's gain [N m s/rad]: 1 % of the velocity actuators' 200 (legforce's choice)
-TORQUE_FEEDBACK_NMS = 2.0
+#: the speed loop's gain [N m s/rad]: 2.5 % of the velocity actuators' 200 (legforce's
+#: choice). Measured 2026-12-25 on the shipped design's 150 / 260 mm step at mu 0.7 with the
+#: tyre's soft first touch (:data:`~legforce.wmr.mjcf.CONTACT_SOLIMP`): with 2 (1 %, the
+#: value before) the robot stalls with wheel 2 on the first nosing; with 5, 10 and 20 it climbs
+#: in 44 s, the loop supplying a median 26 % of the torque at 5. The climb is marginal in the
+#: loop's gain: the distribution alone does not carry wheel 2 over the nosing.
+TORQUE_FEEDBACK_NMS = 5.0
 WHEELS = (1, 2, 3)
 
 
