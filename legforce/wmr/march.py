@@ -308,7 +308,7 @@ class _Marcher(_PoseSteps, _EventSteps, _TransitionSteps):
         roll = ROLL_ZERO * self.force_zero if sample.forces.law == "drive" else 0.0
         return [
             (k, w)
-            for k, v, w in self._events(sample)
+            for (k, w), v in self._event_map(sample).items()
             if k in chained and v < (-roll if k == "slip" else 0.0)
         ]
 

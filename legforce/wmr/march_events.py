@@ -31,16 +31,10 @@ class _EventSteps:
     """Methods of :class:`~legforce.wmr.march._Marcher` (its state is set there)."""
 
     # -- event functions --------------------------------------------------------------------
-    def _events(self, sample: ClimbSample, tangent=None) -> list[tuple[str, float, object]]:
-        """Event functions at a sample: (kind, value, what); an event fires when value < 0."""
+    def _events(self, sample: ClimbSample) -> list[tuple[str, float, object]]:
+        """Event functions at a sample: (kind, value, what); an event fires when value < 0.
+        Read through :meth:`_event_map`, which keeps them."""
         out: list[tuple[str, float, object]] = []
-        if tangent is not None:
-            local = self._tangent(sample.q, sample.contact_set, tangent)
-            if local is not None:
-                jac = self.linkage.jacobian(sample.q)
-                out.append(
-                    ("reverse", self._drive(sample.points, jac, sample.contact_set, local), None)
-                )
         cset, pts, f = sample.contact_set, sample.points, sample.forces
         cone = f.law == "cone"
         for i, contact in enumerate(cset.contacts):
@@ -75,18 +69,31 @@ class _EventSteps:
                     out.append(("reversal", float(value), contact))
         return out
 
-    def _event_map(self, sample: ClimbSample) -> dict[tuple[str, object], float]:
-        """``{(kind, what): value}`` of :meth:`_events` at ``sample`` (no tangent), kept for
-        the last few samples: :meth:`_dip` asks for each accepted pose's again at the next two
-        steps (events depend on the sample alone)."""
+    def _event_map(self, sample: ClimbSample, tangent=None) -> dict[tuple[str, object], float]:
+        """``{(kind, what): value}`` of the event functions at ``sample``, in
+        :meth:`_events`' order, with the motion's reversal first where a ``tangent`` is given.
+        Kept for the last few samples (events depend on the sample alone): a step's end is
+        asked for by :meth:`_dip` and then for its first event, and each accepted pose again
+        by the dip checks of the next two steps."""
         hit = self._event_maps.get(id(sample))
         if hit is not None and hit[0] is sample:
-            return hit[1]
-        values = {(k, w): v for k, v, w in self._events(sample)}
-        if len(self._event_maps) >= 8:  # the oldest out: a step needs the last three
-            del self._event_maps[next(iter(self._event_maps))]
-        self._event_maps[id(sample)] = (sample, values)
-        return values
+            values = hit[1]
+        else:
+            values = {(k, w): v for k, v, w in self._events(sample)}
+            if len(self._event_maps) >= 8:  # the oldest out: a step needs the last three
+                del self._event_maps[next(iter(self._event_maps))]
+            self._event_maps[id(sample)] = (sample, values)
+        reverse = None if tangent is None else self._reverse_value(sample, tangent)
+        return values if reverse is None else {("reverse", None): reverse, **values}
+
+    def _reverse_value(self, sample: ClimbSample, tangent) -> float | None:
+        """The drive along the motion's direction at ``sample`` (the reversal event's
+        function), ``None`` where the set cannot move there."""
+        local = self._tangent(sample.q, sample.contact_set, tangent)
+        if local is None:
+            return None
+        jac = self.linkage.jacobian(sample.q)
+        return self._drive(sample.points, jac, sample.contact_set, local)
 
     def _masks(self, cset: ContactSet) -> tuple[np.ndarray, np.ndarray]:
         """(3, n_faces) boolean masks of ``cset``: the faces each wheel touches, and those
@@ -121,14 +128,11 @@ class _EventSteps:
     def _event_value(self, sample: ClimbSample, kind: str, what: object, tangent=None) -> float:
         if kind == "contact":
             return _contact_value(sample.gaps_m[what.wheel - 1, self.faces.slot(what.face)])
-        for k, value, w in self._events(sample, tangent if kind == "reverse" else None):
-            if k == kind and w == what:
-                return float(value)
-        return -1.0
+        values = self._event_map(sample, tangent if kind == "reverse" else None)
+        return float(values.get((kind, what), -1.0))
 
     def _first_event(self, sample: ClimbSample, tangent=None) -> tuple[str, object] | None:
-        fired = [(kind, what) for kind, value, what in self._events(sample, tangent) if value < 0]
-        return fired[0] if fired else None
+        return next((key for key, v in self._event_map(sample, tangent).items() if v < 0), None)
 
     def _locate(self, u0, q0, tangent, ds, end: ClimbSample, cset):
         """The first event inside the step to the sample ``end``: regula falsi (Illinois) on
@@ -204,7 +208,7 @@ class _EventSteps:
         if start.contact_set != cset or not np.array_equal(start.q, q0):
             start = self._sample(u0, q0, cset)
         q1 = end.q
-        fired = [(k, w) for k, v, w in self._events(end, tangent) if v < 0]
+        fired = [key for key, v in self._event_map(end, tangent).items() if v < 0]
         # failures first: a slip crossing zero at the same pose as a handover is a slip
         fired.sort(key=lambda e: e[0] not in _FAILURE_EVENTS)
         located = []  # (arclength, q, event, jumps): each fired event's last pose before it
