@@ -135,3 +135,17 @@ STATE_DRIVEN_WMR = str(ROOT / "tests" / "data" / "stair_wmr_state_driven.yaml")
 #: the design shipped as robots/stair_wmr_optimized.yaml from 2026-12-18 to 2026-12-20 (its
 #: file header gives its provenance): the drive law's agreement with MuJoCo was measured on it
 WMR_2026_12_18 = str(ROOT / "tests" / "data" / "stair_wmr_2026_12_18.yaml")
+
+
+def state1_contacts(climb, profile, R: float):
+    """A state-1 pose of a march ``climb`` (the first after three poses) with its contacts'
+    wheels and outward normals, for solving one pose's forces by another law."""
+    from legforce.wmr.faces import StairFaces
+
+    sample = next(s for s in climb.samples[3:] if s.label == "1")
+    faces = StairFaces(profile, R)
+    axle = {1: 0, 2: 1, 3: 2}  # wheels 1-3 on the axles A, B, C (the first points)
+    contacts = sample.contact_set.contacts
+    wheels = tuple(c.wheel for c in contacts)
+    normals = np.array([faces.normal(c.face, sample.points[axle[c.wheel]]) for c in contacts])
+    return sample, wheels, normals

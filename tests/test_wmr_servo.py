@@ -9,12 +9,11 @@ import functools
 
 import numpy as np
 import pytest
-from helpers import run_cli
+from helpers import run_cli, state1_contacts
 
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.climb import robust_cases
 from legforce.wmr.design import load_wmr
-from legforce.wmr.faces import StairFaces
 from legforce.wmr.march import march
 from legforce.wmr.servo_law import servo_gain_N, solve_servo_forces
 
@@ -69,15 +68,8 @@ def test_one_rolling_wheel_is_the_drive_law_whatever_the_gain():
     """The solver at a drive-law pose in state 1: from K = 1e4 N up, the fastest wheel rolls and
     the others push at mu N, and then the forces are the drive law's (the roller's friction is
     set by equilibrium, not by K) to rounding (1e-9 of the weight; 1e9 N conditions worst)."""
-    drive = _climb("drive")
-    sample = next(s for s in drive.samples[3:] if s.label == "1")
+    sample, wheels, normals = state1_contacts(_climb("drive"), ONE_STEP, _design().R)
     f = sample.forces
-    faces = StairFaces(ONE_STEP, _design().R)
-    axles = {1: 0, 2: 1, 3: 2}
-    wheels = tuple(c.wheel for c in sample.contact_set.contacts)
-    normals = np.array(
-        [faces.normal(c.face, sample.points[axles[c.wheel]]) for c in sample.contact_set.contacts]
-    )
     errors = []
     for gain in (1e4, 1e6, 1e9):
         got = solve_servo_forces(

@@ -8,11 +8,11 @@ import functools
 
 import numpy as np
 import pytest
+from helpers import state1_contacts
 
 from legforce.cli.main import main as cli_main
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import load_wmr
-from legforce.wmr.faces import StairFaces
 from legforce.wmr.march import march
 from legforce.wmr.tyre_law import TYRE_STIFFNESS_N_PER_M, solve_tyre_forces
 
@@ -93,16 +93,9 @@ def test_one_increment_tends_to_the_drive_law_as_the_tyre_stiffens():
     needs over 1 mm of the path (``b_j`` times 1 mm); as ``k_t`` grows the wheel with the
     largest ``b`` rolls, the others push, and the forces converge to the drive law's (whose
     roller is the fastest there)."""
-    drive = _climb("drive")
-    sample = next(s for s in drive.samples[3:] if s.label == "1")
+    sample, wheels, normals = state1_contacts(_climb("drive"), ONE_STEP, _design().R)
     f = sample.forces
     assert f.climber == int(np.argmax(f.speeds))
-    faces = StairFaces(ONE_STEP, _design().R)
-    axles = {1: 0, 2: 1, 3: 2}
-    wheels = tuple(c.wheel for c in sample.contact_set.contacts)
-    normals = np.array(
-        [faces.normal(c.face, sample.points[axles[c.wheel]]) for c in sample.contact_set.contacts]
-    )
     errors = []
     for k in (1e5, 1e7, 1e9):
         got = solve_tyre_forces(
