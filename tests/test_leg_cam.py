@@ -391,7 +391,11 @@ def test_slack_spring_names_the_angle(shipped):
         ({"roller": 0.01}, "cam.roller", "unknown key"),
         ({"masses": {"m3": 1.0}}, "cam.masses.m8", "missing"),
         ({"phi3_range_deg": [10, 10]}, "cam.phi3_range_deg", "0 < |end - start| < 180"),
-        ({"force_law": {"kind": "gas", "force": 3}}, "cam.force_law.kind", "expected linear"),
+        (
+            {"force_law": {"kind": "gas", "force": 3}},
+            "cam.force_law.kind",
+            "must be 'linear' or 'constant', got 'gas'",
+        ),
         ({"force_law": {"force": 3}}, "cam.force_law.kind", "missing required key"),
         ({"force_law": {"kind": "linear", "stiffness": 1}}, "cam.force_law.preload", "missing"),
         ({"force_law": {"kind": "constant", "force": 0}}, "cam.force_law.force", "greater than"),

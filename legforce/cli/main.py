@@ -7,13 +7,12 @@ Errors are one line on stderr, never a traceback. JSON goes to stdout, or atomic
 from __future__ import annotations
 
 import argparse
-import os
+import importlib
 import sys
 import warnings
 from collections.abc import Callable, Sequence
 
 from legforce import __version__
-from legforce.cli import catalog, envelope, gait, leg, size, stance, view, wmr
 from legforce.cli.common import Parser, forces_parent, join_option_values, stance_parent
 from legforce.cli.messages import WarningLines, configure_logging, one_line, one_line_warning
 from legforce.core.errors import InputError, LegforceError
@@ -22,21 +21,28 @@ from legforce.core.reads import reading
 __all__ = ["main"]
 
 
-#: the command groups in the order ``legforce --help`` lists them: each group's adder
-#: (``add_parsers(sub)``, or with the shared stance and forces options) and the commands it adds
-#: (tests/test_cli_lazy.py holds the table to the parsers)
-GROUPS: tuple[tuple[Callable[..., None], str, tuple[str, ...]], ...] = (
-    (catalog.add_list_parsers, "", ("robots", "terrains")),
-    (stance.add_parsers, "stance forces",
+#: the command groups in the order ``legforce --help`` lists them: each group's adder (the
+#: ``legforce.cli`` module and its ``add_parsers(sub)``, or with the shared stance and forces
+#: options) and the commands it adds (tests/test_cli_lazy.py holds the table to the parsers); a
+#: module is imported only when its group's parsers are built
+GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
+    ("catalog:add_list_parsers", "", ("robots", "terrains")),
+    ("stance:add_parsers", "stance forces",
      ("place", "solve", "stability", "overturn", "compare", "report")),
-    (gait.add_parsers, "", ("gait",)),
-    (size.add_parsers, "stance forces", ("size",)),
-    (envelope.add_parsers, "stance", ("envelope",)),
-    (view.add_parsers, "stance forces", ("view",)),
-    (wmr.add_parsers, "", ("wmr",)),
-    (leg.add_parsers, "", ("leg",)),
-    (catalog.add_export_parsers, "", ("export-urdf", "schema")),
+    ("gait:add_parsers", "", ("gait",)),
+    ("size:add_parsers", "stance forces", ("size",)),
+    ("envelope:add_parsers", "stance", ("envelope",)),
+    ("view:add_parsers", "stance forces", ("view",)),
+    ("wmr:add_parsers", "", ("wmr",)),
+    ("leg:add_parsers", "", ("leg",)),
+    ("catalog:add_export_parsers", "", ("export-urdf", "schema")),
 )  # fmt: skip
+
+
+def _adder(name: str) -> Callable[..., None]:
+    """The parser adder ``module:function`` of :data:`GROUPS`, its module imported now."""
+    module, function = name.split(":")
+    return getattr(importlib.import_module(f"legforce.cli.{module}"), function)
 
 
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
@@ -61,7 +67,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
             continue
         if "stance" in shared and "stance" not in parents:
             parents["stance"], parents["forces"] = stance_parent(), forces_parent()
-        add(sub, *(parents[name] for name in shared.split()))
+        _adder(add)(sub, *(parents[name] for name in shared.split()))
     return parser
 
 
@@ -72,12 +78,7 @@ def _command_name(args: argparse.Namespace) -> str:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input).
-
-    pydantic's plugins are off in the CLI (``PYDANTIC_DISABLE_PLUGINS``, unless set): the
-    description models are legforce's own, no plugin has business with them, and looking the
-    plugins up scans every installed distribution's entry points (about 20 ms of a start)."""
-    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    """Run the CLI; returns the exit code (0 ok, 1 analysis says no, 2 bad input)."""
     words = list(argv) if argv is not None else sys.argv[1:]
     parser = build_parser(next((w for w in words if not w.startswith("-")), None))
     args = parser.parse_args(join_option_values(parser, words))

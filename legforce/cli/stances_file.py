@@ -6,9 +6,8 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import pydantic
-
 from legforce.cli.common import MAX_GAIT_INSTANTS, UsageError
+from legforce.core import validation
 from legforce.core.description import Angle, Name, RobotLength, Strict
 
 __all__ = ["read_stances"]
@@ -17,25 +16,25 @@ __all__ = ["read_stances"]
 class _StanceEntry(Strict):
     """One stance of a stances file: the placement options of ``legforce solve``."""
 
-    name: Name | None = pydantic.Field(None, description="label in the report")
-    at: tuple[RobotLength, RobotLength] = pydantic.Field(
+    name: Name | None = validation.Field(None, description="label in the report")
+    at: tuple[RobotLength, RobotLength] = validation.Field(
         (0.0, 0.0), description="where the support-feet centroid stands [m]"
     )
-    yaw: Angle = pydantic.Field(0.0, description="heading of the base [deg]")
-    base_height: RobotLength | None = pydantic.Field(
+    yaw: Angle = validation.Field(0.0, description="heading of the base [deg]")
+    base_height: RobotLength | None = validation.Field(
         None, description="base height above the mean foothold [m]"
     )
-    support: list[Name] | None = pydantic.Field(None, description="support feet (default all)")
-    keep_joints: bool = pydantic.Field(False, description="keep joint angles, solve base pose")
-    joints: dict[Name, Angle] | None = pydantic.Field(None, description="joint angles [deg]")
+    support: list[Name] | None = validation.Field(None, description="support feet (default all)")
+    keep_joints: bool = validation.Field(False, description="keep joint angles, solve base pose")
+    joints: dict[Name, Angle] | None = validation.Field(None, description="joint angles [deg]")
 
 
 class _StancesFile(Strict):
-    stances: list[_StanceEntry] = pydantic.Field(
+    stances: list[_StanceEntry] = validation.Field(
         min_length=1, max_length=MAX_GAIT_INSTANTS, description="the stances"
     )
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _unique_names(self) -> _StancesFile:
         seen: set[str] = set()
         for k, entry in enumerate(self.stances):

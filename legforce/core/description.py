@@ -1,8 +1,9 @@
 """Loading of YAML descriptions and validation with key-path error messages.
 
-Descriptions (robots, terrains) are YAML files validated once, at load, by pydantic models
-(:class:`Strict`). A failure becomes a :class:`~legforce.core.errors.DescriptionError` naming the
-file, the key path (``legs[2].segments[1].EI_y``), what is wrong and what is expected.
+Descriptions (robots, terrains) are YAML files validated once, at load, by the models of
+:mod:`legforce.core.validation` (:class:`Strict`). A failure becomes a
+:class:`~legforce.core.errors.DescriptionError` naming the file, the key path
+(``legs[2].segments[1].EI_y``), what is wrong and what is expected.
 
 Before validation the text is bounded (:mod:`legforce.core.limits`): at most
 ``DESCRIPTION_MAX_BYTES``,
@@ -18,9 +19,9 @@ import typing
 from pathlib import Path
 from typing import Annotated, Any, TypeVar
 
-import pydantic
 import yaml
 
+from legforce.core import validation
 from legforce.core.errors import CONTROL_CHARACTERS, DescriptionError
 from legforce.core.limits import (
     ANGLE_MAX,
@@ -52,15 +53,11 @@ __all__ = [
     "validate",
 ]
 
-M = TypeVar("M", bound=pydantic.BaseModel)
+M = TypeVar("M", bound=validation.BaseModel)
 
 
-class Strict(pydantic.BaseModel):
+class Strict(validation.BaseModel):
     """Base of every description model: frozen, unknown keys rejected."""
-
-    model_config = pydantic.ConfigDict(
-        extra="forbid", frozen=True, populate_by_name=True, defer_build=True
-    )
 
 
 def real(
@@ -76,13 +73,13 @@ def real(
     Parameters
     ----------
     gt, ge, lt, le
-        Exclusive and inclusive bounds (pydantic's ``Field`` constraints).
+        Exclusive and inclusive bounds (:func:`legforce.core.validation.Field` constraints).
     description
         Meaning and unit, for the JSON Schema and messages.
     """
     return Annotated[
         float,
-        pydantic.Field(
+        validation.Field(
             strict=True, allow_inf_nan=False, gt=gt, ge=ge, lt=lt, le=le, description=description
         ),
     ]
@@ -115,8 +112,8 @@ def _printable(value: str) -> str:
 #: A name (robot, module, leg, joint, foot, frame, terrain): 1..NAME_MAX_CHARS printable chars.
 Name = Annotated[
     str,
-    pydantic.Field(strict=True, min_length=1, max_length=NAME_MAX_CHARS),
-    pydantic.AfterValidator(_printable),
+    validation.Field(strict=True, min_length=1, max_length=NAME_MAX_CHARS),
+    validation.AfterValidator(_printable),
 ]
 
 
@@ -131,10 +128,10 @@ def _integer_as_name(value: object) -> object:
 
 
 #: A URDF joint or frame name: a :data:`Name`, or a YAML integer taken as its digits.
-UrdfName = Annotated[Name, pydantic.BeforeValidator(_integer_as_name)]
+UrdfName = Annotated[Name, validation.BeforeValidator(_integer_as_name)]
 #: A file name relative to the description's folder (no control characters).
 FileName = Annotated[
-    str, pydantic.Field(strict=True, min_length=1), pydantic.AfterValidator(_printable)
+    str, validation.Field(strict=True, min_length=1), validation.AfterValidator(_printable)
 ]
 
 
@@ -310,7 +307,7 @@ def check_kind(data: dict[str, Any], kinds: typing.Iterable[str], source: str, w
 
 
 def format_key_path(loc: tuple[Any, ...]) -> str:
-    """Render a pydantic location tuple as a key path, e.g. ``legs[2].segments[1].EI_y``."""
+    """Render an error's location tuple as a key path, e.g. ``legs[2].segments[1].EI_y``."""
     out = ""
     for part in loc:
         if isinstance(part, int):
@@ -320,13 +317,13 @@ def format_key_path(loc: tuple[Any, ...]) -> str:
     return out
 
 
-def _fields_at(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
+def _fields_at(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
     """Keys accepted by the mapping that holds ``loc[-1]`` (for 'unknown key' messages)."""
     owner = _owner(model, loc)
     return None if owner is None else [f.alias or name for name, f in owner.model_fields.items()]
 
 
-def _owner(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> Any:
+def _owner(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> Any:
     """The model class whose field ``loc[-1]`` is (``None``: the path leaves the models)."""
     current: Any = model
     for part in loc[:-1]:
@@ -335,7 +332,7 @@ def _owner(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> Any:
             return None
     current = _unwrap(current)
     return (
-        current if isinstance(current, type) and issubclass(current, pydantic.BaseModel) else None
+        current if isinstance(current, type) and issubclass(current, validation.BaseModel) else None
     )
 
 
@@ -347,7 +344,7 @@ def _unwrap(tp: Any) -> Any:
     if origin in (typing.Union, getattr(__import__("types"), "UnionType", None)):
         for arg in typing.get_args(tp):
             inner = _unwrap(arg)
-            if isinstance(inner, type) and issubclass(inner, pydantic.BaseModel):
+            if isinstance(inner, type) and issubclass(inner, validation.BaseModel):
                 return inner
         return tp
     return tp
@@ -355,7 +352,7 @@ def _unwrap(tp: Any) -> Any:
 
 def _descend(tp: Any, part: Any) -> Any:
     tp = _unwrap(tp)
-    if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
+    if isinstance(tp, type) and issubclass(tp, validation.BaseModel):
         for name, field in tp.model_fields.items():
             if part in (name, field.alias):
                 return field.annotation
@@ -369,7 +366,7 @@ def _descend(tp: Any, part: Any) -> Any:
     return None
 
 
-def _field_description(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> str | None:
+def _field_description(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> str | None:
     """The ``description`` of the field at ``loc`` (for messages about union-typed values)."""
     owner = _owner(model, loc)
     if owner is not None:
@@ -383,7 +380,7 @@ def _is_union_tag(part: Any) -> bool:
     return isinstance(part, str) and any(c in part for c in "[], |")
 
 
-def _describe(error: dict[str, Any], model: type[pydantic.BaseModel]) -> tuple[str, str]:
+def _describe(error: dict[str, Any], model: type[validation.BaseModel]) -> tuple[str, str]:
     raw_loc = tuple(error["loc"])
     kind = error["type"]
     got = error.get("input")
@@ -429,7 +426,7 @@ def validate(model: type[M], data: Any, source: str) -> M:
         )
     try:
         return model.model_validate(data)
-    except pydantic.ValidationError as exc:
+    except validation.ValidationError as exc:
         described = [_describe(error, model) for error in exc.errors()]
         path, problem = described[0]
         others = len({p for p, _ in described} - {path})

@@ -5,8 +5,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-import pydantic
-
+from legforce.core import validation
 from legforce.core.constants import STANDARD_GRAVITY
 from legforce.core.description import (
     Angle,
@@ -102,7 +101,7 @@ class ConstantForce(Strict):
     force: real(gt=0, le=1e9, description="pull of FH [N]")
 
 
-ForceLaw = Annotated[LinearSpring | ConstantForce, pydantic.Field(discriminator="kind")]
+ForceLaw = Annotated[LinearSpring | ConstantForce, validation.Field(discriminator="kind")]
 
 
 class CamSpec(Strict):
@@ -114,24 +113,26 @@ class CamSpec(Strict):
     DG8: _length("roller centre D to the follower's centre of mass, along link 3 [m]")
     H: Annotated[
         tuple[RobotLength, RobotLength],
-        pydantic.Field(description="spring anchor [X_H, Y_H] on link 2 [m] (origin B, y up)"),
+        validation.Field(description="spring anchor [X_H, Y_H] on link 2 [m] (origin B, y up)"),
     ]
     roller_radius: _length("roller radius rho [m]", positive=True)
     phi3_range_deg: Annotated[
         tuple[Angle, Angle],
-        pydantic.Field(description="working range [start, end] of phi3 from the horizontal [deg]"),
+        validation.Field(
+            description="working range [start, end] of phi3 from the horizontal [deg]"
+        ),
     ]
     BD_initial: _length("BD at the start of the range [m]", positive=True)
     force_law: ForceLaw
     stroke: Annotated[
         tuple[PositiveRobotLength, PositiveRobotLength] | None,
-        pydantic.Field(description="[min, max] of BD on the follower's slide [m]"),
+        validation.Field(description="[min, max] of BD on the follower's slide [m]"),
     ] = None
     pressure_angle_max_deg: real(gt=0, lt=90, description="largest pressure angle [deg]") = 45.0
-    samples: Annotated[int, pydantic.Field(strict=True, ge=11, le=100_001)] = 181
+    samples: Annotated[int, validation.Field(strict=True, ge=11, le=100_001)] = 181
     groove: Annotated[
         bool,
-        pydantic.Field(
+        validation.Field(
             strict=True,
             description="both flanks guide the roller (a grooved cam, form closure): both "
             "are checked for undercut",
@@ -139,7 +140,7 @@ class CamSpec(Strict):
     ] = False
     gravity: real(ge=GRAVITY_MIN_MPS2, le=GRAVITY_MAX_MPS2) = STANDARD_GRAVITY
 
-    @pydantic.field_validator("phi3_range_deg")
+    @validation.field_validator("phi3_range_deg")
     @classmethod
     def _range(cls, value: tuple[float, float]) -> tuple[float, float]:
         span = abs(value[1] - value[0])
@@ -149,14 +150,14 @@ class CamSpec(Strict):
             )
         return value
 
-    @pydantic.field_validator("stroke")
+    @validation.field_validator("stroke")
     @classmethod
     def _stroke(cls, value: tuple[float, float] | None) -> tuple[float, float] | None:
         if value is not None and not value[0] < value[1]:
             raise ValueError(f"[min, max] {list(value)}: expected min < max")
         return value
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _initial_in_stroke(self) -> CamSpec:
         if self.stroke is not None and not self.stroke[0] <= self.BD_initial <= self.stroke[1]:
             raise ValueError(
@@ -190,21 +191,4 @@ def parse_cam(mapping: Any, source: str) -> CamSpec:
         raise DescriptionError(
             source, "cam", f"expected a mapping of keys, got {type(mapping).__name__}"
         )
-    try:
-        return validate(_CamBlock, {"cam": mapping}, source).cam
-    except DescriptionError as exc:
-        path, problem = exc.key_path, exc.problem
-        for tag in ("linear", "constant"):  # the force law's union tag is not a key
-            path = path.replace(f"cam.force_law.{tag}", "cam.force_law")
-        if "expected tags" in problem or "Unable to extract tag" in problem:
-            law = mapping.get("force_law")
-            kind = law.get("kind") if isinstance(law, dict) else None
-            path = "cam.force_law.kind"
-            problem = (
-                "missing required key (linear or constant)"
-                if kind is None
-                else f"got {kind!r}, expected linear or constant"
-            )
-        if (path, problem) == (exc.key_path, exc.problem):
-            raise
-        raise DescriptionError(source, path, problem) from None
+    return validate(_CamBlock, {"cam": mapping}, source).cam

@@ -19,8 +19,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-import pydantic
-
+from legforce.core import validation
 from legforce.core.description import (
     Angle,
     Mass,
@@ -59,10 +58,10 @@ class TableLawSpec(Strict):
     """A law given as a table: ``t`` [s] strictly increasing, ``value`` at each ``t``; a cubic
     spline (not-a-knot) through them gives the value and its first two derivatives."""
 
-    t: list[Time] = pydantic.Field(min_length=4, max_length=10000)
-    value: list[real(ge=-1e3, le=1e3)] = pydantic.Field(min_length=4, max_length=10000)
+    t: list[Time] = validation.Field(min_length=4, max_length=10000)
+    value: list[real(ge=-1e3, le=1e3)] = validation.Field(min_length=4, max_length=10000)
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _check(self) -> TableLawSpec:
         if len(self.t) != len(self.value):
             raise ValueError(
@@ -80,7 +79,7 @@ class TableLawSpec(Strict):
 #: A law of time: an expression of ``t`` (text or number) or a table.
 TimeLaw = Annotated[
     str | real(ge=-1e3, le=1e3) | TableLawSpec,
-    pydantic.Field(
+    validation.Field(
         description="an expression of t [s] (text), a number, or {t: [...], value: [...]}"
     ),
 ]
@@ -89,8 +88,8 @@ TimeLaw = Annotated[
 class HipSpec(Strict):
     """The hip point A's motion in the world [m]."""
 
-    x: TimeLaw = pydantic.Field(description="X_A(t) [m]")
-    y: TimeLaw = pydantic.Field(description="Y_A(t) [m]")
+    x: TimeLaw = validation.Field(description="X_A(t) [m]")
+    y: TimeLaw = validation.Field(description="Y_A(t) [m]")
 
 
 Joint = Literal["A", "B", "C"]
@@ -100,24 +99,24 @@ class DriveSpec(Strict):
     """The drive law and the driven joint(s): ``joint`` (one drive, the default ``A``) or
     ``joints`` (two drives, with a ``hip_load``); not both."""
 
-    phi1: TimeLaw = pydantic.Field(description="phi1(t), absolute angle of link AB [rad]")
-    joint: Joint | None = pydantic.Field(
+    phi1: TimeLaw = validation.Field(description="phi1(t), absolute angle of link AB [rad]")
+    joint: Joint | None = validation.Field(
         None,
         description="the one driven joint (A: M01 between hip and AB; B: M12; C: M23 between BC "
         "and the foot); the other pins carry no moment. Default A when joints is not given",
     )
-    joints: list[Joint] | None = pydantic.Field(
+    joints: list[Joint] | None = validation.Field(
         None,
         min_length=1,
         max_length=3,
         description="the driven joints, two of A, B, C when the description has a hip_load "
         "(e.g. [A, C]: M01 at the hip and M23 at the foot)",
     )
-    limits_deg: tuple[Angle, Angle] = pydantic.Field(
+    limits_deg: tuple[Angle, Angle] = validation.Field(
         (-180.0, 180.0), description="joint limits of phi1 [deg]"
     )
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _check(self) -> DriveSpec:
         if not self.limits_deg[0] < self.limits_deg[1]:
             raise ValueError(
@@ -142,7 +141,7 @@ class HipLoadSpec(Strict):
     its horizontal component stays unknown (the body and the other legs supply it). E.g. a
     robot of mass m on k supporting legs, evenly shared: ``vertical_N = m g / k``."""
 
-    vertical_N: real(ge=0.0, le=1e5) = pydantic.Field(
+    vertical_N: real(ge=0.0, le=1e5) = validation.Field(
         description="the body's downward force on the hip A [N] (R01_y = -vertical_N)"
     )
 
@@ -150,10 +149,10 @@ class HipLoadSpec(Strict):
 class LinkSpec(Strict):
     """A link: length, mass, centre of mass in link coordinates (x along the link), inertia."""
 
-    length: PositiveRobotLength = pydantic.Field(description="pin-to-pin length [m]")
-    mass: Mass = pydantic.Field(description="[kg]")
-    com: Point2 = pydantic.Field(description="(x_jGj, y_jGj) in link coordinates [m]")
-    inertia: Inertia = pydantic.Field(description="I_Gj about the centre of mass [kg m^2]")
+    length: PositiveRobotLength = validation.Field(description="pin-to-pin length [m]")
+    mass: Mass = validation.Field(description="[kg]")
+    com: Point2 = validation.Field(description="(x_jGj, y_jGj) in link coordinates [m]")
+    inertia: Inertia = validation.Field(description="I_Gj about the centre of mass [kg m^2]")
 
 
 class _SoleBase(Strict):
@@ -189,7 +188,7 @@ class PolynomialSoleSpec(_SoleBase):
     """``y3 = sum_k coefficients[k] x3^k`` over ``x3`` in ``range``; ``lam = x3``."""
 
     family: Literal["polynomial"]
-    coefficients: list[real(ge=-1e6, le=1e6)] = pydantic.Field(min_length=1, max_length=12)
+    coefficients: list[real(ge=-1e6, le=1e6)] = validation.Field(min_length=1, max_length=12)
     range: tuple[RobotLength, RobotLength]
 
 
@@ -204,7 +203,7 @@ class ExpressionSoleSpec(_SoleBase):
 
 SoleSpec = Annotated[
     CircularSoleSpec | FlatWithArcsSoleSpec | PolynomialSoleSpec | ExpressionSoleSpec,
-    pydantic.Field(discriminator="family"),
+    validation.Field(discriminator="family"),
 ]
 
 
@@ -213,7 +212,7 @@ class FootSpec(LinkSpec):
 
     length: PositiveRobotLength | None = None  # type: ignore[assignment]
     sole: SoleSpec
-    start: real(ge=-1e3, le=1e3) = pydantic.Field(
+    start: real(ge=-1e3, le=1e3) = validation.Field(
         0.0, description="sole parameter lam of the contact point P at the first instant"
     )
 
@@ -221,8 +220,8 @@ class FootSpec(LinkSpec):
 class StepSpec(Strict):
     """The stance phase analysed by ``leg step``."""
 
-    duration: real(gt=0.0, le=1e4) = pydantic.Field(description="[s]")
-    instants: int = pydantic.Field(101, ge=2, le=100000, strict=True)
+    duration: real(gt=0.0, le=1e4) = validation.Field(description="[s]")
+    instants: int = validation.Field(101, ge=2, le=100000, strict=True)
 
 
 class SoleDesignSpec(Strict):
@@ -230,12 +229,12 @@ class SoleDesignSpec(Strict):
 
     family: Literal["circular", "flat_with_arcs", "polynomial"]
     bounds: dict[str, tuple[real(ge=-1e3, le=1e3), real(ge=-1e3, le=1e3)]]
-    terrains: list[Name] = pydantic.Field(
+    terrains: list[Name] = validation.Field(
         default_factory=lambda: ["flat", "slope-10deg", "stairs"], min_length=1, max_length=10
     )
-    candidates: int = pydantic.Field(12, ge=2, le=200, strict=True)
+    candidates: int = validation.Field(12, ge=2, le=200, strict=True)
 
-    @pydantic.field_validator("terrains")
+    @validation.field_validator("terrains")
     @classmethod
     def _distinct(cls, terrains: list[str]) -> list[str]:
         for k, terrain in enumerate(terrains):
@@ -252,9 +251,9 @@ class LegMechanismSpec(Strict):
     description: str = ""
     provenance: str = ""
     gravity: real(gt=0.0, le=100.0) = 9.81
-    mu: real(le=10.0) = pydantic.Field(description="friction coefficient foot/ground [-]")
+    mu: real(le=10.0) = validation.Field(description="friction coefficient foot/ground [-]")
     hip: HipSpec
-    hip_load: HipLoadSpec | None = pydantic.Field(
+    hip_load: HipLoadSpec | None = validation.Field(
         None,
         description="the body's load on the hip (then two driven joints, drive.joints); "
         "without it the hip's force is wholly unknown and one joint is driven",
@@ -265,11 +264,11 @@ class LegMechanismSpec(Strict):
     BC: LinkSpec
     foot: FootSpec
     sole_design: SoleDesignSpec | None = None
-    cam: dict[str, Any] | None = pydantic.Field(
+    cam: dict[str, Any] | None = validation.Field(
         None, description="the gravity-compensation cam (seed-math 2.8), parsed elsewhere"
     )
 
-    @pydantic.field_validator("mu")
+    @validation.field_validator("mu")
     @classmethod
     def _mu(cls, mu: float) -> float:
         if not mu > 0.0:

@@ -17,8 +17,8 @@ from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
-import pydantic
 
+from legforce.core import validation
 from legforce.core.errors import DescriptionError, LegforceWarning, UnknownNameError
 from legforce.core.library import data_package_dir
 from legforce.core.reads import read_input_bytes
@@ -600,8 +600,8 @@ def _estimated_sections(
                 float(body.mass), length, link_axial_inertia(body.inertia, axes[k]), material
             )
             sections[k] = SectionSpec(section=tube.shape(), material=spec.section_estimate.material)
-        except (ValueError, pydantic.ValidationError) as exc:
-            text = str(exc).splitlines()[-1 if isinstance(exc, pydantic.ValidationError) else 0]
+        except (ValueError, validation.ValidationError) as exc:
+            text = str(exc).splitlines()[-1 if isinstance(exc, validation.ValidationError) else 0]
             raise DescriptionError(
                 source,
                 "legs.estimate",

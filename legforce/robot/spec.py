@@ -12,11 +12,12 @@ between modules 1 and 2, theta10..theta12 between 2 and 3), also given by DH par
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Annotated, Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.description import (
     Angle,
     FileName,
@@ -38,6 +39,7 @@ from legforce.core.limits import (
     STIFFNESS_MAX,
     STIFFNESS_MIN,
 )
+from legforce.core.validation import Field
 
 __all__ = [
     "DHJointSpec",
@@ -100,15 +102,15 @@ InertiaValues = Annotated[
         InertiaComponent,
         InertiaComponent,
     ],
-    pydantic.AfterValidator(_check_inertia),
+    validation.AfterValidator(_check_inertia),
 ]
 
 
 class PoseSpec(Strict):
     """A rigid placement: translation ``xyz`` [m], then fixed-axis roll-pitch-yaw ``rpy``."""
 
-    xyz: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="translation [m]")
-    rpy: tuple[Angle, Angle, Angle] = pydantic.Field(
+    xyz: Vec3 = Field((0.0, 0.0, 0.0), description="translation [m]")
+    rpy: tuple[Angle, Angle, Angle] = Field(
         (0.0, 0.0, 0.0), description="roll, pitch, yaw about fixed x, y, z [angle_unit]"
     )
 
@@ -116,9 +118,9 @@ class PoseSpec(Strict):
 class InertiaSpec(Strict):
     """Mass properties of a rigid body, in the body's own frame."""
 
-    mass: Mass = pydantic.Field(description="mass [kg]")
-    com: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="centre of mass in the body frame [m]")
-    inertia: InertiaValues = pydantic.Field(
+    mass: Mass = Field(description="mass [kg]")
+    com: Vec3 = Field((0.0, 0.0, 0.0), description="centre of mass in the body frame [m]")
+    inertia: InertiaValues = Field(
         description="inertia about the centre of mass, body axes: [Ixx, Iyy, Izz] or "
         "[Ixx, Iyy, Izz, Ixy, Ixz, Iyz] [kg m^2]"
     )
@@ -140,30 +142,30 @@ class SectionSpec(Strict):
     distal joint, y the joint axis made perpendicular to x, z = x cross y.
     """
 
-    section: dict[str, float | str] | None = pydantic.Field(
+    section: dict[str, float | str] | None = Field(
         None, description="the section by shape [m] (needs material)"
     )
     #: the section and material built from ``section`` and ``material`` (validation)
-    _shape: tuple | None = pydantic.PrivateAttr(None)
-    _stiffness: dict | None = pydantic.PrivateAttr(None)  # stiffness(), computed once
-    material: str | dict[str, float | str] | None = pydantic.Field(
+    _shape: tuple | None = validation.PrivateAttr(None)
+    _stiffness: dict | None = validation.PrivateAttr(None)  # stiffness(), computed once
+    material: str | dict[str, float | str] | None = Field(
         None,
         description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
         "[Pa], source} (needs section)",
     )
 
-    E: Modulus | None = pydantic.Field(None, description="Young's modulus [Pa]")
-    G: Modulus | None = pydantic.Field(None, description="shear modulus [Pa]")
-    I_y: SectionValue | None = pydantic.Field(None, description="second moment about local y [m^4]")
-    I_z: SectionValue | None = pydantic.Field(None, description="second moment about local z [m^4]")
-    J: SectionValue | None = pydantic.Field(None, description="torsion constant [m^4]")
-    A: SectionValue | None = pydantic.Field(None, description="cross-section area [m^2]")
-    EI_y: Stiffness | None = pydantic.Field(None, description="bending stiffness about y [N m^2]")
-    EI_z: Stiffness | None = pydantic.Field(None, description="bending stiffness about z [N m^2]")
-    GI_x: Stiffness | None = pydantic.Field(None, description="torsional stiffness [N m^2]")
-    EA: Stiffness | None = pydantic.Field(None, description="axial stiffness [N] (optional)")
+    E: Modulus | None = Field(None, description="Young's modulus [Pa]")
+    G: Modulus | None = Field(None, description="shear modulus [Pa]")
+    I_y: SectionValue | None = Field(None, description="second moment about local y [m^4]")
+    I_z: SectionValue | None = Field(None, description="second moment about local z [m^4]")
+    J: SectionValue | None = Field(None, description="torsion constant [m^4]")
+    A: SectionValue | None = Field(None, description="cross-section area [m^2]")
+    EI_y: Stiffness | None = Field(None, description="bending stiffness about y [N m^2]")
+    EI_z: Stiffness | None = Field(None, description="bending stiffness about z [N m^2]")
+    GI_x: Stiffness | None = Field(None, description="torsional stiffness [N m^2]")
+    EA: Stiffness | None = Field(None, description="axial stiffness [N] (optional)")
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _one_complete_set(self) -> SectionSpec:
         if self.section is not None or self.material is not None:
             return self._shaped()
@@ -261,17 +263,15 @@ RESERVED_JOINT_NAMES = {"universe": "world (Pinocchio's joint 0)", "root": "free
 class DHJointSpec(Strict):
     """A revolute joint by standard Denavit-Hartenberg parameters (seed-math 2.2)."""
 
-    name: Name = pydantic.Field(description="joint name (unique in the robot)")
-    a: RobotLength = pydantic.Field(description="link length along x_j [m]")
-    alpha: Angle = pydantic.Field(description="link twist about x_j [angle_unit]")
-    d: RobotLength = pydantic.Field(0.0, description="link offset along z_(j-1) [m]")
-    theta_offset: Angle = pydantic.Field(
-        0.0, description="theta_j = q_j + theta_offset [angle_unit]"
-    )
-    limits: tuple[Angle, Angle] = pydantic.Field(description="[min, max] of q_j [angle_unit]")
-    effort: Effort | None = pydantic.Field(None, description="torque limit [N m] (optional)")
+    name: Name = Field(description="joint name (unique in the robot)")
+    a: RobotLength = Field(description="link length along x_j [m]")
+    alpha: Angle = Field(description="link twist about x_j [angle_unit]")
+    d: RobotLength = Field(0.0, description="link offset along z_(j-1) [m]")
+    theta_offset: Angle = Field(0.0, description="theta_j = q_j + theta_offset [angle_unit]")
+    limits: tuple[Angle, Angle] = Field(description="[min, max] of q_j [angle_unit]")
+    effort: Effort | None = Field(None, description="torque limit [N m] (optional)")
 
-    @pydantic.field_validator("name")
+    @validation.field_validator("name")
     @classmethod
     def _not_reserved(cls, name: str) -> str:
         if name in RESERVED_JOINT_NAMES:
@@ -281,7 +281,7 @@ class DHJointSpec(Strict):
             )
         return name
 
-    @pydantic.field_validator("limits")
+    @validation.field_validator("limits")
     @classmethod
     def _ordered(cls, value: tuple[float, float]) -> tuple[float, float]:
         if not value[0] < value[1]:
@@ -297,13 +297,13 @@ class InterModuleJointSpec(DHJointSpec):
     its axis, ``moment = stiffness * rotation``, in SI units whatever ``angle_unit`` is.
     """
 
-    stiffness: Stiffness | None = pydantic.Field(
+    stiffness: Stiffness | None = Field(
         None,
         description="rotational spring stiffness about the joint axis [N m/rad], always SI "
         "(absent: locked joint, rigid platform)",
     )
 
-    @pydantic.field_validator("stiffness")
+    @validation.field_validator("stiffness")
     @classmethod
     def _not_too_soft(cls, value: float | None) -> float | None:
         if value is not None and value < STIFFNESS_MIN:
@@ -311,7 +311,7 @@ class InterModuleJointSpec(DHJointSpec):
         return value
 
 
-def _mass_or_from_section(value: object, handler: pydantic.ValidatorFunctionWrapHandler) -> object:
+def _mass_or_from_section(value: object, handler: Callable[[object], object]) -> object:
     """A mass [kg] (validated as every mass), or the word ``from_section``."""
     if value == "from_section":
         return value
@@ -329,23 +329,23 @@ class SegmentSpec(SectionSpec):
     (from its proximal joint origin to the next, or to the foot), set by the robot's validation.
     """
 
-    name: Literal["upper", "middle", "lower"] = pydantic.Field(description="upper, middle or lower")
-    mass: Annotated[Mass, pydantic.WrapValidator(_mass_or_from_section)] = pydantic.Field(
+    name: Literal["upper", "middle", "lower"] = Field(description="upper, middle or lower")
+    mass: Annotated[Mass, validation.WrapValidator(_mass_or_from_section)] = Field(
         description="mass [kg], or from_section (density x area x length; needs section and "
         "material, and then no com or inertia)"
     )
-    com: Vec3 | None = pydantic.Field(
+    com: Vec3 | None = Field(
         None, description="centre of mass in DH frame j [m] (default: the frame origin)"
     )
-    inertia: InertiaValues | None = pydantic.Field(
+    inertia: InertiaValues | None = Field(
         None,
         description="inertia about the centre of mass, DH frame j axes [kg m^2] (required "
         "unless mass is from_section)",
     )
     #: the body of a ``from_section`` segment (set by :class:`ModularRobotSpec`'s validation)
-    _body: InertiaSpec | None = pydantic.PrivateAttr(None)
+    _body: InertiaSpec | None = validation.PrivateAttr(None)
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _mass_given_or_from_section(self) -> SegmentSpec:
         if self.mass != "from_section":
             if self.inertia is None:
@@ -420,27 +420,27 @@ def section_body(segment: SegmentSpec, start_m: np.ndarray, end_m: np.ndarray) -
 class LegSpec(Strict):
     """A 3-revolute leg on a module platform (seed 001: upper, middle, lower elements)."""
 
-    name: Name = pydantic.Field(description="leg (and foot) name, e.g. LF")
-    module: Name = pydantic.Field(description="name of the module carrying the leg")
-    mount: PoseSpec = pydantic.Field(
+    name: Name = Field(description="leg (and foot) name, e.g. LF")
+    module: Name = Field(description="name of the module carrying the leg")
+    mount: PoseSpec = Field(
         default_factory=PoseSpec, description="platform frame -> DH frame 0 of the leg (A_0)"
     )
-    joints: list[DHJointSpec] = pydantic.Field(description="hip, knee, ankle joints")
-    foot: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="foot point in DH frame 3 [m]")
-    segments: list[SegmentSpec] = pydantic.Field(description="upper, middle, lower segments")
-    stance: tuple[Angle, Angle, Angle] = pydantic.Field(
+    joints: list[DHJointSpec] = Field(description="hip, knee, ankle joints")
+    foot: Vec3 = Field((0.0, 0.0, 0.0), description="foot point in DH frame 3 [m]")
+    segments: list[SegmentSpec] = Field(description="upper, middle, lower segments")
+    stance: tuple[Angle, Angle, Angle] = Field(
         description="nominal joint angles q1, q2, q3 of the standing pose [angle_unit]"
     )
-    mu: Mu | None = pydantic.Field(None, description="foot friction coefficient [-]")
+    mu: Mu | None = Field(None, description="foot friction coefficient [-]")
 
-    @pydantic.field_validator("joints")
+    @validation.field_validator("joints")
     @classmethod
     def _three_joints(cls, value: list[DHJointSpec]) -> list[DHJointSpec]:
         if len(value) != 3:
             raise ValueError(f"a modular leg has exactly 3 joints, got {len(value)}")
         return value
 
-    @pydantic.field_validator("segments")
+    @validation.field_validator("segments")
     @classmethod
     def _three_segments(cls, value: list[SegmentSpec]) -> list[SegmentSpec]:
         names = tuple(s.name for s in value)
@@ -454,9 +454,9 @@ class LegSpec(Strict):
 class ModuleSpec(Strict):
     """A module: one rigid platform (the seed's hypothesis: much stiffer than the legs)."""
 
-    name: Name = pydantic.Field(description="module name, e.g. M1")
-    platform: InertiaSpec = pydantic.Field(description="platform mass properties (platform frame)")
-    size: PositiveVec3 | None = pydantic.Field(
+    name: Name = Field(description="module name, e.g. M1")
+    platform: InertiaSpec = Field(description="platform mass properties (platform frame)")
+    size: PositiveVec3 | None = Field(
         None, description="platform box [length, width, height] [m], for plots"
     )
 
@@ -464,22 +464,18 @@ class ModuleSpec(Strict):
 class InterModuleSpec(Strict):
     """Three revolute joints between two consecutive modules (theta7..9, theta10..12)."""
 
-    parent: Name = pydantic.Field(description="front module")
-    child: Name = pydantic.Field(description="rear module")
-    mount: PoseSpec = pydantic.Field(
-        description="parent platform frame -> DH frame of the first joint"
-    )
-    joints: list[InterModuleJointSpec] = pydantic.Field(
+    parent: Name = Field(description="front module")
+    child: Name = Field(description="rear module")
+    mount: PoseSpec = Field(description="parent platform frame -> DH frame of the first joint")
+    joints: list[InterModuleJointSpec] = Field(
         description="three DH joints, each optionally compliant"
     )
-    child_mount: PoseSpec = pydantic.Field(
-        description="DH frame of the last joint -> child platform frame"
-    )
-    stance: tuple[Angle, Angle, Angle] = pydantic.Field(
+    child_mount: PoseSpec = Field(description="DH frame of the last joint -> child platform frame")
+    stance: tuple[Angle, Angle, Angle] = Field(
         (0.0, 0.0, 0.0), description="nominal angles of the three joints [angle_unit]"
     )
 
-    @pydantic.field_validator("joints")
+    @validation.field_validator("joints")
     @classmethod
     def _three_joints(cls, value: list[InterModuleJointSpec]) -> list[InterModuleJointSpec]:
         if len(value) != 3:
@@ -491,27 +487,25 @@ class ModularRobotSpec(Strict):
     """The modular walking robot of seed 001 (``kind: modular``)."""
 
     kind: Literal["modular"]
-    name: Name = pydantic.Field(description="robot name")
+    name: Name = Field(description="robot name")
     description: str = ""
-    provenance: str = pydantic.Field("", description="where the numbers come from")
-    angle_unit: Literal["rad", "deg"] = pydantic.Field(
-        "rad", description="unit of every angle in the file"
-    )
-    foot_mu: Mu = pydantic.Field(0.8, description="foot friction coefficient [-]")
-    modules: list[ModuleSpec] = pydantic.Field(
+    provenance: str = Field("", description="where the numbers come from")
+    angle_unit: Literal["rad", "deg"] = Field("rad", description="unit of every angle in the file")
+    foot_mu: Mu = Field(0.8, description="foot friction coefficient [-]")
+    modules: list[ModuleSpec] = Field(
         min_length=1, description=f"modules, front to rear (at most {MODULAR_MAX_MODULES})"
     )
-    inter_module: list[InterModuleSpec] = pydantic.Field(
+    inter_module: list[InterModuleSpec] = Field(
         default_factory=list, description="joints between consecutive modules"
     )
-    legs: list[LegSpec] = pydantic.Field(description="two legs per module")
-    gait_order: list[Name] | None = pydantic.Field(
+    legs: list[LegSpec] = Field(description="two legs per module")
+    gait_order: list[Name] | None = Field(
         None,
         description="every foot once, in the wave gait's lift-off order (default: from the "
         "feet's positions, legforce.gait.plan.gait_order)",
     )
 
-    @pydantic.field_validator("modules", mode="before")
+    @validation.field_validator("modules", mode="before")
     @classmethod
     def _not_too_many(cls, value: object) -> object:
         if isinstance(value, list) and len(value) > MODULAR_MAX_MODULES:
@@ -521,7 +515,7 @@ class ModularRobotSpec(Strict):
             )
         return value
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _consistent(self) -> ModularRobotSpec:
         names = [m.name for m in self.modules]
         _unique(names, "module")
@@ -565,7 +559,7 @@ class ModularRobotSpec(Strict):
                 end = np.asarray(leg.foot, dtype=float)
             try:
                 segment._body = section_body(segment, start, end)
-            except (ValueError, pydantic.ValidationError) as exc:
+            except (ValueError, validation.ValidationError) as exc:
                 text = str(exc).splitlines()[0] if isinstance(exc, ValueError) else str(exc)
                 raise ValueError(f"legs[{k_leg}].segments[{j}].mass: {text}") from None
 
@@ -577,25 +571,25 @@ class ModularRobotSpec(Strict):
 class UrdfFootSpec(Strict):
     """A foot of a URDF robot: a frame of the URDF (link or fixed-joint child)."""
 
-    name: Name = pydantic.Field(description="foot name, e.g. LF")
-    frame: UrdfName = pydantic.Field(description="URDF frame (link) at the foot point")
-    mu: Mu | None = pydantic.Field(None, description="foot friction coefficient [-]")
-    radius: PositiveRobotLength | None = pydantic.Field(
+    name: Name = Field(description="foot name, e.g. LF")
+    frame: UrdfName = Field(description="URDF frame (link) at the foot point")
+    mu: Mu | None = Field(None, description="foot friction coefficient [-]")
+    radius: PositiveRobotLength | None = Field(
         None, description="ball foot centred at the frame origin: its radius [m]"
     )
-    offset: PositiveRobotLength | None = pydantic.Field(
+    offset: PositiveRobotLength | None = Field(
         None,
         description="the sole lies this far from the frame origin along -n, n the "
         "terrain's outward normal [m]",
     )
-    wheel: bool = pydantic.Field(
+    wheel: bool = Field(
         False,
         description="the foot is a wheel of `radius` centred at the frame origin, on the axle of "
         "the frame's joint (the wheel joint, taken as braked): placement keeps the axle "
         "perpendicular to the terrain normal, so the rim point below the centre is the contact",
     )
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _one_sole(self) -> UrdfFootSpec:
         if self.radius is not None and self.offset is not None:
             raise ValueError("give either radius (a ball foot) or offset, not both")
@@ -612,20 +606,20 @@ class UrdfFootSpec(Strict):
 class UrdfLegSpec(Strict):
     """Optional beam sections of a URDF leg: one per joint of the chain to the foot, root first."""
 
-    foot: Name = pydantic.Field(description="the foot this leg ends in")
-    segments: list[SectionSpec] = pydantic.Field(min_length=1, description="sections, hip first")
+    foot: Name = Field(description="the foot this leg ends in")
+    segments: list[SectionSpec] = Field(min_length=1, description="sections, hip first")
 
 
 class SectionEstimateSpec(Strict):
     """``legs: {estimate: {material: NAME}}``: every leg segment a round tube of ``material``
     with its URDF link's mass and axial inertia (:mod:`legforce.sections.estimate`)."""
 
-    material: str | dict[str, float | str] = pydantic.Field(
+    material: str | dict[str, float | str] = Field(
         description="a shipped material's name, or {E [Pa], G [Pa], density [kg/m^3], allowable "
         "[Pa], source}"
     )
 
-    @pydantic.field_validator("material")
+    @validation.field_validator("material")
     @classmethod
     def _known(cls, value: str | dict[str, float | str]) -> str | dict[str, float | str]:
         from legforce.core.errors import InputError
@@ -662,7 +656,7 @@ def _legs_estimate(data: object) -> object:
 
     try:
         estimate = SectionEstimateSpec.model_validate(legs["estimate"])
-    except pydantic.ValidationError as exc:
+    except validation.ValidationError as exc:
         path, problem = _describe(exc.errors()[0], SectionEstimateSpec)
         raise ValueError(f"legs.estimate{'.' + path if path else ''}: {problem}") from None
     out = {k: v for k, v in data.items() if k != "legs"}
@@ -699,48 +693,48 @@ class UrdfRobotSpec(Strict):
     """Any URDF legged robot with a sidecar naming its feet (``kind: urdf``)."""
 
     kind: Literal["urdf"]
-    name: Name = pydantic.Field(description="robot name")
+    name: Name = Field(description="robot name")
     description: str = ""
     provenance: str = ""
-    urdf: FileName = pydantic.Field(
+    urdf: FileName = Field(
         description="URDF file: a path relative to this file, or package://PACKAGE/PATH"
     )
-    package_dirs: list[FileName] = pydantic.Field(
+    package_dirs: list[FileName] = Field(
         default_factory=list,
         description="directories searched for package:// URIs (relative to this file), before "
         "ROS_PACKAGE_PATH and AMENT_PREFIX_PATH",
     )
-    data_package: Literal["example-robot-data"] | None = pydantic.Field(
+    data_package: Literal["example-robot-data"] | None = Field(
         None,
         description="installed Python distribution holding the URDF (the robot library, "
         "pip install legforce[robots]): its data folder is searched first for package:// URIs",
     )
     angle_unit: Literal["rad", "deg"] = "rad"
-    foot_mu: Mu = pydantic.Field(0.8, description="foot friction coefficient [-]")
-    feet: list[UrdfFootSpec] = pydantic.Field(min_length=1, description="the feet")
-    stance: dict[UrdfName, Angle] = pydantic.Field(
+    foot_mu: Mu = Field(0.8, description="foot friction coefficient [-]")
+    feet: list[UrdfFootSpec] = Field(min_length=1, description="the feet")
+    stance: dict[UrdfName, Angle] = Field(
         default_factory=dict,
         description="joint name -> nominal angle [angle_unit]; others 0 (a joint named by "
         "digits, 0: 10, is the URDF's joint '0')",
     )
-    legs: list[UrdfLegSpec] = pydantic.Field(
+    legs: list[UrdfLegSpec] = Field(
         default_factory=list,
         description="beam sections, or {estimate: {material: NAME}} (sections estimated from "
         "the URDF links)",
         json_schema_extra=_legs_or_estimate_schema,
     )
-    section_estimate: SectionEstimateSpec | None = pydantic.Field(
+    section_estimate: SectionEstimateSpec | None = Field(
         None, description="what legs: {estimate: ...} sets: estimate every leg's sections"
     )
-    gait_order: list[Name] | None = pydantic.Field(
+    gait_order: list[Name] | None = Field(
         None,
         description="every foot once, in the wave gait's lift-off order (default: from the "
         "feet's positions, legforce.gait.plan.gait_order)",
     )
 
-    _estimate_in_legs = pydantic.model_validator(mode="before")(_legs_estimate)
+    _estimate_in_legs = validation.model_validator(mode="before")(_legs_estimate)
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _consistent(self) -> UrdfRobotSpec:
         _unique([f.name for f in self.feet], "foot")
         names = {f.name for f in self.feet}

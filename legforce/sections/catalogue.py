@@ -7,8 +7,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import pydantic
-
+from legforce.core import validation
 from legforce.core.description import PositiveRobotLength, Strict, load_yaml, validate
 from legforce.sections.shapes import Section, tube
 
@@ -36,10 +35,10 @@ class TubeSize:
 
 
 class _SizeSpec(Strict):
-    outer_diameter: PositiveRobotLength = pydantic.Field(description="outer diameter [m]")
-    wall: PositiveRobotLength = pydantic.Field(description="wall thickness [m]")
+    outer_diameter: PositiveRobotLength = validation.Field(description="outer diameter [m]")
+    wall: PositiveRobotLength = validation.Field(description="wall thickness [m]")
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _wall_inside(self) -> _SizeSpec:
         if self.wall >= self.outer_diameter / 2:
             raise ValueError(
@@ -50,8 +49,8 @@ class _SizeSpec(Strict):
 
 
 class _CatalogueSpec(Strict):
-    source: str = pydantic.Field(description="where the sizes come from")
-    sizes: list[_SizeSpec] = pydantic.Field(min_length=1, description="the tube sizes")
+    source: str = validation.Field(description="where the sizes come from")
+    sizes: list[_SizeSpec] = validation.Field(min_length=1, description="the tube sizes")
 
 
 def load_catalogue(name_or_path: str) -> tuple[TubeSize, ...]:

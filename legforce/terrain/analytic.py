@@ -11,8 +11,8 @@ from collections.abc import Sequence
 from typing import Annotated
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.description import real
 from legforce.core.errors import TerrainInputError
 from legforce.core.limits import EXPRESSION_PARAM_MAX
@@ -22,8 +22,8 @@ __all__ = ["ExpressionText", "Interval", "Params", "check_in_box", "params_field
 
 #: An expression string; a bare YAML number (``zeta: 0``) is accepted too (not a boolean).
 ExpressionText = Annotated[
-    Annotated[str, pydantic.Field(strict=True)] | Coordinate,
-    pydantic.Field(union_mode="left_to_right"),
+    Annotated[str, validation.Field(strict=True)] | Coordinate,
+    validation.Field(union_mode="left_to_right"),
 ]
 
 #: User parameters of the expressions, name -> value.
@@ -32,7 +32,7 @@ Params = dict[str, real(ge=-EXPRESSION_PARAM_MAX, le=EXPRESSION_PARAM_MAX)]
 
 def params_field() -> object:
     """The ``params:`` field of an analytic terrain description."""
-    return pydantic.Field(
+    return validation.Field(
         default_factory=dict, description="named numbers usable in the expressions"
     )
 

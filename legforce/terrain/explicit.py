@@ -24,8 +24,8 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.errors import TerrainInputError
 from legforce.terrain.analytic import ExpressionText, Interval, Params, check_in_box, params_field
 from legforce.terrain.expr import Expression
@@ -40,10 +40,10 @@ class Spec(TerrainSpecBase):
     """A graph ``z = f(x, y)`` over an optional rectangular domain."""
 
     kind: Literal["explicit"]
-    z: ExpressionText = pydantic.Field(description="height f(x, y) [m], an expression of x and y")
+    z: ExpressionText = validation.Field(description="height f(x, y) [m], an expression of x and y")
     params: Params = params_field()
-    x: Interval | None = pydantic.Field(None, description="[min, max] x domain [m]")
-    y: Interval | None = pydantic.Field(None, description="[min, max] y domain [m]")
+    x: Interval | None = validation.Field(None, description="[min, max] x domain [m]")
+    y: Interval | None = validation.Field(None, description="[min, max] y domain [m]")
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -19,9 +19,9 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 from scipy.interpolate import RectBivariateSpline
 
+from legforce.core import validation
 from legforce.core.constants import HEIGHTMAP_MIN_POINTS
 from legforce.core.description import FileName, real
 from legforce.core.errors import DescriptionError, TerrainInputError
@@ -47,14 +47,16 @@ class Spec(TerrainSpecBase):
     """Keys of a ``heightmap`` terrain file."""
 
     kind: Literal["heightmap"]
-    file: FileName = pydantic.Field(
+    file: FileName = validation.Field(
         description="CSV or .npy grid of z, relative to the YAML's folder"
     )
-    x: Interval = pydantic.Field(description="[min, max] x extent of the grid [m]")
-    y: Interval = pydantic.Field(description="[min, max] y extent of the grid [m]")
-    z_scale: real(ge=-SCALE_MAX, le=SCALE_MAX) = pydantic.Field(1.0, description="factor on z [-]")
+    x: Interval = validation.Field(description="[min, max] x extent of the grid [m]")
+    y: Interval = validation.Field(description="[min, max] y extent of the grid [m]")
+    z_scale: real(ge=-SCALE_MAX, le=SCALE_MAX) = validation.Field(
+        1.0, description="factor on z [-]"
+    )
 
-    @pydantic.field_validator("z_scale")
+    @validation.field_validator("z_scale")
     @classmethod
     def _not_zero(cls, value: float) -> float:
         if value == 0.0:

@@ -43,8 +43,8 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.constants import (
     IMPLICIT_HANDOVER_TOL_M,
     MAX_NEWTON_ITER,
@@ -73,14 +73,20 @@ class Spec(TerrainSpecBase):
     """The zero set of ``F(x, y, z)`` with the air on the side given by ``air``."""
 
     kind: Literal["implicit"]
-    F: ExpressionText = pydantic.Field(description="F(x, y, z), zero on the surface")
-    air: Literal["positive", "negative"] = pydantic.Field(
+    F: ExpressionText = validation.Field(description="F(x, y, z), zero on the surface")
+    air: Literal["positive", "negative"] = validation.Field(
         "positive", description="sign of F on the air side"
     )
     params: Params = params_field()
-    x: Interval | None = pydantic.Field(None, description="[min, max] x bounds of the terrain [m]")
-    y: Interval | None = pydantic.Field(None, description="[min, max] y bounds of the terrain [m]")
-    z: Interval | None = pydantic.Field(None, description="[min, max] z bounds of the terrain [m]")
+    x: Interval | None = validation.Field(
+        None, description="[min, max] x bounds of the terrain [m]"
+    )
+    y: Interval | None = validation.Field(
+        None, description="[min, max] y bounds of the terrain [m]"
+    )
+    z: Interval | None = validation.Field(
+        None, description="[min, max] z bounds of the terrain [m]"
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

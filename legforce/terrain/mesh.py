@@ -41,9 +41,9 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 from scipy.spatial import cKDTree
 
+from legforce.core import validation
 from legforce.core.constants import MESH_BARYCENTRIC_TOL, MESH_TIE_TOL_M
 from legforce.core.description import FileName, real
 from legforce.core.errors import DescriptionError, TerrainInputError
@@ -68,13 +68,15 @@ class Spec(TerrainSpecBase):
     """Keys of a ``mesh`` terrain file."""
 
     kind: Literal["mesh"]
-    file: FileName = pydantic.Field(
+    file: FileName = validation.Field(
         description="STL, OBJ or PLY file, relative to the YAML's folder"
     )
-    scale: real(ge=SCALE_MIN, le=SCALE_MAX) = pydantic.Field(
+    scale: real(ge=SCALE_MIN, le=SCALE_MAX) = validation.Field(
         1.0, description="factor on the vertex coordinates [-]"
     )
-    translate: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="offset added after scaling [m]")
+    translate: Vec3 = validation.Field(
+        (0.0, 0.0, 0.0), description="offset added after scaling [m]"
+    )
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -41,8 +41,8 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.constants import (
     MAX_NEWTON_ITER,
     NORMAL_VANISH_TOL,
@@ -66,13 +66,13 @@ class Spec(TerrainSpecBase):
     """A patch ``(xi, eta, zeta)(u, v)`` over ``u x v``."""
 
     kind: Literal["parametric"]
-    xi: ExpressionText = pydantic.Field(description="world x [m] as an expression of u and v")
-    eta: ExpressionText = pydantic.Field(description="world y [m] as an expression of u and v")
-    zeta: ExpressionText = pydantic.Field(description="world z [m] as an expression of u and v")
-    u: Interval = pydantic.Field(description="[min, max] of the parameter u")
-    v: Interval = pydantic.Field(description="[min, max] of the parameter v")
+    xi: ExpressionText = validation.Field(description="world x [m] as an expression of u and v")
+    eta: ExpressionText = validation.Field(description="world y [m] as an expression of u and v")
+    zeta: ExpressionText = validation.Field(description="world z [m] as an expression of u and v")
+    u: Interval = validation.Field(description="[min, max] of the parameter u")
+    v: Interval = validation.Field(description="[min, max] of the parameter v")
     params: Params = params_field()
-    flip_normal: Annotated[bool, pydantic.Field(strict=True)] = pydantic.Field(
+    flip_normal: Annotated[bool, validation.Field(strict=True)] = validation.Field(
         False, description="the air is on the side of -(A, B, C) instead of +(A, B, C)"
     )
 

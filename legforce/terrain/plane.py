@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.description import real
 from legforce.core.errors import DescriptionError, TerrainInputError
 from legforce.terrain.spec import Angle, TerrainSpecBase, Vec3
@@ -21,12 +21,12 @@ class Spec(TerrainSpecBase):
     """A plane through ``point``, oriented by ``normal`` or by ``slope_deg`` and its azimuth."""
 
     kind: Literal["plane"]
-    point: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="a point of the plane [m]")
-    normal: Vec3 | None = pydantic.Field(None, description="outward normal (any length)")
-    slope_deg: real(ge=0.0, lt=90.0) | None = pydantic.Field(
+    point: Vec3 = validation.Field((0.0, 0.0, 0.0), description="a point of the plane [m]")
+    normal: Vec3 | None = validation.Field(None, description="outward normal (any length)")
+    slope_deg: real(ge=0.0, lt=90.0) | None = validation.Field(
         None, description="inclination from horizontal [deg]"
     )
-    uphill_azimuth_deg: Angle = pydantic.Field(
+    uphill_azimuth_deg: Angle = validation.Field(
         0.0, description="direction of steepest ascent, from +x towards +y [deg]"
     )
 

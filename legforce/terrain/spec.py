@@ -7,8 +7,8 @@ from pathlib import Path
 from typing import Annotated
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.constants import GRAVITY_WORLD
 from legforce.core.description import Angle, Mu, Name, Strict, real
 from legforce.core.errors import DescriptionError
@@ -108,34 +108,34 @@ def _check_interval(value: tuple[float, float]) -> tuple[float, float]:
 
 
 #: ``[min, max]`` with finite bounds within the terrain extent and ``min < max``.
-Interval = Annotated[tuple[Coordinate, Coordinate], pydantic.AfterValidator(_check_interval)]
+Interval = Annotated[tuple[Coordinate, Coordinate], validation.AfterValidator(_check_interval)]
 
 
 class FrictionRegionSpec(Strict):
     """A box of the world (bounds left out are unbounded) with its own friction coefficient."""
 
-    mu: Mu = pydantic.Field(description="Coulomb friction coefficient in the region [-]")
-    x: Interval | None = pydantic.Field(None, description="[min, max] x bounds [m]")
-    y: Interval | None = pydantic.Field(None, description="[min, max] y bounds [m]")
-    z: Interval | None = pydantic.Field(None, description="[min, max] z bounds [m]")
+    mu: Mu = validation.Field(description="Coulomb friction coefficient in the region [-]")
+    x: Interval | None = validation.Field(None, description="[min, max] x bounds [m]")
+    y: Interval | None = validation.Field(None, description="[min, max] y bounds [m]")
+    z: Interval | None = validation.Field(None, description="[min, max] z bounds [m]")
 
 
 class TerrainSpecBase(Strict):
     """Keys every terrain file may have."""
 
-    kind: str = pydantic.Field(description="terrain kind")
-    name: Name | None = pydantic.Field(None, description="name (defaults to the file stem)")
-    description: str = pydantic.Field("", description="free text")
-    provenance: str = pydantic.Field("", description="where the numbers come from")
-    mu: Mu = pydantic.Field(0.6, description="Coulomb friction coefficient [-]")
-    friction_regions: list[FrictionRegionSpec] = pydantic.Field(
+    kind: str = validation.Field(description="terrain kind")
+    name: Name | None = validation.Field(None, description="name (defaults to the file stem)")
+    description: str = validation.Field("", description="free text")
+    provenance: str = validation.Field("", description="where the numbers come from")
+    mu: Mu = validation.Field(0.6, description="Coulomb friction coefficient [-]")
+    friction_regions: list[FrictionRegionSpec] = validation.Field(
         default_factory=list, description="regions with their own mu; the first match wins"
     )
-    gravity: tuple[_GravityComponent, _GravityComponent, _GravityComponent] = pydantic.Field(
+    gravity: tuple[_GravityComponent, _GravityComponent, _GravityComponent] = validation.Field(
         tuple(GRAVITY_WORLD.tolist()), description="gravity vector in world coordinates [m/s^2]"
     )
 
-    @pydantic.field_validator("gravity")
+    @validation.field_validator("gravity")
     @classmethod
     def _gravity_magnitude(cls, value: tuple[float, float, float]) -> tuple[float, float, float]:
         magnitude = math.hypot(*value)  # no underflow of the squares

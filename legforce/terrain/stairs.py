@@ -34,8 +34,8 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.constants import EDGE_NORMAL_TOL_M
 from legforce.core.description import real
 from legforce.core.errors import DescriptionError
@@ -51,26 +51,28 @@ class Spec(TerrainSpecBase):
     """Keys of a ``stairs`` terrain file."""
 
     kind: Literal["stairs"]
-    riser_height: PositiveLength = pydantic.Field(description="riser [m]")
-    tread_length: PositiveLength = pydantic.Field(description="tread [m]")
-    steps: Annotated[int, pydantic.Field(strict=True, ge=1, le=STAIRS_MAX_STEPS)] = pydantic.Field(
-        description=f"number of risers (1 to {STAIRS_MAX_STEPS}: every query tests every step)"
+    riser_height: PositiveLength = validation.Field(description="riser [m]")
+    tread_length: PositiveLength = validation.Field(description="tread [m]")
+    steps: Annotated[int, validation.Field(strict=True, ge=1, le=STAIRS_MAX_STEPS)] = (
+        validation.Field(
+            description=f"number of risers (1 to {STAIRS_MAX_STEPS}: every query tests every step)"
+        )
     )
-    start: Coordinate = pydantic.Field(
+    start: Coordinate = validation.Field(
         0.0, description="distance of the first riser from origin [m]"
     )
-    nosing_radius: real(ge=0, le=TERRAIN_EXTENT_MAX_M) = pydantic.Field(
+    nosing_radius: real(ge=0, le=TERRAIN_EXTENT_MAX_M) = validation.Field(
         0.0, description="radius of the rounded edges, 0 = sharp [m]"
     )
-    uphill_azimuth_deg: Angle = pydantic.Field(
+    uphill_azimuth_deg: Angle = validation.Field(
         0.0, description="climbing direction, from +x towards +y [deg]"
     )
-    origin: Vec3 = pydantic.Field((0.0, 0.0, 0.0), description="a point of the lower floor [m]")
-    width: PositiveLength | None = pydantic.Field(
+    origin: Vec3 = validation.Field((0.0, 0.0, 0.0), description="a point of the lower floor [m]")
+    width: PositiveLength | None = validation.Field(
         None, description="extent across the climbing direction [m]; none = infinite"
     )
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _nosing_fits(self) -> Spec:
         limit = min(self.riser_height, self.tread_length)
         if self.nosing_radius >= limit:

@@ -24,8 +24,8 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import pydantic
 
+from legforce.core import validation
 from legforce.core.constants import STANDARD_GRAVITY
 from legforce.core.description import (
     Angle,
@@ -51,25 +51,27 @@ class WmrSpec(Strict):
     name: Name = "stair_wmr"
     description: str = ""
     provenance: str = ""
-    L1: RobotLength = pydantic.Field(description="height of G in the rest pose [m]")
-    L2: RobotLength = pydantic.Field(description="x of G ahead of the wheel-3 axle C [m]")
-    L3: RobotLength = pydantic.Field(description="height of Q [m]")
-    L4: RobotLength = pydantic.Field(description="x of Q [m]")
-    L5: RobotLength = pydantic.Field(description="P below the axle line [m]")
-    L6: RobotLength = pydantic.Field(description="P behind the wheel-1 axle A [m]")
-    L7: RobotLength = pydantic.Field(description="height of R [m]")
-    L8: RobotLength = pydantic.Field(description="x of R [m]")
-    L9: RobotLength = pydantic.Field(description="S below the axle line [m]")
-    L10: RobotLength = pydantic.Field(description="x of S [m]")
-    L11: PositiveRobotLength = pydantic.Field(description="wheelbase A - C [m]")
-    L12: PositiveRobotLength = pydantic.Field(description="wheelbase A - B [m]")
-    R: PositiveRobotLength = pydantic.Field(description="wheel radius [m]")
-    theta_max: Angle = pydantic.Field(description="limit of theta1 - theta_b at the pin P [deg]")
-    M_b: Mass = pydantic.Field(description="body mass [kg] (the linkage of one side carries half)")
-    M_W1: Mass = pydantic.Field(description="mass of wheel 1 and of wheel 2, each [kg]")
-    M_W2: Mass = pydantic.Field(description="mass of wheel 3 [kg]")
-    mu: Mu = pydantic.Field(description="dynamic Coulomb friction coefficient [-]")
-    drive: Literal["torque", "speed"] = pydantic.Field(
+    L1: RobotLength = validation.Field(description="height of G in the rest pose [m]")
+    L2: RobotLength = validation.Field(description="x of G ahead of the wheel-3 axle C [m]")
+    L3: RobotLength = validation.Field(description="height of Q [m]")
+    L4: RobotLength = validation.Field(description="x of Q [m]")
+    L5: RobotLength = validation.Field(description="P below the axle line [m]")
+    L6: RobotLength = validation.Field(description="P behind the wheel-1 axle A [m]")
+    L7: RobotLength = validation.Field(description="height of R [m]")
+    L8: RobotLength = validation.Field(description="x of R [m]")
+    L9: RobotLength = validation.Field(description="S below the axle line [m]")
+    L10: RobotLength = validation.Field(description="x of S [m]")
+    L11: PositiveRobotLength = validation.Field(description="wheelbase A - C [m]")
+    L12: PositiveRobotLength = validation.Field(description="wheelbase A - B [m]")
+    R: PositiveRobotLength = validation.Field(description="wheel radius [m]")
+    theta_max: Angle = validation.Field(description="limit of theta1 - theta_b at the pin P [deg]")
+    M_b: Mass = validation.Field(
+        description="body mass [kg] (the linkage of one side carries half)"
+    )
+    M_W1: Mass = validation.Field(description="mass of wheel 1 and of wheel 2, each [kg]")
+    M_W2: Mass = validation.Field(description="mass of wheel 3 [kg]")
+    mu: Mu = validation.Field(description="dynamic Coulomb friction coefficient [-]")
+    drive: Literal["torque", "speed"] = validation.Field(
         "torque",
         description="how the wheel motors are commanded, which the climb verdicts assume: "
         "torque (a force-distribution controller sets each wheel's torque: the seed's friction "
@@ -78,7 +80,7 @@ class WmrSpec(Strict):
         "time)",
     )
 
-    @pydantic.model_validator(mode="after")
+    @validation.model_validator(mode="after")
     def _geometry(self) -> WmrSpec:
         if not self.L12 < self.L11:
             raise ValueError(
