@@ -18,6 +18,7 @@ from hypothesis import strategies as st
 
 from legforce import MechanismError, load_robot, load_terrain, place, solve
 from legforce.beams.frame_buckling import (
+    _lower_inverse,
     element_stiffness,
     frame_buckling,
     geometric_stiffness,
@@ -295,3 +296,19 @@ def test_tied_modes_give_the_clusters_projector(seed):
     reference = vectors[:, top] @ vectors[:, top].T @ K
     assert np.allclose(phi @ phi.T @ K, reference, atol=1e-8 * np.abs(reference).max())
     assert np.allclose(phi.T @ K @ phi, np.eye(2), atol=1e-9)
+
+
+@settings(max_examples=25, deadline=None)
+@given(order=st.integers(1, 420), seed=st.integers(0, 2**32 - 1))
+def test_the_triangular_inverse_is_the_general_inverse(order, seed):
+    """_lower_inverse (by halves) against LAPACK's general inverse, and L L^-1 = I, on
+    well-conditioned random lower-triangular matrices of every order up to the hexapod's 420."""
+    rng = np.random.default_rng(seed)
+    L = np.tril(rng.normal(size=(order, order))) / np.sqrt(order)
+    L[np.diag_indices(order)] = rng.uniform(1.0, 2.0, order)
+    inverse = _lower_inverse(L)
+    reference = np.linalg.inv(L)
+    scale = np.abs(reference).max()
+    assert np.abs(np.triu(inverse, 1)).max(initial=0.0) == 0.0
+    assert np.abs(inverse - reference).max() <= 1e-10 * scale
+    assert np.abs(L @ inverse - np.eye(order)).max() <= 1e-10 * scale * np.abs(L).max() * order

@@ -382,16 +382,19 @@ def joint_angles(text: str, robot) -> dict[str, float]:
     return out
 
 
-def solve_options(args: argparse.Namespace) -> dict[str, object]:
+def solve_options(args: argparse.Namespace, qp: bool = True) -> dict[str, object]:
+    """The solve's keyword options from the shared forces options; ``qp=False`` (a command
+    that solves by one method, not the QP) leaves the QP's out (and its module unloaded)."""
     from legforce.beams.structure import TerrainCompliance
-    from legforce.forces import QpOptions, parse_load
+    from legforce.forces import parse_load
 
-    options: dict[str, object] = {
-        "qp": QpOptions(
+    options: dict[str, object] = {"limit_torques": args.torque_limits}
+    if qp:
+        from legforce.forces.qp import QpOptions
+
+        options["qp"] = QpOptions(
             solver=args.solver, cone=args.cone, facets=args.facets, objective=args.objective
-        ),
-        "limit_torques": args.torque_limits,
-    }
+        )
     if args.load_module is not None and args.load is None:
         raise UsageError("--load-module: give the load with --load FX,FY,FZ@X,Y,Z")
     if args.load is not None:

@@ -48,7 +48,7 @@ def _cmd_solve(args: argparse.Namespace) -> int:
 
     guard_output(args.output, args.robot, args.terrain)
     placement = stance_from_args(args)
-    solution = solve(placement, args.method, **solve_options(args))  # type: ignore[arg-type]
+    solution = solve(placement, args.method, **solve_options(args, qp=args.method == "qp"))  # type: ignore[arg-type]
     if args.json or args.output:
         emit(to_json(solution_document(placement, solution)), args.output)
         return 0

@@ -53,7 +53,7 @@ def _stance_frames(args: argparse.Namespace, robot):
     from legforce.view import frame_input_of_solution
 
     placement = stance_from_args(args, robot)
-    solution = solve(placement, args.method, **solve_options(args))  # type: ignore[arg-type]
+    solution = solve(placement, args.method, **solve_options(args, qp=args.method == "qp"))  # type: ignore[arg-type]
     title = f"{placement.robot.name} on {placement.surface.name}"
     frame = frame_input_of_solution(placement, solution, notes=force_notes(solution))
     return placement.robot, placement.surface, [frame], title

@@ -7,13 +7,11 @@ Both give a :class:`RobotModel`.
 
 from __future__ import annotations
 
-import difflib
 import logging
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -458,6 +456,8 @@ def _root_joint_removed(text: bytes) -> tuple[bytes, str | None]:
     ValueError
         A ``floating`` joint below a root link that carries mass (a second free-flyer).
     """
+    from xml.etree import ElementTree  # URDF robots only: not imported for modular ones
+
     try:
         robot = ElementTree.fromstring(text)
     except ElementTree.ParseError:
@@ -520,6 +520,8 @@ def _read_urdf(urdf_path: Path, source: str, label: str) -> pin.Model:
 
 def _close_names(wanted: str, names: list[str], limit: int = 4) -> str:
     """A few of ``names`` close to ``wanted`` (difflib), and how many names there are."""
+    import difflib
+
     close = difflib.get_close_matches(wanted, names, n=limit, cutoff=0.4)
     shown = ", ".join(close) if close else ", ".join(names[:limit])
     return f"{'close names' if close else 'some names'}: {shown}; {len(names)} frames in all"
@@ -721,6 +723,8 @@ def build_urdf_model(spec: UrdfRobotSpec, source: str, source_dir: Path) -> Robo
     for name, value in spec.stance.items():
         if not model.existJointName(name) or model.getJointId(name) < 2:
             joints = [model.names[j] for j in range(2, model.njoints)]
+            import difflib
+
             close = difflib.get_close_matches(name, joints, n=4, cutoff=0.4)
             hint = f"close names: {', '.join(close)}" if close else f"{len(joints)} joints"
             raise DescriptionError(

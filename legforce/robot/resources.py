@@ -20,7 +20,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from xml.etree import ElementTree
 
 from legforce.core.errors import DescriptionError
 from legforce.core.reads import read_input_bytes
@@ -103,6 +102,8 @@ def check_package_uri(uri: str, source: str, key: str) -> tuple[str, str]:
 def check_mesh_uris(urdf_text: str, urdf_name: str, source: str) -> None:
     """Refuse a URDF (its text) whose ``<mesh filename>`` is a ``package://`` URI leaving its
     package (:func:`check_package_uri`; the key names the URDF and the link)."""
+    from xml.etree import ElementTree  # URDF robots only
+
     try:
         root = ElementTree.fromstring(urdf_text)
     except ElementTree.ParseError:
@@ -165,9 +166,11 @@ def urdf_meshes(
     DescriptionError
         ``strict`` and a mesh cannot be found (one line, as :func:`resolve_resource`).
     """
-    out = []
+    from xml.etree import ElementTree
+
     from legforce.robot.urdf_check import URDF_READ
 
+    out = []
     root = ElementTree.fromstring(read_input_bytes(urdf_path, URDF_READ))
     for link in root.findall("link"):
         for role in ("visual", "collision"):

@@ -20,10 +20,13 @@ import tempfile
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.parsers import expat
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
+
+if TYPE_CHECKING:
+    from xml.parsers import expat
 
 from legforce.core.errors import CONTROL_CHARACTERS, DescriptionError
 from legforce.core.limits import (
@@ -151,6 +154,8 @@ def check_urdf_file(path: Path, source: str) -> None:
         raise DescriptionError(
             source, "urdf", f"{path.name}: {size} bytes; at most {URDF_MAX_BYTES} expected"
         )
+    from xml.parsers import expat  # URDF robots only: not imported for modular ones
+
     reader = _Reader(path.name)
     parser = expat.ParserCreate()
     reader.parser = parser
