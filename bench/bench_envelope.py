@@ -31,7 +31,7 @@ REPEAT = 5
 
 def _instants():
     """The gait's instants, placed as ``legforce envelope --gait tripod`` places them."""
-    from legforce.cli.main import build_parser
+    from legforce.cli.app import build_parser
 
     args = build_parser().parse_args(["envelope", "hexapod", "--terrain", "flat", "--gait",
                                       "tripod", "--instants", "48"])  # fmt: skip

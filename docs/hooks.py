@@ -1,6 +1,6 @@
 """MkDocs hook: the reference pages generated at build time, so that they cannot drift.
 
-* ``cli.md``: the help of every command and sub-command, from ``legforce.cli.main.build_parser()``
+* ``cli.md``: the help of every command and sub-command, from ``legforce.cli.app.build_parser()``
   (the parsers the command line runs), in place of the ``<!-- cli-reference -->`` marker.
 * ``api.md``: one mkdocstrings ``::: module.Name`` block per name of the public API
   (``legforce.__all__``, each from the module that defines it), in place of the
@@ -39,7 +39,7 @@ def _help_sections(parser: argparse.ArgumentParser, words: list[str], level: int
 
 def cli_reference() -> str:
     """The Markdown of every command's ``--help``, the whole tree."""
-    from legforce.cli.main import build_parser
+    from legforce.cli.app import build_parser
 
     previous = os.environ.get("COLUMNS")
     os.environ["COLUMNS"] = HELP_WIDTH  # argparse wraps to the terminal: one width for the site

@@ -6,7 +6,7 @@ import types
 import typing
 from typing import Any
 
-from legforce.core.validation import BaseModel, FieldInfo, plain_data
+from legforce.core.validation import BaseModel, FieldInfo, plain_data, unwrapped
 from legforce.core.value_checks import NONE_TYPE
 from legforce.leg.spec import LegMechanismSpec
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
@@ -107,12 +107,7 @@ def _dump_json(value: Any) -> Any:
 
 
 def _type_schema(tp: Any, defs: dict, info: FieldInfo | None = None) -> dict[str, Any]:
-    while typing.get_origin(tp) is typing.Annotated:
-        args = typing.get_args(tp)
-        tp = args[0]
-        for meta in args[1:]:
-            if isinstance(meta, FieldInfo):
-                info = meta if info is None else meta.merged(info)
+    tp, info, _ = unwrapped(tp, info)
     schema = _bare_schema(tp, defs, info)
     if info is not None:
         for key, bound in (("exclusiveMinimum", info.gt), ("minimum", info.ge),

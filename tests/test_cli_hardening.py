@@ -19,7 +19,7 @@ import pytest
 from helpers import run_cli, shipped, write_yaml
 
 from legforce.cli import common
-from legforce.cli.main import build_parser
+from legforce.cli.app import build_parser
 from legforce.core.errors import InputError, LegforceWarning
 from legforce.core.library import data_dir
 

@@ -1,4 +1,4 @@
-"""The CLI builds only the parsers of the command it runs (legforce.cli.main.GROUPS): the table
+"""The CLI builds only the parsers of the command it runs (legforce.cli.app.GROUPS): the table
 of groups must name exactly the commands each group adds, and a command's parser built alone
 must be the one of the whole command line."""
 
@@ -8,7 +8,7 @@ import argparse
 
 import pytest
 
-from legforce.cli.main import GROUPS, build_parser
+from legforce.cli.app import GROUPS, build_parser
 
 
 def _commands(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:

@@ -1,7 +1,7 @@
 """Every numeric option of the command line at 0, -1, tiny, huge, infinite and NaN, and at the
 ends of its bound (issue 21, part 4).
 
-The parser tree of ``legforce.cli.main`` is walked: an option that takes a value either has a
+The parser tree of ``legforce.cli.app`` is walked: an option that takes a value either has a
 numeric type of :mod:`legforce.cli.numbers` (its ``numeric`` attribute: template, example,
 bounds) or is listed in :data:`NOT_NUMERIC` with the reason it holds no number; a new option
 is therefore covered, or this file fails naming it. Each number of each option (each position
@@ -29,7 +29,7 @@ from pathlib import Path
 import pytest
 from helpers import run_cli
 
-from legforce.cli.main import build_parser
+from legforce.cli.app import build_parser
 from legforce.cli.numbers import Bound, Numeric
 
 #: an exhaustive sweep: left out of the default run, run by .ci/run (pyproject.toml)

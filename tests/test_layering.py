@@ -135,9 +135,9 @@ def test_each_face_names_its_public_api(name):
     submodules = {p.stem for p in folder.glob("*.py")} | {
         p.name for p in folder.iterdir() if (p / "__init__.py").is_file()
     }
-    # the CLI's face imports ``main`` eagerly (the console script's entry point), so the
-    # function, bound after its module, stays the package's attribute
-    shadowed = set(public) & submodules - ({"main"} if name == "cli" else set())
+    # a public name that is also a submodule's would be rebound to the module when the
+    # submodule is first imported (the CLI's ``main`` runs ``legforce.cli.app``)
+    shadowed = set(public) & submodules
     assert not shadowed, shadowed
     for exported in public:
         assert getattr(package, exported) is not None
@@ -188,7 +188,7 @@ NOT_FOR_THE_PARSER = ("pinocchio", "scipy", "daqp", "qpsolvers", "clarabel", "os
 
 def test_building_the_parser_loads_no_work():
     code = (
-        "import json, sys; from legforce.cli.main import build_parser; build_parser(); "
+        "import json, sys; from legforce.cli.app import build_parser; build_parser(); "
         f"print(json.dumps(sorted(m for m in {NOT_FOR_THE_PARSER!r} if m in sys.modules)))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,

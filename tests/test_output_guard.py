@@ -23,9 +23,9 @@ from pathlib import Path
 import pytest
 from helpers import ROOT, run_cli
 
+from legforce.cli.app import build_parser
 from legforce.cli.gait import GAIT_FILES
 from legforce.cli.leg import SOLE_FILES, STEP_FILES
-from legforce.cli.main import build_parser
 from legforce.cli.size import SIZE_FILES
 from legforce.cli.stance import REPORT_FILES
 from legforce.cli.wmr import OPTIMIZE_FILES
@@ -294,7 +294,7 @@ def test_each_recipe_names_every_file_its_command_reads(
     """Run the command whole, output elsewhere: the files of the world it noted as read are
     the recipe's roles (a role missing from a recipe would leave a read file out of the
     matrix above)."""
-    cli_main = importlib.import_module("legforce.cli.main")
+    cli_main = importlib.import_module("legforce.cli.app")
     _, roles, outputs = RECIPES[command]
     world = build_world(tmp_path / "in")
     records = []

@@ -107,3 +107,49 @@ def test_a_blas_loaded_after_the_first_call_is_found(monkeypatch):
     monkeypatch.setattr(legforce_threads, "_modules_seen", -1)  # as after a new import
     found = {lib.filepath for lib in legforce_threads.blas_libraries()}
     assert found == {lib["filepath"] for lib in threadpool_info() if lib["user_api"] == "blas"}
+
+
+def _cli_process(code: str, **env: str) -> dict:
+    """Run ``code`` in a fresh interpreter (its environment without the BLAS thread variables,
+    plus ``env``); its stdout parsed as JSON."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    from legforce.cli import BLAS_THREAD_VARIABLES
+
+    environment = {k: v for k, v in os.environ.items() if k not in BLAS_THREAD_VARIABLES}
+    done = subprocess.run(
+        [sys.executable, "-c", code], env={**environment, **env}, capture_output=True,
+        text=True, check=True, timeout=120,
+    )  # fmt: skip
+    return json.loads(done.stdout)
+
+
+_REPORT = (
+    "import json, os, sys\n"
+    "from threadpoolctl import threadpool_info\n"
+    "from legforce.core import threads\n"
+    "blas = [i['num_threads'] for i in threadpool_info() if i['user_api'] == 'blas']\n"
+    "print(json.dumps({'set': chosen, 'blas': blas, 'limit': threads.CALL_LIMIT,\n"
+    "                  'env': os.environ.get('OPENBLAS_NUM_THREADS')}))\n"
+)
+
+
+def test_the_cli_process_starts_its_blas_on_one_thread():
+    """Before numpy is imported, with no variable set: OpenBLAS loads with one thread and the
+    per-call limit (now moot) is off."""
+    code = "from legforce.cli import one_blas_thread\nchosen = one_blas_thread()\nimport numpy\n"
+    out = _cli_process(code + _REPORT)
+    assert out["set"] is True and out["env"] == "1" and out["limit"] is None
+    assert out["blas"] and all(n == 1 for n in out["blas"])
+
+
+def test_the_cli_leaves_a_users_blas_setting_and_a_loaded_numpy_alone():
+    code = "from legforce.cli import one_blas_thread\nchosen = one_blas_thread()\nimport numpy\n"
+    out = _cli_process(code + _REPORT, OPENBLAS_NUM_THREADS="2")
+    assert out["set"] is False and out["env"] == "2" and out["limit"] == 1
+    code = "import numpy\nfrom legforce.cli import one_blas_thread\nchosen = one_blas_thread()\n"
+    out = _cli_process(code + _REPORT)
+    assert out["set"] is False and out["env"] is None and out["limit"] == 1

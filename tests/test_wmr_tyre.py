@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from helpers import state1_contacts
 
-from legforce.cli.main import main as cli_main
+from legforce.cli.app import main as cli_main
 from legforce.terrain.stair_profile import StairProfile
 from legforce.wmr.design import load_wmr
 from legforce.wmr.march import march

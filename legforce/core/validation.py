@@ -65,6 +65,7 @@ __all__ = [
     "field_validator",
     "model_validator",
     "plain_data",
+    "unwrapped",
 ]
 
 _MISSING: Any = type("_Missing", (), {"__repr__": lambda self: "<missing>"})()
@@ -196,18 +197,28 @@ _CONSTRAINTS = ("gt", "ge", "lt", "le", "min_length", "max_length", "allow_inf_n
 
 
 # -- compiling a type --------------------------------------------------------------------------
-def _compile(tp: Any, info: FieldInfo | None = None) -> Check:
-    """The check of the type ``tp`` (with the field's constraints ``info``)."""
+def unwrapped(tp: Any, info: FieldInfo | None = None) -> tuple[Any, FieldInfo | None, list]:
+    """The bare type inside ``tp``'s ``Annotated`` layers, their field options merged (an
+    outer layer's over an inner one's, ``info``, the field's own, over all) and their
+    :class:`AfterValidator` markers."""
+    layers: FieldInfo | None = None
     markers: list = []
-    strict = False
     while typing.get_origin(tp) is typing.Annotated:
-        args = typing.get_args(tp)
-        tp = args[0]
-        for meta in args[1:]:
+        tp, *metas = typing.get_args(tp)
+        for meta in metas:
             if isinstance(meta, FieldInfo):
-                info = meta if info is None else meta.merged(info)
+                layers = meta if layers is None else meta.merged(layers)
             elif isinstance(meta, AfterValidator):
                 markers.append(meta)
+    if layers is not None:
+        info = layers if info is None else layers.merged(info)
+    return tp, info, markers
+
+
+def _compile(tp: Any, info: FieldInfo | None = None) -> Check:
+    """The check of the type ``tp`` (with the field's constraints ``info``)."""
+    tp, info, markers = unwrapped(tp, info)
+    strict = False
     if info is not None and info.strict:
         strict = True
     check = _compile_bare(tp, info)
@@ -480,14 +491,7 @@ def _plan(cls: type) -> dict[str, Any]:
 def _field_info(tp: Any, info: FieldInfo) -> FieldInfo:
     """The field's options with its type's outer ``Annotated`` ones merged under them, and its
     bare ``annotation``."""
-    merged = FieldInfo()
-    bare = tp
-    while typing.get_origin(bare) is typing.Annotated:
-        args = typing.get_args(bare)
-        bare = args[0]
-        for meta in args[1:]:
-            if isinstance(meta, FieldInfo):
-                merged = meta.merged(merged)
-    merged = merged.merged(info)
+    bare, merged, _ = unwrapped(tp, info)
+    merged = FieldInfo().merged(merged)  # a copy: ``info`` may be shared
     merged.annotation = bare
     return merged
