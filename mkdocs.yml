@@ -58,6 +58,7 @@ nav:
       - Sections, stresses and sizing in detail: leg-structure.md
       - Gaits: gaits.md
       - Stability and overturning: stability.md
+      - What can it carry?: capacity.md
       - The stair-climbing WMR: wmr.md
       - The leg mechanism: leg.md
       - The leg's cam: leg_cam.md

@@ -7,8 +7,8 @@ the flexibility method (seed 001), a friction-cone QP or the other methods of
 
 The names below load on first use (:mod:`legforce.core.lazy`): ``import legforce`` is cheap, and
 the packages by role (``core``, ``sections``, ``robot``, ``terrain``, ``stance``, ``beams``,
-``forces``, ``stability``, ``design``, ``gait``, ``report``, ``view``, ``planar``, ``leg``,
-``wmr``, ``cli``) are described in docs/architecture.md.
+``forces``, ``stability``, ``carry``, ``design``, ``gait``, ``report``, ``view``, ``planar``,
+``leg``, ``wmr``, ``cli``) are described in docs/architecture.md.
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ __version__ = "0.1.0"
 #: public name -> the module that defines it (loaded on first use)
 EXPORTS = {
     "AnalysisError": "legforce.core.errors",
+    "Capacity": "legforce.carry",
     "ContactFrame": "legforce.terrain",
     "DescriptionError": "legforce.core.errors",
     "ExternalLoad": "legforce.forces",
@@ -44,6 +45,7 @@ EXPORTS = {
     "UnknownNameError": "legforce.core.errors",
     "load_robot": "legforce.robot.load",
     "load_terrain": "legforce.terrain",
+    "capacity": "legforce.carry",
     "place": "legforce.stance.placement",
     "place_on_footholds": "legforce.stance.placement",
     "place_on_terrain": "legforce.stance.placement",
@@ -53,6 +55,7 @@ EXPORTS = {
 }
 __all__ = [
     "AnalysisError",
+    "Capacity",
     "ContactFrame",
     "DescriptionError",
     "ExternalLoad",
@@ -74,6 +77,7 @@ __all__ = [
     "TerrainInputError",
     "UnknownNameError",
     "__version__",
+    "capacity",
     "load_robot",
     "load_terrain",
     "place",
@@ -86,6 +90,7 @@ __all__ = [
 __getattr__, __dir__ = lazy_exports(__name__, EXPORTS)
 
 if TYPE_CHECKING:  # the same names, eagerly, for type checkers and editors
+    from legforce.carry import Capacity, capacity
     from legforce.core.errors import (
         AnalysisError,
         DescriptionError,

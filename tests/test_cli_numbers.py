@@ -56,6 +56,7 @@ NOT_NUMERIC = {
     "plot": "an output PNG file",
     "state": "a climbing state's name (1, 3-1, 3-2, 4, 7, 10), checked against the states",
     "scheduler": "a Dask scheduler's address",
+    "limits": "limit names (capacity)",
 }
 
 #: Each command's cheapest run ({out}: a fresh folder), the robot's foot and joint that
@@ -67,6 +68,7 @@ COMMANDS: dict[str, tuple[list[str], tuple[str, ...]]] = {
         ("place", "place hexapod --terrain flat --json", ()),
         ("solve", "solve hexapod --terrain flat --json", ()),
         ("stability", "stability hexapod --terrain flat --json", ()),
+        ("capacity", "capacity quadruped --terrain flat --json", ()),
         (
             "overturn",
             "overturn quadruped --terrain flat --support RF,LH,RH --joints LH_hip=35,RH_hip=-35 "

@@ -29,7 +29,8 @@ MAX_LINES = 800
 MAX_FLAT_MODULES = 4  # at the top of legforce/, besides __init__ and __main__
 #: the packages by role, each with a face (__init__.py naming its public API in __all__)
 PACKAGES = ("core", "sections", "planar", "robot", "terrain", "stance", "beams", "forces",
-            "stability", "design", "gait", "view", "report", "leg", "wmr", "cli")  # fmt: skip
+            "stability", "carry", "design", "gait", "view", "report", "leg", "wmr",
+            "cli")  # fmt: skip
 
 
 def test_import_linter_contracts_are_kept():

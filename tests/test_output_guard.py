@@ -117,6 +117,7 @@ RECIPES: dict[str, tuple[tuple[str, ...], tuple[str, ...], dict[str, tuple[str, 
     "place": (STANCE, STANCE_READS, {"-o": None}),
     "solve": (STANCE, STANCE_READS, {"-o": None}),
     "stability": (STANCE, STANCE_READS, {"-o": None}),
+    "capacity": (STANCE, STANCE_READS, {"-o": None}),
     "overturn": (STANCE, STANCE_READS, {"-o": None}),
     "report": (STANCE, (*STANCE_READS, "visual_mesh"), {"-o": REPORT_FILES}),
     "gait": (
@@ -154,7 +155,7 @@ INPUT_OPTIONS = {"robot", "--terrain", "--stair", "--stances", "--catalogue"}
 TEXT_OPTIONS = {"--at", "--support", "--joints", "--load", "--load-module", "--foothold-error"}
 TEXT_OPTIONS |= {"--terrain-stiffness", "--solver", "--estimate-sections", "--material"}
 TEXT_OPTIONS |= {"--gait", "--state", "--theta1", "--risers", "--treads", "--mus", "--scheduler"}
-TEXT_OPTIONS |= {"--diameter-range"}
+TEXT_OPTIONS |= {"--diameter-range", "--limits"}
 WAYS = ("direct", "dotdot", "symlink", "hardlink")
 
 
@@ -284,7 +285,7 @@ def test_every_output_option_has_a_recipe_and_every_recipe_an_option():
 WHOLE = [("place", "terrain"), ("place", "grid"), ("solve", "terrain"), ("stability", "grid")]
 WHOLE += [("overturn", "terrain"), ("report", "grid"), ("view", "terrain"), ("gait", "grid")]
 WHOLE += [("size", "terrain"), ("export-urdf", ""), ("wmr forces", ""), ("wmr climb", "")]
-WHOLE += [("leg step", ""), ("leg cam", ""), ("envelope", "terrain")]
+WHOLE += [("leg step", ""), ("leg cam", ""), ("envelope", "terrain"), ("capacity", "grid")]
 
 
 @pytest.mark.parametrize("command, variant", WHOLE)

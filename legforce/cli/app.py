@@ -29,6 +29,7 @@ GROUPS: tuple[tuple[str, str, tuple[str, ...]], ...] = (
     ("catalog:add_list_parsers", "", ("robots", "terrains")),
     ("stance:add_parsers", "stance forces",
      ("place", "solve", "stability", "overturn", "compare", "report")),
+    ("capacity:add_parsers", "stance", ("capacity",)),
     ("gait:add_parsers", "", ("gait",)),
     ("size:add_parsers", "stance forces", ("size",)),
     ("envelope:add_parsers", "stance", ("envelope",)),

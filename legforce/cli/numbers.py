@@ -387,6 +387,30 @@ def parse_list(text: str, bound: Bound, most: int = 20) -> tuple[float, ...]:
     return parse_numbers(text, names, (bound,) * len(parts))
 
 
+def parse_xyz(text: str) -> tuple[float, float, float]:
+    """``X,Y,Z`` [m] (``capacity --payload-at``)."""
+    x, y, z = parse_numbers(text, ("X", "Y", "Z"), (POSITION,) * 3)
+    return x, y, z
+
+
+#: A component of a direction (normalised by its user; not all zero).
+DIRECTION_COMPONENT = symmetric(1e6)
+
+
+def parse_direction(text: str) -> tuple[float, float, float]:
+    """``DX,DY,DZ`` (``capacity --direction``): a direction, not all zero."""
+    values = parse_numbers(text, ("DX", "DY", "DZ"), (DIRECTION_COMPONENT,) * 3)
+    if not any(values):
+        raise ValueError(f"expected a direction DX,DY,DZ, not all zero, got {text!r}")
+    return values[0], values[1], values[2]
+
+
+#: ``--payload-at X,Y,Z``.
+XYZ = checked_text(parse_xyz, Numeric("{},{},{}", ("0", "0", "0.1"), (POSITION,) * 3))
+#: ``--direction DX,DY,DZ``.
+DIRECTION = checked_text(
+    parse_direction, Numeric("{},{},{}", ("1", "0", "0"), (DIRECTION_COMPONENT,) * 3)
+)
 #: ``--at X,Y``.
 XY = checked_text(parse_xy, Numeric("{},{}", ("0", "0"), (POSITION, POSITION)))
 #: ``--load FX,FY,FZ@X,Y,Z``.
