@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from legforce import ExternalLoad, InputError, capacity, load_robot, load_terrain, place, solve
+from legforce.core.library import data_package_available
 
 #: (robot, terrain): the shipped quadruped and hexapod on four terrains, and a URDF robot
 STANCES = [
@@ -68,7 +69,24 @@ def test_the_answer_is_the_load_at_which_the_named_limit_is_reached(
     stances, robot, terrain, query, direction
 ):
     placement = stances(robot, terrain)
-    answer = capacity(placement, query, direction=direction)
+    _check_answer(placement, capacity(placement, query, direction=direction))
+
+
+@pytest.mark.skipif(not data_package_available("example-robot-data"), reason=(
+    "example-robot-data is not installed (pip install legforce[robots]): the library robots' "
+    "URDFs are in it"))  # fmt: skip
+@pytest.mark.filterwarnings("ignore:robot .* leg sections estimated")
+@pytest.mark.parametrize("robot", ["go1", "anymal_c"])
+@pytest.mark.parametrize("terrain", ["flat", "slope-10deg", "stairs", "rubble"])
+@pytest.mark.parametrize("query, direction", QUERIES[::2])
+def test_library_robots_answers_hold_too(stances, robot, terrain, query, direction):
+    placement = stances(robot, terrain)
+    _check_answer(placement, capacity(placement, query, direction=direction))
+
+
+def _check_answer(placement, answer) -> None:
+    """The named limit active at the answer's load (independent solve), every other held, the
+    named one exceeded just past it; the reported uses those of the independent solve."""
     assert answer.unit == "N" and answer.model == "elastic"
     if answer.limit is None:  # no limit along this direction: then none is met far out
         assert math.isinf(answer.value)
