@@ -2,11 +2,17 @@
 
 from __future__ import annotations
 
-import types
 import typing
 from typing import Any
 
-from legforce.core.validation import BaseModel, FieldInfo, plain_data, unwrapped
+from legforce.core.validation import (
+    UNION_TYPES,
+    BaseModel,
+    FieldInfo,
+    discriminator_tags,
+    plain_data,
+    unwrapped,
+)
 from legforce.core.value_checks import NONE_TYPE
 from legforce.leg.spec import LegMechanismSpec
 from legforce.robot.spec import ModularRobotSpec, UrdfRobotSpec
@@ -14,8 +20,6 @@ from legforce.terrain.load import KINDS, kind_module
 from legforce.wmr.design import WmrSpec
 
 __all__ = ["json_schema", "robot_schema", "terrain_schema"]
-
-_UNION_TYPES = (typing.Union, types.UnionType)
 
 
 def robot_schema() -> dict[str, Any]:
@@ -38,18 +42,21 @@ def json_schema(models: list[type[BaseModel]], discriminator: str, title: str) -
     """The JSON Schema (draft 2020-12) of a union of ``models`` told apart by the field
     ``discriminator``: ``oneOf`` the models, each under ``$defs``."""
     defs: dict[str, Any] = {}
-    mapping = {}
     for model in models:
         _model_schema(model, defs)
-        for tag in typing.get_args(model.model_fields[discriminator].annotation):
-            mapping[tag] = _ref(model)["$ref"]
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": title,
         "$defs": defs,
         "oneOf": [_ref(m) for m in models],
-        "discriminator": {"propertyName": discriminator, "mapping": mapping},
+        "discriminator": _discriminator(models, discriminator),
     }
+
+
+def _discriminator(models: list[type[BaseModel]], key: str) -> dict[str, Any]:
+    """The OpenAPI ``discriminator`` of a union of ``models`` told apart by ``key``."""
+    tags = discriminator_tags(models, key)
+    return {"propertyName": key, "mapping": {t: _ref(m)["$ref"] for t, m in tags.items()}}
 
 
 #: models whose class name another model shares (every terrain kind's is ``Spec``): their
@@ -97,9 +104,7 @@ def _model_schema(model: type[BaseModel], defs: dict[str, Any]) -> dict[str, Any
 
 def _dump_json(value: Any) -> Any:
     value = plain_data(value)
-    if isinstance(value, tuple):
-        return [_dump_json(v) for v in value]
-    if isinstance(value, list):
+    if isinstance(value, list | tuple):
         return [_dump_json(v) for v in value]
     if isinstance(value, dict):
         return {k: _dump_json(v) for k, v in value.items()}
@@ -131,16 +136,12 @@ def _bare_schema(tp: Any, defs: dict, info: FieldInfo | None) -> dict[str, Any]:
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin is typing.Literal:
         return {"const": args[0]} if len(args) == 1 else {"enum": list(args)}
-    if origin in _UNION_TYPES:
+    if origin in UNION_TYPES:
         members = [_type_schema(a, defs) for a in args]
         if info is not None and info.discriminator:
-            mapping = {}
-            for model in args:
-                for tag in typing.get_args(model.model_fields[info.discriminator].annotation):
-                    mapping[tag] = _ref(model)["$ref"]
             return {
                 "oneOf": members,
-                "discriminator": {"propertyName": info.discriminator, "mapping": mapping},
+                "discriminator": _discriminator(list(args), info.discriminator),
             }
         return {"anyOf": members}
     if origin is tuple:

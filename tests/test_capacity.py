@@ -113,7 +113,7 @@ def _check_answer(placement, answer) -> None:
     past = solve(placement, load=ExternalLoad(answer.value * (1 + PAST) * answer.direction,
                                               answer.point))  # fmt: skip
     beyond = _uses(placement, past)[named]
-    assert not _held(named[0], beyond, 0.0) if named[0] == "lift-off" else beyond > 1.0
+    assert beyond < 0.0 if named[0] == "lift-off" else beyond > 1.0
     # the reported margins are the independent solve's
     for m in answer.margins:
         if m.kind != "lift-off":
@@ -190,3 +190,11 @@ def test_the_command_line_gives_the_answer_and_its_json(capsys):
     ):
         code, out, err = run_cli(capsys, "capacity", "quadruped", "--terrain", "flat", *argv)
         assert code == 2 and out == "" and len(err.strip().splitlines()) == 1 and words in err
+
+
+def test_the_command_lines_limit_names_are_the_librarys():
+    """The CLI names the limits without importing the library (cheap parser): the same names."""
+    from legforce.carry.elastic import LIMITS
+    from legforce.cli.capacity import LIMIT_NAMES
+
+    assert LIMIT_NAMES == LIMITS

@@ -138,11 +138,11 @@ _REPORT = (
 
 
 def test_the_cli_process_starts_its_blas_on_one_thread():
-    """Before numpy is imported, with no variable set: OpenBLAS loads with one thread and the
-    per-call limit (now moot) is off."""
+    """Before numpy is imported, with no variable set: OpenBLAS loads with one thread; the
+    per-call limit stays on (it holds a BLAS the variables do not reach)."""
     code = "from legforce.cli import one_blas_thread\nchosen = one_blas_thread()\nimport numpy\n"
     out = _cli_process(code + _REPORT)
-    assert out["set"] is True and out["env"] == "1" and out["limit"] is None
+    assert out["set"] is True and out["env"] == "1" and out["limit"] == 1
     assert out["blas"] and all(n == 1 for n in out["blas"])
 
 

@@ -84,8 +84,6 @@ class Capacity:
     solution
         The forces at the answer (the stance's own for ``friction``; ``None`` when ``value`` is
         ``inf``), with their equilibrium residual.
-    exceeded_unloaded
-        The limit is exceeded by the stance's own weight (``value`` 0).
     """
 
     query: str
@@ -97,7 +95,11 @@ class Capacity:
     direction: np.ndarray | None = None
     point: np.ndarray | None = None
     solution: ForceSolution | None = field(default=None, repr=False)
-    exceeded_unloaded: bool = False
+
+    @property
+    def exceeded_unloaded(self) -> bool:
+        """A load limit is exceeded by the stance's own weight (``value`` 0)."""
+        return self.query != "friction" and self.limit is not None and self.value == 0.0
 
     def to_dict(self) -> dict[str, object]:
         """JSON (every number finite: ``value`` ``null`` where no limit is reached)."""
@@ -163,7 +165,7 @@ def capacity(
     com = np.asarray(unloaded.load.com, dtype=float)
     gravity = np.asarray(placement.surface.gravity, dtype=float)
     down = gravity / np.linalg.norm(gravity)
-    unit = _direction(direction, down, query, down)
+    unit = _direction(direction, query, down)
     at = com if point is None or query == "push" else np.asarray(point, dtype=float)
     scale = min(unloaded.load.weight_N, LOAD_MAX_N)
     loaded = solve(placement, "flexibility", load=ExternalLoad(scale * unit, at))
@@ -182,7 +184,7 @@ def capacity(
         LimitMargin(kind, what, at_N, float(use(value))) for kind, what, at_N, use in candidates
     )
     limit = next(m for m in margins if (m.kind, m.what) == first[:2])
-    return Capacity(query, model, value, "N", limit, margins, unit, at, answer, value == 0.0)
+    return Capacity(query, model, value, "N", limit, margins, unit, at, answer)
 
 
 def _check_names(query: str, model: str, limits: tuple[str, ...]) -> None:
@@ -203,12 +205,13 @@ def _check_names(query: str, model: str, limits: tuple[str, ...]) -> None:
         )
 
 
-def _direction(given, default, query: str, down: np.ndarray) -> np.ndarray:
-    """The load's unit direction; a push's must be horizontal (perpendicular to gravity)."""
+def _direction(given, query: str, down: np.ndarray) -> np.ndarray:
+    """The load's unit direction (a payload's default ``down``, along gravity); a push's must
+    be given, and horizontal (perpendicular to gravity)."""
     if given is None:
         if query == "push":
             raise InputError("a push needs its direction (DX,DY,DZ, horizontal)")
-        return default
+        return down
     vector = np.asarray(given, dtype=float)
     norm = float(np.linalg.norm(vector)) if vector.shape == (3,) else math.nan
     if not (math.isfinite(norm) and norm > 0):

@@ -26,18 +26,16 @@ def one_blas_thread() -> bool:
     legforce's calls limit the BLAS to one thread anyway (:mod:`legforce.core.threads`: its
     matrices are small); a CLI process that starts with one never creates the others, whose
     waiting spins cost about a fifth of ``legforce solve ... --json``'s CPU (0.1 s of 0.6 s,
-    measured 2026-12-25 on this project's 2-core machine), and need not look its BLAS up with
-    threadpoolctl in each call. Only before numpy is imported (the variables are read when
-    the BLAS loads) and only where the user set none of the variables; the process pools of
-    ``wmr optimize`` inherit the setting with the environment.
+    measured 2026-12-25 on this project's 2-core machine). Only before numpy is imported (the
+    variables are read when the BLAS loads) and only where the user set none of the variables;
+    the process pools of ``wmr optimize`` inherit the setting with the environment. The
+    per-call limit stays on: it is what holds any other BLAS (one these variables do not
+    reach) to one thread.
     """
     if "numpy" in sys.modules or any(name in os.environ for name in BLAS_THREAD_VARIABLES):
         return False
     for name in BLAS_THREAD_VARIABLES:
         os.environ[name] = "1"
-    from legforce.core import threads
-
-    threads.CALL_LIMIT = None  # already one thread: nothing to limit or restore per call
     return True
 
 

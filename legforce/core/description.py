@@ -320,7 +320,7 @@ def format_key_path(loc: tuple[Any, ...]) -> str:
 def _fields_at(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
     """Keys accepted by the mapping that holds ``loc[-1]`` (for 'unknown key' messages)."""
     owner = _owner(model, loc)
-    return None if owner is None else [f.alias or name for name, f in owner.model_fields.items()]
+    return None if owner is None else list(owner.model_fields)
 
 
 def _owner(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> Any:
@@ -353,10 +353,8 @@ def _unwrap(tp: Any) -> Any:
 def _descend(tp: Any, part: Any) -> Any:
     tp = _unwrap(tp)
     if isinstance(tp, type) and issubclass(tp, validation.BaseModel):
-        for name, field in tp.model_fields.items():
-            if part in (name, field.alias):
-                return field.annotation
-        return None
+        field = tp.model_fields.get(part)
+        return None if field is None else field.annotation
     args = typing.get_args(tp)
     origin = typing.get_origin(tp)
     if origin in (list, tuple) and args:
@@ -369,11 +367,8 @@ def _descend(tp: Any, part: Any) -> Any:
 def _field_description(model: type[validation.BaseModel], loc: tuple[Any, ...]) -> str | None:
     """The ``description`` of the field at ``loc`` (for messages about union-typed values)."""
     owner = _owner(model, loc)
-    if owner is not None:
-        for name, field in owner.model_fields.items():
-            if loc[-1] in (name, field.alias):
-                return field.description
-    return None
+    field = None if owner is None else owner.model_fields.get(loc[-1])
+    return None if field is None else field.description
 
 
 def _is_union_tag(part: Any) -> bool:

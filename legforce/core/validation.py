@@ -54,6 +54,7 @@ from legforce.core.value_checks import (
 )
 
 __all__ = [
+    "UNION_TYPES",
     "AfterValidator",
     "BaseModel",
     "BeforeValidator",
@@ -62,6 +63,7 @@ __all__ = [
     "PrivateAttr",
     "ValidationError",
     "WrapValidator",
+    "discriminator_tags",
     "field_validator",
     "model_validator",
     "plain_data",
@@ -69,7 +71,8 @@ __all__ = [
 ]
 
 _MISSING: Any = type("_Missing", (), {"__repr__": lambda self: "<missing>"})()
-_UNION_TYPES = (typing.Union, types.UnionType)
+#: the origins of ``X | Y`` and ``Union[X, Y]``
+UNION_TYPES = (typing.Union, types.UnionType)
 
 
 # -- fields and markers ----------------------------------------------------------------------
@@ -103,10 +106,6 @@ class FieldInfo:
                 setattr(self, name, options.pop(name, None))
         if options:
             raise TypeError(f"unknown Field options: {', '.join(options)}")
-
-    @property
-    def alias(self) -> None:  # the interface's; no description uses aliases
-        return None
 
     def is_required(self) -> bool:
         return self.default is _MISSING and self.default_factory is None
@@ -168,13 +167,14 @@ def model_validator(*, mode: str) -> Callable[[Any], Any]:
     return mark
 
 
+def discriminator_tags(models: list[Any], key: str) -> dict[Any, Any]:
+    """Tag -> model of a union of ``models`` told apart by their literal ``key`` field."""
+    return {tag: m for m in models for tag in typing.get_args(m.model_fields[key].annotation)}
+
+
 def _discriminated(members: list[Any], key: str) -> Check:
     """A union of models told apart by the literal value of their ``key`` field."""
-    by_tag: dict[Any, Any] = {}
-    for model in members:
-        info = model.model_fields[key]
-        for choice in typing.get_args(info.annotation):
-            by_tag[choice] = model
+    by_tag = discriminator_tags(members, key)
     tag_check = literal(tuple(by_tag))
 
     def check(value: Any, loc: tuple, errors: list, strict: bool) -> Any:
@@ -217,14 +217,15 @@ def unwrapped(tp: Any, info: FieldInfo | None = None) -> tuple[Any, FieldInfo | 
 
 def _compile(tp: Any, info: FieldInfo | None = None) -> Check:
     """The check of the type ``tp`` (with the field's constraints ``info``)."""
-    tp, info, markers = unwrapped(tp, info)
-    strict = False
-    if info is not None and info.strict:
-        strict = True
+    return _compile_unwrapped(*unwrapped(tp, info))
+
+
+def _compile_unwrapped(tp: Any, info: FieldInfo | None, markers: list) -> Check:
+    """The check of the bare type ``tp`` with its merged options ``info`` and validators."""
     check = _compile_bare(tp, info)
     if info is not None and any(getattr(info, k) is not None for k in _CONSTRAINTS):
         check = bounded(check, info)
-    if strict:
+    if info is not None and info.strict:
         inner = check
 
         def strictly(value: Any, loc: tuple, errors: list, _: bool) -> Any:
@@ -240,7 +241,7 @@ def _compile_bare(tp: Any, info: FieldInfo | None) -> Check:
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin is typing.Literal:
         return literal(args)
-    if origin in _UNION_TYPES:
+    if origin in UNION_TYPES:
         members = [a for a in args if a is not NONE_TYPE]
         if len(members) < len(args):  # optional: None, or the rest's checks untagged
             if len(members) == 1:
@@ -363,11 +364,6 @@ class BaseModel(metaclass=_ModelMeta):
             raise ValidationError(cls.__name__, errors)
         return model
 
-    @classmethod
-    def model_rebuild(cls) -> None:
-        """Compile the class now (else at its first validation)."""
-        cls._compiled()
-
     def model_dump(self, include: set[str] | None = None) -> dict[str, Any]:
         """The fields as plain data (nested models as dicts), ``include`` only if given."""
         names = type(self).model_fields
@@ -475,23 +471,15 @@ def _plan(cls: type) -> dict[str, Any]:
         else:
             after.append(func)
     checks: dict[str, tuple[FieldInfo, Check, dict]] = {}
-    for name, info in fields.items():
-        tp = hints[name]
-        info = _field_info(tp, info)
+    for name, declared in fields.items():
+        bare, merged, markers = unwrapped(hints[name], declared)
+        info = FieldInfo().merged(merged)  # a copy: ``declared`` may be shared
+        info.annotation = bare
         validators: dict[str, list] = {"before": [], "after": []}
         for names, mode, func in field_funcs:
             if name in names:
                 validators[mode].append(func)
-        checks[name] = (info, _compile(tp, info), validators)
+        checks[name] = (info, _compile_unwrapped(bare, info, markers), validators)
         fields[name] = info
     return {"fields": fields, "checks": checks, "private": private, "before": before,
             "after": after}  # fmt: skip
-
-
-def _field_info(tp: Any, info: FieldInfo) -> FieldInfo:
-    """The field's options with its type's outer ``Annotated`` ones merged under them, and its
-    bare ``annotation``."""
-    bare, merged, _ = unwrapped(tp, info)
-    merged = FieldInfo().merged(merged)  # a copy: ``info`` may be shared
-    merged.annotation = bare
-    return merged
